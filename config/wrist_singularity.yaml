@@ -1,0 +1,25 @@
+# Parameters of the three nodes on the paper's test path, SI units (rad, rad/s, Hz).
+# Use: ros2 run wrist_singularity controller_node --ros-args --params-file <this file>
+command:
+  ros__parameters:
+    waypoints: [0.0, 6.0, 0.0, 0.0, 0.0, -6.0, 6.0, 0.0, 0.0]
+    hand_rate: 0.5235987755982988        # 30 deg/s
+    publish_rate: 30.0
+    waypoint_tolerance: 0.001
+    autostart: true
+controller:
+  ros__parameters:
+    policy: scaled                       # raw | scaled | redundant
+    max_joint_rate: 1.0471975511965976   # 60 deg/s
+    redundancy_rate: 0.39269908169872414 # pi/8 rad/s = 22.5 deg/s, Theta of eq. 7
+    control_rate: 30.0
+    command_timeout: 0.5
+plant:
+  ros__parameters:
+    initial_positions: [1.5707963267948966, 0.0, 0.0, 0.0]  # psi = 90 deg
+    probe_length: 6.0
+    integration_rate: 30.0
+    max_joint_rate: 1.0471975511965976   # actuator saturation, 60 deg/s
+    integrator: euler
+    frame_id: forearm
+    command_timeout: 0.5

@@ -1,0 +1,29 @@
+from glob import glob
+
+from setuptools import find_packages, setup
+
+package_name = 'wrist_singularity'
+
+setup(
+    name=package_name,
+    version='0.1.0',
+    packages=find_packages(exclude=['test']),
+    data_files=[
+        ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
+        ('share/' + package_name, ['package.xml']),
+        ('share/' + package_name + '/config', glob('config/*.yaml')),
+    ],
+    install_requires=['setuptools'],
+    zip_safe=True,
+    maintainer='wrist_singularity maintainers',
+    maintainer_email='wrist-singularity@example.com',
+    description='Controlled passage of a robot wrist through its singularity.',
+    license='Apache-2.0',
+    entry_points={
+        'console_scripts': [
+            'command_node = wrist_singularity.command_node:main',
+            'controller_node = wrist_singularity.controller_node:main',
+            'plant_node = wrist_singularity.plant_node:main',
+        ],
+    },
+)

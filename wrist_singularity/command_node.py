@@ -1,0 +1,145 @@
+"""
+The command node: hand rates that carry the probe tip along the waypoints.
+
+Topics (relative):
+
+* subscribes ``tip_pose`` (geometry_msgs/PoseStamped): the measured tip and
+  hand orientation in the forearm frame;
+* publishes ``hand_rates`` (geometry_msgs/Twist): ``angular`` = ``(p, q, r)``
+  in the hand frame (rad/s), ``linear`` zero.
+
+One command is computed per tip pose received, at most ``publish_rate``
+times per second by the poses' stamps, by
+:class:`wrist_singularity.path.PathFollower` from the measured pose, so a
+slowed hand arrives late instead of leaving the path.  The path starts by
+itself (``autostart``) once a tip pose has arrived and a controller listens
+on ``hand_rates``; it ends with a zero Twist at the last waypoint.  Service
+``~/start`` (std_srvs/Trigger) runs the path again from where the tip is.
+``waypoints`` is a flat list ``x0, y0, z0, x1, ...`` in {F}; a change takes
+effect at the next start, a change of ``hand_rate`` at once.
+"""
+
+import math
+
+from geometry_msgs.msg import PoseStamped, Twist
+import numpy as np
+from rclpy.node import Node
+from std_srvs.srv import Trigger
+
+from wrist_singularity import euler_parameters as ep
+from wrist_singularity.conversions import (hand_rates_to_msg, MessageError, pose_from_msg,
+                                           seconds)
+from wrist_singularity.entry import run
+from wrist_singularity.pacing import Pacer
+from wrist_singularity.parameters import declare, finite_array, positive, Spec
+from wrist_singularity.path import DEFAULT_HAND_RATE, DEFAULT_TOLERANCE, DEFAULT_WAYPOINTS
+from wrist_singularity.path import PathFollower
+
+
+def _nonzero_waypoints(value):
+    reason = finite_array(multiple_of=3, minimum=3)(value)
+    if reason:
+        return reason
+    points = np.reshape(value, (-1, 3))
+    if np.any(np.linalg.norm(points, axis=1) == 0.0):
+        return 'has a waypoint at the wrist centre, which has no direction'
+    return None
+
+
+PARAMETERS = (
+    Spec('waypoints', [float(c) for point in DEFAULT_WAYPOINTS for c in point],
+         'Tip path in the forearm frame, flat: x0, y0, z0, x1, y1, z1, ...',
+         check=_nonzero_waypoints, constraints='3 finite numbers per waypoint, none all zero'),
+    Spec('hand_rate', DEFAULT_HAND_RATE, 'Angular speed of the hand along the path (rad/s).',
+         check=positive, lower=0.0, upper=100.0),
+    Spec('publish_rate', 30.0, 'Highest rate of hand-rate commands (Hz); one per tip pose.',
+         check=positive, lower=0.0, upper=10000.0),
+    Spec('waypoint_tolerance', DEFAULT_TOLERANCE,
+         'Angle from a waypoint, seen from the wrist centre, that counts as reached (rad).',
+         check=positive, lower=0.0, upper=math.pi),
+    Spec('autostart', True, 'Start the path once a tip pose and a controller are there.'),
+)
+
+
+class CommandNode(Node):
+    """
+    Publish hand rates that follow the tip path from the measured pose.
+
+    :param kwargs: passed to ``rclpy.node.Node`` (context, parameter
+        overrides, arguments, ...)
+    """
+
+    def __init__(self, **kwargs):
+        super().__init__('command', **kwargs)
+        self._values = declare(self, PARAMETERS)
+        self._pacer = Pacer(self._values['publish_rate'])
+        self.follower = self._new_follower()
+        self._start_pending = self._values['autostart']
+        self.running = False
+        self._last_pose = None
+        self.add_post_set_parameters_callback(self._apply_parameters)
+
+        self._publisher = self.create_publisher(Twist, 'hand_rates', 10)
+        self.create_subscription(PoseStamped, 'tip_pose', self._on_tip_pose, 10)
+        self.create_service(Trigger, '~/start', self._on_start)
+
+    def _new_follower(self):
+        return PathFollower(np.reshape(self._values['waypoints'], (-1, 3)),
+                            self._values['hand_rate'], self._values['waypoint_tolerance'])
+
+    def _apply_parameters(self, parameters):
+        for parameter in parameters:
+            self._values[parameter.name] = parameter.value
+            if parameter.name == 'publish_rate':
+                self._pacer.set_rate(parameter.value)
+            elif parameter.name == 'hand_rate':
+                self.follower.hand_rate = parameter.value
+            elif parameter.name == 'waypoint_tolerance':
+                self.follower.tolerance = parameter.value
+
+    def start(self):
+        """
+        Run the path from its first waypoint, from wherever the tip is.
+
+        :returns: ``(success, message)``
+        """
+        if self._last_pose is None:
+            return False, 'no tip pose received yet on tip_pose'
+        self.follower = self._new_follower()
+        self.running = True
+        self._start_pending = False
+        tip = ', '.join(f'{c:.3g}' for c in self._last_pose[0])
+        message = f'following {len(self.follower.directions)} waypoints from tip ({tip})'
+        self.get_logger().info(message)
+        return True, message
+
+    def _on_start(self, request, response):
+        response.success, response.message = self.start()
+        return response
+
+    def _on_tip_pose(self, msg):
+        try:
+            self._last_pose = pose_from_msg(msg)
+        except MessageError as error:
+            self.get_logger().warning(f'ignoring tip_pose: {error}', throttle_duration_sec=5.0)
+            return
+        if self._start_pending and self.count_subscribers('hand_rates') > 0:
+            self.start()
+        if not self.running or not self._pacer.due(seconds(msg.header.stamp)):
+            return
+        tip, orientation = self._last_pose
+        command = self.follower.command(tip, ep.to_matrix(orientation), self._pacer.period)
+        self._publisher.publish(hand_rates_to_msg(command.hand_rates))
+        if command.done:
+            self.running = False
+            self.get_logger().info(f'path complete at t = {seconds(msg.header.stamp):.3f} s')
+
+
+def main(args=None):
+    """
+    Run the command node.
+
+    :param args: command-line arguments, or None for ``sys.argv``
+    :returns: exit status
+    """
+    return run(CommandNode, args)

@@ -1,0 +1,224 @@
+"""
+The controller node: hand rates in, joint-rate commands out.
+
+Topics (all relative, so namespaces and remapping work):
+
+* subscribes ``hand_rates`` (geometry_msgs/Twist): ``angular`` = ``(p, q, r)``
+  in the hand frame, rad/s; ``linear`` is ignored;
+* subscribes ``joint_states`` (sensor_msgs/JointState): measured joints,
+  matched by name (``psi``, ``theta``, ``phi``, optional ``alpha``);
+* publishes ``joint_rate_cmd`` (sensor_msgs/JointState): ``name`` and
+  ``velocity`` (rad/s) of all four joints, stamped with the stamp of the
+  joint state it was computed from;
+* publishes ``/diagnostics`` (diagnostic_msgs/DiagnosticArray) once a second.
+
+One control step runs per joint state received, at most ``control_rate``
+times per second by the states' stamps, with the latest hand rates; hand
+rates older than ``command_timeout`` count as zero.  The ``policy``
+parameter may change at any time and applies from the next step.
+"""
+
+import math
+
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from geometry_msgs.msg import Twist
+import numpy as np
+from rclpy.node import Node
+from sensor_msgs.msg import JointState
+
+from wrist_singularity.conversions import (hand_rates_from_msg, joint_positions_from_msg,
+                                           joint_state_msg, MessageError, seconds)
+from wrist_singularity.entry import run
+from wrist_singularity.kinematics import JOINT_NAMES, singularity_margin
+from wrist_singularity.pacing import Pacer
+from wrist_singularity.parameters import declare, one_of, positive, Spec
+from wrist_singularity.policies import (DEFAULT_MAX_JOINT_RATE, DEFAULT_REDUNDANCY_RATE,
+                                        make_policy, POLICIES, PolicySettings)
+
+NEAR_SINGULARITY_MARGIN = 0.1
+"""``cos(theta)`` below which the diagnostics warn (theta beyond about 84 deg)."""
+
+PARAMETERS = (
+    Spec('policy', 'scaled', 'How hand rates become joint rates: raw (inverse Jacobian), '
+         'scaled (time scaling to max_joint_rate) or redundant (fourth joint, eq. 7).',
+         check=one_of(tuple(POLICIES)), constraints='one of: ' + ', '.join(POLICIES)),
+    Spec('max_joint_rate', DEFAULT_MAX_JOINT_RATE,
+         'Actuator limit on every joint rate for the limiting policies (rad/s).',
+         check=positive, lower=0.0, upper=100.0),
+    Spec('redundancy_rate', DEFAULT_REDUNDANCY_RATE,
+         "Theta of eq. 7: the fourth joint's rate under the redundant policy (rad/s).",
+         lower=0.0, upper=100.0),
+    Spec('control_rate', 30.0, 'Highest rate of control steps (Hz); one step per joint state.',
+         check=positive, lower=0.0, upper=10000.0),
+    Spec('command_timeout', 0.5,
+         'Hand rates older than this (s) count as zero, so a lost commander stops the wrist.',
+         check=positive, lower=0.0, upper=3600.0),
+)
+
+
+class ControllerNode(Node):
+    """
+    Turn commanded hand rates into joint-rate commands under a policy.
+
+    :param kwargs: passed to ``rclpy.node.Node`` (context, parameter
+        overrides, arguments, ...)
+    """
+
+    def __init__(self, **kwargs):
+        super().__init__('controller', **kwargs)
+        values = declare(self, PARAMETERS)
+        self._settings = PolicySettings(max_joint_rate=values['max_joint_rate'],
+                                        redundancy_rate=values['redundancy_rate'])
+        self._policy = make_policy(values['policy'], self._settings)
+        self._pacer = Pacer(values['control_rate'])
+        self._command_timeout = values['command_timeout']
+        self.add_post_set_parameters_callback(self._apply_parameters)
+
+        self._hand_rates = np.zeros(3)
+        self._hand_rates_time = None
+        self._command_was_stale = True
+        self._last_margin = None
+        self._last_scale = 1.0
+        self._reset_report()
+
+        self._command_publisher = self.create_publisher(JointState, 'joint_rate_cmd', 10)
+        self._diagnostics_publisher = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
+        self.create_subscription(Twist, 'hand_rates', self._on_hand_rates, 10)
+        self.create_subscription(JointState, 'joint_states', self._on_joint_state, 10)
+        self.create_timer(1.0, self._publish_diagnostics)
+
+    @property
+    def policy(self):
+        """
+        Return the active policy.
+
+        :returns: a :class:`wrist_singularity.policies.Policy`
+        """
+        return self._policy
+
+    def _apply_parameters(self, parameters):
+        changed = {parameter.name: parameter.value for parameter in parameters}
+        if 'max_joint_rate' in changed or 'redundancy_rate' in changed:
+            self._settings = PolicySettings(
+                max_joint_rate=changed.get('max_joint_rate', self._settings.max_joint_rate),
+                redundancy_rate=changed.get('redundancy_rate', self._settings.redundancy_rate))
+            self._policy.settings = self._settings
+        if 'policy' in changed and changed['policy'] != self._policy.name:
+            self._policy = make_policy(changed['policy'], self._settings)
+            self.get_logger().info(f"policy is now '{self._policy.name}'")
+        if 'control_rate' in changed:
+            self._pacer.set_rate(changed['control_rate'])
+        if 'command_timeout' in changed:
+            self._command_timeout = changed['command_timeout']
+
+    def _on_hand_rates(self, msg):
+        try:
+            self._hand_rates = hand_rates_from_msg(msg)
+        except MessageError as error:
+            self.get_logger().warning(f'ignoring hand_rates: {error}', throttle_duration_sec=5.0)
+            return
+        self._hand_rates_time = self.get_clock().now()
+
+    def _current_hand_rates(self):
+        stale = (self._hand_rates_time is None or
+                 (self.get_clock().now() - self._hand_rates_time).nanoseconds * 1e-9
+                 > self._command_timeout)
+        if stale and not self._command_was_stale and self._hand_rates_time is not None:
+            self.get_logger().warning(
+                f'no hand_rates for {self._command_timeout} s: commanding zero')
+        elif not stale and self._command_was_stale and self._hand_rates_time is not None:
+            self.get_logger().info('hand_rates received: following them')
+        self._command_was_stale = stale
+        return np.zeros(3) if stale else self._hand_rates
+
+    def _on_joint_state(self, msg):
+        try:
+            joints = joint_positions_from_msg(msg)
+        except MessageError as error:
+            self.get_logger().warning(f'ignoring joint_states: {error}',
+                                      throttle_duration_sec=5.0)
+            return
+        if not self._pacer.due(seconds(msg.header.stamp)):
+            return
+        step = self._policy.step(joints, self._current_hand_rates(), self._pacer.period)
+        rates = step.joint_rates
+        if not np.all(np.isfinite(rates)):
+            self.get_logger().error(f'policy {self._policy.name} gave {rates.tolist()}; '
+                                    'commanding zero', throttle_duration_sec=5.0)
+            rates = np.zeros(4)
+        self._command_publisher.publish(joint_state_msg(msg.header.stamp, velocities=rates))
+        self._record(joints, rates, step.scale)
+
+    def _reset_report(self):
+        self._peak_rate = 0.0
+        self._peak_joint = JOINT_NAMES[0]
+        self._min_scale = 1.0
+        self._min_margin = None
+
+    def _record(self, joints, rates, scale):
+        margin = singularity_margin(joints)
+        self._last_margin, self._last_scale = margin, scale
+        peak_index = int(np.argmax(np.abs(rates)))
+        if abs(rates[peak_index]) >= self._peak_rate:
+            self._peak_rate = float(abs(rates[peak_index]))
+            self._peak_joint = JOINT_NAMES[peak_index]
+        self._min_scale = min(self._min_scale, scale)
+        self._min_margin = margin if self._min_margin is None else min(self._min_margin, margin)
+
+    def diagnostic_status(self):
+        """
+        Return the controller's status since the last report.
+
+        :returns: a ``diagnostic_msgs/DiagnosticStatus``
+        """
+        limit = self._settings.max_joint_rate
+        status = DiagnosticStatus(name=f'{self.get_name()}: wrist singularity',
+                                  hardware_id='wrist')
+        if self._min_margin is None:
+            status.level, status.message = DiagnosticStatus.STALE, 'no joint states'
+        elif self._peak_rate > limit:
+            status.level = DiagnosticStatus.ERROR
+            status.message = (f'{self._peak_joint} commanded at '
+                              f'{math.degrees(self._peak_rate):.0f} deg/s, beyond the limit')
+        elif self._min_scale < 1.0 or abs(self._min_margin) < NEAR_SINGULARITY_MARGIN:
+            status.level = DiagnosticStatus.WARN
+            status.message = 'near the singularity'
+            if self._min_scale < 1.0:
+                status.message += f', hand slowed to {self._min_scale:.3g}'
+        else:
+            status.level, status.message = DiagnosticStatus.OK, 'clear of the singularity'
+        status.level = bytes([status.level]) if isinstance(status.level, int) else status.level
+        values = {
+            'policy': self._policy.name,
+            'scale_factor': self._min_scale,
+            'singularity_margin': self._min_margin,
+            'peak_joint_rate': self._peak_rate,
+            'peak_joint': self._peak_joint,
+            'max_joint_rate': limit,
+        }
+        status.values = [KeyValue(key=key, value=_text(value)) for key, value in values.items()]
+        return status
+
+    def _publish_diagnostics(self):
+        array = DiagnosticArray(status=[self.diagnostic_status()])
+        array.header.stamp = self.get_clock().now().to_msg()
+        self._diagnostics_publisher.publish(array)
+        self._reset_report()
+
+
+def _text(value):
+    if value is None:
+        return ''
+    if isinstance(value, float):
+        return f'{value:.6g}'
+    return str(value)
+
+
+def main(args=None):
+    """
+    Run the controller node.
+
+    :param args: command-line arguments, or None for ``sys.argv``
+    :returns: exit status
+    """
+    return run(ControllerNode, args)

@@ -1,0 +1,164 @@
+"""
+Kinematics of the 3-axis and 4-axis Z-Y-X robot wrist.
+
+Conventions, fixed for the whole package:
+
+* Frames: {F} is the fixed forearm frame, {H} the hand frame.  A rotation
+  matrix ``R`` maps hand coordinates to forearm coordinates (``v_F = R v_H``).
+* Joints: the Euler angles of a Z-Y-X sequence, yaw ``psi``, pitch ``theta``,
+  roll ``phi``, plus the redundant fourth joint ``alpha`` about the hand's
+  z axis (``alpha = 0`` for the 3-axis wrist)::
+
+      R = Rz(psi) Ry(theta) Rx(phi) Rz(alpha)
+
+  Joint vectors are ordered ``(psi, theta, phi, alpha)``, see
+  :data:`JOINT_NAMES`.
+* Hand rates: the hand's angular velocity expressed in {H},
+  ``(p, q, r) = (wx, wy, wz)``.
+* Units: radians, radians per second, lengths in the probe's unit.
+* Singular case: ``det J = cos(theta)``.  At ``theta = +-90 deg`` joint 1 and
+  joint 3 are aligned and a hand rate about the axis normal to both cannot be
+  produced.  :func:`joint_rates` then divides by a tiny ``cos(theta)`` and
+  its result is huge; the division is bounded by :data:`MIN_COS_THETA` so
+  that it stays finite even exactly at the singularity.
+
+The probe tip sits on the hand's x axis at distance ``probe_length``.
+"""
+
+import math
+
+import numpy as np
+
+JOINT_NAMES = ('psi', 'theta', 'phi', 'alpha')
+"""Joint names, in the order of every joint vector of this package."""
+
+MIN_COS_THETA = 1e-12
+"""Smallest ``|cos(theta)|`` divided by; keeps raw joint rates finite."""
+
+
+def rot_x(angle):
+    """
+    Return the rotation matrix about the x axis.
+
+    :param angle: rotation angle (rad)
+    :returns: 3x3 numpy array
+    """
+    c, s = math.cos(angle), math.sin(angle)
+    return np.array([[1.0, 0.0, 0.0], [0.0, c, -s], [0.0, s, c]])
+
+
+def rot_y(angle):
+    """
+    Return the rotation matrix about the y axis.
+
+    :param angle: rotation angle (rad)
+    :returns: 3x3 numpy array
+    """
+    c, s = math.cos(angle), math.sin(angle)
+    return np.array([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]])
+
+
+def rot_z(angle):
+    """
+    Return the rotation matrix about the z axis.
+
+    :param angle: rotation angle (rad)
+    :returns: 3x3 numpy array
+    """
+    c, s = math.cos(angle), math.sin(angle)
+    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+
+
+def hand_rotation(joints):
+    """
+    Return the hand orientation ``R = Rz(psi) Ry(theta) Rx(phi) Rz(alpha)``.
+
+    :param joints: ``(psi, theta, phi)`` or ``(psi, theta, phi, alpha)`` (rad)
+    :returns: 3x3 rotation matrix, hand to forearm
+    """
+    psi, theta, phi = joints[0], joints[1], joints[2]
+    alpha = joints[3] if len(joints) > 3 else 0.0
+    return rot_z(psi) @ rot_y(theta) @ rot_x(phi) @ rot_z(alpha)
+
+
+def tip_position(joints, probe_length):
+    """
+    Return the probe tip in {F}: the hand's x axis scaled by the probe length.
+
+    :param joints: joint angles (rad), 3 or 4 of them
+    :param probe_length: distance of the tip from the wrist centre
+    :returns: numpy array of shape (3,)
+    """
+    return probe_length * hand_rotation(joints)[:, 0]
+
+
+def singularity_margin(joints):
+    """
+    Return ``cos(theta)``, the determinant of the wrist Jacobian.
+
+    :param joints: joint angles (rad)
+    :returns: 1 far from the singularity, 0 at ``theta = +-90 deg``
+    """
+    return math.cos(joints[1])
+
+
+def joint_rates(joints, hand_rates, alpha_rate=0.0):
+    """
+    Return joint rates that produce the given hand rates (paper eqs. 2 and 6).
+
+    For the 3-axis wrist pass ``alpha = 0`` (or three joints) and
+    ``alpha_rate = 0``; this is eq. 2.  For the 4-axis wrist the hand rates
+    are first turned into the frame before ``alpha`` and the part produced by
+    ``alpha_rate`` is taken off (eq. 6).
+
+    :param joints: ``(psi, theta, phi[, alpha])`` (rad)
+    :param hand_rates: ``(p, q, r)`` in {H} (rad/s)
+    :param alpha_rate: rate of the fourth joint (rad/s)
+    :returns: numpy array ``(psi_dot, theta_dot, phi_dot, alpha_dot)``
+    """
+    theta, phi = joints[1], joints[2]
+    alpha = joints[3] if len(joints) > 3 else 0.0
+    p, q, r = hand_rates
+    ca, sa = math.cos(alpha), math.sin(alpha)
+    p_before = p * ca - q * sa
+    q_before = p * sa + q * ca
+    r_before = r - alpha_rate
+    cos_theta = math.cos(theta)
+    if abs(cos_theta) < MIN_COS_THETA:
+        cos_theta = math.copysign(MIN_COS_THETA, cos_theta)
+    sin_phi, cos_phi = math.sin(phi), math.cos(phi)
+    psi_rate = (q_before * sin_phi + r_before * cos_phi) / cos_theta
+    theta_rate = q_before * cos_phi - r_before * sin_phi
+    phi_rate = p_before + psi_rate * math.sin(theta)
+    return np.array([psi_rate, theta_rate, phi_rate, alpha_rate])
+
+
+def hand_rates_from_joint_rates(joints, rates):
+    """
+    Return the hand rates that the given joint rates produce (forward Jacobian).
+
+    :param joints: ``(psi, theta, phi[, alpha])`` (rad)
+    :param rates: ``(psi_dot, theta_dot, phi_dot[, alpha_dot])`` (rad/s)
+    :returns: ``(p, q, r)`` in {H} (rad/s)
+    """
+    theta, phi = joints[1], joints[2]
+    alpha = joints[3] if len(joints) > 3 else 0.0
+    psi_rate, theta_rate, phi_rate = rates[0], rates[1], rates[2]
+    alpha_rate = rates[3] if len(rates) > 3 else 0.0
+    sin_phi, cos_phi = math.sin(phi), math.cos(phi)
+    before_alpha = np.array([
+        phi_rate - psi_rate * math.sin(theta),
+        theta_rate * cos_phi + psi_rate * math.cos(theta) * sin_phi,
+        -theta_rate * sin_phi + psi_rate * math.cos(theta) * cos_phi + alpha_rate,
+    ])
+    return rot_z(alpha).T @ before_alpha
+
+
+def wrap_angle(angle):
+    """
+    Return the angle wrapped into ``[-pi, pi)``.
+
+    :param angle: angle (rad)
+    :returns: the same direction, in ``[-pi, pi)``
+    """
+    return (angle + math.pi) % (2.0 * math.pi) - math.pi

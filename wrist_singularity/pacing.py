@@ -1,0 +1,58 @@
+"""
+Pacing of event-driven steps by message time stamps.
+
+The controller steps once per joint state and the command node once per tip
+pose, but never faster than their own rate parameter.  A :class:`Pacer`
+decides, from the stamps of the incoming messages (so simulated time and bag
+replay behave as live runs do), which events to act on.  Times in seconds.
+"""
+
+
+class Pacer:
+    """
+    Act on events at most ``rate`` times per second, on average exactly so.
+
+    An event up to a quarter period early still counts as on time, so a
+    source at the same nominal rate with jitter is never thinned out; a
+    source twice as fast or faster is.  Time going backwards (a restarted
+    clock or a replayed bag) starts the pacing again.
+
+    :param rate: the highest rate of steps (Hz), positive
+    """
+
+    EARLY_FRACTION = 0.25
+    """Share of a period an event may come early and still be taken."""
+
+    def __init__(self, rate):
+        self.period = 1.0 / rate
+        self._next_due = None
+        self._last_time = None
+
+    def set_rate(self, rate):
+        """
+        Change the rate from the next step on.
+
+        :param rate: the highest rate of steps (Hz), positive
+        """
+        self.period = 1.0 / rate
+        self._next_due = None
+
+    def due(self, time):
+        """
+        Say whether the event at ``time`` should be acted on, and book it.
+
+        :param time: the event's time stamp (s)
+        :returns: True to act on it
+        """
+        restarted = self._last_time is not None and time < self._last_time
+        self._last_time = time
+        if self._next_due is None or restarted:
+            self._next_due = time + self.period
+            return True
+        if time < self._next_due - self.EARLY_FRACTION * self.period:
+            return False
+        if time - self._next_due > self.period:
+            self._next_due = time + self.period
+        else:
+            self._next_due += self.period
+        return True

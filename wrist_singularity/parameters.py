@@ -1,0 +1,160 @@
+"""
+Declared, described and validated ROS parameters for the nodes.
+
+Each node lists its parameters as :class:`Spec` entries.  :func:`declare`
+declares them with a ``ParameterDescriptor`` (description, range, constraint
+text) and installs one on-set callback that checks every new value; a bad
+value is refused with ``SetParametersResult(successful=False, reason=...)``,
+which ``ros2 param set`` prints, and the old value stays.  Nodes apply a
+change in a post-set callback, so state only changes after success.
+
+A bad value given at start (``-p`` or ``--params-file``) is reported as a
+:class:`ParameterError`: the node refuses to start, with the reason, instead
+of driving actuators with a value nobody meant.
+
+Units: SI (rad, rad/s, s, Hz), REP 103.
+"""
+
+from dataclasses import dataclass
+import math
+from typing import Callable, Optional
+
+from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor, SetParametersResult
+from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException
+
+
+class ParameterError(RuntimeError):
+    """A parameter given at start was refused; the text says which and why."""
+
+
+@dataclass(frozen=True)
+class Spec:
+    """
+    One parameter: name, default, description and check.
+
+    :param name: parameter name
+    :param default: default value; its type is the parameter's type
+    :param description: one line for ``ros2 param describe``, units included
+    :param check: returns the reason a value is bad, or None when it is good
+    :param lower: lower end of a double parameter's range
+    :param upper: upper end of a double parameter's range
+    :param constraints: text for the descriptor's ``additional_constraints``
+    """
+
+    name: str
+    default: object
+    description: str
+    check: Optional[Callable[[object], Optional[str]]] = None
+    lower: Optional[float] = None
+    upper: Optional[float] = None
+    constraints: str = ''
+
+    def descriptor(self):
+        """
+        Return the ``ParameterDescriptor`` of this parameter.
+
+        :returns: descriptor with description, constraints and range
+        """
+        descriptor = ParameterDescriptor(description=self.description,
+                                         additional_constraints=self.constraints)
+        if self.lower is not None:
+            descriptor.floating_point_range = [
+                FloatingPointRange(from_value=self.lower, to_value=self.upper, step=0.0)]
+        return descriptor
+
+    def problem(self, value):
+        """
+        Return the reason ``value`` is bad for this parameter, or None.
+
+        :param value: a proposed value
+        :returns: a sentence, or None when the value is good
+        """
+        if isinstance(value, float) and not math.isfinite(value):
+            return f'{self.name} must be finite, got {value}'
+        if self.lower is not None and not self.lower <= value <= self.upper:
+            return f'{self.name} must lie in [{self.lower}, {self.upper}], got {value}'
+        if self.check is not None:
+            reason = self.check(value)
+            if reason:
+                return f'{self.name} {reason}, got {list(value) if _is_array(value) else value}'
+        return None
+
+
+def _is_array(value):
+    return not isinstance(value, (str, bytes)) and hasattr(value, '__len__')
+
+
+def positive(value):
+    """
+    Check that a number is positive.
+
+    :param value: number
+    :returns: the reason, or None
+    """
+    return None if value > 0.0 else 'must be positive'
+
+
+def one_of(choices):
+    """
+    Return a check that a string is one of ``choices``.
+
+    :param choices: the allowed strings
+    :returns: check function
+    """
+    def check(value):
+        return None if value in choices else 'must be one of: ' + ', '.join(choices)
+    return check
+
+
+def finite_array(length=None, multiple_of=None, minimum=1):
+    """
+    Return a check for an array of finite doubles of a given length.
+
+    :param length: exact length, or None
+    :param multiple_of: length must be a multiple of this, or None
+    :param minimum: smallest length
+    :returns: check function
+    """
+    def check(value):
+        if length is not None and len(value) != length:
+            return f'needs exactly {length} numbers'
+        if multiple_of is not None and (len(value) % multiple_of or len(value) < minimum):
+            return f'needs a multiple of {multiple_of} numbers, at least {minimum}'
+        if not all(math.isfinite(x) for x in value):
+            return 'needs finite numbers'
+        return None
+    return check
+
+
+def declare(node, specs):
+    """
+    Declare parameters on a node and validate every later change.
+
+    :param node: the ``rclpy.node.Node``
+    :param specs: iterable of :class:`Spec`
+    :returns: dict of the declared values, by name
+    :raises ParameterError: when a value given at start is refused
+    """
+    by_name = {spec.name: spec for spec in specs}
+
+    def on_set(parameters):
+        for parameter in parameters:
+            spec = by_name.get(parameter.name)
+            reason = spec.problem(parameter.value) if spec else None
+            if reason:
+                return SetParametersResult(successful=False, reason=reason)
+        return SetParametersResult(successful=True)
+
+    node.add_on_set_parameters_callback(on_set)
+    values = {}
+    for spec in by_name.values():
+        try:
+            values[spec.name] = node.declare_parameter(
+                spec.name, spec.default, spec.descriptor()).value
+        except InvalidParameterTypeException as error:
+            raise ParameterError(f"{node.get_name()}: parameter '{spec.name}' has the wrong "
+                                 f'type: {error}') from None
+        except InvalidParameterValueException as error:
+            raise ParameterError(f"{node.get_name()}: parameter '{spec.name}' refused: "
+                                 f'{error}') from None
+    return values

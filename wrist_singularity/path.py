@@ -1,0 +1,173 @@
+"""
+The test path: hand rates that carry the probe tip along great circles.
+
+Conventions: waypoints and tip positions are in the forearm frame {F}; only
+their directions matter, because the tip stays on the sphere of radius
+``probe_length`` about the wrist centre.  Between two waypoints the tip moves
+on the great circle through them, so the hand turns about the circle's normal
+``n = tip x waypoint``; that rotation, at the commanded angular speed, is
+expressed in the hand frame {H} as ``(p, q, r)`` (rad/s).  For the paper's
+path ``(0, 6, 0) -> (0, 0, -6) -> (6, 0, 0)`` from ``psi = 90 deg`` this gives
+``q = 30 deg/s`` and then ``r = -30 deg/s``.
+
+The follower works from the measured tip, so a hand that was slowed (time
+scaling) arrives late instead of leaving the path.  The command it returns
+is applied one control step after the tip it was computed from (the loop's
+structure, see the nodes), so it predicts the tip one step ahead with its own
+previous command, and shortens the last step so that the tip lands on the
+waypoint instead of overshooting it.
+
+Singular case of the path itself: a waypoint opposite the tip has no unique
+great circle; the hand's z axis is then used as the turning axis.
+"""
+
+from dataclasses import dataclass
+import math
+
+import numpy as np
+
+from wrist_singularity import euler_parameters as ep
+
+DEFAULT_WAYPOINTS = ((0.0, 6.0, 0.0), (0.0, 0.0, -6.0), (6.0, 0.0, 0.0))
+"""The paper's tip path in {F}."""
+
+DEFAULT_HAND_RATE = math.radians(30.0)
+"""The paper's commanded hand rate, 30 deg/s."""
+
+DEFAULT_TOLERANCE = 1e-3
+"""Angle (rad) at which a waypoint counts as reached."""
+
+
+def unit(v):
+    """
+    Return ``v`` scaled to unit length.
+
+    :param v: non-zero vector
+    :returns: unit vector
+    :raises ValueError: for a zero or non-finite vector
+    """
+    v = np.asarray(v, dtype=float)
+    norm = float(np.linalg.norm(v))
+    if not math.isfinite(norm) or norm == 0.0:
+        raise ValueError(f'a direction cannot be taken of {v.tolist()}')
+    return v / norm
+
+
+def arc_angle(a, b):
+    """
+    Return the angle between two directions.
+
+    :param a: vector
+    :param b: vector
+    :returns: angle in ``[0, pi]`` (rad)
+    """
+    a, b = unit(a), unit(b)
+    return math.atan2(float(np.linalg.norm(np.cross(a, b))), float(a @ b))
+
+
+def distance_to_arc(point, start, end):
+    """
+    Return the angular distance of a direction from the great-circle arc.
+
+    :param point: direction to measure
+    :param start: arc start direction
+    :param end: arc end direction
+    :returns: angle (rad) from ``point`` to the nearest point of the arc
+    """
+    point, start, end = unit(point), unit(start), unit(end)
+    normal = np.cross(start, end)
+    if np.linalg.norm(normal) < 1e-12:
+        return min(arc_angle(point, start), arc_angle(point, end))
+    normal = normal / np.linalg.norm(normal)
+    in_plane = point - (point @ normal) * normal
+    if np.linalg.norm(in_plane) > 1e-12:
+        span = arc_angle(start, end)
+        if arc_angle(start, in_plane) <= span and arc_angle(in_plane, end) <= span:
+            return abs(math.asin(max(-1.0, min(1.0, float(point @ normal)))))
+    return min(arc_angle(point, start), arc_angle(point, end))
+
+
+def rotate(vector, rotation_vector):
+    """
+    Rotate a vector by a rotation vector (axis times angle).
+
+    :param vector: vector to rotate
+    :param rotation_vector: axis scaled by angle (rad), in the same frame
+    :returns: rotated vector
+    """
+    angle = float(np.linalg.norm(rotation_vector))
+    if angle == 0.0:
+        return np.asarray(vector, dtype=float)
+    return ep.to_matrix(ep.from_axis_angle(rotation_vector, angle)) @ vector
+
+
+@dataclass
+class PathCommand:
+    """
+    What the follower commands for one step.
+
+    :param hand_rates: ``(p, q, r)`` in {H} (rad/s)
+    :param target: index of the waypoint being approached
+    :param done: the last waypoint has been reached
+    """
+
+    hand_rates: np.ndarray
+    target: int
+    done: bool
+
+
+class PathFollower:
+    """
+    Follow waypoints on the tip sphere at a constant hand angular speed.
+
+    :param waypoints: sequence of tip positions in {F}
+    :param hand_rate: angular speed of the hand along the path (rad/s)
+    :param tolerance: angle (rad) at which a waypoint counts as reached
+    """
+
+    def __init__(self, waypoints=DEFAULT_WAYPOINTS, hand_rate=DEFAULT_HAND_RATE,
+                 tolerance=DEFAULT_TOLERANCE):
+        self.directions = [unit(w) for w in waypoints]
+        if not self.directions:
+            raise ValueError('a path needs at least one waypoint')
+        self.hand_rate = float(hand_rate)
+        self.tolerance = float(tolerance)
+        self.target = 0
+        self.done = False
+        self._last_rotation_rate = np.zeros(3)
+
+    def restart(self):
+        """Run the path again from the first waypoint, from wherever the tip is."""
+        self.target = 0
+        self.done = False
+        self._last_rotation_rate = np.zeros(3)
+
+    def command(self, tip, rotation, dt):
+        """
+        Return the hand rates for the next step.
+
+        :param tip: measured tip position in {F}
+        :param rotation: measured hand orientation, 3x3, hand to forearm
+        :param dt: step period (s)
+        :returns: a :class:`PathCommand`
+        """
+        measured = unit(tip)
+        predicted = rotate(measured, self._last_rotation_rate * dt)
+        rotation_rate = np.zeros(3)
+        while not self.done:
+            goal = self.directions[self.target]
+            remaining = arc_angle(predicted, goal)
+            if remaining > self.tolerance:
+                axis = np.cross(predicted, goal)
+                if np.linalg.norm(axis) < 1e-9:
+                    axis = rotation[:, 2]
+                speed = min(self.hand_rate, remaining / dt)
+                rotation_rate = speed * unit(axis)
+                break
+            if self.target + 1 < len(self.directions):
+                self.target += 1
+            else:
+                self.done = arc_angle(measured, goal) <= self.tolerance
+                break
+        self._last_rotation_rate = rotation_rate
+        return PathCommand(np.asarray(rotation).T @ rotation_rate, self.target, self.done)

@@ -1,0 +1,186 @@
+"""
+Policies that turn commanded hand rates into joint rates.
+
+Conventions as in :mod:`wrist_singularity.kinematics`: joint vectors are
+``(psi, theta, phi, alpha)`` in rad and rad/s, hand rates ``(p, q, r)`` in
+the hand frame in rad/s.  The 3-axis policies hold ``alpha`` where it is
+(``alpha_dot = 0``) and use it as a fixed offset of the hand.
+
+Every policy is one class with a ``name`` and a :meth:`Policy.step`; the
+registry :data:`POLICIES` maps the ``policy`` parameter's values to them, so
+a new policy is one new class added there.  A step never returns a
+non-finite number for finite inputs; at ``theta = +-90 deg`` the raw policy
+returns rates bounded only by :data:`~wrist_singularity.kinematics.MIN_COS_THETA`.
+"""
+
+from dataclasses import dataclass
+import math
+
+import numpy as np
+
+from wrist_singularity.kinematics import joint_rates
+
+DEFAULT_MAX_JOINT_RATE = math.radians(60.0)
+"""The paper's actuator limit, 60 deg/s."""
+
+DEFAULT_REDUNDANCY_RATE = math.pi / 8.0
+"""Theta of eq. 7; see :class:`RedundantPolicy` for why this value."""
+
+
+@dataclass(frozen=True)
+class PolicySettings:
+    """
+    Tunables shared by the policies; each policy reads the ones it needs.
+
+    :param max_joint_rate: actuator limit on every joint rate (rad/s)
+    :param redundancy_rate: Theta of eq. 7, the fourth joint's rate (rad/s)
+    """
+
+    max_joint_rate: float = DEFAULT_MAX_JOINT_RATE
+    redundancy_rate: float = DEFAULT_REDUNDANCY_RATE
+
+
+@dataclass(frozen=True)
+class PolicyStep:
+    """
+    One control step's result.
+
+    :param joint_rates: ``(psi_dot, theta_dot, phi_dot, alpha_dot)`` (rad/s)
+    :param scale: factor the hand rates were multiplied by (1 = as commanded)
+    """
+
+    joint_rates: np.ndarray
+    scale: float = 1.0
+
+
+def scale_to_limit(rates, max_rate):
+    """
+    Divide all rates by the same ratio so that none exceeds ``max_rate``.
+
+    This is the paper's time scaling: the direction of the joint-rate vector,
+    and with it the hand's path, is kept; only its speed drops.
+
+    :param rates: joint rates (rad/s)
+    :param max_rate: the largest allowed magnitude (rad/s), positive
+    :returns: ``(scaled_rates, scale)`` with ``scale`` in ``(0, 1]``
+    """
+    peak = float(np.max(np.abs(rates)))
+    if peak <= max_rate:
+        return rates, 1.0
+    scale = max_rate / peak
+    return rates * scale, scale
+
+
+class Policy:
+    """
+    Interface of a policy: ``step`` maps joints and hand rates to joint rates.
+
+    :param settings: the tunables, a :class:`PolicySettings`
+    """
+
+    name = ''
+    """Value of the controller's ``policy`` parameter that selects it."""
+
+    def __init__(self, settings):
+        self.settings = settings
+
+    def step(self, joints, hand_rates, dt):
+        """
+        Return the joint rates for one control step.
+
+        :param joints: measured ``(psi, theta, phi, alpha)`` (rad)
+        :param hand_rates: commanded ``(p, q, r)`` (rad/s)
+        :param dt: control period (s)
+        :returns: a :class:`PolicyStep`
+        """
+        raise NotImplementedError
+
+    def reset(self):
+        """Forget any state kept between steps (none by default)."""
+
+
+class RawPolicy(Policy):
+    """3-axis wrist, inverse Jacobian (eq. 2): blows up near the singularity."""
+
+    name = 'raw'
+
+    def step(self, joints, hand_rates, dt):
+        """
+        Return eq. 2's joint rates, unlimited.
+
+        :param joints: measured ``(psi, theta, phi, alpha)`` (rad)
+        :param hand_rates: commanded ``(p, q, r)`` (rad/s)
+        :param dt: control period (s), unused
+        :returns: a :class:`PolicyStep` with ``scale = 1``
+        """
+        return PolicyStep(joint_rates(joints, hand_rates))
+
+
+class ScaledPolicy(Policy):
+    """3-axis wrist with time scaling: keeps the path, loses time."""
+
+    name = 'scaled'
+
+    def step(self, joints, hand_rates, dt):
+        """
+        Return eq. 2's joint rates divided down to the actuator limit.
+
+        :param joints: measured ``(psi, theta, phi, alpha)`` (rad)
+        :param hand_rates: commanded ``(p, q, r)`` (rad/s)
+        :param dt: control period (s), unused
+        :returns: a :class:`PolicyStep` whose ``scale`` is the slow-down
+        """
+        rates, scale = scale_to_limit(joint_rates(joints, hand_rates),
+                                      self.settings.max_joint_rate)
+        return PolicyStep(rates, scale)
+
+
+class RedundantPolicy(Policy):
+    """
+    4-axis wrist, eq. 7: ``alpha_dot = -Theta sgn(sin(phi))``.
+
+    The fourth joint turns at the constant rate Theta, its sign chosen so
+    that the roll ``phi`` it induces reverses ``theta_dot`` before
+    ``cos(theta) = 0``.  The paper does not print Theta.  The default,
+    ``pi/8 rad/s`` (22.5 deg/s), is the value that reproduces the paper's
+    result on its path: ``theta`` peaks near 45 deg with every joint rate
+    under 60 deg/s and no delay.  Time scaling stays on as a guard, so the
+    limit also holds on other paths; on the paper's path it never engages.
+    """
+
+    name = 'redundant'
+
+    def step(self, joints, hand_rates, dt):
+        """
+        Return eq. 6's joint rates with eq. 7's fourth-joint rate.
+
+        :param joints: measured ``(psi, theta, phi, alpha)`` (rad)
+        :param hand_rates: commanded ``(p, q, r)`` (rad/s)
+        :param dt: control period (s), unused
+        :returns: a :class:`PolicyStep`
+        """
+        sign = 1.0 if math.sin(joints[2]) >= 0.0 else -1.0
+        alpha_rate = -self.settings.redundancy_rate * sign
+        rates, scale = scale_to_limit(joint_rates(joints, hand_rates, alpha_rate),
+                                      self.settings.max_joint_rate)
+        return PolicyStep(rates, scale)
+
+
+POLICIES = {policy.name: policy for policy in (RawPolicy, ScaledPolicy, RedundantPolicy)}
+"""The ``policy`` parameter's values and their classes."""
+
+
+def make_policy(name, settings):
+    """
+    Return a new policy by name.
+
+    :param name: one of :data:`POLICIES`
+    :param settings: a :class:`PolicySettings`
+    :returns: a :class:`Policy`
+    :raises ValueError: for an unknown name, listing the known ones
+    """
+    try:
+        return POLICIES[name](settings)
+    except KeyError:
+        raise ValueError(f"unknown policy '{name}'; choose one of: "
+                         + ', '.join(POLICIES)) from None

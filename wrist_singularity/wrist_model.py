@@ -1,0 +1,109 @@
+"""
+Kinematic model of the wrist: integrates joint rates into joint angles.
+
+Conventions as in :mod:`wrist_singularity.kinematics`: joints
+``(psi, theta, phi, alpha)`` in rad, rates in rad/s, the tip on the hand's
+x axis.  Each joint is a rate-controlled actuator that saturates at
+``max_joint_rate``: a commanded rate beyond it is clipped, joint by joint,
+as a real drive would (this is how the raw policy fails to follow the path).
+Angles are wrapped into ``[-pi, pi)``.
+
+Integrators (one step of length ``dt``):
+
+* ``euler``: ``x += dt * u_k``.
+* ``adams_bashforth2``: ``x += dt/2 * (3 u_k - u_{k-1})``, the paper's eq. 8,
+  with an Euler first step.
+"""
+
+import math
+
+import numpy as np
+
+from wrist_singularity import euler_parameters as ep
+from wrist_singularity.kinematics import hand_rotation, tip_position, wrap_angle
+
+PAPER_START = (math.radians(90.0), 0.0, 0.0, 0.0)
+"""The paper's start: psi = 90 deg, theta = phi = alpha = 0, tip at (0, 6, 0)."""
+
+PAPER_PROBE_LENGTH = 6.0
+"""The paper's probe length."""
+
+INTEGRATORS = ('euler', 'adams_bashforth2')
+"""Names accepted by :class:`WristModel`'s ``integrator``."""
+
+
+class WristModel:
+    """
+    Four rate-controlled joints and the probe tip they carry.
+
+    :param initial_joints: ``(psi, theta, phi, alpha)`` at start and reset (rad)
+    :param probe_length: tip distance from the wrist centre
+    :param max_joint_rate: actuator saturation, every joint (rad/s)
+    :param integrator: one of :data:`INTEGRATORS`
+    """
+
+    def __init__(self, initial_joints=PAPER_START, probe_length=PAPER_PROBE_LENGTH,
+                 max_joint_rate=math.radians(60.0), integrator='euler'):
+        if integrator not in INTEGRATORS:
+            raise ValueError(f"unknown integrator '{integrator}'; choose one of: "
+                             + ', '.join(INTEGRATORS))
+        self.initial_joints = np.array(initial_joints, dtype=float)
+        self.probe_length = float(probe_length)
+        self.max_joint_rate = float(max_joint_rate)
+        self.integrator = integrator
+        self.reset()
+
+    def reset(self):
+        """Return to the initial joints, at rest."""
+        self.joints = self.initial_joints.copy()
+        self.rates = np.zeros(4)
+        self._previous_rates = None
+
+    def saturate(self, rates):
+        """
+        Return the rates each actuator can deliver, clipped joint by joint.
+
+        :param rates: commanded joint rates (rad/s)
+        :returns: rates within ``+-max_joint_rate``
+        """
+        return np.clip(rates, -self.max_joint_rate, self.max_joint_rate)
+
+    def step(self, commanded_rates, dt):
+        """
+        Advance the joints by one step under the commanded rates.
+
+        :param commanded_rates: ``(psi_dot, theta_dot, phi_dot, alpha_dot)`` (rad/s)
+        :param dt: step length (s)
+        """
+        rates = self.saturate(np.asarray(commanded_rates, dtype=float))
+        if self.integrator == 'adams_bashforth2' and self._previous_rates is not None:
+            increment = 0.5 * dt * (3.0 * rates - self._previous_rates)
+        else:
+            increment = dt * rates
+        self._previous_rates = rates
+        self.rates = rates
+        self.joints = np.array([wrap_angle(a) for a in self.joints + increment])
+
+    def tip(self):
+        """
+        Return the probe tip in the forearm frame.
+
+        :returns: numpy array of shape (3,)
+        """
+        return tip_position(self.joints, self.probe_length)
+
+    def rotation(self):
+        """
+        Return the hand orientation, hand to forearm.
+
+        :returns: 3x3 rotation matrix
+        """
+        return hand_rotation(self.joints)
+
+    def orientation(self):
+        """
+        Return the hand orientation as Euler parameters ``(eta, q1, q2, q3)``.
+
+        :returns: unit Euler parameters
+        """
+        return ep.from_matrix(self.rotation())
