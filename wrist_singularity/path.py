@@ -37,6 +37,9 @@ DEFAULT_HAND_RATE = math.radians(30.0)
 DEFAULT_TOLERANCE = 1e-3
 """Angle (rad) at which a waypoint counts as reached."""
 
+CROSS_TRACK_GAIN = 0.5
+"""Share of the tip's distance from the arc's plane taken off per step."""
+
 
 def unit(v):
     """
@@ -132,14 +135,13 @@ class PathFollower:
             raise ValueError('a path needs at least one waypoint')
         self.hand_rate = float(hand_rate)
         self.tolerance = float(tolerance)
-        self.target = 0
-        self.done = False
-        self._last_rotation_rate = np.zeros(3)
+        self.restart()
 
     def restart(self):
         """Run the path again from the first waypoint, from wherever the tip is."""
         self.target = 0
         self.done = False
+        self._segment_start = None
         self._last_rotation_rate = np.zeros(3)
 
     def command(self, tip, rotation, dt):
@@ -152,18 +154,18 @@ class PathFollower:
         :returns: a :class:`PathCommand`
         """
         measured = unit(tip)
+        if self._segment_start is None:
+            self._segment_start = measured
         predicted = rotate(measured, self._last_rotation_rate * dt)
         rotation_rate = np.zeros(3)
         while not self.done:
             goal = self.directions[self.target]
             remaining = arc_angle(predicted, goal)
             if remaining > self.tolerance:
-                axis = np.cross(predicted, goal)
-                if np.linalg.norm(axis) < 1e-9:
-                    axis = rotation[:, 2]
                 speed = min(self.hand_rate, remaining / dt)
-                rotation_rate = speed * unit(axis)
+                rotation_rate = self._rotation_towards(predicted, goal, speed, rotation, dt)
                 break
+            self._segment_start = goal
             if self.target + 1 < len(self.directions):
                 self.target += 1
             else:
@@ -171,3 +173,25 @@ class PathFollower:
                 break
         self._last_rotation_rate = rotation_rate
         return PathCommand(np.asarray(rotation).T @ rotation_rate, self.target, self.done)
+
+    def _rotation_towards(self, tip, goal, speed, rotation, dt):
+        """
+        Return the angular velocity in {F} that moves the tip along the arc.
+
+        On the arc from the segment's start to ``goal`` this is a turn about
+        the arc's normal; off it, the tip is also steered back to the arc's
+        plane, taking off half the cross-track error per step.
+        """
+        normal = np.cross(self._segment_start, goal)
+        if np.linalg.norm(normal) < 1e-9:
+            normal = np.cross(tip, goal)
+            if np.linalg.norm(normal) < 1e-9:
+                return speed * unit(rotation[:, 2])
+        normal = unit(normal)
+        along = np.cross(normal, tip)
+        if np.linalg.norm(along) < 1e-9:
+            return speed * unit(np.cross(tip, goal))
+        off_plane = float(tip @ normal)
+        back = -CROSS_TRACK_GAIN / dt * off_plane * (normal - off_plane * tip)
+        velocity = speed * unit(along) + back
+        return np.cross(tip, velocity)

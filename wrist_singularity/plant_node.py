@@ -45,7 +45,7 @@ PARAMETERS = (
          'Actuator saturation: the fastest each joint turns (rad/s).',
          check=positive, lower=0.0, upper=1000.0),
     Spec('integrator', 'euler',
-         'euler, or adams_bashforth2 (the paper\'s eq. 8 predictor).',
+         "euler, or adams_bashforth2 (the paper's eq. 8 predictor).",
          check=one_of(INTEGRATORS), constraints='one of: ' + ', '.join(INTEGRATORS)),
     Spec('frame_id', 'forearm', 'Frame of tip_pose: the fixed forearm frame {F}.',
          check=lambda value: None if value else 'must not be empty'),

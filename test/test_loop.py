@@ -1,0 +1,79 @@
+"""
+The whole loop, three nodes in one executor, on the paper's path.
+
+Asserts the paper's results (NOTES.md, "Results the paper reports") on the
+ROS run, and that it agrees with the ROS-free simulation of the same core.
+"""
+
+import math
+
+import numpy as np
+from rclpy.parameter import Parameter
+
+from wrist_singularity.analysis import summarize
+from wrist_singularity.in_process import InProcessLoop
+from wrist_singularity.path import DEFAULT_WAYPOINTS
+from wrist_singularity.recorder import trajectory_from_recording
+from wrist_singularity.simulation import PAPER_PERIOD, simulate
+
+LIMIT = math.radians(60)
+HAND_RATE = math.radians(30)
+
+
+def run_paper_path(context, policy):
+    """
+    Run the default path under a policy and return its trajectory.
+
+    :param context: rclpy context
+    :param policy: policy name
+    :returns: ``(trajectory, summary)``
+    """
+    loop = InProcessLoop(context, {'controller': [Parameter('policy', value=policy)]})
+    try:
+        assert loop.run_path(timeout=20.0), 'the path did not complete'
+        trajectory = trajectory_from_recording(policy, loop.recorder.messages)
+    finally:
+        loop.close()
+    return trajectory, summarize(trajectory, DEFAULT_WAYPOINTS, HAND_RATE, 6.0, LIMIT)
+
+
+def simulated(policy):
+    """
+    Return the ROS-free summary of the same run.
+
+    :param policy: policy name
+    :returns: a Summary
+    """
+    return summarize(simulate(policy), DEFAULT_WAYPOINTS, HAND_RATE, 6.0, LIMIT)
+
+
+def test_raw_blows_up_near_three_seconds_and_stays_finite(context):
+    trajectory, summary = run_paper_path(context, 'raw')
+    assert np.all(np.isfinite(trajectory.joint_rate_cmd))
+    assert np.all(np.isfinite(trajectory.joints))
+    rates = np.max(np.abs(trajectory.joint_rate_cmd), axis=1)
+    start = trajectory.time[np.argmax(np.any(trajectory.hand_rate_cmd != 0, axis=1))]
+    first_over = trajectory.time[np.argmax(rates > LIMIT)] - start
+    assert 2.8 <= first_over <= 3.3
+    assert summary.peak_joint_rate_deg > 100 * 60
+    assert summary.limit_exceeded
+
+
+def test_scaled_keeps_the_limit_and_arrives_about_1_4_s_late(context):
+    trajectory, summary = run_paper_path(context, 'scaled')
+    assert not summary.limit_exceeded
+    assert summary.final_tip_error < 0.02
+    assert 1.3 <= summary.delay <= 1.8
+    assert summary.max_path_error < 0.05
+    assert abs(summary.delay - simulated('scaled').delay) <= 2 * PAPER_PERIOD + 0.01
+
+
+def test_redundant_stays_away_and_arrives_on_time(context):
+    trajectory, summary = run_paper_path(context, 'redundant')
+    assert not summary.limit_exceeded
+    assert summary.max_abs_theta_deg < 50
+    assert summary.min_cos_theta > 0.6
+    assert summary.final_tip_error < 0.02
+    assert abs(summary.delay) <= 2 * PAPER_PERIOD + 0.01
+    reference = simulated('redundant')
+    assert abs(summary.max_abs_theta_deg - reference.max_abs_theta_deg) < 1.0

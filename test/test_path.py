@@ -1,0 +1,120 @@
+"""The path follower and the ROS-free loop on the paper's path."""
+
+import math
+
+import numpy as np
+import pytest
+
+from wrist_singularity.analysis import nominal_duration, path_error, summarize
+from wrist_singularity.kinematics import hand_rotation, rot_z, tip_position
+from wrist_singularity.path import (arc_angle, DEFAULT_WAYPOINTS, distance_to_arc,
+                                    PathFollower, rotate)
+from wrist_singularity.simulation import PAPER_PERIOD, simulate
+
+DEG = math.radians(1)
+LIMIT = math.radians(60)
+
+
+def test_paper_command_q_then_r():
+    follower = PathFollower()
+    start = (math.pi / 2, 0.0, 0.0, 0.0)
+    command = follower.command(tip_position(start, 6), hand_rotation(start), PAPER_PERIOD)
+    np.testing.assert_allclose(command.hand_rates, [0, 30 * DEG, 0], atol=1e-12)
+    follower.target = 1
+    follower._segment_start = np.array([0.0, 0.0, -1.0])
+    corner = (math.pi / 2, math.pi / 2, 0.0, 0.0)
+    follower._last_rotation_rate = np.zeros(3)
+    command = follower.command(tip_position(corner, 6), hand_rotation(corner), PAPER_PERIOD)
+    np.testing.assert_allclose(command.hand_rates, [0, 0, -30 * DEG], atol=1e-9)
+
+
+def test_ideal_hand_lands_on_each_waypoint_without_overshoot():
+    follower = PathFollower()
+    rotation = rot_z(math.pi / 2)
+    tip = np.array([0.0, 6.0, 0.0])
+    applied = np.zeros(3)
+    steps = 0
+    while not follower.done and steps < 400:
+        command = follower.command(tip, rotation, PAPER_PERIOD)
+        tip = rotate(tip, applied * PAPER_PERIOD)
+        assert path_error(tip, DEFAULT_WAYPOINTS) < 1e-9
+        applied = rotation @ command.hand_rates
+        steps += 1
+    assert follower.done
+    assert arc_angle(tip, DEFAULT_WAYPOINTS[-1]) < 1e-9
+    assert steps * PAPER_PERIOD == pytest.approx(6.0 + 2 * PAPER_PERIOD, abs=1e-9)
+
+
+def test_off_path_tip_is_steered_back():
+    follower = PathFollower()
+    rotation = rot_z(math.pi / 2)
+    tip = 6 * np.array([0.05, 1.0, 0.0]) / np.linalg.norm([0.05, 1.0, 0.0])
+    errors = []
+    for _ in range(10):
+        errors.append(path_error(tip, DEFAULT_WAYPOINTS))
+        command = follower.command(tip, rotation, PAPER_PERIOD)
+        tip = rotate(tip, rotation @ command.hand_rates * PAPER_PERIOD)
+        follower._last_rotation_rate = np.zeros(3)
+    assert errors[-1] < 0.01 * errors[0]
+
+
+def test_opposite_waypoint_still_moves():
+    follower = PathFollower(waypoints=((0, -6, 0),))
+    rotation = rot_z(math.pi / 2)
+    command = follower.command(np.array([0.0, 6.0, 0.0]), rotation, PAPER_PERIOD)
+    assert np.linalg.norm(command.hand_rates) == pytest.approx(30 * DEG)
+
+
+def test_restart_runs_again():
+    follower = PathFollower(waypoints=((0, 6, 0),))
+    follower.command(np.array([0.0, 6.0, 0.0]), np.eye(3), PAPER_PERIOD)
+    assert follower.done
+    follower.restart()
+    assert not follower.done and follower.target == 0
+
+
+def test_distance_to_arc():
+    assert distance_to_arc((0, 1, -0.1), (0, 1, 0), (0, 0, -1)) == pytest.approx(0, abs=1e-12)
+    assert distance_to_arc((0, 1, 0.1), (0, 1, 0), (0, 0, -1)) == pytest.approx(math.atan(0.1))
+    assert distance_to_arc((1, 1, 0), (0, 1, 0), (0, 0, -1)) == pytest.approx(math.pi / 4)
+    assert distance_to_arc((0, 0, 1), (0, 1, 0), (0, 0, -1)) == pytest.approx(math.pi / 2)
+
+
+def test_nominal_duration_of_the_paper_path():
+    assert nominal_duration(DEFAULT_WAYPOINTS, 30 * DEG) == pytest.approx(6.0)
+
+
+def summary(policy, **kwargs):
+    """
+    Return the summary of a ROS-free run on the paper's path.
+
+    :param policy: policy name
+    :param kwargs: passed to :func:`simulate`
+    :returns: a Summary
+    """
+    return summarize(simulate(policy, **kwargs), DEFAULT_WAYPOINTS, 30 * DEG, 6.0, LIMIT)
+
+
+def test_simulated_raw_blows_up_at_three_seconds():
+    trajectory = simulate('raw')
+    rates = np.max(np.abs(trajectory.joint_rate_cmd), axis=1)
+    first_over = trajectory.time[np.argmax(rates > LIMIT)]
+    assert 2.9 <= first_over <= 3.2
+    assert np.max(rates) > 1000 * LIMIT
+    assert np.all(np.isfinite(trajectory.joint_rate_cmd))
+
+
+def test_simulated_scaled_is_about_1_4_s_late_and_keeps_the_path():
+    result = summary('scaled')
+    assert not result.limit_exceeded
+    assert 1.3 <= result.delay <= 1.7
+    assert result.max_path_error < 0.01
+    assert result.final_tip_error < 0.02
+
+
+def test_simulated_redundant_stays_away_and_is_on_time():
+    result = summary('redundant')
+    assert not result.limit_exceeded
+    assert 40 <= result.max_abs_theta_deg <= 50
+    assert abs(result.delay) <= PAPER_PERIOD + 1e-9
+    assert result.max_path_error < 0.02

@@ -1,0 +1,133 @@
+"""
+The three nodes and a recorder in one process and one executor.
+
+Used by the tests and the comparison run.  It drives the nodes only through
+their ROS interfaces: the ``policy`` parameter through the controller's
+parameter services, ``~/reset`` and ``~/start`` through their services, so
+what it shows is what ``ros2 param set`` and ``ros2 service call`` do.
+Times are wall-clock seconds for the timeouts.
+"""
+
+import time
+
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from rclpy.parameter_client import AsyncParameterClient
+from std_srvs.srv import Trigger
+
+from wrist_singularity.command_node import CommandNode
+from wrist_singularity.controller_node import ControllerNode
+from wrist_singularity.plant_node import PlantNode
+from wrist_singularity.recorder import RecorderNode
+
+
+class LoopError(RuntimeError):
+    """A step of the in-process loop did not complete; the text says which."""
+
+
+class InProcessLoop:
+    """
+    Plant, controller, command and recorder nodes spun by one executor.
+
+    :param context: an initialised ``rclpy.context.Context``
+    :param overrides: node name (``plant``, ``controller``, ``command``) to
+        a list of ``rclpy.parameter.Parameter``
+    :param autostart: whether the command node starts the path by itself
+    """
+
+    def __init__(self, context, overrides=None, autostart=True):
+        overrides = dict(overrides or {})
+        command_overrides = list(overrides.get('command', []))
+        command_overrides.append(Parameter('autostart', value=autostart))
+        self.executor = SingleThreadedExecutor(context=context)
+        self.plant = PlantNode(context=context, parameter_overrides=overrides.get('plant', []))
+        self.controller = ControllerNode(context=context,
+                                         parameter_overrides=overrides.get('controller', []))
+        self.command = CommandNode(context=context, parameter_overrides=command_overrides)
+        self.recorder = RecorderNode(context=context)
+        self.client = Node('loop_client', context=context)
+        self.nodes = [self.plant, self.controller, self.command, self.recorder, self.client]
+        for node in self.nodes:
+            self.executor.add_node(node)
+        self._parameters = AsyncParameterClient(self.client, 'controller')
+        self._reset = self.client.create_client(Trigger, 'plant/reset')
+        self._start = self.client.create_client(Trigger, 'command/start')
+
+    def spin_until(self, condition, timeout):
+        """
+        Spin until ``condition()`` holds or ``timeout`` wall seconds pass.
+
+        :param condition: callable returning a bool
+        :param timeout: seconds
+        :returns: the last value of ``condition()``
+        """
+        deadline = time.monotonic() + timeout
+        while not condition() and time.monotonic() < deadline:
+            self.executor.spin_once(timeout_sec=0.01)
+        return condition()
+
+    def _wait(self, future, what, timeout=5.0):
+        if not self.spin_until(future.done, timeout):
+            raise LoopError(f'{what} did not answer within {timeout} s')
+        return future.result()
+
+    def set_controller_parameters(self, **values):
+        """
+        Set controller parameters through its parameter service.
+
+        :param values: parameter name to value
+        :returns: list of ``SetParametersResult``, one per parameter
+        """
+        if not self._parameters.wait_for_services(timeout_sec=5.0):
+            raise LoopError('the controller parameter services are not up')
+        parameters = [Parameter(name, value=value) for name, value in values.items()]
+        return self._wait(self._parameters.set_parameters(parameters),
+                          'set_parameters').results
+
+    def call(self, client, what):
+        """
+        Call a Trigger service and return its response.
+
+        :param client: a Trigger client
+        :param what: the service, for error messages
+        :returns: the ``Trigger.Response``
+        """
+        if not client.wait_for_service(timeout_sec=5.0):
+            raise LoopError(f'service {what} is not up')
+        return self._wait(client.call_async(Trigger.Request()), what)
+
+    def reset_plant(self):
+        """
+        Put the wrist back at its initial joints (``plant/reset``).
+
+        :returns: the Trigger response
+        """
+        return self.call(self._reset, 'plant/reset')
+
+    def start_path(self):
+        """
+        Run the path again from where the tip is (``command/start``).
+
+        :returns: the Trigger response
+        """
+        return self.call(self._start, 'command/start')
+
+    def run_path(self, timeout=30.0):
+        """
+        Spin until the command node has finished the path, then a little more.
+
+        :param timeout: wall seconds
+        :returns: True if the path was completed
+        """
+        started = self.spin_until(lambda: self.command.running, 5.0)
+        done = started and self.spin_until(lambda: not self.command.running, timeout)
+        end = time.monotonic() + 0.2
+        self.spin_until(lambda: time.monotonic() > end, 1.0)
+        return bool(done)
+
+    def close(self):
+        """Shut down the executor and destroy the nodes."""
+        self.executor.shutdown()
+        for node in self.nodes:
+            node.destroy_node()

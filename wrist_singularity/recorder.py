@@ -1,0 +1,134 @@
+"""
+A node that records the loop's topics as serialized messages.
+
+It keeps what a rosbag2 recorder keeps: topic, type, receive time (the
+node's clock, so simulated time when ``use_sim_time`` is set) and the CDR
+bytes as rclpy received them.  :func:`trajectory_from_recording` turns the
+recorded messages into the same :class:`~wrist_singularity.simulation.Trajectory`
+as the ROS-free simulation, so both are summarised by one code path.
+"""
+
+from dataclasses import dataclass
+from functools import partial
+
+from diagnostic_msgs.msg import DiagnosticArray
+from geometry_msgs.msg import PoseStamped, Twist
+import numpy as np
+from rclpy.node import Node
+from rclpy.serialization import deserialize_message
+from sensor_msgs.msg import JointState
+
+from wrist_singularity.conversions import (hand_rates_from_msg, joint_positions_from_msg,
+                                           joint_rates_from_msg, seconds, vector_from_msg)
+from wrist_singularity.simulation import Trajectory
+
+LOOP_TOPICS = {
+    'hand_rates': Twist,
+    'joint_rate_cmd': JointState,
+    'joint_states': JointState,
+    'tip_pose': PoseStamped,
+    '/diagnostics': DiagnosticArray,
+}
+"""The loop's topics and their message classes."""
+
+
+@dataclass(frozen=True)
+class RecordedMessage:
+    """
+    One received message.
+
+    :param topic: the topic name as subscribed
+    :param msg_type: the message class
+    :param time_ns: receive time on the recorder's clock (ns)
+    :param data: the serialized (CDR) bytes
+    """
+
+    topic: str
+    msg_type: type
+    time_ns: int
+    data: bytes
+
+    def message(self):
+        """
+        Return the deserialized message.
+
+        :returns: an instance of ``msg_type``
+        """
+        return deserialize_message(self.data, self.msg_type)
+
+
+class RecorderNode(Node):
+    """
+    Subscribe to topics and keep every message received, serialized.
+
+    :param topics: topic name to message class (default: the loop's)
+    :param kwargs: passed to ``rclpy.node.Node``
+    """
+
+    def __init__(self, topics=None, **kwargs):
+        kwargs.setdefault('node_name', 'recorder')
+        super().__init__(**kwargs)
+        self.topics = dict(LOOP_TOPICS if topics is None else topics)
+        self.messages = []
+        for topic, msg_type in self.topics.items():
+            self.create_subscription(msg_type, topic, partial(self._store, topic, msg_type),
+                                     100, raw=True)
+
+    def _store(self, topic, msg_type, data):
+        self.messages.append(RecordedMessage(topic, msg_type,
+                                             self.get_clock().now().nanoseconds, data))
+
+    def clear(self):
+        """Forget the messages recorded so far."""
+        self.messages = []
+
+    def of_topic(self, topic):
+        """
+        Return the deserialized messages of one topic, in arrival order.
+
+        :param topic: topic name as subscribed
+        :returns: list of ``(time_ns, message)``
+        """
+        return [(m.time_ns, m.message()) for m in self.messages if m.topic == topic]
+
+
+def trajectory_from_recording(policy, messages):
+    """
+    Rebuild a run's trajectory from its recorded messages.
+
+    One row per joint state, at the state's stamp; the row's command is the
+    ``joint_rate_cmd`` stamped with the same time (the controller copies the
+    stamp), its hand rates the last ``hand_rates`` received before that
+    command.  The policy's scale factor is not on any topic and is 1.
+
+    :param policy: the policy's name, for the record
+    :param messages: iterable of :class:`RecordedMessage`, in arrival order
+    :returns: a :class:`~wrist_singularity.simulation.Trajectory`
+    """
+    states, tips, commands, hand_rates = {}, {}, {}, {}
+    latest_hand_rates = np.zeros(3)
+    for record in messages:
+        msg = record.message()
+        if record.topic == 'hand_rates':
+            latest_hand_rates = hand_rates_from_msg(msg)
+        elif record.topic == 'joint_states':
+            states[seconds(msg.header.stamp)] = joint_positions_from_msg(msg)
+        elif record.topic == 'tip_pose':
+            tips[seconds(msg.header.stamp)] = vector_from_msg(msg.pose.position)
+        elif record.topic == 'joint_rate_cmd':
+            stamp = seconds(msg.header.stamp)
+            commands[stamp] = joint_rates_from_msg(msg)
+            hand_rates[stamp] = latest_hand_rates
+    times = sorted(t for t in states if t in tips)
+    if not times:
+        return Trajectory(policy)
+    origin = times[0]
+    return Trajectory(
+        policy,
+        time=np.array([t - origin for t in times]),
+        joints=np.array([states[t] for t in times]),
+        joint_rate_cmd=np.array([commands.get(t, np.zeros(4)) for t in times]),
+        hand_rate_cmd=np.array([hand_rates.get(t, np.zeros(3)) for t in times]),
+        scale=np.ones(len(times)),
+        tip=np.array([tips[t] for t in times]),
+    )
