@@ -42,8 +42,10 @@ def test_from_matrix_near_half_turn():
     assert ep.angle_between(ep.from_matrix(ep.to_matrix(e)), e) < 1e-6
 
 
-@pytest.mark.parametrize('pair', list(zip(random_unit_quaternions(20),
-                                               random_unit_quaternions(20))))
+QUATERNION_PAIRS = list(zip(random_unit_quaternions(20), random_unit_quaternions(20)))
+
+
+@pytest.mark.parametrize('pair', QUATERNION_PAIRS)
 def test_eq5_composition_is_the_matrix_product(pair):
     a, b = pair
     np.testing.assert_allclose(ep.to_matrix(ep.compose(a, b)),

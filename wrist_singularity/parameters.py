@@ -66,13 +66,12 @@ class Spec:
         """
         Return the reason ``value`` is bad for this parameter, or None.
 
+        Type and range (including inf and NaN) are checked by rclpy before,
+        from the descriptor; this adds the parameter's own check.
+
         :param value: a proposed value
         :returns: a sentence, or None when the value is good
         """
-        if isinstance(value, float) and not math.isfinite(value):
-            return f'{self.name} must be finite, got {value}'
-        if self.lower is not None and not self.lower <= value <= self.upper:
-            return f'{self.name} must lie in [{self.lower}, {self.upper}], got {value}'
         if self.check is not None:
             reason = self.check(value)
             if reason:

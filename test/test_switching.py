@@ -1,0 +1,71 @@
+"""Switching the policy mid-path through the parameter service."""
+
+import math
+
+import numpy as np
+from rclpy.parameter import Parameter
+
+from wrist_singularity.conversions import seconds
+from wrist_singularity.in_process import InProcessLoop
+
+LIMIT = math.radians(60)
+
+
+def command_rates_by_stamp(recorder):
+    """
+    Return the recorded rate commands as ``(stamp, peak |rate|)`` pairs.
+
+    :param recorder: the RecorderNode
+    :returns: list of tuples, in arrival order
+    """
+    return [(seconds(msg.header.stamp), float(np.max(np.abs(msg.velocity))))
+            for _, msg in recorder.of_topic('joint_rate_cmd')]
+
+
+def latest_state_stamp(recorder):
+    """
+    Return the stamp of the last joint state the recorder received.
+
+    :param recorder: the RecorderNode
+    :returns: seconds
+    """
+    return seconds(recorder.of_topic('joint_states')[-1][1].header.stamp)
+
+
+def test_switch_from_scaled_to_raw_in_the_singular_passage(context):
+    loop = InProcessLoop(context, {'controller': [Parameter('policy', value='scaled')]})
+    try:
+        assert loop.spin_until(lambda: loop.command.follower.target == 2
+                               and loop.plant.model.joints[1] > math.radians(89.9), 10.0)
+        loop.spin_until(lambda: False, 0.3)
+        result = loop.set_controller_parameters(policy='raw')[0]
+        assert result.successful
+        switched_at = latest_state_stamp(loop.recorder)
+        assert loop.run_path(timeout=20.0)
+        commands = command_rates_by_stamp(loop.recorder)
+        before = [peak for stamp, peak in commands if stamp < switched_at]
+        after = [peak for stamp, peak in commands if stamp > switched_at]
+        assert max(before) <= LIMIT + 1e-9
+        assert after[0] > 10 * LIMIT
+        assert all(math.isfinite(peak) for _, peak in commands)
+    finally:
+        loop.close()
+
+
+def test_switch_from_raw_to_redundant_limits_from_the_next_step(context):
+    loop = InProcessLoop(context, {'controller': [Parameter('policy', value='raw')]})
+    try:
+        assert loop.spin_until(lambda: loop.plant.model.joints[1] > math.radians(20), 10.0)
+        result = loop.set_controller_parameters(policy='redundant')[0]
+        assert result.successful
+        switched_at = latest_state_stamp(loop.recorder)
+        assert loop.run_path(timeout=20.0)
+        after = [(stamp, peak) for stamp, peak in command_rates_by_stamp(loop.recorder)
+                 if stamp > switched_at]
+        assert max(peak for _, peak in after) <= LIMIT + 1e-9
+        alpha_rates = [msg.velocity[3] for _, msg in loop.recorder.of_topic('joint_rate_cmd')
+                       if seconds(msg.header.stamp) > switched_at]
+        assert alpha_rates[0] != 0.0
+        assert abs(loop.plant.model.joints[1]) < math.radians(80)
+    finally:
+        loop.close()
