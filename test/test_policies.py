@@ -75,3 +75,8 @@ def test_scale_to_limit():
     rates, scale = scale_to_limit(np.array([2.0, -4.0, 1.0]), 2.0)
     np.testing.assert_allclose(rates, [1.0, -2.0, 0.5])
     assert scale == 0.5
+
+
+def test_redundant_rests_when_the_hand_rests():
+    step = RedundantPolicy(SETTINGS).step((0.2, 0.3, 0.1, 0.4), (0.0, 0.0, 0.0), 1 / 30)
+    np.testing.assert_array_equal(step.joint_rates, np.zeros(4))

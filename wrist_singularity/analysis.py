@@ -3,7 +3,7 @@ Figures of merit of one run, the same for a simulated and a recorded run.
 
 Conventions: times in s, angles in rad and rates in rad/s inside; the
 :class:`Summary` also carries degrees for human-facing tables.  A run starts
-at its first non-zero hand-rate command; it arrives when the tip first
+at the last sample before the tip first moves; it arrives when the tip first
 comes within ``tolerance`` (rad, seen from the wrist centre) of the last
 waypoint.  The nominal duration is the path's total arc divided by the hand
 rate (6 s on the paper's path).  The ideal path is the chain of great-circle
@@ -20,6 +20,9 @@ from wrist_singularity.path import arc_angle, distance_to_arc, unit
 
 ARRIVAL_TOLERANCE = 2e-3
 """Angle (rad) from the last waypoint that counts as arrived (0.012 on the paper's probe)."""
+
+START_ANGLE = 1e-9
+"""Angle (rad) the tip must move for the run to have started."""
 
 LIMIT_SLACK = 1e-9
 """Rates within this (rad/s) of the limit do not count as exceeding it."""
@@ -101,8 +104,9 @@ def summarize(trajectory, waypoints, hand_rate, probe_length, max_joint_rate,
     """
     waypoints = [np.asarray(w, dtype=float) for w in waypoints]
     rates = np.abs(trajectory.joint_rate_cmd)
-    moving = np.flatnonzero(np.any(trajectory.hand_rate_cmd != 0.0, axis=1))
-    start = trajectory.time[moving[0]] if moving.size else trajectory.time[0]
+    moved = [k for k, tip in enumerate(trajectory.tip)
+             if arc_angle(tip, trajectory.tip[0]) > START_ANGLE]
+    start = trajectory.time[moved[0] - 1] if moved else trajectory.time[0]
     arrived = [k for k, tip in enumerate(trajectory.tip)
                if trajectory.time[k] >= start and arc_angle(tip, waypoints[-1]) <= tolerance]
     arrival = float(trajectory.time[arrived[0]] - start) if arrived else None

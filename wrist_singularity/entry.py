@@ -29,6 +29,12 @@ def run(node_class, args=None):
         return 2
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
+    except RuntimeError:
+        # On SIGINT rclpy shuts the context down while the executor may be
+        # taking a message; that take then fails.  Only after shutdown has
+        # begun is this a clean exit; any other RuntimeError is a real fault.
+        if rclpy.ok():
+            raise
     finally:
         if node is not None:
             node.destroy_node()

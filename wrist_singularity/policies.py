@@ -146,6 +146,8 @@ class RedundantPolicy(Policy):
     result on its path: ``theta`` peaks near 45 deg with every joint rate
     under 60 deg/s and no delay.  Time scaling stays on as a guard, so the
     limit also holds on other paths; on the paper's path it never engages.
+    With no hand rate commanded the fourth joint rests too, so an idle wrist
+    does not drift (eq. 7 read literally would keep turning it).
     """
 
     name = 'redundant'
@@ -160,7 +162,8 @@ class RedundantPolicy(Policy):
         :returns: a :class:`PolicyStep`
         """
         sign = 1.0 if math.sin(joints[2]) >= 0.0 else -1.0
-        alpha_rate = -self.settings.redundancy_rate * sign
+        moving = any(rate != 0.0 for rate in hand_rates)
+        alpha_rate = -self.settings.redundancy_rate * sign if moving else 0.0
         rates, scale = scale_to_limit(joint_rates(joints, hand_rates, alpha_rate),
                                       self.settings.max_joint_rate)
         return PolicyStep(rates, scale)
