@@ -7,7 +7,9 @@ ROS run, and that it agrees with the ROS-free simulation of the same core.
 
 import math
 
+from diagnostic_msgs.msg import DiagnosticStatus
 import numpy as np
+import pytest
 from rclpy.parameter import Parameter
 
 from wrist_singularity.analysis import summarize
@@ -26,15 +28,28 @@ def run_paper_path(context, policy):
 
     :param context: rclpy context
     :param policy: policy name
-    :returns: ``(trajectory, summary)``
+    :returns: ``(trajectory, summary, diagnostic statuses)``
     """
     loop = InProcessLoop(context, {'controller': [Parameter('policy', value=policy)]})
     try:
         assert loop.run_path(timeout=20.0), 'the path did not complete'
         trajectory = trajectory_from_recording(policy, loop.recorder.messages)
+        statuses = [status for _, array in loop.recorder.of_topic('/diagnostics')
+                    for status in array.status]
     finally:
         loop.close()
-    return trajectory, summarize(trajectory, DEFAULT_WAYPOINTS, HAND_RATE, 6.0, LIMIT)
+    return (trajectory, summarize(trajectory, DEFAULT_WAYPOINTS, HAND_RATE, 6.0, LIMIT),
+            statuses)
+
+
+def diagnostic_values(status):
+    """
+    Return a diagnostic status's key-value pairs as a dict.
+
+    :param status: a DiagnosticStatus
+    :returns: dict of str to str
+    """
+    return {pair.key: pair.value for pair in status.values}
 
 
 def simulated(policy):
@@ -48,7 +63,7 @@ def simulated(policy):
 
 
 def test_raw_blows_up_near_three_seconds_and_stays_finite(context):
-    trajectory, summary = run_paper_path(context, 'raw')
+    trajectory, summary, statuses = run_paper_path(context, 'raw')
     assert np.all(np.isfinite(trajectory.joint_rate_cmd))
     assert np.all(np.isfinite(trajectory.joints))
     rates = np.max(np.abs(trajectory.joint_rate_cmd), axis=1)
@@ -57,19 +72,26 @@ def test_raw_blows_up_near_three_seconds_and_stays_finite(context):
     assert 2.8 <= first_over <= 3.3
     assert summary.peak_joint_rate_deg > 100 * 60
     assert summary.limit_exceeded
+    errors = [s for s in statuses if s.level == DiagnosticStatus.ERROR]
+    assert errors and 'beyond the limit' in errors[0].message
+    assert float(diagnostic_values(errors[0])['peak_joint_rate']) > 100 * LIMIT
 
 
 def test_scaled_keeps_the_limit_and_arrives_about_1_4_s_late(context):
-    trajectory, summary = run_paper_path(context, 'scaled')
+    trajectory, summary, statuses = run_paper_path(context, 'scaled')
     assert not summary.limit_exceeded
     assert summary.final_tip_error < 0.02
     assert 1.3 <= summary.delay <= 1.8
     assert summary.max_path_error < 0.05
     assert abs(summary.delay - simulated('scaled').delay) <= 2 * PAPER_PERIOD + 0.01
+    assert all(s.level != DiagnosticStatus.ERROR for s in statuses)
+    slowed = [diagnostic_values(s) for s in statuses if s.level == DiagnosticStatus.WARN]
+    assert slowed and min(float(v['scale_factor']) for v in slowed) < 0.1
+    assert all(v['policy'] == 'scaled' for v in slowed)
 
 
 def test_redundant_stays_away_and_arrives_on_time(context):
-    trajectory, summary = run_paper_path(context, 'redundant')
+    trajectory, summary, statuses = run_paper_path(context, 'redundant')
     assert not summary.limit_exceeded
     assert summary.max_abs_theta_deg < 50
     assert summary.min_cos_theta > 0.6
@@ -77,3 +99,27 @@ def test_redundant_stays_away_and_arrives_on_time(context):
     assert abs(summary.delay) <= 2 * PAPER_PERIOD + 0.01
     reference = simulated('redundant')
     assert abs(summary.max_abs_theta_deg - reference.max_abs_theta_deg) < 1.0
+    assert statuses and all(s.level == DiagnosticStatus.OK for s in statuses)
+    margins = [float(diagnostic_values(s)['singularity_margin']) for s in statuses]
+    assert min(margins) == pytest.approx(summary.min_cos_theta, abs=0.01)
+
+
+def test_reset_and_start_run_the_path_again(context):
+    loop = InProcessLoop(context, {'controller': [Parameter('policy', value='redundant')]})
+    try:
+        assert loop.run_path(timeout=20.0)
+        assert np.linalg.norm(loop.plant.model.tip() - [6, 0, 0]) < 0.02
+        response = loop.reset_plant()
+        assert response.success and 'psi=90.0 deg' in response.message
+        np.testing.assert_allclose(loop.plant.model.joints, [math.pi / 2, 0, 0, 0])
+        loop.spin_until(lambda: False, 0.3)
+        response = loop.start_path()
+        assert response.success and '3 waypoints' in response.message
+        loop.recorder.clear()
+        assert loop.run_path(timeout=20.0)
+        trajectory = trajectory_from_recording('redundant', loop.recorder.messages)
+        again = summarize(trajectory, DEFAULT_WAYPOINTS, HAND_RATE, 6.0, LIMIT)
+        assert abs(again.delay) <= 2 * PAPER_PERIOD + 0.01
+        assert again.final_tip_error < 0.02
+    finally:
+        loop.close()

@@ -51,6 +51,8 @@ def format_cell(value, template):
         return 'n/a'
     if isinstance(value, bool):
         return 'yes' if value else 'no'
+    if isinstance(value, float):
+        value = round(value, 9) + 0.0
     return template.format(value)
 
 
