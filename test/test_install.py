@@ -23,6 +23,7 @@ ROOT = Path(__file__).resolve().parents[1]
 PACKAGE_FILES = ('wrist_singularity', 'resource', 'config', 'package.xml', 'setup.py',
                  'setup.cfg')
 EXECUTABLES = ('command_node', 'controller_node', 'plant_node')
+TOOLS = ('compare', 'report', 'sweep', 'replay')
 
 
 @pytest.fixture(scope='module')
@@ -65,7 +66,7 @@ def installed_environment(prefix):
 
 
 def test_layout_for_ros2_run(install):
-    for executable in EXECUTABLES:
+    for executable in EXECUTABLES + TOOLS:
         path = install / 'lib' / 'wrist_singularity' / executable
         assert path.is_file() and os.access(path, os.X_OK), path
     assert (install / 'share' / 'ament_index' / 'resource_index' / 'packages'

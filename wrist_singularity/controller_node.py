@@ -123,7 +123,7 @@ class ControllerNode(Node):
         stale = (self._hand_rates_time is None or
                  (self.get_clock().now() - self._hand_rates_time).nanoseconds * 1e-9
                  > self._command_timeout)
-        if stale and not self._command_was_stale and self._hand_rates_time is not None:
+        if stale and not self._command_was_stale and np.any(self._hand_rates != 0.0):
             self.get_logger().warning(
                 f'no hand_rates for {self._command_timeout} s: commanding zero')
         elif not stale and self._command_was_stale and self._hand_rates_time is not None:

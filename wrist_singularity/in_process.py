@@ -50,7 +50,7 @@ class InProcessLoop:
         self.nodes = [self.plant, self.controller, self.command, self.recorder, self.client]
         for node in self.nodes:
             self.executor.add_node(node)
-        self._parameters = AsyncParameterClient(self.client, 'controller')
+        self._parameter_client = AsyncParameterClient(self.client, 'controller')
         self._reset = self.client.create_client(Trigger, 'plant/reset')
         self._start = self.client.create_client(Trigger, 'command/start')
 
@@ -79,10 +79,10 @@ class InProcessLoop:
         :param values: parameter name to value
         :returns: list of ``SetParametersResult``, one per parameter
         """
-        if not self._parameters.wait_for_services(timeout_sec=5.0):
+        if not self._parameter_client.wait_for_services(timeout_sec=5.0):
             raise LoopError('the controller parameter services are not up')
         parameters = [Parameter(name, value=value) for name, value in values.items()]
-        return self._wait(self._parameters.set_parameters(parameters),
+        return self._wait(self._parameter_client.set_parameters(parameters),
                           'set_parameters').results
 
     def call(self, client, what):

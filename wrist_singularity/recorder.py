@@ -20,16 +20,21 @@ from sensor_msgs.msg import JointState
 
 from wrist_singularity.conversions import (hand_rates_from_msg, joint_positions_from_msg,
                                            joint_rates_from_msg, seconds, vector_from_msg)
+from wrist_singularity.kinematics import hand_rates_from_joint_rates
 from wrist_singularity.simulation import Trajectory
 
 LOOP_TOPICS = {
-    'hand_rates': Twist,
-    'joint_rate_cmd': JointState,
     'joint_states': JointState,
     'tip_pose': PoseStamped,
+    'joint_rate_cmd': JointState,
+    'hand_rates': Twist,
     '/diagnostics': DiagnosticArray,
 }
-"""The loop's topics and their message classes."""
+"""The loop's topics and their message classes, in the order of one loop step.
+
+The recorder subscribes in this order, so messages that arrive together are
+recorded cause before effect.
+"""
 
 
 @dataclass(frozen=True)
@@ -99,7 +104,9 @@ def trajectory_from_recording(policy, messages):
     One row per joint state, at the state's stamp; the row's command is the
     ``joint_rate_cmd`` stamped with the same time (the controller copies the
     stamp), its hand rates the last ``hand_rates`` received before that
-    command.  The policy's scale factor is not on any topic and is 1.
+    state, which is what the controller stepped with (a Twist has no stamp).
+    The hand rates the command produces come from the forward Jacobian, and
+    the scale factor is their size over the commanded one's.
 
     :param policy: the policy's name, for the record
     :param messages: iterable of :class:`RecordedMessage`, in arrival order
@@ -112,23 +119,31 @@ def trajectory_from_recording(policy, messages):
         if record.topic == 'hand_rates':
             latest_hand_rates = hand_rates_from_msg(msg)
         elif record.topic == 'joint_states':
-            states[seconds(msg.header.stamp)] = joint_positions_from_msg(msg)
+            stamp = seconds(msg.header.stamp)
+            states[stamp] = joint_positions_from_msg(msg)
+            hand_rates[stamp] = latest_hand_rates
         elif record.topic == 'tip_pose':
             tips[seconds(msg.header.stamp)] = vector_from_msg(msg.pose.position)
         elif record.topic == 'joint_rate_cmd':
-            stamp = seconds(msg.header.stamp)
-            commands[stamp] = joint_rates_from_msg(msg)
-            hand_rates[stamp] = latest_hand_rates
+            commands[seconds(msg.header.stamp)] = joint_rates_from_msg(msg)
     times = sorted(t for t in states if t in tips)
     if not times:
         return Trajectory(policy)
-    origin = times[0]
+    joints = np.array([states[t] for t in times])
+    joint_rate_cmd = np.array([commands.get(t, np.zeros(4)) for t in times])
+    hand_rate_cmd = np.array([hand_rates.get(t, np.zeros(3)) for t in times])
+    hand_rate_out = np.array([hand_rates_from_joint_rates(q, u)
+                              for q, u in zip(joints, joint_rate_cmd)])
+    commanded = np.linalg.norm(hand_rate_cmd, axis=1)
+    produced = np.linalg.norm(hand_rate_out, axis=1)
+    scale = np.divide(produced, commanded, out=np.ones(len(times)), where=commanded > 0)
     return Trajectory(
         policy,
-        time=np.array([t - origin for t in times]),
-        joints=np.array([states[t] for t in times]),
-        joint_rate_cmd=np.array([commands.get(t, np.zeros(4)) for t in times]),
-        hand_rate_cmd=np.array([hand_rates.get(t, np.zeros(3)) for t in times]),
-        scale=np.ones(len(times)),
+        time=np.array(times) - times[0],
+        joints=joints,
+        joint_rate_cmd=joint_rate_cmd,
+        hand_rate_cmd=hand_rate_cmd,
+        hand_rate_out=hand_rate_out,
+        scale=np.minimum(scale, 1.0),
         tip=np.array([tips[t] for t in times]),
     )

@@ -36,6 +36,7 @@ class Trajectory:
     :param joints: measured joints ``(psi, theta, phi, alpha)`` (rad)
     :param joint_rate_cmd: commanded joint rates (rad/s)
     :param hand_rate_cmd: hand rates received by the controller (rad/s)
+    :param hand_rate_out: hand rates the joint-rate command produces (rad/s)
     :param scale: the policy's hand-rate scale factor
     :param tip: measured tip in {F}
     :param arrival_time: time the last waypoint was reached (s), or None
@@ -46,6 +47,7 @@ class Trajectory:
     joints: np.ndarray = field(default_factory=lambda: np.zeros((0, 4)))
     joint_rate_cmd: np.ndarray = field(default_factory=lambda: np.zeros((0, 4)))
     hand_rate_cmd: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))
+    hand_rate_out: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))
     scale: np.ndarray = field(default_factory=lambda: np.zeros(0))
     tip: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))
     arrival_time: float = None
@@ -69,7 +71,7 @@ def simulate(policy_name, settings=None, model=None, follower=None,
     follower = follower or PathFollower()
     hand_rates = np.zeros(3)
     rows = {'time': [], 'joints': [], 'joint_rate_cmd': [], 'hand_rate_cmd': [],
-            'scale': [], 'tip': []}
+            'hand_rate_out': [], 'scale': [], 'tip': []}
     arrival_time = None
     for k in range(int(math.ceil(duration / period)) + 1):
         now = k * period
@@ -78,6 +80,7 @@ def simulate(policy_name, settings=None, model=None, follower=None,
         rows['joints'].append(model.joints.copy())
         rows['joint_rate_cmd'].append(step.joint_rates)
         rows['hand_rate_cmd'].append(hand_rates)
+        rows['hand_rate_out'].append(step.scale * np.asarray(hand_rates))
         rows['scale'].append(step.scale)
         rows['tip'].append(model.tip())
         command = follower.command(model.tip(), model.rotation(), period)
@@ -88,3 +91,41 @@ def simulate(policy_name, settings=None, model=None, follower=None,
         model.step(step.joint_rates, period)
     return Trajectory(policy_name, arrival_time=arrival_time,
                       **{name: np.array(values) for name, values in rows.items()})
+
+
+def desired_output(follower=None, probe_length=6.0, start=None, period=PAPER_PERIOD,
+                   duration=20.0):
+    """
+    Return the desired output (paper Fig. 6): an ideal hand on the path.
+
+    The hand turns exactly at the commanded rates, integrated as Euler
+    parameters (eq. 4), with the loop's one-step command delay.
+
+    :param follower: a :class:`PathFollower` (default: the paper's path)
+    :param probe_length: the probe length
+    :param start: initial joints (default: the paper's start)
+    :param period: step period (s)
+    :param duration: the longest time (s)
+    :returns: a :class:`Trajectory` with time, hand rates and tip filled in
+    """
+    from wrist_singularity import euler_parameters as ep
+    from wrist_singularity.kinematics import hand_rotation
+    from wrist_singularity.wrist_model import PAPER_START
+
+    follower = follower or PathFollower()
+    e = ep.from_matrix(hand_rotation(PAPER_START if start is None else start))
+    applied = np.zeros(3)
+    times, rates, tips = [], [], []
+    for k in range(int(math.ceil(duration / period)) + 1):
+        rotation = ep.to_matrix(e)
+        times.append(k * period)
+        rates.append(applied)
+        tips.append(probe_length * rotation[:, 0])
+        command = follower.command(tips[-1], rotation, period)
+        if command.done:
+            break
+        e = ep.integrate(e, applied, period)
+        applied = command.hand_rates
+    rates = np.array(rates)
+    return Trajectory('desired', time=np.array(times), hand_rate_cmd=rates,
+                      hand_rate_out=rates, tip=np.array(tips), scale=np.ones(len(times)))
