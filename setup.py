@@ -24,6 +24,7 @@ setup(
             'command_node = wrist_singularity.command_node:main',
             'controller_node = wrist_singularity.controller_node:main',
             'plant_node = wrist_singularity.plant_node:main',
+            'wrist_loop = wrist_singularity.wrist_loop:main',
             'compare = wrist_singularity.compare:main',
             'report = wrist_singularity.report:main',
             'sweep = wrist_singularity.sweep:main',

@@ -37,17 +37,19 @@ LIMIT = math.radians(60)
 HAND_RATE = math.radians(30)
 
 
-def record_run(policy, folder):
+def record_run(policy, folder, simulated_time=True):
     """
     Run the paper path under a policy, record it and write its bag.
 
     :param policy: policy name
     :param folder: where to put the bag
+    :param simulated_time: lock-step simulated time, or the wall clock
     :returns: ``(recorded messages, bag path)``
     """
     context = Context()
     rclpy.init(context=context)
-    loop = InProcessLoop(context, {'controller': [Parameter('policy', value=policy)]})
+    loop = InProcessLoop(context, {'controller': [Parameter('policy', value=policy)]},
+                         simulated_time=simulated_time)
     try:
         assert loop.run_path(timeout=20.0)
         messages = list(loop.recorder.messages)
@@ -77,6 +79,16 @@ def redundant_run(tmp_path_factory):
     :returns: ``(messages, bag path)``
     """
     return record_run('redundant', tmp_path_factory.mktemp('bags'))
+
+
+@pytest.fixture(scope='module')
+def redundant_wall_clock_run(tmp_path_factory):
+    """
+    Record the redundant policy's run on the wall clock, for a timed replay.
+
+    :returns: ``(messages, bag path)``
+    """
+    return record_run('redundant', tmp_path_factory.mktemp('bags'), simulated_time=False)
 
 
 def wheel_type_hash(name):
@@ -162,16 +174,20 @@ def replay(messages, policy, sync_topic):
 
     :param messages: the original run's messages
     :param policy: the controller's policy
-    :param sync_topic: None for timed replay, or the topic to step with
+    :param sync_topic: None for timed replay on the wall clock, or the topic to
+        step with (the plant then runs in simulated time)
     :returns: the replayed run's trajectory
     """
     context = Context()
     rclpy.init(context=context)
     executor = SingleThreadedExecutor(context=context)
-    nodes = [PlantNode(context=context),
+    simulated = sync_topic is not None
+    sim = [Parameter('use_sim_time', value=simulated)]
+    nodes = [PlantNode(context=context,
+                       parameter_overrides=[Parameter('simulated_time', value=simulated)]),
              ControllerNode(context=context,
-                            parameter_overrides=[Parameter('policy', value=policy)]),
-             RecorderNode(context=context),
+                            parameter_overrides=sim + [Parameter('policy', value=policy)]),
+             RecorderNode(context=context, parameter_overrides=sim),
              Player(messages, ['hand_rates'], sync_topic, context=context)]
     plant, _, recorder, player = nodes
     try:
@@ -228,8 +244,8 @@ def test_replay_in_step_with_joint_states_reproduces_the_run(run, request):
     assert tip < 0.01
 
 
-def test_timed_replay_reproduces_the_redundant_run(redundant_run):
-    messages, bag = redundant_run
+def test_timed_replay_reproduces_the_redundant_run(redundant_wall_clock_run):
+    messages, bag = redundant_wall_clock_run
     original = trajectory_from_recording('redundant', messages)
     replayed = replay(read_bag(bag), 'redundant', None)
     degrees, tip = joint_difference(original, replayed)

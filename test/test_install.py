@@ -23,7 +23,7 @@ ROOT = Path(__file__).resolve().parents[1]
 PACKAGE_FILES = ('wrist_singularity', 'resource', 'config', 'package.xml', 'setup.py',
                  'setup.cfg')
 EXECUTABLES = ('command_node', 'controller_node', 'plant_node')
-TOOLS = ('compare', 'report', 'sweep', 'replay')
+TOOLS = ('wrist_loop', 'compare', 'report', 'sweep', 'replay')
 
 
 @pytest.fixture(scope='module')
@@ -97,7 +97,20 @@ def start(install, executable, *ros_args):
     :param ros_args: arguments after ``--ros-args``
     :returns: the Popen
     """
-    command = [str(install / 'lib' / 'wrist_singularity' / executable)]
+    return start_with(install, executable, [], *ros_args)
+
+
+def start_with(install, executable, options, *ros_args):
+    """
+    Start an installed executable with options before ``--ros-args``.
+
+    :param install: the install prefix
+    :param executable: executable name
+    :param options: the executable's own options
+    :param ros_args: arguments after ``--ros-args``
+    :returns: the Popen
+    """
+    command = [str(install / 'lib' / 'wrist_singularity' / executable), *options]
     if ros_args:
         command += ['--ros-args', *ros_args]
     return subprocess.Popen(command, env=installed_environment(install),
@@ -154,3 +167,53 @@ def test_installed_node_refuses_a_bad_parameter(install):
     assert "parameter 'policy' refused" in stderr
     assert 'must be one of: raw, scaled, redundant' in stderr
     assert 'Traceback' not in stderr
+
+
+def wait_for_tip_at_end(loop, poses, timeout):
+    """
+    Spin until the tip pose reaches the last waypoint (6, 0, 0).
+
+    :param loop: the test Loop
+    :param poses: list the subscription fills
+    :param timeout: wall seconds
+    :returns: True when reached
+    """
+    def at_end():
+        return bool(poses) and poses[-1].pose.position.x > 5.99
+    return loop.spin_until(at_end, timeout)
+
+
+@pytest.mark.parametrize('executor', ['single', 'events'])
+def test_one_process_layout_in_simulated_time(install, loop, executor):
+    config = install / 'share' / 'wrist_singularity' / 'config' / 'wrist_singularity.yaml'
+    process = start_with(install, 'wrist_loop', ['--executor', executor],
+                         '--params-file', str(config), '-p', 'simulated_time:=true',
+                         '-p', 'use_sim_time:=true')
+    try:
+        listener = loop.add(Node('listener', context=loop.context))
+        poses = []
+        listener.create_subscription(PoseStamped, 'tip_pose', poses.append, 10)
+        assert wait_for_tip_at_end(loop, poses, 30), 'the path did not complete'
+        assert poses[-1].header.stamp.sec < 30, 'stamps are not simulated time'
+    finally:
+        status, stderr = stop(process)
+    assert status == 0, stderr
+
+
+def test_three_processes_in_simulated_time(install, loop):
+    config = install / 'share' / 'wrist_singularity' / 'config' / 'wrist_singularity.yaml'
+    common = ['--params-file', str(config), '-p', 'use_sim_time:=true']
+    processes = [start_with(install, 'plant_node', ['--executor', 'events'],
+                            *common, '-p', 'simulated_time:=true'),
+                 start_with(install, 'controller_node', ['--executor', 'events'], *common,
+                            '-p', 'policy:=redundant'),
+                 start_with(install, 'command_node', ['--executor', 'events'], *common)]
+    try:
+        listener = loop.add(Node('listener', context=loop.context))
+        poses = []
+        listener.create_subscription(PoseStamped, 'tip_pose', poses.append, 10)
+        assert wait_for_tip_at_end(loop, poses, 30), 'the path did not complete'
+    finally:
+        results = [stop(process) for process in processes]
+    for status, stderr in results:
+        assert status == 0, stderr

@@ -118,3 +118,10 @@ def test_wrap_angle():
     assert kin.wrap_angle(3 * math.pi / 2) == pytest.approx(-math.pi / 2)
     assert kin.wrap_angle(-3 * math.pi / 2) == pytest.approx(math.pi / 2)
     assert kin.wrap_angle(0.25) == pytest.approx(0.25)
+
+
+@pytest.mark.parametrize('joints', random_regular_joints(20))
+def test_hand_quaternion_is_the_hand_rotation(joints):
+    from wrist_singularity import euler_parameters as ep
+    np.testing.assert_allclose(ep.to_matrix(kin.hand_quaternion(joints)),
+                               kin.hand_rotation(joints), atol=1e-12)

@@ -3,6 +3,7 @@ The whole loop, three nodes in one executor, on the paper's path.
 
 Asserts the paper's results (NOTES.md, "Results the paper reports") on the
 ROS run, and that it agrees with the ROS-free simulation of the same core.
+The runs use simulated time (lock step) unless a test says otherwise.
 """
 
 import math
@@ -22,20 +23,23 @@ LIMIT = math.radians(60)
 HAND_RATE = math.radians(30)
 
 
-def run_paper_path(context, policy):
+def run_paper_path(context, policy, simulated_time=True, executor='single'):
     """
     Run the default path under a policy and return its trajectory.
 
     :param context: rclpy context
     :param policy: policy name
+    :param simulated_time: lock-step simulated time, or the wall clock
+    :param executor: executor name
     :returns: ``(trajectory, summary, diagnostic statuses)``
     """
-    loop = InProcessLoop(context, {'controller': [Parameter('policy', value=policy)]})
+    loop = InProcessLoop(context, {'controller': [Parameter('policy', value=policy)]},
+                         simulated_time=simulated_time, executor=executor)
     try:
         assert loop.run_path(timeout=20.0), 'the path did not complete'
         trajectory = trajectory_from_recording(policy, loop.recorder.messages)
         statuses = [status for _, array in loop.recorder.of_topic('/diagnostics')
-                    for status in array.status]
+                    for status in array.status if status.name.startswith('controller')]
     finally:
         loop.close()
     return (trajectory, summarize(trajectory, DEFAULT_WAYPOINTS, HAND_RATE, 6.0, LIMIT),
@@ -105,7 +109,8 @@ def test_redundant_stays_away_and_arrives_on_time(context):
 
 
 def test_reset_and_start_run_the_path_again(context):
-    loop = InProcessLoop(context, {'controller': [Parameter('policy', value='redundant')]})
+    loop = InProcessLoop(context, {'controller': [Parameter('policy', value='redundant')]},
+                         simulated_time=True)
     try:
         assert loop.run_path(timeout=20.0)
         assert np.linalg.norm(loop.plant.model.tip() - [6, 0, 0]) < 0.02
@@ -123,3 +128,23 @@ def test_reset_and_start_run_the_path_again(context):
         assert again.final_tip_error < 0.02
     finally:
         loop.close()
+
+
+@pytest.mark.parametrize('executor', ['single', 'events'])
+@pytest.mark.parametrize('policy', ['raw', 'scaled', 'redundant'])
+def test_simulated_time_ros_run_is_the_ros_free_run(context, policy, executor):
+    trajectory, _, _ = run_paper_path(context, policy, executor=executor)
+    reference = simulate(policy)
+    start = int(np.argmax(np.any(trajectory.hand_rate_cmd != 0, axis=1)))
+    ros = trajectory.joints[start - 1:start - 1 + len(reference.time)]
+    # the plant's period is 1/30 s rounded to whole nanoseconds: 1e-7 rad over the run
+    np.testing.assert_allclose(ros, reference.joints[:len(ros)], atol=1e-6)
+    assert len(ros) == len(reference.time)
+
+
+def test_wall_clock_run_agrees_with_simulated_time(context):
+    _, real_time, _ = run_paper_path(context, 'scaled', simulated_time=False)
+    reference = simulated('scaled')
+    assert abs(real_time.delay - reference.delay) <= 2 * PAPER_PERIOD + 0.01
+    assert abs(real_time.max_path_error - reference.max_path_error) < 0.01
+    assert not real_time.limit_exceeded

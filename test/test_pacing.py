@@ -1,5 +1,6 @@
 """Pacing of event-driven steps by stamps."""
 
+import numpy as np
 import pytest
 
 from wrist_singularity.pacing import Pacer
@@ -17,8 +18,16 @@ def count_taken(pacer, times):
 
 
 def test_same_rate_with_jitter_takes_every_event():
-    times = [k / 30 + (0.004 if k % 2 else -0.004) for k in range(300)]
+    times = [k / 30 + (0.012 if k % 2 else -0.012) for k in range(300)]
     assert count_taken(Pacer(30.0), times) == 300
+
+
+def test_never_more_than_the_rate_over_any_second():
+    times = [k / 2000 for k in range(20000)]
+    pacer = Pacer(30.0)
+    taken = [t for t in times if pacer.due(t)]
+    for start in np.arange(0.0, 9.0, 0.25):
+        assert sum(start <= t < start + 1.0 for t in taken) <= 31
 
 
 @pytest.mark.parametrize('source_rate, expected', [(1000.0, 300), (2000.0, 300), (60.0, 300)])

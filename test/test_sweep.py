@@ -48,7 +48,7 @@ def test_write_sweep(tmp_path):
 def test_ros_run_agrees_with_the_sweep_at_30_deg_per_s(context, rows):
     loop = InProcessLoop(context, {'controller': [
         Parameter('policy', value='redundant'),
-        Parameter('redundancy_rate', value=math.radians(30.0))]})
+        Parameter('redundancy_rate', value=math.radians(30.0))]}, simulated_time=True)
     try:
         assert loop.run_path(timeout=20.0)
         trajectory = trajectory_from_recording('redundant', loop.recorder.messages)

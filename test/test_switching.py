@@ -33,11 +33,13 @@ def latest_state_stamp(recorder):
 
 
 def test_switch_from_scaled_to_raw_in_the_singular_passage(context):
-    loop = InProcessLoop(context, {'controller': [Parameter('policy', value='scaled')]})
+    loop = InProcessLoop(context, {'controller': [Parameter('policy', value='scaled')]},
+                         simulated_time=True)
     try:
         assert loop.spin_until(lambda: loop.command.follower.target == 2
                                and loop.plant.model.joints[1] > math.radians(89.9), 10.0)
-        loop.spin_until(lambda: False, 0.3)
+        later = loop.plant.now_ns() + 300_000_000
+        loop.spin_until(lambda: loop.plant.now_ns() > later, 5.0)
         result = loop.set_controller_parameters(policy='raw')[0]
         assert result.successful
         switched_at = latest_state_stamp(loop.recorder)
@@ -53,7 +55,8 @@ def test_switch_from_scaled_to_raw_in_the_singular_passage(context):
 
 
 def test_switch_from_raw_to_redundant_limits_from_the_next_step(context):
-    loop = InProcessLoop(context, {'controller': [Parameter('policy', value='raw')]})
+    loop = InProcessLoop(context, {'controller': [Parameter('policy', value='raw')]},
+                         simulated_time=True)
     try:
         assert loop.spin_until(lambda: loop.plant.model.joints[1] > math.radians(20), 10.0)
         result = loop.set_controller_parameters(policy='redundant')[0]

@@ -20,6 +20,7 @@ effect at the next start, a change of ``hand_rate`` at once.
 """
 
 import math
+import sys
 
 from geometry_msgs.msg import PoseStamped, Twist
 import numpy as np
@@ -142,4 +143,8 @@ def main(args=None):
     :param args: command-line arguments, or None for ``sys.argv``
     :returns: exit status
     """
-    return run(CommandNode, args)
+    return run(CommandNode, args, __doc__.split('\n\n')[0].strip())
+
+
+if __name__ == '__main__':
+    sys.exit(main())

@@ -1,7 +1,10 @@
 """
 The comparison run: every policy on the paper's path, one after the other.
 
-The three nodes run in this process under one executor.  Between runs the
+The three nodes run in this process under one executor, by default in
+simulated time (the plant owns ``/clock`` and steps in lock with the
+controller, as fast as the machine allows; ``--real-time`` runs at the
+wall clock's 30 Hz instead).  Between runs the
 policy is switched through the controller's ``policy`` parameter, the wrist
 is reset through ``plant/reset`` and the path restarted through
 ``command/start``, the same calls ``ros2 param set`` and ``ros2 service call``
@@ -22,6 +25,7 @@ import rclpy
 from rclpy.context import Context
 
 from wrist_singularity.bags import write_bag
+from wrist_singularity.executors import EXECUTORS
 from wrist_singularity.in_process import InProcessLoop
 from wrist_singularity.policies import POLICIES
 from wrist_singularity.report import build_report
@@ -42,16 +46,16 @@ def run_policy(loop, policy, timeout, progress):
     if not result.successful:
         raise ValueError(f'policy {policy}: {result.reason}')
     loop.reset_plant()
-    reset_at = loop.plant.get_clock().now().nanoseconds
+    reset_at = loop.plant.now_ns()
     loop.spin_until(lambda: loop.recorder.messages and
                     loop.recorder.messages[-1].time_ns > reset_at + 1e8, 2.0)
     loop.recorder.clear()
     loop.start_path()
-    started = loop.plant.get_clock().now().nanoseconds
+    started = loop.plant.now_ns()
     next_report = [1.0]
 
     def finished():
-        elapsed = (loop.plant.get_clock().now().nanoseconds - started) * 1e-9
+        elapsed = (loop.plant.now_ns() - started) * 1e-9
         if elapsed >= next_report[0]:
             progress(f'  {policy}: t = {elapsed:4.1f} s, heading for waypoint '
                      f'{loop.command.follower.target}')
@@ -60,7 +64,8 @@ def run_policy(loop, policy, timeout, progress):
 
     if not loop.spin_until(finished, timeout):
         progress(f'  {policy}: path not complete after {timeout} s')
-    loop.spin_until(lambda: False, 1.1)
+    end = loop.plant.now_ns() + 1_100_000_000
+    loop.spin_until(lambda: loop.plant.now_ns() > end, 5.0)
     return list(loop.recorder.messages)
 
 
@@ -92,20 +97,28 @@ def main(args=None):
                         help='wall seconds allowed per run (default: 30)')
     parser.add_argument('--no-sweep', dest='sweep', action='store_false',
                         help='skip the Theta sweep')
+    parser.add_argument('--real-time', action='store_true',
+                        help='run on the wall clock instead of simulated time')
+    parser.add_argument('--executor', choices=EXECUTORS, default='events',
+                        help='rclpy executor (default: events, driven by spin_once)')
     options = parser.parse_args(args)
     bag_folder = options.output / 'bags'
     options.output.mkdir(parents=True, exist_ok=True)
 
     context = Context()
     rclpy.init(context=context, args=[])
-    loop = InProcessLoop(context, autostart=False)
+    loop = InProcessLoop(context, autostart=False, simulated_time=not options.real_time,
+                         executor=options.executor)
     bags = []
+    covered = wall = 0.0
     try:
         for policy in options.policies:
             print(f'running policy {policy} ...', flush=True)
             begin = time.monotonic()
             messages = run_policy(loop, policy, options.timeout,
                                   lambda line: print(line, flush=True))
+            wall += time.monotonic() - begin
+            covered += (messages[-1].time_ns - messages[0].time_ns) * 1e-9
             bag = bag_folder / policy
             if bag.exists():
                 shutil.rmtree(bag)
@@ -125,6 +138,8 @@ def main(args=None):
         print('Theta sweep (ROS-free simulation of the same core) ...', flush=True)
         _, sweep_text = write_sweep(options.output)
         print(sweep_text)
+    print(f'{covered:.1f} s of {"simulated" if not options.real_time else "wall"} time in '
+          f'{wall:.1f} s wall (real-time factor {covered / wall:.1f})')
     print(f'written to {options.output}/: comparison.md, comparison.csv, figures, bags/')
     complete = all(run.summary.arrival_time is not None for run in runs
                    if run.summary.policy != 'raw')

@@ -19,6 +19,7 @@ parameter may change at any time and applies from the next step.
 """
 
 import math
+import sys
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from geometry_msgs.msg import Twist
@@ -221,4 +222,8 @@ def main(args=None):
     :param args: command-line arguments, or None for ``sys.argv``
     :returns: exit status
     """
-    return run(ControllerNode, args)
+    return run(ControllerNode, args, __doc__.split('\n\n')[0].strip())
+
+
+if __name__ == '__main__':
+    sys.exit(main())

@@ -10,7 +10,6 @@ Times are wall-clock seconds for the timeouts.
 
 import time
 
-from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.parameter_client import AsyncParameterClient
@@ -18,6 +17,7 @@ from std_srvs.srv import Trigger
 
 from wrist_singularity.command_node import CommandNode
 from wrist_singularity.controller_node import ControllerNode
+from wrist_singularity.executors import make_executor
 from wrist_singularity.plant_node import PlantNode
 from wrist_singularity.recorder import RecorderNode
 
@@ -34,20 +34,30 @@ class InProcessLoop:
     :param overrides: node name (``plant``, ``controller``, ``command``) to
         a list of ``rclpy.parameter.Parameter``
     :param autostart: whether the command node starts the path by itself
+    :param simulated_time: the plant owns the time and steps in lock with the
+        controller; the other nodes follow ``/clock``
+    :param executor: ``'single'`` (SingleThreadedExecutor) or ``'events'``
+        (rclpy's experimental EventsExecutor, driven by ``spin_once`` only,
+        since its ``spin()`` processes nothing in these wheels)
+    :param record: add the recorder node
     """
 
-    def __init__(self, context, overrides=None, autostart=True):
+    def __init__(self, context, overrides=None, autostart=True, simulated_time=False,
+                 executor='single', record=True):
         overrides = dict(overrides or {})
-        command_overrides = list(overrides.get('command', []))
-        command_overrides.append(Parameter('autostart', value=autostart))
-        self.executor = SingleThreadedExecutor(context=context)
-        self.plant = PlantNode(context=context, parameter_overrides=overrides.get('plant', []))
-        self.controller = ControllerNode(context=context,
-                                         parameter_overrides=overrides.get('controller', []))
-        self.command = CommandNode(context=context, parameter_overrides=command_overrides)
-        self.recorder = RecorderNode(context=context)
-        self.client = Node('loop_client', context=context)
-        self.nodes = [self.plant, self.controller, self.command, self.recorder, self.client]
+        sim = [Parameter('use_sim_time', value=True)] if simulated_time else []
+        self.simulated_time = simulated_time
+        self.executor = make_executor(executor, context)
+        self.plant = PlantNode(context=context, parameter_overrides=[
+            Parameter('simulated_time', value=simulated_time), *overrides.get('plant', [])])
+        self.controller = ControllerNode(
+            context=context, parameter_overrides=sim + list(overrides.get('controller', [])))
+        self.command = CommandNode(context=context, parameter_overrides=[
+            *sim, Parameter('autostart', value=autostart), *overrides.get('command', [])])
+        self.recorder = RecorderNode(context=context, parameter_overrides=sim) if record else None
+        self.client = Node('loop_client', context=context, parameter_overrides=sim)
+        self.nodes = [node for node in (self.plant, self.controller, self.command,
+                                        self.recorder, self.client) if node is not None]
         for node in self.nodes:
             self.executor.add_node(node)
         self._parameter_client = AsyncParameterClient(self.client, 'controller')

@@ -81,6 +81,31 @@ def hand_rotation(joints):
     return rot_z(psi) @ rot_y(theta) @ rot_x(phi) @ rot_z(alpha)
 
 
+def hand_quaternion(joints):
+    """
+    Return the hand orientation as Euler parameters ``(eta, q1, q2, q3)``.
+
+    The product of the four joint rotations' Euler parameters (eq. 5),
+    written out in floats; the same rotation as :func:`hand_rotation`.
+
+    :param joints: ``(psi, theta, phi[, alpha])`` (rad)
+    :returns: tuple ``(w, x, y, z)``, unit length, ``w`` of either sign
+    """
+    psi, theta, phi = float(joints[0]), float(joints[1]), float(joints[2])
+    alpha = float(joints[3]) if len(joints) > 3 else 0.0
+    cz, sz = math.cos(0.5 * psi), math.sin(0.5 * psi)
+    cy, sy = math.cos(0.5 * theta), math.sin(0.5 * theta)
+    cx, sx = math.cos(0.5 * phi), math.sin(0.5 * phi)
+    # Rz(psi) Ry(theta) Rx(phi): the Z-Y-X Euler angles' quaternion
+    w = cz * cy * cx + sz * sy * sx
+    x = cz * cy * sx - sz * sy * cx
+    y = cz * sy * cx + sz * cy * sx
+    z = sz * cy * cx - cz * sy * sx
+    ca, sa = math.cos(0.5 * alpha), math.sin(0.5 * alpha)
+    # then Rz(alpha) about the new z axis
+    return (w * ca - z * sa, x * ca + y * sa, y * ca - x * sa, z * ca + w * sa)
+
+
 def tip_position(joints, probe_length):
     """
     Return the probe tip in {F}: the hand's x axis scaled by the probe length.
@@ -116,12 +141,27 @@ def joint_rates(joints, hand_rates, alpha_rate=0.0):
     :param alpha_rate: rate of the fourth joint (rad/s)
     :returns: numpy array ``(psi_dot, theta_dot, phi_dot, alpha_dot)``
     """
-    theta, phi = joints[1], joints[2]
-    alpha = joints[3] if len(joints) > 3 else 0.0
-    p, q, r = hand_rates
-    ca, sa = math.cos(alpha), math.sin(alpha)
-    p_before = p * ca - q * sa
-    q_before = p * sa + q * ca
+    return np.array(joint_rate_tuple(joints, hand_rates, alpha_rate))
+
+
+def joint_rate_tuple(joints, hand_rates, alpha_rate=0.0):
+    """
+    Return :func:`joint_rates` as a tuple of floats, for the policies' hot path.
+
+    :param joints: ``(psi, theta, phi[, alpha])`` (rad)
+    :param hand_rates: ``(p, q, r)`` in {H} (rad/s)
+    :param alpha_rate: rate of the fourth joint (rad/s)
+    :returns: tuple ``(psi_dot, theta_dot, phi_dot, alpha_dot)``
+    """
+    theta, phi = float(joints[1]), float(joints[2])
+    alpha = float(joints[3]) if len(joints) > 3 else 0.0
+    p, q, r = float(hand_rates[0]), float(hand_rates[1]), float(hand_rates[2])
+    if alpha == 0.0:
+        p_before, q_before = p, q
+    else:
+        ca, sa = math.cos(alpha), math.sin(alpha)
+        p_before = p * ca - q * sa
+        q_before = p * sa + q * ca
     r_before = r - alpha_rate
     cos_theta = math.cos(theta)
     if abs(cos_theta) < MIN_COS_THETA:
@@ -130,7 +170,7 @@ def joint_rates(joints, hand_rates, alpha_rate=0.0):
     psi_rate = (q_before * sin_phi + r_before * cos_phi) / cos_theta
     theta_rate = q_before * cos_phi - r_before * sin_phi
     phi_rate = p_before + psi_rate * math.sin(theta)
-    return np.array([psi_rate, theta_rate, phi_rate, alpha_rate])
+    return (psi_rate, theta_rate, phi_rate, float(alpha_rate))
 
 
 def hand_rates_from_joint_rates(joints, rates):

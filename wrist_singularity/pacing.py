@@ -12,15 +12,18 @@ class Pacer:
     """
     Act on events at most ``rate`` times per second, on average exactly so.
 
-    An event up to a quarter period early still counts as on time, so a
-    source at the same nominal rate with jitter is never thinned out; a
-    source twice as fast or faster is.  Time going backwards (a restarted
-    clock or a replayed bag) starts the pacing again.
+    An event up to half a period early still counts as on time, so a source
+    at the same nominal rate with jitter (a wall-clock timer at 1 kHz jitters
+    by a good part of its period) is never thinned out.  The due time still
+    advances by one period per event taken, so over any stretch no more than
+    ``rate`` events per second are taken, however fast the source.  Time
+    going backwards (a restarted clock or a replayed bag) starts the pacing
+    again.
 
     :param rate: the highest rate of steps (Hz), positive
     """
 
-    EARLY_FRACTION = 0.25
+    EARLY_FRACTION = 0.5
     """Share of a period an event may come early and still be taken."""
 
     def __init__(self, rate):

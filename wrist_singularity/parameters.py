@@ -39,6 +39,7 @@ class Spec:
     :param lower: lower end of a double parameter's range
     :param upper: upper end of a double parameter's range
     :param constraints: text for the descriptor's ``additional_constraints``
+    :param read_only: the value is fixed at start
     """
 
     name: str
@@ -48,6 +49,7 @@ class Spec:
     lower: Optional[float] = None
     upper: Optional[float] = None
     constraints: str = ''
+    read_only: bool = False
 
     def descriptor(self):
         """
@@ -56,7 +58,8 @@ class Spec:
         :returns: descriptor with description, constraints and range
         """
         descriptor = ParameterDescriptor(description=self.description,
-                                         additional_constraints=self.constraints)
+                                         additional_constraints=self.constraints,
+                                         read_only=self.read_only)
         if self.lower is not None:
             descriptor.floating_point_range = [
                 FloatingPointRange(from_value=self.lower, to_value=self.upper, step=0.0)]

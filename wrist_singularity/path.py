@@ -27,6 +27,7 @@ import math
 import numpy as np
 
 from wrist_singularity import euler_parameters as ep
+from wrist_singularity.euler_parameters import cross, norm
 
 DEFAULT_WAYPOINTS = ((0.0, 6.0, 0.0), (0.0, 0.0, -6.0), (6.0, 0.0, 0.0))
 """The paper's tip path in {F}."""
@@ -50,10 +51,10 @@ def unit(v):
     :raises ValueError: for a zero or non-finite vector
     """
     v = np.asarray(v, dtype=float)
-    norm = float(np.linalg.norm(v))
-    if not math.isfinite(norm) or norm == 0.0:
+    length = norm(v)
+    if not math.isfinite(length) or length == 0.0:
         raise ValueError(f'a direction cannot be taken of {v.tolist()}')
-    return v / norm
+    return v / length
 
 
 def arc_angle(a, b):
@@ -65,7 +66,7 @@ def arc_angle(a, b):
     :returns: angle in ``[0, pi]`` (rad)
     """
     a, b = unit(a), unit(b)
-    return math.atan2(float(np.linalg.norm(np.cross(a, b))), float(a @ b))
+    return math.atan2(float(norm(cross(a, b))), float(a @ b))
 
 
 def distance_to_arc(point, start, end):
@@ -78,12 +79,12 @@ def distance_to_arc(point, start, end):
     :returns: angle (rad) from ``point`` to the nearest point of the arc
     """
     point, start, end = unit(point), unit(start), unit(end)
-    normal = np.cross(start, end)
-    if np.linalg.norm(normal) < 1e-12:
+    normal = cross(start, end)
+    if norm(normal) < 1e-12:
         return min(arc_angle(point, start), arc_angle(point, end))
-    normal = normal / np.linalg.norm(normal)
+    normal = normal / norm(normal)
     in_plane = point - (point @ normal) * normal
-    if np.linalg.norm(in_plane) > 1e-12:
+    if norm(in_plane) > 1e-12:
         span = arc_angle(start, end)
         if arc_angle(start, in_plane) <= span and arc_angle(in_plane, end) <= span:
             return abs(math.asin(max(-1.0, min(1.0, float(point @ normal)))))
@@ -98,7 +99,7 @@ def rotate(vector, rotation_vector):
     :param rotation_vector: axis scaled by angle (rad), in the same frame
     :returns: rotated vector
     """
-    angle = float(np.linalg.norm(rotation_vector))
+    angle = float(norm(rotation_vector))
     if angle == 0.0:
         return np.asarray(vector, dtype=float)
     return ep.to_matrix(ep.from_axis_angle(rotation_vector, angle)) @ vector
@@ -182,16 +183,16 @@ class PathFollower:
         the arc's normal; off it, the tip is also steered back to the arc's
         plane, taking off half the cross-track error per step.
         """
-        normal = np.cross(self._segment_start, goal)
-        if np.linalg.norm(normal) < 1e-9:
-            normal = np.cross(tip, goal)
-            if np.linalg.norm(normal) < 1e-9:
+        normal = cross(self._segment_start, goal)
+        if norm(normal) < 1e-9:
+            normal = cross(tip, goal)
+            if norm(normal) < 1e-9:
                 return speed * unit(rotation[:, 2])
         normal = unit(normal)
-        along = np.cross(normal, tip)
-        if np.linalg.norm(along) < 1e-9:
-            return speed * unit(np.cross(tip, goal))
+        along = cross(normal, tip)
+        if norm(along) < 1e-9:
+            return speed * unit(cross(tip, goal))
         off_plane = float(tip @ normal)
         back = -CROSS_TRACK_GAIN / dt * off_plane * (normal - off_plane * tip)
         velocity = speed * unit(along) + back
-        return np.cross(tip, velocity)
+        return cross(tip, velocity)

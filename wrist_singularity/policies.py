@@ -15,10 +15,11 @@ returns rates bounded only by :data:`~wrist_singularity.kinematics.MIN_COS_THETA
 
 from dataclasses import dataclass
 import math
+from typing import NamedTuple
 
 import numpy as np
 
-from wrist_singularity.kinematics import joint_rates
+from wrist_singularity.kinematics import joint_rate_tuple
 
 DEFAULT_MAX_JOINT_RATE = math.radians(60.0)
 """The paper's actuator limit, 60 deg/s."""
@@ -40,10 +41,9 @@ class PolicySettings:
     redundancy_rate: float = DEFAULT_REDUNDANCY_RATE
 
 
-@dataclass(frozen=True)
-class PolicyStep:
+class PolicyStep(NamedTuple):
     """
-    One control step's result.
+    One control step's result (a named tuple: cheap on the hot path).
 
     :param joint_rates: ``(psi_dot, theta_dot, phi_dot, alpha_dot)`` (rad/s)
     :param scale: factor the hand rates were multiplied by (1 = as commanded)
@@ -60,15 +60,15 @@ def scale_to_limit(rates, max_rate):
     This is the paper's time scaling: the direction of the joint-rate vector,
     and with it the hand's path, is kept; only its speed drops.
 
-    :param rates: joint rates (rad/s)
+    :param rates: joint rates (rad/s), a sequence of floats
     :param max_rate: the largest allowed magnitude (rad/s), positive
-    :returns: ``(scaled_rates, scale)`` with ``scale`` in ``(0, 1]``
+    :returns: ``(scaled_rates, scale)``: a numpy array, and ``scale`` in ``(0, 1]``
     """
-    peak = float(np.max(np.abs(rates)))
+    peak = max(map(abs, rates))
     if peak <= max_rate:
-        return rates, 1.0
+        return np.array(rates), 1.0
     scale = max_rate / peak
-    return rates * scale, scale
+    return np.array([rate * scale for rate in rates]), scale
 
 
 class Policy:
@@ -113,7 +113,7 @@ class RawPolicy(Policy):
         :param dt: control period (s), unused
         :returns: a :class:`PolicyStep` with ``scale = 1``
         """
-        return PolicyStep(joint_rates(joints, hand_rates))
+        return PolicyStep(np.array(joint_rate_tuple(joints, hand_rates)))
 
 
 class ScaledPolicy(Policy):
@@ -130,7 +130,7 @@ class ScaledPolicy(Policy):
         :param dt: control period (s), unused
         :returns: a :class:`PolicyStep` whose ``scale`` is the slow-down
         """
-        rates, scale = scale_to_limit(joint_rates(joints, hand_rates),
+        rates, scale = scale_to_limit(joint_rate_tuple(joints, hand_rates),
                                       self.settings.max_joint_rate)
         return PolicyStep(rates, scale)
 
@@ -162,9 +162,9 @@ class RedundantPolicy(Policy):
         :returns: a :class:`PolicyStep`
         """
         sign = 1.0 if math.sin(joints[2]) >= 0.0 else -1.0
-        moving = any(rate != 0.0 for rate in hand_rates)
+        moving = hand_rates[0] != 0.0 or hand_rates[1] != 0.0 or hand_rates[2] != 0.0
         alpha_rate = -self.settings.redundancy_rate * sign if moving else 0.0
-        rates, scale = scale_to_limit(joint_rates(joints, hand_rates, alpha_rate),
+        rates, scale = scale_to_limit(joint_rate_tuple(joints, hand_rates, alpha_rate),
                                       self.settings.max_joint_rate)
         return PolicyStep(rates, scale)
 

@@ -19,8 +19,8 @@ import math
 
 import numpy as np
 
-from wrist_singularity import euler_parameters as ep
-from wrist_singularity.kinematics import hand_rotation, tip_position, wrap_angle
+from wrist_singularity.kinematics import (hand_quaternion, hand_rotation, tip_position,
+                                          wrap_angle)
 
 PAPER_START = (math.radians(90.0), 0.0, 0.0, 0.0)
 """The paper's start: psi = 90 deg, theta = phi = alpha = 0, tip at (0, 6, 0)."""
@@ -104,6 +104,7 @@ class WristModel:
         """
         Return the hand orientation as Euler parameters ``(eta, q1, q2, q3)``.
 
-        :returns: unit Euler parameters
+        :returns: unit Euler parameters, scalar part ``eta >= 0``
         """
-        return ep.from_matrix(self.rotation())
+        e = np.array(hand_quaternion(self.joints))
+        return -e if e[0] < 0.0 else e
