@@ -104,3 +104,40 @@ def loop(context):
     harness = Loop(context)
     yield harness
     harness.close()
+
+
+RELIABILITY_ROWS = []
+
+
+@pytest.fixture
+def reliability():
+    """
+    Return a function that records one row of the reliability table.
+
+    Call it as ``reliability(fault, cases, happened, lost)``.  With
+    ``WRIST_RELIABILITY_REPORT=<file>`` set, the rows of the session are
+    written there as a Markdown table when the tests finish.
+
+    :returns: the recording function
+    """
+    def record(fault, cases, happened, lost):
+        RELIABILITY_ROWS.append((fault, cases, happened, lost))
+    return record
+
+
+def pytest_sessionfinish(session, exitstatus):
+    """
+    Write the reliability table if asked to.
+
+    :param session: the pytest session
+    :param exitstatus: the run's status
+    """
+    target = os.environ.get('WRIST_RELIABILITY_REPORT')
+    if not target or not RELIABILITY_ROWS:
+        return
+    lines = ['| fault or bad input | cases | what happened | what was lost |',
+             '|---|---|---|---|']
+    lines += [f'| {fault} | {cases} | {happened} | {lost} |'
+              for fault, cases, happened, lost in RELIABILITY_ROWS]
+    with open(target, 'w') as stream:
+        stream.write('\n'.join(lines) + '\n')

@@ -72,7 +72,7 @@ class Driver:
         return [log.msg for log in self.logs if log.name == node_name and log.level == WARN]
 
 
-def test_controller_ignores_bad_twists_and_keeps_the_good_one(loop):
+def test_controller_ignores_bad_twists_and_keeps_the_good_one(loop, reliability):
     loop.add(ControllerNode(context=loop.context,
                             parameter_overrides=[Parameter('command_timeout', value=10.0)]))
     driver = Driver(loop)
@@ -91,6 +91,8 @@ def test_controller_ignores_bad_twists_and_keeps_the_good_one(loop):
     assert command.velocity[1] == 0.5
     warnings = driver.warnings_from('controller')
     assert len(warnings) == 1 and 'ignoring hand_rates' in warnings[0]
+    reliability('Twist with NaN, +inf, -inf, 1e6 rad/s', 4,
+                'dropped; one warning for all four; the last good hand rate kept', 'nothing')
 
 
 def test_stale_hand_rates_count_as_zero(loop):
@@ -110,7 +112,7 @@ def test_stale_hand_rates_count_as_zero(loop):
     assert any('no hand_rates for 0.2 s' in w for w in driver.warnings_from('controller'))
 
 
-def test_controller_drops_bad_joint_states(loop):
+def test_controller_drops_bad_joint_states(loop, reliability):
     loop.add(ControllerNode(context=loop.context))
     driver = Driver(loop)
     driver.settle()
@@ -122,9 +124,11 @@ def test_controller_drops_bad_joint_states(loop):
     driver.settle()
     assert driver.received['joint_rate_cmd'] == []
     assert len(driver.warnings_from('controller')) == 1
+    reliability('JointState with unknown names, 3 positions for 4 names, NaN, repeated '
+                'names, empty', 5, 'dropped, no command computed; one warning', 'nothing')
 
 
-def test_raw_exactly_at_the_singularity_publishes_finite_rates(loop):
+def test_raw_exactly_at_the_singularity_publishes_finite_rates(loop, reliability):
     loop.add(ControllerNode(context=loop.context,
                             parameter_overrides=[Parameter('policy', value='raw')]))
     driver = Driver(loop)
@@ -136,9 +140,11 @@ def test_raw_exactly_at_the_singularity_publishes_finite_rates(loop):
     velocity = np.array(driver.received['joint_rate_cmd'][-1].velocity)
     assert np.all(np.isfinite(velocity))
     assert np.max(np.abs(velocity)) > 1e6
+    reliability('raw policy exactly at theta = 90 deg with r = -30 deg/s', 1,
+                f'finite command, peak {np.max(np.abs(velocity)):.2g} rad/s', 'nothing')
 
 
-def test_plant_ignores_bad_commands(loop):
+def test_plant_ignores_bad_commands(loop, reliability):
     plant = loop.add(PlantNode(context=loop.context))
     driver = Driver(loop)
     driver.settle()
@@ -153,18 +159,22 @@ def test_plant_ignores_bad_commands(loop):
     states = driver.received['joint_states']
     assert states and all(np.all(np.isfinite(s.position)) for s in states)
     assert len(driver.warnings_from('plant')) == 1
+    reliability('rate command with NaN, 3 rates for 4 names, unknown joint, empty', 4,
+                'dropped by the plant; one warning; joints unchanged', 'nothing')
 
 
-def test_plant_saturates_huge_commands(loop):
+def test_plant_saturates_huge_commands(loop, reliability):
     plant = loop.add(PlantNode(context=loop.context))
     driver = Driver(loop)
     driver.settle()
     driver.commands_out.publish(joint_state_msg(time_msg(0), velocities=[1e12, 0, 0, 0]))
     loop.spin_until(lambda: plant.model.rates[0] != 0.0, 2.0)
     assert plant.model.rates[0] == math.radians(60)
+    reliability('rate command of 1e12 rad/s', 1, "the plant's drive saturates at 60 deg/s",
+                'nothing')
 
 
-def test_command_ignores_bad_poses(loop):
+def test_command_ignores_bad_poses(loop, reliability):
     command = loop.add(CommandNode(context=loop.context))
     driver = Driver(loop)
     loop.add(ControllerNode(context=loop.context))
@@ -180,3 +190,5 @@ def test_command_ignores_bad_poses(loop):
     assert not command.running
     assert driver.received['hand_rates'] == []
     assert len(driver.warnings_from('command')) == 1
+    reliability('tip pose with NaN, zero quaternion', 2,
+                'dropped by the command node; one warning; no hand rate sent', 'nothing')

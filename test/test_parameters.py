@@ -48,13 +48,15 @@ def rclpy_node(context):
     ('fast', 'must be one of: raw, scaled, redundant'),
     ('', 'must be one of'),
 ])
-def test_unknown_policy_is_refused_and_the_old_one_stays(loop, value, reason):
+def test_unknown_policy_is_refused_and_the_old_one_stays(loop, reliability, value, reason):
     controller = loop.add(ControllerNode(context=loop.context))
     result = set_remote(loop, 'controller', 'policy', value)
     assert not result.successful
     assert reason in result.reason
     assert controller.get_parameter('policy').value == 'scaled'
     assert controller.policy.name == 'scaled'
+    reliability(f'set `policy` to {value!r}', 1, f'refused: "{result.reason}"',
+                'nothing: policy stays scaled')
 
 
 def test_policy_switch_through_the_service(loop):
@@ -74,13 +76,15 @@ def test_policy_switch_through_the_service(loop):
     ('max_joint_rate', 'fast', 'Wrong parameter type'),
     ('max_joint_rate', 2, 'Wrong parameter type'),
 ])
-def test_bad_rates_are_refused_with_a_reason(loop, name, value, reason):
+def test_bad_rates_are_refused_with_a_reason(loop, reliability, name, value, reason):
     controller = loop.add(ControllerNode(context=loop.context))
     before = controller.get_parameter(name).value
     result = set_remote(loop, 'controller', name, value)
     assert not result.successful
     assert reason in result.reason
     assert controller.get_parameter(name).value == before
+    reliability(f'set `{name}` to {value!r} through the parameter service', 1,
+                f'refused: "{result.reason}"', 'nothing: old value kept')
 
 
 def test_good_rate_is_applied(loop):

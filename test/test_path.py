@@ -118,3 +118,15 @@ def test_simulated_redundant_stays_away_and_is_on_time():
     assert 40 <= result.max_abs_theta_deg <= 50
     assert abs(result.delay) <= PAPER_PERIOD + 1e-9
     assert result.max_path_error < 0.02
+
+
+def test_resume_continues_from_the_nearest_arc():
+    follower = PathFollower()
+    follower.resume(np.array([0.0, 6 * math.cos(0.5), -6 * math.sin(0.5)]))
+    assert follower.target == 1
+    follower.resume(np.array([6 * math.sin(0.5), 0.0, -6 * math.cos(0.5)]))
+    assert follower.target == 2
+    follower.resume(np.array([0.0, 6.0, 0.0]))
+    assert follower.target == 1
+    follower.resume(np.array([-6.0, 0.0, 0.0]))
+    assert follower.target == 0

@@ -13,8 +13,10 @@ times per second by the poses' stamps, by
 :class:`wrist_singularity.path.PathFollower` from the measured pose, so a
 slowed hand arrives late instead of leaving the path.  The path starts by
 itself (``autostart``) once a tip pose has arrived and a controller listens
-on ``hand_rates``; it ends with a zero Twist at the last waypoint.  Service
-``~/start`` (std_srvs/Trigger) runs the path again from where the tip is.
+on ``hand_rates``, continuing from the nearest point of the path when the tip
+is on it (so a restarted command node carries on); it ends with a zero Twist
+at the last waypoint.  Service ``~/start`` (std_srvs/Trigger) runs the whole
+path again, from the first waypoint, from where the tip is.
 ``waypoints`` is a flat list ``x0, y0, z0, x1, ...`` in {F}; a change takes
 effect at the next start, a change of ``hand_rate`` at once.
 """
@@ -98,19 +100,23 @@ class CommandNode(Node):
             elif parameter.name == 'waypoint_tolerance':
                 self.follower.tolerance = parameter.value
 
-    def start(self):
+    def start(self, resume=False):
         """
         Run the path from its first waypoint, from wherever the tip is.
 
+        :param resume: continue from the nearest point of the path instead
         :returns: ``(success, message)``
         """
         if self._last_pose is None:
             return False, 'no tip pose received yet on tip_pose'
         self.follower = self._new_follower()
+        if resume:
+            self.follower.resume(self._last_pose[0])
         self.running = True
         self._start_pending = False
         tip = ', '.join(f'{c:.3g}' for c in self._last_pose[0])
-        message = f'following {len(self.follower.directions)} waypoints from tip ({tip})'
+        message = (f'following {len(self.follower.directions)} waypoints from tip ({tip}), '
+                   f'heading for waypoint {self.follower.target}')
         self.get_logger().info(message)
         return True, message
 
@@ -125,7 +131,7 @@ class CommandNode(Node):
             self.get_logger().warning(f'ignoring tip_pose: {error}', throttle_duration_sec=5.0)
             return
         if self._start_pending and self.count_subscribers('hand_rates') > 0:
-            self.start()
+            self.start(resume=True)
         if not self.running or not self._pacer.due(seconds(msg.header.stamp)):
             return
         tip, orientation = self._last_pose

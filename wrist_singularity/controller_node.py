@@ -16,6 +16,11 @@ One control step runs per joint state received, at most ``control_rate``
 times per second by the states' stamps, with the latest hand rates; hand
 rates older than ``command_timeout`` count as zero.  The ``policy``
 parameter may change at any time and applies from the next step.
+
+Watchdogs (node clock, so simulated time too): with no joint state for
+``state_timeout`` the controller does not extrapolate; it publishes a zero
+rate command every tenth of the timeout until states return, and says so once.
+A lost commander (no hand rates for ``command_timeout``) is said once too.
 """
 
 import math
@@ -54,6 +59,9 @@ PARAMETERS = (
     Spec('command_timeout', 0.5,
          'Hand rates older than this (s) count as zero, so a lost commander stops the wrist.',
          check=positive, lower=0.0, upper=3600.0),
+    Spec('state_timeout', 0.5,
+         'With no joint state for this long (s) the controller commands zero.',
+         check=positive, lower=0.0, upper=3600.0),
 )
 
 
@@ -73,6 +81,9 @@ class ControllerNode(Node):
         self._policy = make_policy(values['policy'], self._settings)
         self._pacer = Pacer(values['control_rate'])
         self._command_timeout = values['command_timeout']
+        self._state_timeout = values['state_timeout']
+        self._state_time = None
+        self._state_lost = False
         self.add_post_set_parameters_callback(self._apply_parameters)
 
         self._hand_rates = np.zeros(3)
@@ -87,6 +98,7 @@ class ControllerNode(Node):
         self.create_subscription(Twist, 'hand_rates', self._on_hand_rates, 10)
         self.create_subscription(JointState, 'joint_states', self._on_joint_state, 10)
         self.create_timer(1.0, self._publish_diagnostics)
+        self._watchdog = self.create_timer(self._state_timeout / 10.0, self._check_states)
 
     @property
     def policy(self):
@@ -111,6 +123,10 @@ class ControllerNode(Node):
             self._pacer.set_rate(changed['control_rate'])
         if 'command_timeout' in changed:
             self._command_timeout = changed['command_timeout']
+        if 'state_timeout' in changed:
+            self._state_timeout = changed['state_timeout']
+            self.destroy_timer(self._watchdog)
+            self._watchdog = self.create_timer(self._state_timeout / 10.0, self._check_states)
 
     def _on_hand_rates(self, msg):
         try:
@@ -139,6 +155,10 @@ class ControllerNode(Node):
             self.get_logger().warning(f'ignoring joint_states: {error}',
                                       throttle_duration_sec=5.0)
             return
+        self._state_time = self.get_clock().now()
+        if self._state_lost:
+            self._state_lost = False
+            self.get_logger().info('joint_states received again: controlling')
         if not self._pacer.due(seconds(msg.header.stamp)):
             return
         step = self._policy.step(joints, self._current_hand_rates(), self._pacer.period)
@@ -149,6 +169,19 @@ class ControllerNode(Node):
             rates = np.zeros(4)
         self._command_publisher.publish(joint_state_msg(msg.header.stamp, velocities=rates))
         self._record(joints, rates, step.scale)
+
+    def _check_states(self):
+        if self._state_time is None:
+            return
+        age = (self.get_clock().now() - self._state_time).nanoseconds * 1e-9
+        if age <= self._state_timeout:
+            return
+        if not self._state_lost:
+            self._state_lost = True
+            self.get_logger().warning(
+                f'no joint_states for {self._state_timeout} s: commanding zero')
+        self._command_publisher.publish(
+            joint_state_msg(self.get_clock().now().to_msg(), velocities=np.zeros(4)))
 
     def _reset_report(self):
         self._peak_rate = 0.0
@@ -175,7 +208,10 @@ class ControllerNode(Node):
         limit = self._settings.max_joint_rate
         status = DiagnosticStatus(name=f'{self.get_name()}: wrist singularity',
                                   hardware_id='wrist')
-        if self._min_margin is None:
+        if self._state_lost:
+            status.level = DiagnosticStatus.ERROR
+            status.message = f'no joint states for {self._state_timeout} s: commanding zero'
+        elif self._min_margin is None:
             status.level, status.message = DiagnosticStatus.STALE, 'no joint states'
         elif self._peak_rate > limit:
             status.level = DiagnosticStatus.ERROR

@@ -38,6 +38,9 @@ DEFAULT_HAND_RATE = math.radians(30.0)
 DEFAULT_TOLERANCE = 1e-3
 """Angle (rad) at which a waypoint counts as reached."""
 
+RESUME_DISTANCE = 0.05
+"""Angle (rad) from the path within which :meth:`PathFollower.resume` continues it."""
+
 CROSS_TRACK_GAIN = 0.5
 """Share of the tip's distance from the arc's plane taken off per step."""
 
@@ -144,6 +147,27 @@ class PathFollower:
         self.done = False
         self._segment_start = None
         self._last_rotation_rate = np.zeros(3)
+
+    def resume(self, tip):
+        """
+        Continue the path from the nearest point of it, if the tip is near it.
+
+        A restarted command node uses this, so it carries on instead of going
+        back to the first waypoint.  A tip farther than
+        :data:`RESUME_DISTANCE` from every arc starts the path from the
+        beginning, as :meth:`restart` does.
+
+        :param tip: measured tip position in {F}
+        """
+        self.restart()
+        if len(self.directions) < 2:
+            return
+        distances = [distance_to_arc(tip, a, b)
+                     for a, b in zip(self.directions[:-1], self.directions[1:])]
+        nearest = int(np.argmin(distances))
+        if distances[nearest] <= RESUME_DISTANCE:
+            self.target = nearest + 1
+            self._segment_start = self.directions[nearest]
 
     def command(self, tip, rotation, dt):
         """
