@@ -46,7 +46,8 @@ NEAR_SINGULARITY_MARGIN = 0.1
 
 PARAMETERS = (
     Spec('policy', 'scaled', 'How hand rates become joint rates: raw (inverse Jacobian), '
-         'scaled (time scaling to max_joint_rate) or redundant (fourth joint, eq. 7).',
+         'scaled (time scaling to max_joint_rate), redundant (fourth joint, eq. 7) or '
+         'gradient (fourth joint climbing the singularity margin).',
          check=one_of(tuple(POLICIES)), constraints='one of: ' + ', '.join(POLICIES)),
     Spec('max_joint_rate', DEFAULT_MAX_JOINT_RATE,
          'Actuator limit on every joint rate for the limiting policies (rad/s).',

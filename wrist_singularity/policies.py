@@ -169,7 +169,94 @@ class RedundantPolicy(Policy):
         return PolicyStep(rates, scale)
 
 
-POLICIES = {policy.name: policy for policy in (RawPolicy, ScaledPolicy, RedundantPolicy)}
+def predicted_margin(joints, hand_rates, alpha_rate, horizon, steps, max_rate):
+    """
+    Return the smallest ``cos(theta)^2`` over a short rollout of the wrist.
+
+    The hand rates and the fourth joint's rate are held for ``horizon``
+    seconds, integrated in ``steps`` Euler steps with the rates scaled to
+    ``max_rate`` as the guard would.
+
+    :param joints: ``(psi, theta, phi, alpha)`` (rad)
+    :param hand_rates: ``(p, q, r)`` (rad/s)
+    :param alpha_rate: the fourth joint's rate (rad/s)
+    :param horizon: rollout length (s)
+    :param steps: Euler steps
+    :param max_rate: joint-rate limit (rad/s)
+    :returns: the performance index, in ``[0, 1]``
+    """
+    psi, theta, phi, alpha = (float(j) for j in joints)
+    h = horizon / steps
+    margin = math.cos(theta) ** 2
+    for _ in range(steps):
+        rates = joint_rate_tuple((psi, theta, phi, alpha), hand_rates, alpha_rate)
+        peak = max(map(abs, rates))
+        scale = h if peak <= max_rate else h * max_rate / peak
+        psi += scale * rates[0]
+        theta += scale * rates[1]
+        phi += scale * rates[2]
+        alpha += scale * rates[3]
+        margin = min(margin, math.cos(theta) ** 2)
+    return margin
+
+
+class GradientPolicy(Policy):
+    """
+    4-axis wrist, the fourth joint's rate climbing the singularity margin.
+
+    Performance index: the smallest ``cos(theta)^2`` the wrist would reach
+    over the next :attr:`HORIZON` seconds if the commanded hand rates and a
+    fourth-joint rate ``alpha_dot`` were held (:func:`predicted_margin`).
+    ``cos(theta)`` is the 3-axis Jacobian's determinant, the quantity that
+    makes eq. 6 blow up; the rollout is needed because at ``phi = 0``, as on
+    the paper's path, ``alpha_dot`` has no first-order effect on
+    ``theta_dot`` and an instantaneous gradient is zero.  The redundancy,
+    one-dimensional, is resolved by gradient ascent along it:
+    ``alpha_dot = A tanh(K dI/d(alpha_dot))`` with the derivative taken by
+    central differences, so ``alpha_dot`` varies smoothly instead of
+    switching sign as eq. 7 does, and works for either sign of theta.
+    The guard scales all rates to ``max_joint_rate``.
+
+    Constants chosen by a sweep on the paper's path and its mirror towards
+    theta = -90 deg (horizon 0.5-2.5 s, gain 5-300, A 22.5-45 deg/s): the
+    values below give the largest min ``cos(theta)`` on both with no delay.
+    Cost: two rollouts per step, about ten times a :class:`RedundantPolicy`
+    step.
+    """
+
+    name = 'gradient'
+    HORIZON = 2.5
+    """Rollout length (s)."""
+    STEPS = 6
+    """Euler steps per rollout."""
+    GAIN = 300.0
+    """K: how sharply ``alpha_dot`` follows the gradient."""
+    MAX_ALPHA_RATE = math.radians(30.0)
+    """A: the largest fourth-joint rate (rad/s)."""
+
+    def step(self, joints, hand_rates, dt):
+        """
+        Return eq. 6's joint rates with the fourth joint climbing the margin.
+
+        :param joints: measured ``(psi, theta, phi, alpha)`` (rad)
+        :param hand_rates: commanded ``(p, q, r)`` (rad/s)
+        :param dt: control period (s), unused
+        :returns: a :class:`PolicyStep`
+        """
+        limit = self.settings.max_joint_rate
+        alpha_rate = 0.0
+        if hand_rates[0] != 0.0 or hand_rates[1] != 0.0 or hand_rates[2] != 0.0:
+            delta = 0.5 * self.MAX_ALPHA_RATE
+            ahead = predicted_margin(joints, hand_rates, delta, self.HORIZON, self.STEPS, limit)
+            back = predicted_margin(joints, hand_rates, -delta, self.HORIZON, self.STEPS, limit)
+            gradient = (ahead - back) / (2.0 * delta)
+            alpha_rate = self.MAX_ALPHA_RATE * math.tanh(self.GAIN * gradient)
+        rates, scale = scale_to_limit(joint_rate_tuple(joints, hand_rates, alpha_rate), limit)
+        return PolicyStep(rates, scale)
+
+
+POLICIES = {policy.name: policy
+            for policy in (RawPolicy, ScaledPolicy, RedundantPolicy, GradientPolicy)}
 """The ``policy`` parameter's values and their classes."""
 
 

@@ -1,0 +1,100 @@
+"""
+The gradient policy against eq. 7's redundant policy.
+
+On the paper's path, on its mirror towards theta = -90 deg, and with a
+roll rate p != 0 commanded open loop; in the ROS-free loop and, on the
+paper's path, in the ROS loop in simulated time.
+"""
+
+import math
+
+import numpy as np
+from rclpy.parameter import Parameter
+
+from wrist_singularity.analysis import summarize
+from wrist_singularity.in_process import InProcessLoop
+from wrist_singularity.path import DEFAULT_WAYPOINTS, PathFollower
+from wrist_singularity.policies import make_policy, PolicySettings
+from wrist_singularity.recorder import trajectory_from_recording
+from wrist_singularity.simulation import PAPER_PERIOD, simulate
+from wrist_singularity.wrist_model import WristModel
+
+LIMIT = math.radians(60)
+MIRROR = ((0.0, 6.0, 0.0), (0.0, 0.0, 6.0), (6.0, 0.0, 0.0))
+
+
+def run(policy, waypoints=DEFAULT_WAYPOINTS):
+    """
+    Return the ROS-free trajectory and summary of a policy on a path.
+
+    :param policy: policy name
+    :param waypoints: the path
+    :returns: ``(trajectory, summary)``
+    """
+    trajectory = simulate(policy, follower=PathFollower(waypoints))
+    return trajectory, summarize(trajectory, waypoints, math.radians(30), 6.0, LIMIT)
+
+
+def sign_changes(values):
+    """
+    Count sign changes of the non-zero values.
+
+    :param values: sequence of numbers
+    :returns: count
+    """
+    signs = np.sign([v for v in values if abs(v) > 1e-12])
+    return int(np.sum(signs[1:] != signs[:-1]))
+
+
+def test_gradient_keeps_farther_from_the_singularity_on_the_paper_path():
+    gradient, g = run('gradient')
+    redundant, r = run('redundant')
+    assert g.min_cos_theta > r.min_cos_theta + 0.05
+    assert abs(g.delay) <= PAPER_PERIOD + 1e-9
+    assert not g.limit_exceeded
+    assert sign_changes(gradient.joint_rate_cmd[:, 3]) == 0
+    assert np.min(gradient.scale) == 1.0
+
+
+def test_gradient_passes_the_mirrored_path_where_eq7_fails():
+    gradient, g = run('gradient', MIRROR)
+    redundant, r = run('redundant', MIRROR)
+    assert g.arrival_time is not None and abs(g.delay) <= PAPER_PERIOD + 1e-9
+    assert g.min_cos_theta > 0.7
+    assert sign_changes(gradient.joint_rate_cmd[:, 3]) == 0
+    assert r.arrival_time is None
+    assert r.min_cos_theta < 0.01
+    assert sign_changes(redundant.joint_rate_cmd[:, 3]) > 100
+
+
+def test_gradient_with_a_roll_rate():
+    results = {}
+    for name in ('redundant', 'gradient'):
+        policy, model = make_policy(name, PolicySettings()), WristModel()
+        hand_rates = (math.radians(20), math.radians(30), 0.0)
+        margins, peaks = [], []
+        for _ in range(150):
+            step = policy.step(model.joints, hand_rates, PAPER_PERIOD)
+            model.step(step.joint_rates, PAPER_PERIOD)
+            margins.append(math.cos(model.joints[1]))
+            peaks.append(np.max(np.abs(step.joint_rates)))
+        results[name] = (min(margins), max(peaks))
+    assert results['gradient'][0] > results['redundant'][0]
+    assert results['gradient'][1] <= LIMIT
+
+
+def test_ros_loop_agrees_on_the_paper_path(context):
+    loop = InProcessLoop(context, {'controller': [Parameter('policy', value='gradient')]},
+                         simulated_time=True)
+    try:
+        assert loop.run_path(timeout=30.0)
+        trajectory = trajectory_from_recording('gradient', loop.recorder.messages)
+    finally:
+        loop.close()
+    summary = summarize(trajectory, DEFAULT_WAYPOINTS, math.radians(30), 6.0, LIMIT)
+    _, reference = run('gradient')
+    # The command node rebuilds the hand rotation from the published quaternion
+    # (1e-16 apart from the simulation's matrix); the policy's high gain turns
+    # that into 2e-4 in min cos(theta).
+    assert abs(summary.min_cos_theta - reference.min_cos_theta) < 1e-3
+    assert abs(summary.delay - reference.delay) < 1e-6
