@@ -76,8 +76,9 @@ def test_raw_blows_up_near_three_seconds_and_stays_finite(context):
     assert 2.8 <= first_over <= 3.3
     assert summary.peak_joint_rate_deg > 100 * 60
     assert summary.limit_exceeded
-    errors = [s for s in statuses if s.level == DiagnosticStatus.ERROR]
-    assert errors and 'beyond the limit' in errors[0].message
+    errors = [s for s in statuses
+              if s.level == DiagnosticStatus.ERROR and 'beyond the limit' in s.message]
+    assert errors
     assert float(diagnostic_values(errors[0])['peak_joint_rate']) > 100 * LIMIT
 
 
@@ -88,10 +89,16 @@ def test_scaled_keeps_the_limit_and_arrives_about_1_4_s_late(context):
     assert 1.3 <= summary.delay <= 1.8
     assert summary.max_path_error < 0.05
     assert abs(summary.delay - simulated('scaled').delay) <= 2 * PAPER_PERIOD + 0.01
-    assert all(s.level != DiagnosticStatus.ERROR for s in statuses)
-    slowed = [diagnostic_values(s) for s in statuses if s.level == DiagnosticStatus.WARN]
-    assert slowed and min(float(v['scale_factor']) for v in slowed) < 0.1
+    assert all('beyond the limit' not in s.message for s in statuses)
+    at = [s for s in statuses if s.level == DiagnosticStatus.ERROR]
+    assert at and all(s.message.startswith('at the singularity') for s in at)
+    slowed = [diagnostic_values(s) for s in at]
+    assert min(float(v['scale_factor']) for v in slowed) < 0.1
     assert all(v['policy'] == 'scaled' for v in slowed)
+    assert {v['limiting_joint'] for v in slowed} - {''} <= {'psi', 'phi'}
+    assert any(v['limiting_joint'] for v in slowed)
+    final = diagnostic_values(statuses[-1])
+    assert float(final['accumulated_delay']) == pytest.approx(summary.delay, abs=0.1)
 
 
 def test_redundant_stays_away_and_arrives_on_time(context):
@@ -148,3 +155,19 @@ def test_wall_clock_run_agrees_with_simulated_time(context):
     assert abs(real_time.delay - reference.delay) <= 2 * PAPER_PERIOD + 0.01
     assert abs(real_time.max_path_error - reference.max_path_error) < 0.01
     assert not real_time.limit_exceeded
+
+
+def test_status_changes_are_logged_once_each(context):
+    from rcl_interfaces.msg import Log
+    loop = InProcessLoop(context, {'controller': [Parameter('policy', value='scaled')]},
+                         simulated_time=True)
+    logs = []
+    loop.client.create_subscription(Log, '/rosout', logs.append, 100)
+    try:
+        assert loop.run_path(timeout=30.0)
+    finally:
+        loop.close()
+    changes = [log.msg.split(' (')[0] for log in logs
+               if log.name == 'controller' and log.msg.startswith('singularity status')]
+    assert changes == ['singularity status: approaching', 'singularity status: at singularity',
+                       'singularity status: approaching', 'singularity status: ok']

@@ -40,9 +40,13 @@ from wrist_singularity.pacing import Pacer
 from wrist_singularity.parameters import declare, one_of, positive, Spec
 from wrist_singularity.policies import (DEFAULT_MAX_JOINT_RATE, DEFAULT_REDUNDANCY_RATE,
                                         make_policy, POLICIES, PolicySettings)
+from wrist_singularity.status import APPROACHING, AT_SINGULARITY, OK, SingularityStatus
 
-NEAR_SINGULARITY_MARGIN = 0.1
-"""``cos(theta)`` below which the diagnostics warn (theta beyond about 84 deg)."""
+LEVEL_ORDER = (OK, APPROACHING, AT_SINGULARITY)
+LEVEL_DIAGNOSTIC = {OK: DiagnosticStatus.OK, APPROACHING: DiagnosticStatus.WARN,
+                    AT_SINGULARITY: DiagnosticStatus.ERROR}
+LEVEL_MESSAGE = {OK: 'clear of the singularity', APPROACHING: 'approaching the singularity',
+                 AT_SINGULARITY: 'at the singularity'}
 
 PARAMETERS = (
     Spec('policy', 'scaled', 'How hand rates become joint rates: raw (inverse Jacobian), '
@@ -90,8 +94,7 @@ class ControllerNode(Node):
         self._hand_rates = np.zeros(3)
         self._hand_rates_time = None
         self._command_was_stale = True
-        self._last_margin = None
-        self._last_scale = 1.0
+        self.status = SingularityStatus()
         self._reset_report()
 
         self._command_publisher = self.create_publisher(JointState, 'joint_rate_cmd', 10)
@@ -119,6 +122,7 @@ class ControllerNode(Node):
             self._policy.settings = self._settings
         if 'policy' in changed and changed['policy'] != self._policy.name:
             self._policy = make_policy(changed['policy'], self._settings)
+            self.status = SingularityStatus()
             self.get_logger().info(f"policy is now '{self._policy.name}'")
         if 'control_rate' in changed:
             self._pacer.set_rate(changed['control_rate'])
@@ -189,20 +193,33 @@ class ControllerNode(Node):
         self._peak_joint = JOINT_NAMES[0]
         self._min_scale = 1.0
         self._min_margin = None
+        self._worst_level = self.status.level
 
     def _record(self, joints, rates, scale):
         margin = singularity_margin(joints)
-        self._last_margin, self._last_scale = margin, scale
         peak_index = int(np.argmax(np.abs(rates)))
         if abs(rates[peak_index]) >= self._peak_rate:
             self._peak_rate = float(abs(rates[peak_index]))
             self._peak_joint = JOINT_NAMES[peak_index]
         self._min_scale = min(self._min_scale, scale)
         self._min_margin = margin if self._min_margin is None else min(self._min_margin, margin)
+        change = self.status.update(abs(margin), scale, self._pacer.period,
+                                    JOINT_NAMES[peak_index])
+        if LEVEL_ORDER.index(self.status.level) > LEVEL_ORDER.index(self._worst_level):
+            self._worst_level = self.status.level
+        if change == OK:
+            self.get_logger().info(f'singularity status: {change} (cos(theta) = {margin:.3g})')
+        elif change:
+            self.get_logger().warning(
+                f'singularity status: {change} (cos(theta) = {margin:.3g})')
 
     def diagnostic_status(self):
         """
         Return the controller's status since the last report.
+
+        The level is the worst singularity level of the period (with
+        hysteresis: OK clear, WARN approaching, ERROR at the singularity),
+        or ERROR for a commanded rate beyond the limit or lost joint states.
 
         :returns: a ``diagnostic_msgs/DiagnosticStatus``
         """
@@ -218,18 +235,19 @@ class ControllerNode(Node):
             status.level = DiagnosticStatus.ERROR
             status.message = (f'{self._peak_joint} commanded at '
                               f'{math.degrees(self._peak_rate):.0f} deg/s, beyond the limit')
-        elif self._min_scale < 1.0 or abs(self._min_margin) < NEAR_SINGULARITY_MARGIN:
-            status.level = DiagnosticStatus.WARN
-            status.message = 'near the singularity'
-            if self._min_scale < 1.0:
-                status.message += f', hand slowed to {self._min_scale:.3g}'
         else:
-            status.level, status.message = DiagnosticStatus.OK, 'clear of the singularity'
-        status.level = bytes([status.level]) if isinstance(status.level, int) else status.level
+            status.level = LEVEL_DIAGNOSTIC[self._worst_level]
+            status.message = LEVEL_MESSAGE[self._worst_level]
+            if self._min_scale < 1.0:
+                status.message += (f', hand slowed to {self._min_scale:.3g} by '
+                                   f'{self.status.limiting_joint}')
         values = {
             'policy': self._policy.name,
+            'singularity_status': self.status.level,
             'scale_factor': self._min_scale,
             'singularity_margin': self._min_margin,
+            'accumulated_delay': self.status.delay,
+            'limiting_joint': self.status.limiting_joint,
             'peak_joint_rate': self._peak_rate,
             'peak_joint': self._peak_joint,
             'max_joint_rate': limit,
