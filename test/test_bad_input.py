@@ -4,6 +4,7 @@ import math
 
 from geometry_msgs.msg import PoseStamped, Twist
 import numpy as np
+import pytest
 from rcl_interfaces.msg import Log
 from rclpy.node import Node
 from rclpy.parameter import Parameter
@@ -192,3 +193,33 @@ def test_command_ignores_bad_poses(loop, reliability):
     assert len(driver.warnings_from('command')) == 1
     reliability('tip pose with NaN, zero quaternion', 2,
                 'dropped by the command node; one warning; no hand rate sent', 'nothing')
+
+
+def test_float64_multi_array_output_in_the_configured_order(loop):
+    from std_msgs.msg import Float64MultiArray
+    loop.add(ControllerNode(context=loop.context, parameter_overrides=[
+        Parameter('output_topic', value='/wrist_velocity_controller/commands'),
+        Parameter('output_joints', value=['alpha', 'phi', 'theta', 'psi'])]))
+    driver = Driver(loop)
+    arrays = []
+    driver.node.create_subscription(Float64MultiArray, '/wrist_velocity_controller/commands',
+                                    arrays.append, 10)
+    driver.settle()
+    driver.twists.publish(hand_rates_to_msg((0.0, 0.5, 0.0)))
+    driver.settle(0.05)
+    driver.state((math.pi / 2, 0.2, 0.0, 0.0))
+    driver.settle(0.2)
+    command = driver.received['joint_rate_cmd'][-1]
+    assert list(arrays[-1].data) == list(reversed(command.velocity))
+
+
+@pytest.mark.parametrize('name, value, reason', [
+    ('output_joints', ['psi', 'psi'], 'distinct names'),
+    ('output_joints', ['wrist'], 'distinct names'),
+    ('output_joints', [], 'wrong type'),
+    ('output_topic', 'bad topic', 'not a valid topic name'),
+])
+def test_bad_output_parameters_stop_the_node(context, name, value, reason):
+    from wrist_singularity.parameters import ParameterError
+    with pytest.raises(ParameterError, match=reason):
+        ControllerNode(context=context, parameter_overrides=[Parameter(name, value=value)])

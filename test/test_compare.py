@@ -5,6 +5,7 @@ import csv
 import pytest
 
 from wrist_singularity import compare
+from wrist_singularity.policies import POLICIES
 
 
 @pytest.fixture(scope='module')
@@ -56,4 +57,4 @@ def test_outputs_are_written(comparison):
     for policy in ('raw', 'scaled', 'redundant'):
         assert (output / 'bags' / policy / 'metadata.yaml').is_file()
     table = (output / 'comparison.md').read_text()
-    assert table.count('\n') == 5 and '| scaled |' in table
+    assert table.count('\n') == 2 + len(POLICIES) and '| gradient |' in table

@@ -39,16 +39,67 @@ from wrist_singularity.conversions import hand_rates_to_msg, time_msg
 from wrist_singularity.executors import EXECUTORS, make_executor
 from wrist_singularity.in_process import InProcessLoop
 from wrist_singularity.kinematics import JOINT_NAMES, rot_z
-from wrist_singularity.policies import DEFAULT_MAX_JOINT_RATE, make_policy, POLICIES
-from wrist_singularity.policies import PolicySettings
+from wrist_singularity.policies import (DEFAULT_MAX_JOINT_RATE, GradientPolicy, make_policy,
+                                        POLICIES, PolicySettings)
 
 LOOP_RATES = (250, 500, 750, 1000, 1500, 2000)
 """Loop rates tried (Hz)."""
 
 
+def naive_joint_rates(joints, hand_rates, alpha_rate):
+    """
+    Return eq. 6's joint rates the naive way: build the Jacobian, invert it.
+
+    :param joints: ``(psi, theta, phi, alpha)``
+    :param hand_rates: ``(p, q, r)``
+    :param alpha_rate: the fourth joint's rate
+    :returns: joint rates (4,)
+    """
+    theta, phi, alpha = joints[1], joints[2], joints[3]
+    jacobian = np.array([
+        [-np.sin(theta), 0.0, 1.0],
+        [np.cos(theta) * np.sin(phi), np.cos(phi), 0.0],
+        [np.cos(theta) * np.cos(phi), -np.sin(phi), 0.0]])
+    before_alpha = rot_z(alpha) @ np.asarray(hand_rates) - np.array([0.0, 0.0, alpha_rate])
+    return np.append(np.linalg.inv(jacobian) @ before_alpha, alpha_rate)
+
+
+def naive_scaled(rates, limit):
+    """
+    Return rates divided down to the limit, numpy style.
+
+    :param rates: joint rates
+    :param limit: the largest magnitude
+    :returns: rates
+    """
+    peak = np.max(np.abs(rates))
+    return rates * (limit / peak) if peak > limit else rates
+
+
+def naive_margin(joints, hand_rates, alpha_rate, settings):
+    """
+    Return the gradient policy's index, rolled out with the naive rates.
+
+    :param joints: ``(psi, theta, phi, alpha)``
+    :param hand_rates: ``(p, q, r)``
+    :param alpha_rate: the fourth joint's rate
+    :param settings: PolicySettings
+    :returns: smallest cos(theta)^2 over the rollout
+    """
+    policy = GradientPolicy
+    state = np.array(joints, dtype=float)
+    margin = np.cos(state[1]) ** 2
+    for _ in range(policy.STEPS):
+        rates = naive_scaled(naive_joint_rates(state, hand_rates, alpha_rate),
+                             settings.max_joint_rate)
+        state = state + policy.HORIZON / policy.STEPS * rates
+        margin = min(margin, np.cos(state[1]) ** 2)
+    return margin
+
+
 def naive_step(policy, joints, hand_rates, settings):
     """
-    Return one policy step computed the naive way: build J, invert it.
+    Return one policy step computed the naive way, with numpy matrix inversion.
 
     :param policy: policy name
     :param joints: ``(psi, theta, phi, alpha)``
@@ -56,21 +107,17 @@ def naive_step(policy, joints, hand_rates, settings):
     :param settings: PolicySettings
     :returns: joint rates (4,)
     """
-    theta, phi, alpha = joints[1], joints[2], joints[3]
+    moving = np.any(np.asarray(hand_rates) != 0.0)
     alpha_rate = 0.0
-    if policy == 'redundant' and np.any(np.asarray(hand_rates) != 0.0):
-        alpha_rate = -settings.redundancy_rate * (1.0 if np.sin(phi) >= 0.0 else -1.0)
-    jacobian = np.array([
-        [-np.sin(theta), 0.0, 1.0],
-        [np.cos(theta) * np.sin(phi), np.cos(phi), 0.0],
-        [np.cos(theta) * np.cos(phi), -np.sin(phi), 0.0]])
-    before_alpha = rot_z(alpha) @ np.asarray(hand_rates) - np.array([0.0, 0.0, alpha_rate])
-    rates = np.append(np.linalg.inv(jacobian) @ before_alpha, alpha_rate)
-    if policy != 'raw':
-        peak = np.max(np.abs(rates))
-        if peak > settings.max_joint_rate:
-            rates = rates * (settings.max_joint_rate / peak)
-    return rates
+    if policy == 'redundant' and moving:
+        alpha_rate = -settings.redundancy_rate * (1.0 if np.sin(joints[2]) >= 0.0 else -1.0)
+    if policy == 'gradient' and moving:
+        delta = 0.5 * GradientPolicy.MAX_ALPHA_RATE
+        gradient = (naive_margin(joints, hand_rates, delta, settings)
+                    - naive_margin(joints, hand_rates, -delta, settings)) / (2 * delta)
+        alpha_rate = GradientPolicy.MAX_ALPHA_RATE * np.tanh(GradientPolicy.GAIN * gradient)
+    rates = naive_joint_rates(joints, hand_rates, alpha_rate)
+    return rates if policy == 'raw' else naive_scaled(rates, settings.max_joint_rate)
 
 
 def core_steps(count):
@@ -81,7 +128,7 @@ def core_steps(count):
     :returns: list of dicts
     """
     rng = np.random.default_rng(6)
-    joints = [tuple(x) for x in rng.uniform(-1.4, 1.4, (count, 4))]
+    joints = [tuple(x) for x in rng.uniform(-1.3, 1.3, (count, 4))]
     hand_rates = [tuple(x) for x in rng.uniform(-1.0, 1.0, (count, 3))]
     settings = PolicySettings()
     rows = []
@@ -91,8 +138,9 @@ def core_steps(count):
                          count)
         naive = best_rate(lambda: [naive_step(name, q, w, settings)
                                    for q, w in zip(joints, hand_rates)], count)
-        sample = policy.step(joints[0], hand_rates[0], 1 / 30).joint_rates
-        assert np.allclose(sample, naive_step(name, joints[0], hand_rates[0], settings))
+        for q, w in zip(joints[:20], hand_rates[:20]):
+            assert np.allclose(policy.step(q, w, 1 / 30).joint_rates,
+                               naive_step(name, q, w, settings), rtol=1e-6, atol=1e-9)
         rows.append({'policy': name, 'ours': ours, 'naive': naive})
     return rows
 

@@ -23,6 +23,7 @@ import time
 
 import rclpy
 from rclpy.context import Context
+from rclpy.parameter import Parameter
 
 from wrist_singularity.bags import write_bag
 from wrist_singularity.executors import EXECUTORS
@@ -97,18 +98,26 @@ def main(args=None):
                         help='wall seconds allowed per run (default: 30)')
     parser.add_argument('--no-sweep', dest='sweep', action='store_false',
                         help='skip the Theta sweep')
+    parser.add_argument('--waypoints', type=float, nargs='+',
+                        help='another tip path in {F}: x0 y0 z0 x1 ... (default: the paper)')
     parser.add_argument('--real-time', action='store_true',
                         help='run on the wall clock instead of simulated time')
     parser.add_argument('--executor', choices=EXECUTORS, default='events',
                         help='rclpy executor (default: events, driven by spin_once)')
     options = parser.parse_args(args)
+    if options.waypoints and len(options.waypoints) % 3:
+        parser.error('--waypoints needs 3 numbers per waypoint')
     bag_folder = options.output / 'bags'
     options.output.mkdir(parents=True, exist_ok=True)
 
     context = Context()
     rclpy.init(context=context, args=[])
-    loop = InProcessLoop(context, autostart=False, simulated_time=not options.real_time,
-                         executor=options.executor)
+    overrides = {}
+    if options.waypoints:
+        overrides['command'] = [Parameter('waypoints',
+                                          value=[float(x) for x in options.waypoints])]
+    loop = InProcessLoop(context, overrides, autostart=False,
+                         simulated_time=not options.real_time, executor=options.executor)
     bags = []
     covered = wall = 0.0
     try:

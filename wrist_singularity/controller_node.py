@@ -10,7 +10,11 @@ Topics (all relative, so namespaces and remapping work):
 * publishes ``joint_rate_cmd`` (sensor_msgs/JointState): ``name`` and
   ``velocity`` (rad/s) of all four joints, stamped with the stamp of the
   joint state it was computed from;
-* publishes ``/diagnostics`` (diagnostic_msgs/DiagnosticArray) once a second.
+* publishes ``/diagnostics`` (diagnostic_msgs/DiagnosticArray) once a second;
+* with ``output_topic`` set, also publishes the rates as
+  ``std_msgs/Float64MultiArray`` on it, in the order of ``output_joints``,
+  as a ros2_control ``JointGroupVelocityController`` takes them, so the
+  plant node can be swapped for a real wrist.
 
 One control step runs per joint state received, at most ``control_rate``
 times per second by the states' stamps, with the latest hand rates; hand
@@ -29,8 +33,11 @@ import sys
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from geometry_msgs.msg import Twist
 import numpy as np
+from rclpy.exceptions import InvalidTopicNameException
 from rclpy.node import Node
+from rclpy.validate_topic_name import validate_topic_name
 from sensor_msgs.msg import JointState
+from std_msgs.msg import Float64MultiArray
 
 from wrist_singularity.conversions import (hand_rates_from_msg, joint_positions_from_msg,
                                            joint_state_msg, MessageError, seconds)
@@ -48,6 +55,35 @@ LEVEL_DIAGNOSTIC = {OK: DiagnosticStatus.OK, APPROACHING: DiagnosticStatus.WARN,
 LEVEL_MESSAGE = {OK: 'clear of the singularity', APPROACHING: 'approaching the singularity',
                  AT_SINGULARITY: 'at the singularity'}
 
+
+def valid_topic(value):
+    """
+    Check a topic name, allowing the empty string (output off).
+
+    :param value: topic name
+    :returns: the reason, or None
+    """
+    if not value:
+        return None
+    try:
+        validate_topic_name(value)
+    except InvalidTopicNameException as error:
+        return f'is not a valid topic name ({error})'
+    return None
+
+
+def joint_subset(value):
+    """
+    Check a list of distinct joint names from JOINT_NAMES.
+
+    :param value: list of names
+    :returns: the reason, or None
+    """
+    if not value or len(set(value)) != len(value) or not set(value) <= set(JOINT_NAMES):
+        return 'needs distinct names from ' + ', '.join(JOINT_NAMES)
+    return None
+
+
 PARAMETERS = (
     Spec('policy', 'scaled', 'How hand rates become joint rates: raw (inverse Jacobian), '
          'scaled (time scaling to max_joint_rate), redundant (fourth joint, eq. 7) or '
@@ -64,6 +100,13 @@ PARAMETERS = (
     Spec('command_timeout', 0.5,
          'Hand rates older than this (s) count as zero, so a lost commander stops the wrist.',
          check=positive, lower=0.0, upper=3600.0),
+    Spec('output_topic', '',
+         'Also publish the rates as std_msgs/Float64MultiArray here (for a ros2_control '
+         'velocity controller), e.g. /wrist_velocity_controller/commands; empty: off. Fixed '
+         'at start.', check=valid_topic, read_only=True),
+    Spec('output_joints', list(JOINT_NAMES),
+         'Joint order of the Float64MultiArray output: names from psi, theta, phi, alpha.',
+         check=joint_subset, constraints='distinct names from psi, theta, phi, alpha'),
     Spec('state_timeout', 0.5,
          'With no joint state for this long (s) the controller commands zero.',
          check=positive, lower=0.0, upper=3600.0),
@@ -98,6 +141,11 @@ class ControllerNode(Node):
         self._reset_report()
 
         self._command_publisher = self.create_publisher(JointState, 'joint_rate_cmd', 10)
+        self._output_order = [JOINT_NAMES.index(name) for name in values['output_joints']]
+        self._output_publisher = None
+        if values['output_topic']:
+            self._output_publisher = self.create_publisher(
+                Float64MultiArray, values['output_topic'], 10)
         self._diagnostics_publisher = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
         self.create_subscription(Twist, 'hand_rates', self._on_hand_rates, 10)
         self.create_subscription(JointState, 'joint_states', self._on_joint_state, 10)
@@ -128,6 +176,8 @@ class ControllerNode(Node):
             self._pacer.set_rate(changed['control_rate'])
         if 'command_timeout' in changed:
             self._command_timeout = changed['command_timeout']
+        if 'output_joints' in changed:
+            self._output_order = [JOINT_NAMES.index(name) for name in changed['output_joints']]
         if 'state_timeout' in changed:
             self._state_timeout = changed['state_timeout']
             self.destroy_timer(self._watchdog)
@@ -172,8 +222,14 @@ class ControllerNode(Node):
             self.get_logger().error(f'policy {self._policy.name} gave {rates.tolist()}; '
                                     'commanding zero', throttle_duration_sec=5.0)
             rates = np.zeros(4)
-        self._command_publisher.publish(joint_state_msg(msg.header.stamp, velocities=rates))
+        self._publish_rates(msg.header.stamp, rates)
         self._record(joints, rates, step.scale)
+
+    def _publish_rates(self, stamp, rates):
+        self._command_publisher.publish(joint_state_msg(stamp, velocities=rates))
+        if self._output_publisher is not None:
+            self._output_publisher.publish(
+                Float64MultiArray(data=[float(rates[i]) for i in self._output_order]))
 
     def _check_states(self):
         if self._state_time is None:
@@ -185,8 +241,7 @@ class ControllerNode(Node):
             self._state_lost = True
             self.get_logger().warning(
                 f'no joint_states for {self._state_timeout} s: commanding zero')
-        self._command_publisher.publish(
-            joint_state_msg(self.get_clock().now().to_msg(), velocities=np.zeros(4)))
+        self._publish_rates(self.get_clock().now().to_msg(), np.zeros(4))
 
     def _reset_report(self):
         self._peak_rate = 0.0
