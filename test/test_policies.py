@@ -80,3 +80,26 @@ def test_scale_to_limit():
 def test_redundant_rests_when_the_hand_rests():
     step = RedundantPolicy(SETTINGS).step((0.2, 0.3, 0.1, 0.4), (0.0, 0.0, 0.0), 1 / 30)
     np.testing.assert_array_equal(step.joint_rates, np.zeros(4))
+
+
+def test_acceleration_scale_keeps_direction_when_it_can():
+    from wrist_singularity.policies import acceleration_scale
+    assert acceleration_scale((1.0, 0.5), (0.0, 0.0), 0.5) == pytest.approx(0.5)
+    assert acceleration_scale((1.0, 0.5), (0.9, 0.45), 0.5) == 1.0
+    assert acceleration_scale((0.0, 1.0), (1.0, 0.0), 0.1) is None
+    assert acceleration_scale((1.0, -1.0), (0.5, 0.5), 0.1) is None
+
+
+def test_ramp_down_within_the_acceleration_limit_when_the_hand_stops():
+    policy = make_policy('scaled', PolicySettings(max_joint_accel=3.0))
+    joints = (0.0, 0.2, 0.1, 0.0)
+    for _ in range(30):
+        moving = policy.step(joints, (0.0, 0.5, 0.0), 1 / 30)
+    cruise = 0.5 * math.cos(0.1)
+    assert moving.joint_rates[1] == pytest.approx(cruise, rel=1e-9)
+    speeds = []
+    for _ in range(10):
+        step = policy.step(joints, (0.0, 0.0, 0.0), 1 / 30)
+        speeds.append(abs(step.joint_rates[1]))
+    assert speeds[0] == pytest.approx(cruise - 0.1)
+    assert speeds[-1] == 0.0

@@ -77,3 +77,20 @@ def test_record_the_property_cases(reliability):
                 ', '.join(f'{count} {name}' for name, count in CASES.items())
                 + ': all finite, limits kept, scaled along the raw direction, '
                 '|e| = 1 to 1e-12 after up to 5,000 steps', 'nothing')
+
+
+@settings(deadline=None, max_examples=100)
+@given(start=JOINTS, commands=st.lists(HAND_RATES, min_size=2, max_size=20),
+       accel=st.floats(0.01, 100.0))
+def test_limiting_policies_keep_the_acceleration_limit(start, commands, accel):
+    dt = 1 / 30
+    configuration = PolicySettings(max_joint_accel=accel)
+    for name in ('scaled', 'redundant', 'gradient'):
+        policy = make_policy(name, configuration)
+        previous = None
+        for hand_rates in commands:
+            rates = policy.step(start, hand_rates, dt).joint_rates
+            assert np.max(np.abs(rates)) <= configuration.max_joint_rate * (1 + 1e-12)
+            if previous is not None:
+                assert np.max(np.abs(rates - previous)) <= accel * dt * (1 + 1e-9) + 1e-12
+            previous = rates

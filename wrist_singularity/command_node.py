@@ -60,6 +60,10 @@ PARAMETERS = (
     Spec('waypoint_tolerance', DEFAULT_TOLERANCE,
          'Angle from a waypoint, seen from the wrist centre, that counts as reached (rad).',
          check=positive, lower=0.0, upper=math.pi),
+    Spec('hand_accel', 0.0,
+         'Angular acceleration of the hand when starting and stopping at waypoints '
+         "(rad/s^2); 0: full speed at once. Keep it about 5 times below the controller's "
+         'max_joint_accel.', lower=0.0, upper=1000.0),
     Spec('autostart', True, 'Start the path once a tip pose and a controller are there.'),
 )
 
@@ -88,7 +92,8 @@ class CommandNode(Node):
 
     def _new_follower(self):
         return PathFollower(np.reshape(self._values['waypoints'], (-1, 3)),
-                            self._values['hand_rate'], self._values['waypoint_tolerance'])
+                            self._values['hand_rate'], self._values['waypoint_tolerance'],
+                            self._values['hand_accel'])
 
     def _apply_parameters(self, parameters):
         for parameter in parameters:
@@ -99,6 +104,8 @@ class CommandNode(Node):
                 self.follower.hand_rate = parameter.value
             elif parameter.name == 'waypoint_tolerance':
                 self.follower.tolerance = parameter.value
+            elif parameter.name == 'hand_accel':
+                self.follower.hand_accel = parameter.value
 
     def start(self, resume=False):
         """

@@ -100,6 +100,10 @@ def main(args=None):
                         help='skip the Theta sweep')
     parser.add_argument('--waypoints', type=float, nargs='+',
                         help='another tip path in {F}: x0 y0 z0 x1 ... (default: the paper)')
+    parser.add_argument('--max-joint-accel', type=float, default=0.0,
+                        help="the controller's max_joint_accel in rad/s^2 (default: none)")
+    parser.add_argument('--hand-accel', type=float, default=0.0,
+                        help="the command node's hand_accel in rad/s^2 (default: none)")
     parser.add_argument('--real-time', action='store_true',
                         help='run on the wall clock instead of simulated time')
     parser.add_argument('--executor', choices=EXECUTORS, default='events',
@@ -112,10 +116,11 @@ def main(args=None):
 
     context = Context()
     rclpy.init(context=context, args=[])
-    overrides = {}
+    overrides = {'controller': [Parameter('max_joint_accel', value=options.max_joint_accel)],
+                 'command': [Parameter('hand_accel', value=options.hand_accel)]}
     if options.waypoints:
-        overrides['command'] = [Parameter('waypoints',
-                                          value=[float(x) for x in options.waypoints])]
+        overrides['command'].append(Parameter('waypoints',
+                                              value=[float(x) for x in options.waypoints]))
     loop = InProcessLoop(context, overrides, autostart=False,
                          simulated_time=not options.real_time, executor=options.executor)
     bags = []

@@ -27,6 +27,7 @@ rate command every tenth of the timeout until states return, and says so once.
 A lost commander (no hand rates for ``command_timeout``) is said once too.
 """
 
+import dataclasses
 import math
 import sys
 
@@ -95,6 +96,9 @@ PARAMETERS = (
     Spec('redundancy_rate', DEFAULT_REDUNDANCY_RATE,
          "Theta of eq. 7: the fourth joint's rate under the redundant policy (rad/s).",
          lower=0.0, upper=100.0),
+    Spec('max_joint_accel', 0.0,
+         'Limit on every joint rate change for the limiting policies (rad/s^2); 0: none.',
+         lower=0.0, upper=100000.0),
     Spec('control_rate', 30.0, 'Highest rate of control steps (Hz); one step per joint state.',
          check=positive, lower=0.0, upper=10000.0),
     Spec('command_timeout', 0.5,
@@ -125,7 +129,8 @@ class ControllerNode(Node):
         super().__init__('controller', **kwargs)
         values = declare(self, PARAMETERS)
         self._settings = PolicySettings(max_joint_rate=values['max_joint_rate'],
-                                        redundancy_rate=values['redundancy_rate'])
+                                        redundancy_rate=values['redundancy_rate'],
+                                        max_joint_accel=values['max_joint_accel'])
         self._policy = make_policy(values['policy'], self._settings)
         self._pacer = Pacer(values['control_rate'])
         self._command_timeout = values['command_timeout']
@@ -163,13 +168,15 @@ class ControllerNode(Node):
 
     def _apply_parameters(self, parameters):
         changed = {parameter.name: parameter.value for parameter in parameters}
-        if 'max_joint_rate' in changed or 'redundancy_rate' in changed:
-            self._settings = PolicySettings(
-                max_joint_rate=changed.get('max_joint_rate', self._settings.max_joint_rate),
-                redundancy_rate=changed.get('redundancy_rate', self._settings.redundancy_rate))
+        tunables = {name: changed[name] for name in
+                    ('max_joint_rate', 'redundancy_rate', 'max_joint_accel') if name in changed}
+        if tunables:
+            self._settings = dataclasses.replace(self._settings, **tunables)
             self._policy.settings = self._settings
         if 'policy' in changed and changed['policy'] != self._policy.name:
+            previous_rates = self._policy.previous_rates
             self._policy = make_policy(changed['policy'], self._settings)
+            self._policy.previous_rates = previous_rates
             self.status = SingularityStatus()
             self.get_logger().info(f"policy is now '{self._policy.name}'")
         if 'control_rate' in changed:

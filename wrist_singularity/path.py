@@ -130,15 +130,18 @@ class PathFollower:
     :param waypoints: sequence of tip positions in {F}
     :param hand_rate: angular speed of the hand along the path (rad/s)
     :param tolerance: angle (rad) at which a waypoint counts as reached
+    :param hand_accel: the hand's angular acceleration for starting and
+        stopping at each waypoint (rad/s^2); 0: none, full speed at once
     """
 
     def __init__(self, waypoints=DEFAULT_WAYPOINTS, hand_rate=DEFAULT_HAND_RATE,
-                 tolerance=DEFAULT_TOLERANCE):
+                 tolerance=DEFAULT_TOLERANCE, hand_accel=0.0):
         self.directions = [unit(w) for w in waypoints]
         if not self.directions:
             raise ValueError('a path needs at least one waypoint')
         self.hand_rate = float(hand_rate)
         self.tolerance = float(tolerance)
+        self.hand_accel = float(hand_accel)
         self.restart()
 
     def restart(self):
@@ -188,6 +191,10 @@ class PathFollower:
             remaining = arc_angle(predicted, goal)
             if remaining > self.tolerance:
                 speed = min(self.hand_rate, remaining / dt)
+                if self.hand_accel > 0.0:
+                    last = norm(self._last_rotation_rate)
+                    speed = min(speed, last + self.hand_accel * dt,
+                                math.sqrt(2.0 * self.hand_accel * remaining))
                 rotation_rate = self._rotation_towards(predicted, goal, speed, rotation, dt)
                 break
             self._segment_start = goal

@@ -35,10 +35,12 @@ class PolicySettings:
 
     :param max_joint_rate: actuator limit on every joint rate (rad/s)
     :param redundancy_rate: Theta of eq. 7, the fourth joint's rate (rad/s)
+    :param max_joint_accel: limit on every joint's rate change (rad/s^2); 0: none
     """
 
     max_joint_rate: float = DEFAULT_MAX_JOINT_RATE
     redundancy_rate: float = DEFAULT_REDUNDANCY_RATE
+    max_joint_accel: float = 0.0
 
 
 class PolicyStep(NamedTuple):
@@ -47,10 +49,13 @@ class PolicyStep(NamedTuple):
 
     :param joint_rates: ``(psi_dot, theta_dot, phi_dot, alpha_dot)`` (rad/s)
     :param scale: factor the hand rates were multiplied by (1 = as commanded)
+    :param path_kept: False when the acceleration limit could not be met
+        along the commanded direction and the rates were clipped joint by joint
     """
 
     joint_rates: np.ndarray
     scale: float = 1.0
+    path_kept: bool = True
 
 
 def scale_to_limit(rates, max_rate):
@@ -71,6 +76,31 @@ def scale_to_limit(rates, max_rate):
     return np.array([rate * scale for rate in rates]), scale
 
 
+def acceleration_scale(rates, previous, max_change):
+    """
+    Return the largest ``s`` in ``[0, 1]`` with ``|s rates_i - previous_i| <= max_change``.
+
+    Scaling all rates by one ``s`` keeps their direction, and so the path;
+    this extends the paper's time scaling to an acceleration limit.
+
+    :param rates: the rates wanted this step (rad/s)
+    :param previous: the rates commanded last step (rad/s)
+    :param max_change: the largest change of any rate in one step (rad/s)
+    :returns: ``s``, or None when no ``s`` meets the limit on every joint
+    """
+    low, high = 0.0, 1.0
+    for wanted, before in zip(rates, previous):
+        if wanted == 0.0:
+            if abs(before) > max_change:
+                return None
+            continue
+        a, b = (before - max_change) / wanted, (before + max_change) / wanted
+        low, high = max(low, min(a, b)), min(high, max(a, b))
+        if low > high:
+            return None
+    return high
+
+
 class Policy:
     """
     Interface of a policy: ``step`` maps joints and hand rates to joint rates.
@@ -83,6 +113,7 @@ class Policy:
 
     def __init__(self, settings):
         self.settings = settings
+        self.previous_rates = None
 
     def step(self, joints, hand_rates, dt):
         """
@@ -96,7 +127,40 @@ class Policy:
         raise NotImplementedError
 
     def reset(self):
-        """Forget any state kept between steps (none by default)."""
+        """Forget the rates of the last step."""
+        self.previous_rates = None
+
+    def limited(self, rates, dt):
+        """
+        Return a step's rates within the rate and acceleration limits.
+
+        First the paper's time scaling to ``max_joint_rate``; then, with
+        ``max_joint_accel`` set, a further common scale so that no rate
+        changes by more than ``max_joint_accel * dt`` from the last step.
+        When no common scale can (the direction itself must change faster,
+        as at a corner of the path or when stopping), the last step's rates
+        are braked along their own direction by the allowed change instead,
+        until the new direction can be taken up, and ``path_kept`` is False.
+
+        :param rates: the wanted joint rates, a sequence of four floats (rad/s)
+        :param dt: the control period (s)
+        :returns: a :class:`PolicyStep`
+        """
+        rates, scale = scale_to_limit(rates, self.settings.max_joint_rate)
+        kept = True
+        max_change = self.settings.max_joint_accel * dt
+        if max_change > 0.0 and self.previous_rates is not None:
+            extra = acceleration_scale(rates, self.previous_rates, max_change)
+            if extra is None:
+                previous = self.previous_rates
+                brake = max(0.0, 1.0 - max_change / float(np.max(np.abs(previous))))
+                rates = previous * brake
+                kept = False
+            else:
+                rates = rates * extra
+                scale *= extra
+        self.previous_rates = rates
+        return PolicyStep(rates, scale, kept)
 
 
 class RawPolicy(Policy):
@@ -127,12 +191,10 @@ class ScaledPolicy(Policy):
 
         :param joints: measured ``(psi, theta, phi, alpha)`` (rad)
         :param hand_rates: commanded ``(p, q, r)`` (rad/s)
-        :param dt: control period (s), unused
+        :param dt: control period (s), for the acceleration limit
         :returns: a :class:`PolicyStep` whose ``scale`` is the slow-down
         """
-        rates, scale = scale_to_limit(joint_rate_tuple(joints, hand_rates),
-                                      self.settings.max_joint_rate)
-        return PolicyStep(rates, scale)
+        return self.limited(joint_rate_tuple(joints, hand_rates), dt)
 
 
 class RedundantPolicy(Policy):
@@ -158,15 +220,13 @@ class RedundantPolicy(Policy):
 
         :param joints: measured ``(psi, theta, phi, alpha)`` (rad)
         :param hand_rates: commanded ``(p, q, r)`` (rad/s)
-        :param dt: control period (s), unused
+        :param dt: control period (s), for the acceleration limit
         :returns: a :class:`PolicyStep`
         """
         sign = 1.0 if math.sin(joints[2]) >= 0.0 else -1.0
         moving = hand_rates[0] != 0.0 or hand_rates[1] != 0.0 or hand_rates[2] != 0.0
         alpha_rate = -self.settings.redundancy_rate * sign if moving else 0.0
-        rates, scale = scale_to_limit(joint_rate_tuple(joints, hand_rates, alpha_rate),
-                                      self.settings.max_joint_rate)
-        return PolicyStep(rates, scale)
+        return self.limited(joint_rate_tuple(joints, hand_rates, alpha_rate), dt)
 
 
 def predicted_margin(joints, hand_rates, alpha_rate, horizon, steps, max_rate):
@@ -240,7 +300,7 @@ class GradientPolicy(Policy):
 
         :param joints: measured ``(psi, theta, phi, alpha)`` (rad)
         :param hand_rates: commanded ``(p, q, r)`` (rad/s)
-        :param dt: control period (s), unused
+        :param dt: control period (s), for the acceleration limit
         :returns: a :class:`PolicyStep`
         """
         limit = self.settings.max_joint_rate
@@ -251,8 +311,7 @@ class GradientPolicy(Policy):
             back = predicted_margin(joints, hand_rates, -delta, self.HORIZON, self.STEPS, limit)
             gradient = (ahead - back) / (2.0 * delta)
             alpha_rate = self.MAX_ALPHA_RATE * math.tanh(self.GAIN * gradient)
-        rates, scale = scale_to_limit(joint_rate_tuple(joints, hand_rates, alpha_rate), limit)
-        return PolicyStep(rates, scale)
+        return self.limited(joint_rate_tuple(joints, hand_rates, alpha_rate), dt)
 
 
 POLICIES = {policy.name: policy
