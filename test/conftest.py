@@ -8,7 +8,6 @@ never meet ours.  Each test that needs ROS gets a private
 """
 
 import os
-import time
 
 os.environ['ROS_DOMAIN_ID'] = str(1 + os.getpid() % 200)
 os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
@@ -17,6 +16,8 @@ import pytest  # noqa: E402
 import rclpy  # noqa: E402
 from rclpy.context import Context  # noqa: E402
 from rclpy.executors import SingleThreadedExecutor  # noqa: E402
+
+from wrist_singularity.executors import spin_until  # noqa: E402
 
 
 @pytest.fixture
@@ -63,10 +64,7 @@ class Loop:
         :param timeout: seconds
         :returns: the last value of ``condition()``
         """
-        deadline = time.monotonic() + timeout
-        while not condition() and time.monotonic() < deadline:
-            self.executor.spin_once(timeout_sec=0.01)
-        return condition()
+        return spin_until(self.executor, condition, timeout)
 
     def spin_for(self, seconds):
         """

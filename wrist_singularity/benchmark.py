@@ -36,7 +36,7 @@ from sensor_msgs.msg import JointState
 
 from wrist_singularity.controller_node import ControllerNode
 from wrist_singularity.conversions import hand_rates_to_msg, time_msg
-from wrist_singularity.executors import EXECUTORS, make_executor
+from wrist_singularity.executors import EXECUTORS, make_executor, spin_until
 from wrist_singularity.in_process import InProcessLoop
 from wrist_singularity.kinematics import JOINT_NAMES, rot_z
 from wrist_singularity.policies import (DEFAULT_MAX_JOINT_RATE, GradientPolicy, make_policy,
@@ -232,8 +232,7 @@ def spin_for(executor, seconds):
     :param seconds: how long
     """
     end = time.monotonic() + seconds
-    while time.monotonic() < end:
-        executor.spin_once(timeout_sec=0.001)
+    spin_until(executor, lambda: time.monotonic() >= end, seconds + 1.0)
 
 
 def rate_overrides(rate, command_rate=None):

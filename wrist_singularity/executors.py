@@ -9,6 +9,8 @@ MultiThreadedExecutor is not offered: in these wheels it runs timers at tens
 of Hz whatever their period.
 """
 
+import time
+
 from rclpy.executors import SingleThreadedExecutor
 
 EXECUTORS = ('single', 'events')
@@ -30,3 +32,18 @@ def make_executor(name, context=None):
         from rclpy.experimental import EventsExecutor
         return EventsExecutor(context=context)
     raise ValueError(f"unknown executor '{name}'; choose one of: " + ', '.join(EXECUTORS))
+
+
+def spin_until(executor, condition, timeout):
+    """
+    Spin an executor until ``condition()`` holds or ``timeout`` wall seconds pass.
+
+    :param executor: the executor
+    :param condition: callable returning a bool
+    :param timeout: wall seconds
+    :returns: the last value of ``condition()``
+    """
+    deadline = time.monotonic() + timeout
+    while not condition() and time.monotonic() < deadline:
+        executor.spin_once(timeout_sec=0.01)
+    return condition()

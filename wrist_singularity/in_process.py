@@ -17,7 +17,7 @@ from std_srvs.srv import Trigger
 
 from wrist_singularity.command_node import CommandNode
 from wrist_singularity.controller_node import ControllerNode
-from wrist_singularity.executors import make_executor
+from wrist_singularity.executors import make_executor, spin_until
 from wrist_singularity.plant_node import PlantNode
 from wrist_singularity.recorder import RecorderNode
 
@@ -72,10 +72,7 @@ class InProcessLoop:
         :param timeout: seconds
         :returns: the last value of ``condition()``
         """
-        deadline = time.monotonic() + timeout
-        while not condition() and time.monotonic() < deadline:
-            self.executor.spin_once(timeout_sec=0.01)
-        return condition()
+        return spin_until(self.executor, condition, timeout)
 
     def _wait(self, future, what, timeout=5.0):
         if not self.spin_until(future.done, timeout):
