@@ -9,7 +9,6 @@ then starts installed executables as processes, as ``ros2 run`` would.
 import os
 from pathlib import Path
 import shutil
-import signal
 import subprocess
 import sys
 import time
@@ -18,6 +17,7 @@ from geometry_msgs.msg import PoseStamped
 import pytest
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
+from wrist_singularity.processes import stop_process_group
 
 ROOT = Path(__file__).resolve().parents[1]
 PACKAGE_FILES = ('wrist_singularity', 'resource', 'config', 'package.xml', 'setup.py',
@@ -118,22 +118,6 @@ def start_with(install, executable, options, *ros_args):
                             start_new_session=True)
 
 
-def stop(process):
-    """
-    Send SIGINT to the process group, as Ctrl-C would, and wait.
-
-    :param process: the Popen
-    :returns: ``(exit status, stderr text)``
-    """
-    os.killpg(process.pid, signal.SIGINT)
-    try:
-        _, stderr = process.communicate(timeout=10)
-    except subprocess.TimeoutExpired:
-        os.killpg(process.pid, signal.SIGKILL)
-        _, stderr = process.communicate()
-    return process.returncode, stderr
-
-
 def test_installed_nodes_run_the_path_across_processes(install, loop):
     config = install / 'share' / 'wrist_singularity' / 'config' / 'wrist_singularity.yaml'
     processes = [start(install, name, '--params-file', str(config)) for name in EXECUTABLES]
@@ -151,7 +135,7 @@ def test_installed_nodes_run_the_path_across_processes(install, loop):
         assert poses[-1].header.frame_id == 'forearm'
         assert poses[-1].pose.position.z < -1.0, 'the tip did not move along the path'
     finally:
-        results = [stop(process) for process in processes]
+        results = [stop_process_group(process) for process in processes]
     for status, stderr in results:
         assert status == 0, stderr
 
@@ -162,7 +146,7 @@ def test_installed_node_refuses_a_bad_parameter(install):
         _, stderr = process.communicate(timeout=30)
     finally:
         if process.poll() is None:
-            stop(process)
+            stop_process_group(process)
     assert process.returncode == 2
     assert "parameter 'policy' refused" in stderr
     assert 'must be one of: raw, scaled, redundant' in stderr
@@ -196,7 +180,7 @@ def test_one_process_layout_in_simulated_time(install, loop, executor):
         assert wait_for_tip_at_end(loop, poses, 30), 'the path did not complete'
         assert poses[-1].header.stamp.sec < 30, 'stamps are not simulated time'
     finally:
-        status, stderr = stop(process)
+        status, stderr = stop_process_group(process)
     assert status == 0, stderr
 
 
@@ -214,6 +198,6 @@ def test_three_processes_in_simulated_time(install, loop):
         listener.create_subscription(PoseStamped, 'tip_pose', poses.append, 10)
         assert wait_for_tip_at_end(loop, poses, 30), 'the path did not complete'
     finally:
-        results = [stop(process) for process in processes]
+        results = [stop_process_group(process) for process in processes]
     for status, stderr in results:
         assert status == 0, stderr

@@ -7,7 +7,6 @@ README's reliability table (see ``reliability`` in conftest).
 """
 
 import math
-import os
 from pathlib import Path
 import random
 import signal
@@ -29,6 +28,7 @@ from wrist_singularity.controller_node import ControllerNode
 from wrist_singularity.conversions import hand_rates_to_msg, joint_state_msg, time_msg
 from wrist_singularity.kinematics import JOINT_NAMES
 from wrist_singularity.plant_node import PlantNode
+from wrist_singularity.processes import stop_process_group
 from wrist_singularity.recorder import RecorderNode
 
 LIMIT = math.radians(60)
@@ -89,24 +89,6 @@ def node_process(name, *ros_args):
                             text=True, start_new_session=True)
 
 
-def stop(process, sig=signal.SIGINT):
-    """
-    Signal a process group and wait for it.
-
-    :param process: the Popen
-    :param sig: the signal
-    :returns: ``(exit status, stderr)``
-    """
-    if process.poll() is None:
-        os.killpg(process.pid, sig)
-    try:
-        _, stderr = process.communicate(timeout=10)
-    except subprocess.TimeoutExpired:
-        os.killpg(process.pid, signal.SIGKILL)
-        _, stderr = process.communicate()
-    return process.returncode, stderr
-
-
 ARGS = {'plant': (), 'controller': ('-p', 'policy:=redundant'), 'command': ()}
 
 
@@ -117,7 +99,7 @@ def test_restart_of_one_node_mid_path(loop, reliability, victim):
     try:
         assert loop.spin_until(lambda: tip(recorder) is not None and tip(recorder)[2] < -3.0,
                                30), 'the path did not get under way'
-        stop(processes[victim], signal.SIGKILL)
+        stop_process_group(processes[victim], signal.SIGKILL)
         loop.spin_for(0.5)
         processes[victim] = node_process(victim, *ARGS[victim])
         restarted = time.monotonic()
@@ -127,7 +109,7 @@ def test_restart_of_one_node_mid_path(loop, reliability, victim):
         checked, peak = all_finite(recorder)
         assert peak <= LIMIT + 1e-9
     finally:
-        statuses = {name: stop(process) for name, process in processes.items()}
+        statuses = {name: stop_process_group(process) for name, process in processes.items()}
     for name, (status, stderr) in statuses.items():
         assert status == 0, (name, stderr)
     reliability(f'{victim} killed (SIGKILL) mid-path and restarted, separate processes', 1,
@@ -272,8 +254,8 @@ def test_bad_params_file_stops_the_node_with_the_reason(tmp_path, reliability, c
     params = tmp_path / 'bad.yaml'
     params.write_text(content)
     process = node_process('controller', '--params-file', str(params))
-    status, stderr = stop(process) if process.wait(timeout=30) is None else (
-        process.returncode, process.stderr.read())
+    process.wait(timeout=30)
+    status, stderr = stop_process_group(process)
     assert status == 2
     assert words in stderr
     assert 'Traceback' not in stderr

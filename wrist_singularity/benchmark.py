@@ -22,7 +22,6 @@ import math
 import os
 from pathlib import Path
 import platform
-import signal
 import subprocess
 import sys
 import time
@@ -41,6 +40,7 @@ from wrist_singularity.in_process import InProcessLoop
 from wrist_singularity.kinematics import JOINT_NAMES, rot_z
 from wrist_singularity.policies import (DEFAULT_MAX_JOINT_RATE, GradientPolicy, make_policy,
                                         POLICIES, PolicySettings)
+from wrist_singularity.processes import stop_process_group
 
 LOOP_RATES = (250, 500, 750, 1000, 1500, 2000)
 """Loop rates tried (Hz)."""
@@ -292,20 +292,6 @@ def start_process(module, executor_name, *ros_args):
                             start_new_session=True)
 
 
-def stop_process(process):
-    """
-    Stop a process with SIGINT (SIGKILL after 10 s).
-
-    :param process: the Popen
-    """
-    os.killpg(process.pid, signal.SIGINT)
-    try:
-        process.wait(timeout=10)
-    except subprocess.TimeoutExpired:
-        os.killpg(process.pid, signal.SIGKILL)
-        process.wait()
-
-
 def resident_mib(pid):
     """
     Return a process's resident memory.
@@ -377,7 +363,7 @@ def loop_rate_three_processes(executor_name, rate, seconds):
         listener.destroy_node()
         rclpy.try_shutdown(context=context)
         for process in processes.values():
-            stop_process(process)
+            stop_process_group(process)
 
 
 def one_process_memory(executor_name):
@@ -392,7 +378,7 @@ def one_process_memory(executor_name):
         time.sleep(4.0)
         return resident_mib(process.pid)
     finally:
-        stop_process(process)
+        stop_process_group(process)
 
 
 def real_time_factor(executor_name):
