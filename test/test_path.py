@@ -130,3 +130,12 @@ def test_resume_continues_from_the_nearest_arc():
     assert follower.target == 1
     follower.resume(np.array([-6.0, 0.0, 0.0]))
     assert follower.target == 0
+
+
+def test_waypoints_from_flat():
+    from wrist_singularity.path import waypoints_from_flat
+    assert waypoints_from_flat([0, 6, 0, 1, 2, 3]) == [(0.0, 6.0, 0.0), (1.0, 2.0, 3.0)]
+    with pytest.raises(ValueError):
+        waypoints_from_flat([0, 6])
+    with pytest.raises(ValueError):
+        waypoints_from_flat([])

@@ -25,7 +25,6 @@ import math
 import sys
 
 from geometry_msgs.msg import PoseStamped, Twist
-import numpy as np
 from rclpy.node import Node
 from std_srvs.srv import Trigger
 
@@ -36,15 +35,14 @@ from wrist_singularity.entry import run
 from wrist_singularity.pacing import Pacer
 from wrist_singularity.parameters import declare, finite_array, positive, Spec
 from wrist_singularity.path import DEFAULT_HAND_RATE, DEFAULT_TOLERANCE, DEFAULT_WAYPOINTS
-from wrist_singularity.path import PathFollower
+from wrist_singularity.path import PathFollower, waypoints_from_flat
 
 
 def _nonzero_waypoints(value):
     reason = finite_array(multiple_of=3, minimum=3)(value)
     if reason:
         return reason
-    points = np.reshape(value, (-1, 3))
-    if np.any(np.linalg.norm(points, axis=1) == 0.0):
+    if any(point == (0.0, 0.0, 0.0) for point in waypoints_from_flat(value)):
         return 'has a waypoint at the wrist centre, which has no direction'
     return None
 
@@ -91,7 +89,7 @@ class CommandNode(Node):
         self.create_service(Trigger, '~/start', self._on_start)
 
     def _new_follower(self):
-        return PathFollower(np.reshape(self._values['waypoints'], (-1, 3)),
+        return PathFollower(waypoints_from_flat(self._values['waypoints']),
                             self._values['hand_rate'], self._values['waypoint_tolerance'],
                             self._values['hand_accel'])
 

@@ -28,6 +28,7 @@ from rclpy.parameter import Parameter
 from wrist_singularity.bags import write_bag
 from wrist_singularity.executors import EXECUTORS
 from wrist_singularity.in_process import InProcessLoop
+from wrist_singularity.path import waypoints_from_flat
 from wrist_singularity.policies import POLICIES
 from wrist_singularity.report import build_report
 from wrist_singularity.sweep import write_sweep
@@ -77,8 +78,7 @@ def path_of(loop):
     :param loop: the InProcessLoop
     :returns: ``(waypoints, hand_rate)``
     """
-    flat = loop.command.get_parameter('waypoints').value
-    return ([tuple(flat[i:i + 3]) for i in range(0, len(flat), 3)],
+    return (waypoints_from_flat(loop.command.get_parameter('waypoints').value),
             loop.command.get_parameter('hand_rate').value)
 
 

@@ -45,6 +45,20 @@ CROSS_TRACK_GAIN = 0.5
 """Share of the tip's distance from the arc's plane taken off per step."""
 
 
+def waypoints_from_flat(values):
+    """
+    Return waypoints from the flat list a ROS parameter can hold.
+
+    :param values: ``x0, y0, z0, x1, ...``
+    :returns: list of ``(x, y, z)`` tuples
+    :raises ValueError: for an empty list or one not a multiple of 3 long
+    """
+    values = [float(v) for v in values]
+    if not values or len(values) % 3:
+        raise ValueError('waypoints need 3 numbers each')
+    return [tuple(values[i:i + 3]) for i in range(0, len(values), 3)]
+
+
 def unit(v):
     """
     Return ``v`` scaled to unit length.

@@ -22,7 +22,7 @@ import numpy as np
 
 from wrist_singularity.analysis import summarize
 from wrist_singularity.bags import read_bag
-from wrist_singularity.path import DEFAULT_HAND_RATE, DEFAULT_WAYPOINTS
+from wrist_singularity.path import DEFAULT_HAND_RATE, DEFAULT_WAYPOINTS, waypoints_from_flat
 from wrist_singularity.policies import DEFAULT_MAX_JOINT_RATE
 from wrist_singularity.recorder import trajectory_from_recording
 
@@ -174,9 +174,10 @@ def parse_waypoints(values):
     :returns: list of 3-tuples
     :raises argparse.ArgumentTypeError: for a count that is not a multiple of 3
     """
-    if len(values) % 3 or not values:
-        raise argparse.ArgumentTypeError('--waypoints needs 3 numbers per waypoint')
-    return [tuple(values[i:i + 3]) for i in range(0, len(values), 3)]
+    try:
+        return waypoints_from_flat(values)
+    except ValueError:
+        raise argparse.ArgumentTypeError('--waypoints needs 3 numbers per waypoint') from None
 
 
 def main(args=None):
