@@ -138,3 +138,11 @@ def test_descriptors_carry_description_and_range(loop):
     assert 'rad/s' in descriptor.description
     assert descriptor.floating_point_range[0].to_value == 100.0
     assert 'raw' in controller.describe_parameter('policy').additional_constraints
+
+
+def test_every_policy_setting_is_applied_at_run_time(loop):
+    controller = loop.add(ControllerNode(context=loop.context))
+    for name, value in (('max_joint_rate', 0.5), ('redundancy_rate', 0.4),
+                        ('max_joint_accel', 3.0)):
+        assert set_remote(loop, 'controller', name, value).successful
+        assert getattr(controller.policy.settings, name) == value

@@ -50,6 +50,9 @@ from wrist_singularity.policies import (DEFAULT_MAX_JOINT_RATE, DEFAULT_REDUNDAN
                                         make_policy, POLICIES, PolicySettings)
 from wrist_singularity.status import APPROACHING, AT_SINGULARITY, OK, SingularityStatus
 
+SETTINGS = tuple(field.name for field in dataclasses.fields(PolicySettings))
+"""Parameters that are :class:`PolicySettings` fields, of the same names."""
+
 LEVEL_ORDER = (OK, APPROACHING, AT_SINGULARITY)
 LEVEL_DIAGNOSTIC = {OK: DiagnosticStatus.OK, APPROACHING: DiagnosticStatus.WARN,
                     AT_SINGULARITY: DiagnosticStatus.ERROR}
@@ -128,9 +131,7 @@ class ControllerNode(Node):
     def __init__(self, **kwargs):
         super().__init__('controller', **kwargs)
         values = declare(self, PARAMETERS)
-        self._settings = PolicySettings(max_joint_rate=values['max_joint_rate'],
-                                        redundancy_rate=values['redundancy_rate'],
-                                        max_joint_accel=values['max_joint_accel'])
+        self._settings = PolicySettings(**{name: values[name] for name in SETTINGS})
         self._policy = make_policy(values['policy'], self._settings)
         self._pacer = Pacer(values['control_rate'])
         self._command_timeout = values['command_timeout']
@@ -168,8 +169,7 @@ class ControllerNode(Node):
 
     def _apply_parameters(self, parameters):
         changed = {parameter.name: parameter.value for parameter in parameters}
-        tunables = {name: changed[name] for name in
-                    ('max_joint_rate', 'redundancy_rate', 'max_joint_accel') if name in changed}
+        tunables = {name: changed[name] for name in SETTINGS if name in changed}
         if tunables:
             self._settings = dataclasses.replace(self._settings, **tunables)
             self._policy.settings = self._settings

@@ -52,6 +52,12 @@ def great_circle_points(waypoints, probe_length, samples=60):
     return probe_length * np.array(points)
 
 
+def _save(figure, path):
+    figure.tight_layout()
+    figure.savefig(path, dpi=90)
+    plt.close(figure)
+
+
 def _tip_axes(axes, waypoints, probe_length, singular_point=True):
     ideal = great_circle_points(waypoints, probe_length)
     axes.plot(*ideal.T, color='0.6', linestyle='--', label='ideal path')
@@ -89,9 +95,7 @@ def desired_output_figure(desired, waypoints, probe_length, path):
     tip.set_title('(b) tip path in {F}')
     tip.legend(loc='upper left', fontsize='small')
     figure.suptitle('Fig. 6: desired output')
-    figure.tight_layout()
-    figure.savefig(path, dpi=90)
-    plt.close(figure)
+    _save(figure, path)
 
 
 def run_figure(trajectory, max_joint_rate, path):
@@ -134,9 +138,7 @@ def run_figure(trajectory, max_joint_rate, path):
     for axes in (hand, rates, angles):
         axes.grid(True, alpha=0.3)
     figure.suptitle(f'policy {trajectory.policy}: rates and angles')
-    figure.tight_layout()
-    figure.savefig(path, dpi=90)
-    plt.close(figure)
+    _save(figure, path)
 
 
 def tip_figure(trajectories, waypoints, probe_length, path):
@@ -156,9 +158,7 @@ def tip_figure(trajectories, waypoints, probe_length, path):
         axes.set_title(trajectory.policy)
         axes.legend(loc='upper left', fontsize='small')
     figure.suptitle('tip movement in {F}')
-    figure.tight_layout()
-    figure.savefig(path, dpi=90)
-    plt.close(figure)
+    _save(figure, path)
 
 
 def sweep_figure(rows, max_joint_rate, path):
@@ -186,6 +186,4 @@ def sweep_figure(rows, max_joint_rate, path):
     for axes in (angle, rate):
         axes.grid(True, alpha=0.3)
     figure.suptitle('redundant policy: Theta sweep on the paper path')
-    figure.tight_layout()
-    figure.savefig(path, dpi=90)
-    plt.close(figure)
+    _save(figure, path)
