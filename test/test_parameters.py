@@ -8,6 +8,7 @@ the old value stays; a bad value at start stops the node with a clear error.
 import math
 
 import pytest
+from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.parameter_client import AsyncParameterClient
 
@@ -27,21 +28,10 @@ def set_remote(loop, node_name, name, value):
     :param value: new value
     :returns: the ``SetParametersResult``
     """
-    client_node = loop.add(rclpy_node(loop.context))
+    client_node = loop.add(Node('parameter_test_client', context=loop.context))
     client = AsyncParameterClient(client_node, node_name)
     assert client.wait_for_services(timeout_sec=5.0)
     return loop.wait_for(client.set_parameters([Parameter(name, value=value)])).results[0]
-
-
-def rclpy_node(context):
-    """
-    Return a plain client node on the context.
-
-    :param context: rclpy context
-    :returns: the node
-    """
-    from rclpy.node import Node
-    return Node('parameter_test_client', context=context)
 
 
 @pytest.mark.parametrize('value, reason', [
