@@ -14,7 +14,7 @@ from rclpy.parameter import Parameter
 from wrist_singularity.analysis import summarize
 from wrist_singularity.in_process import InProcessLoop
 from wrist_singularity.path import DEFAULT_WAYPOINTS, PathFollower
-from wrist_singularity.policies import make_policy, PolicySettings
+from wrist_singularity.policies import GradientPolicy, make_policy, PolicySettings
 from wrist_singularity.recorder import trajectory_from_recording
 from wrist_singularity.simulation import PAPER_PERIOD, simulate
 from wrist_singularity.wrist_model import WristModel
@@ -46,13 +46,27 @@ def sign_changes(values):
     return int(np.sum(signs[1:] != signs[:-1]))
 
 
-def test_gradient_keeps_farther_from_the_singularity_on_the_paper_path():
+def largest_alpha_accel(trajectory):
+    """
+    Return the largest change of alpha_dot per second while the hand moves.
+
+    :param trajectory: a Trajectory that ends on arrival
+    :returns: rad/s^2
+    """
+    moving = np.any(trajectory.hand_rate_cmd != 0.0, axis=1)
+    alpha_rates = trajectory.joint_rate_cmd[moving, 3]
+    return float(np.max(np.abs(np.diff(alpha_rates)))) / PAPER_PERIOD
+
+
+def test_gradient_beats_eq7_on_the_paper_path():
     gradient, g = run('gradient')
     redundant, r = run('redundant')
-    assert g.min_cos_theta > r.min_cos_theta + 0.05
+    assert g.min_cos_theta > r.min_cos_theta + 0.1
+    assert g.peak_joint_rate_deg < r.peak_joint_rate_deg - 1.0
     assert abs(g.delay) <= PAPER_PERIOD + 1e-9
     assert not g.limit_exceeded
     assert sign_changes(gradient.joint_rate_cmd[:, 3]) == 0
+    assert largest_alpha_accel(gradient) <= GradientPolicy.MAX_ALPHA_ACCEL * (1 + 1e-9)
     assert np.min(gradient.scale) == 1.0
 
 
@@ -60,8 +74,10 @@ def test_gradient_passes_the_mirrored_path_where_eq7_fails():
     gradient, g = run('gradient', MIRROR)
     redundant, r = run('redundant', MIRROR)
     assert g.arrival_time is not None and abs(g.delay) <= PAPER_PERIOD + 1e-9
-    assert g.min_cos_theta > 0.7
+    assert g.min_cos_theta > 0.8
+    assert g.peak_joint_rate_deg < r.peak_joint_rate_deg - 1.0
     assert sign_changes(gradient.joint_rate_cmd[:, 3]) == 0
+    assert largest_alpha_accel(gradient) <= GradientPolicy.MAX_ALPHA_ACCEL * (1 + 1e-9)
     assert r.arrival_time is None
     assert r.min_cos_theta < 0.01
     assert sign_changes(redundant.joint_rate_cmd[:, 3]) > 100

@@ -42,6 +42,9 @@ from wrist_singularity.policies import (DEFAULT_MAX_JOINT_RATE, GradientPolicy, 
                                         POLICIES, PolicySettings)
 from wrist_singularity.processes import stop_process_group
 
+PERIOD = 1.0 / 30.0
+"""Control period of the core measurements (s), the paper's."""
+
 LOOP_RATES = (250, 500, 750, 1000, 1500, 2000)
 """Loop rates tried (Hz)."""
 
@@ -97,7 +100,7 @@ def naive_margin(joints, hand_rates, alpha_rate, settings):
     return margin
 
 
-def naive_step(policy, joints, hand_rates, settings):
+def naive_step(policy, joints, hand_rates, settings, memory):
     """
     Return one policy step computed the naive way, with numpy matrix inversion.
 
@@ -105,6 +108,7 @@ def naive_step(policy, joints, hand_rates, settings):
     :param joints: ``(psi, theta, phi, alpha)``
     :param hand_rates: ``(p, q, r)``
     :param settings: PolicySettings
+    :param memory: a dict the gradient policy keeps its last ``alpha_dot`` in
     :returns: joint rates (4,)
     """
     moving = np.any(np.asarray(hand_rates) != 0.0)
@@ -112,12 +116,32 @@ def naive_step(policy, joints, hand_rates, settings):
     if policy == 'redundant' and moving:
         alpha_rate = -settings.redundancy_rate * (1.0 if np.sin(joints[2]) >= 0.0 else -1.0)
     if policy == 'gradient' and moving:
-        delta = 0.5 * GradientPolicy.MAX_ALPHA_RATE
-        gradient = (naive_margin(joints, hand_rates, delta, settings)
-                    - naive_margin(joints, hand_rates, -delta, settings)) / (2 * delta)
-        alpha_rate = GradientPolicy.MAX_ALPHA_RATE * np.tanh(GradientPolicy.GAIN * gradient)
+        alpha_rate = naive_ascent(joints, hand_rates, settings, memory.get('alpha_rate', 0.0))
+    memory['alpha_rate'] = alpha_rate
     rates = naive_joint_rates(joints, hand_rates, alpha_rate)
     return rates if policy == 'raw' else naive_scaled(rates, settings.max_joint_rate)
+
+
+def naive_ascent(joints, hand_rates, settings, alpha_rate):
+    """
+    Return the gradient policy's next ``alpha_dot``, numpy style.
+
+    :param joints: ``(psi, theta, phi, alpha)``
+    :param hand_rates: ``(p, q, r)``
+    :param settings: PolicySettings
+    :param alpha_rate: the last ``alpha_dot``
+    :returns: the next ``alpha_dot``
+    """
+    policy = GradientPolicy
+    ahead = naive_margin(joints, hand_rates, alpha_rate + policy.PROBE, settings)
+    back = naive_margin(joints, hand_rates, alpha_rate - policy.PROBE, settings)
+    gradient = (ahead - back) / (2 * policy.PROBE)
+    if (abs(ahead - back) < policy.SADDLE
+            and ahead > naive_margin(joints, hand_rates, alpha_rate, settings) + policy.SADDLE):
+        gradient = -np.sign(np.sin(joints[2])) or -1.0
+    most = policy.MAX_ALPHA_ACCEL * PERIOD
+    change = np.clip(policy.ETA * gradient * PERIOD, -most, most)
+    return float(np.clip(alpha_rate + change, -policy.MAX_ALPHA_RATE, policy.MAX_ALPHA_RATE))
 
 
 def core_steps(count):
@@ -134,13 +158,16 @@ def core_steps(count):
     rows = []
     for name in POLICIES:
         policy = make_policy(name, settings)
-        ours = best_rate(lambda: [policy.step(q, w, 1 / 30) for q, w in zip(joints, hand_rates)],
+        ours = best_rate(lambda: [policy.step(q, w, PERIOD) for q, w in zip(joints, hand_rates)],
                          count)
-        naive = best_rate(lambda: [naive_step(name, q, w, settings)
+        memory = {}
+        naive = best_rate(lambda: [naive_step(name, q, w, settings, memory)
                                    for q, w in zip(joints, hand_rates)], count)
+        policy.reset()
+        memory.clear()
         for q, w in zip(joints[:20], hand_rates[:20]):
-            assert np.allclose(policy.step(q, w, 1 / 30).joint_rates,
-                               naive_step(name, q, w, settings), rtol=1e-6, atol=1e-9)
+            assert np.allclose(policy.step(q, w, PERIOD).joint_rates,
+                               naive_step(name, q, w, settings, memory), rtol=1e-6, atol=1e-9)
         rows.append({'policy': name, 'ours': ours, 'naive': naive})
     return rows
 

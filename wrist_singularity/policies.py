@@ -268,31 +268,56 @@ class GradientPolicy(Policy):
     over the next :attr:`HORIZON` seconds if the commanded hand rates and a
     fourth-joint rate ``alpha_dot`` were held (:func:`predicted_margin`).
     ``cos(theta)`` is the 3-axis Jacobian's determinant, the quantity that
-    makes eq. 6 blow up; the rollout is needed because at ``phi = 0``, as on
-    the paper's path, ``alpha_dot`` has no first-order effect on
-    ``theta_dot`` and an instantaneous gradient is zero.  The redundancy,
-    one-dimensional, is resolved by gradient ascent along it:
-    ``alpha_dot = A tanh(K dI/d(alpha_dot))`` with the derivative taken by
-    central differences, so ``alpha_dot`` varies smoothly instead of
-    switching sign as eq. 7 does, and works for either sign of theta.
-    The guard scales all rates to ``max_joint_rate``.
+    makes eq. 6 blow up, so its square is the margin that matters; a
+    manipulability measure of the 4-axis Jacobian stays large at
+    ``theta = 90 deg`` and would not keep the 3-axis part away.  The rollout
+    is needed because at ``phi = 0``, as on the paper's path, ``alpha_dot``
+    has no first-order effect on ``theta_dot`` and an instantaneous
+    gradient is zero.
 
-    Constants chosen by a sweep on the paper's path and its mirror towards
-    theta = -90 deg (horizon 0.5-2.5 s, gain 5-300, A 22.5-45 deg/s): the
-    values below give the largest min ``cos(theta)`` on both with no delay.
-    Cost: two rollouts per step, about ten times a :class:`RedundantPolicy`
-    step.
+    The redundancy is one-dimensional; ``alpha_dot`` is its coordinate and
+    is moved by gradient ascent on the index, from its own last value:
+    ``alpha_dot += clip(ETA dI/d(alpha_dot) dt, +-MAX_ALPHA_ACCEL dt)``,
+    kept within ``+-MAX_ALPHA_RATE``, the derivative taken by central
+    differences of :attr:`PROBE` either side.  So ``alpha_dot`` changes
+    by a bounded amount per second instead of switching sign as eq. 7 does,
+    and works for either sign of theta.  Where the index has a saddle
+    (both directions better, as at the paper's start), eq. 7's sign breaks
+    the tie.  With no hand rate commanded ``alpha_dot`` is zero.  The guard
+    scales all rates to ``max_joint_rate``.
+
+    Constants from a sweep on the paper's path and its mirror towards
+    theta = -90 deg (A 30 and 45 deg/s, ETA 20-150, horizon 1-2.5 s, slew
+    90 and 180 deg/s^2, with and without a joint-rate penalty in the index):
+    the values below give the lowest peak joint rate and a larger min
+    ``cos(theta)`` than eq. 7 on both, with no delay, and the result did not
+    change across ETA and horizon.  Cost: two rollouts per step.
     """
 
     name = 'gradient'
-    HORIZON = 2.5
+    HORIZON = 1.5
     """Rollout length (s)."""
     STEPS = 6
     """Euler steps per rollout."""
-    GAIN = 300.0
-    """K: how sharply ``alpha_dot`` follows the gradient."""
+    ETA = 50.0
+    """Ascent gain: rad/s^2 of ``alpha_dot`` change per unit of ``dI/d(alpha_dot)`` (rad/s)."""
+    PROBE = math.radians(2.0)
+    """Central-difference half-width on ``alpha_dot`` (rad/s)."""
     MAX_ALPHA_RATE = math.radians(30.0)
     """A: the largest fourth-joint rate (rad/s)."""
+    MAX_ALPHA_ACCEL = math.radians(180.0)
+    """The fastest change of ``alpha_dot`` the ascent makes (rad/s^2)."""
+    SADDLE = 1e-9
+    """Index differences below this count as no gradient."""
+
+    def __init__(self, settings):
+        super().__init__(settings)
+        self.alpha_rate = 0.0
+
+    def reset(self):
+        """Forget the last step's rates, and start the fourth joint from rest."""
+        super().reset()
+        self.alpha_rate = 0.0
 
     def step(self, joints, hand_rates, dt):
         """
@@ -300,18 +325,29 @@ class GradientPolicy(Policy):
 
         :param joints: measured ``(psi, theta, phi, alpha)`` (rad)
         :param hand_rates: commanded ``(p, q, r)`` (rad/s)
-        :param dt: control period (s), for the acceleration limit
+        :param dt: control period (s)
         :returns: a :class:`PolicyStep`
         """
-        limit = self.settings.max_joint_rate
-        alpha_rate = 0.0
-        if hand_rates[0] != 0.0 or hand_rates[1] != 0.0 or hand_rates[2] != 0.0:
-            delta = 0.5 * self.MAX_ALPHA_RATE
-            ahead = predicted_margin(joints, hand_rates, delta, self.HORIZON, self.STEPS, limit)
-            back = predicted_margin(joints, hand_rates, -delta, self.HORIZON, self.STEPS, limit)
-            gradient = (ahead - back) / (2.0 * delta)
-            alpha_rate = self.MAX_ALPHA_RATE * math.tanh(self.GAIN * gradient)
-        return self.limited(joint_rate_tuple(joints, hand_rates, alpha_rate), dt)
+        if hand_rates[0] == 0.0 and hand_rates[1] == 0.0 and hand_rates[2] == 0.0:
+            self.alpha_rate = 0.0
+        else:
+            self.alpha_rate = self._ascend(joints, hand_rates, dt)
+        return self.limited(joint_rate_tuple(joints, hand_rates, self.alpha_rate), dt)
+
+    def _ascend(self, joints, hand_rates, dt):
+        limit, here = self.settings.max_joint_rate, self.alpha_rate
+
+        def index(alpha_rate):
+            return predicted_margin(joints, hand_rates, alpha_rate, self.HORIZON, self.STEPS,
+                                    limit)
+
+        ahead, back = index(here + self.PROBE), index(here - self.PROBE)
+        gradient = (ahead - back) / (2.0 * self.PROBE)
+        if abs(ahead - back) < self.SADDLE and ahead > index(here) + self.SADDLE:
+            gradient = -1.0 if math.sin(joints[2]) >= 0.0 else 1.0
+        most = self.MAX_ALPHA_ACCEL * dt
+        change = min(most, max(-most, self.ETA * gradient * dt))
+        return min(self.MAX_ALPHA_RATE, max(-self.MAX_ALPHA_RATE, here + change))
 
 
 POLICIES = {policy.name: policy
