@@ -9,11 +9,13 @@ command:
     autostart: true
 controller:
   ros__parameters:
-    policy: scaled                       # raw | scaled | redundant
+    policy: scaled                       # raw | scaled | redundant | gradient
     max_joint_rate: 1.0471975511965976   # 60 deg/s
     redundancy_rate: 0.39269908169872414 # pi/8 rad/s = 22.5 deg/s, Theta of eq. 7
     control_rate: 30.0
     command_timeout: 0.5
+    # lower, upper stop of psi, theta, phi, alpha (rad); a range of 2 pi: no stops
+    joint_position_limits: [-3.141592653589793, 3.141592653589793, -3.141592653589793, 3.141592653589793, -3.141592653589793, 3.141592653589793, -3.141592653589793, 3.141592653589793]
 plant:
   ros__parameters:
     initial_positions: [1.5707963267948966, 0.0, 0.0, 0.0]  # psi = 90 deg
@@ -23,3 +25,4 @@ plant:
     integrator: euler
     frame_id: forearm
     command_timeout: 0.5
+    joint_position_limits: [-3.141592653589793, 3.141592653589793, -3.141592653589793, 3.141592653589793, -3.141592653589793, 3.141592653589793, -3.141592653589793, 3.141592653589793]

@@ -44,6 +44,7 @@ from wrist_singularity.conversions import (hand_rates_from_msg, joint_positions_
                                            joint_state_msg, MessageError, seconds)
 from wrist_singularity.entry import run
 from wrist_singularity.kinematics import JOINT_NAMES, singularity_margin
+from wrist_singularity.limits import limits_problem, NO_LIMITS
 from wrist_singularity.pacing import Pacer
 from wrist_singularity.parameters import declare, one_of, positive, Spec
 from wrist_singularity.policies import (DEFAULT_MAX_JOINT_RATE, DEFAULT_REDUNDANCY_RATE,
@@ -102,6 +103,10 @@ PARAMETERS = (
     Spec('max_joint_accel', 0.0,
          'Limit on every joint rate change for the limiting policies (rad/s^2); 0: none.',
          lower=0.0, upper=100000.0),
+    Spec('joint_position_limits', list(NO_LIMITS),
+         'Stops of psi, theta, phi, alpha as lower, upper pairs (rad); the limiting policies '
+         'slow the wrist so that none is passed. A range of 2 pi or more: no stops.',
+         check=limits_problem, constraints='8 finite numbers, lower < upper for each joint'),
     Spec('control_rate', 30.0, 'Highest rate of control steps (Hz); one step per joint state.',
          check=positive, lower=0.0, upper=10000.0),
     Spec('command_timeout', 0.5,
@@ -144,6 +149,7 @@ class ControllerNode(Node):
         self._hand_rates_time = None
         self._command_was_stale = True
         self.status = SingularityStatus()
+        self._joint_at_stop = ''
         self._reset_report()
 
         self._command_publisher = self.create_publisher(JointState, 'joint_rate_cmd', 10)
@@ -230,7 +236,7 @@ class ControllerNode(Node):
                                     'commanding zero', throttle_duration_sec=5.0)
             rates = np.zeros(4)
         self._publish_rates(msg.header.stamp, rates)
-        self._record(joints, rates, step.scale)
+        self._record(joints, rates, step.scale, step.stopped_joint)
 
     def _publish_rates(self, stamp, rates):
         self._command_publisher.publish(joint_state_msg(stamp, velocities=rates))
@@ -256,8 +262,16 @@ class ControllerNode(Node):
         self._min_scale = 1.0
         self._min_margin = None
         self._worst_level = self.status.level
+        self._stopped_joint = ''
 
-    def _record(self, joints, rates, scale):
+    def _record(self, joints, rates, scale, stopped_joint):
+        if stopped_joint != self._joint_at_stop:
+            if stopped_joint:
+                self.get_logger().warning(f'{stopped_joint} at its position limit: slowing down')
+            else:
+                self.get_logger().info(f'{self._joint_at_stop} clear of its position limit')
+            self._joint_at_stop = stopped_joint
+        self._stopped_joint = stopped_joint or self._stopped_joint
         margin = singularity_margin(joints)
         peak_index = int(np.argmax(np.abs(rates)))
         if abs(rates[peak_index]) >= self._peak_rate:
@@ -300,7 +314,10 @@ class ControllerNode(Node):
         else:
             status.level = LEVEL_DIAGNOSTIC[self._worst_level]
             status.message = LEVEL_MESSAGE[self._worst_level]
-            if self._min_scale < 1.0:
+            if self._stopped_joint:
+                status.message += (f', hand slowed to {self._min_scale:.3g} by '
+                                   f"{self._stopped_joint}'s position limit")
+            elif self._min_scale < 1.0:
                 status.message += (f', hand slowed to {self._min_scale:.3g} by '
                                    f'{self.status.limiting_joint}')
         values = {
@@ -310,6 +327,7 @@ class ControllerNode(Node):
             'singularity_margin': self._min_margin,
             'accumulated_delay': self.status.delay,
             'limiting_joint': self.status.limiting_joint,
+            'position_limited_joint': self._stopped_joint,
             'peak_joint_rate': self._peak_rate,
             'peak_joint': self._peak_joint,
             'max_joint_rate': limit,

@@ -128,12 +128,15 @@ def finite_array(length=None, multiple_of=None, minimum=1):
     return check
 
 
-def declare(node, specs):
+def declare(node, specs, consistent=None):
     """
     Declare parameters on a node and validate every later change.
 
     :param node: the ``rclpy.node.Node``
     :param specs: iterable of :class:`Spec`
+    :param consistent: optional check across parameters: given all values
+        by name (the proposed ones merged in), returns the reason they do not
+        fit together, or None
     :returns: dict of the declared values, by name
     :raises ParameterError: when a value given at start is refused
     """
@@ -143,6 +146,12 @@ def declare(node, specs):
         for parameter in parameters:
             spec = by_name.get(parameter.name)
             reason = spec.problem(parameter.value) if spec else None
+            if reason:
+                return SetParametersResult(successful=False, reason=reason)
+        if consistent is not None and all(node.has_parameter(name) for name in by_name):
+            merged = {name: node.get_parameter(name).value for name in by_name}
+            merged.update({p.name: p.value for p in parameters if p.name in by_name})
+            reason = consistent(merged)
             if reason:
                 return SetParametersResult(successful=False, reason=reason)
         return SetParametersResult(successful=True)
@@ -159,4 +168,7 @@ def declare(node, specs):
         except InvalidParameterValueException as error:
             raise ParameterError(f"{node.get_name()}: parameter '{spec.name}' refused: "
                                  f'{error}') from None
+    reason = consistent(values) if consistent is not None else None
+    if reason:
+        raise ParameterError(f'{node.get_name()}: parameters refused: {reason}')
     return values

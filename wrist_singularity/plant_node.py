@@ -49,6 +49,7 @@ from wrist_singularity.conversions import (joint_rates_from_msg, joint_state_msg
                                            MessageError, pose_msg, time_msg)
 from wrist_singularity.entry import run
 from wrist_singularity.kinematics import JOINT_NAMES
+from wrist_singularity.limits import limits_problem, NO_LIMITS, PositionLimits
 from wrist_singularity.parameters import declare, finite_array, one_of, positive, Spec
 from wrist_singularity.wrist_model import (INTEGRATORS, PAPER_PROBE_LENGTH, PAPER_START,
                                            WristModel)
@@ -57,6 +58,10 @@ PARAMETERS = (
     Spec('initial_positions', list(PAPER_START),
          'Joint angles psi, theta, phi, alpha at start and on ~/reset (rad).',
          check=finite_array(length=4), constraints='4 finite numbers'),
+    Spec('joint_position_limits', list(NO_LIMITS),
+         'Stops of psi, theta, phi, alpha as lower, upper pairs (rad); a joint stops there. '
+         'A range of 2 pi or more: no stops, the angle wraps.',
+         check=limits_problem, constraints='8 finite numbers, lower < upper for each joint'),
     Spec('probe_length', PAPER_PROBE_LENGTH, 'Distance of the probe tip from the wrist centre.',
          check=positive, lower=0.0, upper=1e6),
     Spec('integration_rate', 30.0, 'Rate of integration steps and published states (Hz).',
@@ -80,6 +85,19 @@ PARAMETERS = (
 )
 
 
+def initial_within_limits(values):
+    """
+    Check that the initial joints lie within the position limits.
+
+    :param values: the plant's parameter values by name
+    :returns: the reason, or None
+    """
+    index = PositionLimits(values['joint_position_limits']).outside(values['initial_positions'])
+    if index is None:
+        return None
+    return f'initial_positions puts {JOINT_NAMES[index]} outside joint_position_limits'
+
+
 class PlantNode(Node):
     """
     A kinematic 4-joint wrist driven by joint-rate commands.
@@ -90,9 +108,10 @@ class PlantNode(Node):
 
     def __init__(self, **kwargs):
         super().__init__('plant', **kwargs)
-        values = declare(self, PARAMETERS)
+        values = declare(self, PARAMETERS, consistent=initial_within_limits)
         self.model = WristModel(values['initial_positions'], values['probe_length'],
-                                values['max_joint_rate'], values['integrator'])
+                                values['max_joint_rate'], values['integrator'],
+                                values['joint_position_limits'])
         self._frame_id = values['frame_id']
         self._command_timeout = values['command_timeout']
         self._step_timeout = values['step_timeout']
@@ -141,6 +160,8 @@ class PlantNode(Node):
             name, value = parameter.name, parameter.value
             if name == 'initial_positions':
                 self.model.initial_joints = np.array(value, dtype=float)
+            elif name == 'joint_position_limits':
+                self.model.limits = PositionLimits(value)
             elif name == 'probe_length':
                 self.model.probe_length = value
             elif name == 'max_joint_rate':
@@ -229,6 +250,7 @@ class PlantNode(Node):
             status.level = DiagnosticStatus.WARN
             status.message = f'{self.missed_commands} steps without a fresh command'
         values = {'steps': self.steps, 'missed_commands': self.missed_commands,
+                  'steps_at_joint_stop': self.model.stops,
                   'time': f'{self.now_ns() * 1e-9:.6f}',
                   'simulated_time': str(self.simulated).lower()}
         status.values = [KeyValue(key=k, value=str(v)) for k, v in values.items()]

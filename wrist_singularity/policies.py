@@ -11,6 +11,8 @@ registry :data:`POLICIES` maps the ``policy`` parameter's values to them, so
 a new policy is one new class added there.  A step never returns a
 non-finite number for finite inputs; at ``theta = +-90 deg`` the raw policy
 returns rates bounded only by :data:`~wrist_singularity.kinematics.MIN_COS_THETA`.
+The limiting policies (all but raw) keep the actuator rate limit, the joint
+position limits and the acceleration limit of :class:`PolicySettings`.
 """
 
 from dataclasses import dataclass
@@ -19,7 +21,8 @@ from typing import NamedTuple
 
 import numpy as np
 
-from wrist_singularity.kinematics import joint_rate_tuple
+from wrist_singularity.kinematics import JOINT_NAMES, joint_rate_tuple
+from wrist_singularity.limits import NO_LIMITS, position_scale, PositionLimits
 
 DEFAULT_MAX_JOINT_RATE = math.radians(60.0)
 """The paper's actuator limit, 60 deg/s."""
@@ -36,11 +39,14 @@ class PolicySettings:
     :param max_joint_rate: actuator limit on every joint rate (rad/s)
     :param redundancy_rate: Theta of eq. 7, the fourth joint's rate (rad/s)
     :param max_joint_accel: limit on every joint's rate change (rad/s^2); 0: none
+    :param joint_position_limits: lower and upper stop of each joint, flat (rad),
+        see :mod:`wrist_singularity.limits`
     """
 
     max_joint_rate: float = DEFAULT_MAX_JOINT_RATE
     redundancy_rate: float = DEFAULT_REDUNDANCY_RATE
     max_joint_accel: float = 0.0
+    joint_position_limits: tuple = NO_LIMITS
 
 
 class PolicyStep(NamedTuple):
@@ -51,11 +57,13 @@ class PolicyStep(NamedTuple):
     :param scale: factor the hand rates were multiplied by (1 = as commanded)
     :param path_kept: False when the acceleration limit could not be met
         along the commanded direction and the rates were clipped joint by joint
+    :param stopped_joint: the joint whose position limit slowed the step, or ''
     """
 
     joint_rates: np.ndarray
     scale: float = 1.0
     path_kept: bool = True
+    stopped_joint: str = ''
 
 
 def scale_to_limit(rates, max_rate):
@@ -115,6 +123,16 @@ class Policy:
         self.settings = settings
         self.previous_rates = None
 
+    @property
+    def settings(self):
+        """Return the :class:`PolicySettings` in force; new ones take effect next step."""
+        return self._settings
+
+    @settings.setter
+    def settings(self, settings):
+        self._settings = settings
+        self.limits = PositionLimits(settings.joint_position_limits)
+
     def step(self, joints, hand_rates, dt):
         """
         Return the joint rates for one control step.
@@ -130,11 +148,14 @@ class Policy:
         """Forget the rates of the last step."""
         self.previous_rates = None
 
-    def limited(self, rates, dt):
+    def limited(self, rates, dt, joints=None):
         """
-        Return a step's rates within the rate and acceleration limits.
+        Return a step's rates within the rate, position and acceleration limits.
 
-        First the paper's time scaling to ``max_joint_rate``; then, with
+        First the paper's time scaling to ``max_joint_rate``; then, for joints
+        with stops, a further common scale so that every joint can still stop
+        before its stop (the wrist slows down and halts on the path instead
+        of leaving it); then, with
         ``max_joint_accel`` set, a further common scale so that no rate
         changes by more than ``max_joint_accel * dt`` from the last step.
         When no common scale can (the direction itself must change faster,
@@ -144,10 +165,16 @@ class Policy:
 
         :param rates: the wanted joint rates, a sequence of four floats (rad/s)
         :param dt: the control period (s)
+        :param joints: the measured joints (rad), for the position limits
         :returns: a :class:`PolicyStep`
         """
         rates, scale = scale_to_limit(rates, self.settings.max_joint_rate)
-        kept = True
+        kept, stopped = True, ''
+        if self.limits.any and joints is not None:
+            low, high = self.limits.rate_bounds(joints, dt, self.settings.max_joint_accel)
+            stop_scale, index = position_scale(rates, low, high)
+            if index is not None:
+                rates, scale, stopped = rates * stop_scale, scale * stop_scale, JOINT_NAMES[index]
         max_change = self.settings.max_joint_accel * dt
         if max_change > 0.0 and self.previous_rates is not None:
             extra = acceleration_scale(rates, self.previous_rates, max_change)
@@ -155,12 +182,31 @@ class Policy:
                 previous = self.previous_rates
                 brake = max(0.0, 1.0 - max_change / float(np.max(np.abs(previous))))
                 rates = previous * brake
+                if stopped or self.limits.any and joints is not None:
+                    rates = np.clip(rates, low, high)
                 kept = False
             else:
                 rates = rates * extra
                 scale *= extra
         self.previous_rates = rates
-        return PolicyStep(rates, scale, kept)
+        return PolicyStep(rates, scale, kept, stopped)
+
+    def alpha_within_limits(self, joints, alpha_rate, dt):
+        """
+        Return the fourth joint's rate cut to what its stops allow.
+
+        The other joints then take over the rest of the hand's motion through
+        eq. 6, so a fourth joint at its stop does not halt the wrist.
+
+        :param joints: measured ``(psi, theta, phi, alpha)`` (rad)
+        :param alpha_rate: the wanted fourth-joint rate (rad/s)
+        :param dt: the control period (s)
+        :returns: the rate (rad/s)
+        """
+        if not self.limits.any or self.limits.continuous[3]:
+            return alpha_rate
+        low, high = self.limits.rate_bounds(joints, dt, self.settings.max_joint_accel)
+        return min(float(high[3]), max(float(low[3]), alpha_rate))
 
 
 class RawPolicy(Policy):
@@ -194,7 +240,7 @@ class ScaledPolicy(Policy):
         :param dt: control period (s), for the acceleration limit
         :returns: a :class:`PolicyStep` whose ``scale`` is the slow-down
         """
-        return self.limited(joint_rate_tuple(joints, hand_rates), dt)
+        return self.limited(joint_rate_tuple(joints, hand_rates), dt, joints)
 
 
 class RedundantPolicy(Policy):
@@ -226,7 +272,8 @@ class RedundantPolicy(Policy):
         sign = 1.0 if math.sin(joints[2]) >= 0.0 else -1.0
         moving = hand_rates[0] != 0.0 or hand_rates[1] != 0.0 or hand_rates[2] != 0.0
         alpha_rate = -self.settings.redundancy_rate * sign if moving else 0.0
-        return self.limited(joint_rate_tuple(joints, hand_rates, alpha_rate), dt)
+        alpha_rate = self.alpha_within_limits(joints, alpha_rate, dt)
+        return self.limited(joint_rate_tuple(joints, hand_rates, alpha_rate), dt, joints)
 
 
 def predicted_margin(joints, hand_rates, alpha_rate, horizon, steps, max_rate):
@@ -331,8 +378,9 @@ class GradientPolicy(Policy):
         if hand_rates[0] == 0.0 and hand_rates[1] == 0.0 and hand_rates[2] == 0.0:
             self.alpha_rate = 0.0
         else:
-            self.alpha_rate = self._ascend(joints, hand_rates, dt)
-        return self.limited(joint_rate_tuple(joints, hand_rates, self.alpha_rate), dt)
+            self.alpha_rate = self.alpha_within_limits(
+                joints, self._ascend(joints, hand_rates, dt), dt)
+        return self.limited(joint_rate_tuple(joints, hand_rates, self.alpha_rate), dt, joints)
 
     def _ascend(self, joints, hand_rates, dt):
         limit, here = self.settings.max_joint_rate, self.alpha_rate

@@ -6,7 +6,8 @@ Conventions as in :mod:`wrist_singularity.kinematics`: joints
 x axis.  Each joint is a rate-controlled actuator that saturates at
 ``max_joint_rate``: a commanded rate beyond it is clipped, joint by joint,
 as a real drive would (this is how the raw policy fails to follow the path).
-Angles are wrapped into ``[-pi, pi)``.
+A joint with position limits stops at them (:mod:`wrist_singularity.limits`);
+the angles of continuous joints are wrapped into ``[-pi, pi)``.
 
 Integrators (one step of length ``dt``):
 
@@ -21,6 +22,7 @@ import numpy as np
 
 from wrist_singularity.kinematics import (hand_quaternion, hand_rotation, tip_position,
                                           wrap_angle)
+from wrist_singularity.limits import NO_LIMITS, PositionLimits
 
 PAPER_START = (math.radians(90.0), 0.0, 0.0, 0.0)
 """The paper's start: psi = 90 deg, theta = phi = alpha = 0, tip at (0, 6, 0)."""
@@ -40,13 +42,21 @@ class WristModel:
     :param probe_length: tip distance from the wrist centre
     :param max_joint_rate: actuator saturation, every joint (rad/s)
     :param integrator: one of :data:`INTEGRATORS`
+    :param position_limits: lower and upper stop of each joint, flat (rad)
+    :raises ValueError: for an unknown integrator, unusable limits or initial
+        joints outside them
     """
 
     def __init__(self, initial_joints=PAPER_START, probe_length=PAPER_PROBE_LENGTH,
-                 max_joint_rate=math.radians(60.0), integrator='euler'):
+                 max_joint_rate=math.radians(60.0), integrator='euler',
+                 position_limits=NO_LIMITS):
         if integrator not in INTEGRATORS:
             raise ValueError(f"unknown integrator '{integrator}'; choose one of: "
                              + ', '.join(INTEGRATORS))
+        self.limits = PositionLimits(position_limits)
+        if self.limits.outside(initial_joints) is not None:
+            raise ValueError('initial joints outside the position limits')
+        self.stops = 0
         self.initial_joints = np.array(initial_joints, dtype=float)
         self.probe_length = float(probe_length)
         self.max_joint_rate = float(max_joint_rate)
@@ -81,8 +91,13 @@ class WristModel:
         else:
             increment = dt * rates
         self._previous_rates = rates
+        moved, at_stop = self.limits.clamp(self.joints + increment)
+        if np.any(at_stop):
+            self.stops += 1
+            rates = np.where(at_stop, (moved - self.joints) / dt, rates)
         self.rates = rates
-        self.joints = np.array([wrap_angle(a) for a in self.joints + increment])
+        self.joints = np.array([wrap_angle(a) if continuous else a
+                                for a, continuous in zip(moved, self.limits.continuous)])
 
     def tip(self):
         """
