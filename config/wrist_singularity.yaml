@@ -9,9 +9,11 @@ command:
     autostart: true
 controller:
   ros__parameters:
-    policy: scaled                       # raw | scaled | redundant | gradient
+    policy: scaled                       # raw | scaled | redundant | gradient | dls
     max_joint_rate: 1.0471975511965976   # 60 deg/s
     redundancy_rate: 0.39269908169872414 # pi/8 rad/s = 22.5 deg/s, Theta of eq. 7
+    max_damping: 0.25                    # dls: lambda at the singularity
+    damping_margin: 0.2                  # dls: |cos(theta)| where the damping starts
     control_rate: 30.0
     command_timeout: 0.5
     # lower, upper stop of psi, theta, phi, alpha (rad); a range of 2 pi: no stops

@@ -5,7 +5,7 @@ from wrist_singularity import benchmark
 
 def test_core_steps_compare_equal_computations():
     rows = benchmark.core_steps(200)
-    assert [row['policy'] for row in rows] == ['raw', 'scaled', 'redundant', 'gradient']
+    assert [row['policy'] for row in rows] == ['raw', 'scaled', 'redundant', 'gradient', 'dls']
     assert all(row['ours'] > 0 and row['naive'] > 0 for row in rows)
 
 

@@ -85,7 +85,7 @@ def test_record_the_property_cases(reliability):
 def test_limiting_policies_keep_the_acceleration_limit(start, commands, accel):
     dt = 1 / 30
     configuration = PolicySettings(max_joint_accel=accel)
-    for name in ('scaled', 'redundant', 'gradient'):
+    for name in ('scaled', 'redundant', 'gradient', 'dls'):
         policy = make_policy(name, configuration)
         previous = None
         for hand_rates in commands:

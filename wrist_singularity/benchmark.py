@@ -118,8 +118,32 @@ def naive_step(policy, joints, hand_rates, settings, memory):
     if policy == 'gradient' and moving:
         alpha_rate = naive_ascent(joints, hand_rates, settings, memory.get('alpha_rate', 0.0))
     memory['alpha_rate'] = alpha_rate
+    if policy == 'dls':
+        return naive_scaled(naive_damped(joints, hand_rates, settings), settings.max_joint_rate)
     rates = naive_joint_rates(joints, hand_rates, alpha_rate)
     return rates if policy == 'raw' else naive_scaled(rates, settings.max_joint_rate)
+
+
+def naive_damped(joints, hand_rates, settings):
+    """
+    Return the damped least-squares rates with numpy matrix inversion.
+
+    :param joints: ``(psi, theta, phi, alpha)``
+    :param hand_rates: ``(p, q, r)``
+    :param settings: PolicySettings
+    :returns: joint rates (4,)
+    """
+    theta, phi, alpha = joints[1], joints[2], joints[3]
+    jacobian = np.array([
+        [-np.sin(theta), 0.0, 1.0],
+        [np.cos(theta) * np.sin(phi), np.cos(phi), 0.0],
+        [np.cos(theta) * np.cos(phi), -np.sin(phi), 0.0]])
+    margin = abs(np.cos(theta))
+    damping_squared = 0.0
+    if margin < settings.damping_margin:
+        damping_squared = settings.max_damping ** 2 * (1 - (margin / settings.damping_margin) ** 2)
+    inverse = jacobian.T @ np.linalg.inv(jacobian @ jacobian.T + damping_squared * np.eye(3))
+    return np.append(inverse @ (rot_z(alpha) @ np.asarray(hand_rates)), 0.0)
 
 
 def naive_ascent(joints, hand_rates, settings, alpha_rate):

@@ -104,6 +104,10 @@ def main(args=None):
                         help="the controller's max_joint_accel in rad/s^2 (default: none)")
     parser.add_argument('--hand-accel', type=float, default=0.0,
                         help="the command node's hand_accel in rad/s^2 (default: none)")
+    parser.add_argument('--joint-position-limits', type=float, nargs=8,
+                        metavar=('PSI_LO', 'PSI_HI', 'THETA_LO', 'THETA_HI', 'PHI_LO', 'PHI_HI',
+                                 'ALPHA_LO', 'ALPHA_HI'),
+                        help='stops in rad, for the plant and the controller (default: none)')
     parser.add_argument('--real-time', action='store_true',
                         help='run on the wall clock instead of simulated time')
     parser.add_argument('--executor', choices=EXECUTORS, default='events',
@@ -118,6 +122,10 @@ def main(args=None):
     rclpy.init(context=context, args=[])
     overrides = {'controller': [Parameter('max_joint_accel', value=options.max_joint_accel)],
                  'command': [Parameter('hand_accel', value=options.hand_accel)]}
+    if options.joint_position_limits:
+        stops = Parameter('joint_position_limits', value=options.joint_position_limits)
+        overrides['controller'].append(stops)
+        overrides['plant'] = [stops]
     if options.waypoints:
         overrides['command'].append(Parameter('waypoints',
                                               value=[float(x) for x in options.waypoints]))

@@ -47,7 +47,8 @@ from wrist_singularity.kinematics import JOINT_NAMES, singularity_margin
 from wrist_singularity.limits import limits_problem, NO_LIMITS
 from wrist_singularity.pacing import Pacer
 from wrist_singularity.parameters import declare, one_of, positive, Spec
-from wrist_singularity.policies import (DEFAULT_MAX_JOINT_RATE, DEFAULT_REDUNDANCY_RATE,
+from wrist_singularity.policies import (DEFAULT_DAMPING_MARGIN, DEFAULT_MAX_DAMPING,
+                                        DEFAULT_MAX_JOINT_RATE, DEFAULT_REDUNDANCY_RATE,
                                         make_policy, POLICIES, PolicySettings)
 from wrist_singularity.status import APPROACHING, AT_SINGULARITY, OK, SingularityStatus
 
@@ -92,7 +93,8 @@ def joint_subset(value):
 PARAMETERS = (
     Spec('policy', 'scaled', 'How hand rates become joint rates: raw (inverse Jacobian), '
          'scaled (time scaling to max_joint_rate), redundant (fourth joint, eq. 7) or '
-         'gradient (fourth joint climbing the singularity margin).',
+         'gradient (fourth joint climbing the singularity margin) or dls (damped least '
+         'squares, damping rising as the margin falls).',
          check=one_of(tuple(POLICIES)), constraints='one of: ' + ', '.join(POLICIES)),
     Spec('max_joint_rate', DEFAULT_MAX_JOINT_RATE,
          'Actuator limit on every joint rate for the limiting policies (rad/s).',
@@ -103,6 +105,12 @@ PARAMETERS = (
     Spec('max_joint_accel', 0.0,
          'Limit on every joint rate change for the limiting policies (rad/s^2); 0: none.',
          lower=0.0, upper=100000.0),
+    Spec('max_damping', DEFAULT_MAX_DAMPING,
+         'dls policy: the damping lambda at the singularity (dimensionless).',
+         check=positive, lower=0.0, upper=10.0),
+    Spec('damping_margin', DEFAULT_DAMPING_MARGIN,
+         'dls policy: |cos(theta)| below which the damping starts.',
+         check=positive, lower=0.0, upper=1.0),
     Spec('joint_position_limits', list(NO_LIMITS),
          'Stops of psi, theta, phi, alpha as lower, upper pairs (rad); the limiting policies '
          'slow the wrist so that none is passed. A range of 2 pi or more: no stops.',

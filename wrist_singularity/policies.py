@@ -30,6 +30,12 @@ DEFAULT_MAX_JOINT_RATE = math.radians(60.0)
 DEFAULT_REDUNDANCY_RATE = math.pi / 8.0
 """Theta of eq. 7; see :class:`RedundantPolicy` for why this value."""
 
+DEFAULT_MAX_DAMPING = 0.25
+"""lambda_max of the damped least squares; see :class:`DampedLeastSquaresPolicy`."""
+
+DEFAULT_DAMPING_MARGIN = 0.2
+"""``|cos(theta)|`` below which the damping starts (theta about 78.5 deg)."""
+
 
 @dataclass(frozen=True)
 class PolicySettings:
@@ -41,12 +47,16 @@ class PolicySettings:
     :param max_joint_accel: limit on every joint's rate change (rad/s^2); 0: none
     :param joint_position_limits: lower and upper stop of each joint, flat (rad),
         see :mod:`wrist_singularity.limits`
+    :param max_damping: lambda_max of :class:`DampedLeastSquaresPolicy`
+    :param damping_margin: the ``|cos(theta)|`` below which its damping starts
     """
 
     max_joint_rate: float = DEFAULT_MAX_JOINT_RATE
     redundancy_rate: float = DEFAULT_REDUNDANCY_RATE
     max_joint_accel: float = 0.0
     joint_position_limits: tuple = NO_LIMITS
+    max_damping: float = DEFAULT_MAX_DAMPING
+    damping_margin: float = DEFAULT_DAMPING_MARGIN
 
 
 class PolicyStep(NamedTuple):
@@ -398,8 +408,70 @@ class GradientPolicy(Policy):
         return min(self.MAX_ALPHA_RATE, max(-self.MAX_ALPHA_RATE, here + change))
 
 
+class DampedLeastSquaresPolicy(Policy):
+    """
+    3-axis wrist, damped least squares with damping that rises as the margin falls.
+
+    ``q_dot = J^T (J J^T + lambda^2 I)^-1 w``, with ``J`` the 3-axis
+    Jacobian (hand rates before ``alpha`` from ``psi_dot, theta_dot,
+    phi_dot``) and ``w`` the hand rates turned into that frame.  The damping
+    is zero while the margin ``m = |cos(theta)|`` is at least
+    ``damping_margin`` (eq. 2 exactly) and rises smoothly below it,
+    ``lambda^2 = lambda_max^2 (1 - (m / damping_margin)^2)``, to
+    ``max_damping`` at the singularity.  A damped inverse amplifies no hand
+    rate by more than ``1 / (2 lambda)``, so with the default 0.25 the
+    paper's 30 deg/s hand rate cannot ask for more than 60 deg/s at the
+    singularity; the guard still scales to ``max_joint_rate``.
+
+    The price is that the hand does not turn as commanded near the
+    singularity: the part of ``w`` along the lost direction (normal to the
+    ``psi`` and ``phi`` axes, which align) is dropped, in full at
+    ``theta = +-90 deg``.  A follower working from the measured tip then
+    waits for the tip, so the price is paid in time as well as in path
+    error; at a waypoint on the singularity itself, as the paper's corner,
+    the commanded rate lies wholly in the lost direction and the wrist
+    stalls there (see the README).  ``alpha`` stays fixed.
+    """
+
+    name = 'dls'
+
+    def step(self, joints, hand_rates, dt):
+        """
+        Return the damped least-squares joint rates.
+
+        :param joints: measured ``(psi, theta, phi, alpha)`` (rad)
+        :param hand_rates: commanded ``(p, q, r)`` (rad/s)
+        :param dt: control period (s), for the limits
+        :returns: a :class:`PolicyStep`
+        """
+        theta, phi = float(joints[1]), float(joints[2])
+        alpha = float(joints[3]) if len(joints) > 3 else 0.0
+        ca, sa = math.cos(alpha), math.sin(alpha)
+        p, q, r = (float(w) for w in hand_rates)
+        before_alpha = np.array([p * ca - q * sa, p * sa + q * ca, r])
+        st, ct, sp, cp = math.sin(theta), math.cos(theta), math.sin(phi), math.cos(phi)
+        jacobian = np.array([[-st, 0.0, 1.0], [ct * sp, cp, 0.0], [ct * cp, -sp, 0.0]])
+        damping = self.damping(abs(ct))
+        rates = jacobian.T @ np.linalg.solve(
+            jacobian @ jacobian.T + damping * damping * np.eye(3), before_alpha)
+        return self.limited((rates[0], rates[1], rates[2], 0.0), dt, joints)
+
+    def damping(self, margin):
+        """
+        Return lambda for a margin ``|cos(theta)|``.
+
+        :param margin: ``|cos(theta)|``, in ``[0, 1]``
+        :returns: lambda, 0 at or above ``damping_margin``, ``max_damping`` at 0
+        """
+        start = self.settings.damping_margin
+        if margin >= start:
+            return 0.0
+        return self.settings.max_damping * math.sqrt(1.0 - (margin / start) ** 2)
+
+
 POLICIES = {policy.name: policy
-            for policy in (RawPolicy, ScaledPolicy, RedundantPolicy, GradientPolicy)}
+            for policy in (RawPolicy, ScaledPolicy, RedundantPolicy, GradientPolicy,
+                           DampedLeastSquaresPolicy)}
 """The ``policy`` parameter's values and their classes."""
 
 
