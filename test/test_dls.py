@@ -19,7 +19,7 @@ from wrist_singularity.in_process import InProcessLoop
 from wrist_singularity.kinematics import hand_rates_from_joint_rates, joint_rate_tuple
 from wrist_singularity.path import DEFAULT_WAYPOINTS, PathFollower
 from wrist_singularity.policies import DampedLeastSquaresPolicy, make_policy, PolicySettings
-from wrist_singularity.recorder import trajectory_from_recording
+from wrist_singularity.recorder import diagnostic_reports, trajectory_from_recording
 from wrist_singularity.simulation import simulate
 
 LIMIT = math.radians(60)
@@ -100,9 +100,21 @@ def test_the_ros_loop_stalls_as_long(context):
         assert not bad.successful
         assert loop.run_path(timeout=60.0)
         trajectory = trajectory_from_recording('dls', loop.recorder.messages)
+        reported = diagnostic_reports(loop.recorder.of_topic('/diagnostics'))
+        path_error = loop.command.run_path_error
     finally:
         loop.close()
     summary = summarize(trajectory, DEFAULT_WAYPOINTS, math.radians(30), 6.0, LIMIT)
     _, reference, _ = stall(DEFAULT_WAYPOINTS)
     assert abs(summary.delay - reference.delay) < 0.1
     assert abs(summary.max_path_error - reference.max_path_error) < 0.01
+    # The price is reported: the command node's path error (an angle) is the
+    # summary's distance over the probe length; at the corner the controller
+    # drops the whole commanded r = -30 deg/s.
+    assert abs(path_error - reference.max_path_error / 6.0) < 0.002
+    errors = [float(values['hand_rate_error']) for name, values in reported
+              if name.startswith('controller')]
+    assert max(errors) > 0.9 * math.radians(30)
+    delays = [float(values['elapsed']) - float(values['nominal_duration'])
+              for name, values in reported if name.startswith('command')]
+    assert max(delays) > 30.0

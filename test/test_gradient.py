@@ -15,7 +15,7 @@ from wrist_singularity.analysis import summarize
 from wrist_singularity.in_process import InProcessLoop
 from wrist_singularity.path import DEFAULT_WAYPOINTS, PathFollower
 from wrist_singularity.policies import GradientPolicy, make_policy, PolicySettings
-from wrist_singularity.recorder import trajectory_from_recording
+from wrist_singularity.recorder import diagnostic_reports, trajectory_from_recording
 from wrist_singularity.simulation import PAPER_PERIOD, simulate
 from wrist_singularity.wrist_model import WristModel
 
@@ -105,8 +105,14 @@ def test_ros_loop_agrees_on_the_paper_path(context):
     try:
         assert loop.run_path(timeout=30.0)
         trajectory = trajectory_from_recording('gradient', loop.recorder.messages)
+        reported = diagnostic_reports(loop.recorder.of_topic('/diagnostics'))
+        path_error = loop.command.run_path_error
     finally:
         loop.close()
+    errors = [float(values['hand_rate_error']) for name, values in reported
+              if name.startswith('controller')]
+    assert errors and max(errors) < 1e-12
+    assert path_error < 0.001
     summary = summarize(trajectory, DEFAULT_WAYPOINTS, math.radians(30), 6.0, LIMIT)
     _, reference = run('gradient')
     # The command node rebuilds the hand rotation from the published quaternion

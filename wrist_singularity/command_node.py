@@ -17,6 +17,12 @@ on ``hand_rates``, continuing from the nearest point of the path when the tip
 is on it (so a restarted command node carries on); it ends with a zero Twist
 at the last waypoint.  Service ``~/start`` (std_srvs/Trigger) runs the whole
 path again, from the first waypoint, from where the tip is.
+
+Once a second it publishes on ``/diagnostics`` what the path costs: the
+largest angle of the tip from the path in that second (the path error, rad;
+WARN above ``max_path_error``), the time since the start against the
+nominal time (path length over ``hand_rate``), and the waypoint it heads for;
+``run_path_error`` keeps the largest path error since the start.
 ``waypoints`` is a flat list ``x0, y0, z0, x1, ...`` in {F}; a change takes
 effect at the next start, a change of ``hand_rate`` at once.
 """
@@ -24,18 +30,20 @@ effect at the next start, a change of ``hand_rate`` at once.
 import math
 import sys
 
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from geometry_msgs.msg import PoseStamped, Twist
 from rclpy.node import Node
 from std_srvs.srv import Trigger
 
 from wrist_singularity import euler_parameters as ep
 from wrist_singularity.conversions import (hand_rates_to_msg, MessageError, pose_from_msg,
-                                           seconds)
+                                           seconds, time_msg)
 from wrist_singularity.entry import run
 from wrist_singularity.pacing import Pacer
 from wrist_singularity.parameters import declare, finite_array, positive, Spec
-from wrist_singularity.path import DEFAULT_HAND_RATE, DEFAULT_TOLERANCE, DEFAULT_WAYPOINTS
-from wrist_singularity.path import PathFollower, waypoints_from_flat
+from wrist_singularity.path import arc_angle, DEFAULT_HAND_RATE, DEFAULT_TOLERANCE
+from wrist_singularity.path import DEFAULT_WAYPOINTS, distance_to_arc, PathFollower, unit
+from wrist_singularity.path import waypoints_from_flat
 
 
 def _nonzero_waypoints(value):
@@ -63,6 +71,9 @@ PARAMETERS = (
          "(rad/s^2); 0: full speed at once. Keep it about 5 times below the controller's "
          'max_joint_accel.', lower=0.0, upper=1000.0),
     Spec('autostart', True, 'Start the path once a tip pose and a controller are there.'),
+    Spec('max_path_error', 0.05,
+         'Angle of the tip from the path (rad) above which /diagnostics warns.',
+         check=positive, lower=0.0, upper=math.pi),
 )
 
 
@@ -84,9 +95,17 @@ class CommandNode(Node):
         self._last_pose = None
         self.add_post_set_parameters_callback(self._apply_parameters)
 
+        self._arcs = []
+        self._started_ns = None
+        self._elapsed = 0.0
+        self._nominal = 0.0
+        self._path_error = None
+        self.run_path_error = 0.0
         self._publisher = self.create_publisher(Twist, 'hand_rates', 10)
+        self._diagnostics_publisher = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
         self.create_subscription(PoseStamped, 'tip_pose', self._on_tip_pose, 10)
         self.create_service(Trigger, '~/start', self._on_start)
+        self.create_timer(1.0, self._publish_diagnostics)
 
     def _new_follower(self):
         return PathFollower(waypoints_from_flat(self._values['waypoints']),
@@ -119,6 +138,11 @@ class CommandNode(Node):
             self.follower.resume(self._last_pose[0])
         self.running = True
         self._start_pending = False
+        points = [unit(self._last_pose[0])] + self.follower.directions[self.follower.target:]
+        self._arcs = list(zip(points[:-1], points[1:]))
+        self._nominal = sum(arc_angle(a, b) for a, b in self._arcs) / self.follower.hand_rate
+        self._started_ns = None
+        self.run_path_error = 0.0
         tip = ', '.join(f'{c:.3g}' for c in self._last_pose[0])
         message = (f'following {len(self.follower.directions)} waypoints from tip ({tip}), '
                    f'heading for waypoint {self.follower.target}')
@@ -140,11 +164,51 @@ class CommandNode(Node):
         if not self.running or not self._pacer.due(seconds(msg.header.stamp)):
             return
         tip, orientation = self._last_pose
+        self._measure(tip, msg.header.stamp)
         command = self.follower.command(tip, ep.to_matrix(orientation), self._pacer.period)
         self._publisher.publish(hand_rates_to_msg(command.hand_rates))
         if command.done:
             self.running = False
             self.get_logger().info(f'path complete at t = {seconds(msg.header.stamp):.3f} s')
+
+    def _measure(self, tip, stamp):
+        now_ns = stamp.sec * 1_000_000_000 + stamp.nanosec
+        if self._started_ns is None:
+            self._started_ns = now_ns
+        self._elapsed = (now_ns - self._started_ns) * 1e-9
+        if self._arcs:
+            error = min(distance_to_arc(unit(tip), a, b) for a, b in self._arcs)
+            self._path_error = max(error, self._path_error or 0.0)
+            self.run_path_error = max(error, self.run_path_error)
+
+    def diagnostic_status(self):
+        """
+        Return the path's status since the last report.
+
+        :returns: a ``diagnostic_msgs/DiagnosticStatus``
+        """
+        status = DiagnosticStatus(name=f'{self.get_name()}: path', hardware_id='wrist',
+                                  level=DiagnosticStatus.OK)
+        limit = self._values['max_path_error']
+        if self.running:
+            status.message = f'heading for waypoint {self.follower.target}'
+        else:
+            status.message = 'path complete' if self.follower.done else 'idle'
+        if self._path_error is not None and self._path_error > limit:
+            status.level = DiagnosticStatus.WARN
+            status.message += f', tip {self._path_error:.3g} rad off the path'
+        values = {'path_error': '' if self._path_error is None else f'{self._path_error:.6g}',
+                  'path_error_since_start': f'{self.run_path_error:.6g}',
+                  'elapsed': f'{self._elapsed:.6g}', 'nominal_duration': f'{self._nominal:.6g}',
+                  'waypoint': self.follower.target, 'running': str(self.running).lower()}
+        status.values = [KeyValue(key=k, value=str(v)) for k, v in values.items()]
+        return status
+
+    def _publish_diagnostics(self):
+        array = DiagnosticArray(status=[self.diagnostic_status()])
+        array.header.stamp = time_msg(self.get_clock().now().nanoseconds)
+        self._diagnostics_publisher.publish(array)
+        self._path_error = None
 
 
 def main(args=None):

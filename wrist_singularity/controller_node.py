@@ -10,7 +10,12 @@ Topics (all relative, so namespaces and remapping work):
 * publishes ``joint_rate_cmd`` (sensor_msgs/JointState): ``name`` and
   ``velocity`` (rad/s) of all four joints, stamped with the stamp of the
   joint state it was computed from;
-* publishes ``/diagnostics`` (diagnostic_msgs/DiagnosticArray) once a second;
+* publishes ``/diagnostics`` (diagnostic_msgs/DiagnosticArray) once a second:
+  the level with hysteresis, the policy, margin, scale factor, time lost,
+  the limiting joint, a joint at its stop, and ``hand_rate_error``, the
+  largest ``|s w - J q_dot|`` (rad/s) of the second: how far the hand's turn
+  departs from the commanded direction (0 for the exact policies; the
+  price of ``dls``);
 * with ``output_topic`` set, also publishes the rates as
   ``std_msgs/Float64MultiArray`` on it, in the order of ``output_joints``,
   as a ros2_control ``JointGroupVelocityController`` takes them, so the
@@ -43,7 +48,8 @@ from std_msgs.msg import Float64MultiArray
 from wrist_singularity.conversions import (hand_rates_from_msg, joint_positions_from_msg,
                                            joint_state_msg, MessageError, seconds)
 from wrist_singularity.entry import run
-from wrist_singularity.kinematics import JOINT_NAMES, singularity_margin
+from wrist_singularity.kinematics import (hand_rates_from_joint_rates, JOINT_NAMES,
+                                          singularity_margin)
 from wrist_singularity.limits import limits_problem, NO_LIMITS
 from wrist_singularity.pacing import Pacer
 from wrist_singularity.parameters import declare, one_of, positive, Spec
@@ -237,14 +243,15 @@ class ControllerNode(Node):
             self.get_logger().info('joint_states received again: controlling')
         if not self._pacer.due(seconds(msg.header.stamp)):
             return
-        step = self._policy.step(joints, self._current_hand_rates(), self._pacer.period)
+        hand_rates = self._current_hand_rates()
+        step = self._policy.step(joints, hand_rates, self._pacer.period)
         rates = step.joint_rates
         if not np.all(np.isfinite(rates)):
             self.get_logger().error(f'policy {self._policy.name} gave {rates.tolist()}; '
                                     'commanding zero', throttle_duration_sec=5.0)
             rates = np.zeros(4)
         self._publish_rates(msg.header.stamp, rates)
-        self._record(joints, rates, step.scale, step.stopped_joint)
+        self._record(joints, rates, step, hand_rates)
 
     def _publish_rates(self, stamp, rates):
         self._command_publisher.publish(joint_state_msg(stamp, velocities=rates))
@@ -271,8 +278,13 @@ class ControllerNode(Node):
         self._min_margin = None
         self._worst_level = self.status.level
         self._stopped_joint = ''
+        self._hand_rate_error = 0.0
 
-    def _record(self, joints, rates, scale, stopped_joint):
+    def _record(self, joints, rates, step, hand_rates):
+        scale, stopped_joint = step.scale, step.stopped_joint
+        produced = hand_rates_from_joint_rates(joints, rates)
+        error = float(np.linalg.norm(scale * np.asarray(hand_rates) - produced))
+        self._hand_rate_error = max(self._hand_rate_error, error)
         if stopped_joint != self._joint_at_stop:
             if stopped_joint:
                 self.get_logger().warning(f'{stopped_joint} at its position limit: slowing down')
@@ -336,6 +348,7 @@ class ControllerNode(Node):
             'accumulated_delay': self.status.delay,
             'limiting_joint': self.status.limiting_joint,
             'position_limited_joint': self._stopped_joint,
+            'hand_rate_error': self._hand_rate_error,
             'peak_joint_rate': self._peak_rate,
             'peak_joint': self._peak_joint,
             'max_joint_rate': limit,

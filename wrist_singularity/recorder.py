@@ -97,6 +97,18 @@ class RecorderNode(Node):
         return [(m.time_ns, m.message()) for m in self.messages if m.topic == topic]
 
 
+def diagnostic_reports(recorded):
+    """
+    Return every status in recorded ``/diagnostics`` messages as ``(name, values)``.
+
+    :param recorded: ``(time_ns, DiagnosticArray)`` pairs, as :meth:`RecorderNode.of_topic`
+        returns them
+    :returns: list of ``(name, {key: value})``, values as the text they were sent as
+    """
+    return [(status.name, {kv.key: kv.value for kv in status.values})
+            for _, array in recorded for status in array.status]
+
+
 def trajectory_from_recording(policy, messages):
     """
     Rebuild a run's trajectory from its recorded messages.
