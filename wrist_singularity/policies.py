@@ -286,13 +286,14 @@ class RedundantPolicy(Policy):
         return self.limited(joint_rate_tuple(joints, hand_rates, alpha_rate), dt, joints)
 
 
-def predicted_margin(joints, hand_rates, alpha_rate, horizon, steps, max_rate):
+def predicted_margin(joints, hand_rates, alpha_rate, horizon, steps, max_rate,
+                     alpha_stops=(-math.inf, math.inf)):
     """
     Return the smallest ``cos(theta)^2`` over a short rollout of the wrist.
 
     The hand rates and the fourth joint's rate are held for ``horizon``
     seconds, integrated in ``steps`` Euler steps with the rates scaled to
-    ``max_rate`` as the guard would.
+    ``max_rate`` as the guard would; the fourth joint halts at its stops.
 
     :param joints: ``(psi, theta, phi, alpha)`` (rad)
     :param hand_rates: ``(p, q, r)`` (rad/s)
@@ -300,19 +301,23 @@ def predicted_margin(joints, hand_rates, alpha_rate, horizon, steps, max_rate):
     :param horizon: rollout length (s)
     :param steps: Euler steps
     :param max_rate: joint-rate limit (rad/s)
+    :param alpha_stops: lower and upper stop of the fourth joint (rad)
     :returns: the performance index, in ``[0, 1]``
     """
     psi, theta, phi, alpha = (float(j) for j in joints)
+    lower, upper = alpha_stops
     h = horizon / steps
     margin = math.cos(theta) ** 2
     for _ in range(steps):
+        if (alpha >= upper and alpha_rate > 0.0) or (alpha <= lower and alpha_rate < 0.0):
+            alpha_rate = 0.0
         rates = joint_rate_tuple((psi, theta, phi, alpha), hand_rates, alpha_rate)
         peak = max(map(abs, rates))
         scale = h if peak <= max_rate else h * max_rate / peak
         psi += scale * rates[0]
         theta += scale * rates[1]
         phi += scale * rates[2]
-        alpha += scale * rates[3]
+        alpha = min(upper, max(lower, alpha + scale * rates[3]))
         margin = min(margin, math.cos(theta) ** 2)
     return margin
 
@@ -394,10 +399,13 @@ class GradientPolicy(Policy):
 
     def _ascend(self, joints, hand_rates, dt):
         limit, here = self.settings.max_joint_rate, self.alpha_rate
+        stops = (-math.inf, math.inf)
+        if not self.limits.continuous[3]:
+            stops = (float(self.limits.lower[3]), float(self.limits.upper[3]))
 
         def index(alpha_rate):
             return predicted_margin(joints, hand_rates, alpha_rate, self.HORIZON, self.STEPS,
-                                    limit)
+                                    limit, stops)
 
         ahead, back = index(here + self.PROBE), index(here - self.PROBE)
         gradient = (ahead - back) / (2.0 * self.PROBE)
