@@ -7,6 +7,7 @@ from rclpy.parameter import Parameter
 
 from wrist_singularity.conversions import seconds
 from wrist_singularity.in_process import InProcessLoop
+from wrist_singularity.kinematics import tip_position
 
 LIMIT = math.radians(60)
 
@@ -72,3 +73,31 @@ def test_switch_from_raw_to_redundant_limits_from_the_next_step(context):
         assert abs(loop.plant.model.joints[1]) < math.radians(80)
     finally:
         loop.close()
+
+
+def test_a_wrist_stuck_under_dls_is_freed_by_switching_to_gradient(context):
+    loop = InProcessLoop(context, {'controller': [Parameter('policy', value='dls')]},
+                         simulated_time=True)
+    try:
+        corner = np.array([0.0, 0.0, -6.0])
+        assert loop.spin_until(
+            lambda: np.linalg.norm(loop.plant.model.tip() - corner) < 0.01, 10.0)
+        stuck_until = loop.plant.now_ns() + 5_000_000_000
+        loop.spin_until(lambda: loop.plant.now_ns() > stuck_until, 10.0)
+        assert np.linalg.norm(loop.plant.model.tip() - corner) < 0.06
+        assert loop.set_controller_parameters(policy='gradient')[0].successful
+        switched_at = latest_state_stamp(loop.recorder)
+        assert loop.run_path(timeout=20.0)
+        end = np.array([6.0, 0.0, 0.0])
+        arrived_at = min(seconds(msg.header.stamp)
+                         for _, msg in loop.recorder.of_topic('joint_states')
+                         if np.linalg.norm(tip_position(msg.position, 6.0) - end) < 0.01)
+        after = [peak for stamp, peak in command_rates_by_stamp(loop.recorder)
+                 if stamp > switched_at]
+    finally:
+        loop.close()
+    # Under dls alone the tip stays there for about 33 s (test_dls). The second arc
+    # is 3 s at 30 deg/s; alpha, about the hand's z axis, takes over the lost r
+    # (measured: arrival 4.5 s after the switch).
+    assert arrived_at - switched_at < 5.0
+    assert max(after) <= LIMIT + 1e-9
