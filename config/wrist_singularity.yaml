@@ -6,6 +6,8 @@ command:
     hand_rate: 0.5235987755982988        # 30 deg/s
     publish_rate: 30.0
     waypoint_tolerance: 0.001
+    corner_blend: 0.0                    # rad; > 0 cuts corners instead of stopping in them
+    max_path_error: 0.05                 # rad; /diagnostics warns above it
     autostart: true
 controller:
   ros__parameters:

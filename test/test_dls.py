@@ -118,3 +118,25 @@ def test_the_ros_loop_stalls_as_long(context):
     delays = [float(values['elapsed']) - float(values['nominal_duration'])
               for name, values in reported if name.startswith('command')]
     assert max(delays) > 30.0
+
+
+def test_a_blended_corner_lets_it_through_on_time_at_a_bounded_path_error(context):
+    blend = 0.2
+    for waypoints in (DEFAULT_WAYPOINTS, MIRROR):
+        trajectory = simulate('dls', follower=PathFollower(waypoints, corner_blend=blend))
+        summary = summarize(trajectory, waypoints, math.radians(30), 6.0, LIMIT)
+        assert summary.delay < 0.1
+        assert not summary.limit_exceeded
+        # the cut passes inside the corner by less than the blend angle
+        assert 0.5 < summary.max_path_error < blend * 6.0
+    overrides = {'controller': [Parameter('policy', value='dls')],
+                 'command': [Parameter('corner_blend', value=blend)]}
+    loop = InProcessLoop(context, overrides, simulated_time=True)
+    try:
+        assert loop.run_path(timeout=20.0)
+        ros = trajectory_from_recording('dls', loop.recorder.messages)
+    finally:
+        loop.close()
+    ros_summary = summarize(ros, DEFAULT_WAYPOINTS, math.radians(30), 6.0, LIMIT)
+    assert ros_summary.delay < 0.1
+    assert ros_summary.max_path_error < blend * 6.0

@@ -139,3 +139,23 @@ def test_waypoints_from_flat():
         waypoints_from_flat([0, 6])
     with pytest.raises(ValueError):
         waypoints_from_flat([])
+
+
+def test_corner_blend_cuts_the_corner_and_still_lands_on_the_last_waypoint():
+    blend = 0.2
+    follower = PathFollower(corner_blend=blend)
+    rotation = rot_z(math.pi / 2)
+    tip, applied, closest = np.array([0.0, 6.0, 0.0]), np.zeros(3), math.inf
+    for _ in range(600):
+        if follower.done:
+            break
+        command = follower.command(tip, rotation, PAPER_PERIOD)
+        tip = rotate(tip, applied * PAPER_PERIOD)
+        applied = rotation @ command.hand_rates
+        closest = min(closest, arc_angle(tip, (0.0, 0.0, -6.0)))
+    assert follower.done
+    assert arc_angle(tip, (6.0, 0.0, 0.0)) <= 1e-3
+    # The cut is the great circle from 0.2 rad before the corner to the end, 90 deg
+    # from the corner: it leaves the first arc at a right angle, so the tip comes
+    # no nearer the corner than the blend.
+    assert closest == pytest.approx(blend, abs=0.01)

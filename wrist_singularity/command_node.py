@@ -70,6 +70,10 @@ PARAMETERS = (
          'Angular acceleration of the hand when starting and stopping at waypoints '
          "(rad/s^2); 0: full speed at once. Keep it about 5 times below the controller's "
          'max_joint_accel.', lower=0.0, upper=1000.0),
+    Spec('corner_blend', 0.0,
+         'Angle from an intermediate waypoint (rad) at which the tip turns for the next one, '
+         'cutting the corner; 0: through every waypoint. Trades path error for time at a '
+         'corner on the singularity.', lower=0.0, upper=math.pi),
     Spec('autostart', True, 'Start the path once a tip pose and a controller are there.'),
     Spec('max_path_error', 0.05,
          'Angle of the tip from the path (rad) above which /diagnostics warns.',
@@ -110,7 +114,7 @@ class CommandNode(Node):
     def _new_follower(self):
         return PathFollower(waypoints_from_flat(self._values['waypoints']),
                             self._values['hand_rate'], self._values['waypoint_tolerance'],
-                            self._values['hand_accel'])
+                            self._values['hand_accel'], self._values['corner_blend'])
 
     def _apply_parameters(self, parameters):
         for parameter in parameters:
@@ -123,6 +127,8 @@ class CommandNode(Node):
                 self.follower.tolerance = parameter.value
             elif parameter.name == 'hand_accel':
                 self.follower.hand_accel = parameter.value
+            elif parameter.name == 'corner_blend':
+                self.follower.corner_blend = parameter.value
 
     def start(self, resume=False):
         """

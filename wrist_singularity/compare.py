@@ -108,6 +108,8 @@ def main(args=None):
                         metavar=('PSI_LO', 'PSI_HI', 'THETA_LO', 'THETA_HI', 'PHI_LO', 'PHI_HI',
                                  'ALPHA_LO', 'ALPHA_HI'),
                         help='stops in rad, for the plant and the controller (default: none)')
+    parser.add_argument('--corner-blend', type=float, default=0.0,
+                        help="the command node's corner_blend in rad (default: none)")
     parser.add_argument('--real-time', action='store_true',
                         help='run on the wall clock instead of simulated time')
     parser.add_argument('--executor', choices=EXECUTORS, default='events',
@@ -121,7 +123,8 @@ def main(args=None):
     context = Context()
     rclpy.init(context=context, args=[])
     overrides = {'controller': [Parameter('max_joint_accel', value=options.max_joint_accel)],
-                 'command': [Parameter('hand_accel', value=options.hand_accel)]}
+                 'command': [Parameter('hand_accel', value=options.hand_accel),
+                             Parameter('corner_blend', value=options.corner_blend)]}
     if options.joint_position_limits:
         stops = Parameter('joint_position_limits', value=options.joint_position_limits)
         overrides['controller'].append(stops)

@@ -17,6 +17,11 @@ structure, see the nodes), so it predicts the tip one step ahead with its own
 previous command, and shortens the last step so that the tip lands on the
 waypoint instead of overshooting it.
 
+With ``corner_blend`` the tip turns for the next waypoint as soon as it is
+that angle from an intermediate one, on the great circle from where it is:
+the corner is cut, on purpose, and the path error that costs is the price
+of not stopping there.
+
 Singular case of the path itself: a waypoint opposite the tip has no unique
 great circle; the hand's z axis is then used as the turning axis.
 """
@@ -146,16 +151,20 @@ class PathFollower:
     :param tolerance: angle (rad) at which a waypoint counts as reached
     :param hand_accel: the hand's angular acceleration for starting and
         stopping at each waypoint (rad/s^2); 0: none, full speed at once
+    :param corner_blend: angle (rad) from an intermediate waypoint at which
+        the tip turns for the next one, cutting the corner on the great
+        circle from where it is; 0: through every waypoint
     """
 
     def __init__(self, waypoints=DEFAULT_WAYPOINTS, hand_rate=DEFAULT_HAND_RATE,
-                 tolerance=DEFAULT_TOLERANCE, hand_accel=0.0):
+                 tolerance=DEFAULT_TOLERANCE, hand_accel=0.0, corner_blend=0.0):
         self.directions = [unit(w) for w in waypoints]
         if not self.directions:
             raise ValueError('a path needs at least one waypoint')
         self.hand_rate = float(hand_rate)
         self.tolerance = float(tolerance)
         self.hand_accel = float(hand_accel)
+        self.corner_blend = float(corner_blend)
         self.restart()
 
     def restart(self):
@@ -202,8 +211,10 @@ class PathFollower:
         rotation_rate = np.zeros(3)
         while not self.done:
             goal = self.directions[self.target]
+            last = self.target + 1 == len(self.directions)
+            reach = self.tolerance if last else max(self.tolerance, self.corner_blend)
             remaining = arc_angle(predicted, goal)
-            if remaining > self.tolerance:
+            if remaining > reach:
                 speed = min(self.hand_rate, remaining / dt)
                 if self.hand_accel > 0.0:
                     last = norm(self._last_rotation_rate)
@@ -211,8 +222,8 @@ class PathFollower:
                                 math.sqrt(2.0 * self.hand_accel * remaining))
                 rotation_rate = self._rotation_towards(predicted, goal, speed, rotation, dt)
                 break
-            self._segment_start = goal
-            if self.target + 1 < len(self.directions):
+            self._segment_start = goal if reach == self.tolerance else predicted
+            if not last:
                 self.target += 1
             else:
                 self.done = arc_angle(measured, goal) <= self.tolerance
