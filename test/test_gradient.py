@@ -120,3 +120,17 @@ def test_ros_loop_agrees_on_the_paper_path(context):
     # that into 2e-4 in min cos(theta).
     assert abs(summary.min_cos_theta - reference.min_cos_theta) < 1e-3
     assert abs(summary.delay - reference.delay) < 1e-6
+
+
+def test_a_tiny_roll_at_the_start_flips_eq7_but_not_the_gradient():
+    # eq. 7 takes the sign of sin(phi): phi = -1e-9 rad sends alpha the wrong way.
+    # Any disturbance can give such a phi (suspected in a three-process run under
+    # load that did not finish with redundant); the gradient policy does not care.
+    tilted = WristModel(initial_joints=(math.pi / 2, 0.0, -1e-9, 0.0))
+    redundant = summarize(simulate('redundant', model=tilted, duration=20.0),
+                          DEFAULT_WAYPOINTS, math.radians(30), 6.0, LIMIT)
+    tilted = WristModel(initial_joints=(math.pi / 2, 0.0, -1e-9, 0.0))
+    gradient = summarize(simulate('gradient', model=tilted),
+                         DEFAULT_WAYPOINTS, math.radians(30), 6.0, LIMIT)
+    assert redundant.delay > 2.0 and redundant.min_cos_theta < 0.05
+    assert abs(gradient.delay) <= PAPER_PERIOD + 1e-9 and gradient.min_cos_theta > 0.8

@@ -190,7 +190,7 @@ def test_three_processes_in_simulated_time(install, loop):
     processes = [start_with(install, 'plant_node', ['--executor', 'events'],
                             *common, '-p', 'simulated_time:=true'),
                  start_with(install, 'controller_node', ['--executor', 'events'], *common,
-                            '-p', 'policy:=redundant'),
+                            '-p', 'policy:=gradient'),
                  start_with(install, 'command_node', ['--executor', 'events'], *common)]
     try:
         listener = loop.add(Node('listener', context=loop.context))
