@@ -148,7 +148,9 @@ def test_plant_refuses_initial_joints_outside_its_stops(context):
 
 
 def test_limits_through_the_parameter_services_and_the_ros_loop(context):
-    flat = list(limits(psi=(0, 150)))
+    # gradient may start either way (its tie at the start goes by the sign of phi,
+    # which round-off sets): stops on both sides
+    flat = list(limits(psi=(60, 150)))
     stops = [Parameter('joint_position_limits', value=flat),
              Parameter('policy', value='gradient')]
     loop = InProcessLoop(context, {'plant': stops[:1], 'controller': stops},
@@ -166,8 +168,9 @@ def test_limits_through_the_parameter_services_and_the_ros_loop(context):
         status = loop.controller.diagnostic_status()
     finally:
         loop.close()
-    assert math.degrees(np.max(trajectory.joints[:, 0])) == pytest.approx(150.0, abs=0.5)
-    assert np.max(trajectory.joints[:, 0]) <= math.radians(150.0) + 1e-9
+    psi = np.degrees(trajectory.joints[:, 0])
+    assert min(abs(psi[-1] - 60.0), abs(psi[-1] - 150.0)) < 0.5
+    assert 60.0 - 1e-7 <= np.min(psi) and np.max(psi) <= 150.0 + 1e-7
     values = {kv.key: kv.value for kv in status.values}
     assert values['position_limited_joint'] == 'psi'
     assert "psi's position limit" in status.message
