@@ -178,7 +178,9 @@ def test_one_process_layout_in_simulated_time(install, loop, executor):
         poses = []
         listener.create_subscription(PoseStamped, 'tip_pose', poses.append, 10)
         assert wait_for_tip_at_end(loop, poses, 30), 'the path did not complete'
-        assert poses[-1].header.stamp.sec < 30, 'stamps are not simulated time'
+        # Simulated time starts at 0; wall-clock stamps are ~1.8e9 s. (The loop runs on
+        # after the path at ~20x real time, so a listener that lags sees late stamps.)
+        assert poses[-1].header.stamp.sec < 1_000_000, 'stamps are not simulated time'
     finally:
         status, stderr = stop_process_group(process)
     assert status == 0, stderr
