@@ -173,6 +173,21 @@ def joint_rate_tuple(joints, hand_rates, alpha_rate=0.0):
     return (psi_rate, theta_rate, phi_rate, float(alpha_rate))
 
 
+def jacobian(theta, phi):
+    """
+    Return the 3-axis Jacobian: hand rates before ``alpha`` from ``psi_dot, theta_dot, phi_dot``.
+
+    Its determinant is ``cos(theta)``; the hand rates in {H} are this times
+    the rates, plus ``alpha_dot`` about z, turned by ``Rz(alpha)^T``.
+
+    :param theta: pitch (rad)
+    :param phi: roll (rad)
+    :returns: 3x3 numpy array
+    """
+    st, ct, sp, cp = math.sin(theta), math.cos(theta), math.sin(phi), math.cos(phi)
+    return np.array([[-st, 0.0, 1.0], [ct * sp, cp, 0.0], [ct * cp, -sp, 0.0]])
+
+
 def hand_rates_from_joint_rates(joints, rates):
     """
     Return the hand rates that the given joint rates produce (forward Jacobian).
@@ -181,16 +196,10 @@ def hand_rates_from_joint_rates(joints, rates):
     :param rates: ``(psi_dot, theta_dot, phi_dot[, alpha_dot])`` (rad/s)
     :returns: ``(p, q, r)`` in {H} (rad/s)
     """
-    theta, phi = joints[1], joints[2]
     alpha = joints[3] if len(joints) > 3 else 0.0
-    psi_rate, theta_rate, phi_rate = rates[0], rates[1], rates[2]
     alpha_rate = rates[3] if len(rates) > 3 else 0.0
-    sin_phi, cos_phi = math.sin(phi), math.cos(phi)
-    before_alpha = np.array([
-        phi_rate - psi_rate * math.sin(theta),
-        theta_rate * cos_phi + psi_rate * math.cos(theta) * sin_phi,
-        -theta_rate * sin_phi + psi_rate * math.cos(theta) * cos_phi + alpha_rate,
-    ])
+    before_alpha = jacobian(joints[1], joints[2]) @ np.asarray(rates[:3], dtype=float)
+    before_alpha[2] += alpha_rate
     return rot_z(alpha).T @ before_alpha
 
 

@@ -21,7 +21,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from wrist_singularity.kinematics import JOINT_NAMES, joint_rate_tuple
+from wrist_singularity.kinematics import jacobian, JOINT_NAMES, joint_rate_tuple
 from wrist_singularity.limits import NO_LIMITS, position_scale, PositionLimits
 
 DEFAULT_MAX_JOINT_RATE = math.radians(60.0)
@@ -158,7 +158,21 @@ class Policy:
         """Forget the rates of the last step."""
         self.previous_rates = None
 
-    def limited(self, rates, dt, joints=None):
+    def position_bounds(self, joints, dt):
+        """
+        Return the range of rates the joints' stops allow this step, or None.
+
+        :param joints: measured ``(psi, theta, phi, alpha)`` (rad)
+        :param dt: the control period (s)
+        :returns: ``(low, high)`` from
+            :meth:`~wrist_singularity.limits.PositionLimits.rate_bounds`, or
+            None when no joint has stops
+        """
+        if not self.limits.any:
+            return None
+        return self.limits.rate_bounds(joints, dt, self.settings.max_joint_accel)
+
+    def limited(self, rates, dt, bounds=None):
         """
         Return a step's rates within the rate, position and acceleration limits.
 
@@ -175,14 +189,13 @@ class Policy:
 
         :param rates: the wanted joint rates, a sequence of four floats (rad/s)
         :param dt: the control period (s)
-        :param joints: the measured joints (rad), for the position limits
+        :param bounds: the stops' rate range, from :meth:`position_bounds`
         :returns: a :class:`PolicyStep`
         """
         rates, scale = scale_to_limit(rates, self.settings.max_joint_rate)
         kept, stopped = True, ''
-        if self.limits.any and joints is not None:
-            low, high = self.limits.rate_bounds(joints, dt, self.settings.max_joint_accel)
-            stop_scale, index = position_scale(rates, low, high)
+        if bounds is not None:
+            stop_scale, index = position_scale(rates, *bounds)
             if index is not None:
                 rates, scale, stopped = rates * stop_scale, scale * stop_scale, JOINT_NAMES[index]
         max_change = self.settings.max_joint_accel * dt
@@ -192,8 +205,8 @@ class Policy:
                 previous = self.previous_rates
                 brake = max(0.0, 1.0 - max_change / float(np.max(np.abs(previous))))
                 rates = previous * brake
-                if stopped or self.limits.any and joints is not None:
-                    rates = np.clip(rates, low, high)
+                if bounds is not None:
+                    rates = np.clip(rates, *bounds)
                 kept = False
             else:
                 rates = rates * extra
@@ -201,21 +214,21 @@ class Policy:
         self.previous_rates = rates
         return PolicyStep(rates, scale, kept, stopped)
 
-    def alpha_within_limits(self, joints, alpha_rate, dt):
+    @staticmethod
+    def alpha_within_limits(alpha_rate, bounds):
         """
         Return the fourth joint's rate cut to what its stops allow.
 
         The other joints then take over the rest of the hand's motion through
         eq. 6, so a fourth joint at its stop does not halt the wrist.
 
-        :param joints: measured ``(psi, theta, phi, alpha)`` (rad)
         :param alpha_rate: the wanted fourth-joint rate (rad/s)
-        :param dt: the control period (s)
+        :param bounds: the stops' rate range, from :meth:`position_bounds`
         :returns: the rate (rad/s)
         """
-        if not self.limits.any or self.limits.continuous[3]:
+        if bounds is None:
             return alpha_rate
-        low, high = self.limits.rate_bounds(joints, dt, self.settings.max_joint_accel)
+        low, high = bounds
         return min(float(high[3]), max(float(low[3]), alpha_rate))
 
 
@@ -250,7 +263,8 @@ class ScaledPolicy(Policy):
         :param dt: control period (s), for the acceleration limit
         :returns: a :class:`PolicyStep` whose ``scale`` is the slow-down
         """
-        return self.limited(joint_rate_tuple(joints, hand_rates), dt, joints)
+        return self.limited(joint_rate_tuple(joints, hand_rates), dt,
+                            self.position_bounds(joints, dt))
 
 
 class RedundantPolicy(Policy):
@@ -282,8 +296,9 @@ class RedundantPolicy(Policy):
         sign = 1.0 if math.sin(joints[2]) >= 0.0 else -1.0
         moving = hand_rates[0] != 0.0 or hand_rates[1] != 0.0 or hand_rates[2] != 0.0
         alpha_rate = -self.settings.redundancy_rate * sign if moving else 0.0
-        alpha_rate = self.alpha_within_limits(joints, alpha_rate, dt)
-        return self.limited(joint_rate_tuple(joints, hand_rates, alpha_rate), dt, joints)
+        bounds = self.position_bounds(joints, dt)
+        alpha_rate = self.alpha_within_limits(alpha_rate, bounds)
+        return self.limited(joint_rate_tuple(joints, hand_rates, alpha_rate), dt, bounds)
 
 
 def predicted_margin(joints, hand_rates, alpha_rate, horizon, steps, max_rate,
@@ -390,12 +405,13 @@ class GradientPolicy(Policy):
         :param dt: control period (s)
         :returns: a :class:`PolicyStep`
         """
+        bounds = self.position_bounds(joints, dt)
         if hand_rates[0] == 0.0 and hand_rates[1] == 0.0 and hand_rates[2] == 0.0:
             self.alpha_rate = 0.0
         else:
-            self.alpha_rate = self.alpha_within_limits(
-                joints, self._ascend(joints, hand_rates, dt), dt)
-        return self.limited(joint_rate_tuple(joints, hand_rates, self.alpha_rate), dt, joints)
+            self.alpha_rate = self.alpha_within_limits(self._ascend(joints, hand_rates, dt),
+                                                       bounds)
+        return self.limited(joint_rate_tuple(joints, hand_rates, self.alpha_rate), dt, bounds)
 
     def _ascend(self, joints, hand_rates, dt):
         limit, here = self.settings.max_joint_rate, self.alpha_rate
@@ -457,12 +473,12 @@ class DampedLeastSquaresPolicy(Policy):
         ca, sa = math.cos(alpha), math.sin(alpha)
         p, q, r = (float(w) for w in hand_rates)
         before_alpha = np.array([p * ca - q * sa, p * sa + q * ca, r])
-        st, ct, sp, cp = math.sin(theta), math.cos(theta), math.sin(phi), math.cos(phi)
-        jacobian = np.array([[-st, 0.0, 1.0], [ct * sp, cp, 0.0], [ct * cp, -sp, 0.0]])
-        damping = self.damping(abs(ct))
-        rates = jacobian.T @ np.linalg.solve(
-            jacobian @ jacobian.T + damping * damping * np.eye(3), before_alpha)
-        return self.limited((rates[0], rates[1], rates[2], 0.0), dt, joints)
+        matrix = jacobian(theta, phi)
+        damping = self.damping(abs(math.cos(theta)))
+        rates = matrix.T @ np.linalg.solve(
+            matrix @ matrix.T + damping * damping * np.eye(3), before_alpha)
+        return self.limited((rates[0], rates[1], rates[2], 0.0), dt,
+                            self.position_bounds(joints, dt))
 
     def damping(self, margin):
         """
