@@ -49,6 +49,20 @@ LOOP_RATES = (250, 500, 750, 1000, 1500, 2000)
 """Loop rates tried (Hz)."""
 
 
+def naive_jacobian(theta, phi):
+    """
+    Return the 3-axis Jacobian built with numpy's functions.
+
+    :param theta: pitch
+    :param phi: roll
+    :returns: 3x3 array
+    """
+    return np.array([
+        [-np.sin(theta), 0.0, 1.0],
+        [np.cos(theta) * np.sin(phi), np.cos(phi), 0.0],
+        [np.cos(theta) * np.cos(phi), -np.sin(phi), 0.0]])
+
+
 def naive_joint_rates(joints, hand_rates, alpha_rate):
     """
     Return eq. 6's joint rates the naive way: build the Jacobian, invert it.
@@ -59,10 +73,7 @@ def naive_joint_rates(joints, hand_rates, alpha_rate):
     :returns: joint rates (4,)
     """
     theta, phi, alpha = joints[1], joints[2], joints[3]
-    jacobian = np.array([
-        [-np.sin(theta), 0.0, 1.0],
-        [np.cos(theta) * np.sin(phi), np.cos(phi), 0.0],
-        [np.cos(theta) * np.cos(phi), -np.sin(phi), 0.0]])
+    jacobian = naive_jacobian(theta, phi)
     before_alpha = rot_z(alpha) @ np.asarray(hand_rates) - np.array([0.0, 0.0, alpha_rate])
     return np.append(np.linalg.inv(jacobian) @ before_alpha, alpha_rate)
 
@@ -134,10 +145,7 @@ def naive_damped(joints, hand_rates, settings):
     :returns: joint rates (4,)
     """
     theta, phi, alpha = joints[1], joints[2], joints[3]
-    jacobian = np.array([
-        [-np.sin(theta), 0.0, 1.0],
-        [np.cos(theta) * np.sin(phi), np.cos(phi), 0.0],
-        [np.cos(theta) * np.cos(phi), -np.sin(phi), 0.0]])
+    jacobian = naive_jacobian(theta, phi)
     margin = abs(np.cos(theta))
     damping_squared = 0.0
     if margin < settings.damping_margin:
