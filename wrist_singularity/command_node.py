@@ -37,7 +37,7 @@ from std_srvs.srv import Trigger
 
 from wrist_singularity import euler_parameters as ep
 from wrist_singularity.conversions import (hand_rates_to_msg, MessageError, pose_from_msg,
-                                           seconds, time_msg)
+                                           seconds)
 from wrist_singularity.entry import run
 from wrist_singularity.pacing import Pacer
 from wrist_singularity.parameters import declare, finite_array, positive, Spec
@@ -212,7 +212,7 @@ class CommandNode(Node):
 
     def _publish_diagnostics(self):
         array = DiagnosticArray(status=[self.diagnostic_status()])
-        array.header.stamp = time_msg(self.get_clock().now().nanoseconds)
+        array.header.stamp = self.get_clock().now().to_msg()
         self._diagnostics_publisher.publish(array)
         self._path_error = None
 

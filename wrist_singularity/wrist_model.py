@@ -91,10 +91,12 @@ class WristModel:
         else:
             increment = dt * rates
         self._previous_rates = rates
-        moved, at_stop = self.limits.clamp(self.joints + increment)
-        if np.any(at_stop):
-            self.stops += 1
-            rates = np.where(at_stop, (moved - self.joints) / dt, rates)
+        moved = self.joints + increment
+        if self.limits.any:
+            moved, at_stop = self.limits.clamp(moved)
+            if np.any(at_stop):
+                self.stops += 1
+                rates = np.where(at_stop, (moved - self.joints) / dt, rates)
         self.rates = rates
         self.joints = np.array([wrap_angle(a) if continuous else a
                                 for a, continuous in zip(moved, self.limits.continuous)])
