@@ -1,34 +1,15 @@
-"""Joint acceleration limits, and the hand's acceleration at waypoints."""
+"""Joint acceleration limits, with and without the hand's ramp at waypoints."""
 
 import math
 
 import numpy as np
-import pytest
 
 from wrist_singularity.analysis import summarize
-from wrist_singularity.kinematics import rot_z
-from wrist_singularity.path import DEFAULT_WAYPOINTS, PathFollower, rotate
+from wrist_singularity.path import DEFAULT_WAYPOINTS, PathFollower
 from wrist_singularity.policies import PolicySettings
 from wrist_singularity.simulation import PAPER_PERIOD, simulate
 
 LIMIT = math.radians(60)
-
-
-def test_hand_accel_ramps_and_still_lands_on_the_waypoints():
-    follower = PathFollower(hand_accel=1.0)
-    rotation = rot_z(math.pi / 2)
-    tip, applied, speeds = np.array([0.0, 6.0, 0.0]), np.zeros(3), []
-    for _ in range(600):
-        if follower.done:
-            break
-        command = follower.command(tip, rotation, PAPER_PERIOD)
-        tip = rotate(tip, applied * PAPER_PERIOD)
-        applied = rotation @ command.hand_rates
-        speeds.append(np.linalg.norm(applied))
-    assert follower.done
-    # the cross-track correction adds a little to the along-path speed
-    assert np.max(np.diff(speeds)) <= 1.0 * PAPER_PERIOD * 1.01
-    assert max(speeds) == pytest.approx(math.radians(30), rel=1e-9)
 
 
 def test_acceleration_limits_kept_and_path_kept_with_a_hand_ramp():

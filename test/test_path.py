@@ -141,20 +141,43 @@ def test_waypoints_from_flat():
         waypoints_from_flat([])
 
 
-def test_corner_blend_cuts_the_corner_and_still_lands_on_the_last_waypoint():
-    blend = 0.2
-    follower = PathFollower(corner_blend=blend)
+def follow_with_an_ideal_hand(follower, steps=600):
+    """
+    Run a follower on a hand that turns exactly as commanded, one step late.
+
+    :param follower: a PathFollower from the paper's start
+    :param steps: the most steps
+    :returns: ``(tip, applied)`` after each step: the tip, and the angular
+        velocity in {F} applied during that step
+    """
     rotation = rot_z(math.pi / 2)
-    tip, applied, closest = np.array([0.0, 6.0, 0.0]), np.zeros(3), math.inf
-    for _ in range(600):
+    tip, applied, visited = np.array([0.0, 6.0, 0.0]), np.zeros(3), []
+    for _ in range(steps):
         if follower.done:
             break
         command = follower.command(tip, rotation, PAPER_PERIOD)
         tip = rotate(tip, applied * PAPER_PERIOD)
         applied = rotation @ command.hand_rates
-        closest = min(closest, arc_angle(tip, (0.0, 0.0, -6.0)))
+        visited.append((tip, applied))
+    return visited
+
+
+def test_hand_accel_ramps_and_still_lands_on_the_waypoints():
+    follower = PathFollower(hand_accel=1.0)
+    speeds = [np.linalg.norm(applied) for _, applied in follow_with_an_ideal_hand(follower)]
     assert follower.done
-    assert arc_angle(tip, (6.0, 0.0, 0.0)) <= 1e-3
+    # the cross-track correction adds a little to the along-path speed
+    assert np.max(np.diff(speeds)) <= 1.0 * PAPER_PERIOD * 1.01
+    assert max(speeds) == pytest.approx(math.radians(30), rel=1e-9)
+
+
+def test_corner_blend_cuts_the_corner_and_still_lands_on_the_last_waypoint():
+    blend = 0.2
+    follower = PathFollower(corner_blend=blend)
+    tips = [tip for tip, _ in follow_with_an_ideal_hand(follower)]
+    closest = min(arc_angle(tip, (0.0, 0.0, -6.0)) for tip in tips)
+    assert follower.done
+    assert arc_angle(tips[-1], (6.0, 0.0, 0.0)) <= 1e-3
     # The cut is the great circle from 0.2 rad before the corner to the end, 90 deg
     # from the corner: it leaves the first arc at a right angle, so the tip comes
     # no nearer the corner than the blend.
