@@ -21,14 +21,15 @@ setup(
     license='Apache-2.0',
     entry_points={
         'console_scripts': [
-            'command_node = wrist_singularity.command_node:main',
-            'controller_node = wrist_singularity.controller_node:main',
-            'plant_node = wrist_singularity.plant_node:main',
-            'wrist_loop = wrist_singularity.wrist_loop:main',
-            'compare = wrist_singularity.compare:main',
-            'report = wrist_singularity.report:main',
-            'sweep = wrist_singularity.sweep:main',
-            'replay = wrist_singularity.replay:main',
+            'command_node = wrist_singularity.nodes.command_node:main',
+            'controller_node = wrist_singularity.nodes.controller_node:main',
+            'plant_node = wrist_singularity.nodes.plant_node:main',
+            'wrist_loop = wrist_singularity.nodes.wrist_loop:main',
+            'compare = wrist_singularity.tools.compare:main',
+            'report = wrist_singularity.tools.report:main',
+            'sweep = wrist_singularity.tools.sweep:main',
+            'replay = wrist_singularity.tools.replay:main',
+            'benchmark = wrist_singularity.tools.benchmark:main',
         ],
     },
 )

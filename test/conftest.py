@@ -1,23 +1,21 @@
 """
-Shared test set-up: isolated ROS contexts and an in-process loop harness.
+Shared test set-up: isolated ROS runs, and the reliability table.
 
-Every test run gets its own ``ROS_DOMAIN_ID`` (from the process id) and
-discovery stays on this host, so parallel runs and other machines' nodes
-never meet ours.  Each test that needs ROS gets a private
-``rclpy.context.Context``.
+Every test run gets its own ``ROS_DOMAIN_ID`` in 1-101 (from the process id;
+Linux has ports for domains 0-101) and discovery stays on this host, so
+parallel runs and other machines' nodes never meet ours.  Each test that
+needs ROS gets a private ``rclpy.context.Context`` from the ``context``
+fixture.  rclpy is imported only inside the ROS fixtures: the core tests
+(``test/core``) run without it.
 """
 
 import os
+from pathlib import Path
 
-os.environ['ROS_DOMAIN_ID'] = str(1 + os.getpid() % 200)
+import pytest
+
+os.environ['ROS_DOMAIN_ID'] = str(1 + os.getpid() % 101)
 os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
-
-import pytest  # noqa: E402
-import rclpy  # noqa: E402
-from rclpy.context import Context  # noqa: E402
-from rclpy.executors import SingleThreadedExecutor  # noqa: E402
-
-from wrist_singularity.executors import spin_until  # noqa: E402
 
 
 @pytest.fixture
@@ -27,6 +25,9 @@ def context():
 
     :returns: the context
     """
+    import rclpy
+    from rclpy.context import Context
+
     ros_context = Context()
     rclpy.init(context=ros_context)
     yield ros_context
@@ -41,6 +42,8 @@ class Loop:
     """
 
     def __init__(self, context):
+        from rclpy.executors import SingleThreadedExecutor
+
         self.context = context
         self.executor = SingleThreadedExecutor(context=context)
         self.nodes = []
@@ -64,6 +67,8 @@ class Loop:
         :param timeout: seconds
         :returns: the last value of ``condition()``
         """
+        from wrist_singularity.nodes.executors import spin_until
+
         return spin_until(self.executor, condition, timeout)
 
     def spin_for(self, seconds):
@@ -123,9 +128,16 @@ def reliability():
     return record
 
 
+TABLE_BEGIN, TABLE_END = '<!-- reliability table: begin -->', '<!-- reliability table: end -->'
+"""Markers in ``docs/reliability.md`` between which the table is written."""
+
+
 def pytest_sessionfinish(session, exitstatus):
     """
     Write the reliability table if asked to.
+
+    A target file with the two markers gets the table between them, the
+    rest of it kept; any other target gets the table alone.
 
     :param session: the pytest session
     :param exitstatus: the run's status
@@ -137,5 +149,12 @@ def pytest_sessionfinish(session, exitstatus):
              '|---|---|---|---|']
     lines += [f'| {fault} | {cases} | {happened} | {lost} |'
               for fault, cases, happened, lost in RELIABILITY_ROWS]
-    with open(target, 'w') as stream:
-        stream.write('\n'.join(lines) + '\n')
+    table = '\n'.join(lines)
+    path = Path(target)
+    text = path.read_text() if path.exists() else ''
+    if TABLE_BEGIN in text and TABLE_END in text:
+        head, rest = text.split(TABLE_BEGIN, 1)
+        tail = rest.split(TABLE_END, 1)[1]
+        path.write_text(f'{head}{TABLE_BEGIN}\n{table}\n{TABLE_END}{tail}')
+    else:
+        path.write_text(table + '\n')

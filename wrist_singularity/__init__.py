@@ -1,9 +1,12 @@
 """
-Controlled passage of a Z-Y-X robot wrist through its singularity.
+Controlled passage of a robot wrist through its singularity.
 
-The ROS-free core: :mod:`~wrist_singularity.kinematics`,
-:mod:`~wrist_singularity.euler_parameters`, :mod:`~wrist_singularity.policies`,
-:mod:`~wrist_singularity.path`, :mod:`~wrist_singularity.wrist_model`,
-:mod:`~wrist_singularity.simulation` and :mod:`~wrist_singularity.analysis`.
-The nodes (``*_node`` modules) convert messages and call the core.
+Three wings, imported in one direction only, tools -> nodes -> core:
+
+* :mod:`wrist_singularity.core`: kinematics, policies, path and wrist model,
+  plain functions and small classes on numpy; never imports rclpy;
+* :mod:`wrist_singularity.nodes`: the thin ROS nodes, which convert messages
+  and call the core;
+* :mod:`wrist_singularity.tools`: offline work, from comparison runs and
+  reports to bags and benchmarks.
 """

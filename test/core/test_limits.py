@@ -1,0 +1,32 @@
+"""Joint acceleration limits, with and without the hand's ramp at waypoints."""
+
+import math
+
+import numpy as np
+
+from wrist_singularity.core import paper
+from wrist_singularity.core.analysis import summarize
+from wrist_singularity.core.path import PathFollower
+from wrist_singularity.core.policies import PolicySettings
+from wrist_singularity.core.simulation import simulate
+
+LIMIT = math.radians(60)
+
+
+def test_acceleration_limits_kept_and_path_kept_with_a_hand_ramp():
+    for policy in ('scaled', 'redundant', 'gradient'):
+        trajectory = simulate(policy, settings=PolicySettings(max_joint_accel=5.0),
+                              follower=PathFollower(hand_accel=1.0), duration=25.0)
+        summary = summarize(trajectory, paper.WAYPOINTS, math.radians(30), 6.0, LIMIT)
+        change = np.max(np.abs(np.diff(trajectory.joint_rate_cmd, axis=0)))
+        assert change <= 5.0 * paper.PERIOD * (1 + 1e-9), policy
+        assert not summary.limit_exceeded, policy
+        assert summary.arrival_time is not None, policy
+        assert summary.max_path_error < 0.03, policy
+        assert summary.max_abs_theta_deg <= 90.0 + 1e-6, policy
+
+
+def test_without_the_hand_ramp_the_limited_scaled_wrist_flips():
+    trajectory = simulate('scaled', settings=PolicySettings(max_joint_accel=5.0), duration=25.0)
+    summary = summarize(trajectory, paper.WAYPOINTS, math.radians(30), 6.0, LIMIT)
+    assert summary.max_abs_theta_deg > 170.0

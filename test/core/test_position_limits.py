@@ -1,0 +1,135 @@
+"""
+Joint position limits: the plant's stops, and the controller keeping clear of them.
+
+On the paper's path, each limit set so that the path needs more than it
+allows: the limiting policies halt the wrist on the path at the stop
+instead of driving into it, and a fourth joint at its stop hands its share
+to the other three.
+"""
+
+import math
+
+import numpy as np
+import pytest
+
+from wrist_singularity.core import paper
+from wrist_singularity.core.analysis import summarize
+from wrist_singularity.core.limits import limits_problem, NO_LIMITS, PositionLimits
+from wrist_singularity.core.policies import PolicySettings
+from wrist_singularity.core.simulation import simulate
+from wrist_singularity.core.wrist_model import WristModel
+
+LIMIT = math.radians(60)
+FREE = (-math.pi, math.pi)
+
+
+def limits(**stops):
+    """
+    Return flat limits with the named joints' stops in degrees, the others free.
+
+    :param stops: ``joint=(lower_deg, upper_deg)``
+    :returns: 8 floats (rad)
+    """
+    flat = []
+    for name in ('psi', 'theta', 'phi', 'alpha'):
+        pair = stops.get(name)
+        flat += [math.radians(pair[0]), math.radians(pair[1])] if pair else list(FREE)
+    return tuple(flat)
+
+
+def run(policy, flat, max_joint_accel=0.0):
+    """
+    Return the ROS-free trajectory and summary with the same stops in plant and policy.
+
+    :param policy: policy name
+    :param flat: limits
+    :param max_joint_accel: acceleration limit (rad/s^2)
+    :returns: ``(trajectory, summary)``
+    """
+    settings = PolicySettings(joint_position_limits=flat, max_joint_accel=max_joint_accel)
+    trajectory = simulate(policy, settings=settings, model=WristModel(position_limits=flat),
+                          duration=15.0)
+    return trajectory, summarize(trajectory, paper.WAYPOINTS, math.radians(30), 6.0, LIMIT)
+
+
+def beyond(trajectory, flat):
+    """
+    Return how far (rad) any joint went past a stop; <= 0 when none did.
+
+    :param trajectory: a Trajectory
+    :param flat: limits
+    :returns: the largest excess
+    """
+    lower, upper = np.array(flat[0::2]), np.array(flat[1::2])
+    return float(np.max(np.maximum(trajectory.joints - upper, lower - trajectory.joints)))
+
+
+@pytest.mark.parametrize('flat, reason', [
+    ((0.0, 1.0), 'needs 8 numbers'),
+    (limits(theta=(10, -10)), 'lower limit of theta below its upper'),
+    ((math.nan,) + NO_LIMITS[1:], 'finite'),
+])
+def test_unusable_limits_say_why(flat, reason):
+    assert reason in limits_problem(flat)
+    with pytest.raises(ValueError, match=reason):
+        PositionLimits(flat)
+
+
+def test_the_model_stops_a_joint_and_does_not_wrap_it():
+    flat = limits(psi=(0, 170))
+    model = WristModel(position_limits=flat)
+    for _ in range(120):
+        model.step((LIMIT, 0.0, 0.0, LIMIT), paper.PERIOD)
+    assert model.joints[0] == pytest.approx(math.radians(170))
+    assert model.rates[0] == 0.0
+    # alpha is continuous: 240 deg on from 0, wrapped to -120 deg
+    assert math.degrees(model.joints[3]) == pytest.approx(-120.0)
+    assert model.stops > 0
+    with pytest.raises(ValueError, match='outside'):
+        WristModel(initial_joints=(math.radians(-10), 0, 0, 0), position_limits=flat)
+
+
+def test_continuous_joints_wrap():
+    model = WristModel()
+    for _ in range(240):
+        model.step((LIMIT, 0.0, 0.0, 0.0), paper.PERIOD)
+    assert -math.pi <= model.joints[0] < math.pi
+    assert model.stops == 0
+
+
+@pytest.mark.parametrize('policy', ['scaled', 'redundant', 'gradient'])
+@pytest.mark.parametrize('accel', [0.0, 5.0])
+def test_a_psi_stop_halts_the_wrist_on_the_path(policy, accel):
+    # The paper's corner needs psi to swing 90 deg, to 0 or 180 deg; stops at 60
+    # and 150 deg forbid both.
+    flat = limits(psi=(60, 150))
+    trajectory, summary = run(policy, flat, accel)
+    _, free = run(policy, NO_LIMITS, accel)
+    assert beyond(trajectory, flat) <= 1e-9
+    assert summary.arrival_time is None
+    assert min(abs(math.degrees(trajectory.joints[-1, 0]) - stop) for stop in (60, 150)) < 0.5
+    # halted where the path is, not pushed off it
+    # (with the acceleration limit, braking for the stop costs a little: 0.007 measured)
+    assert summary.max_path_error <= free.max_path_error + (1e-3 if accel == 0.0 else 0.01)
+    assert np.all(np.abs(trajectory.joint_rate_cmd[-30:, :3]) < 1e-6)
+
+
+def test_a_theta_stop_before_the_singularity_halts_the_scaled_wrist_there():
+    flat = limits(theta=(-80, 80))
+    trajectory, summary = run('scaled', flat)
+    assert beyond(trajectory, flat) <= 1e-9
+    assert summary.max_abs_theta_deg == pytest.approx(80.0, abs=1e-6)
+    assert summary.max_path_error < 1e-3
+
+
+@pytest.mark.parametrize('policy', ['redundant', 'gradient'])
+def test_a_fourth_joint_at_its_stop_hands_over_to_the_others(policy):
+    free_run, free = run(policy, NO_LIMITS)
+    flat = limits(alpha=(-90, 90))
+    trajectory, summary = run(policy, flat)
+    assert math.degrees(np.min(free_run.joints[:, 3])) < -130.0
+    assert beyond(trajectory, flat) <= 1e-9
+    assert math.degrees(np.min(trajectory.joints[:, 3])) == pytest.approx(-90.0, abs=0.5)
+    assert summary.arrival_time is not None
+    assert summary.max_path_error < 0.01
+    assert not summary.limit_exceeded

@@ -1,0 +1,96 @@
+"""Property tests of the core (hypothesis): random joints and hand rates."""
+
+import math
+
+from hypothesis import given, settings, strategies as st
+import numpy as np
+
+from wrist_singularity.core import euler_parameters as ep
+from wrist_singularity.core.kinematics import hand_rates_from_joint_rates, joint_rates
+from wrist_singularity.core.policies import make_policy, POLICIES, PolicySettings
+
+ANGLE = st.floats(-4 * math.pi, 4 * math.pi, allow_nan=False)
+RATE = st.floats(-100.0, 100.0, allow_nan=False)
+JOINTS = st.tuples(ANGLE, ANGLE, ANGLE, ANGLE)
+HAND_RATES = st.tuples(RATE, RATE, RATE)
+NEAR_SINGULAR = st.tuples(ANGLE, st.sampled_from([math.pi / 2, -math.pi / 2]).flatmap(
+    lambda centre: st.floats(centre - 1e-6, centre + 1e-6)), ANGLE, ANGLE)
+LIMITS = st.floats(1e-3, 100.0)
+SETTINGS = {'deadline': None, 'max_examples': 300}
+CASES = {'policy steps': 0, 'direction checks': 0, 'Jacobian checks': 0,
+         'long integrations': 0}
+
+
+@settings(**SETTINGS)
+@given(joints=st.one_of(JOINTS, NEAR_SINGULAR), hand_rates=HAND_RATES, limit=LIMITS,
+       theta_rate=st.floats(0.0, 100.0))
+def test_every_policy_returns_finite_rates_within_its_limit(joints, hand_rates, limit,
+                                                            theta_rate):
+    configuration = PolicySettings(max_joint_rate=limit, redundancy_rate=theta_rate)
+    for name in POLICIES:
+        step = make_policy(name, configuration).step(joints, hand_rates, 1 / 30)
+        assert np.all(np.isfinite(step.joint_rates)), (name, step)
+        assert 0.0 < step.scale <= 1.0
+        if name != 'raw':
+            assert np.max(np.abs(step.joint_rates)) <= limit * (1 + 1e-12)
+    CASES['policy steps'] += len(POLICIES)
+
+
+@settings(**SETTINGS)
+@given(joints=st.one_of(JOINTS, NEAR_SINGULAR), hand_rates=HAND_RATES, limit=LIMITS)
+def test_scaled_keeps_the_raw_direction(joints, hand_rates, limit):
+    joints = (*joints[:3], 0.0)
+    raw = make_policy('raw', PolicySettings(max_joint_rate=limit)).step(joints, hand_rates, 0)
+    scaled = make_policy('scaled', PolicySettings(max_joint_rate=limit)).step(
+        joints, hand_rates, 0)
+    np.testing.assert_allclose(scaled.joint_rates, raw.joint_rates * scaled.scale,
+                               rtol=1e-12, atol=1e-300)
+    CASES['direction checks'] += 1
+
+
+@settings(**SETTINGS)
+@given(joints=JOINTS, hand_rates=HAND_RATES, alpha_rate=RATE)
+def test_joint_rates_produce_the_hand_rates_away_from_the_singularity(joints, hand_rates,
+                                                                      alpha_rate):
+    if abs(math.cos(joints[1])) < 1e-3:
+        return
+    rates = joint_rates(joints, hand_rates, alpha_rate)
+    np.testing.assert_allclose(hand_rates_from_joint_rates(joints, rates), hand_rates,
+                               atol=1e-6 * (1 + np.max(np.abs(rates))))
+    CASES['Jacobian checks'] += 1
+
+
+@settings(deadline=None, max_examples=20)
+@given(rates=st.tuples(RATE, RATE, RATE), steps=st.integers(1000, 5000))
+def test_quaternion_stays_unit_over_long_integrations(rates, steps):
+    e = ep.identity()
+    for _ in range(steps):
+        e = ep.integrate(e, rates, 1 / 30)
+    assert abs(np.linalg.norm(e) - 1.0) < 1e-12
+    CASES['long integrations'] += 1
+
+
+def test_record_the_property_cases(reliability):
+    assert all(count > 0 for count in CASES.values()), CASES
+    reliability('property tests: random joints (some within 1e-6 rad of theta = +-90 deg), '
+                'hand rates up to 100 rad/s, limits, Theta', sum(CASES.values()),
+                ', '.join(f'{count} {name}' for name, count in CASES.items())
+                + ': all finite, limits kept, scaled along the raw direction, '
+                '|e| = 1 to 1e-12 after up to 5,000 steps', 'nothing')
+
+
+@settings(deadline=None, max_examples=100)
+@given(start=JOINTS, commands=st.lists(HAND_RATES, min_size=2, max_size=20),
+       accel=st.floats(0.01, 100.0))
+def test_limiting_policies_keep_the_acceleration_limit(start, commands, accel):
+    dt = 1 / 30
+    configuration = PolicySettings(max_joint_accel=accel)
+    for name in ('scaled', 'redundant', 'gradient', 'dls'):
+        policy = make_policy(name, configuration)
+        previous = None
+        for hand_rates in commands:
+            rates = policy.step(start, hand_rates, dt).joint_rates
+            assert np.max(np.abs(rates)) <= configuration.max_joint_rate * (1 + 1e-12)
+            if previous is not None:
+                assert np.max(np.abs(rates - previous)) <= accel * dt * (1 + 1e-9) + 1e-12
+            previous = rates

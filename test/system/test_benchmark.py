@@ -1,0 +1,23 @@
+"""The benchmark's measurements run and measure the same computation (no timing asserts)."""
+
+from wrist_singularity.tools import benchmark
+
+
+def test_core_steps_compare_equal_computations():
+    rows = benchmark.core_steps(200)
+    assert [row['policy'] for row in rows] == ['raw', 'scaled', 'redundant', 'gradient', 'dls']
+    assert all(row['ours'] > 0 and row['naive'] > 0 for row in rows)
+
+
+def test_latency_measures_both_paths():
+    measured = benchmark.latency('events', 20)
+    for name in ('controller', 'relay'):
+        p50, p99 = measured[name]
+        assert 0 < p50 <= p99
+
+
+def test_highest_rate_stops_after_two_failures():
+    results = {250: (250.0, 0), 500: (400.0, 3), 750: (500.0, 9), 1000: (1000.0, 0)}
+    rows, held = benchmark.highest_rate(lambda rate: results[rate], [250, 500, 750, 1000])
+    assert held == 250
+    assert [row[0] for row in rows] == [250, 500, 750]

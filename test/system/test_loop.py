@@ -1,0 +1,173 @@
+"""
+The whole loop, three nodes in one executor, on the paper's path.
+
+Asserts the paper's results (NOTES.md, "Results the paper reports") on the
+ROS run, and that it agrees with the ROS-free simulation of the same core.
+The runs use simulated time (lock step) unless a test says otherwise.
+"""
+
+import math
+
+from diagnostic_msgs.msg import DiagnosticStatus
+import numpy as np
+import pytest
+from rclpy.parameter import Parameter
+
+from wrist_singularity.core import paper
+from wrist_singularity.core.analysis import summarize
+from wrist_singularity.core.simulation import simulate
+from wrist_singularity.tools.in_process import InProcessLoop
+from wrist_singularity.tools.recorder import trajectory_from_recording
+
+LIMIT = math.radians(60)
+HAND_RATE = math.radians(30)
+
+
+def run_paper_path(context, policy, simulated_time=True, executor='single'):
+    """
+    Run the default path under a policy and return its trajectory.
+
+    :param context: rclpy context
+    :param policy: policy name
+    :param simulated_time: lock-step simulated time, or the wall clock
+    :param executor: executor name
+    :returns: ``(trajectory, summary, diagnostic statuses)``
+    """
+    loop = InProcessLoop(context, {'controller': [Parameter('policy', value=policy)]},
+                         simulated_time=simulated_time, executor=executor)
+    try:
+        assert loop.run_path(timeout=20.0), 'the path did not complete'
+        trajectory = trajectory_from_recording(policy, loop.recorder.messages)
+        statuses = [status for _, array in loop.recorder.of_topic('/diagnostics')
+                    for status in array.status if status.name.startswith('controller')]
+    finally:
+        loop.close()
+    return (trajectory, summarize(trajectory, paper.WAYPOINTS, HAND_RATE, 6.0, LIMIT),
+            statuses)
+
+
+def diagnostic_values(status):
+    """
+    Return a diagnostic status's key-value pairs as a dict.
+
+    :param status: a DiagnosticStatus
+    :returns: dict of str to str
+    """
+    return {pair.key: pair.value for pair in status.values}
+
+
+def simulated(policy):
+    """
+    Return the ROS-free summary of the same run.
+
+    :param policy: policy name
+    :returns: a Summary
+    """
+    return summarize(simulate(policy), paper.WAYPOINTS, HAND_RATE, 6.0, LIMIT)
+
+
+def test_raw_blows_up_near_three_seconds_and_stays_finite(context):
+    trajectory, summary, statuses = run_paper_path(context, 'raw')
+    assert np.all(np.isfinite(trajectory.joint_rate_cmd))
+    assert np.all(np.isfinite(trajectory.joints))
+    rates = np.max(np.abs(trajectory.joint_rate_cmd), axis=1)
+    start = trajectory.time[np.argmax(np.any(trajectory.hand_rate_cmd != 0, axis=1))]
+    first_over = trajectory.time[np.argmax(rates > LIMIT)] - start
+    assert 2.8 <= first_over <= 3.3
+    assert summary.peak_joint_rate_deg > 100 * 60
+    assert summary.limit_exceeded
+    errors = [s for s in statuses
+              if s.level == DiagnosticStatus.ERROR and 'beyond the limit' in s.message]
+    assert errors
+    assert float(diagnostic_values(errors[0])['peak_joint_rate']) > 100 * LIMIT
+
+
+def test_scaled_keeps_the_limit_and_arrives_about_1_4_s_late(context):
+    trajectory, summary, statuses = run_paper_path(context, 'scaled')
+    assert not summary.limit_exceeded
+    assert summary.final_tip_error < 0.02
+    assert 1.3 <= summary.delay <= 1.8
+    assert summary.max_path_error < 0.05
+    assert abs(summary.delay - simulated('scaled').delay) <= 2 * paper.PERIOD + 0.01
+    assert all('beyond the limit' not in s.message for s in statuses)
+    at = [s for s in statuses if s.level == DiagnosticStatus.ERROR]
+    assert at and all(s.message.startswith('at the singularity') for s in at)
+    slowed = [diagnostic_values(s) for s in at]
+    assert min(float(v['scale_factor']) for v in slowed) < 0.1
+    assert all(v['policy'] == 'scaled' for v in slowed)
+    assert {v['limiting_joint'] for v in slowed} - {''} <= {'psi', 'phi'}
+    assert any(v['limiting_joint'] for v in slowed)
+    final = diagnostic_values(statuses[-1])
+    assert float(final['accumulated_delay']) == pytest.approx(summary.delay, abs=0.1)
+
+
+def test_redundant_stays_away_and_arrives_on_time(context):
+    trajectory, summary, statuses = run_paper_path(context, 'redundant')
+    assert not summary.limit_exceeded
+    assert summary.max_abs_theta_deg < 50
+    assert summary.min_cos_theta > 0.6
+    assert summary.final_tip_error < 0.02
+    assert abs(summary.delay) <= 2 * paper.PERIOD + 0.01
+    reference = simulated('redundant')
+    assert abs(summary.max_abs_theta_deg - reference.max_abs_theta_deg) < 1.0
+    assert statuses and all(s.level == DiagnosticStatus.OK for s in statuses)
+    margins = [float(diagnostic_values(s)['singularity_margin']) for s in statuses]
+    assert min(margins) == pytest.approx(summary.min_cos_theta, abs=0.01)
+
+
+def test_reset_and_start_run_the_path_again(context):
+    loop = InProcessLoop(context, {'controller': [Parameter('policy', value='redundant')]},
+                         simulated_time=True)
+    try:
+        assert loop.run_path(timeout=20.0)
+        assert np.linalg.norm(loop.plant.model.tip() - [6, 0, 0]) < 0.02
+        response = loop.reset_plant()
+        assert response.success and 'psi=90.0 deg' in response.message
+        np.testing.assert_allclose(loop.plant.model.joints, [math.pi / 2, 0, 0, 0])
+        loop.spin_until(lambda: False, 0.3)
+        response = loop.start_path()
+        assert response.success and '3 waypoints' in response.message
+        loop.recorder.clear()
+        assert loop.run_path(timeout=20.0)
+        trajectory = trajectory_from_recording('redundant', loop.recorder.messages)
+        again = summarize(trajectory, paper.WAYPOINTS, HAND_RATE, 6.0, LIMIT)
+        assert abs(again.delay) <= 2 * paper.PERIOD + 0.01
+        assert again.final_tip_error < 0.02
+    finally:
+        loop.close()
+
+
+@pytest.mark.parametrize('executor', ['single', 'events'])
+@pytest.mark.parametrize('policy', ['raw', 'scaled', 'redundant'])
+def test_simulated_time_ros_run_is_the_ros_free_run(context, policy, executor):
+    trajectory, _, _ = run_paper_path(context, policy, executor=executor)
+    reference = simulate(policy)
+    start = int(np.argmax(np.any(trajectory.hand_rate_cmd != 0, axis=1)))
+    ros = trajectory.joints[start - 1:start - 1 + len(reference.time)]
+    # the plant's period is 1/30 s rounded to whole nanoseconds: 1e-7 rad over the run
+    np.testing.assert_allclose(ros, reference.joints[:len(ros)], atol=1e-6)
+    assert len(ros) == len(reference.time)
+
+
+def test_wall_clock_run_agrees_with_simulated_time(context):
+    _, real_time, _ = run_paper_path(context, 'scaled', simulated_time=False)
+    reference = simulated('scaled')
+    assert abs(real_time.delay - reference.delay) <= 2 * paper.PERIOD + 0.01
+    assert abs(real_time.max_path_error - reference.max_path_error) < 0.01
+    assert not real_time.limit_exceeded
+
+
+def test_status_changes_are_logged_once_each(context):
+    from rcl_interfaces.msg import Log
+    loop = InProcessLoop(context, {'controller': [Parameter('policy', value='scaled')]},
+                         simulated_time=True)
+    logs = []
+    loop.client.create_subscription(Log, '/rosout', logs.append, 100)
+    try:
+        assert loop.run_path(timeout=30.0)
+    finally:
+        loop.close()
+    changes = [log.msg.split(' (')[0] for log in logs
+               if log.name == 'controller' and log.msg.startswith('singularity status')]
+    assert changes == ['singularity status: approaching', 'singularity status: at singularity',
+                       'singularity status: approaching', 'singularity status: ok']

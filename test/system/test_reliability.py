@@ -1,0 +1,292 @@
+"""
+Faults and load: restarts, lost states, message loss, floods, bad files.
+
+Each test asserts that nothing was lost (no crash, no non-finite value on
+any topic, no joint rate beyond its limit) and records its figures for the
+README's reliability table (see ``reliability`` in conftest).
+"""
+
+import math
+from pathlib import Path
+import random
+import signal
+import subprocess
+import sys
+import time
+
+from geometry_msgs.msg import Twist
+import numpy as np
+import pytest
+
+from rcl_interfaces.msg import Log
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from sensor_msgs.msg import JointState
+
+from wrist_singularity.core.kinematics import JOINT_NAMES
+from wrist_singularity.nodes.command_node import CommandNode
+from wrist_singularity.nodes.controller_node import ControllerNode
+from wrist_singularity.nodes.conversions import hand_rates_to_msg, joint_state_msg, time_msg
+from wrist_singularity.nodes.plant_node import PlantNode
+from wrist_singularity.tools.processes import stop_process_group
+from wrist_singularity.tools.recorder import RecorderNode
+
+LIMIT = math.radians(60)
+END = np.array([6.0, 0.0, 0.0])
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def all_finite(recorder):
+    """
+    Check every recorded message's numbers, and the joint rates' limit.
+
+    :param recorder: a RecorderNode
+    :returns: ``(number of messages checked, largest joint rate seen)``
+    """
+    peak = 0.0
+    for record in recorder.messages:
+        msg = record.message()
+        if record.topic == 'hand_rates':
+            values = [msg.angular.x, msg.angular.y, msg.angular.z]
+        elif record.topic in ('joint_states', 'joint_rate_cmd'):
+            values = list(msg.position) + list(msg.velocity)
+            peak = max([peak] + [abs(v) for v in msg.velocity])
+        elif record.topic == 'tip_pose':
+            p, q = msg.pose.position, msg.pose.orientation
+            values = [p.x, p.y, p.z, q.x, q.y, q.z, q.w]
+        else:
+            continue
+        assert all(math.isfinite(v) for v in values), (record.topic, values)
+    return len(recorder.messages), peak
+
+
+def tip(recorder):
+    """
+    Return the last recorded tip position.
+
+    :param recorder: a RecorderNode
+    :returns: 3-vector, or None
+    """
+    poses = [m for m in recorder.messages if m.topic == 'tip_pose']
+    if not poses:
+        return None
+    position = poses[-1].message().pose.position
+    return np.array([position.x, position.y, position.z])
+
+
+def node_process(name, *ros_args):
+    """
+    Start one node executable as a process (``python -m``), as ros2 run would.
+
+    :param name: ``plant``, ``controller`` or ``command``
+    :param ros_args: arguments after ``--ros-args``
+    :returns: the Popen
+    """
+    command = [sys.executable, '-m', f'wrist_singularity.nodes.{name}_node']
+    if ros_args:
+        command += ['--ros-args', *ros_args]
+    return subprocess.Popen(command, cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            text=True, start_new_session=True)
+
+
+ARGS = {'plant': (), 'controller': ('-p', 'policy:=redundant'), 'command': ()}
+
+
+@pytest.mark.parametrize('victim', ['controller', 'plant', 'command'])
+def test_restart_of_one_node_mid_path(loop, reliability, victim):
+    processes = {name: node_process(name, *ARGS[name]) for name in ARGS}
+    recorder = loop.add(RecorderNode(context=loop.context))
+    try:
+        assert loop.spin_until(lambda: tip(recorder) is not None and tip(recorder)[2] < -3.0,
+                               30), 'the path did not get under way'
+        stop_process_group(processes[victim], signal.SIGKILL)
+        loop.spin_for(0.5)
+        processes[victim] = node_process(victim, *ARGS[victim])
+        restarted = time.monotonic()
+        assert loop.spin_until(lambda: np.linalg.norm(tip(recorder) - END) < 0.02, 40), (
+            f'the path did not finish after restarting the {victim}: tip {tip(recorder)}')
+        finished_after = time.monotonic() - restarted
+        checked, peak = all_finite(recorder)
+        assert peak <= LIMIT + 1e-9
+    finally:
+        statuses = {name: stop_process_group(process) for name, process in processes.items()}
+    for name, (status, stderr) in statuses.items():
+        assert status == 0, (name, stderr)
+    reliability(f'{victim} killed (SIGKILL) mid-path and restarted, separate processes', 1,
+                f'path finished {finished_after:.1f} s after the restart',
+                f'nothing: {checked} messages finite, peak joint rate '
+                f'{math.degrees(peak):.1f} deg/s <= 60')
+
+
+class LossyRelay(Node):
+    """
+    Forward ``hand_rates`` and ``joint_states`` to ``*_lossy``, dropping a share.
+
+    :param share: fraction of messages dropped (seeded, reproducible)
+    :param kwargs: passed to Node
+    """
+
+    def __init__(self, share, **kwargs):
+        super().__init__('lossy_relay', **kwargs)
+        self.random = random.Random(5)
+        self.share = share
+        self.counts = {'forwarded': 0, 'dropped': 0}
+        for topic, msg_type in (('hand_rates', Twist), ('joint_states', JointState)):
+            publisher = self.create_publisher(msg_type, f'{topic}_lossy', 10)
+            self.create_subscription(msg_type, topic,
+                                     lambda msg, p=publisher: self._forward(p, msg), 10)
+
+    def _forward(self, publisher, msg):
+        if self.random.random() < self.share:
+            self.counts['dropped'] += 1
+            return
+        self.counts['forwarded'] += 1
+        publisher.publish(msg)
+
+
+def test_twenty_percent_message_loss(loop, reliability):
+    lossy = ['--ros-args', '-r', 'hand_rates:=hand_rates_lossy',
+             '-r', 'joint_states:=joint_states_lossy']
+    plant = loop.add(PlantNode(context=loop.context))
+    loop.add(ControllerNode(context=loop.context, cli_args=lossy,
+                            parameter_overrides=[Parameter('policy', value='redundant')]))
+    command = loop.add(CommandNode(context=loop.context))
+    relay = loop.add(LossyRelay(0.2, context=loop.context))
+    recorder = loop.add(RecorderNode(context=loop.context))
+    assert loop.spin_until(lambda: command.running, 10)
+    started = time.monotonic()
+    assert loop.spin_until(lambda: not command.running, 30), 'the path did not finish'
+    duration = time.monotonic() - started
+    error = float(np.linalg.norm(plant.model.tip() - END))
+    checked, peak = all_finite(recorder)
+    dropped = relay.counts['dropped'] / (relay.counts['dropped'] + relay.counts['forwarded'])
+    assert 0.15 < dropped < 0.25
+    assert error < 0.02
+    assert duration < 6.0 + 1.0
+    assert peak <= LIMIT + 1e-9
+    reliability('20 % of hand_rates and joint_states dropped (seeded relay), redundant',
+                relay.counts['dropped'] + relay.counts['forwarded'],
+                f'{100 * dropped:.0f} % dropped; path finished in {duration:.2f} s '
+                f'(nominal 6 s), final tip error {error:.4f}',
+                f'nothing: {checked} messages finite, joint rates <= 60 deg/s')
+
+
+def test_command_flood_does_not_raise_the_output_rate(loop, reliability):
+    import resource
+    loop.add(PlantNode(context=loop.context))
+    loop.add(ControllerNode(context=loop.context))
+    flooder = loop.add(Node('flooder', context=loop.context))
+    publisher = flooder.create_publisher(Twist, 'hand_rates', 10)
+    twist = hand_rates_to_msg((0.0, 0.01, 0.0))
+    sent = [0]
+
+    def flood():
+        for _ in range(20):
+            publisher.publish(twist)
+            sent[0] += 1
+    flooder.create_timer(0.01, flood)
+    commands, states = [], []
+    flooder.create_subscription(JointState, 'joint_rate_cmd', commands.append, 10)
+    flooder.create_subscription(JointState, 'joint_states', states.append, 10)
+    loop.spin_for(1.0)
+    rss_before = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+    commands.clear()
+    states.clear()
+    sent[0] = 0
+    seconds = 4.0
+    loop.spin_for(seconds)
+    rss_after = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+    flood_rate, output_rate = sent[0] / seconds, len(commands) / seconds
+    state_rate = len(states) / seconds
+    assert flood_rate > 1000
+    assert 27 <= output_rate <= 33
+    assert 27 <= state_rate <= 33
+    assert rss_after - rss_before < 10 * 1024
+    reliability('hand_rates flood into the controller, same executor', int(sent[0]),
+                f'{flood_rate:.0f} Twists/s in; rate commands stayed at {output_rate:.1f}/s, '
+                f'plant at {state_rate:.1f} steps/s; peak RSS +{(rss_after - rss_before)} KiB',
+                'nothing: the 10-deep queues drop the excess')
+
+
+def test_lost_joint_states_command_zero_once_said(loop, reliability):
+    loop.add(ControllerNode(context=loop.context, parameter_overrides=[
+        Parameter('state_timeout', value=0.3), Parameter('command_timeout', value=60.0)]))
+    driver = loop.add(Node('driver', context=loop.context))
+    states = driver.create_publisher(JointState, 'joint_states', 10)
+    twists = driver.create_publisher(Twist, 'hand_rates', 10)
+    commands, logs = [], []
+    driver.create_subscription(JointState, 'joint_rate_cmd', commands.append, 10)
+    driver.create_subscription(Log, '/rosout', logs.append, 100)
+    loop.spin_for(0.3)
+    twists.publish(hand_rates_to_msg((0.0, 0.5, 0.0)))
+    for k in range(10):
+        msg = JointState(name=list(JOINT_NAMES), position=[1.5, 0.2, 0.0, 0.0])
+        msg.header.stamp = time_msg(10**9 + k * 33_333_333)
+        states.publish(msg)
+        loop.spin_for(1 / 30)
+    assert commands and commands[-1].velocity[1] == 0.5
+    count = len(commands)
+    loop.spin_for(1.5)
+    zeros = commands[count:]
+    assert len(zeros) >= 10
+    assert all(list(c.velocity) == [0.0] * 4 for c in zeros[1:])
+    warnings = [log.msg for log in logs
+                if log.name == 'controller' and 'no joint_states' in log.msg]
+    assert len(warnings) == 1
+    msg = JointState(name=list(JOINT_NAMES), position=[1.5, 0.2, 0.0, 0.0])
+    msg.header.stamp = time_msg(10**9 + 40 * 33_333_333)
+    states.publish(msg)
+    loop.spin_for(0.2)
+    assert commands[-1].velocity[1] == 0.5
+    assert any('joint_states received again' in log.msg for log in logs)
+    reliability('joint_states stop for 1.5 s (state_timeout 0.3 s), then return', 1,
+                f'{len(zeros)} zero rate commands, one warning; control resumed on the '
+                'next state', 'nothing: no extrapolation from the last state')
+
+
+@pytest.mark.parametrize('content, words', [
+    ('controller:\n  ros__parameters:\n    policy: fast\n', "'policy' refused"),
+    ('controller:\n  ros__parameters:\n    max_joint_rate: "60"\n', 'wrong type'),
+    ('controller:\n  ros__parameters:\n    control_rate: -30.0\n', 'out of range'),
+    ('controller:\n  ros__parameters:\n    max_joint_rate: .inf\n', 'out of range'),
+])
+def test_bad_params_file_stops_the_node_with_the_reason(tmp_path, reliability, content, words):
+    params = tmp_path / 'bad.yaml'
+    params.write_text(content)
+    process = node_process('controller', '--params-file', str(params))
+    process.wait(timeout=30)
+    status, stderr = stop_process_group(process)
+    assert status == 2
+    assert words in stderr
+    assert 'Traceback' not in stderr
+    reliability(f'params file: `{content.splitlines()[-1].strip()}`', 1,
+                'controller refused to start, exit status 2, reason on the log',
+                'nothing: no command was published')
+
+
+def test_wrong_message_type_on_a_topic_is_ignored(loop, reliability):
+    import rclpy
+    from rclpy.context import Context
+    loop.add(ControllerNode(context=loop.context))
+    driver = loop.add(Node('driver', context=loop.context))
+    good = driver.create_publisher(JointState, 'joint_states', 10)
+    commands = []
+    driver.create_subscription(JointState, 'joint_rate_cmd', commands.append, 10)
+    other = Context()
+    rclpy.init(context=other)
+    try:
+        intruder = Node('intruder', context=other)
+        wrong = intruder.create_publisher(Twist, 'joint_states', 10)
+        loop.spin_for(0.5)
+        for _ in range(50):
+            wrong.publish(hand_rates_to_msg((1.0, 2.0, 3.0)))
+        loop.spin_for(0.5)
+        assert commands == []
+        good.publish(joint_state_msg(time_msg(10**9), [1.5, 0.2, 0.0, 0.0]))
+        assert loop.spin_until(lambda: commands, 2.0)
+        intruder.destroy_node()
+    finally:
+        rclpy.try_shutdown(context=other)
+    reliability('geometry_msgs/Twist published on joint_states from another participant', 50,
+                'the middleware did not deliver them (type mismatch); the controller '
+                'answered the next good JointState', 'nothing')

@@ -1,0 +1,200 @@
+"""
+The test path: hand rates that carry the probe tip along great circles.
+
+Conventions: waypoints and tip positions are in the forearm frame {F}; only
+their directions matter, because the tip stays on the sphere of radius
+``probe_length`` about the wrist centre.  Between two waypoints the tip moves
+on the great circle through them, so the hand turns about the circle's normal
+``n = tip x waypoint``; that rotation, at the commanded angular speed, is
+expressed in the hand frame {H} as ``(p, q, r)`` (rad/s).  For the paper's
+path ``(0, 6, 0) -> (0, 0, -6) -> (6, 0, 0)`` from ``psi = 90 deg`` this gives
+``q = 30 deg/s`` and then ``r = -30 deg/s``.
+
+The follower works from the measured tip, so a hand that was slowed (time
+scaling) arrives late instead of leaving the path.  The command it returns
+is applied one control step after the tip it was computed from (the loop's
+structure, see the nodes), so it predicts the tip one step ahead with its own
+previous command, and shortens the last step so that the tip lands on the
+waypoint instead of overshooting it.
+
+With ``corner_blend`` the tip turns for the next waypoint as soon as it is
+that angle from an intermediate one, on the great circle from where it is:
+the corner is cut, on purpose, and the path error that costs is the price
+of not stopping there.
+
+Singular case of the path itself: a waypoint opposite the tip has no unique
+great circle; the hand's z axis is then used as the turning axis.
+"""
+
+from dataclasses import dataclass
+import math
+
+import numpy as np
+
+from wrist_singularity.core import euler_parameters as ep
+from wrist_singularity.core import paper
+from wrist_singularity.core.geometry import arc_angle, cross, distance_to_arc, norm, normalize
+
+DEFAULT_TOLERANCE = 1e-3
+"""Angle (rad) at which a waypoint counts as reached."""
+
+RESUME_DISTANCE = 0.05
+"""Angle (rad) from the path within which :meth:`PathFollower.resume` continues it."""
+
+CROSS_TRACK_GAIN = 0.5
+"""Share of the tip's distance from the arc's plane taken off per step."""
+
+
+def waypoints_from_flat(values):
+    """
+    Return waypoints from the flat list a ROS parameter can hold.
+
+    :param values: ``x0, y0, z0, x1, ...``
+    :returns: list of ``(x, y, z)`` tuples
+    :raises ValueError: for an empty list or one not a multiple of 3 long
+    """
+    values = [float(v) for v in values]
+    if not values or len(values) % 3:
+        raise ValueError('waypoints need 3 numbers each')
+    return [tuple(values[i:i + 3]) for i in range(0, len(values), 3)]
+
+
+def rotate(vector, rotation_vector):
+    """
+    Rotate a vector by a rotation vector (axis times angle).
+
+    :param vector: vector to rotate
+    :param rotation_vector: axis scaled by angle (rad), in the same frame
+    :returns: rotated vector
+    """
+    angle = float(norm(rotation_vector))
+    if angle == 0.0:
+        return np.asarray(vector, dtype=float)
+    return ep.to_matrix(ep.from_axis_angle(rotation_vector, angle)) @ vector
+
+
+@dataclass
+class PathCommand:
+    """
+    What the follower commands for one step.
+
+    :param hand_rates: ``(p, q, r)`` in {H} (rad/s)
+    :param target: index of the waypoint being approached
+    :param done: the last waypoint has been reached
+    """
+
+    hand_rates: np.ndarray
+    target: int
+    done: bool
+
+
+class PathFollower:
+    """
+    Follow waypoints on the tip sphere at a constant hand angular speed.
+
+    :param waypoints: sequence of tip positions in {F}
+    :param hand_rate: angular speed of the hand along the path (rad/s)
+    :param tolerance: angle (rad) at which a waypoint counts as reached
+    :param hand_accel: the hand's angular acceleration for starting and
+        stopping at each waypoint (rad/s^2); 0: none, full speed at once
+    :param corner_blend: angle (rad) from an intermediate waypoint at which
+        the tip turns for the next one, cutting the corner on the great
+        circle from where it is; 0: through every waypoint
+    """
+
+    def __init__(self, waypoints=paper.WAYPOINTS, hand_rate=paper.HAND_RATE,
+                 tolerance=DEFAULT_TOLERANCE, hand_accel=0.0, corner_blend=0.0):
+        self.directions = [normalize(w) for w in waypoints]
+        if not self.directions:
+            raise ValueError('a path needs at least one waypoint')
+        self.hand_rate = float(hand_rate)
+        self.tolerance = float(tolerance)
+        self.hand_accel = float(hand_accel)
+        self.corner_blend = float(corner_blend)
+        self.restart()
+
+    def restart(self):
+        """Run the path again from the first waypoint, from wherever the tip is."""
+        self.target = 0
+        self.done = False
+        self._segment_start = None
+        self._last_rotation_rate = np.zeros(3)
+
+    def resume(self, tip):
+        """
+        Continue the path from the nearest point of it, if the tip is near it.
+
+        A restarted command node uses this, so it carries on instead of going
+        back to the first waypoint.  A tip farther than
+        :data:`RESUME_DISTANCE` from every arc starts the path from the
+        beginning, as :meth:`restart` does.
+
+        :param tip: measured tip position in {F}
+        """
+        self.restart()
+        if len(self.directions) < 2:
+            return
+        distances = [distance_to_arc(tip, a, b)
+                     for a, b in zip(self.directions[:-1], self.directions[1:])]
+        nearest = int(np.argmin(distances))
+        if distances[nearest] <= RESUME_DISTANCE:
+            self.target = nearest + 1
+            self._segment_start = self.directions[nearest]
+
+    def command(self, tip, rotation, dt):
+        """
+        Return the hand rates for the next step.
+
+        :param tip: measured tip position in {F}
+        :param rotation: measured hand orientation, 3x3, hand to forearm
+        :param dt: step period (s)
+        :returns: a :class:`PathCommand`
+        """
+        measured = normalize(tip)
+        if self._segment_start is None:
+            self._segment_start = measured
+        predicted = rotate(measured, self._last_rotation_rate * dt)
+        rotation_rate = np.zeros(3)
+        while not self.done:
+            goal = self.directions[self.target]
+            last = self.target + 1 == len(self.directions)
+            reach = self.tolerance if last else max(self.tolerance, self.corner_blend)
+            remaining = arc_angle(predicted, goal)
+            if remaining > reach:
+                speed = min(self.hand_rate, remaining / dt)
+                if self.hand_accel > 0.0:
+                    last = norm(self._last_rotation_rate)
+                    speed = min(speed, last + self.hand_accel * dt,
+                                math.sqrt(2.0 * self.hand_accel * remaining))
+                rotation_rate = self._rotation_towards(predicted, goal, speed, rotation, dt)
+                break
+            self._segment_start = goal if reach == self.tolerance else predicted
+            if not last:
+                self.target += 1
+            else:
+                self.done = arc_angle(measured, goal) <= self.tolerance
+                break
+        self._last_rotation_rate = rotation_rate
+        return PathCommand(np.asarray(rotation).T @ rotation_rate, self.target, self.done)
+
+    def _rotation_towards(self, tip, goal, speed, rotation, dt):
+        """
+        Return the angular velocity in {F} that moves the tip along the arc.
+
+        On the arc from the segment's start to ``goal`` this is a turn about
+        the arc's normal; off it, the tip is also steered back to the arc's
+        plane, taking off half the cross-track error per step.
+        """
+        normal = cross(self._segment_start, goal)
+        if norm(normal) < 1e-9:
+            normal = cross(tip, goal)
+            if norm(normal) < 1e-9:
+                return speed * normalize(rotation[:, 2])
+        normal = normalize(normal)
+        along = cross(normal, tip)
+        if norm(along) < 1e-9:
+            return speed * normalize(cross(tip, goal))
+        off_plane = float(tip @ normal)
+        back = -CROSS_TRACK_GAIN / dt * off_plane * (normal - off_plane * tip)
+        velocity = speed * normalize(along) + back
+        return cross(tip, velocity)

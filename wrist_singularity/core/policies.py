@@ -1,0 +1,513 @@
+"""
+Policies that turn commanded hand rates into joint rates.
+
+Conventions as in :mod:`wrist_singularity.core.kinematics`: joint vectors are
+``(psi, theta, phi, alpha)`` in rad and rad/s, hand rates ``(p, q, r)`` in
+the hand frame in rad/s.  The 3-axis policies hold ``alpha`` where it is
+(``alpha_dot = 0``) and use it as a fixed offset of the hand.
+
+Every policy is one class with a ``name`` and a :meth:`Policy.step`; the
+registry :data:`POLICIES` maps the ``policy`` parameter's values to them, so
+a new policy is one new class added there.  A step never returns a
+non-finite number for finite inputs; at ``theta = +-90 deg`` the raw policy
+returns rates bounded only by :data:`~wrist_singularity.core.kinematics.MIN_COS_THETA`.
+The limiting policies (all but raw) keep the actuator rate limit, the joint
+position limits and the acceleration limit of :class:`PolicySettings`.
+"""
+
+from dataclasses import dataclass
+import math
+from typing import NamedTuple
+
+import numpy as np
+
+from wrist_singularity.core import paper
+from wrist_singularity.core.kinematics import jacobian, JOINT_NAMES, joint_rate_tuple
+from wrist_singularity.core.limits import NO_LIMITS, position_scale, PositionLimits
+
+DEFAULT_REDUNDANCY_RATE = math.pi / 8.0
+"""Theta of eq. 7; see :class:`RedundantPolicy` for why this value."""
+
+DEFAULT_MAX_DAMPING = 0.25
+"""lambda_max of the damped least squares; see :class:`DampedLeastSquaresPolicy`."""
+
+DEFAULT_DAMPING_MARGIN = 0.2
+"""``|cos(theta)|`` below which the damping starts (theta about 78.5 deg)."""
+
+
+@dataclass(frozen=True)
+class PolicySettings:
+    """
+    Tunables shared by the policies; each policy reads the ones it needs.
+
+    :param max_joint_rate: actuator limit on every joint rate (rad/s)
+    :param redundancy_rate: Theta of eq. 7, the fourth joint's rate (rad/s)
+    :param max_joint_accel: limit on every joint's rate change (rad/s^2); 0: none
+    :param joint_position_limits: lower and upper stop of each joint, flat (rad),
+        see :mod:`wrist_singularity.core.limits`
+    :param max_damping: lambda_max of :class:`DampedLeastSquaresPolicy`
+    :param damping_margin: the ``|cos(theta)|`` below which its damping starts
+    """
+
+    max_joint_rate: float = paper.MAX_JOINT_RATE
+    redundancy_rate: float = DEFAULT_REDUNDANCY_RATE
+    max_joint_accel: float = 0.0
+    joint_position_limits: tuple = NO_LIMITS
+    max_damping: float = DEFAULT_MAX_DAMPING
+    damping_margin: float = DEFAULT_DAMPING_MARGIN
+
+
+class PolicyStep(NamedTuple):
+    """
+    One control step's result (a named tuple: cheap on the hot path).
+
+    :param joint_rates: ``(psi_dot, theta_dot, phi_dot, alpha_dot)`` (rad/s)
+    :param scale: factor the hand rates were multiplied by (1 = as commanded)
+    :param path_kept: False when the acceleration limit could not be met
+        along the commanded direction and the rates were clipped joint by joint
+    :param stopped_joint: the joint whose position limit slowed the step, or ''
+    """
+
+    joint_rates: np.ndarray
+    scale: float = 1.0
+    path_kept: bool = True
+    stopped_joint: str = ''
+
+
+def scale_to_limit(rates, max_rate):
+    """
+    Divide all rates by the same ratio so that none exceeds ``max_rate``.
+
+    This is the paper's time scaling: the direction of the joint-rate vector,
+    and with it the hand's path, is kept; only its speed drops.
+
+    :param rates: joint rates (rad/s), a sequence of floats
+    :param max_rate: the largest allowed magnitude (rad/s), positive
+    :returns: ``(scaled_rates, scale)``: a numpy array, and ``scale`` in ``(0, 1]``
+    """
+    peak = max(map(abs, rates))
+    if peak <= max_rate:
+        return np.array(rates), 1.0
+    scale = max_rate / peak
+    return np.array([rate * scale for rate in rates]), scale
+
+
+def acceleration_scale(rates, previous, max_change):
+    """
+    Return the largest ``s`` in ``[0, 1]`` with ``|s rates_i - previous_i| <= max_change``.
+
+    Scaling all rates by one ``s`` keeps their direction, and so the path;
+    this extends the paper's time scaling to an acceleration limit.
+
+    :param rates: the rates wanted this step (rad/s)
+    :param previous: the rates commanded last step (rad/s)
+    :param max_change: the largest change of any rate in one step (rad/s)
+    :returns: ``s``, or None when no ``s`` meets the limit on every joint
+    """
+    low, high = 0.0, 1.0
+    for wanted, before in zip(rates, previous):
+        if wanted == 0.0:
+            if abs(before) > max_change:
+                return None
+            continue
+        a, b = (before - max_change) / wanted, (before + max_change) / wanted
+        low, high = max(low, min(a, b)), min(high, max(a, b))
+        if low > high:
+            return None
+    return high
+
+
+class Policy:
+    """
+    Interface of a policy: ``step`` maps joints and hand rates to joint rates.
+
+    :param settings: the tunables, a :class:`PolicySettings`
+    """
+
+    name = ''
+    """Value of the controller's ``policy`` parameter that selects it."""
+
+    def __init__(self, settings):
+        self.settings = settings
+        self.previous_rates = None
+
+    @property
+    def settings(self):
+        """Return the :class:`PolicySettings` in force; new ones take effect next step."""
+        return self._settings
+
+    @settings.setter
+    def settings(self, settings):
+        self._settings = settings
+        self.limits = PositionLimits(settings.joint_position_limits)
+
+    def step(self, joints, hand_rates, dt):
+        """
+        Return the joint rates for one control step.
+
+        :param joints: measured ``(psi, theta, phi, alpha)`` (rad)
+        :param hand_rates: commanded ``(p, q, r)`` (rad/s)
+        :param dt: control period (s)
+        :returns: a :class:`PolicyStep`
+        """
+        raise NotImplementedError
+
+    def reset(self):
+        """Forget the rates of the last step."""
+        self.previous_rates = None
+
+    def position_bounds(self, joints, dt):
+        """
+        Return the range of rates the joints' stops allow this step, or None.
+
+        :param joints: measured ``(psi, theta, phi, alpha)`` (rad)
+        :param dt: the control period (s)
+        :returns: ``(low, high)`` from
+            :meth:`~wrist_singularity.core.limits.PositionLimits.rate_bounds`, or
+            None when no joint has stops
+        """
+        if not self.limits.any:
+            return None
+        return self.limits.rate_bounds(joints, dt, self.settings.max_joint_accel)
+
+    def limited(self, rates, dt, bounds=None):
+        """
+        Return a step's rates within the rate, position and acceleration limits.
+
+        First the paper's time scaling to ``max_joint_rate``; then, for joints
+        with stops, a further common scale so that every joint can still stop
+        before its stop (the wrist slows down and halts on the path instead
+        of leaving it); then, with
+        ``max_joint_accel`` set, a further common scale so that no rate
+        changes by more than ``max_joint_accel * dt`` from the last step.
+        When no common scale can (the direction itself must change faster,
+        as at a corner of the path or when stopping), the last step's rates
+        are braked along their own direction by the allowed change instead,
+        until the new direction can be taken up, and ``path_kept`` is False.
+
+        :param rates: the wanted joint rates, a sequence of four floats (rad/s)
+        :param dt: the control period (s)
+        :param bounds: the stops' rate range, from :meth:`position_bounds`
+        :returns: a :class:`PolicyStep`
+        """
+        rates, scale = scale_to_limit(rates, self.settings.max_joint_rate)
+        kept, stopped = True, ''
+        if bounds is not None:
+            stop_scale, index = position_scale(rates, *bounds)
+            if index is not None:
+                rates, scale, stopped = rates * stop_scale, scale * stop_scale, JOINT_NAMES[index]
+        max_change = self.settings.max_joint_accel * dt
+        if max_change > 0.0 and self.previous_rates is not None:
+            extra = acceleration_scale(rates, self.previous_rates, max_change)
+            if extra is None:
+                previous = self.previous_rates
+                brake = max(0.0, 1.0 - max_change / float(np.max(np.abs(previous))))
+                rates = previous * brake
+                if bounds is not None:
+                    rates = np.clip(rates, *bounds)
+                kept = False
+            else:
+                rates = rates * extra
+                scale *= extra
+        self.previous_rates = rates
+        return PolicyStep(rates, scale, kept, stopped)
+
+    @staticmethod
+    def alpha_within_limits(alpha_rate, bounds):
+        """
+        Return the fourth joint's rate cut to what its stops allow.
+
+        The other joints then take over the rest of the hand's motion through
+        eq. 6, so a fourth joint at its stop does not halt the wrist.
+
+        :param alpha_rate: the wanted fourth-joint rate (rad/s)
+        :param bounds: the stops' rate range, from :meth:`position_bounds`
+        :returns: the rate (rad/s)
+        """
+        if bounds is None:
+            return alpha_rate
+        low, high = bounds
+        return min(float(high[3]), max(float(low[3]), alpha_rate))
+
+
+class RawPolicy(Policy):
+    """3-axis wrist, inverse Jacobian (eq. 2): blows up near the singularity."""
+
+    name = 'raw'
+
+    def step(self, joints, hand_rates, dt):
+        """
+        Return eq. 2's joint rates, unlimited.
+
+        :param joints: measured ``(psi, theta, phi, alpha)`` (rad)
+        :param hand_rates: commanded ``(p, q, r)`` (rad/s)
+        :param dt: control period (s), unused
+        :returns: a :class:`PolicyStep` with ``scale = 1``
+        """
+        return PolicyStep(np.array(joint_rate_tuple(joints, hand_rates)))
+
+
+class ScaledPolicy(Policy):
+    """3-axis wrist with time scaling: keeps the path, loses time."""
+
+    name = 'scaled'
+
+    def step(self, joints, hand_rates, dt):
+        """
+        Return eq. 2's joint rates divided down to the actuator limit.
+
+        :param joints: measured ``(psi, theta, phi, alpha)`` (rad)
+        :param hand_rates: commanded ``(p, q, r)`` (rad/s)
+        :param dt: control period (s), for the acceleration limit
+        :returns: a :class:`PolicyStep` whose ``scale`` is the slow-down
+        """
+        return self.limited(joint_rate_tuple(joints, hand_rates), dt,
+                            self.position_bounds(joints, dt))
+
+
+class RedundantPolicy(Policy):
+    """
+    4-axis wrist, eq. 7: ``alpha_dot = -Theta sgn(sin(phi))``.
+
+    The fourth joint turns at the constant rate Theta, its sign chosen so
+    that the roll ``phi`` it induces reverses ``theta_dot`` before
+    ``cos(theta) = 0``.  The paper does not print Theta.  The default,
+    ``pi/8 rad/s`` (22.5 deg/s), is the value that reproduces the paper's
+    result on its path: ``theta`` peaks near 45 deg with every joint rate
+    under 60 deg/s and no delay.  Time scaling stays on as a guard, so the
+    limit also holds on other paths; on the paper's path it never engages.
+    With no hand rate commanded the fourth joint rests too, so an idle wrist
+    does not drift (eq. 7 read literally would keep turning it).
+    """
+
+    name = 'redundant'
+
+    def step(self, joints, hand_rates, dt):
+        """
+        Return eq. 6's joint rates with eq. 7's fourth-joint rate.
+
+        :param joints: measured ``(psi, theta, phi, alpha)`` (rad)
+        :param hand_rates: commanded ``(p, q, r)`` (rad/s)
+        :param dt: control period (s), for the acceleration limit
+        :returns: a :class:`PolicyStep`
+        """
+        sign = 1.0 if math.sin(joints[2]) >= 0.0 else -1.0
+        moving = hand_rates[0] != 0.0 or hand_rates[1] != 0.0 or hand_rates[2] != 0.0
+        alpha_rate = -self.settings.redundancy_rate * sign if moving else 0.0
+        bounds = self.position_bounds(joints, dt)
+        alpha_rate = self.alpha_within_limits(alpha_rate, bounds)
+        return self.limited(joint_rate_tuple(joints, hand_rates, alpha_rate), dt, bounds)
+
+
+def predicted_margin(joints, hand_rates, alpha_rate, horizon, steps, max_rate,
+                     alpha_stops=(-math.inf, math.inf)):
+    """
+    Return the smallest ``cos(theta)^2`` over a short rollout of the wrist.
+
+    The hand rates and the fourth joint's rate are held for ``horizon``
+    seconds, integrated in ``steps`` Euler steps with the rates scaled to
+    ``max_rate`` as the guard would; the fourth joint halts at its stops.
+
+    :param joints: ``(psi, theta, phi, alpha)`` (rad)
+    :param hand_rates: ``(p, q, r)`` (rad/s)
+    :param alpha_rate: the fourth joint's rate (rad/s)
+    :param horizon: rollout length (s)
+    :param steps: Euler steps
+    :param max_rate: joint-rate limit (rad/s)
+    :param alpha_stops: lower and upper stop of the fourth joint (rad)
+    :returns: the performance index, in ``[0, 1]``
+    """
+    psi, theta, phi, alpha = (float(j) for j in joints)
+    lower, upper = alpha_stops
+    h = horizon / steps
+    margin = math.cos(theta) ** 2
+    for _ in range(steps):
+        if (alpha >= upper and alpha_rate > 0.0) or (alpha <= lower and alpha_rate < 0.0):
+            alpha_rate = 0.0
+        rates = joint_rate_tuple((psi, theta, phi, alpha), hand_rates, alpha_rate)
+        peak = max(map(abs, rates))
+        scale = h if peak <= max_rate else h * max_rate / peak
+        psi += scale * rates[0]
+        theta += scale * rates[1]
+        phi += scale * rates[2]
+        alpha = min(upper, max(lower, alpha + scale * rates[3]))
+        margin = min(margin, math.cos(theta) ** 2)
+    return margin
+
+
+class GradientPolicy(Policy):
+    """
+    4-axis wrist, the fourth joint's rate climbing the singularity margin.
+
+    Performance index: the smallest ``cos(theta)^2`` the wrist would reach
+    over the next :attr:`HORIZON` seconds if the commanded hand rates and a
+    fourth-joint rate ``alpha_dot`` were held (:func:`predicted_margin`).
+    ``cos(theta)`` is the 3-axis Jacobian's determinant, the quantity that
+    makes eq. 6 blow up, so its square is the margin that matters; a
+    manipulability measure of the 4-axis Jacobian stays large at
+    ``theta = 90 deg`` and would not keep the 3-axis part away.  The rollout
+    is needed because at ``phi = 0``, as on the paper's path, ``alpha_dot``
+    has no first-order effect on ``theta_dot`` and an instantaneous
+    gradient is zero.
+
+    The redundancy is one-dimensional; ``alpha_dot`` is its coordinate and
+    is moved by gradient ascent on the index, from its own last value:
+    ``alpha_dot += clip(ETA dI/d(alpha_dot) dt, +-MAX_ALPHA_ACCEL dt)``,
+    kept within ``+-MAX_ALPHA_RATE``, the derivative taken by central
+    differences of :attr:`PROBE` either side.  So ``alpha_dot`` changes
+    by a bounded amount per second instead of switching sign as eq. 7 does,
+    and works for either sign of theta.  Where the index has a saddle
+    (both directions better, as at the paper's start), eq. 7's sign breaks
+    the tie.  With no hand rate commanded ``alpha_dot`` is zero.  The guard
+    scales all rates to ``max_joint_rate``.
+
+    Constants from a sweep on the paper's path and its mirror towards
+    theta = -90 deg (A 30 and 45 deg/s, ETA 20-150, horizon 1-2.5 s, slew
+    90 and 180 deg/s^2, with and without a joint-rate penalty in the index):
+    the values below give the lowest peak joint rate and a larger min
+    ``cos(theta)`` than eq. 7 on both, with no delay, and the result did not
+    change across ETA and horizon.  Cost: two rollouts per step.
+    """
+
+    name = 'gradient'
+    HORIZON = 1.5
+    """Rollout length (s)."""
+    STEPS = 6
+    """Euler steps per rollout."""
+    ETA = 50.0
+    """Ascent gain: rad/s^2 of ``alpha_dot`` change per unit of ``dI/d(alpha_dot)`` (rad/s)."""
+    PROBE = math.radians(2.0)
+    """Central-difference half-width on ``alpha_dot`` (rad/s)."""
+    MAX_ALPHA_RATE = math.radians(30.0)
+    """A: the largest fourth-joint rate (rad/s)."""
+    MAX_ALPHA_ACCEL = math.radians(180.0)
+    """The fastest change of ``alpha_dot`` the ascent makes (rad/s^2)."""
+    SADDLE = 1e-9
+    """Index differences below this count as no gradient."""
+
+    def __init__(self, settings):
+        super().__init__(settings)
+        self.alpha_rate = 0.0
+
+    def reset(self):
+        """Forget the last step's rates, and start the fourth joint from rest."""
+        super().reset()
+        self.alpha_rate = 0.0
+
+    def step(self, joints, hand_rates, dt):
+        """
+        Return eq. 6's joint rates with the fourth joint climbing the margin.
+
+        :param joints: measured ``(psi, theta, phi, alpha)`` (rad)
+        :param hand_rates: commanded ``(p, q, r)`` (rad/s)
+        :param dt: control period (s)
+        :returns: a :class:`PolicyStep`
+        """
+        bounds = self.position_bounds(joints, dt)
+        if hand_rates[0] == 0.0 and hand_rates[1] == 0.0 and hand_rates[2] == 0.0:
+            self.alpha_rate = 0.0
+        else:
+            self.alpha_rate = self.alpha_within_limits(self._ascend(joints, hand_rates, dt),
+                                                       bounds)
+        return self.limited(joint_rate_tuple(joints, hand_rates, self.alpha_rate), dt, bounds)
+
+    def _ascend(self, joints, hand_rates, dt):
+        limit, here = self.settings.max_joint_rate, self.alpha_rate
+        stops = (-math.inf, math.inf)
+        if not self.limits.continuous[3]:
+            stops = (float(self.limits.lower[3]), float(self.limits.upper[3]))
+
+        def index(alpha_rate):
+            return predicted_margin(joints, hand_rates, alpha_rate, self.HORIZON, self.STEPS,
+                                    limit, stops)
+
+        ahead, back = index(here + self.PROBE), index(here - self.PROBE)
+        gradient = (ahead - back) / (2.0 * self.PROBE)
+        if abs(ahead - back) < self.SADDLE and ahead > index(here) + self.SADDLE:
+            gradient = -1.0 if math.sin(joints[2]) >= 0.0 else 1.0
+        most = self.MAX_ALPHA_ACCEL * dt
+        change = min(most, max(-most, self.ETA * gradient * dt))
+        return min(self.MAX_ALPHA_RATE, max(-self.MAX_ALPHA_RATE, here + change))
+
+
+class DampedLeastSquaresPolicy(Policy):
+    """
+    3-axis wrist, damped least squares with damping that rises as the margin falls.
+
+    ``q_dot = J^T (J J^T + lambda^2 I)^-1 w``, with ``J`` the 3-axis
+    Jacobian (hand rates before ``alpha`` from ``psi_dot, theta_dot,
+    phi_dot``) and ``w`` the hand rates turned into that frame.  The damping
+    is zero while the margin ``m = |cos(theta)|`` is at least
+    ``damping_margin`` (eq. 2 exactly) and rises smoothly below it,
+    ``lambda^2 = lambda_max^2 (1 - (m / damping_margin)^2)``, to
+    ``max_damping`` at the singularity.  A damped inverse amplifies no hand
+    rate by more than ``1 / (2 lambda)``, so with the default 0.25 the
+    paper's 30 deg/s hand rate cannot ask for more than 60 deg/s at the
+    singularity; the guard still scales to ``max_joint_rate``.
+
+    The price is that the hand does not turn as commanded near the
+    singularity: the part of ``w`` along the lost direction (normal to the
+    ``psi`` and ``phi`` axes, which align) is dropped, in full at
+    ``theta = +-90 deg``.  A follower working from the measured tip then
+    waits for the tip, so the price is paid in time as well as in path
+    error; at a waypoint on the singularity itself, as the paper's corner,
+    the commanded rate lies wholly in the lost direction and the wrist
+    stalls there (see the README).  ``alpha`` stays fixed.
+    """
+
+    name = 'dls'
+
+    def step(self, joints, hand_rates, dt):
+        """
+        Return the damped least-squares joint rates.
+
+        :param joints: measured ``(psi, theta, phi, alpha)`` (rad)
+        :param hand_rates: commanded ``(p, q, r)`` (rad/s)
+        :param dt: control period (s), for the limits
+        :returns: a :class:`PolicyStep`
+        """
+        theta, phi = float(joints[1]), float(joints[2])
+        alpha = float(joints[3]) if len(joints) > 3 else 0.0
+        ca, sa = math.cos(alpha), math.sin(alpha)
+        p, q, r = (float(w) for w in hand_rates)
+        before_alpha = np.array([p * ca - q * sa, p * sa + q * ca, r])
+        matrix = jacobian(theta, phi)
+        damping = self.damping(abs(math.cos(theta)))
+        rates = matrix.T @ np.linalg.solve(
+            matrix @ matrix.T + damping * damping * np.eye(3), before_alpha)
+        return self.limited((rates[0], rates[1], rates[2], 0.0), dt,
+                            self.position_bounds(joints, dt))
+
+    def damping(self, margin):
+        """
+        Return lambda for a margin ``|cos(theta)|``.
+
+        :param margin: ``|cos(theta)|``, in ``[0, 1]``
+        :returns: lambda, 0 at or above ``damping_margin``, ``max_damping`` at 0
+        """
+        start = self.settings.damping_margin
+        if margin >= start:
+            return 0.0
+        return self.settings.max_damping * math.sqrt(1.0 - (margin / start) ** 2)
+
+
+POLICIES = {policy.name: policy
+            for policy in (RawPolicy, ScaledPolicy, RedundantPolicy, GradientPolicy,
+                           DampedLeastSquaresPolicy)}
+"""The ``policy`` parameter's values and their classes."""
+
+
+def make_policy(name, settings):
+    """
+    Return a new policy by name.
+
+    :param name: one of :data:`POLICIES`
+    :param settings: a :class:`PolicySettings`
+    :returns: a :class:`Policy`
+    :raises ValueError: for an unknown name, listing the known ones
+    """
+    try:
+        return POLICIES[name](settings)
+    except KeyError:
+        raise ValueError(f"unknown policy '{name}'; choose one of: "
+                         + ', '.join(POLICIES)) from None

@@ -1,0 +1,120 @@
+"""
+Kinematic model of the wrist: integrates joint rates into joint angles.
+
+Conventions as in :mod:`wrist_singularity.core.kinematics`: joints
+``(psi, theta, phi, alpha)`` in rad, rates in rad/s, the tip on the hand's
+x axis.  Each joint is a rate-controlled actuator that saturates at
+``max_joint_rate``: a commanded rate beyond it is clipped, joint by joint,
+as a real drive would (this is how the raw policy fails to follow the path).
+A joint with position limits stops at them (:mod:`wrist_singularity.core.limits`);
+the angles of continuous joints are wrapped into ``[-pi, pi)``.
+
+Integrators (one step of length ``dt``):
+
+* ``euler``: ``x += dt * u_k``.
+* ``adams_bashforth2``: ``x += dt/2 * (3 u_k - u_{k-1})``, the paper's eq. 8,
+  with an Euler first step.
+"""
+
+import numpy as np
+
+from wrist_singularity.core import paper
+from wrist_singularity.core.kinematics import (hand_quaternion, hand_rotation, tip_position,
+                                               wrap_angle)
+from wrist_singularity.core.limits import NO_LIMITS, PositionLimits
+
+INTEGRATORS = ('euler', 'adams_bashforth2')
+"""Names accepted by :class:`WristModel`'s ``integrator``."""
+
+
+class WristModel:
+    """
+    Four rate-controlled joints and the probe tip they carry.
+
+    :param initial_joints: ``(psi, theta, phi, alpha)`` at start and reset (rad)
+    :param probe_length: tip distance from the wrist centre
+    :param max_joint_rate: actuator saturation, every joint (rad/s)
+    :param integrator: one of :data:`INTEGRATORS`
+    :param position_limits: lower and upper stop of each joint, flat (rad)
+    :raises ValueError: for an unknown integrator, unusable limits or initial
+        joints outside them
+    """
+
+    def __init__(self, initial_joints=paper.START, probe_length=paper.PROBE_LENGTH,
+                 max_joint_rate=paper.MAX_JOINT_RATE, integrator='euler',
+                 position_limits=NO_LIMITS):
+        if integrator not in INTEGRATORS:
+            raise ValueError(f"unknown integrator '{integrator}'; choose one of: "
+                             + ', '.join(INTEGRATORS))
+        self.limits = PositionLimits(position_limits)
+        if self.limits.outside(initial_joints) is not None:
+            raise ValueError('initial joints outside the position limits')
+        self.stops = 0
+        self.initial_joints = np.array(initial_joints, dtype=float)
+        self.probe_length = float(probe_length)
+        self.max_joint_rate = float(max_joint_rate)
+        self.integrator = integrator
+        self.reset()
+
+    def reset(self):
+        """Return to the initial joints, at rest."""
+        self.joints = self.initial_joints.copy()
+        self.rates = np.zeros(4)
+        self._previous_rates = None
+
+    def saturate(self, rates):
+        """
+        Return the rates each actuator can deliver, clipped joint by joint.
+
+        :param rates: commanded joint rates (rad/s)
+        :returns: rates within ``+-max_joint_rate``
+        """
+        return np.clip(rates, -self.max_joint_rate, self.max_joint_rate)
+
+    def step(self, commanded_rates, dt):
+        """
+        Advance the joints by one step under the commanded rates.
+
+        :param commanded_rates: ``(psi_dot, theta_dot, phi_dot, alpha_dot)`` (rad/s)
+        :param dt: step length (s)
+        """
+        rates = self.saturate(np.asarray(commanded_rates, dtype=float))
+        if self.integrator == 'adams_bashforth2' and self._previous_rates is not None:
+            increment = 0.5 * dt * (3.0 * rates - self._previous_rates)
+        else:
+            increment = dt * rates
+        self._previous_rates = rates
+        moved = self.joints + increment
+        if self.limits.any:
+            moved, at_stop = self.limits.clamp(moved)
+            if np.any(at_stop):
+                self.stops += 1
+                rates = np.where(at_stop, (moved - self.joints) / dt, rates)
+        self.rates = rates
+        self.joints = np.array([wrap_angle(a) if continuous else a
+                                for a, continuous in zip(moved, self.limits.continuous)])
+
+    def tip(self):
+        """
+        Return the probe tip in the forearm frame.
+
+        :returns: numpy array of shape (3,)
+        """
+        return tip_position(self.joints, self.probe_length)
+
+    def rotation(self):
+        """
+        Return the hand orientation, hand to forearm.
+
+        :returns: 3x3 rotation matrix
+        """
+        return hand_rotation(self.joints)
+
+    def orientation(self):
+        """
+        Return the hand orientation as Euler parameters ``(eta, q1, q2, q3)``.
+
+        :returns: unit Euler parameters, scalar part ``eta >= 0``
+        """
+        e = np.array(hand_quaternion(self.joints))
+        return -e if e[0] < 0.0 else e

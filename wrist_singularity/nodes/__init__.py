@@ -1,0 +1,1 @@
+"""The ROS nodes: message conversions and parameters around calls into the core."""

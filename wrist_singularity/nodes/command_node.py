@@ -1,0 +1,233 @@
+"""
+The command node: hand rates that carry the probe tip along the waypoints.
+
+Topics (relative):
+
+* subscribes ``tip_pose`` (geometry_msgs/PoseStamped): the measured tip and
+  hand orientation in the forearm frame;
+* publishes ``hand_rates`` (geometry_msgs/Twist): ``angular`` = ``(p, q, r)``
+  in the hand frame (rad/s), ``linear`` zero.
+
+One command is computed per tip pose received, at most ``publish_rate``
+times per second by the poses' stamps, by
+:class:`wrist_singularity.core.path.PathFollower` from the measured pose, so a
+slowed hand arrives late instead of leaving the path.  The path starts by
+itself (``autostart``) once a tip pose has arrived and a controller listens
+on ``hand_rates``, continuing from the nearest point of the path when the tip
+is on it (so a restarted command node carries on); it ends with a zero Twist
+at the last waypoint.  Service ``~/start`` (std_srvs/Trigger) runs the whole
+path again, from the first waypoint, from where the tip is.
+
+Once a second it publishes on ``/diagnostics`` what the path costs: the
+largest angle of the tip from the path in that second (the path error, rad;
+WARN above ``max_path_error``), the time since the start against the
+nominal time (path length over ``hand_rate``), and the waypoint it heads for;
+``run_path_error`` keeps the largest path error since the start.
+``waypoints`` is a flat list ``x0, y0, z0, x1, ...`` in {F}; a change takes
+effect at the next start, a change of ``hand_rate`` at once.
+"""
+
+import math
+import sys
+
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from geometry_msgs.msg import PoseStamped, Twist
+from rclpy.node import Node
+from std_srvs.srv import Trigger
+
+from wrist_singularity.core import euler_parameters as ep
+from wrist_singularity.core import paper
+from wrist_singularity.core.geometry import arc_angle, distance_to_arc, normalize
+from wrist_singularity.core.pacing import Pacer
+from wrist_singularity.core.path import DEFAULT_TOLERANCE
+from wrist_singularity.core.path import PathFollower
+from wrist_singularity.core.path import waypoints_from_flat
+from wrist_singularity.nodes.conversions import (hand_rates_to_msg, MessageError, pose_from_msg,
+                                                 seconds)
+from wrist_singularity.nodes.entry import run
+from wrist_singularity.nodes.parameters import declare, finite_array, positive, Spec
+
+
+def _nonzero_waypoints(value):
+    reason = finite_array(multiple_of=3, minimum=3)(value)
+    if reason:
+        return reason
+    if any(point == (0.0, 0.0, 0.0) for point in waypoints_from_flat(value)):
+        return 'has a waypoint at the wrist centre, which has no direction'
+    return None
+
+
+PARAMETERS = (
+    Spec('waypoints', [float(c) for point in paper.WAYPOINTS for c in point],
+         'Tip path in the forearm frame, flat: x0, y0, z0, x1, y1, z1, ...',
+         check=_nonzero_waypoints, constraints='3 finite numbers per waypoint, none all zero'),
+    Spec('hand_rate', paper.HAND_RATE, 'Angular speed of the hand along the path (rad/s).',
+         check=positive, lower=0.0, upper=100.0),
+    Spec('publish_rate', 30.0, 'Highest rate of hand-rate commands (Hz); one per tip pose.',
+         check=positive, lower=0.0, upper=10000.0),
+    Spec('waypoint_tolerance', DEFAULT_TOLERANCE,
+         'Angle from a waypoint, seen from the wrist centre, that counts as reached (rad).',
+         check=positive, lower=0.0, upper=math.pi),
+    Spec('hand_accel', 0.0,
+         'Angular acceleration of the hand when starting and stopping at waypoints '
+         "(rad/s^2); 0: full speed at once. Keep it about 5 times below the controller's "
+         'max_joint_accel.', lower=0.0, upper=1000.0),
+    Spec('corner_blend', 0.0,
+         'Angle from an intermediate waypoint (rad) at which the tip turns for the next one, '
+         'cutting the corner; 0: through every waypoint. Trades path error for time at a '
+         'corner on the singularity.', lower=0.0, upper=math.pi),
+    Spec('autostart', True, 'Start the path once a tip pose and a controller are there.'),
+    Spec('max_path_error', 0.05,
+         'Angle of the tip from the path (rad) above which /diagnostics warns.',
+         check=positive, lower=0.0, upper=math.pi),
+)
+
+
+class CommandNode(Node):
+    """
+    Publish hand rates that follow the tip path from the measured pose.
+
+    :param kwargs: passed to ``rclpy.node.Node`` (context, parameter
+        overrides, arguments, ...)
+    """
+
+    def __init__(self, **kwargs):
+        super().__init__('command', **kwargs)
+        self._values = declare(self, PARAMETERS)
+        self._pacer = Pacer(self._values['publish_rate'])
+        self.follower = self._new_follower()
+        self._start_pending = self._values['autostart']
+        self.running = False
+        self._last_pose = None
+        self.add_post_set_parameters_callback(self._apply_parameters)
+
+        self._arcs = []
+        self._started_ns = None
+        self._elapsed = 0.0
+        self._nominal = 0.0
+        self._path_error = None
+        self.run_path_error = 0.0
+        self._publisher = self.create_publisher(Twist, 'hand_rates', 10)
+        self._diagnostics_publisher = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
+        self.create_subscription(PoseStamped, 'tip_pose', self._on_tip_pose, 10)
+        self.create_service(Trigger, '~/start', self._on_start)
+        self.create_timer(1.0, self._publish_diagnostics)
+
+    def _new_follower(self):
+        return PathFollower(waypoints_from_flat(self._values['waypoints']),
+                            self._values['hand_rate'], self._values['waypoint_tolerance'],
+                            self._values['hand_accel'], self._values['corner_blend'])
+
+    def _apply_parameters(self, parameters):
+        for parameter in parameters:
+            self._values[parameter.name] = parameter.value
+            if parameter.name == 'publish_rate':
+                self._pacer.set_rate(parameter.value)
+            elif parameter.name == 'hand_rate':
+                self.follower.hand_rate = parameter.value
+            elif parameter.name == 'waypoint_tolerance':
+                self.follower.tolerance = parameter.value
+            elif parameter.name == 'hand_accel':
+                self.follower.hand_accel = parameter.value
+            elif parameter.name == 'corner_blend':
+                self.follower.corner_blend = parameter.value
+
+    def start(self, resume=False):
+        """
+        Run the path from its first waypoint, from wherever the tip is.
+
+        :param resume: continue from the nearest point of the path instead
+        :returns: ``(success, message)``
+        """
+        if self._last_pose is None:
+            return False, 'no tip pose received yet on tip_pose'
+        self.follower = self._new_follower()
+        if resume:
+            self.follower.resume(self._last_pose[0])
+        self.running = True
+        self._start_pending = False
+        points = [normalize(self._last_pose[0])] + self.follower.directions[self.follower.target:]
+        self._arcs = list(zip(points[:-1], points[1:]))
+        self._nominal = sum(arc_angle(a, b) for a, b in self._arcs) / self.follower.hand_rate
+        self._started_ns = None
+        self.run_path_error = 0.0
+        tip = ', '.join(f'{c:.3g}' for c in self._last_pose[0])
+        message = (f'following {len(self.follower.directions)} waypoints from tip ({tip}), '
+                   f'heading for waypoint {self.follower.target}')
+        self.get_logger().info(message)
+        return True, message
+
+    def _on_start(self, request, response):
+        response.success, response.message = self.start()
+        return response
+
+    def _on_tip_pose(self, msg):
+        try:
+            self._last_pose = pose_from_msg(msg)
+        except MessageError as error:
+            self.get_logger().warning(f'ignoring tip_pose: {error}', throttle_duration_sec=5.0)
+            return
+        if self._start_pending and self.count_subscribers('hand_rates') > 0:
+            self.start(resume=True)
+        if not self.running or not self._pacer.due(seconds(msg.header.stamp)):
+            return
+        tip, orientation = self._last_pose
+        self._measure(tip, msg.header.stamp)
+        command = self.follower.command(tip, ep.to_matrix(orientation), self._pacer.period)
+        self._publisher.publish(hand_rates_to_msg(command.hand_rates))
+        if command.done:
+            self.running = False
+            self.get_logger().info(f'path complete at t = {seconds(msg.header.stamp):.3f} s')
+
+    def _measure(self, tip, stamp):
+        now_ns = stamp.sec * 1_000_000_000 + stamp.nanosec
+        if self._started_ns is None:
+            self._started_ns = now_ns
+        self._elapsed = (now_ns - self._started_ns) * 1e-9
+        if self._arcs:
+            error = min(distance_to_arc(normalize(tip), a, b) for a, b in self._arcs)
+            self._path_error = max(error, self._path_error or 0.0)
+            self.run_path_error = max(error, self.run_path_error)
+
+    def diagnostic_status(self):
+        """
+        Return the path's status since the last report.
+
+        :returns: a ``diagnostic_msgs/DiagnosticStatus``
+        """
+        status = DiagnosticStatus(name=f'{self.get_name()}: path', hardware_id='wrist',
+                                  level=DiagnosticStatus.OK)
+        limit = self._values['max_path_error']
+        if self.running:
+            status.message = f'heading for waypoint {self.follower.target}'
+        else:
+            status.message = 'path complete' if self.follower.done else 'idle'
+        if self._path_error is not None and self._path_error > limit:
+            status.level = DiagnosticStatus.WARN
+            status.message += f', tip {self._path_error:.3g} rad off the path'
+        values = {'path_error': '' if self._path_error is None else f'{self._path_error:.6g}',
+                  'path_error_since_start': f'{self.run_path_error:.6g}',
+                  'elapsed': f'{self._elapsed:.6g}', 'nominal_duration': f'{self._nominal:.6g}',
+                  'waypoint': self.follower.target, 'running': str(self.running).lower()}
+        status.values = [KeyValue(key=k, value=str(v)) for k, v in values.items()]
+        return status
+
+    def _publish_diagnostics(self):
+        array = DiagnosticArray(status=[self.diagnostic_status()])
+        array.header.stamp = self.get_clock().now().to_msg()
+        self._diagnostics_publisher.publish(array)
+        self._path_error = None
+
+
+def main(args=None):
+    """
+    Run the command node.
+
+    :param args: command-line arguments, or None for ``sys.argv``
+    :returns: exit status
+    """
+    return run(CommandNode, args, __doc__.split('\n\n')[0].strip())
+
+
+if __name__ == '__main__':
+    sys.exit(main())

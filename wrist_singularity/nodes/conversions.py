@@ -1,0 +1,230 @@
+"""
+Conversions between ROS messages and the core's numpy values.
+
+Conventions:
+
+* Quaternions: the core uses Euler parameters ``(eta, q1, q2, q3)`` =
+  ``(w, x, y, z)``; ``geometry_msgs/Quaternion`` stores ``x, y, z, w``.
+  :func:`quaternion_to_msg` and :func:`quaternion_from_msg` are the only
+  places where the order changes.
+* Joint vectors: ``(psi, theta, phi, alpha)`` as in
+  :data:`wrist_singularity.core.kinematics.JOINT_NAMES`; messages may name the
+  joints in any order and are matched by name.
+* Units: SI throughout (rad, rad/s, s), REP 103.
+
+Functions that read a message raise :class:`MessageError` with a sentence
+that says what is wrong; the nodes log it (throttled) and drop the message.
+"""
+
+import math
+
+from builtin_interfaces.msg import Time
+from geometry_msgs.msg import PoseStamped, Quaternion, Twist, Vector3
+import numpy as np
+from sensor_msgs.msg import JointState
+
+from wrist_singularity.core.kinematics import JOINT_NAMES
+
+MAX_HAND_RATE = 100.0
+"""Largest hand-rate component (rad/s) accepted as a command, about 16 rev/s."""
+
+
+class MessageError(ValueError):
+    """A message that cannot be used, with the reason in its text."""
+
+
+def quaternion_to_msg(e):
+    """
+    Return a ``geometry_msgs/Quaternion`` for Euler parameters.
+
+    :param e: ``(eta, q1, q2, q3)`` = ``(w, x, y, z)``
+    :returns: the message, fields ``x, y, z, w``
+    """
+    return Quaternion(x=float(e[1]), y=float(e[2]), z=float(e[3]), w=float(e[0]))
+
+
+def quaternion_from_msg(msg):
+    """
+    Return Euler parameters from a ``geometry_msgs/Quaternion``.
+
+    :param msg: the message
+    :returns: numpy array ``(w, x, y, z)``
+    """
+    return np.array([msg.w, msg.x, msg.y, msg.z])
+
+
+def vector_to_msg(v):
+    """
+    Return a ``geometry_msgs/Vector3``.
+
+    :param v: 3-vector
+    :returns: the message
+    """
+    return Vector3(x=float(v[0]), y=float(v[1]), z=float(v[2]))
+
+
+def vector_from_msg(msg):
+    """
+    Return the components of a message with fields ``x, y, z``.
+
+    :param msg: a ``Vector3`` or ``Point``
+    :returns: numpy array of shape (3,)
+    """
+    return np.array([msg.x, msg.y, msg.z])
+
+
+def hand_rates_to_msg(hand_rates):
+    """
+    Return a ``geometry_msgs/Twist`` carrying hand rates in ``angular``.
+
+    :param hand_rates: ``(p, q, r)`` in the hand frame (rad/s)
+    :returns: the message; ``linear`` is zero
+    """
+    return Twist(angular=vector_to_msg(hand_rates))
+
+
+def hand_rates_from_msg(msg):
+    """
+    Return the hand rates of a ``Twist``, checked.
+
+    ``linear`` has no meaning for a wrist and is ignored.
+
+    :param msg: the message
+    :returns: ``(p, q, r)`` (rad/s)
+    :raises MessageError: for a non-finite or implausibly large component
+    """
+    rates = vector_from_msg(msg.angular)
+    if not np.all(np.isfinite(rates)):
+        raise MessageError(f'hand rates {rates.tolist()} are not finite')
+    if np.max(np.abs(rates)) > MAX_HAND_RATE:
+        raise MessageError(f'hand rates {rates.tolist()} exceed {MAX_HAND_RATE} rad/s')
+    return rates
+
+
+def joint_state_msg(stamp, positions=None, velocities=None, names=JOINT_NAMES):
+    """
+    Return a ``sensor_msgs/JointState``.
+
+    :param stamp: ``builtin_interfaces/Time`` for the header
+    :param positions: joint angles (rad), or None for an empty field
+    :param velocities: joint rates (rad/s), or None for an empty field
+    :param names: joint names, in the order of the arrays
+    :returns: the message
+    """
+    msg = JointState()
+    msg.header.stamp = stamp
+    msg.name = list(names)
+    if positions is not None:
+        msg.position = [float(x) for x in positions]
+    if velocities is not None:
+        msg.velocity = [float(x) for x in velocities]
+    return msg
+
+
+def _named_values(msg, field):
+    values = list(getattr(msg, field))
+    if len(values) != len(msg.name):
+        raise MessageError(f'{len(msg.name)} names but {len(values)} {field} values')
+    unknown = [name for name in msg.name if name not in JOINT_NAMES]
+    if unknown:
+        raise MessageError(f'unknown joint names {unknown}; expected some of '
+                           f'{list(JOINT_NAMES)}')
+    if len(set(msg.name)) != len(msg.name):
+        raise MessageError(f'repeated joint names in {list(msg.name)}')
+    if not all(math.isfinite(v) for v in values):
+        raise MessageError(f'{field} {values} are not finite')
+    return dict(zip(msg.name, values))
+
+
+def joint_positions_from_msg(msg):
+    """
+    Return the four joint angles of a ``JointState``, matched by name.
+
+    ``alpha`` may be missing (a 3-axis wrist); it is then 0.
+
+    :param msg: the message
+    :returns: numpy array ``(psi, theta, phi, alpha)`` (rad)
+    :raises MessageError: for missing or unknown names, a length mismatch or
+        a non-finite position
+    """
+    named = _named_values(msg, 'position')
+    missing = [name for name in JOINT_NAMES[:3] if name not in named]
+    if missing:
+        raise MessageError(f'joint state lacks {missing}')
+    return np.array([named.get(name, 0.0) for name in JOINT_NAMES])
+
+
+def joint_rates_from_msg(msg):
+    """
+    Return the four joint rates of a rate command, matched by name.
+
+    A joint the message does not name is commanded to stand still.
+
+    :param msg: a ``JointState`` with ``name`` and ``velocity``
+    :returns: numpy array ``(psi_dot, theta_dot, phi_dot, alpha_dot)`` (rad/s)
+    :raises MessageError: for unknown names, a length mismatch or a
+        non-finite rate
+    """
+    if not msg.name:
+        raise MessageError('rate command names no joint')
+    named = _named_values(msg, 'velocity')
+    return np.array([named.get(name, 0.0) for name in JOINT_NAMES])
+
+
+def pose_msg(stamp, frame_id, position, e):
+    """
+    Return a ``geometry_msgs/PoseStamped``.
+
+    :param stamp: ``builtin_interfaces/Time``
+    :param frame_id: the frame of ``position`` and ``e``
+    :param position: 3-vector
+    :param e: Euler parameters ``(w, x, y, z)``
+    :returns: the message
+    """
+    msg = PoseStamped()
+    msg.header.stamp = stamp
+    msg.header.frame_id = frame_id
+    msg.pose.position.x, msg.pose.position.y, msg.pose.position.z = (
+        float(c) for c in position)
+    msg.pose.orientation = quaternion_to_msg(e)
+    return msg
+
+
+def pose_from_msg(msg):
+    """
+    Return the position and orientation of a ``PoseStamped``, checked.
+
+    :param msg: the message
+    :returns: ``(position, e)``, e as Euler parameters ``(w, x, y, z)``
+    :raises MessageError: for non-finite values, a zero position or a
+        quaternion far from unit length
+    """
+    position = vector_from_msg(msg.pose.position)
+    e = quaternion_from_msg(msg.pose.orientation)
+    if not (np.all(np.isfinite(position)) and np.all(np.isfinite(e))):
+        raise MessageError('pose has non-finite values')
+    if np.linalg.norm(position) == 0.0:
+        raise MessageError('tip position is at the wrist centre')
+    if abs(np.linalg.norm(e) - 1.0) > 1e-3:
+        raise MessageError(f'orientation {e.tolist()} is not a unit quaternion')
+    return position, e / np.linalg.norm(e)
+
+
+def seconds(stamp):
+    """
+    Return a ``builtin_interfaces/Time`` in seconds.
+
+    :param stamp: the time message
+    :returns: float seconds
+    """
+    return stamp.sec + 1e-9 * stamp.nanosec
+
+
+def time_msg(nanoseconds):
+    """
+    Return a ``builtin_interfaces/Time`` for integer nanoseconds.
+
+    :param nanoseconds: time since the clock's epoch (ns)
+    :returns: the message
+    """
+    return Time(sec=nanoseconds // 1_000_000_000, nanosec=nanoseconds % 1_000_000_000)

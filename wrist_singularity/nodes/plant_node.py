@@ -1,0 +1,284 @@
+"""
+The kinematic plant node: integrates joint-rate commands, publishes the pose.
+
+Topics (relative):
+
+* subscribes ``joint_rate_cmd`` (sensor_msgs/JointState): ``name`` and
+  ``velocity`` (rad/s); joints it does not name stand still;
+* publishes ``joint_states`` (sensor_msgs/JointState): stamped, the four
+  joints' ``position`` (rad) and applied ``velocity`` (rad/s);
+* publishes ``tip_pose`` (geometry_msgs/PoseStamped) in ``frame_id``
+  (default ``forearm``): position = probe tip, orientation = hand.
+
+* publishes ``/diagnostics`` once a second: steps and missed commands;
+* with ``simulated_time``, publishes ``/clock`` (rosgraph_msgs/Clock).
+
+Service ``~/reset`` (std_srvs/Trigger) puts the joints back to
+``initial_positions``.  Each step integrates the latest command (saturated
+at ``max_joint_rate`` per joint, as real drives are) over ``1 /
+integration_rate`` and publishes; a command older than ``command_timeout``
+is dropped and the joints stand still.  A step whose command was not computed
+from the state published just before (the command's stamp tells) counts as
+a missed command.
+
+Time: by default a wall-clock timer at ``integration_rate`` paces the steps,
+and each state is stamped with its step's nominal time on the node's clock
+(the first step's time plus whole periods), so stamps are evenly spaced
+even when the timer's callback runs late.  With ``simulated_time`` the plant owns the
+time: it starts at 0, is published on ``/clock`` and advances by one period
+per step, and each step waits for the command computed from the last state
+(lock step), at most ``step_timeout`` wall seconds.  The other nodes then
+run with ``use_sim_time:=true`` and the loop runs as fast as the machine
+carries it, the same sequence of states every run.
+"""
+
+import math
+import sys
+
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from geometry_msgs.msg import PoseStamped
+import numpy as np
+from rclpy.clock import Clock, ClockType
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from rosgraph_msgs.msg import Clock as ClockMsg
+from sensor_msgs.msg import JointState
+from std_srvs.srv import Trigger
+
+from wrist_singularity.core import paper
+from wrist_singularity.core.kinematics import JOINT_NAMES
+from wrist_singularity.core.limits import limits_problem, NO_LIMITS, PositionLimits
+from wrist_singularity.core.wrist_model import INTEGRATORS, WristModel
+from wrist_singularity.nodes.conversions import (joint_rates_from_msg, joint_state_msg,
+                                                 MessageError, pose_msg, time_msg)
+from wrist_singularity.nodes.entry import run
+from wrist_singularity.nodes.parameters import declare, finite_array, one_of, positive, Spec
+
+PARAMETERS = (
+    Spec('initial_positions', list(paper.START),
+         'Joint angles psi, theta, phi, alpha at start and on ~/reset (rad).',
+         check=finite_array(length=4), constraints='4 finite numbers'),
+    Spec('joint_position_limits', list(NO_LIMITS),
+         'Stops of psi, theta, phi, alpha as lower, upper pairs (rad); a joint stops there. '
+         'A range of 2 pi or more: no stops, the angle wraps.',
+         check=limits_problem, constraints='8 finite numbers, lower < upper for each joint'),
+    Spec('probe_length', paper.PROBE_LENGTH, 'Distance of the probe tip from the wrist centre.',
+         check=positive, lower=0.0, upper=1e6),
+    Spec('integration_rate', 30.0, 'Rate of integration steps and published states (Hz).',
+         check=positive, lower=0.0, upper=10000.0),
+    Spec('max_joint_rate', paper.MAX_JOINT_RATE,
+         'Actuator saturation: the fastest each joint turns (rad/s).',
+         check=positive, lower=0.0, upper=1000.0),
+    Spec('integrator', 'euler',
+         "euler, or adams_bashforth2 (the paper's eq. 8 predictor).",
+         check=one_of(INTEGRATORS), constraints='one of: ' + ', '.join(INTEGRATORS)),
+    Spec('frame_id', 'forearm', 'Frame of tip_pose: the fixed forearm frame {F}.',
+         check=lambda value: None if value else 'must not be empty'),
+    Spec('command_timeout', 0.5, 'A rate command older than this (s) is dropped.',
+         check=positive, lower=0.0, upper=3600.0),
+    Spec('simulated_time', False,
+         'Own the time: publish /clock and step in lock with the controller (fixed at start).',
+         read_only=True),
+    Spec('step_timeout', 0.1,
+         'With simulated_time, wall seconds a step waits for its command before going on.',
+         check=positive, lower=0.0, upper=60.0),
+)
+
+
+def initial_within_limits(values):
+    """
+    Check that the initial joints lie within the position limits.
+
+    :param values: the plant's parameter values by name
+    :returns: the reason, or None
+    """
+    index = PositionLimits(values['joint_position_limits']).outside(values['initial_positions'])
+    if index is None:
+        return None
+    return f'initial_positions puts {JOINT_NAMES[index]} outside joint_position_limits'
+
+
+class PlantNode(Node):
+    """
+    A kinematic 4-joint wrist driven by joint-rate commands.
+
+    :param kwargs: passed to ``rclpy.node.Node`` (context, parameter
+        overrides, arguments, ...)
+    """
+
+    def __init__(self, **kwargs):
+        super().__init__('plant', **kwargs)
+        values = declare(self, PARAMETERS, consistent=initial_within_limits)
+        self.model = WristModel(values['initial_positions'], values['probe_length'],
+                                values['max_joint_rate'], values['integrator'],
+                                values['joint_position_limits'])
+        self._frame_id = values['frame_id']
+        self._command_timeout = values['command_timeout']
+        self._step_timeout = values['step_timeout']
+        self.simulated = values['simulated_time']
+        self._command = np.zeros(4)
+        self._command_time_ns = None
+        self._command_stamp_ns = None
+        self._state_stamp_ns = None
+        self._sim_time_ns = 0
+        self._grid_origin_ns = None
+        self.steps = 0
+        self.missed_commands = 0
+        self.add_post_set_parameters_callback(self._apply_parameters)
+
+        self._state_publisher = self.create_publisher(JointState, 'joint_states', 10)
+        self._pose_publisher = self.create_publisher(PoseStamped, 'tip_pose', 10)
+        self._diagnostics_publisher = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
+        self.create_subscription(JointState, 'joint_rate_cmd', self._on_command, 10)
+        self.create_service(Trigger, '~/reset', self._on_reset)
+        self._timer = None
+        self._period = 1.0 / values['integration_rate']
+        if self.simulated:
+            self._clock_publisher = self.create_publisher(ClockMsg, '/clock', 10)
+            self.set_parameters([Parameter('use_sim_time', value=True)])
+            self._wall = Clock(clock_type=ClockType.STEADY_TIME)
+            self._waiting_since = self._wall.now()
+            self.create_timer(self._step_timeout / 4.0, self._check_step_timeout,
+                              clock=self._wall)
+            self.create_timer(1.0, self._publish_diagnostics, clock=self._wall)
+            self.publish_state()
+        else:
+            self._start_timer(values['integration_rate'])
+            self.create_timer(1.0, self._publish_diagnostics)
+
+    def _start_timer(self, rate):
+        self._period = 1.0 / rate
+        self._grid_origin_ns = None
+        if self.simulated:
+            return
+        if self._timer is not None:
+            self.destroy_timer(self._timer)
+        self._timer = self.create_timer(self._period, self._step)
+
+    def _apply_parameters(self, parameters):
+        for parameter in parameters:
+            name, value = parameter.name, parameter.value
+            if name == 'initial_positions':
+                self.model.initial_joints = np.array(value, dtype=float)
+            elif name == 'joint_position_limits':
+                self.model.limits = PositionLimits(value)
+            elif name == 'probe_length':
+                self.model.probe_length = value
+            elif name == 'max_joint_rate':
+                self.model.max_joint_rate = value
+            elif name == 'integrator':
+                self.model.integrator = value
+            elif name == 'frame_id':
+                self._frame_id = value
+            elif name == 'command_timeout':
+                self._command_timeout = value
+            elif name == 'step_timeout':
+                self._step_timeout = value
+            elif name == 'integration_rate':
+                self._start_timer(value)
+
+    def now_ns(self):
+        """
+        Return the plant's time: simulated time, or the node's clock.
+
+        :returns: integer nanoseconds
+        """
+        return self._sim_time_ns if self.simulated else self.get_clock().now().nanoseconds
+
+    def _step_time_ns(self):
+        """Return this step's nominal time: on a grid of whole periods."""
+        if self.simulated:
+            return self._sim_time_ns
+        now = self.get_clock().now().nanoseconds
+        period = round(self._period * 1e9)
+        previous = self._state_stamp_ns
+        if self._grid_origin_ns is None or previous is None or now < previous:
+            self._grid_origin_ns = now
+            return now
+        stamp = self._grid_origin_ns + round((now - self._grid_origin_ns) / period) * period
+        return stamp if stamp > previous else previous + period
+
+    def _on_command(self, msg):
+        try:
+            self._command = joint_rates_from_msg(msg)
+        except MessageError as error:
+            self.get_logger().warning(f'ignoring joint_rate_cmd: {error}',
+                                      throttle_duration_sec=5.0)
+            return
+        self._command_time_ns = self.now_ns()
+        self._command_stamp_ns = msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
+        if self.simulated and self._command_stamp_ns == self._state_stamp_ns:
+            self._step()
+
+    def _check_step_timeout(self):
+        waited = (self._wall.now() - self._waiting_since).nanoseconds * 1e-9
+        if waited > self._step_timeout:
+            self._step()
+
+    def _fresh_command(self):
+        if self._command_time_ns is None:
+            return np.zeros(4)
+        age = (self.now_ns() - self._command_time_ns) * 1e-9
+        return self._command if age <= self._command_timeout else np.zeros(4)
+
+    def _step(self):
+        answered = self._command_stamp_ns == self._state_stamp_ns
+        if self._command_stamp_ns is not None and not answered:
+            self.missed_commands += 1
+        self.model.step(self._fresh_command(), self._period)
+        self.steps += 1
+        if self.simulated:
+            self._sim_time_ns += round(self._period * 1e9)
+        self.publish_state()
+
+    def publish_state(self):
+        """Publish the joints and the tip pose (and the clock when simulating)."""
+        self._state_stamp_ns = self._step_time_ns()
+        stamp = time_msg(self._state_stamp_ns)
+        if self.simulated:
+            self._clock_publisher.publish(ClockMsg(clock=stamp))
+            self._waiting_since = self._wall.now()
+        self._state_publisher.publish(
+            joint_state_msg(stamp, self.model.joints, self.model.rates, JOINT_NAMES))
+        self._pose_publisher.publish(
+            pose_msg(stamp, self._frame_id, self.model.tip(), self.model.orientation()))
+
+    def _publish_diagnostics(self):
+        status = DiagnosticStatus(name=f'{self.get_name()}: wrist model', hardware_id='wrist',
+                                  level=DiagnosticStatus.OK, message='stepping')
+        if self.missed_commands:
+            status.level = DiagnosticStatus.WARN
+            status.message = f'{self.missed_commands} steps without a fresh command'
+        values = {'steps': self.steps, 'missed_commands': self.missed_commands,
+                  'steps_at_joint_stop': self.model.stops,
+                  'time': f'{self.now_ns() * 1e-9:.6f}',
+                  'simulated_time': str(self.simulated).lower()}
+        status.values = [KeyValue(key=k, value=str(v)) for k, v in values.items()]
+        array = DiagnosticArray(status=[status])
+        array.header.stamp = time_msg(self.now_ns())
+        self._diagnostics_publisher.publish(array)
+
+    def _on_reset(self, request, response):
+        self.model.reset()
+        self._command = np.zeros(4)
+        self._command_time_ns = None
+        response.success = True
+        response.message = 'joints reset to ' + ', '.join(
+            f'{name}={math.degrees(angle):.1f} deg'
+            for name, angle in zip(JOINT_NAMES, self.model.joints))
+        self.get_logger().info(response.message)
+        return response
+
+
+def main(args=None):
+    """
+    Run the plant node.
+
+    :param args: command-line arguments, or None for ``sys.argv``
+    :returns: exit status
+    """
+    return run(PlantNode, args, __doc__.split('\n\n')[0].strip())
+
+
+if __name__ == '__main__':
+    sys.exit(main())

@@ -1,0 +1,1 @@
+"""Offline work on top of the nodes and the core: runs, reports, bags, benchmarks."""

@@ -1,0 +1,580 @@
+"""
+Benchmarks of the core and the loop, printed side by side as Markdown.
+
+``python -m wrist_singularity.tools.benchmark [--output FILE] [--quick]``:
+
+1. core policy steps per second (pure Python, no rclpy) against the same
+   computation written naively with numpy matrix inversion;
+2. controller latency, joint state in to rate command out, p50 / p99, against
+   a bare rclpy relay node in the same executor (the floor of this machine);
+3. the highest loop rate the three nodes hold with no missed cycle, in one
+   process and as three processes, with each executor;
+4. the comparison run in simulated time: wall time against simulated time;
+5. resident memory per node process.
+
+A missed cycle is a plant step whose command was not computed from the state
+the plant published just before (the plant counts them), or a step the
+plant's timer did not make.  Times are wall-clock; nothing here is a test.
+"""
+
+import argparse
+import math
+import os
+from pathlib import Path
+import platform
+import subprocess
+import sys
+import time
+
+import numpy as np
+import rclpy
+from rclpy.context import Context
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from sensor_msgs.msg import JointState
+
+from wrist_singularity.core import paper
+from wrist_singularity.core.kinematics import JOINT_NAMES, rot_z
+from wrist_singularity.core.policies import GradientPolicy, make_policy, POLICIES, PolicySettings
+from wrist_singularity.nodes.controller_node import ControllerNode
+from wrist_singularity.nodes.conversions import hand_rates_to_msg, time_msg
+from wrist_singularity.nodes.executors import EXECUTORS, make_executor, spin_until
+from wrist_singularity.tools.in_process import InProcessLoop
+from wrist_singularity.tools.processes import stop_process_group
+
+LOOP_RATES = (250, 500, 750, 1000, 1500, 2000)
+"""Loop rates tried (Hz)."""
+
+
+def naive_jacobian(theta, phi):
+    """
+    Return the 3-axis Jacobian built with numpy's functions.
+
+    :param theta: pitch
+    :param phi: roll
+    :returns: 3x3 array
+    """
+    return np.array([
+        [-np.sin(theta), 0.0, 1.0],
+        [np.cos(theta) * np.sin(phi), np.cos(phi), 0.0],
+        [np.cos(theta) * np.cos(phi), -np.sin(phi), 0.0]])
+
+
+def naive_joint_rates(joints, hand_rates, alpha_rate):
+    """
+    Return eq. 6's joint rates the naive way: build the Jacobian, invert it.
+
+    :param joints: ``(psi, theta, phi, alpha)``
+    :param hand_rates: ``(p, q, r)``
+    :param alpha_rate: the fourth joint's rate
+    :returns: joint rates (4,)
+    """
+    theta, phi, alpha = joints[1], joints[2], joints[3]
+    jacobian = naive_jacobian(theta, phi)
+    before_alpha = rot_z(alpha) @ np.asarray(hand_rates) - np.array([0.0, 0.0, alpha_rate])
+    return np.append(np.linalg.inv(jacobian) @ before_alpha, alpha_rate)
+
+
+def naive_scaled(rates, limit):
+    """
+    Return rates divided down to the limit, numpy style.
+
+    :param rates: joint rates
+    :param limit: the largest magnitude
+    :returns: rates
+    """
+    peak = np.max(np.abs(rates))
+    return rates * (limit / peak) if peak > limit else rates
+
+
+def naive_margin(joints, hand_rates, alpha_rate, settings):
+    """
+    Return the gradient policy's index, rolled out with the naive rates.
+
+    :param joints: ``(psi, theta, phi, alpha)``
+    :param hand_rates: ``(p, q, r)``
+    :param alpha_rate: the fourth joint's rate
+    :param settings: PolicySettings
+    :returns: smallest cos(theta)^2 over the rollout
+    """
+    policy = GradientPolicy
+    state = np.array(joints, dtype=float)
+    margin = np.cos(state[1]) ** 2
+    for _ in range(policy.STEPS):
+        rates = naive_scaled(naive_joint_rates(state, hand_rates, alpha_rate),
+                             settings.max_joint_rate)
+        state = state + policy.HORIZON / policy.STEPS * rates
+        margin = min(margin, np.cos(state[1]) ** 2)
+    return margin
+
+
+def naive_step(policy, joints, hand_rates, settings, memory):
+    """
+    Return one policy step computed the naive way, with numpy matrix inversion.
+
+    :param policy: policy name
+    :param joints: ``(psi, theta, phi, alpha)``
+    :param hand_rates: ``(p, q, r)``
+    :param settings: PolicySettings
+    :param memory: a dict the gradient policy keeps its last ``alpha_dot`` in
+    :returns: joint rates (4,)
+    """
+    moving = np.any(np.asarray(hand_rates) != 0.0)
+    alpha_rate = 0.0
+    if policy == 'redundant' and moving:
+        alpha_rate = -settings.redundancy_rate * (1.0 if np.sin(joints[2]) >= 0.0 else -1.0)
+    if policy == 'gradient' and moving:
+        alpha_rate = naive_ascent(joints, hand_rates, settings, memory.get('alpha_rate', 0.0))
+    memory['alpha_rate'] = alpha_rate
+    if policy == 'dls':
+        return naive_scaled(naive_damped(joints, hand_rates, settings), settings.max_joint_rate)
+    rates = naive_joint_rates(joints, hand_rates, alpha_rate)
+    return rates if policy == 'raw' else naive_scaled(rates, settings.max_joint_rate)
+
+
+def naive_damped(joints, hand_rates, settings):
+    """
+    Return the damped least-squares rates with numpy matrix inversion.
+
+    :param joints: ``(psi, theta, phi, alpha)``
+    :param hand_rates: ``(p, q, r)``
+    :param settings: PolicySettings
+    :returns: joint rates (4,)
+    """
+    theta, phi, alpha = joints[1], joints[2], joints[3]
+    jacobian = naive_jacobian(theta, phi)
+    margin = abs(np.cos(theta))
+    damping_squared = 0.0
+    if margin < settings.damping_margin:
+        damping_squared = settings.max_damping ** 2 * (1 - (margin / settings.damping_margin) ** 2)
+    inverse = jacobian.T @ np.linalg.inv(jacobian @ jacobian.T + damping_squared * np.eye(3))
+    return np.append(inverse @ (rot_z(alpha) @ np.asarray(hand_rates)), 0.0)
+
+
+def naive_ascent(joints, hand_rates, settings, alpha_rate):
+    """
+    Return the gradient policy's next ``alpha_dot``, numpy style.
+
+    :param joints: ``(psi, theta, phi, alpha)``
+    :param hand_rates: ``(p, q, r)``
+    :param settings: PolicySettings
+    :param alpha_rate: the last ``alpha_dot``
+    :returns: the next ``alpha_dot``
+    """
+    policy = GradientPolicy
+    ahead = naive_margin(joints, hand_rates, alpha_rate + policy.PROBE, settings)
+    back = naive_margin(joints, hand_rates, alpha_rate - policy.PROBE, settings)
+    gradient = (ahead - back) / (2 * policy.PROBE)
+    if (abs(ahead - back) < policy.SADDLE
+            and ahead > naive_margin(joints, hand_rates, alpha_rate, settings) + policy.SADDLE):
+        gradient = -np.sign(np.sin(joints[2])) or -1.0
+    most = policy.MAX_ALPHA_ACCEL * paper.PERIOD
+    change = np.clip(policy.ETA * gradient * paper.PERIOD, -most, most)
+    return float(np.clip(alpha_rate + change, -policy.MAX_ALPHA_RATE, policy.MAX_ALPHA_RATE))
+
+
+def core_steps(count):
+    """
+    Measure policy steps per second, ours and naive, on random inputs.
+
+    :param count: steps per measurement
+    :returns: list of dicts
+    """
+    rng = np.random.default_rng(6)
+    joints = [tuple(x) for x in rng.uniform(-1.3, 1.3, (count, 4))]
+    hand_rates = [tuple(x) for x in rng.uniform(-1.0, 1.0, (count, 3))]
+    settings = PolicySettings()
+    rows = []
+    for name in POLICIES:
+        policy = make_policy(name, settings)
+        ours = best_rate(lambda: [policy.step(q, w, paper.PERIOD)
+                                  for q, w in zip(joints, hand_rates)], count)
+        memory = {}
+        naive = best_rate(lambda: [naive_step(name, q, w, settings, memory)
+                                   for q, w in zip(joints, hand_rates)], count)
+        policy.reset()
+        memory.clear()
+        for q, w in zip(joints[:20], hand_rates[:20]):
+            assert np.allclose(policy.step(q, w, paper.PERIOD).joint_rates,
+                               naive_step(name, q, w, settings, memory), rtol=1e-6, atol=1e-9)
+        rows.append({'policy': name, 'ours': ours, 'naive': naive})
+    return rows
+
+
+def best_rate(work, count, repeats=3):
+    """
+    Return the best of several timings of ``work`` as items per second.
+
+    :param work: callable doing ``count`` items
+    :param count: items per call
+    :param repeats: timings taken
+    :returns: items per second
+    """
+    best = math.inf
+    for _ in range(repeats):
+        start = time.perf_counter()
+        work()
+        best = min(best, time.perf_counter() - start)
+    return count / best
+
+
+class Relay(Node):
+    """The floor: copy each joint state from ``relay_in`` to ``relay_out``."""
+
+    def __init__(self, **kwargs):
+        super().__init__('relay', **kwargs)
+        self._publisher = self.create_publisher(JointState, 'relay_out', 10)
+        self.create_subscription(JointState, 'relay_in', self._publisher.publish, 10)
+
+
+def latency(executor_name, samples):
+    """
+    Measure joint state in to message out for the controller and a bare relay.
+
+    Both nodes sit in one executor with the probe; the probe pings them in
+    turn (ping-pong), so both see the same conditions.
+
+    :param executor_name: executor name
+    :param samples: round trips measured for each (after 100 for warm-up)
+    :returns: dict ``{'controller': (p50, p99), 'relay': (p50, p99)}`` in us
+    """
+    context = Context()
+    rclpy.init(context=context)
+    executor = make_executor(executor_name, context)
+    controller = ControllerNode(context=context, parameter_overrides=[
+        Parameter('control_rate', value=10000.0), Parameter('command_timeout', value=3600.0)])
+    relay = Relay(context=context)
+    probe = Node('probe', context=context)
+    replies = []
+    for topic in ('joint_rate_cmd', 'relay_out'):
+        probe.create_subscription(JointState, topic,
+                                  lambda msg: replies.append(time.perf_counter()), 10)
+    targets = {'controller': probe.create_publisher(JointState, 'joint_states', 10),
+               'relay': probe.create_publisher(JointState, 'relay_in', 10)}
+    twists = probe.create_publisher(type(hand_rates_to_msg((0, 0, 0))), 'hand_rates', 10)
+    for node in (controller, relay, probe):
+        executor.add_node(node)
+    times = {name: [] for name in targets}
+    try:
+        spin_for(executor, 0.5)
+        twists.publish(hand_rates_to_msg((0.0, 0.5, 0.0)))
+        spin_for(executor, 0.1)
+        for k in range(2 * (samples + 100)):
+            name = 'controller' if k % 2 == 0 else 'relay'
+            msg = JointState(name=list(JOINT_NAMES), position=[1.5, 0.3, 0.2, 0.0])
+            msg.header.stamp = time_msg(1_000_000_000 + k * 1_000_000)
+            count = len(replies)
+            sent = time.perf_counter()
+            targets[name].publish(msg)
+            deadline = sent + 1.0
+            while len(replies) == count and time.perf_counter() < deadline:
+                executor.spin_once(timeout_sec=0.001)
+            if len(replies) > count and k >= 200:
+                times[name].append((replies[-1] - sent) * 1e6)
+        return {name: (float(np.percentile(values, 50)), float(np.percentile(values, 99)))
+                for name, values in times.items()}
+    finally:
+        executor.shutdown()
+        for node in (controller, relay, probe):
+            node.destroy_node()
+        rclpy.try_shutdown(context=context)
+
+
+def spin_for(executor, seconds):
+    """
+    Spin an executor for a number of wall seconds.
+
+    :param executor: the executor
+    :param seconds: how long
+    """
+    end = time.monotonic() + seconds
+    spin_until(executor, lambda: time.monotonic() >= end, seconds + 1.0)
+
+
+def rate_overrides(rate, command_rate=None):
+    """
+    Return parameter overrides that run the three nodes at one loop rate.
+
+    :param rate: plant and controller rate (Hz)
+    :param command_rate: the command node's rate (Hz), default the same
+    :returns: dict of node name to Parameter list
+    """
+    return {'plant': [Parameter('integration_rate', value=float(rate))],
+            'controller': [Parameter('control_rate', value=float(rate)),
+                           Parameter('policy', value='redundant')],
+            'command': [Parameter('publish_rate', value=float(command_rate or rate))]}
+
+
+def loop_rate_one_process(executor_name, rate, seconds, command_rate=None):
+    """
+    Run the three nodes in this process at a loop rate and count misses.
+
+    :param executor_name: executor name
+    :param rate: Hz
+    :param seconds: measured wall seconds (after 0.5 s warm-up)
+    :param command_rate: the command node's rate (Hz), default the loop rate
+    :returns: ``(achieved steps per second, missed commands)``
+    """
+    context = Context()
+    rclpy.init(context=context)
+    loop = InProcessLoop(context, rate_overrides(rate, command_rate), executor=executor_name,
+                         record=False)
+    try:
+        loop.spin_until(lambda: loop.command.running, 5.0)
+        loop.spin_until(lambda: False, 0.5)
+        steps, missed, start = loop.plant.steps, loop.plant.missed_commands, time.monotonic()
+        loop.spin_until(lambda: False, seconds)
+        elapsed = time.monotonic() - start
+        return (loop.plant.steps - steps) / elapsed, loop.plant.missed_commands - missed
+    finally:
+        loop.close()
+        rclpy.try_shutdown(context=context)
+
+
+def start_process(module, executor_name, *ros_args):
+    """
+    Start one of the package's executables as a process of its own.
+
+    :param module: module name, e.g. ``plant_node``
+    :param executor_name: executor name
+    :param ros_args: arguments after ``--ros-args``
+    :returns: the Popen
+    """
+    command = [sys.executable, '-m', f'wrist_singularity.nodes.{module}', '--executor',
+               executor_name]
+    if ros_args:
+        command += ['--ros-args', *ros_args]
+    return subprocess.Popen(command, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                            start_new_session=True)
+
+
+def resident_mib(pid):
+    """
+    Return a process's resident memory.
+
+    :param pid: process id
+    :returns: MiB, or None when it cannot be read
+    """
+    try:
+        for line in Path(f'/proc/{pid}/status').read_text().splitlines():
+            if line.startswith('VmRSS:'):
+                return int(line.split()[1]) / 1024.0
+    except OSError:
+        return None
+    return None
+
+
+def plant_counters(statuses):
+    """
+    Return the plant's ``(time, steps, missed)`` from its diagnostics.
+
+    :param statuses: list of DiagnosticStatus from ``/diagnostics``
+    :returns: list of tuples, one per plant status; time on the plant's clock
+    """
+    result = []
+    for status in statuses:
+        if status.name.startswith('plant'):
+            values = {pair.key: pair.value for pair in status.values}
+            result.append((float(values['time']), int(values['steps']),
+                           int(values['missed_commands'])))
+    return result
+
+
+def loop_rate_three_processes(executor_name, rate, seconds):
+    """
+    Run the three executables as processes at a loop rate and count misses.
+
+    :param executor_name: executor name
+    :param rate: Hz
+    :param seconds: measured wall seconds (at least 2; the plant reports at 1 Hz)
+    :returns: ``(achieved steps per second, missed commands, {node: RSS MiB})``
+    """
+    from diagnostic_msgs.msg import DiagnosticArray
+
+    overrides = rate_overrides(rate)
+    processes = {name: start_process(f'{name}_node', executor_name,
+                                     *[arg for p in overrides[name]
+                                       for arg in ('-p', f'{p.name}:={p.value}')])
+                 for name in ('plant', 'controller', 'command')}
+    context = Context()
+    rclpy.init(context=context)
+    listener = Node('benchmark_listener', context=context)
+    statuses = []
+    listener.create_subscription(DiagnosticArray, '/diagnostics',
+                                 lambda msg: statuses.extend(msg.status), 10)
+    executor = make_executor('single', context)
+    executor.add_node(listener)
+    try:
+        spin_for(executor, 3.0)
+        first = len(plant_counters(statuses))
+        spin_for(executor, seconds + 1.0)
+        counters = plant_counters(statuses)[first:]
+        memory = {name: resident_mib(p.pid) for name, p in processes.items()}
+        if len(counters) < 2:
+            return 0.0, None, memory
+        (t0, steps0, missed0), (t1, steps1, missed1) = counters[0], counters[-1]
+        return (steps1 - steps0) / (t1 - t0), missed1 - missed0, memory
+    finally:
+        executor.shutdown()
+        listener.destroy_node()
+        rclpy.try_shutdown(context=context)
+        for process in processes.values():
+            stop_process_group(process)
+
+
+def one_process_memory(executor_name):
+    """
+    Return the resident memory of the single-process layout (``wrist_loop``).
+
+    :param executor_name: executor name
+    :returns: MiB
+    """
+    process = start_process('wrist_loop', executor_name)
+    try:
+        time.sleep(4.0)
+        return resident_mib(process.pid)
+    finally:
+        stop_process_group(process)
+
+
+def real_time_factor(executor_name):
+    """
+    Run the comparison (all policies) in simulated time and time it.
+
+    :param executor_name: executor name
+    :returns: ``(simulated seconds, wall seconds)``
+    """
+    from wrist_singularity.tools.compare import run_policy
+
+    context = Context()
+    rclpy.init(context=context)
+    loop = InProcessLoop(context, autostart=False, simulated_time=True, executor=executor_name)
+    try:
+        start = time.monotonic()
+        covered = 0.0
+        for policy in POLICIES:
+            messages = run_policy(loop, policy, 60.0, lambda line: None)
+            covered += (messages[-1].time_ns - messages[0].time_ns) * 1e-9
+        return covered, time.monotonic() - start
+    finally:
+        loop.close()
+        rclpy.try_shutdown(context=context)
+
+
+def highest_rate(measure, rates):
+    """
+    Try rising loop rates until two fail; return the rows and the highest held.
+
+    :param measure: callable(rate) returning ``(achieved, missed, ...)``
+    :param rates: rates to try, rising
+    :returns: ``(rows, highest rate held or None)``
+    """
+    rows, held, failures = [], None, 0
+    for rate in rates:
+        result = measure(rate)
+        achieved, missed = result[0], result[1]
+        ok = missed == 0 and achieved >= 0.98 * rate
+        rows.append((rate, achieved, missed, ok) + tuple(result[2:]))
+        if ok:
+            held, failures = rate, 0
+        else:
+            failures += 1
+            if failures == 2:
+                break
+    return rows, held
+
+
+def main(args=None):
+    """
+    Run the benchmarks and print (and optionally write) the report.
+
+    :param args: command-line arguments (see ``--help``), or None
+    :returns: exit status
+    """
+    parser = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
+    parser.add_argument('--output', type=Path, help='also write the report to this file')
+    parser.add_argument('--quick', action='store_true',
+                        help='fewer samples and shorter loop runs (about a minute)')
+    options = parser.parse_args(args)
+    seconds = 2.0 if options.quick else 3.0
+    lines = [f'Machine: {platform.machine()}, {os.cpu_count()} cores, Python '
+             f'{platform.python_version()}, {platform.system()} {platform.release()}', '']
+
+    def emit(line=''):
+        print(line, flush=True)
+        lines.append(line)
+
+    emit('### 1. Core policy steps (pure Python, no rclpy)')
+    emit()
+    emit('| policy | ours (steps/s) | naive numpy inv (steps/s) | ratio |')
+    emit('|---|---|---|---|')
+    for row in core_steps(5000 if options.quick else 20000):
+        emit(f"| {row['policy']} | {row['ours']:,.0f} | {row['naive']:,.0f} | "
+             f"{row['ours'] / row['naive']:.1f}x |")
+    emit()
+    emit('### 2. Controller latency, joint state in to rate command out (ping-pong)')
+    emit()
+    emit('| executor | controller p50 / p99 (us) | bare relay p50 / p99 (us) | ratio p50 / p99 |')
+    emit('|---|---|---|---|')
+    samples = 500 if options.quick else 2000
+    for executor_name in EXECUTORS:
+        measured = latency(executor_name, samples)
+        controller, relay = measured['controller'], measured['relay']
+        emit(f'| {executor_name} | {controller[0]:.0f} / {controller[1]:.0f} | '
+             f'{relay[0]:.0f} / {relay[1]:.0f} | {controller[0] / relay[0]:.2f} / '
+             f'{controller[1] / relay[1]:.2f} |')
+    emit()
+    emit('### 3. Loop rate held with no missed cycle (three nodes, wall clock)')
+    emit()
+    emit('| layout | executor | rate tried (Hz) | steps/s achieved | missed commands | held |')
+    emit('|---|---|---|---|---|---|')
+    memory = {}
+    summary = []
+    for executor_name in EXECUTORS:
+        for layout, command_rate in (('one process', None),
+                                     ('one process, command at 100 Hz', 100.0)):
+            rows, held = highest_rate(
+                lambda rate: loop_rate_one_process(executor_name, rate, seconds, command_rate),
+                LOOP_RATES)
+            for rate, achieved, missed, ok in rows:
+                emit(f'| {layout} | {executor_name} | {rate} | {achieved:.0f} | {missed} | '
+                     f"{'yes' if ok else 'no'} |")
+            summary.append(f'{layout}, {executor_name}: {held} Hz')
+    for executor_name in EXECUTORS:
+        rows, held = highest_rate(
+            lambda rate: loop_rate_three_processes(executor_name, rate, seconds), LOOP_RATES)
+        for rate, achieved, missed, ok, rss in rows:
+            emit(f'| three processes | {executor_name} | {rate} | {achieved:.0f} | {missed} | '
+                 f"{'yes' if ok else 'no'} |")
+            memory[executor_name] = rss
+        summary.append(f'three processes, {executor_name}: {held} Hz')
+    emit()
+    emit('Highest rate held: ' + '; '.join(summary) + '.')
+    emit()
+    emit('### 4. Comparison run (all policies) in simulated time')
+    emit()
+    emit('| executor | simulated (s) | wall (s) | real-time factor |')
+    emit('|---|---|---|---|')
+    for executor_name in EXECUTORS:
+        covered, wall = real_time_factor(executor_name)
+        emit(f'| {executor_name} | {covered:.1f} | {wall:.2f} | {covered / wall:.1f} |')
+    emit()
+    emit('### 5. Resident memory')
+    emit()
+    emit('| process | single (MiB) | events (MiB) |')
+    emit('|---|---|---|')
+    for name in ('plant', 'controller', 'command'):
+        values = [memory.get(e, {}).get(name) for e in EXECUTORS]
+        emit(f'| {name}_node | ' + ' | '.join('n/a' if v is None else f'{v:.0f}'
+                                              for v in values) + ' |')
+    emit('| wrist_loop (all three) | ' + ' | '.join(
+        f'{one_process_memory(e):.0f}' for e in EXECUTORS) + ' |')
+    emit()
+    emit(f'Limit used by the policies: {math.degrees(paper.MAX_JOINT_RATE):.0f} deg/s.')
+    if options.output:
+        options.output.write_text('\n'.join(lines) + '\n')
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())
