@@ -17,11 +17,12 @@ position limits and the acceleration limit of :class:`PolicySettings`.
 
 from dataclasses import dataclass
 import math
-from typing import NamedTuple
+from typing import NamedTuple, Optional, Tuple
 
 import numpy as np
 
 from wrist_singularity.core import paper
+from wrist_singularity.core.geometry import Vector
 from wrist_singularity.core.kinematics import jacobian, JOINT_NAMES, joint_rate_tuple
 from wrist_singularity.core.limits import NO_LIMITS, position_scale, PositionLimits
 
@@ -74,7 +75,7 @@ class PolicyStep(NamedTuple):
     stopped_joint: str = ''
 
 
-def scale_to_limit(rates, max_rate):
+def scale_to_limit(rates: Vector, max_rate: float) -> Tuple[np.ndarray, float]:
     """
     Divide all rates by the same ratio so that none exceeds ``max_rate``.
 
@@ -92,7 +93,8 @@ def scale_to_limit(rates, max_rate):
     return np.array([rate * scale for rate in rates]), scale
 
 
-def acceleration_scale(rates, previous, max_change):
+def acceleration_scale(rates: Vector, previous: Vector,
+                       max_change: float) -> Optional[float]:
     """
     Return the largest ``s`` in ``[0, 1]`` with ``|s rates_i - previous_i| <= max_change``.
 
@@ -127,21 +129,21 @@ class Policy:
     name = ''
     """Value of the controller's ``policy`` parameter that selects it."""
 
-    def __init__(self, settings):
+    def __init__(self, settings: PolicySettings):
         self.settings = settings
         self.previous_rates = None
 
     @property
-    def settings(self):
+    def settings(self) -> PolicySettings:
         """Return the :class:`PolicySettings` in force; new ones take effect next step."""
         return self._settings
 
     @settings.setter
-    def settings(self, settings):
+    def settings(self, settings: PolicySettings) -> None:
         self._settings = settings
         self.limits = PositionLimits(settings.joint_position_limits)
 
-    def step(self, joints, hand_rates, dt):
+    def step(self, joints: Vector, hand_rates: Vector, dt: float) -> PolicyStep:
         """
         Return the joint rates for one control step.
 
@@ -152,11 +154,12 @@ class Policy:
         """
         raise NotImplementedError
 
-    def reset(self):
+    def reset(self) -> None:
         """Forget the rates of the last step."""
         self.previous_rates = None
 
-    def position_bounds(self, joints, dt):
+    def position_bounds(self, joints: Vector,
+                        dt: float) -> Optional[Tuple[np.ndarray, np.ndarray]]:
         """
         Return the range of rates the joints' stops allow this step, or None.
 
@@ -170,7 +173,8 @@ class Policy:
             return None
         return self.limits.rate_bounds(joints, dt, self.settings.max_joint_accel)
 
-    def limited(self, rates, dt, bounds=None):
+    def limited(self, rates: Vector, dt: float,
+                bounds: Optional[Tuple[np.ndarray, np.ndarray]] = None) -> PolicyStep:
         """
         Return a step's rates within the rate, position and acceleration limits.
 
@@ -213,7 +217,8 @@ class Policy:
         return PolicyStep(rates, scale, kept, stopped)
 
     @staticmethod
-    def alpha_within_limits(alpha_rate, bounds):
+    def alpha_within_limits(alpha_rate: float,
+                            bounds: Optional[Tuple[np.ndarray, np.ndarray]]) -> float:
         """
         Return the fourth joint's rate cut to what its stops allow.
 
@@ -235,7 +240,7 @@ class RawPolicy(Policy):
 
     name = 'raw'
 
-    def step(self, joints, hand_rates, dt):
+    def step(self, joints: Vector, hand_rates: Vector, dt: float) -> PolicyStep:
         """
         Return eq. 2's joint rates, unlimited.
 
@@ -252,7 +257,7 @@ class ScaledPolicy(Policy):
 
     name = 'scaled'
 
-    def step(self, joints, hand_rates, dt):
+    def step(self, joints: Vector, hand_rates: Vector, dt: float) -> PolicyStep:
         """
         Return eq. 2's joint rates divided down to the actuator limit.
 
@@ -282,7 +287,7 @@ class RedundantPolicy(Policy):
 
     name = 'redundant'
 
-    def step(self, joints, hand_rates, dt):
+    def step(self, joints: Vector, hand_rates: Vector, dt: float) -> PolicyStep:
         """
         Return eq. 6's joint rates with eq. 7's fourth-joint rate.
 
@@ -299,8 +304,9 @@ class RedundantPolicy(Policy):
         return self.limited(joint_rate_tuple(joints, hand_rates, alpha_rate), dt, bounds)
 
 
-def predicted_margin(joints, hand_rates, alpha_rate, horizon, steps, max_rate,
-                     alpha_stops=(-math.inf, math.inf)):
+def predicted_margin(joints: Vector, hand_rates: Vector, alpha_rate: float, horizon: float,
+                     steps: int, max_rate: float,
+                     alpha_stops: Tuple[float, float] = (-math.inf, math.inf)) -> float:
     """
     Return the smallest ``cos(theta)^2`` over a short rollout of the wrist.
 
@@ -385,16 +391,16 @@ class GradientPolicy(Policy):
     SADDLE = 1e-9
     """Index differences below this count as no gradient."""
 
-    def __init__(self, settings):
+    def __init__(self, settings: PolicySettings):
         super().__init__(settings)
         self.alpha_rate = 0.0
 
-    def reset(self):
+    def reset(self) -> None:
         """Forget the last step's rates, and start the fourth joint from rest."""
         super().reset()
         self.alpha_rate = 0.0
 
-    def step(self, joints, hand_rates, dt):
+    def step(self, joints: Vector, hand_rates: Vector, dt: float) -> PolicyStep:
         """
         Return eq. 6's joint rates with the fourth joint climbing the margin.
 
@@ -457,7 +463,7 @@ class DampedLeastSquaresPolicy(Policy):
 
     name = 'dls'
 
-    def step(self, joints, hand_rates, dt):
+    def step(self, joints: Vector, hand_rates: Vector, dt: float) -> PolicyStep:
         """
         Return the damped least-squares joint rates.
 
@@ -478,7 +484,7 @@ class DampedLeastSquaresPolicy(Policy):
         return self.limited((rates[0], rates[1], rates[2], 0.0), dt,
                             self.position_bounds(joints, dt))
 
-    def damping(self, margin):
+    def damping(self, margin: float) -> float:
         """
         Return lambda for a margin ``|cos(theta)|``.
 
@@ -497,7 +503,7 @@ POLICIES = {policy.name: policy
 """The ``policy`` parameter's values and their classes."""
 
 
-def make_policy(name, settings):
+def make_policy(name: str, settings: PolicySettings) -> Policy:
     """
     Return a new policy by name.
 
@@ -511,3 +517,21 @@ def make_policy(name, settings):
     except KeyError:
         raise ValueError(f"unknown policy '{name}'; choose one of: "
                          + ', '.join(POLICIES)) from None
+
+
+def switch_policy(current: Policy, name: str, settings: PolicySettings) -> Policy:
+    """
+    Return a new policy that carries on from the current one's last step.
+
+    The new policy starts from the rates the current one commanded last,
+    so an acceleration limit holds across the switch.
+
+    :param current: the :class:`Policy` in force
+    :param name: one of :data:`POLICIES`
+    :param settings: a :class:`PolicySettings`
+    :returns: the new :class:`Policy`
+    :raises ValueError: for an unknown name, listing the known ones
+    """
+    policy = make_policy(name, settings)
+    policy.previous_rates = current.previous_rates
+    return policy

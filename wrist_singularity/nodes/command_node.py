@@ -30,20 +30,18 @@ effect at the next start, a change of ``hand_rate`` at once.
 import math
 import sys
 
-from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PoseStamped, Twist
 from rclpy.node import Node
 from std_srvs.srv import Trigger
 
 from wrist_singularity.core import euler_parameters as ep
 from wrist_singularity.core import paper
-from wrist_singularity.core.geometry import arc_angle, distance_to_arc, normalize
+from wrist_singularity.core.monitor import PathMonitor
 from wrist_singularity.core.pacing import Pacer
-from wrist_singularity.core.path import DEFAULT_TOLERANCE
-from wrist_singularity.core.path import PathFollower
-from wrist_singularity.core.path import waypoints_from_flat
-from wrist_singularity.nodes.conversions import (hand_rates_to_msg, MessageError, pose_from_msg,
-                                                 seconds)
+from wrist_singularity.core.path import DEFAULT_TOLERANCE, PathFollower, waypoints_from_flat
+from wrist_singularity.nodes.conversions import (diagnostic_array, hand_rates_to_msg,
+                                                 MessageError, pose_from_msg, seconds, stamp_ns)
 from wrist_singularity.nodes.entry import run
 from wrist_singularity.nodes.parameters import declare, finite_array, positive, Spec
 
@@ -101,12 +99,7 @@ class CommandNode(Node):
         self._last_pose = None
         self.add_post_set_parameters_callback(self._apply_parameters)
 
-        self._arcs = []
-        self._started_ns = None
-        self._elapsed = 0.0
-        self._nominal = 0.0
-        self._path_error = None
-        self.run_path_error = 0.0
+        self.monitor = PathMonitor()
         self._publisher = self.create_publisher(Twist, 'hand_rates', 10)
         self._diagnostics_publisher = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
         self.create_subscription(PoseStamped, 'tip_pose', self._on_tip_pose, 10)
@@ -146,11 +139,8 @@ class CommandNode(Node):
             self.follower.resume(self._last_pose[0])
         self.running = True
         self._start_pending = False
-        points = [normalize(self._last_pose[0])] + self.follower.directions[self.follower.target:]
-        self._arcs = list(zip(points[:-1], points[1:]))
-        self._nominal = sum(arc_angle(a, b) for a, b in self._arcs) / self.follower.hand_rate
-        self._started_ns = None
-        self.run_path_error = 0.0
+        self.monitor.start(self._last_pose[0], self.follower.directions[self.follower.target:],
+                           self.follower.hand_rate)
         tip = ', '.join(f'{c:.3g}' for c in self._last_pose[0])
         message = (f'following {len(self.follower.directions)} waypoints from tip ({tip}), '
                    f'heading for waypoint {self.follower.target}')
@@ -172,51 +162,39 @@ class CommandNode(Node):
         if not self.running or not self._pacer.due(seconds(msg.header.stamp)):
             return
         tip, orientation = self._last_pose
-        self._measure(tip, msg.header.stamp)
+        self.monitor.measure(tip, stamp_ns(msg.header.stamp))
         command = self.follower.command(tip, ep.to_matrix(orientation), self._pacer.period)
         self._publisher.publish(hand_rates_to_msg(command.hand_rates))
         if command.done:
             self.running = False
             self.get_logger().info(f'path complete at t = {seconds(msg.header.stamp):.3f} s')
 
-    def _measure(self, tip, stamp):
-        now_ns = stamp.sec * 1_000_000_000 + stamp.nanosec
-        if self._started_ns is None:
-            self._started_ns = now_ns
-        self._elapsed = (now_ns - self._started_ns) * 1e-9
-        if self._arcs:
-            error = min(distance_to_arc(normalize(tip), a, b) for a, b in self._arcs)
-            self._path_error = max(error, self._path_error or 0.0)
-            self.run_path_error = max(error, self.run_path_error)
-
-    def diagnostic_status(self):
+    @property
+    def run_path_error(self):
         """
-        Return the path's status since the last report.
+        Return the largest angle of the tip from the path since the start.
 
-        :returns: a ``diagnostic_msgs/DiagnosticStatus``
+        :returns: rad
         """
-        status = DiagnosticStatus(name=f'{self.get_name()}: path', hardware_id='wrist',
-                                  level=DiagnosticStatus.OK)
-        limit = self._values['max_path_error']
+        return self.monitor.run_path_error
+
+    def diagnostic_report(self):
+        """
+        Return the path's report since the last one.
+
+        :returns: a :class:`~wrist_singularity.core.monitor.Report`
+        """
         if self.running:
-            status.message = f'heading for waypoint {self.follower.target}'
+            state = f'heading for waypoint {self.follower.target}'
         else:
-            status.message = 'path complete' if self.follower.done else 'idle'
-        if self._path_error is not None and self._path_error > limit:
-            status.level = DiagnosticStatus.WARN
-            status.message += f', tip {self._path_error:.3g} rad off the path'
-        values = {'path_error': '' if self._path_error is None else f'{self._path_error:.6g}',
-                  'path_error_since_start': f'{self.run_path_error:.6g}',
-                  'elapsed': f'{self._elapsed:.6g}', 'nominal_duration': f'{self._nominal:.6g}',
-                  'waypoint': self.follower.target, 'running': str(self.running).lower()}
-        status.values = [KeyValue(key=k, value=str(v)) for k, v in values.items()]
-        return status
+            state = 'path complete' if self.follower.done else 'idle'
+        return self.monitor.report(state, self.follower.target, self.running,
+                                   self._values['max_path_error'])
 
     def _publish_diagnostics(self):
-        array = DiagnosticArray(status=[self.diagnostic_status()])
-        array.header.stamp = self.get_clock().now().to_msg()
-        self._diagnostics_publisher.publish(array)
-        self._path_error = None
+        self._diagnostics_publisher.publish(diagnostic_array(
+            self.get_clock().now().to_msg(), f'{self.get_name()}: path',
+            self.diagnostic_report()))
 
 
 def main(args=None):

@@ -33,10 +33,9 @@ A lost commander (no hand rates for ``command_timeout``) is said once too.
 """
 
 import dataclasses
-import math
 import sys
 
-from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import Twist
 import numpy as np
 from rclpy.exceptions import InvalidTopicNameException
@@ -46,27 +45,21 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
 
 from wrist_singularity.core import paper
-from wrist_singularity.core.kinematics import (hand_rates_from_joint_rates, JOINT_NAMES,
-                                               singularity_margin)
+from wrist_singularity.core.kinematics import JOINT_NAMES
 from wrist_singularity.core.limits import limits_problem, NO_LIMITS
+from wrist_singularity.core.monitor import ControlMonitor
 from wrist_singularity.core.pacing import Pacer
 from wrist_singularity.core.policies import (DEFAULT_DAMPING_MARGIN, DEFAULT_MAX_DAMPING,
                                              DEFAULT_REDUNDANCY_RATE, make_policy, POLICIES,
-                                             PolicySettings)
-from wrist_singularity.core.status import APPROACHING, AT_SINGULARITY, OK, SingularityStatus
-from wrist_singularity.nodes.conversions import (hand_rates_from_msg, joint_positions_from_msg,
-                                                 joint_state_msg, MessageError, seconds)
+                                             PolicySettings, switch_policy)
+from wrist_singularity.nodes.conversions import (diagnostic_array, hand_rates_from_msg,
+                                                 joint_positions_from_msg, joint_state_msg,
+                                                 MessageError, seconds)
 from wrist_singularity.nodes.entry import run
 from wrist_singularity.nodes.parameters import declare, one_of, positive, Spec
 
 SETTINGS = tuple(field.name for field in dataclasses.fields(PolicySettings))
 """Parameters that are :class:`PolicySettings` fields, of the same names."""
-
-LEVEL_ORDER = (OK, APPROACHING, AT_SINGULARITY)
-LEVEL_DIAGNOSTIC = {OK: DiagnosticStatus.OK, APPROACHING: DiagnosticStatus.WARN,
-                    AT_SINGULARITY: DiagnosticStatus.ERROR}
-LEVEL_MESSAGE = {OK: 'clear of the singularity', APPROACHING: 'approaching the singularity',
-                 AT_SINGULARITY: 'at the singularity'}
 
 
 def valid_topic(value):
@@ -163,9 +156,7 @@ class ControllerNode(Node):
         self._hand_rates = np.zeros(3)
         self._hand_rates_time = None
         self._command_was_stale = True
-        self.status = SingularityStatus()
-        self._joint_at_stop = ''
-        self._reset_report()
+        self.monitor = ControlMonitor()
 
         self._command_publisher = self.create_publisher(JointState, 'joint_rate_cmd', 10)
         self._output_order = [JOINT_NAMES.index(name) for name in values['output_joints']]
@@ -195,10 +186,8 @@ class ControllerNode(Node):
             self._settings = dataclasses.replace(self._settings, **tunables)
             self._policy.settings = self._settings
         if 'policy' in changed and changed['policy'] != self._policy.name:
-            previous_rates = self._policy.previous_rates
-            self._policy = make_policy(changed['policy'], self._settings)
-            self._policy.previous_rates = previous_rates
-            self.status = SingularityStatus()
+            self._policy = switch_policy(self._policy, changed['policy'], self._settings)
+            self.monitor.restart()
             self.get_logger().info(f"policy is now '{self._policy.name}'")
         if 'control_rate' in changed:
             self._pacer.set_rate(changed['control_rate'])
@@ -272,104 +261,29 @@ class ControllerNode(Node):
                 f'no joint_states for {self._state_timeout} s: commanding zero')
         self._publish_rates(self.get_clock().now().to_msg(), np.zeros(4))
 
-    def _reset_report(self):
-        self._peak_rate = 0.0
-        self._peak_joint = JOINT_NAMES[0]
-        self._min_scale = 1.0
-        self._min_margin = None
-        self._worst_level = self.status.level
-        self._stopped_joint = ''
-        self._hand_rate_error = 0.0
-
     def _record(self, joints, rates, step, hand_rates):
-        scale, stopped_joint = step.scale, step.stopped_joint
-        produced = hand_rates_from_joint_rates(joints, rates)
-        error = float(np.linalg.norm(scale * np.asarray(hand_rates) - produced))
-        self._hand_rate_error = max(self._hand_rate_error, error)
-        if stopped_joint != self._joint_at_stop:
-            if stopped_joint:
-                self.get_logger().warning(f'{stopped_joint} at its position limit: slowing down')
+        for line in self.monitor.record(joints, rates, step, hand_rates, self._pacer.period):
+            # rclpy ties a logging call site to one severity, so each has its own
+            if line.severity == 'warning':
+                self.get_logger().warning(line.text)
             else:
-                self.get_logger().info(f'{self._joint_at_stop} clear of its position limit')
-            self._joint_at_stop = stopped_joint
-        self._stopped_joint = stopped_joint or self._stopped_joint
-        margin = singularity_margin(joints)
-        peak_index = int(np.argmax(np.abs(rates)))
-        if abs(rates[peak_index]) >= self._peak_rate:
-            self._peak_rate = float(abs(rates[peak_index]))
-            self._peak_joint = JOINT_NAMES[peak_index]
-        self._min_scale = min(self._min_scale, scale)
-        self._min_margin = margin if self._min_margin is None else min(self._min_margin, margin)
-        change = self.status.update(abs(margin), scale, self._pacer.period,
-                                    JOINT_NAMES[peak_index])
-        if LEVEL_ORDER.index(self.status.level) > LEVEL_ORDER.index(self._worst_level):
-            self._worst_level = self.status.level
-        if change == OK:
-            self.get_logger().info(f'singularity status: {change} (cos(theta) = {margin:.3g})')
-        elif change:
-            self.get_logger().warning(
-                f'singularity status: {change} (cos(theta) = {margin:.3g})')
+                self.get_logger().info(line.text)
 
-    def diagnostic_status(self):
+    def diagnostic_report(self):
         """
-        Return the controller's status since the last report.
+        Return the controller's report since the last one.
 
-        The level is the worst singularity level of the period (with
-        hysteresis: OK clear, WARN approaching, ERROR at the singularity),
-        or ERROR for a commanded rate beyond the limit or lost joint states.
-
-        :returns: a ``diagnostic_msgs/DiagnosticStatus``
+        :returns: a :class:`~wrist_singularity.core.monitor.Report`
         """
-        limit = self._settings.max_joint_rate
-        status = DiagnosticStatus(name=f'{self.get_name()}: wrist singularity',
-                                  hardware_id='wrist')
-        if self._state_lost:
-            status.level = DiagnosticStatus.ERROR
-            status.message = f'no joint states for {self._state_timeout} s: commanding zero'
-        elif self._min_margin is None:
-            status.level, status.message = DiagnosticStatus.STALE, 'no joint states'
-        elif self._peak_rate > limit:
-            status.level = DiagnosticStatus.ERROR
-            status.message = (f'{self._peak_joint} commanded at '
-                              f'{math.degrees(self._peak_rate):.0f} deg/s, beyond the limit')
-        else:
-            status.level = LEVEL_DIAGNOSTIC[self._worst_level]
-            status.message = LEVEL_MESSAGE[self._worst_level]
-            if self._stopped_joint:
-                status.message += (f', hand slowed to {self._min_scale:.3g} by '
-                                   f"{self._stopped_joint}'s position limit")
-            elif self._min_scale < 1.0:
-                status.message += (f', hand slowed to {self._min_scale:.3g} by '
-                                   f'{self.status.limiting_joint}')
-        values = {
-            'policy': self._policy.name,
-            'singularity_status': self.status.level,
-            'scale_factor': self._min_scale,
-            'singularity_margin': self._min_margin,
-            'accumulated_delay': self.status.delay,
-            'limiting_joint': self.status.limiting_joint,
-            'position_limited_joint': self._stopped_joint,
-            'hand_rate_error': self._hand_rate_error,
-            'peak_joint_rate': self._peak_rate,
-            'peak_joint': self._peak_joint,
-            'max_joint_rate': limit,
-        }
-        status.values = [KeyValue(key=key, value=_text(value)) for key, value in values.items()]
-        return status
+        lost = (f'no joint states for {self._state_timeout} s: commanding zero'
+                if self._state_lost else None)
+        return self.monitor.report(self._policy.name, self._settings.max_joint_rate, lost)
 
     def _publish_diagnostics(self):
-        array = DiagnosticArray(status=[self.diagnostic_status()])
-        array.header.stamp = self.get_clock().now().to_msg()
-        self._diagnostics_publisher.publish(array)
-        self._reset_report()
-
-
-def _text(value):
-    if value is None:
-        return ''
-    if isinstance(value, float):
-        return f'{value:.6g}'
-    return str(value)
+        self._diagnostics_publisher.publish(diagnostic_array(
+            self.get_clock().now().to_msg(), f'{self.get_name()}: wrist singularity',
+            self.diagnostic_report()))
+        self.monitor.start_period()
 
 
 def main(args=None):

@@ -11,6 +11,9 @@ Conventions:
   :data:`wrist_singularity.core.kinematics.JOINT_NAMES`; messages may name the
   joints in any order and are matched by name.
 * Units: SI throughout (rad, rad/s, s), REP 103.
+* Diagnostics: a core :class:`~wrist_singularity.core.monitor.Report` becomes
+  a ``DiagnosticStatus`` named after the node's full name, its values as
+  text (floats to 6 significant digits, None empty, booleans lower case).
 
 Functions that read a message raise :class:`MessageError` with a sentence
 that says what is wrong; the nodes log it (throttled) and drop the message.
@@ -19,11 +22,13 @@ that says what is wrong; the nodes log it (throttled) and drop the message.
 import math
 
 from builtin_interfaces.msg import Time
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from geometry_msgs.msg import PoseStamped, Quaternion, Twist, Vector3
 import numpy as np
 from sensor_msgs.msg import JointState
 
 from wrist_singularity.core.kinematics import JOINT_NAMES
+from wrist_singularity.core.monitor import Report
 
 MAX_HAND_RATE = 100.0
 """Largest hand-rate component (rad/s) accepted as a command, about 16 rev/s."""
@@ -220,6 +225,16 @@ def seconds(stamp):
     return stamp.sec + 1e-9 * stamp.nanosec
 
 
+def stamp_ns(stamp):
+    """
+    Return a ``builtin_interfaces/Time`` in integer nanoseconds.
+
+    :param stamp: the time message
+    :returns: nanoseconds since the clock's epoch
+    """
+    return stamp.sec * 1_000_000_000 + stamp.nanosec
+
+
 def time_msg(nanoseconds):
     """
     Return a ``builtin_interfaces/Time`` for integer nanoseconds.
@@ -228,3 +243,38 @@ def time_msg(nanoseconds):
     :returns: the message
     """
     return Time(sec=nanoseconds // 1_000_000_000, nanosec=nanoseconds % 1_000_000_000)
+
+
+def report_text(value):
+    """
+    Return a reported value as the text of a ``KeyValue``.
+
+    :param value: a value of a :class:`~wrist_singularity.core.monitor.Report`
+    :returns: text: floats to 6 significant digits, None empty, booleans lower case
+    """
+    if value is None:
+        return ''
+    if isinstance(value, bool):
+        return str(value).lower()
+    if isinstance(value, float):
+        return f'{value:.6g}'
+    return str(value)
+
+
+def diagnostic_array(stamp, name, report: Report, hardware_id='wrist'):
+    """
+    Return a ``diagnostic_msgs/DiagnosticArray`` holding one report.
+
+    :param stamp: ``builtin_interfaces/Time`` for the header
+    :param name: the status's name, e.g. ``'controller: wrist singularity'``
+    :param report: the :class:`~wrist_singularity.core.monitor.Report`
+    :param hardware_id: the status's hardware id
+    :returns: the message
+    """
+    status = DiagnosticStatus(name=name, hardware_id=hardware_id, level=bytes([report.level]),
+                              message=report.message,
+                              values=[KeyValue(key=key, value=report_text(value))
+                                      for key, value in report.values.items()])
+    array = DiagnosticArray(status=[status])
+    array.header.stamp = stamp
+    return array

@@ -35,7 +35,7 @@ carries it, the same sequence of states every run.
 import math
 import sys
 
-from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PoseStamped
 import numpy as np
 from rclpy.clock import Clock, ClockType
@@ -48,9 +48,11 @@ from std_srvs.srv import Trigger
 from wrist_singularity.core import paper
 from wrist_singularity.core.kinematics import JOINT_NAMES
 from wrist_singularity.core.limits import limits_problem, NO_LIMITS, PositionLimits
+from wrist_singularity.core.monitor import LEVEL_OK, LEVEL_WARN, Report
 from wrist_singularity.core.wrist_model import INTEGRATORS, WristModel
-from wrist_singularity.nodes.conversions import (joint_rates_from_msg, joint_state_msg,
-                                                 MessageError, pose_msg, time_msg)
+from wrist_singularity.nodes.conversions import (diagnostic_array, joint_rates_from_msg,
+                                                 joint_state_msg, MessageError, pose_msg,
+                                                 stamp_ns, time_msg)
 from wrist_singularity.nodes.entry import run
 from wrist_singularity.nodes.parameters import declare, finite_array, one_of, positive, Spec
 
@@ -206,7 +208,7 @@ class PlantNode(Node):
                                       throttle_duration_sec=5.0)
             return
         self._command_time_ns = self.now_ns()
-        self._command_stamp_ns = msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
+        self._command_stamp_ns = stamp_ns(msg.header.stamp)
         if self.simulated and self._command_stamp_ns == self._state_stamp_ns:
             self._step()
 
@@ -243,20 +245,23 @@ class PlantNode(Node):
         self._pose_publisher.publish(
             pose_msg(stamp, self._frame_id, self.model.tip(), self.model.orientation()))
 
-    def _publish_diagnostics(self):
-        status = DiagnosticStatus(name=f'{self.get_name()}: wrist model', hardware_id='wrist',
-                                  level=DiagnosticStatus.OK, message='stepping')
+    def diagnostic_report(self):
+        """
+        Return the plant's report: steps, missed commands, steps at a stop, its time.
+
+        :returns: a :class:`~wrist_singularity.core.monitor.Report`
+        """
+        level, message = LEVEL_OK, 'stepping'
         if self.missed_commands:
-            status.level = DiagnosticStatus.WARN
-            status.message = f'{self.missed_commands} steps without a fresh command'
-        values = {'steps': self.steps, 'missed_commands': self.missed_commands,
-                  'steps_at_joint_stop': self.model.stops,
-                  'time': f'{self.now_ns() * 1e-9:.6f}',
-                  'simulated_time': str(self.simulated).lower()}
-        status.values = [KeyValue(key=k, value=str(v)) for k, v in values.items()]
-        array = DiagnosticArray(status=[status])
-        array.header.stamp = time_msg(self.now_ns())
-        self._diagnostics_publisher.publish(array)
+            level, message = LEVEL_WARN, f'{self.missed_commands} steps without a fresh command'
+        return Report(level, message, {
+            'steps': self.steps, 'missed_commands': self.missed_commands,
+            'steps_at_joint_stop': self.model.stops, 'time': f'{self.now_ns() * 1e-9:.6f}',
+            'simulated_time': self.simulated})
+
+    def _publish_diagnostics(self):
+        self._diagnostics_publisher.publish(diagnostic_array(
+            time_msg(self.now_ns()), f'{self.get_name()}: wrist model', self.diagnostic_report()))
 
     def _on_reset(self, request, response):
         self.model.reset()

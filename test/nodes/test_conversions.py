@@ -1,0 +1,54 @@
+"""Message conversions: field order, units and the diagnostics every node publishes."""
+
+import math
+
+from builtin_interfaces.msg import Time
+from diagnostic_msgs.msg import DiagnosticStatus
+import numpy as np
+import pytest
+
+from wrist_singularity.core.kinematics import hand_quaternion
+from wrist_singularity.core.monitor import LEVEL_WARN, Report
+from wrist_singularity.nodes.conversions import (diagnostic_array, pose_from_msg, pose_msg,
+                                                 quaternion_from_msg, quaternion_to_msg,
+                                                 report_text, stamp_ns, time_msg)
+
+
+def test_quaternion_order_changes_only_here():
+    e = np.array(hand_quaternion((0.3, -0.2, 0.5, 0.1)))
+    msg = quaternion_to_msg(e)
+    assert (msg.x, msg.y, msg.z, msg.w) == tuple(float(c) for c in (e[1], e[2], e[3], e[0]))
+    np.testing.assert_array_equal(quaternion_from_msg(msg), e)
+
+
+def test_a_pose_round_trips():
+    e = np.array(hand_quaternion((0.3, -0.2, 0.5, 0.1)))
+    position, back = pose_from_msg(pose_msg(time_msg(5), 'forearm', (1.0, 2.0, 3.0), e))
+    np.testing.assert_array_equal(position, (1.0, 2.0, 3.0))
+    np.testing.assert_allclose(back, e, atol=1e-15)
+
+
+def test_stamps_in_integer_nanoseconds():
+    assert stamp_ns(Time(sec=3, nanosec=7)) == 3_000_000_007
+    assert stamp_ns(time_msg(1_765_000_000_123_456_789)) == 1_765_000_000_123_456_789
+
+
+@pytest.mark.parametrize('value, text', [
+    (None, ''), (True, 'true'), (False, 'false'), (math.pi, '3.14159'), (1e-12, '1e-12'),
+    (3, '3'), ('psi', 'psi')])
+def test_reported_values_as_text(value, text):
+    assert report_text(value) == text
+
+
+def test_a_report_becomes_one_diagnostic_status():
+    report = Report(LEVEL_WARN, 'approaching the singularity',
+                    {'policy': 'scaled', 'singularity_margin': 0.2, 'position_limited_joint': ''})
+    array = diagnostic_array(time_msg(2_000_000_000), '/left/controller: wrist singularity',
+                             report)
+    assert array.header.stamp.sec == 2
+    status, = array.status
+    assert status.level == DiagnosticStatus.WARN
+    assert status.name == '/left/controller: wrist singularity'
+    assert status.message == 'approaching the singularity'
+    assert [(kv.key, kv.value) for kv in status.values] == [
+        ('policy', 'scaled'), ('singularity_margin', '0.2'), ('position_limited_joint', '')]

@@ -1,0 +1,246 @@
+"""
+What the nodes report once a second, kept without ROS.
+
+A :class:`Report` is a level, a sentence and named values; the nodes turn
+it into a ``diagnostic_msgs/DiagnosticStatus`` (``nodes/conversions.py``).
+The levels are the numbers that message uses.
+
+* :class:`ControlMonitor`: the controller's side: the singularity level with
+  hysteresis (:mod:`~wrist_singularity.core.status`), the slow-down, the
+  peak joint rate against the limit, a joint at its position stop, and
+  ``hand_rate_error``, the largest ``|s w - J q_dot|`` (rad/s): how far the
+  hand's turn leaves the commanded direction.
+* :class:`PathMonitor`: the command node's side: the tip's angle from the
+  path, the time since the start against the nominal time.
+
+Units: rad, rad/s, s.
+"""
+
+from dataclasses import dataclass, field
+import math
+from typing import List, NamedTuple, Optional, Sequence
+
+import numpy as np
+
+from wrist_singularity.core.analysis import nominal_duration, path_error
+from wrist_singularity.core.geometry import normalize, Vector
+from wrist_singularity.core.kinematics import (hand_rates_from_joint_rates, JOINT_NAMES,
+                                               singularity_margin)
+from wrist_singularity.core.policies import PolicyStep
+from wrist_singularity.core.status import APPROACHING, AT_SINGULARITY, OK, SingularityStatus
+
+LEVEL_OK, LEVEL_WARN, LEVEL_ERROR, LEVEL_STALE = 0, 1, 2, 3
+"""Report levels, the numbers of ``diagnostic_msgs/DiagnosticStatus``."""
+
+SINGULARITY_LEVEL = {OK: LEVEL_OK, APPROACHING: LEVEL_WARN, AT_SINGULARITY: LEVEL_ERROR}
+SINGULARITY_MESSAGE = {OK: 'clear of the singularity',
+                       APPROACHING: 'approaching the singularity',
+                       AT_SINGULARITY: 'at the singularity'}
+LEVEL_ORDER = (OK, APPROACHING, AT_SINGULARITY)
+
+
+class Report(NamedTuple):
+    """
+    One status report.
+
+    :param level: one of ``LEVEL_OK``, ``LEVEL_WARN``, ``LEVEL_ERROR``, ``LEVEL_STALE``
+    :param message: one sentence for an operator
+    :param values: named values, in the order they are reported
+    """
+
+    level: int
+    message: str
+    values: dict
+
+
+class LogLine(NamedTuple):
+    """
+    A line for the node's log: its severity (``'info'`` or ``'warning'``) and text.
+
+    :param severity: ``'info'`` or ``'warning'``
+    :param text: the line
+    """
+
+    severity: str
+    text: str
+
+
+@dataclass
+class ControlMonitor:
+    """
+    The controller's report: what happened in each period, and the running status.
+
+    :param status: the singularity level with hysteresis, the delay and the
+        limiting joint, kept across periods
+    """
+
+    status: SingularityStatus = field(default_factory=SingularityStatus)
+
+    def __post_init__(self):
+        self.joint_at_stop = ''
+        self.start_period()
+
+    def start_period(self) -> None:
+        """Forget the period's peaks and start a new one."""
+        self.peak_rate = 0.0
+        self.peak_joint = JOINT_NAMES[0]
+        self.min_scale = 1.0
+        self.min_margin: Optional[float] = None
+        self.worst_level = self.status.level
+        self.stopped_joint = ''
+        self.hand_rate_error = 0.0
+
+    def restart(self) -> None:
+        """Start the singularity status again, as for a new policy."""
+        self.status = SingularityStatus()
+
+    def record(self, joints: Vector, rates: Vector, step: PolicyStep, hand_rates: Vector,
+               dt: float) -> List[LogLine]:
+        """
+        Take one control step into account.
+
+        :param joints: the measured joints (rad)
+        :param rates: the joint rates commanded (rad/s)
+        :param step: the policy's step, for its scale and stopped joint
+        :param hand_rates: the commanded hand rates (rad/s)
+        :param dt: the step's length (s)
+        :returns: what to log: each change of level and of the joint at its stop, once
+        """
+        lines = []
+        produced = hand_rates_from_joint_rates(joints, rates)
+        error = float(np.linalg.norm(step.scale * np.asarray(hand_rates) - produced))
+        self.hand_rate_error = max(self.hand_rate_error, error)
+        if step.stopped_joint != self.joint_at_stop:
+            if step.stopped_joint:
+                lines.append(LogLine('warning',
+                                     f'{step.stopped_joint} at its position limit: slowing down'))
+            else:
+                lines.append(LogLine('info', f'{self.joint_at_stop} clear of its position limit'))
+            self.joint_at_stop = step.stopped_joint
+        self.stopped_joint = step.stopped_joint or self.stopped_joint
+        margin = singularity_margin(joints)
+        peak_index = int(np.argmax(np.abs(rates)))
+        if abs(rates[peak_index]) >= self.peak_rate:
+            self.peak_rate = float(abs(rates[peak_index]))
+            self.peak_joint = JOINT_NAMES[peak_index]
+        self.min_scale = min(self.min_scale, step.scale)
+        self.min_margin = margin if self.min_margin is None else min(self.min_margin, margin)
+        change = self.status.update(abs(margin), step.scale, dt, JOINT_NAMES[peak_index])
+        if LEVEL_ORDER.index(self.status.level) > LEVEL_ORDER.index(self.worst_level):
+            self.worst_level = self.status.level
+        if change:
+            lines.append(LogLine('info' if change == OK else 'warning',
+                                 f'singularity status: {change} (cos(theta) = {margin:.3g})'))
+        return lines
+
+    def report(self, policy: str, max_joint_rate: float,
+               lost_states: Optional[str] = None) -> Report:
+        """
+        Return the period's report.
+
+        The level is the worst singularity level of the period (OK clear,
+        WARN approaching, ERROR at the singularity), or ERROR for a commanded
+        rate beyond the limit or lost joint states, or STALE before the
+        first joint state.
+
+        :param policy: the policy's name
+        :param max_joint_rate: the rate limit the peak is judged against (rad/s)
+        :param lost_states: why joint states count as lost, or None while they arrive
+        :returns: a :class:`Report`
+        """
+        if lost_states:
+            level, message = LEVEL_ERROR, lost_states
+        elif self.min_margin is None:
+            level, message = LEVEL_STALE, 'no joint states'
+        elif self.peak_rate > max_joint_rate:
+            level = LEVEL_ERROR
+            message = (f'{self.peak_joint} commanded at '
+                       f'{math.degrees(self.peak_rate):.0f} deg/s, beyond the limit')
+        else:
+            level = SINGULARITY_LEVEL[self.worst_level]
+            message = SINGULARITY_MESSAGE[self.worst_level]
+            if self.stopped_joint:
+                message += (f', hand slowed to {self.min_scale:.3g} by '
+                            f"{self.stopped_joint}'s position limit")
+            elif self.min_scale < 1.0:
+                message += (f', hand slowed to {self.min_scale:.3g} by '
+                            f'{self.status.limiting_joint}')
+        values = {
+            'policy': policy,
+            'singularity_status': self.status.level,
+            'scale_factor': self.min_scale,
+            'singularity_margin': self.min_margin,
+            'accumulated_delay': self.status.delay,
+            'limiting_joint': self.status.limiting_joint,
+            'position_limited_joint': self.stopped_joint,
+            'hand_rate_error': self.hand_rate_error,
+            'peak_joint_rate': self.peak_rate,
+            'peak_joint': self.peak_joint,
+            'max_joint_rate': max_joint_rate,
+        }
+        return Report(level, message, values)
+
+
+class PathMonitor:
+    """
+    The command node's report: how far the tip is from the path, and how late.
+
+    Times are the tip poses' stamps, in integer nanoseconds.
+    """
+
+    def __init__(self):
+        self.chain: Sequence[Vector] = ()
+        self.nominal = 0.0
+        self.run_path_error = 0.0
+        self._started_ns: Optional[int] = None
+        self.elapsed = 0.0
+        self.period_path_error: Optional[float] = None
+
+    def start(self, tip: Vector, directions: Sequence[Vector], hand_rate: float) -> None:
+        """
+        Start measuring a run from the tip along the waypoints still ahead.
+
+        :param tip: the measured tip in {F}
+        :param directions: the waypoints ahead, first to last
+        :param hand_rate: the commanded hand rate (rad/s)
+        """
+        self.chain = [normalize(tip)] + [normalize(d) for d in directions]
+        self.nominal = nominal_duration(self.chain, hand_rate)
+        self.run_path_error = 0.0
+        self._started_ns = None
+
+    def measure(self, tip: Vector, stamp_ns: int) -> None:
+        """
+        Take one tip pose into account.
+
+        :param tip: the measured tip in {F}
+        :param stamp_ns: the pose's stamp (ns)
+        """
+        if self._started_ns is None:
+            self._started_ns = stamp_ns
+        self.elapsed = (stamp_ns - self._started_ns) * 1e-9
+        if len(self.chain) > 1:
+            error = path_error(tip, self.chain)
+            self.period_path_error = max(error, self.period_path_error or 0.0)
+            self.run_path_error = max(error, self.run_path_error)
+
+    def report(self, state: str, target: int, running: bool, max_path_error: float) -> Report:
+        """
+        Return the period's report and start a new period.
+
+        :param state: what the node is doing, one phrase
+        :param target: the waypoint it heads for
+        :param running: whether the path is being followed
+        :param max_path_error: the path error (rad) above which the level is WARN
+        :returns: a :class:`Report`
+        """
+        level, message = LEVEL_OK, state
+        error = self.period_path_error
+        if error is not None and error > max_path_error:
+            level = LEVEL_WARN
+            message += f', tip {error:.3g} rad off the path'
+        values = {'path_error': error, 'path_error_since_start': self.run_path_error,
+                  'elapsed': self.elapsed, 'nominal_duration': self.nominal,
+                  'waypoint': target, 'running': running}
+        self.period_path_error = None
+        return Report(level, message, values)
