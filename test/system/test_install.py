@@ -23,7 +23,7 @@ ROOT = Path(__file__).resolve().parents[2]
 PACKAGE_FILES = ('wrist_singularity', 'resource', 'config', 'package.xml', 'setup.py',
                  'setup.cfg')
 EXECUTABLES = ('command_node', 'controller_node', 'plant_node')
-TOOLS = ('wrist_loop', 'compare', 'report', 'sweep', 'replay')
+TOOLS = ('wrist_loop', 'compare', 'report', 'sweep', 'replay', 'benchmark')
 
 
 @pytest.fixture(scope='module')

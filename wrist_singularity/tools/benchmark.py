@@ -26,6 +26,7 @@ import subprocess
 import sys
 import time
 
+from diagnostic_msgs.msg import DiagnosticArray
 import numpy as np
 import rclpy
 from rclpy.context import Context
@@ -34,143 +35,22 @@ from rclpy.parameter import Parameter
 from sensor_msgs.msg import JointState
 
 from wrist_singularity.core import paper
-from wrist_singularity.core.kinematics import JOINT_NAMES, rot_z
-from wrist_singularity.core.policies import GradientPolicy, make_policy, POLICIES, PolicySettings
+from wrist_singularity.core.kinematics import JOINT_NAMES
+from wrist_singularity.core.policies import make_policy, POLICIES, PolicySettings
 from wrist_singularity.nodes.controller_node import ControllerNode
 from wrist_singularity.nodes.conversions import hand_rates_to_msg, time_msg
 from wrist_singularity.nodes.executors import EXECUTORS, make_executor, spin_until
+from wrist_singularity.tools.compare import run_policy
 from wrist_singularity.tools.in_process import InProcessLoop
+from wrist_singularity.tools.naive import naive_step
 from wrist_singularity.tools.processes import stop_process_group
 
 LOOP_RATES = (250, 500, 750, 1000, 1500, 2000)
 """Loop rates tried (Hz)."""
 
 
-def naive_jacobian(theta, phi):
-    """
-    Return the 3-axis Jacobian built with numpy's functions.
-
-    :param theta: pitch
-    :param phi: roll
-    :returns: 3x3 array
-    """
-    return np.array([
-        [-np.sin(theta), 0.0, 1.0],
-        [np.cos(theta) * np.sin(phi), np.cos(phi), 0.0],
-        [np.cos(theta) * np.cos(phi), -np.sin(phi), 0.0]])
-
-
-def naive_joint_rates(joints, hand_rates, alpha_rate):
-    """
-    Return eq. 6's joint rates the naive way: build the Jacobian, invert it.
-
-    :param joints: ``(psi, theta, phi, alpha)``
-    :param hand_rates: ``(p, q, r)``
-    :param alpha_rate: the fourth joint's rate
-    :returns: joint rates (4,)
-    """
-    theta, phi, alpha = joints[1], joints[2], joints[3]
-    jacobian = naive_jacobian(theta, phi)
-    before_alpha = rot_z(alpha) @ np.asarray(hand_rates) - np.array([0.0, 0.0, alpha_rate])
-    return np.append(np.linalg.inv(jacobian) @ before_alpha, alpha_rate)
-
-
-def naive_scaled(rates, limit):
-    """
-    Return rates divided down to the limit, numpy style.
-
-    :param rates: joint rates
-    :param limit: the largest magnitude
-    :returns: rates
-    """
-    peak = np.max(np.abs(rates))
-    return rates * (limit / peak) if peak > limit else rates
-
-
-def naive_margin(joints, hand_rates, alpha_rate, settings):
-    """
-    Return the gradient policy's index, rolled out with the naive rates.
-
-    :param joints: ``(psi, theta, phi, alpha)``
-    :param hand_rates: ``(p, q, r)``
-    :param alpha_rate: the fourth joint's rate
-    :param settings: PolicySettings
-    :returns: smallest cos(theta)^2 over the rollout
-    """
-    policy = GradientPolicy
-    state = np.array(joints, dtype=float)
-    margin = np.cos(state[1]) ** 2
-    for _ in range(policy.STEPS):
-        rates = naive_scaled(naive_joint_rates(state, hand_rates, alpha_rate),
-                             settings.max_joint_rate)
-        state = state + policy.HORIZON / policy.STEPS * rates
-        margin = min(margin, np.cos(state[1]) ** 2)
-    return margin
-
-
-def naive_step(policy, joints, hand_rates, settings, memory):
-    """
-    Return one policy step computed the naive way, with numpy matrix inversion.
-
-    :param policy: policy name
-    :param joints: ``(psi, theta, phi, alpha)``
-    :param hand_rates: ``(p, q, r)``
-    :param settings: PolicySettings
-    :param memory: a dict the gradient policy keeps its last ``alpha_dot`` in
-    :returns: joint rates (4,)
-    """
-    moving = np.any(np.asarray(hand_rates) != 0.0)
-    alpha_rate = 0.0
-    if policy == 'redundant' and moving:
-        alpha_rate = -settings.redundancy_rate * (1.0 if np.sin(joints[2]) >= 0.0 else -1.0)
-    if policy == 'gradient' and moving:
-        alpha_rate = naive_ascent(joints, hand_rates, settings, memory.get('alpha_rate', 0.0))
-    memory['alpha_rate'] = alpha_rate
-    if policy == 'dls':
-        return naive_scaled(naive_damped(joints, hand_rates, settings), settings.max_joint_rate)
-    rates = naive_joint_rates(joints, hand_rates, alpha_rate)
-    return rates if policy == 'raw' else naive_scaled(rates, settings.max_joint_rate)
-
-
-def naive_damped(joints, hand_rates, settings):
-    """
-    Return the damped least-squares rates with numpy matrix inversion.
-
-    :param joints: ``(psi, theta, phi, alpha)``
-    :param hand_rates: ``(p, q, r)``
-    :param settings: PolicySettings
-    :returns: joint rates (4,)
-    """
-    theta, phi, alpha = joints[1], joints[2], joints[3]
-    jacobian = naive_jacobian(theta, phi)
-    margin = abs(np.cos(theta))
-    damping_squared = 0.0
-    if margin < settings.damping_margin:
-        damping_squared = settings.max_damping ** 2 * (1 - (margin / settings.damping_margin) ** 2)
-    inverse = jacobian.T @ np.linalg.inv(jacobian @ jacobian.T + damping_squared * np.eye(3))
-    return np.append(inverse @ (rot_z(alpha) @ np.asarray(hand_rates)), 0.0)
-
-
-def naive_ascent(joints, hand_rates, settings, alpha_rate):
-    """
-    Return the gradient policy's next ``alpha_dot``, numpy style.
-
-    :param joints: ``(psi, theta, phi, alpha)``
-    :param hand_rates: ``(p, q, r)``
-    :param settings: PolicySettings
-    :param alpha_rate: the last ``alpha_dot``
-    :returns: the next ``alpha_dot``
-    """
-    policy = GradientPolicy
-    ahead = naive_margin(joints, hand_rates, alpha_rate + policy.PROBE, settings)
-    back = naive_margin(joints, hand_rates, alpha_rate - policy.PROBE, settings)
-    gradient = (ahead - back) / (2 * policy.PROBE)
-    if (abs(ahead - back) < policy.SADDLE
-            and ahead > naive_margin(joints, hand_rates, alpha_rate, settings) + policy.SADDLE):
-        gradient = -np.sign(np.sin(joints[2])) or -1.0
-    most = policy.MAX_ALPHA_ACCEL * paper.PERIOD
-    change = np.clip(policy.ETA * gradient * paper.PERIOD, -most, most)
-    return float(np.clip(alpha_rate + change, -policy.MAX_ALPHA_RATE, policy.MAX_ALPHA_RATE))
+class BenchmarkError(RuntimeError):
+    """A measurement compared two things that are not the same; the text says which."""
 
 
 def core_steps(count):
@@ -195,8 +75,12 @@ def core_steps(count):
         policy.reset()
         memory.clear()
         for q, w in zip(joints[:20], hand_rates[:20]):
-            assert np.allclose(policy.step(q, w, paper.PERIOD).joint_rates,
-                               naive_step(name, q, w, settings, memory), rtol=1e-6, atol=1e-9)
+            ours_rates = policy.step(q, w, paper.PERIOD).joint_rates
+            naive_rates = naive_step(name, q, w, settings, memory)
+            if not np.allclose(ours_rates, naive_rates, rtol=1e-6, atol=1e-9):
+                raise BenchmarkError(f'{name}: the core gave {ours_rates.tolist()} and the naive '
+                                     f'version {naive_rates.tolist()} for joints {q}, hand '
+                                     f'rates {w}: they do not compute the same thing')
         rows.append({'policy': name, 'ours': ours, 'naive': naive})
     return rows
 
@@ -389,8 +273,6 @@ def loop_rate_three_processes(executor_name, rate, seconds):
     :param seconds: measured wall seconds (at least 2; the plant reports at 1 Hz)
     :returns: ``(achieved steps per second, missed commands, {node: RSS MiB})``
     """
-    from diagnostic_msgs.msg import DiagnosticArray
-
     overrides = rate_overrides(rate)
     processes = {name: start_process(f'{name}_node', executor_name,
                                      *[arg for p in overrides[name]
@@ -444,8 +326,6 @@ def real_time_factor(executor_name):
     :param executor_name: executor name
     :returns: ``(simulated seconds, wall seconds)``
     """
-    from wrist_singularity.tools.compare import run_policy
-
     context = Context()
     rclpy.init(context=context)
     loop = InProcessLoop(context, autostart=False, simulated_time=True, executor=executor_name)
@@ -482,6 +362,16 @@ def highest_rate(measure, rates):
             if failures == 2:
                 break
     return rows, held
+
+
+def held_text(held):
+    """
+    Return the highest rate held, in words.
+
+    :param held: the rate (Hz), or None when no rate tried was held
+    :returns: text
+    """
+    return 'none of the rates tried' if held is None else f'{held} Hz'
 
 
 def main(args=None):
@@ -539,7 +429,7 @@ def main(args=None):
             for rate, achieved, missed, ok in rows:
                 emit(f'| {layout} | {executor_name} | {rate} | {achieved:.0f} | {missed} | '
                      f"{'yes' if ok else 'no'} |")
-            summary.append(f'{layout}, {executor_name}: {held} Hz')
+            summary.append(f'{layout}, {executor_name}: {held_text(held)}')
     for executor_name in EXECUTORS:
         rows, held = highest_rate(
             lambda rate: loop_rate_three_processes(executor_name, rate, seconds), LOOP_RATES)
@@ -547,7 +437,7 @@ def main(args=None):
             emit(f'| three processes | {executor_name} | {rate} | {achieved:.0f} | {missed} | '
                  f"{'yes' if ok else 'no'} |")
             memory[executor_name] = rss
-        summary.append(f'three processes, {executor_name}: {held} Hz')
+        summary.append(f'three processes, {executor_name}: {held_text(held)}')
     emit()
     emit('Highest rate held: ' + '; '.join(summary) + '.')
     emit()
