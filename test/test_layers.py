@@ -140,3 +140,34 @@ def test_the_blocker_does_block():
                             text=True, timeout=60)
     assert result.returncode != 0
     assert 'not installed here' in result.stderr
+
+
+def public_functions(path):
+    """
+    Return a module's public functions and public methods of public classes.
+
+    :param path: a Python file
+    :returns: list of ``(qualified name, ast.FunctionDef)``
+    """
+    found = []
+    for node in ast.parse(path.read_text()).body:
+        if isinstance(node, ast.FunctionDef) and not node.name.startswith('_'):
+            found.append((node.name, node))
+        elif isinstance(node, ast.ClassDef) and not node.name.startswith('_'):
+            for item in node.body:
+                if isinstance(item, ast.FunctionDef) and (
+                        not item.name.startswith('_') or item.name == '__init__'):
+                    found.append((f'{node.name}.{item.name}', item))
+    return found
+
+
+@pytest.mark.parametrize('module', modules_of('core'))
+def test_the_core_public_api_has_type_hints(module):
+    path = PACKAGE / 'core' / f"{module.rsplit('.', 1)[1]}.py"
+    missing = []
+    for name, function in public_functions(path):
+        arguments = function.args.args + function.args.kwonlyargs
+        unhinted = [a.arg for a in arguments if a.annotation is None and a.arg not in ('self',)]
+        if unhinted or (function.returns is None and function.name != '__init__'):
+            missing.append(f'{name}({", ".join(unhinted)})')
+    assert missing == []

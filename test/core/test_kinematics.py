@@ -5,6 +5,7 @@ import math
 import numpy as np
 import pytest
 
+from wrist_singularity.core import euler_parameters as ep
 from wrist_singularity.core import kinematics as kin
 
 RNG = np.random.default_rng(20261214)
@@ -122,6 +123,5 @@ def test_wrap_angle():
 
 @pytest.mark.parametrize('joints', random_regular_joints(20))
 def test_hand_quaternion_is_the_hand_rotation(joints):
-    from wrist_singularity.core import euler_parameters as ep
     np.testing.assert_allclose(ep.to_matrix(kin.hand_quaternion(joints)),
                                kin.hand_rotation(joints), atol=1e-12)

@@ -9,7 +9,7 @@ from wrist_singularity.core import paper
 from wrist_singularity.core.analysis import nominal_duration, path_error, summarize
 from wrist_singularity.core.geometry import arc_angle
 from wrist_singularity.core.kinematics import hand_rotation, rot_z, tip_position
-from wrist_singularity.core.path import PathFollower, rotate
+from wrist_singularity.core.path import PathFollower, rotate, waypoints_from_flat
 from wrist_singularity.core.simulation import simulate
 
 DEG = math.radians(1)
@@ -127,7 +127,6 @@ def test_resume_continues_from_the_nearest_arc():
 
 
 def test_waypoints_from_flat():
-    from wrist_singularity.core.path import waypoints_from_flat
     assert waypoints_from_flat([0, 6, 0, 1, 2, 3]) == [(0.0, 6.0, 0.0), (1.0, 2.0, 3.0)]
     with pytest.raises(ValueError):
         waypoints_from_flat([0, 6])

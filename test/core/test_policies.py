@@ -6,8 +6,9 @@ import numpy as np
 import pytest
 
 from wrist_singularity.core.kinematics import hand_rates_from_joint_rates, joint_rates
-from wrist_singularity.core.policies import (make_policy, POLICIES, PolicySettings, RawPolicy,
-                                             RedundantPolicy, scale_to_limit, ScaledPolicy)
+from wrist_singularity.core.policies import (acceleration_scale, make_policy, POLICIES,
+                                             PolicySettings, RawPolicy, RedundantPolicy,
+                                             scale_to_limit, ScaledPolicy)
 
 LIMIT = math.radians(60)
 SETTINGS = PolicySettings(max_joint_rate=LIMIT, redundancy_rate=math.radians(20))
@@ -83,7 +84,6 @@ def test_redundant_rests_when_the_hand_rests():
 
 
 def test_acceleration_scale_keeps_direction_when_it_can():
-    from wrist_singularity.core.policies import acceleration_scale
     assert acceleration_scale((1.0, 0.5), (0.0, 0.0), 0.5) == pytest.approx(0.5)
     assert acceleration_scale((1.0, 0.5), (0.9, 0.45), 0.5) == 1.0
     assert acceleration_scale((0.0, 1.0), (1.0, 0.0), 0.1) is None

@@ -9,11 +9,13 @@ from rcl_interfaces.msg import Log
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from sensor_msgs.msg import JointState
+from std_msgs.msg import Float64MultiArray
 
 from wrist_singularity.core.kinematics import JOINT_NAMES
 from wrist_singularity.nodes.command_node import CommandNode
 from wrist_singularity.nodes.controller_node import ControllerNode
 from wrist_singularity.nodes.conversions import hand_rates_to_msg, joint_state_msg, time_msg
+from wrist_singularity.nodes.parameters import ParameterError
 from wrist_singularity.nodes.plant_node import PlantNode
 
 WARN = 30
@@ -196,7 +198,6 @@ def test_command_ignores_bad_poses(loop, reliability):
 
 
 def test_float64_multi_array_output_in_the_configured_order(loop):
-    from std_msgs.msg import Float64MultiArray
     loop.add(ControllerNode(context=loop.context, parameter_overrides=[
         Parameter('output_topic', value='/wrist_velocity_controller/commands'),
         Parameter('output_joints', value=['alpha', 'phi', 'theta', 'psi'])]))
@@ -220,6 +221,5 @@ def test_float64_multi_array_output_in_the_configured_order(loop):
     ('output_topic', 'bad topic', 'not a valid topic name'),
 ])
 def test_bad_output_parameters_stop_the_node(context, name, value, reason):
-    from wrist_singularity.nodes.parameters import ParameterError
     with pytest.raises(ParameterError, match=reason):
         ControllerNode(context=context, parameter_overrides=[Parameter(name, value=value)])

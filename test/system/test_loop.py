@@ -11,6 +11,7 @@ import math
 from diagnostic_msgs.msg import DiagnosticStatus
 import numpy as np
 import pytest
+from rcl_interfaces.msg import Log
 from rclpy.parameter import Parameter
 
 from wrist_singularity.core import paper
@@ -158,7 +159,6 @@ def test_wall_clock_run_agrees_with_simulated_time(context):
 
 
 def test_status_changes_are_logged_once_each(context):
-    from rcl_interfaces.msg import Log
     loop = InProcessLoop(context, {'controller': [Parameter('policy', value='scaled')]},
                          simulated_time=True)
     logs = []

@@ -9,6 +9,7 @@ README's reliability table (see ``reliability`` in conftest).
 import math
 from pathlib import Path
 import random
+import resource
 import signal
 import subprocess
 import sys
@@ -19,6 +20,8 @@ import numpy as np
 import pytest
 
 from rcl_interfaces.msg import Log
+import rclpy
+from rclpy.context import Context
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from sensor_msgs.msg import JointState
@@ -172,7 +175,6 @@ def test_twenty_percent_message_loss(loop, reliability):
 
 
 def test_command_flood_does_not_raise_the_output_rate(loop, reliability):
-    import resource
     loop.add(PlantNode(context=loop.context))
     loop.add(ControllerNode(context=loop.context))
     flooder = loop.add(Node('flooder', context=loop.context))
@@ -265,8 +267,6 @@ def test_bad_params_file_stops_the_node_with_the_reason(tmp_path, reliability, c
 
 
 def test_wrong_message_type_on_a_topic_is_ignored(loop, reliability):
-    import rclpy
-    from rclpy.context import Context
     loop.add(ControllerNode(context=loop.context))
     driver = loop.add(Node('driver', context=loop.context))
     good = driver.create_publisher(JointState, 'joint_states', 10)

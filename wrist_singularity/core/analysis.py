@@ -12,11 +12,14 @@ arcs between the waypoints.
 
 from dataclasses import asdict, dataclass
 import math
+from typing import Sequence
 
 import numpy as np
 
-from wrist_singularity.core.geometry import arc_angle, chain_angle, distance_to_arcs, normalize
+from wrist_singularity.core.geometry import (arc_angle, chain_angle, distance_to_arcs, normalize,
+                                             Vector)
 from wrist_singularity.core.kinematics import JOINT_NAMES
+from wrist_singularity.core.simulation import Trajectory
 
 ARRIVAL_TOLERANCE = 2e-3
 """Angle (rad) from the last waypoint that counts as arrived (0.012 on the paper's probe)."""
@@ -56,7 +59,7 @@ class Summary:
     max_path_error: float
     limit_exceeded: bool
 
-    def as_dict(self):
+    def as_dict(self) -> dict:
         """
         Return the row as a plain dict.
 
@@ -65,7 +68,7 @@ class Summary:
         return asdict(self)
 
 
-def nominal_duration(waypoints, hand_rate):
+def nominal_duration(waypoints: Sequence[Vector], hand_rate: float) -> float:
     """
     Return the time the path takes at the commanded hand rate.
 
@@ -76,7 +79,7 @@ def nominal_duration(waypoints, hand_rate):
     return chain_angle(waypoints) / hand_rate
 
 
-def path_error(tip, waypoints):
+def path_error(tip: Vector, waypoints: Sequence[Vector]) -> float:
     """
     Return the tip's angular distance from the chain of great-circle arcs.
 
@@ -87,8 +90,9 @@ def path_error(tip, waypoints):
     return distance_to_arcs(tip, waypoints)
 
 
-def summarize(trajectory, waypoints, hand_rate, probe_length, max_joint_rate,
-              tolerance=ARRIVAL_TOLERANCE):
+def summarize(trajectory: Trajectory, waypoints: Sequence[Vector], hand_rate: float,
+              probe_length: float, max_joint_rate: float,
+              tolerance: float = ARRIVAL_TOLERANCE) -> Summary:
     """
     Return the figures of merit of a run.
 

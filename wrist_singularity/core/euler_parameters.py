@@ -20,10 +20,10 @@ import math
 
 import numpy as np
 
-from wrist_singularity.core.geometry import cross, norm, normalize, skew
+from wrist_singularity.core.geometry import cross, norm, normalize, skew, Vector
 
 
-def identity():
+def identity() -> np.ndarray:
     """
     Return the Euler parameters of no rotation.
 
@@ -32,7 +32,7 @@ def identity():
     return np.array([1.0, 0.0, 0.0, 0.0])
 
 
-def to_matrix(e):
+def to_matrix(e: Vector) -> np.ndarray:
     """
     Return the rotation matrix of the Euler parameters (paper eq. 3).
 
@@ -47,7 +47,7 @@ def to_matrix(e):
             + 2.0 * eta * skew(q))
 
 
-def from_matrix(matrix):
+def from_matrix(matrix: np.ndarray) -> np.ndarray:
     """
     Return the Euler parameters of a rotation matrix, with ``eta >= 0``.
 
@@ -88,7 +88,7 @@ def from_matrix(matrix):
     return normalize(e)
 
 
-def compose(a, b):
+def compose(a: Vector, b: Vector) -> np.ndarray:
     """
     Return the rotation ``a`` followed by ``b`` about the new axes (eq. 5).
 
@@ -103,7 +103,7 @@ def compose(a, b):
     return np.concatenate(([eta], q))
 
 
-def conjugate(e):
+def conjugate(e: Vector) -> np.ndarray:
     """
     Return the inverse rotation of unit Euler parameters.
 
@@ -113,7 +113,7 @@ def conjugate(e):
     return np.array([e[0], -e[1], -e[2], -e[3]])
 
 
-def derivative(e, body_rates):
+def derivative(e: Vector, body_rates: Vector) -> np.ndarray:
     """
     Return the time derivative of the Euler parameters (paper eq. 4).
 
@@ -128,7 +128,7 @@ def derivative(e, body_rates):
     return np.concatenate(([-0.5 * (q @ w)], 0.5 * (eta * w + cross(q, w))))
 
 
-def from_axis_angle(axis, angle):
+def from_axis_angle(axis: Vector, angle: float) -> np.ndarray:
     """
     Return the Euler parameters of a rotation about an axis.
 
@@ -144,7 +144,7 @@ def from_axis_angle(axis, angle):
     return np.concatenate(([math.cos(half)], math.sin(half) * axis / length))
 
 
-def integrate(e, body_rates, dt, steps=1):
+def integrate(e: Vector, body_rates: Vector, dt: float, steps: int = 1) -> np.ndarray:
     """
     Advance the Euler parameters under constant body rates for ``dt``.
 
@@ -168,7 +168,7 @@ def integrate(e, body_rates, dt, steps=1):
     return e
 
 
-def angle_between(a, b):
+def angle_between(a: Vector, b: Vector) -> float:
     """
     Return the angle of the rotation that takes orientation ``a`` to ``b``.
 

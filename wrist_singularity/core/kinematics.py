@@ -26,8 +26,11 @@ The probe tip sits on the hand's x axis at distance ``probe_length``.
 """
 
 import math
+from typing import Tuple
 
 import numpy as np
+
+from wrist_singularity.core.geometry import Vector
 
 JOINT_NAMES = ('psi', 'theta', 'phi', 'alpha')
 """Joint names, in the order of every joint vector of this package."""
@@ -36,7 +39,7 @@ MIN_COS_THETA = 1e-12
 """Smallest ``|cos(theta)|`` divided by; keeps raw joint rates finite."""
 
 
-def rot_x(angle):
+def rot_x(angle: float) -> np.ndarray:
     """
     Return the rotation matrix about the x axis.
 
@@ -47,7 +50,7 @@ def rot_x(angle):
     return np.array([[1.0, 0.0, 0.0], [0.0, c, -s], [0.0, s, c]])
 
 
-def rot_y(angle):
+def rot_y(angle: float) -> np.ndarray:
     """
     Return the rotation matrix about the y axis.
 
@@ -58,7 +61,7 @@ def rot_y(angle):
     return np.array([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]])
 
 
-def rot_z(angle):
+def rot_z(angle: float) -> np.ndarray:
     """
     Return the rotation matrix about the z axis.
 
@@ -69,7 +72,7 @@ def rot_z(angle):
     return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
 
 
-def hand_rotation(joints):
+def hand_rotation(joints: Vector) -> np.ndarray:
     """
     Return the hand orientation ``R = Rz(psi) Ry(theta) Rx(phi) Rz(alpha)``.
 
@@ -81,7 +84,7 @@ def hand_rotation(joints):
     return rot_z(psi) @ rot_y(theta) @ rot_x(phi) @ rot_z(alpha)
 
 
-def hand_quaternion(joints):
+def hand_quaternion(joints: Vector) -> Tuple[float, float, float, float]:
     """
     Return the hand orientation as Euler parameters ``(eta, q1, q2, q3)``.
 
@@ -106,7 +109,7 @@ def hand_quaternion(joints):
     return (w * ca - z * sa, x * ca + y * sa, y * ca - x * sa, z * ca + w * sa)
 
 
-def tip_position(joints, probe_length):
+def tip_position(joints: Vector, probe_length: float) -> np.ndarray:
     """
     Return the probe tip in {F}: the hand's x axis scaled by the probe length.
 
@@ -117,7 +120,7 @@ def tip_position(joints, probe_length):
     return probe_length * hand_rotation(joints)[:, 0]
 
 
-def singularity_margin(joints):
+def singularity_margin(joints: Vector) -> float:
     """
     Return ``cos(theta)``, the determinant of the wrist Jacobian.
 
@@ -127,7 +130,7 @@ def singularity_margin(joints):
     return math.cos(joints[1])
 
 
-def joint_rates(joints, hand_rates, alpha_rate=0.0):
+def joint_rates(joints: Vector, hand_rates: Vector, alpha_rate: float = 0.0) -> np.ndarray:
     """
     Return joint rates that produce the given hand rates (paper eqs. 2 and 6).
 
@@ -144,7 +147,8 @@ def joint_rates(joints, hand_rates, alpha_rate=0.0):
     return np.array(joint_rate_tuple(joints, hand_rates, alpha_rate))
 
 
-def joint_rate_tuple(joints, hand_rates, alpha_rate=0.0):
+def joint_rate_tuple(joints: Vector, hand_rates: Vector,
+                     alpha_rate: float = 0.0) -> Tuple[float, float, float, float]:
     """
     Return :func:`joint_rates` as a tuple of floats, for the policies' hot path.
 
@@ -173,7 +177,7 @@ def joint_rate_tuple(joints, hand_rates, alpha_rate=0.0):
     return (psi_rate, theta_rate, phi_rate, float(alpha_rate))
 
 
-def jacobian(theta, phi):
+def jacobian(theta: float, phi: float) -> np.ndarray:
     """
     Return the 3-axis Jacobian: hand rates before ``alpha`` from ``psi_dot, theta_dot, phi_dot``.
 
@@ -188,7 +192,7 @@ def jacobian(theta, phi):
     return np.array([[-st, 0.0, 1.0], [ct * sp, cp, 0.0], [ct * cp, -sp, 0.0]])
 
 
-def hand_rates_from_joint_rates(joints, rates):
+def hand_rates_from_joint_rates(joints: Vector, rates: Vector) -> np.ndarray:
     """
     Return the hand rates that the given joint rates produce (forward Jacobian).
 
@@ -203,7 +207,7 @@ def hand_rates_from_joint_rates(joints, rates):
     return rot_z(alpha).T @ before_alpha
 
 
-def wrap_angle(angle):
+def wrap_angle(angle: float) -> float:
     """
     Return the angle wrapped into ``[-pi, pi)``.
 

@@ -14,8 +14,11 @@ before its limit (:meth:`PositionLimits.rate_bounds`).
 """
 
 import math
+from typing import Optional, Sequence, Tuple
 
 import numpy as np
+
+from wrist_singularity.core.geometry import Vector
 
 FULL_TURN = 2.0 * math.pi
 
@@ -23,7 +26,7 @@ NO_LIMITS = (-math.pi, math.pi) * 4
 """The default: every joint continuous."""
 
 
-def limits_problem(flat):
+def limits_problem(flat: Sequence[float]) -> Optional[str]:
     """
     Return why a flat list of limits is unusable, or None.
 
@@ -48,7 +51,7 @@ class PositionLimits:
     :raises ValueError: for unusable limits, with the reason
     """
 
-    def __init__(self, flat=NO_LIMITS):
+    def __init__(self, flat: Sequence[float] = NO_LIMITS):
         reason = limits_problem(flat)
         if reason:
             raise ValueError(f'joint position limits {reason}')
@@ -57,7 +60,7 @@ class PositionLimits:
         self.continuous = self.upper - self.lower >= FULL_TURN
         self.any = not bool(np.all(self.continuous))
 
-    def outside(self, joints):
+    def outside(self, joints: Vector) -> Optional[int]:
         """
         Return the index of the first joint outside its limits, or None.
 
@@ -69,7 +72,7 @@ class PositionLimits:
                 return i
         return None
 
-    def clamp(self, joints):
+    def clamp(self, joints: Vector) -> Tuple[np.ndarray, np.ndarray]:
         """
         Return the joints stopped at their limits, and which were stopped.
 
@@ -80,7 +83,8 @@ class PositionLimits:
         clamped = np.where(self.continuous, joints, np.clip(joints, self.lower, self.upper))
         return clamped, clamped != joints
 
-    def rate_bounds(self, joints, dt, max_accel=0.0):
+    def rate_bounds(self, joints: Vector, dt: float,
+                    max_accel: float = 0.0) -> Tuple[np.ndarray, np.ndarray]:
         """
         Return the range of rates each joint may take this step.
 
@@ -105,7 +109,7 @@ class PositionLimits:
         return -low, high
 
 
-def position_scale(rates, low, high):
+def position_scale(rates: Vector, low: Vector, high: Vector) -> Tuple[float, Optional[int]]:
     """
     Return the largest ``s`` in ``[0, 1]`` that keeps ``s rates`` within bounds, and the joint.
 

@@ -26,12 +26,12 @@ class Pacer:
     EARLY_FRACTION = 0.5
     """Share of a period an event may come early and still be taken."""
 
-    def __init__(self, rate):
+    def __init__(self, rate: float):
         self.period = 1.0 / rate
         self._next_due = None
         self._last_time = None
 
-    def set_rate(self, rate):
+    def set_rate(self, rate: float) -> None:
         """
         Change the rate from the next step on.
 
@@ -40,7 +40,7 @@ class Pacer:
         self.period = 1.0 / rate
         self._next_due = None
 
-    def due(self, time):
+    def due(self, time: float) -> bool:
         """
         Say whether the event at ``time`` should be acted on, and book it.
 

@@ -28,12 +28,14 @@ great circle; the hand's z axis is then used as the turning axis.
 
 from dataclasses import dataclass
 import math
+from typing import List, Sequence, Tuple
 
 import numpy as np
 
 from wrist_singularity.core import euler_parameters as ep
 from wrist_singularity.core import paper
-from wrist_singularity.core.geometry import arc_angle, cross, distance_to_arc, norm, normalize
+from wrist_singularity.core.geometry import (arc_angle, cross, distance_to_arc, norm, normalize,
+                                             Vector)
 
 DEFAULT_TOLERANCE = 1e-3
 """Angle (rad) at which a waypoint counts as reached."""
@@ -45,7 +47,7 @@ CROSS_TRACK_GAIN = 0.5
 """Share of the tip's distance from the arc's plane taken off per step."""
 
 
-def waypoints_from_flat(values):
+def waypoints_from_flat(values: Sequence[float]) -> List[Tuple[float, float, float]]:
     """
     Return waypoints from the flat list a ROS parameter can hold.
 
@@ -59,7 +61,7 @@ def waypoints_from_flat(values):
     return [tuple(values[i:i + 3]) for i in range(0, len(values), 3)]
 
 
-def rotate(vector, rotation_vector):
+def rotate(vector: Vector, rotation_vector: Vector) -> np.ndarray:
     """
     Rotate a vector by a rotation vector (axis times angle).
 
@@ -102,8 +104,9 @@ class PathFollower:
         circle from where it is; 0: through every waypoint
     """
 
-    def __init__(self, waypoints=paper.WAYPOINTS, hand_rate=paper.HAND_RATE,
-                 tolerance=DEFAULT_TOLERANCE, hand_accel=0.0, corner_blend=0.0):
+    def __init__(self, waypoints: Sequence[Vector] = paper.WAYPOINTS,
+                 hand_rate: float = paper.HAND_RATE, tolerance: float = DEFAULT_TOLERANCE,
+                 hand_accel: float = 0.0, corner_blend: float = 0.0):
         self.directions = [normalize(w) for w in waypoints]
         if not self.directions:
             raise ValueError('a path needs at least one waypoint')
@@ -113,14 +116,14 @@ class PathFollower:
         self.corner_blend = float(corner_blend)
         self.restart()
 
-    def restart(self):
+    def restart(self) -> None:
         """Run the path again from the first waypoint, from wherever the tip is."""
         self.target = 0
         self.done = False
         self._segment_start = None
         self._last_rotation_rate = np.zeros(3)
 
-    def resume(self, tip):
+    def resume(self, tip: Vector) -> None:
         """
         Continue the path from the nearest point of it, if the tip is near it.
 
@@ -141,7 +144,7 @@ class PathFollower:
             self.target = nearest + 1
             self._segment_start = self.directions[nearest]
 
-    def command(self, tip, rotation, dt):
+    def command(self, tip: Vector, rotation: np.ndarray, dt: float) -> PathCommand:
         """
         Return the hand rates for the next step.
 

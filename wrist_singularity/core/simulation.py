@@ -15,11 +15,13 @@ Units: SI (s, rad, rad/s); lengths in the probe's unit.
 
 from dataclasses import dataclass, field
 import math
+from typing import Optional
 
 import numpy as np
 
 from wrist_singularity.core import euler_parameters as ep
 from wrist_singularity.core import paper
+from wrist_singularity.core.geometry import Vector
 from wrist_singularity.core.kinematics import hand_rotation
 from wrist_singularity.core.path import PathFollower
 from wrist_singularity.core.policies import make_policy, PolicySettings
@@ -53,8 +55,9 @@ class Trajectory:
     arrival_time: float = None
 
 
-def simulate(policy_name, settings=None, model=None, follower=None,
-             period=paper.PERIOD, duration=12.0):
+def simulate(policy_name: str, settings: Optional[PolicySettings] = None,
+             model: Optional[WristModel] = None, follower: Optional[PathFollower] = None,
+             period: float = paper.PERIOD, duration: float = 12.0) -> Trajectory:
     """
     Run the paper's loop without ROS until the path is done or time is up.
 
@@ -93,8 +96,9 @@ def simulate(policy_name, settings=None, model=None, follower=None,
                       **{name: np.array(values) for name, values in rows.items()})
 
 
-def desired_output(follower=None, probe_length=paper.PROBE_LENGTH, start=None, period=paper.PERIOD,
-                   duration=20.0):
+def desired_output(follower: Optional[PathFollower] = None,
+                   probe_length: float = paper.PROBE_LENGTH, start: Optional[Vector] = None,
+                   period: float = paper.PERIOD, duration: float = 20.0) -> Trajectory:
     """
     Return the desired output (paper Fig. 6): an ideal hand on the path.
 

@@ -14,6 +14,7 @@ the delay against the nominal path) and the joint that last set the scale.
 """
 
 from dataclasses import dataclass
+from typing import Optional
 
 OK, APPROACHING, AT_SINGULARITY = 'ok', 'approaching', 'at singularity'
 """The three levels, in order."""
@@ -36,7 +37,8 @@ class SingularityStatus:
     delay: float = 0.0
     limiting_joint: str = ''
 
-    def update(self, margin, scale, dt, peak_joint):
+    def update(self, margin: float, scale: float, dt: float,
+               peak_joint: str) -> Optional[str]:
         """
         Take one control step into account.
 

@@ -16,9 +16,12 @@ Integrators (one step of length ``dt``):
   with an Euler first step.
 """
 
+from typing import Sequence
+
 import numpy as np
 
 from wrist_singularity.core import paper
+from wrist_singularity.core.geometry import Vector
 from wrist_singularity.core.kinematics import (hand_quaternion, hand_rotation, tip_position,
                                                wrap_angle)
 from wrist_singularity.core.limits import NO_LIMITS, PositionLimits
@@ -40,9 +43,10 @@ class WristModel:
         joints outside them
     """
 
-    def __init__(self, initial_joints=paper.START, probe_length=paper.PROBE_LENGTH,
-                 max_joint_rate=paper.MAX_JOINT_RATE, integrator='euler',
-                 position_limits=NO_LIMITS):
+    def __init__(self, initial_joints: Vector = paper.START,
+                 probe_length: float = paper.PROBE_LENGTH,
+                 max_joint_rate: float = paper.MAX_JOINT_RATE, integrator: str = 'euler',
+                 position_limits: Sequence[float] = NO_LIMITS):
         if integrator not in INTEGRATORS:
             raise ValueError(f"unknown integrator '{integrator}'; choose one of: "
                              + ', '.join(INTEGRATORS))
@@ -56,13 +60,13 @@ class WristModel:
         self.integrator = integrator
         self.reset()
 
-    def reset(self):
+    def reset(self) -> None:
         """Return to the initial joints, at rest."""
         self.joints = self.initial_joints.copy()
         self.rates = np.zeros(4)
         self._previous_rates = None
 
-    def saturate(self, rates):
+    def saturate(self, rates: Vector) -> np.ndarray:
         """
         Return the rates each actuator can deliver, clipped joint by joint.
 
@@ -71,7 +75,7 @@ class WristModel:
         """
         return np.clip(rates, -self.max_joint_rate, self.max_joint_rate)
 
-    def step(self, commanded_rates, dt):
+    def step(self, commanded_rates: Vector, dt: float) -> None:
         """
         Advance the joints by one step under the commanded rates.
 
@@ -94,7 +98,7 @@ class WristModel:
         self.joints = np.array([wrap_angle(a) if continuous else a
                                 for a, continuous in zip(moved, self.limits.continuous)])
 
-    def tip(self):
+    def tip(self) -> np.ndarray:
         """
         Return the probe tip in the forearm frame.
 
@@ -102,7 +106,7 @@ class WristModel:
         """
         return tip_position(self.joints, self.probe_length)
 
-    def rotation(self):
+    def rotation(self) -> np.ndarray:
         """
         Return the hand orientation, hand to forearm.
 
@@ -110,7 +114,7 @@ class WristModel:
         """
         return hand_rotation(self.joints)
 
-    def orientation(self):
+    def orientation(self) -> np.ndarray:
         """
         Return the hand orientation as Euler parameters ``(eta, q1, q2, q3)``.
 

@@ -12,6 +12,7 @@ of Hz whatever their period.
 import time
 
 from rclpy.executors import SingleThreadedExecutor
+from rclpy.experimental import EventsExecutor
 
 EXECUTORS = ('single', 'events')
 """Executor names :func:`make_executor` accepts."""
@@ -29,7 +30,6 @@ def make_executor(name, context=None):
     if name == 'single':
         return SingleThreadedExecutor(context=context)
     if name == 'events':
-        from rclpy.experimental import EventsExecutor
         return EventsExecutor(context=context)
     raise ValueError(f"unknown executor '{name}'; choose one of: " + ', '.join(EXECUTORS))
 

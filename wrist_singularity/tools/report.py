@@ -22,7 +22,9 @@ import numpy as np
 
 from wrist_singularity.core import paper
 from wrist_singularity.core.analysis import summarize
+from wrist_singularity.core.path import PathFollower
 from wrist_singularity.core.path import waypoints_from_flat
+from wrist_singularity.core.simulation import desired_output
 from wrist_singularity.tools.bags import read_bag
 from wrist_singularity.tools.recorder import trajectory_from_recording
 
@@ -145,8 +147,6 @@ def build_report(bags, output, waypoints=paper.WAYPOINTS, hand_rate=paper.HAND_R
     :returns: ``(runs, Markdown table text)``
     """
     from wrist_singularity.tools import figures
-    from wrist_singularity.core.path import PathFollower
-    from wrist_singularity.core.simulation import desired_output
 
     output = Path(output)
     output.mkdir(parents=True, exist_ok=True)

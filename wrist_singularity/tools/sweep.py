@@ -20,6 +20,7 @@ from wrist_singularity.core import paper
 from wrist_singularity.core.analysis import summarize
 from wrist_singularity.core.policies import PolicySettings
 from wrist_singularity.core.simulation import simulate
+from wrist_singularity.tools.report import write_csv
 
 DEFAULT_THETAS_DEG = tuple(float(x) for x in np.arange(0.0, 60.01, 2.5))
 """Theta values tried by default (deg/s)."""
@@ -90,7 +91,6 @@ def write_sweep(output, thetas_deg=DEFAULT_THETAS_DEG):
     :returns: ``(rows, Markdown text)``
     """
     from wrist_singularity.tools import figures
-    from wrist_singularity.tools.report import write_csv
 
     output = Path(output)
     output.mkdir(parents=True, exist_ok=True)
