@@ -5,8 +5,10 @@
   <version>0.1.0</version>
   <description>
     Controlled passage of a 3- and 4-axis Z-Y-X robot wrist through its singularity
-    (theta = +-90 deg): raw inverse Jacobian, time scaling and a redundant fourth joint,
-    as command, controller and kinematic plant nodes.
+    (theta = +-90 deg), after Jeon, Park, Oh and Yeom: the raw inverse Jacobian, time
+    scaling, the paper's redundant fourth joint, a gradient policy that climbs the
+    singularity margin, and damped least squares, as command, controller and kinematic
+    plant nodes.
   </description>
   <maintainer email="wrist-singularity@example.com">wrist_singularity maintainers</maintainer>
   <license>Apache-2.0</license>

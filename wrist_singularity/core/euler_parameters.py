@@ -1,7 +1,8 @@
 """
 Euler parameters (unit quaternions) for the hand orientation.
 
-Conventions:
+Conventions (``docs/conventions.md``); this module owns the quaternion
+order and sense:
 
 * Order: ``(eta, q1, q2, q3)``, scalar first, which is the quaternion
   ``(w, x, y, z)``.  geometry_msgs orders them ``x, y, z, w``; the only

@@ -1,7 +1,8 @@
 """
 Kinematics of the 3-axis and 4-axis Z-Y-X robot wrist.
 
-Conventions, fixed for the whole package:
+Conventions, fixed for the whole package (``docs/conventions.md``); this
+module owns the frames, the joints and the singular case:
 
 * Frames: {F} is the fixed forearm frame, {H} the hand frame.  A rotation
   matrix ``R`` maps hand coordinates to forearm coordinates (``v_F = R v_H``).

@@ -1,7 +1,8 @@
 """
 Conversions between ROS messages and the core's numpy values.
 
-Conventions:
+Conventions (``docs/conventions.md``); this module owns the message field
+orders:
 
 * Quaternions: the core uses Euler parameters ``(eta, q1, q2, q3)`` =
   ``(w, x, y, z)``; ``geometry_msgs/Quaternion`` stores ``x, y, z, w``.
