@@ -17,6 +17,10 @@ structure, see the nodes), so it predicts the tip one step ahead with its own
 previous command, and shortens the last step so that the tip lands on the
 waypoint instead of overshooting it.
 
+The correction back to the arc takes off half the cross-track error per
+step, at most at the commanded speed, so it stays bounded for any step
+length.
+
 With ``corner_blend`` the tip turns for the next waypoint as soon as it is
 that angle from an intermediate one, on the great circle from where it is:
 the corner is cut, on purpose, and the path error that costs is the price
@@ -199,5 +203,8 @@ class PathFollower:
             return speed * normalize(cross(tip, goal))
         off_plane = float(tip @ normal)
         back = -CROSS_TRACK_GAIN / dt * off_plane * (normal - off_plane * tip)
+        if norm(back) > speed:
+            # bounded for any step length: a short step must not turn into a fast correction
+            back = back * (speed / norm(back))
         velocity = speed * normalize(along) + back
         return cross(tip, velocity)

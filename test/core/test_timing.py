@@ -1,0 +1,62 @@
+"""Fresh inputs, trustworthy stamps and measured steps, on clocks the test sets."""
+
+import pytest
+
+from wrist_singularity.core.timing import (Freshness, RateWatch, STAMP_TOLERANCE, StampCheck,
+                                           step_length)
+
+S = 1_000_000_000
+
+
+def test_an_input_is_stale_when_either_clock_says_so():
+    freshness = Freshness(0.5)
+    assert not freshness.fresh(0, 0) and not freshness.ever
+    freshness.arrived(10 * S, 100 * S)
+    assert freshness.fresh(10 * S + S // 4, 100 * S + S // 4)
+    # a frozen node clock: the monotonic clock still ages the input
+    assert not freshness.fresh(11 * S, 100 * S)
+    # a simulated clock running fast: the node clock ages it
+    assert not freshness.fresh(10 * S, 101 * S)
+
+
+def test_a_clock_that_went_back_makes_every_input_stale():
+    freshness = Freshness(0.5)
+    freshness.arrived(10 * S, 110 * S)
+    assert freshness.age(10 * S, 0) == float('inf')
+    freshness.forget()
+    assert not freshness.ever
+
+
+@pytest.mark.parametrize('stamp, taken, words', [
+    (0, 50 * S, 'stamped 0'),
+    (50 * S + int((STAMP_TOLERANCE + 0.1) * S), None, 'ahead of'),
+    (50 * S - 2 * S, None, 'older than'),
+    (50 * S - S // 10, 50 * S - S // 10, None),
+])
+def test_stamps_are_judged_against_the_node_clock(stamp, taken, words):
+    verdict = StampCheck(1.0, 'joint_states').judge(stamp, 50 * S)
+    assert verdict.time_ns == taken
+    assert (verdict.problem is None) if words is None else (words in verdict.problem)
+
+
+def test_a_stamp_not_after_the_last_one_taken_is_dropped():
+    check = StampCheck(1.0, 'joint_states')
+    assert check.judge(50 * S, 50 * S).time_ns == 50 * S
+    repeated = check.judge(50 * S, 50 * S)
+    assert repeated.time_ns is None and 'before the last one' in repeated.problem
+    check.forget()
+    assert check.judge(50 * S - S // 2, 50 * S).time_ns == 50 * S - S // 2
+
+
+def test_a_step_is_the_measured_time_between_states_bounded():
+    assert step_length(10 * S, None, 1 / 30, 0.5) == pytest.approx(1 / 30)
+    assert step_length(10 * S, 10 * S - S // 10, 1 / 30, 0.5) == pytest.approx(0.1)
+    assert step_length(10 * S, 10 * S - 1000, 1 / 30, 0.5) == pytest.approx(1 / 30)
+    assert step_length(10 * S, 0, 1 / 30, 0.5) == 0.5
+
+
+def test_a_rate_far_from_the_configured_one_is_said():
+    watch = RateWatch(30.0)
+    assert all(watch.interval(1 / 30) is None for _ in range(50))
+    warnings = [watch.interval(0.2) for _ in range(50)]
+    assert warnings[0] is None and 'arrive at 5.0' in warnings[-1]

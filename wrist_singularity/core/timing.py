@@ -1,0 +1,189 @@
+"""
+Time on a wrist that must stop: fresh inputs, trustworthy stamps, measured steps.
+
+Times are integer nanoseconds; durations and rates in s and Hz.  Two clocks:
+
+* the **monotonic** clock of this process (``time.monotonic_ns``), which
+  cannot freeze or jump: every watchdog runs on it, so a frozen simulated
+  clock or an operator's ``use_sim_time`` cannot switch one off;
+* the **node's** clock (wall or simulated time), which the stamps of the
+  inputs are on: an input older than its timeout on either clock is stale.
+
+A jump of the node's clock backwards (a simulated-time restart, a bag played
+again) makes every input stale: the node forgets them and waits for new
+ones.  What is done with each kind of joint-state stamp is
+:meth:`StampCheck.judge`'s table.
+"""
+
+from typing import NamedTuple, Optional
+
+STAMP_TOLERANCE = 0.5
+"""Seconds a stamp may lie ahead of the node's clock (another clock's jitter)."""
+
+RATE_WARNING_RATIO = 2.0
+"""An input rate off the configured one by more than this factor either way is warned of."""
+
+
+class Freshness:
+    """
+    When an input last arrived, on both clocks, and whether it is still fresh.
+
+    :param timeout: the age (s) beyond which the input is stale
+    """
+
+    def __init__(self, timeout: float):
+        self.timeout = timeout
+        self.forget()
+
+    def forget(self) -> None:
+        """Count the input as never received (after a clock jump, or a stop)."""
+        self._monotonic_ns: Optional[int] = None
+        self._node_ns: Optional[int] = None
+
+    @property
+    def ever(self) -> bool:
+        """Say whether the input has arrived since the last :meth:`forget`."""
+        return self._monotonic_ns is not None
+
+    def arrived(self, monotonic_ns: int, node_ns: int) -> None:
+        """
+        Note that the input arrived now.
+
+        :param monotonic_ns: the monotonic clock now
+        :param node_ns: the node's clock now
+        """
+        self._monotonic_ns, self._node_ns = monotonic_ns, node_ns
+
+    def age(self, monotonic_ns: int, node_ns: int) -> float:
+        """
+        Return the input's age: the larger of its ages on the two clocks.
+
+        :param monotonic_ns: the monotonic clock now
+        :param node_ns: the node's clock now
+        :returns: seconds; infinite when it never arrived or the node's clock went back
+        """
+        if self._monotonic_ns is None or node_ns < self._node_ns:
+            return float('inf')
+        return max(monotonic_ns - self._monotonic_ns, node_ns - self._node_ns) * 1e-9
+
+    def fresh(self, monotonic_ns: int, node_ns: int) -> bool:
+        """
+        Say whether the input is younger than the timeout on both clocks.
+
+        :param monotonic_ns: the monotonic clock now
+        :param node_ns: the node's clock now
+        :returns: True when fresh
+        """
+        return self.age(monotonic_ns, node_ns) <= self.timeout
+
+
+class Verdict(NamedTuple):
+    """
+    What to do with one stamped input.
+
+    :param time_ns: the time to step on, or None to drop the input
+    :param problem: a sentence to warn with, or None for a good stamp
+    """
+
+    time_ns: Optional[int]
+    problem: Optional[str]
+
+
+class StampCheck:
+    """
+    Judge the stamps of a stream of inputs against the node's clock and each other.
+
+    | stamp | done with it |
+    |---|---|
+    | zero (``ros2 topic pub``, some drivers) | taken, at the time it arrived; warned of |
+    | more than ``STAMP_TOLERANCE`` ahead of the node's clock | dropped; warned of |
+    | older than ``max_age`` on the node's clock | dropped as stale; warned of |
+    | not after the last one taken (repeated, backwards) | dropped; warned of |
+    | otherwise | taken, at its stamp |
+
+    :param max_age: the oldest stamp taken (s)
+    :param what: the input's name, for the sentences
+    """
+
+    def __init__(self, max_age: float, what: str):
+        self.max_age = max_age
+        self.what = what
+        self.last_ns: Optional[int] = None
+
+    def forget(self) -> None:
+        """Forget the last stamp (after a clock jump)."""
+        self.last_ns = None
+
+    def judge(self, stamp_ns: int, now_ns: int) -> Verdict:
+        """
+        Return what to do with an input stamped ``stamp_ns`` arriving at ``now_ns``.
+
+        :param stamp_ns: the input's stamp
+        :param now_ns: the node's clock now
+        :returns: a :class:`Verdict`; a taken time becomes the last one
+        """
+        problem = None
+        if stamp_ns == 0:
+            stamp_ns = now_ns
+            problem = f'{self.what} stamped 0: stepping on the times they arrive'
+        elif stamp_ns > now_ns + STAMP_TOLERANCE * 1e9:
+            return Verdict(None, f'{self.what} stamped {(stamp_ns - now_ns) * 1e-9:.3g} s '
+                                 "ahead of this node's clock: dropped")
+        elif now_ns - stamp_ns > self.max_age * 1e9:
+            return Verdict(None, f'{self.what} stamped {(now_ns - stamp_ns) * 1e-9:.3g} s '
+                                 f'ago, older than {self.max_age} s: dropped')
+        if self.last_ns is not None and stamp_ns <= self.last_ns:
+            return Verdict(None, f'{self.what} stamped {(self.last_ns - stamp_ns) * 1e-9:.3g} s '
+                                 'before the last one taken: dropped')
+        self.last_ns = stamp_ns
+        return Verdict(stamp_ns, problem)
+
+
+def step_length(stamp_ns: int, previous_ns: Optional[int], shortest: float,
+                longest: float) -> float:
+    """
+    Return a control step's length: the time since the last step, bounded.
+
+    :param stamp_ns: this step's time
+    :param previous_ns: the last step's time, or None for the first step
+    :param shortest: the shortest step (s); also the first step's length
+    :param longest: the longest step (s)
+    :returns: seconds in ``[shortest, longest]``
+    """
+    if previous_ns is None:
+        return shortest
+    return min(longest, max(shortest, (stamp_ns - previous_ns) * 1e-9))
+
+
+class RateWatch:
+    """
+    The measured rate of an input, against the rate the node is configured for.
+
+    :param expected: the configured rate (Hz)
+    :param smoothing: weight of each new interval in the running mean, in ``(0, 1]``
+    """
+
+    def __init__(self, expected: float, smoothing: float = 0.1):
+        self.expected = expected
+        self.smoothing = smoothing
+        self.mean_interval: Optional[float] = None
+
+    def interval(self, seconds: float) -> Optional[str]:
+        """
+        Take one interval between inputs into account.
+
+        :param seconds: the time since the last input
+        :returns: a sentence when the measured rate is far from the expected one, else None
+        """
+        if self.mean_interval is None:
+            self.mean_interval = seconds
+        else:
+            self.mean_interval += self.smoothing * (seconds - self.mean_interval)
+        if self.mean_interval <= 0.0:
+            return None
+        measured = 1.0 / self.mean_interval
+        ratio = measured / self.expected
+        if ratio > RATE_WARNING_RATIO or ratio < 1.0 / RATE_WARNING_RATIO:
+            return (f'inputs arrive at {measured:.3g} Hz but the node is configured for '
+                    f'{self.expected:.3g} Hz: steps follow the measured times')
+        return None
