@@ -23,9 +23,11 @@ controller:
     joint_position_limits: [-3.141592653589793, 3.141592653589793, -3.141592653589793, 3.141592653589793, -3.141592653589793, 3.141592653589793, -3.141592653589793, 3.141592653589793]
     control_rate: 30.0
     command_timeout: 0.5
+    state_timeout: 0.5                   # s; zero rates when no joint state is taken for this long
+    hand_rate_deadband: 0.001            # rad/s; smaller hand rates count as zero
     output_topic: ''                     # e.g. /wrist_velocity_controller/commands; '' is off
     output_joints: [psi, theta, phi, alpha]
-    state_timeout: 0.5
+    allow_raw_output: false              # raw is refused while output_topic is set, unless true
 plant:
   ros__parameters:
     initial_positions: [1.5707963267948966, 0.0, 0.0, 0.0]  # psi = 90 deg

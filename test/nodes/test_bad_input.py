@@ -43,7 +43,6 @@ class Driver:
         self.node.create_subscription(JointState, 'joint_states',
                                       self.received['joint_states'].append, 10)
         self.node.create_subscription(Log, '/rosout', self.logs.append, 100)
-        self.stamp_ns = 10_000_000_000
 
     def settle(self, seconds=0.3):
         """
@@ -55,14 +54,13 @@ class Driver:
 
     def state(self, positions, names=JOINT_NAMES):
         """
-        Publish a joint state with the next stamp (1/30 s apart).
+        Publish a joint state stamped now.
 
         :param positions: joint angles
         :param names: joint names
         """
-        self.stamp_ns += 33_333_333
         msg = JointState(name=list(names), position=[float(x) for x in positions])
-        msg.header.stamp = time_msg(self.stamp_ns)
+        msg.header.stamp = self.node.get_clock().now().to_msg()
         self.states.publish(msg)
 
     def warnings_from(self, node_name):
@@ -77,7 +75,7 @@ class Driver:
 
 def test_controller_ignores_bad_twists_and_keeps_the_good_one(loop, reliability):
     loop.add(ControllerNode(context=loop.context,
-                            parameter_overrides=[Parameter('command_timeout', value=10.0)]))
+                            parameter_overrides=[Parameter('command_timeout', value=5.0)]))
     driver = Driver(loop)
     driver.settle()
     driver.twists.publish(hand_rates_to_msg((0.0, 0.5, 0.0)))

@@ -8,6 +8,7 @@ the old value stays; a bad value at start stops the node with a clear error.
 import math
 
 import pytest
+from rcl_interfaces.msg import Log
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.parameter_client import AsyncParameterClient
@@ -98,7 +99,7 @@ def test_plant_initial_positions_need_four_finite_numbers(loop, value, reason):
 
 @pytest.mark.parametrize('value, reason', [
     ([0.0, 6.0], 'multiple of 3'),
-    ([0.0, 6.0, 0.0, 0.0, 0.0, 0.0], 'wrist centre'),
+    ([0.0, 6.0, 0.0, 0.0, 0.0, 0.0], 'has no direction'),
     ([0.0, 6.0, math.inf], 'finite'),
 ])
 def test_command_waypoints_are_checked(loop, value, reason):
@@ -126,7 +127,7 @@ def test_descriptors_carry_description_and_range(loop):
     controller = loop.add(ControllerNode(context=loop.context))
     descriptor = controller.describe_parameter('max_joint_rate')
     assert 'rad/s' in descriptor.description
-    assert descriptor.floating_point_range[0].to_value == 100.0
+    assert math.degrees(descriptor.floating_point_range[0].to_value) == pytest.approx(720.0)
     assert 'raw' in controller.describe_parameter('policy').additional_constraints
 
 
@@ -136,3 +137,18 @@ def test_every_policy_setting_is_applied_at_run_time(loop):
                         ('max_joint_accel', 3.0)):
         assert set_remote(loop, 'controller', name, value).successful
         assert getattr(controller.policy.settings, name) == value
+
+
+def test_a_node_that_refuses_its_parameters_leaves_nothing_behind(loop):
+    # a half-built node kept its /rosout entry, and the next node of its name logged into it
+    with pytest.raises(ParameterError):
+        ControllerNode(context=loop.context, parameter_overrides=[
+            Parameter('policy', value='fast')])
+    listener = loop.add(Node('listener', context=loop.context))
+    logs = []
+    listener.create_subscription(Log, '/rosout', logs.append, 100)
+    controller = loop.add(ControllerNode(context=loop.context))
+    loop.spin_until(lambda: listener.count_publishers('/rosout') >= 2, 5.0)
+    loop.spin_for(0.3)
+    controller.get_logger().warning('still heard')
+    assert loop.spin_until(lambda: any(log.msg == 'still heard' for log in logs), 5.0)

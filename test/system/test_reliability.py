@@ -29,7 +29,7 @@ from sensor_msgs.msg import JointState
 from wrist_singularity.core.kinematics import JOINT_NAMES
 from wrist_singularity.nodes.command_node import CommandNode
 from wrist_singularity.nodes.controller_node import ControllerNode
-from wrist_singularity.nodes.conversions import hand_rates_to_msg, joint_state_msg, time_msg
+from wrist_singularity.nodes.conversions import hand_rates_to_msg, joint_state_msg
 from wrist_singularity.nodes.plant_node import PlantNode
 from wrist_singularity.tools.processes import stop_process_group
 from wrist_singularity.tools.recorder import RecorderNode
@@ -212,7 +212,7 @@ def test_command_flood_does_not_raise_the_output_rate(loop, reliability):
 
 def test_lost_joint_states_command_zero_once_said(loop, reliability):
     loop.add(ControllerNode(context=loop.context, parameter_overrides=[
-        Parameter('state_timeout', value=0.3), Parameter('command_timeout', value=60.0)]))
+        Parameter('state_timeout', value=0.3), Parameter('command_timeout', value=5.0)]))
     driver = loop.add(Node('driver', context=loop.context))
     states = driver.create_publisher(JointState, 'joint_states', 10)
     twists = driver.create_publisher(Twist, 'hand_rates', 10)
@@ -223,7 +223,7 @@ def test_lost_joint_states_command_zero_once_said(loop, reliability):
     twists.publish(hand_rates_to_msg((0.0, 0.5, 0.0)))
     for k in range(10):
         msg = JointState(name=list(JOINT_NAMES), position=[1.5, 0.2, 0.0, 0.0])
-        msg.header.stamp = time_msg(10**9 + k * 33_333_333)
+        msg.header.stamp = driver.get_clock().now().to_msg()
         states.publish(msg)
         loop.spin_for(1 / 30)
     assert commands and commands[-1].velocity[1] == 0.5
@@ -236,7 +236,7 @@ def test_lost_joint_states_command_zero_once_said(loop, reliability):
                 if log.name == 'controller' and 'no joint_states' in log.msg]
     assert len(warnings) == 1
     msg = JointState(name=list(JOINT_NAMES), position=[1.5, 0.2, 0.0, 0.0])
-    msg.header.stamp = time_msg(10**9 + 40 * 33_333_333)
+    msg.header.stamp = driver.get_clock().now().to_msg()
     states.publish(msg)
     loop.spin_for(0.2)
     assert commands[-1].velocity[1] == 0.5
@@ -282,7 +282,7 @@ def test_wrong_message_type_on_a_topic_is_ignored(loop, reliability):
             wrong.publish(hand_rates_to_msg((1.0, 2.0, 3.0)))
         loop.spin_for(0.5)
         assert commands == []
-        good.publish(joint_state_msg(time_msg(10**9), [1.5, 0.2, 0.0, 0.0]))
+        good.publish(joint_state_msg(driver.get_clock().now().to_msg(), [1.5, 0.2, 0.0, 0.0]))
         assert loop.spin_until(lambda: commands, 2.0)
         intruder.destroy_node()
     finally:

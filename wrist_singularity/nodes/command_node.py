@@ -32,37 +32,54 @@ import sys
 
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PoseStamped, Twist
+from rclpy.duration import Duration
 from rclpy.node import Node
 from std_srvs.srv import Trigger
 
 from wrist_singularity.core import euler_parameters as ep
 from wrist_singularity.core import paper
+from wrist_singularity.core.geometry import normalize
 from wrist_singularity.core.monitor import PathMonitor
 from wrist_singularity.core.pacing import Pacer
 from wrist_singularity.core.path import DEFAULT_TOLERANCE, PathFollower, waypoints_from_flat
+from wrist_singularity.core.timing import RateWatch, step_length
 from wrist_singularity.nodes.conversions import (diagnostic_array, hand_rates_to_msg,
                                                  MessageError, pose_from_msg, seconds, stamp_ns)
 from wrist_singularity.nodes.entry import run
-from wrist_singularity.nodes.parameters import declare, finite_array, positive, Spec
+from wrist_singularity.nodes.parameters import (declare, destroyed_on_failure, finite_array,
+                                                fix_after_start, MAX_LOOP_RATE, MIN_LOOP_RATE,
+                                                positive, Spec)
+
+LONGEST_STEP = 1.0
+"""Longest step (s) the follower predicts over, however far apart the tip poses come."""
 
 
-def _nonzero_waypoints(value):
+def directions(value):
+    """
+    Check waypoints as directions: 3 finite numbers each, each with a direction.
+
+    :param value: the flat waypoints parameter
+    :returns: the reason, or None
+    """
     reason = finite_array(multiple_of=3, minimum=3)(value)
     if reason:
         return reason
-    if any(point == (0.0, 0.0, 0.0) for point in waypoints_from_flat(value)):
-        return 'has a waypoint at the wrist centre, which has no direction'
+    for index, point in enumerate(waypoints_from_flat(value)):
+        try:
+            normalize(point)
+        except ValueError:
+            return f'has waypoint {index} {list(point)}, which has no direction'
     return None
 
 
 PARAMETERS = (
     Spec('waypoints', [float(c) for point in paper.WAYPOINTS for c in point],
          'Tip path in the forearm frame, flat: x0, y0, z0, x1, y1, z1, ...',
-         check=_nonzero_waypoints, constraints='3 finite numbers per waypoint, none all zero'),
+         check=directions, constraints='3 finite numbers per waypoint, each with a direction'),
     Spec('hand_rate', paper.HAND_RATE, 'Angular speed of the hand along the path (rad/s).',
          check=positive, lower=0.0, upper=100.0),
     Spec('publish_rate', 30.0, 'Highest rate of hand-rate commands (Hz); one per tip pose.',
-         check=positive, lower=0.0, upper=10000.0),
+         lower=MIN_LOOP_RATE, upper=MAX_LOOP_RATE),
     Spec('waypoint_tolerance', DEFAULT_TOLERANCE,
          'Angle from a waypoint, seen from the wrist centre, that counts as reached (rad).',
          check=positive, lower=0.0, upper=math.pi),
@@ -91,20 +108,25 @@ class CommandNode(Node):
 
     def __init__(self, **kwargs):
         super().__init__('command', **kwargs)
-        self._values = declare(self, PARAMETERS)
-        self._pacer = Pacer(self._values['publish_rate'])
-        self.follower = self._new_follower()
-        self._start_pending = self._values['autostart']
-        self.running = False
-        self._last_pose = None
-        self.add_post_set_parameters_callback(self._apply_parameters)
+        with destroyed_on_failure(self):
+            self._values = declare(self, PARAMETERS)
+            self._pacer = Pacer(self._values['publish_rate'])
+            self.follower = self._new_follower()
+            self._start_pending = self._values['autostart']
+            self.running = False
+            self._last_pose = None
+            self._last_step_ns = None
+            self._pose_rate = RateWatch(self._values['publish_rate'])
+            self.add_post_set_parameters_callback(self._apply_parameters)
 
-        self.monitor = PathMonitor()
-        self._publisher = self.create_publisher(Twist, 'hand_rates', 10)
-        self._diagnostics_publisher = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
-        self.create_subscription(PoseStamped, 'tip_pose', self._on_tip_pose, 10)
-        self.create_service(Trigger, '~/start', self._on_start)
-        self.create_timer(1.0, self._publish_diagnostics)
+            self.monitor = PathMonitor()
+            self._publisher = self.create_publisher(Twist, 'hand_rates', 10)
+            self._diagnostics_publisher = self.create_publisher(DiagnosticArray, '/diagnostics',
+                                                                10)
+            self.create_subscription(PoseStamped, 'tip_pose', self._on_tip_pose, 10)
+            self.create_service(Trigger, '~/start', self._on_start)
+            self.create_timer(1.0, self._publish_diagnostics)
+            fix_after_start(self, ('use_sim_time',))
 
     def _new_follower(self):
         return PathFollower(waypoints_from_flat(self._values['waypoints']),
@@ -116,6 +138,7 @@ class CommandNode(Node):
             self._values[parameter.name] = parameter.value
             if parameter.name == 'publish_rate':
                 self._pacer.set_rate(parameter.value)
+                self._pose_rate = RateWatch(parameter.value)
             elif parameter.name == 'hand_rate':
                 self.follower.hand_rate = parameter.value
             elif parameter.name == 'waypoint_tolerance':
@@ -134,11 +157,14 @@ class CommandNode(Node):
         """
         if self._last_pose is None:
             return False, 'no tip pose received yet on tip_pose'
+        if self.count_subscribers('hand_rates') == 0:
+            return False, 'nothing listens on hand_rates: start the controller first'
         self.follower = self._new_follower()
         if resume:
             self.follower.resume(self._last_pose[0])
         self.running = True
         self._start_pending = False
+        self._last_step_ns = None
         self.monitor.start(self._last_pose[0], self.follower.directions[self.follower.target:],
                            self.follower.hand_rate)
         tip = ', '.join(f'{c:.3g}' for c in self._last_pose[0])
@@ -146,6 +172,13 @@ class CommandNode(Node):
                    f'heading for waypoint {self.follower.target}')
         self.get_logger().info(message)
         return True, message
+
+    def stop_motion(self):
+        """Stop the path and command the hand still."""
+        self.running = False
+        self._start_pending = False
+        self._publisher.publish(hand_rates_to_msg((0.0, 0.0, 0.0)))
+        self._publisher.wait_for_all_acked(Duration(seconds=0.5))
 
     def _on_start(self, request, response):
         response.success, response.message = self.start()
@@ -161,9 +194,21 @@ class CommandNode(Node):
             self.start(resume=True)
         if not self.running or not self._pacer.due(seconds(msg.header.stamp)):
             return
+        if self.count_subscribers('hand_rates') == 0:
+            self.running = False
+            self.get_logger().warning('nothing listens on hand_rates any more: path stopped; '
+                                      'call ~/start to run it again')
+            return
         tip, orientation = self._last_pose
-        self.monitor.measure(tip, stamp_ns(msg.header.stamp))
-        command = self.follower.command(tip, ep.to_matrix(orientation), self._pacer.period)
+        now_ns = stamp_ns(msg.header.stamp)
+        dt = step_length(now_ns, self._last_step_ns, self._pacer.period, LONGEST_STEP)
+        if self._last_step_ns is not None and now_ns > self._last_step_ns:
+            warning = self._pose_rate.interval((now_ns - self._last_step_ns) * 1e-9)
+            if warning:
+                self.get_logger().warning(f'tip_pose: {warning}', throttle_duration_sec=5.0)
+        self._last_step_ns = now_ns
+        self.monitor.measure(tip, now_ns)
+        command = self.follower.command(tip, ep.to_matrix(orientation), dt)
         self._publisher.publish(hand_rates_to_msg(command.hand_rates))
         if command.done:
             self.running = False

@@ -8,28 +8,39 @@ Topics (all relative, so namespaces and remapping work):
 * subscribes ``joint_states`` (sensor_msgs/JointState): measured joints,
   matched by name (``psi``, ``theta``, ``phi``, optional ``alpha``);
 * publishes ``joint_rate_cmd`` (sensor_msgs/JointState): ``name`` and
-  ``velocity`` (rad/s) of all four joints, stamped with the stamp of the
+  ``velocity`` (rad/s) of all four joints, stamped with the time of the
   joint state it was computed from;
-* publishes ``/diagnostics`` (diagnostic_msgs/DiagnosticArray) once a second:
-  the level with hysteresis, the policy, margin, scale factor, time lost,
-  the limiting joint, a joint at its stop, and ``hand_rate_error``, the
-  largest ``|s w - J q_dot|`` (rad/s) of the second: how far the hand's turn
-  departs from the commanded direction (0 for the exact policies; the
-  price of ``dls``);
+* publishes ``/diagnostics`` (diagnostic_msgs/DiagnosticArray) once a second
+  (:class:`~wrist_singularity.core.monitor.ControlMonitor`);
 * with ``output_topic`` set, also publishes the rates as
   ``std_msgs/Float64MultiArray`` on it, in the order of ``output_joints``,
-  as a ros2_control ``JointGroupVelocityController`` takes them, so the
-  plant node can be swapped for a real wrist.
+  as a ros2_control ``JointGroupVelocityController`` takes them.
 
-One control step runs per joint state received, at most ``control_rate``
-times per second by the states' stamps, with the latest hand rates; hand
-rates older than ``command_timeout`` count as zero.  The ``policy``
-parameter may change at any time and applies from the next step.
+One control step runs per joint state taken, at most ``control_rate`` times
+a second by the states' stamps, with the latest hand rates.  A step's
+length is the measured time since the last step, bounded
+(:func:`~wrist_singularity.core.timing.step_length`).  Hand rates smaller
+than ``hand_rate_deadband`` count as zero.  The ``policy`` parameter may
+change at any time and applies from the next step; ``raw`` is refused while
+``output_topic`` is set, unless ``allow_raw_output`` was given at start.
 
-Watchdogs (node clock, so simulated time too): with no joint state for
-``state_timeout`` the controller does not extrapolate; it publishes a zero
-rate command every tenth of the timeout until states return, and says so once.
-A lost commander (no hand rates for ``command_timeout``) is said once too.
+Nothing moves without fresh inputs from one writer each
+(:mod:`~wrist_singularity.core.timing`):
+
+* hand rates older than ``command_timeout`` count as zero;
+* joint states are judged by their stamps (zero: stepped on at arrival;
+  ahead of this node's clock, older than ``state_timeout`` or out of order:
+  dropped), each kind warned of at most every 5 s;
+* with no joint state taken for ``state_timeout``, it publishes zero rates
+  every tenth of the timeout (at most 20 a second) until states return;
+* with more than one publisher on ``joint_states`` or ``hand_rates`` it
+  publishes zero rates and reports ERROR until one is left;
+* a jump of its clock backwards forgets every input;
+* on every way out (:mod:`~wrist_singularity.nodes.entry`) it publishes
+  zero rates on every output.
+
+Every watchdog runs on the monotonic clock as well as the node's, so a
+frozen or jumping clock cannot switch one off.
 """
 
 import dataclasses
@@ -38,6 +49,8 @@ import sys
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import Twist
 import numpy as np
+from rclpy.clock import Clock, ClockType, JumpThreshold
+from rclpy.duration import Duration
 from rclpy.exceptions import InvalidTopicNameException
 from rclpy.node import Node
 from rclpy.validate_topic_name import validate_topic_name
@@ -52,14 +65,26 @@ from wrist_singularity.core.pacing import Pacer
 from wrist_singularity.core.policies import (DEFAULT_DAMPING_MARGIN, DEFAULT_MAX_DAMPING,
                                              DEFAULT_REDUNDANCY_RATE, make_policy, POLICIES,
                                              PolicySettings, switch_policy)
+from wrist_singularity.core.timing import Freshness, RateWatch, StampCheck, step_length
 from wrist_singularity.nodes.conversions import (diagnostic_array, hand_rates_from_msg,
                                                  joint_positions_from_msg, joint_state_msg,
-                                                 MessageError, seconds)
+                                                 MessageError, node_of, quote, stamp_ns,
+                                                 time_msg, writers_of)
 from wrist_singularity.nodes.entry import run
-from wrist_singularity.nodes.parameters import declare, one_of, positive, Spec
+from wrist_singularity.nodes.parameters import (declare, destroyed_on_failure, fix_after_start,
+                                                MAX_LOOP_RATE, MAX_TIMEOUT, MAX_WRIST_RATE,
+                                                MIN_LOOP_RATE, MIN_TIMEOUT, MIN_TIMEOUT_PERIODS,
+                                                one_of, ParameterError, positive, Spec,
+                                                STOP_WITHIN)
 
 SETTINGS = tuple(field.name for field in dataclasses.fields(PolicySettings))
 """Parameters that are :class:`PolicySettings` fields, of the same names."""
+
+DEFAULT_DEADBAND = 1e-3
+"""Hand rates below this (rad/s, 0.06 deg/s) count as zero: joystick noise, float residue."""
+
+STOP_ACK_TIMEOUT = 0.5
+"""Seconds the stop on the way out waits for its zero rates to be acknowledged."""
 
 
 def valid_topic(value):
@@ -94,17 +119,19 @@ PARAMETERS = (
     Spec('policy', 'scaled', 'How hand rates become joint rates: raw (inverse Jacobian), '
          'scaled (time scaling to max_joint_rate), redundant (fourth joint, eq. 7) or '
          'gradient (fourth joint climbing the singularity margin) or dls (damped least '
-         'squares, damping rising as the margin falls).',
+         'squares, damping rising as the margin falls). raw is refused while output_topic is '
+         'set, unless allow_raw_output.',
          check=one_of(tuple(POLICIES)), constraints='one of: ' + ', '.join(POLICIES)),
     Spec('max_joint_rate', paper.MAX_JOINT_RATE,
          'Actuator limit on every joint rate for the limiting policies (rad/s).',
-         check=positive, lower=0.0, upper=100.0),
+         check=positive, lower=0.0, upper=MAX_WRIST_RATE),
     Spec('redundancy_rate', DEFAULT_REDUNDANCY_RATE,
          "Theta of eq. 7: the fourth joint's rate under the redundant policy (rad/s).",
-         lower=0.0, upper=100.0),
+         lower=0.0, upper=MAX_WRIST_RATE),
     Spec('max_joint_accel', 0.0,
-         'Limit on every joint rate change for the limiting policies (rad/s^2); 0: none.',
-         lower=0.0, upper=100000.0),
+         'Limit on every joint rate change for the limiting policies (rad/s^2); 0: none. '
+         f'Otherwise at least max_joint_rate / {STOP_WITHIN:g} s, so the wrist can stop '
+         'within a second.', lower=0.0, upper=1000.0),
     Spec('max_damping', DEFAULT_MAX_DAMPING,
          'dls policy: the damping lambda at the singularity (dimensionless).',
          check=positive, lower=0.0, upper=10.0),
@@ -116,21 +143,75 @@ PARAMETERS = (
          'slow the wrist so that none is passed. A range of 2 pi or more: no stops.',
          check=limits_problem, constraints='8 finite numbers, lower < upper for each joint'),
     Spec('control_rate', 30.0, 'Highest rate of control steps (Hz); one step per joint state.',
-         check=positive, lower=0.0, upper=10000.0),
+         lower=MIN_LOOP_RATE, upper=MAX_LOOP_RATE),
     Spec('command_timeout', 0.5,
-         'Hand rates older than this (s) count as zero, so a lost commander stops the wrist.',
-         check=positive, lower=0.0, upper=3600.0),
+         'Hand rates older than this (s) count as zero, so a lost commander stops the wrist. '
+         f'At least {MIN_TIMEOUT_PERIODS} control periods.',
+         lower=MIN_TIMEOUT, upper=MAX_TIMEOUT),
+    Spec('state_timeout', 0.5,
+         'With no joint state taken for this long (s) the controller commands zero. At least '
+         f'{MIN_TIMEOUT_PERIODS} control periods.', lower=MIN_TIMEOUT, upper=MAX_TIMEOUT),
+    Spec('hand_rate_deadband', DEFAULT_DEADBAND,
+         'Hand rates whose magnitude is below this (rad/s) count as zero, under every policy.',
+         lower=0.0, upper=0.1),
     Spec('output_topic', '',
          'Also publish the rates as std_msgs/Float64MultiArray here (for a ros2_control '
          'velocity controller), e.g. /wrist_velocity_controller/commands; empty: off. Fixed '
          'at start.', check=valid_topic, read_only=True),
     Spec('output_joints', list(JOINT_NAMES),
-         'Joint order of the Float64MultiArray output: names from psi, theta, phi, alpha.',
-         check=joint_subset, constraints='distinct names from psi, theta, phi, alpha'),
-    Spec('state_timeout', 0.5,
-         'With no joint state for this long (s) the controller commands zero.',
-         check=positive, lower=0.0, upper=3600.0),
+         'Joint order of the Float64MultiArray output: names from psi, theta, phi, alpha. '
+         'Fixed at start.', check=joint_subset,
+         constraints='distinct names from psi, theta, phi, alpha', read_only=True),
+    Spec('allow_raw_output', False,
+         'Accept the raw policy while output_topic is set (its rates are unbounded near the '
+         'singularity). Fixed at start.', read_only=True),
 )
+
+FIXED_AFTER_START = ('use_sim_time',)
+"""Parameters rclpy declares that this node holds fixed once it runs."""
+
+DIAGNOSTICS_PERIOD = 1.0
+"""Seconds between diagnostics, on the node's clock, and at most this on the monotonic one."""
+
+WATCHDOG_PERIOD = (0.05, 0.005)
+"""Longest and shortest period (s) of the joint-state watchdog and the graph check."""
+
+
+def consistent(values):
+    """
+    Check the controller's parameters against each other.
+
+    :param values: every parameter's value, by name
+    :returns: the reason they do not fit together, or None
+    """
+    periods = MIN_TIMEOUT_PERIODS / values['control_rate']
+    for name in ('command_timeout', 'state_timeout'):
+        if values[name] < periods:
+            return (f'{name} {values[name]} s is shorter than {MIN_TIMEOUT_PERIODS} periods of '
+                    f"control_rate {values['control_rate']} Hz ({periods:.3g} s)")
+    accel, rate = values['max_joint_accel'], values['max_joint_rate']
+    if 0.0 < accel < rate / STOP_WITHIN:
+        return (f'max_joint_accel {accel} rad/s^2 cannot stop the wrist from max_joint_rate '
+                f'{rate} rad/s within {STOP_WITHIN:g} s: use 0 (none) or at least '
+                f'{rate / STOP_WITHIN:.3g}')
+    if values['policy'] == 'raw' and values['output_topic'] and not values['allow_raw_output']:
+        return ('policy raw is refused while output_topic is set: its rates are unbounded near '
+                'the singularity (start with allow_raw_output:=true to accept it)')
+    return None
+
+
+def state_age(values):
+    """
+    Return the oldest joint state the controller steps on.
+
+    A state older than a few control periods (one that waited in a queue
+    while the controller was stalled) would command the wrist from where it
+    no longer is.
+
+    :param values: parameter values with ``state_timeout`` and ``control_rate``
+    :returns: seconds
+    """
+    return min(values['state_timeout'], MIN_TIMEOUT_PERIODS / values['control_rate'])
 
 
 class ControllerNode(Node):
@@ -143,32 +224,51 @@ class ControllerNode(Node):
 
     def __init__(self, **kwargs):
         super().__init__('controller', **kwargs)
-        values = declare(self, PARAMETERS)
-        self._settings = PolicySettings(**{name: values[name] for name in SETTINGS})
-        self._policy = make_policy(values['policy'], self._settings)
-        self._pacer = Pacer(values['control_rate'])
-        self._command_timeout = values['command_timeout']
-        self._state_timeout = values['state_timeout']
-        self._state_time = None
-        self._state_lost = False
-        self.add_post_set_parameters_callback(self._apply_parameters)
+        with destroyed_on_failure(self):
+            values = declare(self, PARAMETERS, consistent=consistent)
+            self._settings = PolicySettings(**{name: values[name] for name in SETTINGS})
+            self._policy = make_policy(values['policy'], self._settings)
+            self._pacer = Pacer(values['control_rate'])
+            self._deadband = values['hand_rate_deadband']
+            self._hand_rates = np.zeros(3)
+            self._hand_freshness = Freshness(values['command_timeout'])
+            self._state_freshness = Freshness(values['state_timeout'])
+            self._stamps = StampCheck(state_age(values), 'joint_states')
+            self._state_rate = RateWatch(values['control_rate'])
+            self._last_step_ns = None
+            self._command_was_stale = True
+            self._state_lost = False
+            self._writers_problem = None
+            self.monitor = ControlMonitor()
+            self._monotonic = Clock(clock_type=ClockType.STEADY_TIME)
+            self.add_post_set_parameters_callback(self._apply_parameters)
 
-        self._hand_rates = np.zeros(3)
-        self._hand_rates_time = None
-        self._command_was_stale = True
-        self.monitor = ControlMonitor()
-
-        self._command_publisher = self.create_publisher(JointState, 'joint_rate_cmd', 10)
-        self._output_order = [JOINT_NAMES.index(name) for name in values['output_joints']]
-        self._output_publisher = None
-        if values['output_topic']:
-            self._output_publisher = self.create_publisher(
-                Float64MultiArray, values['output_topic'], 10)
-        self._diagnostics_publisher = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
-        self.create_subscription(Twist, 'hand_rates', self._on_hand_rates, 10)
-        self.create_subscription(JointState, 'joint_states', self._on_joint_state, 10)
-        self.create_timer(1.0, self._publish_diagnostics)
-        self._watchdog = self.create_timer(self._state_timeout / 10.0, self._check_states)
+            self._command_publisher = self.create_publisher(JointState, 'joint_rate_cmd', 10)
+            self._output_order = [JOINT_NAMES.index(name) for name in values['output_joints']]
+            self._output_publisher = None
+            if values['output_topic']:
+                try:
+                    self._output_publisher = self.create_publisher(
+                        Float64MultiArray, values['output_topic'], 10)
+                except Exception as error:  # rclpy raises several kinds for a clash
+                    topic = values['output_topic']
+                    raise ParameterError(f'{self.get_name()}: output_topic {topic} cannot carry '
+                                         f'std_msgs/Float64MultiArray: {error}') from None
+            self._diagnostics_publisher = self.create_publisher(DiagnosticArray, '/diagnostics',
+                                                                10)
+            self.create_subscription(Twist, 'hand_rates', self._on_hand_rates, 10)
+            self.create_subscription(JointState, 'joint_states', self._on_joint_state, 10)
+            self._diagnostics_sent_ns = self._monotonic.now().nanoseconds
+            self.create_timer(DIAGNOSTICS_PERIOD, self._publish_diagnostics)
+            self.create_timer(DIAGNOSTICS_PERIOD, self._diagnostics_backstop,
+                              clock=self._monotonic)
+            self._watchdog = None
+            self._start_watchdog(values['state_timeout'])
+            self.create_timer(WATCHDOG_PERIOD[0], self._check_writers, clock=self._monotonic)
+            self._jump_handle = self.get_clock().create_jump_callback(
+                JumpThreshold(min_forward=None, min_backward=Duration(nanoseconds=-1),
+                              on_clock_change=True), post_callback=self._on_clock_jump)
+            fix_after_start(self, FIXED_AFTER_START)
 
     @property
     def policy(self):
@@ -178,6 +278,15 @@ class ControllerNode(Node):
         :returns: a :class:`wrist_singularity.core.policies.Policy`
         """
         return self._policy
+
+    def _now(self):
+        return self._monotonic.now().nanoseconds, self.get_clock().now().nanoseconds
+
+    def _start_watchdog(self, state_timeout):
+        if self._watchdog is not None:
+            self.destroy_timer(self._watchdog)
+        period = min(WATCHDOG_PERIOD[0], max(WATCHDOG_PERIOD[1], state_timeout / 10.0))
+        self._watchdog = self.create_timer(period, self._check_states, clock=self._monotonic)
 
     def _apply_parameters(self, parameters):
         changed = {parameter.name: parameter.value for parameter in parameters}
@@ -191,14 +300,33 @@ class ControllerNode(Node):
             self.get_logger().info(f"policy is now '{self._policy.name}'")
         if 'control_rate' in changed:
             self._pacer.set_rate(changed['control_rate'])
+            self._state_rate = RateWatch(changed['control_rate'])
         if 'command_timeout' in changed:
-            self._command_timeout = changed['command_timeout']
-        if 'output_joints' in changed:
-            self._output_order = [JOINT_NAMES.index(name) for name in changed['output_joints']]
-        if 'state_timeout' in changed:
-            self._state_timeout = changed['state_timeout']
-            self.destroy_timer(self._watchdog)
-            self._watchdog = self.create_timer(self._state_timeout / 10.0, self._check_states)
+            self._hand_freshness.timeout = changed['command_timeout']
+        if 'hand_rate_deadband' in changed:
+            self._deadband = changed['hand_rate_deadband']
+        if 'state_timeout' in changed or 'control_rate' in changed:
+            values = {name: self.get_parameter(name).value
+                      for name in ('state_timeout', 'control_rate')}
+            values.update({name: changed[name] for name in values if name in changed})
+            self._state_freshness.timeout = values['state_timeout']
+            self._stamps.max_age = state_age(values)
+            self._start_watchdog(values['state_timeout'])
+
+    def _on_clock_jump(self, jump):
+        self.get_logger().warning(
+            f'clock jumped by {jump.delta.nanoseconds * 1e-9:.3g} s: forgetting the inputs, '
+            'commanding zero until fresh ones arrive')
+        self._forget_inputs()
+
+    def _forget_inputs(self):
+        self._hand_rates = np.zeros(3)
+        self._hand_freshness.forget()
+        self._state_freshness.forget()
+        self._stamps.forget()
+        self._last_step_ns = None
+        self._pacer.set_rate(1.0 / self._pacer.period)
+        self._policy.reset()
 
     def _on_hand_rates(self, msg):
         try:
@@ -206,19 +334,19 @@ class ControllerNode(Node):
         except MessageError as error:
             self.get_logger().warning(f'ignoring hand_rates: {error}', throttle_duration_sec=5.0)
             return
-        self._hand_rates_time = self.get_clock().now()
+        self._hand_freshness.arrived(*self._now())
 
     def _current_hand_rates(self):
-        stale = (self._hand_rates_time is None or
-                 (self.get_clock().now() - self._hand_rates_time).nanoseconds * 1e-9
-                 > self._command_timeout)
+        stale = not self._hand_freshness.fresh(*self._now())
         if stale and not self._command_was_stale and np.any(self._hand_rates != 0.0):
             self.get_logger().warning(
-                f'no hand_rates for {self._command_timeout} s: commanding zero')
-        elif not stale and self._command_was_stale and self._hand_rates_time is not None:
+                f'no hand_rates for {self._hand_freshness.timeout} s: commanding zero')
+        elif not stale and self._command_was_stale:
             self.get_logger().info('hand_rates received: following them')
         self._command_was_stale = stale
-        return np.zeros(3) if stale else self._hand_rates
+        if stale or float(np.linalg.norm(self._hand_rates)) < self._deadband:
+            return np.zeros(3)
+        return self._hand_rates
 
     def _on_joint_state(self, msg):
         try:
@@ -227,21 +355,37 @@ class ControllerNode(Node):
             self.get_logger().warning(f'ignoring joint_states: {error}',
                                       throttle_duration_sec=5.0)
             return
-        self._state_time = self.get_clock().now()
+        monotonic_ns, node_ns = self._now()
+        verdict = self._stamps.judge(stamp_ns(msg.header.stamp), node_ns)
+        if verdict.problem:
+            self.get_logger().warning(verdict.problem, throttle_duration_sec=5.0)
+        if verdict.time_ns is None:
+            return
+        self._state_freshness.arrived(monotonic_ns, node_ns)
         if self._state_lost:
             self._state_lost = False
             self.get_logger().info('joint_states received again: controlling')
-        if not self._pacer.due(seconds(msg.header.stamp)):
+        if self._writers_problem:
+            self._publish_rates(time_msg(verdict.time_ns), np.zeros(4))
             return
+        if not self._pacer.due(verdict.time_ns * 1e-9):
+            return
+        dt = step_length(verdict.time_ns, self._last_step_ns, self._pacer.period,
+                         self._state_freshness.timeout)
+        if self._last_step_ns is not None:
+            warning = self._state_rate.interval((verdict.time_ns - self._last_step_ns) * 1e-9)
+            if warning:
+                self.get_logger().warning(f'joint_states: {warning}', throttle_duration_sec=5.0)
+        self._last_step_ns = verdict.time_ns
         hand_rates = self._current_hand_rates()
-        step = self._policy.step(joints, hand_rates, self._pacer.period)
+        step = self._policy.step(joints, hand_rates, dt)
         rates = step.joint_rates
         if not np.all(np.isfinite(rates)):
-            self.get_logger().error(f'policy {self._policy.name} gave {rates.tolist()}; '
+            self.get_logger().error(f'policy {self._policy.name} gave {quote(rates.tolist())}; '
                                     'commanding zero', throttle_duration_sec=5.0)
             rates = np.zeros(4)
-        self._publish_rates(msg.header.stamp, rates)
-        self._record(joints, rates, step, hand_rates)
+        self._publish_rates(time_msg(verdict.time_ns), rates)
+        self._record(joints, rates, step, hand_rates, dt)
 
     def _publish_rates(self, stamp, rates):
         self._command_publisher.publish(joint_state_msg(stamp, velocities=rates))
@@ -249,20 +393,39 @@ class ControllerNode(Node):
             self._output_publisher.publish(
                 Float64MultiArray(data=[float(rates[i]) for i in self._output_order]))
 
+    def stop_motion(self):
+        """Publish zero rates on every output and wait, briefly, for them to be received."""
+        self._publish_rates(self.get_clock().now().to_msg(), np.zeros(4))
+        for publisher in (self._command_publisher, self._output_publisher):
+            if publisher is not None:
+                publisher.wait_for_all_acked(Duration(seconds=STOP_ACK_TIMEOUT))
+
     def _check_states(self):
-        if self._state_time is None:
+        if not self._state_freshness.ever and not self._state_lost:
             return
-        age = (self.get_clock().now() - self._state_time).nanoseconds * 1e-9
-        if age <= self._state_timeout:
+        if self._state_freshness.fresh(*self._now()):
             return
         if not self._state_lost:
             self._state_lost = True
             self.get_logger().warning(
-                f'no joint_states for {self._state_timeout} s: commanding zero')
+                f'no joint_states for {self._state_freshness.timeout} s: commanding zero')
         self._publish_rates(self.get_clock().now().to_msg(), np.zeros(4))
 
-    def _record(self, joints, rates, step, hand_rates):
-        for line in self.monitor.record(joints, rates, step, hand_rates, self._pacer.period):
+    def _check_writers(self):
+        writers = {topic: writers_of(self, topic, msg_type)
+                   for topic, msg_type in (('joint_states', JointState), ('hand_rates', Twist))}
+        crowded = [f'{len(found)} publishers on {topic} ({quote(sorted(map(node_of, found)))})'
+                   for topic, found in writers.items() if len(found) > 1]
+        problem = '; '.join(crowded) or None
+        if problem and problem != self._writers_problem:
+            self.get_logger().error(f'{problem}: commanding zero until one is left')
+            self._publish_rates(self.get_clock().now().to_msg(), np.zeros(4))
+        elif self._writers_problem and not problem:
+            self.get_logger().info('one publisher per input again: controlling')
+        self._writers_problem = problem
+
+    def _record(self, joints, rates, step, hand_rates, dt):
+        for line in self.monitor.record(joints, rates, step, hand_rates, dt):
             # rclpy ties a logging call site to one severity, so each has its own
             if line.severity == 'warning':
                 self.get_logger().warning(line.text)
@@ -275,11 +438,22 @@ class ControllerNode(Node):
 
         :returns: a :class:`~wrist_singularity.core.monitor.Report`
         """
-        lost = (f'no joint states for {self._state_timeout} s: commanding zero'
-                if self._state_lost else None)
+        lost = None
+        if self._writers_problem:
+            lost = f'{self._writers_problem}: commanding zero'
+        elif self._state_lost:
+            lost = f'no joint states for {self._state_freshness.timeout} s: commanding zero'
+
         return self.monitor.report(self._policy.name, self._settings.max_joint_rate, lost)
 
+    def _diagnostics_backstop(self):
+        # a frozen node clock (a dead simulated-time source) must not silence them
+        waited = (self._monotonic.now().nanoseconds - self._diagnostics_sent_ns) * 1e-9
+        if waited >= DIAGNOSTICS_PERIOD:
+            self._publish_diagnostics()
+
     def _publish_diagnostics(self):
+        self._diagnostics_sent_ns = self._monotonic.now().nanoseconds
         self._diagnostics_publisher.publish(diagnostic_array(
             self.get_clock().now().to_msg(), f'{self.get_name()}: wrist singularity',
             self.diagnostic_report()))

@@ -35,8 +35,53 @@ MAX_HAND_RATE = 100.0
 """Largest hand-rate component (rad/s) accepted as a command, about 16 rev/s."""
 
 
+QUOTED_ITEMS = 4
+"""Items of a list a warning quotes; the rest are counted (a hostile message can be huge)."""
+
+
 class MessageError(ValueError):
     """A message that cannot be used, with the reason in its text."""
+
+
+def node_of(endpoint):
+    """
+    Return the full name of the node behind a graph endpoint.
+
+    :param endpoint: a ``TopicEndpointInfo`` from ``get_publishers_info_by_topic``
+    :returns: e.g. ``/left/plant``
+    """
+    return endpoint.node_namespace.rstrip('/') + '/' + endpoint.node_name
+
+
+def writers_of(node, topic, msg_type):
+    """
+    Return the publishers on a topic that can deliver ``msg_type`` to the node.
+
+    A publisher of another type cannot: the middleware does not match it.
+
+    :param node: the ``rclpy.node.Node``
+    :param topic: topic name, relative or absolute
+    :param msg_type: the message class the node subscribes with
+    :returns: list of ``TopicEndpointInfo``
+    """
+    wanted = f"{msg_type.__module__.split('.')[0]}/msg/{msg_type.__name__}"
+    return [endpoint for endpoint in
+            node.get_publishers_info_by_topic(node.resolve_topic_name(topic))
+            if endpoint.topic_type == wanted]
+
+
+def quote(values, most=QUOTED_ITEMS):
+    """
+    Return a list for a log line: its first few items, then how many more.
+
+    :param values: a sequence
+    :param most: items quoted
+    :returns: text such as ``['a', 'b', 'c', 'd'] and 99996 more``
+    """
+    values = list(values)
+    shown = [round(v, 6) if isinstance(v, float) else v for v in values[:most]]
+    extra = len(values) - most
+    return f'{shown} and {extra} more' if extra > 0 else str(shown)
 
 
 def quaternion_to_msg(e):
@@ -101,9 +146,9 @@ def hand_rates_from_msg(msg):
     """
     rates = vector_from_msg(msg.angular)
     if not np.all(np.isfinite(rates)):
-        raise MessageError(f'hand rates {rates.tolist()} are not finite')
+        raise MessageError(f'hand rates {quote(rates.tolist())} are not finite')
     if np.max(np.abs(rates)) > MAX_HAND_RATE:
-        raise MessageError(f'hand rates {rates.tolist()} exceed {MAX_HAND_RATE} rad/s')
+        raise MessageError(f'hand rates {quote(rates.tolist())} exceed {MAX_HAND_RATE} rad/s')
     return rates
 
 
@@ -133,12 +178,12 @@ def _named_values(msg, field):
         raise MessageError(f'{len(msg.name)} names but {len(values)} {field} values')
     unknown = [name for name in msg.name if name not in JOINT_NAMES]
     if unknown:
-        raise MessageError(f'unknown joint names {unknown}; expected some of '
+        raise MessageError(f'unknown joint names {quote(unknown)}; expected some of '
                            f'{list(JOINT_NAMES)}')
     if len(set(msg.name)) != len(msg.name):
-        raise MessageError(f'repeated joint names in {list(msg.name)}')
+        raise MessageError(f'repeated joint names in {quote(msg.name)}')
     if not all(math.isfinite(v) for v in values):
-        raise MessageError(f'{field} {values} are not finite')
+        raise MessageError(f'{field} {quote(values)} are not finite')
     return dict(zip(msg.name, values))
 
 
@@ -212,7 +257,7 @@ def pose_from_msg(msg):
     if np.linalg.norm(position) == 0.0:
         raise MessageError('tip position is at the wrist centre')
     if abs(np.linalg.norm(e) - 1.0) > 1e-3:
-        raise MessageError(f'orientation {e.tolist()} is not a unit quaternion')
+        raise MessageError(f'orientation {quote(e.tolist())} is not a unit quaternion')
     return position, e / np.linalg.norm(e)
 
 

@@ -1,23 +1,41 @@
 """
-The ``main`` shared by the executables: init, spin, clean shutdown.
+The ``main`` shared by the executables: init, spin, and a stop on every way out.
 
 Each executable takes ``--executor single`` (rclpy's SingleThreadedExecutor,
 the default) or ``--executor events`` (the experimental EventsExecutor,
 driven by ``spin_once``, since its ``spin()`` processes nothing in the PyPI
-wheels) before ``--ros-args``.  A node that refuses its start parameters
-exits with status 2 and the reason on its log, instead of a traceback.
+wheels) before ``--ros-args``.
+
+Ways out, and what each does before the process ends:
+
+* SIGINT or SIGTERM: the handlers only note the signal; the spin loop, which
+  waits at most :data:`SPIN_STEP` at a time, then ends;
+* an exception in a callback: logged as one line with its reason;
+* an external shutdown of the context.
+
+In every case each node's ``stop_motion()`` runs while the context is still
+up (the controller publishes zero rates on every output and waits for them
+to be acknowledged), then the nodes are destroyed.  SIGKILL cannot be
+caught: a drive needs its own command watchdog for that.
+
+Exit status: 0 after a signal or shutdown, 1 after a fault in a callback,
+2 when a node refuses its start parameters (the reason on the log).
 """
 
 import argparse
+import signal
 import sys
-import time
 
 import rclpy
 from rclpy.executors import ExternalShutdownException
+from rclpy.signals import SignalHandlerOptions
 from rclpy.utilities import remove_ros_args
 
 from wrist_singularity.nodes.executors import EXECUTORS, make_executor
 from wrist_singularity.nodes.parameters import ParameterError
+
+SPIN_STEP = 0.05
+"""Longest wait of one ``spin_once`` (s): how late a signal can be noticed."""
 
 
 def parse_options(args, description):
@@ -34,27 +52,47 @@ def parse_options(args, description):
     return parser.parse_args(remove_ros_args(args)[1:])
 
 
-def shutting_down(grace=1.0):
-    """
-    Say whether rclpy is shutting down, waiting up to ``grace`` seconds for it.
+class StopRequest:
+    """The signals that ask the process to stop, noted instead of raised."""
 
-    :param grace: seconds to wait for the shutdown a signal started
-    :returns: True when the default context is (or becomes) shut down
+    def __init__(self):
+        self.signal = None
+        self._previous = {}
+
+    def install(self):
+        """Handle SIGINT and SIGTERM by noting them."""
+        for sig in (signal.SIGINT, signal.SIGTERM):
+            self._previous[sig] = signal.signal(sig, self._note)
+
+    def restore(self):
+        """Put the previous handlers back."""
+        for sig, handler in self._previous.items():
+            signal.signal(sig, handler)
+
+    def _note(self, signum, frame):
+        self.signal = signum
+
+
+def stop_motion(nodes, logger):
     """
-    deadline = time.monotonic() + grace
-    try:
-        while rclpy.ok():
-            if time.monotonic() > deadline:
-                return False
-            time.sleep(0.01)
-    except KeyboardInterrupt:
-        pass
-    return True
+    Ask every node that can move the wrist to stop it, whatever happens to the others.
+
+    :param nodes: the running nodes
+    :param logger: where a failure to stop is reported
+    """
+    for node in nodes:
+        stop = getattr(node, 'stop_motion', None)
+        if stop is None:
+            continue
+        try:
+            stop()
+        except Exception as error:  # the others must still be stopped
+            logger.error(f'{node.get_name()}: could not command a stop: {error}')
 
 
 def run(node_classes, args=None, description=''):
     """
-    Create nodes of ``node_classes`` and spin them in one executor until shutdown.
+    Create nodes of ``node_classes`` and spin them in one executor until told to stop.
 
     :param node_classes: ``rclpy.node.Node`` subclasses taking ``**kwargs``,
         or one such class
@@ -66,36 +104,35 @@ def run(node_classes, args=None, description=''):
         node_classes = [node_classes]
     full_args = list(sys.argv if args is None else args)
     options = parse_options(full_args, description)
-    rclpy.init(args=full_args)
-    nodes = []
-    executor = None
+    request = StopRequest()
+    request.install()
+    rclpy.init(args=full_args, signal_handler_options=SignalHandlerOptions.NO)
+    logger = rclpy.logging.get_logger(node_classes[0].__name__)
+    nodes, executor, status = [], None, 0
     try:
         for node_class in node_classes:
+            logger = rclpy.logging.get_logger(node_class.__name__)
             nodes.append(node_class())
         executor = make_executor(options.executor, None)
         for node in nodes:
             executor.add_node(node)
-        if options.executor == 'single':
-            executor.spin()
-        else:
-            while rclpy.ok():
-                executor.spin_once(timeout_sec=0.1)
+        while request.signal is None and rclpy.ok():
+            executor.spin_once(timeout_sec=SPIN_STEP)
     except ParameterError as error:
-        rclpy.logging.get_logger(node_classes[len(nodes)].__name__).fatal(str(error))
-        return 2
+        logger.fatal(str(error))
+        status = 2
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
-    except RuntimeError:
-        # On SIGINT rclpy shuts the context down while the executor may be
-        # taking a message; that take then fails, sometimes just before the
-        # shutdown completes.  Only if shutdown follows is this a clean exit;
-        # any other RuntimeError is a real fault.
-        if not shutting_down():
-            raise
+    except Exception as error:
+        logger.error(f'stopping after a fault: {type(error).__name__}: {error}')
+        status = 1
     finally:
+        if rclpy.ok():
+            stop_motion(nodes, logger)
         if executor is not None:
             executor.shutdown()
         for node in nodes:
             node.destroy_node()
         rclpy.try_shutdown()
-    return 0
+        request.restore()
+    return status

@@ -10,17 +10,39 @@ change in a post-set callback, so state only changes after success.
 
 A bad value given at start (``-p`` or ``--params-file``) is reported as a
 :class:`ParameterError`: the node refuses to start, with the reason, instead
-of driving actuators with a value nobody meant.
+of driving actuators with a value nobody meant.  :func:`fix_after_start`
+refuses any later change of the parameters a node cannot change safely
+while it runs (``use_sim_time``, which rclpy declares itself, among them).
 
 Units: SI (rad, rad/s, s, Hz), REP 103.
 """
 
+from contextlib import contextmanager
 from dataclasses import dataclass
 import math
 from typing import Callable, Optional
 
 from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor, SetParametersResult
 from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException
+
+
+MAX_TIMEOUT = 5.0
+"""Longest watchdog timeout (s): a lost input stops the wrist within seconds."""
+
+MIN_TIMEOUT = 0.002
+"""Shortest watchdog timeout (s); a node also needs it to span MIN_TIMEOUT_PERIODS periods."""
+
+MIN_TIMEOUT_PERIODS = 3
+"""A timeout spans at least this many periods, so one late message does not stop the wrist."""
+
+MIN_LOOP_RATE, MAX_LOOP_RATE = 1.0, 1000.0
+"""Range of the nodes' step rates (Hz)."""
+
+MAX_WRIST_RATE = 4.0 * math.pi
+"""Largest joint rate a parameter may allow (rad/s): 720 deg/s, beyond any wrist's drives."""
+
+STOP_WITHIN = 1.0
+"""An acceleration limit must stop the wrist from its rate limit within this (s)."""
 
 
 class ParameterError(RuntimeError):
@@ -172,3 +194,43 @@ def declare(node, specs, consistent=None):
     if reason:
         raise ParameterError(f'{node.get_name()}: parameters refused: {reason}')
     return values
+
+
+def fix_after_start(node, names):
+    """
+    Refuse, from now on, every change of the named parameters, with the reason.
+
+    :param node: the ``rclpy.node.Node``, fully started
+    :param names: parameter names
+    """
+    names = frozenset(names)
+
+    def on_set(parameters):
+        for parameter in parameters:
+            if parameter.name in names and (
+                    parameter.value != node.get_parameter(parameter.name).value):
+                return SetParametersResult(
+                    successful=False,
+                    reason=f'{parameter.name} is fixed after start: restart the node to '
+                           'change it')
+        return SetParametersResult(successful=True)
+
+    node.add_on_set_parameters_callback(on_set)
+
+
+@contextmanager
+def destroyed_on_failure(node):
+    """
+    Destroy a node whose construction fails, then let the error go on.
+
+    A node left half-built keeps its entry in rcl's /rosout table, and later
+    nodes of the same name would log into it.
+
+    :param node: the ``rclpy.node.Node`` being built
+    :yields: nothing
+    """
+    try:
+        yield
+    except BaseException:
+        node.destroy_node()
+        raise

@@ -38,7 +38,8 @@ import sys
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PoseStamped
 import numpy as np
-from rclpy.clock import Clock, ClockType
+from rclpy.clock import Clock, ClockType, JumpThreshold
+from rclpy.duration import Duration
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rosgraph_msgs.msg import Clock as ClockMsg
@@ -48,13 +49,21 @@ from std_srvs.srv import Trigger
 from wrist_singularity.core import paper
 from wrist_singularity.core.kinematics import JOINT_NAMES
 from wrist_singularity.core.limits import limits_problem, NO_LIMITS, PositionLimits
-from wrist_singularity.core.monitor import LEVEL_OK, LEVEL_WARN, Report
+from wrist_singularity.core.monitor import LEVEL_ERROR, LEVEL_OK, LEVEL_WARN, Report
+from wrist_singularity.core.timing import Freshness
 from wrist_singularity.core.wrist_model import INTEGRATORS, WristModel
 from wrist_singularity.nodes.conversions import (diagnostic_array, joint_rates_from_msg,
-                                                 joint_state_msg, MessageError, pose_msg,
-                                                 stamp_ns, time_msg)
+                                                 joint_state_msg, MessageError, node_of,
+                                                 pose_msg, quote, stamp_ns, time_msg,
+                                                 writers_of)
 from wrist_singularity.nodes.entry import run
-from wrist_singularity.nodes.parameters import declare, finite_array, one_of, positive, Spec
+from wrist_singularity.nodes.parameters import (declare, destroyed_on_failure, finite_array,
+                                                fix_after_start, MAX_LOOP_RATE, MAX_TIMEOUT,
+                                                MAX_WRIST_RATE, MIN_LOOP_RATE, MIN_TIMEOUT,
+                                                MIN_TIMEOUT_PERIODS, one_of, positive, Spec)
+
+WRITERS_CHECK_PERIOD = 0.05
+"""Seconds between checks that joint_rate_cmd has one publisher."""
 
 PARAMETERS = (
     Spec('initial_positions', list(paper.START),
@@ -67,37 +76,43 @@ PARAMETERS = (
     Spec('probe_length', paper.PROBE_LENGTH, 'Distance of the probe tip from the wrist centre.',
          check=positive, lower=0.0, upper=1e6),
     Spec('integration_rate', 30.0, 'Rate of integration steps and published states (Hz).',
-         check=positive, lower=0.0, upper=10000.0),
+         lower=MIN_LOOP_RATE, upper=MAX_LOOP_RATE),
     Spec('max_joint_rate', paper.MAX_JOINT_RATE,
          'Actuator saturation: the fastest each joint turns (rad/s).',
-         check=positive, lower=0.0, upper=1000.0),
+         check=positive, lower=0.0, upper=MAX_WRIST_RATE),
     Spec('integrator', 'euler',
          "euler, or adams_bashforth2 (the paper's eq. 8 predictor).",
          check=one_of(INTEGRATORS), constraints='one of: ' + ', '.join(INTEGRATORS)),
     Spec('frame_id', 'forearm', 'Frame of tip_pose: the fixed forearm frame {F}.',
          check=lambda value: None if value else 'must not be empty'),
-    Spec('command_timeout', 0.5, 'A rate command older than this (s) is dropped.',
-         check=positive, lower=0.0, upper=3600.0),
+    Spec('command_timeout', 0.5,
+         'A rate command older than this (s) is dropped and the joints stand still. At least '
+         f'{MIN_TIMEOUT_PERIODS} integration periods.', lower=MIN_TIMEOUT, upper=MAX_TIMEOUT),
     Spec('simulated_time', False,
          'Own the time: publish /clock and step in lock with the controller (fixed at start).',
          read_only=True),
     Spec('step_timeout', 0.1,
          'With simulated_time, wall seconds a step waits for its command before going on.',
-         check=positive, lower=0.0, upper=60.0),
+         lower=0.001, upper=MAX_TIMEOUT),
 )
 
 
-def initial_within_limits(values):
+def consistent(values):
     """
-    Check that the initial joints lie within the position limits.
+    Check the plant's parameters against each other.
 
     :param values: the plant's parameter values by name
     :returns: the reason, or None
     """
     index = PositionLimits(values['joint_position_limits']).outside(values['initial_positions'])
-    if index is None:
-        return None
-    return f'initial_positions puts {JOINT_NAMES[index]} outside joint_position_limits'
+    if index is not None:
+        return f'initial_positions puts {JOINT_NAMES[index]} outside joint_position_limits'
+    periods = MIN_TIMEOUT_PERIODS / values['integration_rate']
+    if values['command_timeout'] < periods:
+        return (f"command_timeout {values['command_timeout']} s is shorter than "
+                f'{MIN_TIMEOUT_PERIODS} periods of integration_rate '
+                f"{values['integration_rate']} Hz ({periods:.3g} s)")
+    return None
 
 
 class PlantNode(Node):
@@ -110,43 +125,50 @@ class PlantNode(Node):
 
     def __init__(self, **kwargs):
         super().__init__('plant', **kwargs)
-        values = declare(self, PARAMETERS, consistent=initial_within_limits)
-        self.model = WristModel(values['initial_positions'], values['probe_length'],
-                                values['max_joint_rate'], values['integrator'],
-                                values['joint_position_limits'])
-        self._frame_id = values['frame_id']
-        self._command_timeout = values['command_timeout']
-        self._step_timeout = values['step_timeout']
-        self.simulated = values['simulated_time']
-        self._command = np.zeros(4)
-        self._command_time_ns = None
-        self._command_stamp_ns = None
-        self._state_stamp_ns = None
-        self._sim_time_ns = 0
-        self._grid_origin_ns = None
-        self.steps = 0
-        self.missed_commands = 0
-        self.add_post_set_parameters_callback(self._apply_parameters)
+        with destroyed_on_failure(self):
+            values = declare(self, PARAMETERS, consistent=consistent)
+            self.model = WristModel(values['initial_positions'], values['probe_length'],
+                                    values['max_joint_rate'], values['integrator'],
+                                    values['joint_position_limits'])
+            self._frame_id = values['frame_id']
+            self._command_freshness = Freshness(values['command_timeout'])
+            self._monotonic = Clock(clock_type=ClockType.STEADY_TIME)
+            self._writers_problem = None
+            self._step_timeout = values['step_timeout']
+            self.simulated = values['simulated_time']
+            self._command = np.zeros(4)
+            self._command_stamp_ns = None
+            self._state_stamp_ns = None
+            self._sim_time_ns = 0
+            self._grid_origin_ns = None
+            self.steps = 0
+            self.missed_commands = 0
+            self.add_post_set_parameters_callback(self._apply_parameters)
 
-        self._state_publisher = self.create_publisher(JointState, 'joint_states', 10)
-        self._pose_publisher = self.create_publisher(PoseStamped, 'tip_pose', 10)
-        self._diagnostics_publisher = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
-        self.create_subscription(JointState, 'joint_rate_cmd', self._on_command, 10)
-        self.create_service(Trigger, '~/reset', self._on_reset)
-        self._timer = None
-        self._period = 1.0 / values['integration_rate']
-        if self.simulated:
-            self._clock_publisher = self.create_publisher(ClockMsg, '/clock', 10)
-            self.set_parameters([Parameter('use_sim_time', value=True)])
-            self._wall = Clock(clock_type=ClockType.STEADY_TIME)
-            self._waiting_since = self._wall.now()
-            self.create_timer(self._step_timeout / 4.0, self._check_step_timeout,
-                              clock=self._wall)
-            self.create_timer(1.0, self._publish_diagnostics, clock=self._wall)
-            self.publish_state()
-        else:
-            self._start_timer(values['integration_rate'])
-            self.create_timer(1.0, self._publish_diagnostics)
+            self._state_publisher = self.create_publisher(JointState, 'joint_states', 10)
+            self._pose_publisher = self.create_publisher(PoseStamped, 'tip_pose', 10)
+            self._diagnostics_publisher = self.create_publisher(DiagnosticArray, '/diagnostics',
+                                                                10)
+            self.create_subscription(JointState, 'joint_rate_cmd', self._on_command, 10)
+            self.create_service(Trigger, '~/reset', self._on_reset)
+            self._timer = None
+            self._period = 1.0 / values['integration_rate']
+            if self.simulated:
+                self._clock_publisher = self.create_publisher(ClockMsg, '/clock', 10)
+                self.set_parameters([Parameter('use_sim_time', value=True)])
+                self._waiting_since = self._monotonic.now()
+                self.create_timer(self._step_timeout / 4.0, self._check_step_timeout,
+                                  clock=self._monotonic)
+                self.create_timer(1.0, self._publish_diagnostics, clock=self._monotonic)
+                self.publish_state()
+            else:
+                self._start_timer(values['integration_rate'])
+                self.create_timer(1.0, self._publish_diagnostics)
+            self.create_timer(WRITERS_CHECK_PERIOD, self._check_writers, clock=self._monotonic)
+            self._jump_handle = self.get_clock().create_jump_callback(
+                JumpThreshold(min_forward=None, min_backward=Duration(nanoseconds=-1)),
+                post_callback=self._on_clock_jump)
+            fix_after_start(self, ('use_sim_time',))
 
     def _start_timer(self, rate):
         self._period = 1.0 / rate
@@ -173,7 +195,7 @@ class PlantNode(Node):
             elif name == 'frame_id':
                 self._frame_id = value
             elif name == 'command_timeout':
-                self._command_timeout = value
+                self._command_freshness.timeout = value
             elif name == 'step_timeout':
                 self._step_timeout = value
             elif name == 'integration_rate':
@@ -207,21 +229,45 @@ class PlantNode(Node):
             self.get_logger().warning(f'ignoring joint_rate_cmd: {error}',
                                       throttle_duration_sec=5.0)
             return
-        self._command_time_ns = self.now_ns()
+        self._command_freshness.arrived(self._monotonic.now().nanoseconds, self.now_ns())
         self._command_stamp_ns = stamp_ns(msg.header.stamp)
         if self.simulated and self._command_stamp_ns == self._state_stamp_ns:
             self._step()
 
     def _check_step_timeout(self):
-        waited = (self._wall.now() - self._waiting_since).nanoseconds * 1e-9
+        waited = (self._monotonic.now() - self._waiting_since).nanoseconds * 1e-9
         if waited > self._step_timeout:
             self._step()
 
     def _fresh_command(self):
-        if self._command_time_ns is None:
+        if self._writers_problem:
             return np.zeros(4)
-        age = (self.now_ns() - self._command_time_ns) * 1e-9
-        return self._command if age <= self._command_timeout else np.zeros(4)
+        fresh = self._command_freshness.fresh(self._monotonic.now().nanoseconds, self.now_ns())
+        return self._command if fresh else np.zeros(4)
+
+    def stop_motion(self):
+        """Stand the joints still: forget the command, as a drive's watchdog would."""
+        self._command = np.zeros(4)
+        self._command_freshness.forget()
+        self.model.rates = np.zeros(4)
+
+    def _check_writers(self):
+        found = writers_of(self, 'joint_rate_cmd', JointState)
+        problem = None
+        if len(found) > 1:
+            problem = (f'{len(found)} publishers on joint_rate_cmd '
+                       f'({quote(sorted(map(node_of, found)))})')
+        if problem and problem != self._writers_problem:
+            self.get_logger().error(f'{problem}: the joints stand still until one is left')
+        elif self._writers_problem and not problem:
+            self.get_logger().info('one publisher on joint_rate_cmd again: following it')
+        self._writers_problem = problem
+
+    def _on_clock_jump(self, jump):
+        self.get_logger().warning(
+            f'clock jumped by {jump.delta.nanoseconds * 1e-9:.3g} s: the joints stand still '
+            'until a fresh command arrives')
+        self._command_freshness.forget()
 
     def _step(self):
         answered = self._command_stamp_ns == self._state_stamp_ns
@@ -239,7 +285,7 @@ class PlantNode(Node):
         stamp = time_msg(self._state_stamp_ns)
         if self.simulated:
             self._clock_publisher.publish(ClockMsg(clock=stamp))
-            self._waiting_since = self._wall.now()
+            self._waiting_since = self._monotonic.now()
         self._state_publisher.publish(
             joint_state_msg(stamp, self.model.joints, self.model.rates, JOINT_NAMES))
         self._pose_publisher.publish(
@@ -252,7 +298,9 @@ class PlantNode(Node):
         :returns: a :class:`~wrist_singularity.core.monitor.Report`
         """
         level, message = LEVEL_OK, 'stepping'
-        if self.missed_commands:
+        if self._writers_problem:
+            level, message = LEVEL_ERROR, f'{self._writers_problem}: standing still'
+        elif self.missed_commands:
             level, message = LEVEL_WARN, f'{self.missed_commands} steps without a fresh command'
         return Report(level, message, {
             'steps': self.steps, 'missed_commands': self.missed_commands,
@@ -266,7 +314,7 @@ class PlantNode(Node):
     def _on_reset(self, request, response):
         self.model.reset()
         self._command = np.zeros(4)
-        self._command_time_ns = None
+        self._command_freshness.forget()
         response.success = True
         response.message = 'joints reset to ' + ', '.join(
             f'{name}={math.degrees(angle):.1f} deg'

@@ -38,7 +38,7 @@ from wrist_singularity.core import paper
 from wrist_singularity.core.kinematics import JOINT_NAMES
 from wrist_singularity.core.policies import make_policy, POLICIES, PolicySettings
 from wrist_singularity.nodes.controller_node import ControllerNode
-from wrist_singularity.nodes.conversions import hand_rates_to_msg, time_msg
+from wrist_singularity.nodes.conversions import hand_rates_to_msg
 from wrist_singularity.nodes.executors import EXECUTORS, make_executor, spin_until
 from wrist_singularity.tools.compare import run_policy
 from wrist_singularity.tools.in_process import InProcessLoop
@@ -126,7 +126,7 @@ def latency(executor_name, samples):
     rclpy.init(context=context)
     executor = make_executor(executor_name, context)
     controller = ControllerNode(context=context, parameter_overrides=[
-        Parameter('control_rate', value=10000.0), Parameter('command_timeout', value=3600.0)])
+        Parameter('control_rate', value=1000.0), Parameter('command_timeout', value=5.0)])
     relay = Relay(context=context)
     probe = Node('probe', context=context)
     replies = []
@@ -146,7 +146,9 @@ def latency(executor_name, samples):
         for k in range(2 * (samples + 100)):
             name = 'controller' if k % 2 == 0 else 'relay'
             msg = JointState(name=list(JOINT_NAMES), position=[1.5, 0.3, 0.2, 0.0])
-            msg.header.stamp = time_msg(1_000_000_000 + k * 1_000_000)
+            msg.header.stamp = probe.get_clock().now().to_msg()
+            if k % 200 == 0:
+                twists.publish(hand_rates_to_msg((0.0, 0.5, 0.0)))
             count = len(replies)
             sent = time.perf_counter()
             targets[name].publish(msg)

@@ -1,0 +1,144 @@
+"""
+Every way out of the controller process ends with zero rates on every output.
+
+The controller runs as its own process, as ``ros2 run`` starts it, feeding a
+velocity interface (its Float64MultiArray output, which a ros2_control
+``JointGroupVelocityController`` would hold for ever).  The test moves the
+wrist, then ends the process by a signal or a fault in a callback, and
+reads the last message on each output.
+"""
+
+import math
+from pathlib import Path
+import signal
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+from rclpy.node import Node
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Float64MultiArray
+
+from wrist_singularity.core.kinematics import JOINT_NAMES
+from wrist_singularity.nodes.conversions import hand_rates_to_msg
+from wrist_singularity.tools.processes import stop_process_group
+
+ROOT = Path(__file__).resolve().parents[2]
+OUTPUT = '/wrist/commands'
+
+FAULTY = """
+import sys
+from wrist_singularity.nodes.controller_node import ControllerNode
+from wrist_singularity.nodes.entry import run
+
+
+class FaultyController(ControllerNode):
+    steps = 0
+
+    def _on_joint_state(self, msg):
+        super()._on_joint_state(msg)
+        FaultyController.steps += 1
+        if FaultyController.steps == 40:
+            raise ZeroDivisionError('a fault in the joint-state callback')
+
+
+sys.exit(run(FaultyController, sys.argv))
+"""
+
+
+def start_controller(code=None):
+    """
+    Start a controller process with a Float64MultiArray output.
+
+    :param code: Python source to run instead of the controller executable
+    :returns: the Popen
+    """
+    ros_args = ['--ros-args', '-p', f'output_topic:={OUTPUT}', '-p', 'policy:=scaled',
+                '-p', 'command_timeout:=5.0']
+    command = ([sys.executable, '-c', code, *ros_args] if code else
+               [sys.executable, '-m', 'wrist_singularity.nodes.controller_node', *ros_args])
+    return subprocess.Popen(command, cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            text=True, start_new_session=True)
+
+
+def drive_until_moving(loop, process):
+    """
+    Feed hand rates and joint states until the controller commands motion.
+
+    :param loop: the test Loop
+    :param process: the controller's Popen
+    :returns: ``(commands, arrays, feed)``: the lists the subscriptions fill,
+        and a function that publishes one state and one Twist
+    """
+    driver = loop.add(Node('driver', context=loop.context))
+    states = driver.create_publisher(JointState, 'joint_states', 10)
+    twists = driver.create_publisher(type(hand_rates_to_msg((0, 0, 0))), 'hand_rates', 10)
+    commands, arrays = [], []
+    driver.create_subscription(JointState, 'joint_rate_cmd', commands.append, 100)
+    driver.create_subscription(Float64MultiArray, OUTPUT, arrays.append, 100)
+
+    def feed():
+        twists.publish(hand_rates_to_msg((0.0, 0.3, -0.2)))
+        msg = JointState(name=list(JOINT_NAMES), position=[1.5, 0.4, 0.1, 0.0])
+        msg.header.stamp = driver.get_clock().now().to_msg()
+        states.publish(msg)
+        loop.spin_for(1 / 30)
+
+    def moving():
+        feed()
+        return bool(arrays) and np.any(np.array(arrays[-1].data) != 0.0) and process.poll() is None
+
+    assert loop.spin_until(moving, 20.0), 'the controller never commanded motion'
+    return commands, arrays, feed
+
+
+def last_outputs(commands, arrays):
+    """
+    Return the last rates received on both outputs.
+
+    :param commands: the joint_rate_cmd messages
+    :param arrays: the Float64MultiArray messages
+    :returns: ``(velocities, data)`` as lists
+    """
+    return list(commands[-1].velocity), list(arrays[-1].data)
+
+
+@pytest.mark.parametrize('sig', [signal.SIGINT, signal.SIGTERM], ids=['SIGINT', 'SIGTERM'])
+def test_a_signal_mid_motion_ends_with_zero_on_every_output(loop, reliability, sig):
+    process = start_controller()
+    try:
+        commands, arrays, feed = drive_until_moving(loop, process)
+        moving = max(abs(v) for v in arrays[-1].data)
+        process.send_signal(sig)
+        loop.spin_until(lambda: process.poll() is not None, 10.0)
+        loop.spin_for(0.3)
+    finally:
+        status, stderr = stop_process_group(process)
+    velocities, data = last_outputs(commands, arrays)
+    # before: the last command stayed non-zero ([0.021, 0.199, 0.006, 0] rad/s measured)
+    assert velocities == [0.0] * 4 and data == [0.0] * 4
+    assert status == 0, stderr
+    assert 'Traceback' not in stderr
+    reliability(f'controller stopped with {signal.Signals(sig).name} mid-motion', 1,
+                f'zero rates on joint_rate_cmd and on the Float64MultiArray output before it '
+                f'left (it was moving at {math.degrees(moving):.0f} deg/s); exit status 0',
+                'nothing')
+
+
+def test_a_fault_in_a_callback_ends_with_zero_and_a_reason(loop, reliability):
+    process = start_controller(FAULTY)
+    try:
+        commands, arrays, feed = drive_until_moving(loop, process)
+        assert loop.spin_until(lambda: (feed(), process.poll() is not None)[1], 20.0)
+        loop.spin_for(0.3)
+    finally:
+        status, stderr = stop_process_group(process)
+    velocities, data = last_outputs(commands, arrays)
+    assert velocities == [0.0] * 4 and data == [0.0] * 4
+    assert status == 1
+    assert 'ZeroDivisionError: a fault in the joint-state callback' in stderr
+    assert 'Traceback' not in stderr
+    reliability("an exception in the controller's joint-state callback mid-motion", 1,
+                'zero rates on both outputs, the reason in one log line, exit status 1',
+                'nothing')
