@@ -14,27 +14,14 @@ import pytest
 
 from wrist_singularity.core import paper
 from wrist_singularity.core.analysis import summarize
-from wrist_singularity.core.limits import limits_problem, NO_LIMITS, PositionLimits
+from wrist_singularity.core.limits import (limits_in_degrees, limits_problem, NO_LIMITS,
+                                           PositionLimits)
 from wrist_singularity.core.policies import PolicySettings
 from wrist_singularity.core.simulation import simulate
 from wrist_singularity.core.wrist_model import WristModel
 
 LIMIT = math.radians(60)
 FREE = (-math.pi, math.pi)
-
-
-def limits(**stops):
-    """
-    Return flat limits with the named joints' stops in degrees, the others free.
-
-    :param stops: ``joint=(lower_deg, upper_deg)``
-    :returns: 8 floats (rad)
-    """
-    flat = []
-    for name in ('psi', 'theta', 'phi', 'alpha'):
-        pair = stops.get(name)
-        flat += [math.radians(pair[0]), math.radians(pair[1])] if pair else list(FREE)
-    return tuple(flat)
 
 
 def run(policy, flat, max_joint_accel=0.0):
@@ -66,7 +53,7 @@ def beyond(trajectory, flat):
 
 @pytest.mark.parametrize('flat, reason', [
     ((0.0, 1.0), 'needs 8 numbers'),
-    (limits(theta=(10, -10)), 'lower limit of theta below its upper'),
+    (limits_in_degrees(theta=(10, -10)), 'lower limit of theta below its upper'),
     ((math.nan,) + NO_LIMITS[1:], 'finite'),
 ])
 def test_unusable_limits_say_why(flat, reason):
@@ -76,7 +63,7 @@ def test_unusable_limits_say_why(flat, reason):
 
 
 def test_the_model_stops_a_joint_and_does_not_wrap_it():
-    flat = limits(psi=(0, 170))
+    flat = limits_in_degrees(psi=(0, 170))
     model = WristModel(position_limits=flat)
     for _ in range(120):
         model.step((LIMIT, 0.0, 0.0, LIMIT), paper.PERIOD)
@@ -102,7 +89,7 @@ def test_continuous_joints_wrap():
 def test_a_psi_stop_halts_the_wrist_on_the_path(policy, accel):
     # The paper's corner needs psi to swing 90 deg, to 0 or 180 deg; stops at 60
     # and 150 deg forbid both.
-    flat = limits(psi=(60, 150))
+    flat = limits_in_degrees(psi=(60, 150))
     trajectory, summary = run(policy, flat, accel)
     _, free = run(policy, NO_LIMITS, accel)
     assert beyond(trajectory, flat) <= 1e-9
@@ -115,7 +102,7 @@ def test_a_psi_stop_halts_the_wrist_on_the_path(policy, accel):
 
 
 def test_a_theta_stop_before_the_singularity_halts_the_scaled_wrist_there():
-    flat = limits(theta=(-80, 80))
+    flat = limits_in_degrees(theta=(-80, 80))
     trajectory, summary = run('scaled', flat)
     assert beyond(trajectory, flat) <= 1e-9
     assert summary.max_abs_theta_deg == pytest.approx(80.0, abs=1e-6)
@@ -125,7 +112,7 @@ def test_a_theta_stop_before_the_singularity_halts_the_scaled_wrist_there():
 @pytest.mark.parametrize('policy', ['redundant', 'gradient'])
 def test_a_fourth_joint_at_its_stop_hands_over_to_the_others(policy):
     free_run, free = run(policy, NO_LIMITS)
-    flat = limits(alpha=(-90, 90))
+    flat = limits_in_degrees(alpha=(-90, 90))
     trajectory, summary = run(policy, flat)
     assert math.degrees(np.min(free_run.joints[:, 3])) < -130.0
     assert beyond(trajectory, flat) <= 1e-9
@@ -133,3 +120,11 @@ def test_a_fourth_joint_at_its_stop_hands_over_to_the_others(policy):
     assert summary.arrival_time is not None
     assert summary.max_path_error < 0.01
     assert not summary.limit_exceeded
+
+
+def test_limits_in_degrees_name_the_joints():
+    flat = limits_in_degrees(psi=(60, 150))
+    assert flat[:2] == pytest.approx((math.radians(60), math.radians(150)))
+    assert flat[2:] == NO_LIMITS[2:]
+    with pytest.raises(ValueError, match='no joints named'):
+        limits_in_degrees(elbow=(0, 1))

@@ -15,6 +15,7 @@ from rclpy.parameter_client import AsyncParameterClient
 
 from wrist_singularity.core import paper
 from wrist_singularity.core.analysis import summarize
+from wrist_singularity.core.limits import limits_in_degrees
 from wrist_singularity.core.path import PathFollower
 from wrist_singularity.core.simulation import simulate
 from wrist_singularity.nodes.parameters import ParameterError
@@ -48,7 +49,7 @@ def test_gradient_ros_loop_agrees_on_the_paper_path(context):
     finally:
         loop.close()
     errors = [float(values['hand_rate_error']) for name, values in reported
-              if name.startswith('controller')]
+              if name.startswith('/controller:')]
     assert errors and max(errors) < 1e-12
     assert path_error < 0.001
     summary = summary_of(trajectory)
@@ -81,10 +82,10 @@ def test_dls_ros_loop_stalls_as_long(context):
     # drops the whole commanded r = -30 deg/s.
     assert abs(path_error - reference.max_path_error / paper.PROBE_LENGTH) < 0.002
     errors = [float(values['hand_rate_error']) for name, values in reported
-              if name.startswith('controller')]
+              if name.startswith('/controller:')]
     assert max(errors) > 0.9 * math.radians(30)
     delays = [float(values['elapsed']) - float(values['nominal_duration'])
-              for name, values in reported if name.startswith('command')]
+              for name, values in reported if name.startswith('/command:')]
     assert max(delays) > 30.0
 
 
@@ -105,22 +106,8 @@ def test_dls_with_a_blended_corner_in_the_ros_loop(context):
     assert abs(ros_summary.max_path_error - reference.max_path_error) < 0.01
 
 
-def stops_deg(**stops):
-    """
-    Return flat limits with the named joints' stops in degrees, the others free.
-
-    :param stops: ``joint=(lower_deg, upper_deg)``
-    :returns: 8 floats (rad)
-    """
-    flat = []
-    for name in ('psi', 'theta', 'phi', 'alpha'):
-        pair = stops.get(name)
-        flat += [math.radians(pair[0]), math.radians(pair[1])] if pair else [-math.pi, math.pi]
-    return flat
-
-
 def test_plant_refuses_initial_joints_outside_its_stops(context):
-    stops = Parameter('joint_position_limits', value=stops_deg(psi=(0, 80)))
+    stops = Parameter('joint_position_limits', value=list(limits_in_degrees(psi=(0, 80))))
     with pytest.raises(ParameterError, match='initial_positions puts psi outside'):
         PlantNode(context=context, parameter_overrides=[stops])
 
@@ -128,7 +115,7 @@ def test_plant_refuses_initial_joints_outside_its_stops(context):
 def test_limits_through_the_parameter_services_and_the_ros_loop(context):
     # gradient may start either way (its tie at the start goes by the sign of phi,
     # which round-off sets): stops on both sides
-    flat = stops_deg(psi=(60, 150))
+    flat = list(limits_in_degrees(psi=(60, 150)))
     stops = [Parameter('joint_position_limits', value=flat),
              Parameter('policy', value='gradient')]
     loop = InProcessLoop(context, {'plant': stops[:1], 'controller': stops},

@@ -19,11 +19,30 @@ from typing import Optional, Sequence, Tuple
 import numpy as np
 
 from wrist_singularity.core.geometry import Vector
+from wrist_singularity.core.kinematics import JOINT_NAMES
 
 FULL_TURN = 2.0 * math.pi
 
 NO_LIMITS = (-math.pi, math.pi) * 4
 """The default: every joint continuous."""
+
+
+def limits_in_degrees(**stops: Tuple[float, float]) -> Tuple[float, ...]:
+    """
+    Return flat limits from stops given in degrees by joint name; other joints are continuous.
+
+    :param stops: ``joint=(lower_deg, upper_deg)``, e.g. ``psi=(60, 150)``
+    :returns: 8 floats (rad), as the ``joint_position_limits`` parameter takes them
+    :raises ValueError: for a name that is not a joint's
+    """
+    unknown = set(stops) - set(JOINT_NAMES)
+    if unknown:
+        raise ValueError(f'no joints named {sorted(unknown)}; the joints are {list(JOINT_NAMES)}')
+    flat = []
+    for name, free in zip(JOINT_NAMES, zip(NO_LIMITS[0::2], NO_LIMITS[1::2])):
+        pair = stops.get(name)
+        flat += [math.radians(pair[0]), math.radians(pair[1])] if pair else list(free)
+    return tuple(flat)
 
 
 def limits_problem(flat: Sequence[float]) -> Optional[str]:
