@@ -1,7 +1,9 @@
 # Every parameter of the three nodes, at its default: the paper's wrist and test path.
 # SI units (rad, rad/s, rad/s^2, s, Hz). docs/interfaces.md says what each one does.
 # Use: ros2 run wrist_singularity controller_node --ros-args --params-file <this file>
-command:
+# The keys are wildcards (/**/controller), so the file applies under any namespace
+# (-r __ns:=/left); a bare "controller:" key would not.
+/**/command:
   ros__parameters:
     waypoints: [0.0, 6.0, 0.0, 0.0, 0.0, -6.0, 6.0, 0.0, 0.0]   # tip path in the forearm frame
     hand_rate: 0.5235987755982988        # 30 deg/s
@@ -11,7 +13,7 @@ command:
     corner_blend: 0.0                    # rad; > 0 cuts corners instead of stopping in them
     autostart: true
     max_path_error: 0.05                 # rad; /diagnostics warns above it
-controller:
+/**/controller:
   ros__parameters:
     policy: scaled                       # raw | scaled | redundant | gradient | dls
     max_joint_rate: 1.0471975511965976   # 60 deg/s
@@ -24,11 +26,14 @@ controller:
     control_rate: 30.0
     command_timeout: 0.5
     state_timeout: 0.5                   # s; zero rates when no joint state is taken for this long
+    joint_names: [psi, theta, phi, alpha]   # the robot's wrist joints, first to last: 3 or 4
+    joint_offsets: [0.0, 0.0, 0.0, 0.0]     # rad, added to the package's angle
+    joint_directions: [1, 1, 1, 1]          # +1, or -1 for a joint turning the other way
     hand_rate_deadband: 0.001            # rad/s; smaller hand rates count as zero
     output_topic: ''                     # e.g. /wrist_velocity_controller/commands; '' is off
     output_joints: [psi, theta, phi, alpha]
     allow_raw_output: false              # raw is refused while output_topic is set, unless true
-plant:
+/**/plant:
   ros__parameters:
     initial_positions: [1.5707963267948966, 0.0, 0.0, 0.0]  # psi = 90 deg
     # lower, upper stop of psi, theta, phi, alpha (rad); a range of 2 pi: no stops
@@ -39,5 +44,8 @@ plant:
     integrator: euler                    # euler | adams_bashforth2
     frame_id: forearm
     command_timeout: 0.5
+    joint_names: [psi, theta, phi, alpha]
+    joint_offsets: [0.0, 0.0, 0.0, 0.0]
+    joint_directions: [1, 1, 1, 1]
     simulated_time: false                # own /clock and step in lock with the controller
     step_timeout: 0.1

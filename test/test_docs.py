@@ -63,7 +63,8 @@ def test_the_docs_state_the_paper_theta_default():
 @pytest.mark.parametrize('node_name', NODES)
 def test_the_params_file_lists_every_parameter_at_its_default(node_name):
     config = yaml.safe_load((ROOT / 'config' / 'wrist_singularity.yaml').read_text())
-    values = config[node_name]['ros__parameters']
+    # wildcard keys, so the file applies under any namespace and remapped node name
+    values = config[f'/**/{node_name}']['ros__parameters']
     specs = {spec.name: spec for spec in NODES[node_name].PARAMETERS}
     assert set(values) == set(specs)
     for name, value in values.items():

@@ -48,7 +48,7 @@ def test_a_rate_beyond_the_limit_is_an_error_naming_the_joint():
     assert report.values['peak_joint'] in ('psi', 'phi')
 
 
-def test_scaled_near_the_singularity_is_an_error_with_its_slow_down_and_delay():
+def test_scaled_near_the_singularity_is_a_warning_with_its_slow_down_and_delay():
     monitor = ControlMonitor()
     policy = make_policy('scaled', PolicySettings())
     joints, hand = (1.0, math.radians(89.0), 0.0, 0.0), (0.0, 0.0, -0.5)
@@ -56,7 +56,7 @@ def test_scaled_near_the_singularity_is_an_error_with_its_slow_down_and_delay():
     lines = monitor.record(joints, step.joint_rates, step, hand, DT)
     report = monitor.report('scaled', paper.MAX_JOINT_RATE)
     assert [line.text.split(' (')[0] for line in lines] == ['singularity status: at singularity']
-    assert report.level == LEVEL_ERROR
+    assert report.level == LEVEL_WARN and report.message.startswith('at the singularity')
     assert f'slowed to {step.scale:.3g}' in report.message
     assert report.values['accumulated_delay'] == pytest.approx((1 - step.scale) * DT)
     # a new period starts from the running level, not from OK

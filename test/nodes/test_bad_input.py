@@ -213,8 +213,9 @@ def test_float64_multi_array_output_in_the_configured_order(loop):
 
 
 @pytest.mark.parametrize('name, value, reason', [
-    ('output_joints', ['psi', 'psi'], 'distinct names'),
-    ('output_joints', ['wrist'], 'distinct names'),
+    ('output_joints', ['psi', 'psi'], 'distinct, non-empty names'),
+    ('joint_names', ['a', 'b'], '3 names'),
+    ('joint_directions', [1, 1, 0, 1], r'\+1 or -1'),
     ('output_joints', [], 'wrong type'),
     ('output_topic', 'bad topic', 'not a valid topic name'),
 ])

@@ -6,6 +6,7 @@ from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticStatus
 import numpy as np
 import pytest
+from rclpy.node import Node
 
 from wrist_singularity.core.kinematics import hand_quaternion
 from wrist_singularity.core.monitor import LEVEL_WARN, Report
@@ -40,15 +41,20 @@ def test_reported_values_as_text(value, text):
     assert report_text(value) == text
 
 
-def test_a_report_becomes_one_diagnostic_status():
+def test_a_report_becomes_one_diagnostic_status_named_after_the_node(context):
     report = Report(LEVEL_WARN, 'approaching the singularity',
                     {'policy': 'scaled', 'singularity_margin': 0.2, 'position_limited_joint': ''})
-    array = diagnostic_array(time_msg(2_000_000_000), '/left/controller: wrist singularity',
-                             report)
+    node = Node('controller', namespace='/left', context=context)
+    try:
+        array = diagnostic_array(time_msg(2_000_000_000), node, 'wrist singularity', report)
+    finally:
+        node.destroy_node()
     assert array.header.stamp.sec == 2
     status, = array.status
     assert status.level == DiagnosticStatus.WARN
+    # two wrists in one domain are told apart by name and hardware id
     assert status.name == '/left/controller: wrist singularity'
+    assert status.hardware_id == '/left/wrist'
     assert status.message == 'approaching the singularity'
     assert [(kv.key, kv.value) for kv in status.values] == [
         ('policy', 'scaled'), ('singularity_margin', '0.2'), ('position_limited_joint', '')]

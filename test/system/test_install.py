@@ -16,6 +16,7 @@ import time
 from geometry_msgs.msg import PoseStamped
 import pytest
 from rclpy.node import Node
+from rclpy.parameter_client import AsyncParameterClient
 from sensor_msgs.msg import JointState
 from wrist_singularity.tools.processes import stop_process_group
 
@@ -203,3 +204,22 @@ def test_three_processes_in_simulated_time(install, loop):
         results = [stop_process_group(process) for process in processes]
     for status, stderr in results:
         assert status == 0, stderr
+
+
+def test_the_shipped_params_file_applies_under_a_namespace(install, loop, tmp_path):
+    shipped = install / 'share' / 'wrist_singularity' / 'config' / 'wrist_singularity.yaml'
+    params = tmp_path / 'left.yaml'
+    params.write_text(shipped.read_text().replace('policy: scaled', 'policy: gradient'))
+    process = start(install, 'controller_node', '--params-file', str(params),
+                    '-r', '__ns:=/left')
+    try:
+        client = AsyncParameterClient(loop.add(Node('asker', context=loop.context)),
+                                      '/left/controller')
+        assert client.wait_for_services(timeout_sec=20.0), 'no /left/controller'
+        values = loop.wait_for(client.get_parameters(['policy', 'hand_rate_deadband']))
+    finally:
+        status, stderr = stop_process_group(process)
+    # before: the bare 'controller:' key did not match /left/controller, and scaled stayed
+    assert [v.string_value for v in values.values[:1]] == ['gradient']
+    assert values.values[1].double_value == 0.001
+    assert status == 0, stderr

@@ -34,13 +34,18 @@ def run_paper_path(context, policy, simulated_time=True, executor='single'):
     :param executor: executor name
     :returns: ``(trajectory, summary, diagnostic statuses)``
     """
-    loop = InProcessLoop(context, {'controller': [Parameter('policy', value=policy)]},
-                         simulated_time=simulated_time, executor=executor)
+    # A lock-step plant steps without its command after step_timeout of wall time (a
+    # missed command); under CI load 0.1 s was seen to pass, 5e-6 rad off the ROS-free run.
+    # The comparisons here need strict lock step, so the plant waits up to 2 s.
+    overrides = {'controller': [Parameter('policy', value=policy)],
+                 'plant': [Parameter('step_timeout', value=2.0)]}
+    loop = InProcessLoop(context, overrides, simulated_time=simulated_time, executor=executor)
     try:
         assert loop.run_path(timeout=20.0), 'the path did not complete'
+        assert loop.plant.missed_commands == 0 or not simulated_time
         trajectory = trajectory_from_recording(policy, loop.recorder.messages)
         statuses = [status for _, array in loop.recorder.of_topic('/diagnostics')
-                    for status in array.status if status.name.startswith('controller')]
+                    for status in array.status if status.name.startswith('/controller:')]
     finally:
         loop.close()
     return (trajectory, summarize(trajectory, paper.WAYPOINTS, HAND_RATE, 6.0, LIMIT),
@@ -91,8 +96,10 @@ def test_scaled_keeps_the_limit_and_arrives_about_1_4_s_late(context):
     assert summary.max_path_error < 0.05
     assert abs(summary.delay - simulated('scaled').delay) <= 2 * paper.PERIOD + 0.01
     assert all('beyond the limit' not in s.message for s in statuses)
-    at = [s for s in statuses if s.level == DiagnosticStatus.ERROR]
-    assert at and all(s.message.startswith('at the singularity') for s in at)
+    # a passage the policy controls is a warning, never an error (nobody needs to act)
+    assert all(s.level != DiagnosticStatus.ERROR for s in statuses)
+    at = [s for s in statuses if s.message.startswith('at the singularity')]
+    assert at and all(s.level == DiagnosticStatus.WARN for s in at)
     slowed = [diagnostic_values(s) for s in at]
     assert min(float(v['scale_factor']) for v in slowed) < 0.1
     assert all(v['policy'] == 'scaled' for v in slowed)
@@ -111,6 +118,8 @@ def test_redundant_stays_away_and_arrives_on_time(context):
     assert abs(summary.delay) <= 2 * paper.PERIOD + 0.01
     reference = simulated('redundant')
     assert abs(summary.max_abs_theta_deg - reference.max_abs_theta_deg) < 1.0
+    # STALE: a report from before the first joint state (the plant's first step waits)
+    statuses = [s for s in statuses if s.level != DiagnosticStatus.STALE]
     assert statuses and all(s.level == DiagnosticStatus.OK for s in statuses)
     margins = [float(diagnostic_values(s)['singularity_margin']) for s in statuses]
     assert min(margins) == pytest.approx(summary.min_cos_theta, abs=0.01)

@@ -32,7 +32,8 @@ from wrist_singularity.core.status import APPROACHING, AT_SINGULARITY, OK, Singu
 LEVEL_OK, LEVEL_WARN, LEVEL_ERROR, LEVEL_STALE = 0, 1, 2, 3
 """Report levels, the numbers of ``diagnostic_msgs/DiagnosticStatus``."""
 
-SINGULARITY_LEVEL = {OK: LEVEL_OK, APPROACHING: LEVEL_WARN, AT_SINGULARITY: LEVEL_ERROR}
+SINGULARITY_LEVEL = {OK: LEVEL_OK, APPROACHING: LEVEL_WARN, AT_SINGULARITY: LEVEL_WARN}
+"""A controlled passage is a warning; ERROR is kept for what needs a person."""
 SINGULARITY_MESSAGE = {OK: 'clear of the singularity',
                        APPROACHING: 'approaching the singularity',
                        AT_SINGULARITY: 'at the singularity'}
@@ -139,8 +140,9 @@ class ControlMonitor:
         Return the period's report.
 
         The level is the worst singularity level of the period (OK clear,
-        WARN approaching, ERROR at the singularity), or ERROR for a commanded
-        rate beyond the limit or lost joint states, or STALE before the
+        WARN approaching or at the singularity: a passage the policy
+        controls), or ERROR for what needs a person: a commanded rate beyond
+        the limit, lost joint states, a second writer; STALE before the
         first joint state.
 
         :param policy: the policy's name

@@ -129,6 +129,9 @@ class Policy:
     name = ''
     """Value of the controller's ``policy`` parameter that selects it."""
 
+    needs_redundant_joint = False
+    """Whether the policy turns the fourth joint, so a 3-axis wrist cannot run it."""
+
     def __init__(self, settings: PolicySettings):
         self.settings = settings
         self.previous_rates = None
@@ -286,6 +289,7 @@ class RedundantPolicy(Policy):
     """
 
     name = 'redundant'
+    needs_redundant_joint = True
 
     def step(self, joints: Vector, hand_rates: Vector, dt: float) -> PolicyStep:
         """
@@ -376,6 +380,7 @@ class GradientPolicy(Policy):
     """
 
     name = 'gradient'
+    needs_redundant_joint = True
     HORIZON = 1.5
     """Rollout length (s)."""
     STEPS = 6

@@ -238,7 +238,7 @@ class CommandNode(Node):
 
     def _publish_diagnostics(self):
         self._diagnostics_publisher.publish(diagnostic_array(
-            self.get_clock().now().to_msg(), f'{self.get_name()}: path',
+            self.get_clock().now().to_msg(), self, 'path',
             self.diagnostic_report()))
 
 

@@ -71,7 +71,8 @@ from wrist_singularity.nodes.conversions import (diagnostic_array, hand_rates_fr
                                                  MessageError, node_of, quote, stamp_ns,
                                                  time_msg, writers_of)
 from wrist_singularity.nodes.entry import run
-from wrist_singularity.nodes.parameters import (declare, destroyed_on_failure, fix_after_start,
+from wrist_singularity.nodes.parameters import (declare, destroyed_on_failure, distinct_names,
+                                                fix_after_start, joint_map_of, joint_map_specs,
                                                 MAX_LOOP_RATE, MAX_TIMEOUT, MAX_WRIST_RATE,
                                                 MIN_LOOP_RATE, MIN_TIMEOUT, MIN_TIMEOUT_PERIODS,
                                                 one_of, ParameterError, positive, Spec,
@@ -100,18 +101,6 @@ def valid_topic(value):
         validate_topic_name(value)
     except InvalidTopicNameException as error:
         return f'is not a valid topic name ({error})'
-    return None
-
-
-def joint_subset(value):
-    """
-    Check a list of distinct joint names from JOINT_NAMES.
-
-    :param value: list of names
-    :returns: the reason, or None
-    """
-    if not value or len(set(value)) != len(value) or not set(value) <= set(JOINT_NAMES):
-        return 'needs distinct names from ' + ', '.join(JOINT_NAMES)
     return None
 
 
@@ -158,10 +147,12 @@ PARAMETERS = (
          'Also publish the rates as std_msgs/Float64MultiArray here (for a ros2_control '
          'velocity controller), e.g. /wrist_velocity_controller/commands; empty: off. Fixed '
          'at start.', check=valid_topic, read_only=True),
+    *joint_map_specs('joint_states and joint_rate_cmd'),
     Spec('output_joints', list(JOINT_NAMES),
-         'Joint order of the Float64MultiArray output: names from psi, theta, phi, alpha. '
-         'Fixed at start.', check=joint_subset,
-         constraints='distinct names from psi, theta, phi, alpha', read_only=True),
+         'Joint order of the Float64MultiArray output, as the velocity controller takes it: '
+         'robot joint names, every wrist joint among them; the others get 0. Fixed at start.',
+         check=distinct_names, constraints='distinct names, every joint_names among them',
+         read_only=True),
     Spec('allow_raw_output', False,
          'Accept the raw policy while output_topic is set (its rates are unbounded near the '
          'singularity). Fixed at start.', read_only=True),
@@ -194,6 +185,15 @@ def consistent(values):
         return (f'max_joint_accel {accel} rad/s^2 cannot stop the wrist from max_joint_rate '
                 f'{rate} rad/s within {STOP_WITHIN:g} s: use 0 (none) or at least '
                 f'{rate / STOP_WITHIN:.3g}')
+    joint_map, reason = joint_map_of(values)
+    if reason:
+        return reason
+    if POLICIES[values['policy']].needs_redundant_joint and not joint_map.redundant:
+        return (f"policy {values['policy']} turns the redundant fourth joint, and joint_names "
+                f'names three: choose raw, scaled or dls for a 3-axis wrist')
+    missing = [name for name in joint_map.names if name not in values['output_joints']]
+    if values['output_topic'] and missing:
+        return f'output_joints lacks the wrist joints {missing}: their rates would be lost'
     if values['policy'] == 'raw' and values['output_topic'] and not values['allow_raw_output']:
         return ('policy raw is refused while output_topic is set: its rates are unbounded near '
                 'the singularity (start with allow_raw_output:=true to accept it)')
@@ -244,7 +244,8 @@ class ControllerNode(Node):
             self.add_post_set_parameters_callback(self._apply_parameters)
 
             self._command_publisher = self.create_publisher(JointState, 'joint_rate_cmd', 10)
-            self._output_order = [JOINT_NAMES.index(name) for name in values['output_joints']]
+            self._joint_map = joint_map_of(values)[0]
+            self._output_names = list(values['output_joints'])
             self._output_publisher = None
             if values['output_topic']:
                 try:
@@ -350,7 +351,7 @@ class ControllerNode(Node):
 
     def _on_joint_state(self, msg):
         try:
-            joints = joint_positions_from_msg(msg)
+            joints = joint_positions_from_msg(msg, self._joint_map)
         except MessageError as error:
             self.get_logger().warning(f'ignoring joint_states: {error}',
                                       throttle_duration_sec=5.0)
@@ -388,10 +389,11 @@ class ControllerNode(Node):
         self._record(joints, rates, step, hand_rates, dt)
 
     def _publish_rates(self, stamp, rates):
-        self._command_publisher.publish(joint_state_msg(stamp, velocities=rates))
+        self._command_publisher.publish(joint_state_msg(
+            stamp, velocities=self._joint_map.robot_rates(rates), names=self._joint_map.names))
         if self._output_publisher is not None:
             self._output_publisher.publish(
-                Float64MultiArray(data=[float(rates[i]) for i in self._output_order]))
+                Float64MultiArray(data=self._joint_map.output(rates, self._output_names)))
 
     def stop_motion(self):
         """Publish zero rates on every output and wait, briefly, for them to be received."""
@@ -455,7 +457,7 @@ class ControllerNode(Node):
     def _publish_diagnostics(self):
         self._diagnostics_sent_ns = self._monotonic.now().nanoseconds
         self._diagnostics_publisher.publish(diagnostic_array(
-            self.get_clock().now().to_msg(), f'{self.get_name()}: wrist singularity',
+            self.get_clock().now().to_msg(), self, 'wrist singularity',
             self.diagnostic_report()))
         self.monitor.start_period()
 

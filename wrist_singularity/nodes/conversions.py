@@ -9,8 +9,9 @@ orders:
   :func:`quaternion_to_msg` and :func:`quaternion_from_msg` are the only
   places where the order changes.
 * Joint vectors: ``(psi, theta, phi, alpha)`` as in
-  :data:`wrist_singularity.core.kinematics.JOINT_NAMES`; messages may name the
-  joints in any order and are matched by name.
+  :data:`wrist_singularity.core.kinematics.JOINT_NAMES` inside; on the topics,
+  the robot's names and convention (:class:`~wrist_singularity.core.joint_map.JointMap`),
+  matched by name, in any order, other joints ignored.
 * Units: SI throughout (rad, rad/s, s), REP 103.
 * Diagnostics: a core :class:`~wrist_singularity.core.monitor.Report` becomes
   a ``DiagnosticStatus`` named after the node's full name, its values as
@@ -28,6 +29,7 @@ from geometry_msgs.msg import PoseStamped, Quaternion, Twist, Vector3
 import numpy as np
 from sensor_msgs.msg import JointState
 
+from wrist_singularity.core.joint_map import JointMap
 from wrist_singularity.core.kinematics import JOINT_NAMES
 from wrist_singularity.core.monitor import Report
 
@@ -172,54 +174,58 @@ def joint_state_msg(stamp, positions=None, velocities=None, names=JOINT_NAMES):
     return msg
 
 
-def _named_values(msg, field):
-    values = list(getattr(msg, field))
-    if len(values) != len(msg.name):
-        raise MessageError(f'{len(msg.name)} names but {len(values)} {field} values')
-    unknown = [name for name in msg.name if name not in JOINT_NAMES]
-    if unknown:
-        raise MessageError(f'unknown joint names {quote(unknown)}; expected some of '
-                           f'{list(JOINT_NAMES)}')
-    if len(set(msg.name)) != len(msg.name):
-        raise MessageError(f'repeated joint names in {quote(msg.name)}')
-    if not all(math.isfinite(v) for v in values):
-        raise MessageError(f'{field} {quote(values)} are not finite')
-    return dict(zip(msg.name, values))
+def _wrist_values(msg, field, joint_map, every_joint):
+    names, values = list(msg.name), list(getattr(msg, field))
+    if len(values) != len(names):
+        raise MessageError(f'{len(names)} names but {len(values)} {field} values')
+    found = {}
+    for name, value in zip(names, values):
+        if name in joint_map.names:
+            if name in found:
+                raise MessageError(f'repeated joint name {name!r}')
+            if not math.isfinite(value):
+                raise MessageError(f'{field} of {name} is {value}, not finite')
+            found[name] = value
+    missing = [name for name in joint_map.names if name not in found]
+    if every_joint and missing:
+        raise MessageError(f'joint state lacks {quote(missing)} of the wrist joints '
+                           f'{list(joint_map.names)} (it names {quote(names)}); a 3-axis '
+                           'wrist is configured with three joint_names')
+    if not found:
+        raise MessageError(f'rate command names none of the wrist joints '
+                           f'{list(joint_map.names)} (it names {quote(names)})')
+    return found
 
 
-def joint_positions_from_msg(msg):
+def joint_positions_from_msg(msg, joint_map=JointMap()):
     """
-    Return the four joint angles of a ``JointState``, matched by name.
+    Return the package's four joint angles from a ``JointState`` in the robot's convention.
 
-    ``alpha`` may be missing (a 3-axis wrist); it is then 0.
+    Joints that are not the wrist's are ignored; every wrist joint must be there.
 
     :param msg: the message
-    :returns: numpy array ``(psi, theta, phi, alpha)`` (rad)
-    :raises MessageError: for missing or unknown names, a length mismatch or
-        a non-finite position
+    :param joint_map: the robot's wrist joints (default: the package's own names)
+    :returns: numpy array ``(psi, theta, phi, alpha)`` (rad); alpha 0 on a 3-axis wrist
+    :raises MessageError: for a missing or repeated wrist joint, a length
+        mismatch or a non-finite wrist angle
     """
-    named = _named_values(msg, 'position')
-    missing = [name for name in JOINT_NAMES[:3] if name not in named]
-    if missing:
-        raise MessageError(f'joint state lacks {missing}')
-    return np.array([named.get(name, 0.0) for name in JOINT_NAMES])
+    return joint_map.package_joints(_wrist_values(msg, 'position', joint_map, True))
 
 
-def joint_rates_from_msg(msg):
+def joint_rates_from_msg(msg, joint_map=JointMap()):
     """
-    Return the four joint rates of a rate command, matched by name.
+    Return the package's four joint rates from a rate command in the robot's convention.
 
-    A joint the message does not name is commanded to stand still.
+    A wrist joint the message does not name is commanded to stand still;
+    joints that are not the wrist's are ignored.
 
     :param msg: a ``JointState`` with ``name`` and ``velocity``
+    :param joint_map: the robot's wrist joints (default: the package's own names)
     :returns: numpy array ``(psi_dot, theta_dot, phi_dot, alpha_dot)`` (rad/s)
-    :raises MessageError: for unknown names, a length mismatch or a
-        non-finite rate
+    :raises MessageError: for a message naming no wrist joint, a repeated
+        one, a length mismatch or a non-finite rate
     """
-    if not msg.name:
-        raise MessageError('rate command names no joint')
-    named = _named_values(msg, 'velocity')
-    return np.array([named.get(name, 0.0) for name in JOINT_NAMES])
+    return joint_map.package_rates(_wrist_values(msg, 'velocity', joint_map, False))
 
 
 def pose_msg(stamp, frame_id, position, e):
@@ -307,17 +313,23 @@ def report_text(value):
     return str(value)
 
 
-def diagnostic_array(stamp, name, report: Report, hardware_id='wrist'):
+def diagnostic_array(stamp, node, what, report: Report):
     """
-    Return a ``diagnostic_msgs/DiagnosticArray`` holding one report.
+    Return a ``diagnostic_msgs/DiagnosticArray`` holding one report of a node.
+
+    The status is named after the node's full name, so two wrists in one
+    domain are told apart (``/left/controller: wrist singularity``); the
+    hardware id is the wrist's namespace (``/left/wrist``).
 
     :param stamp: ``builtin_interfaces/Time`` for the header
-    :param name: the status's name, e.g. ``'controller: wrist singularity'``
+    :param node: the reporting ``rclpy.node.Node``
+    :param what: what the report is about, e.g. ``'wrist singularity'``
     :param report: the :class:`~wrist_singularity.core.monitor.Report`
-    :param hardware_id: the status's hardware id
     :returns: the message
     """
-    status = DiagnosticStatus(name=name, hardware_id=hardware_id, level=bytes([report.level]),
+    namespace = node.get_namespace().rstrip('/')
+    status = DiagnosticStatus(name=f'{node.get_fully_qualified_name()}: {what}',
+                              hardware_id=f'{namespace}/wrist', level=bytes([report.level]),
                               message=report.message,
                               values=[KeyValue(key=key, value=report_text(value))
                                       for key, value in report.values.items()])

@@ -25,6 +25,9 @@ from typing import Callable, Optional
 from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor, SetParametersResult
 from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException
 
+from wrist_singularity.core.joint_map import joint_map_problem, JointMap
+from wrist_singularity.core.kinematics import JOINT_NAMES
+
 
 MAX_TIMEOUT = 5.0
 """Longest watchdog timeout (s): a lost input stops the wrist within seconds."""
@@ -43,6 +46,11 @@ MAX_WRIST_RATE = 4.0 * math.pi
 
 STOP_WITHIN = 1.0
 """An acceleration limit must stop the wrist from its rate limit within this (s)."""
+
+
+DEFAULT_OFFSETS = (0.0, 0.0, 0.0, 0.0)
+DEFAULT_DIRECTIONS = (1, 1, 1, 1)
+"""The joint map's defaults: the package's own convention."""
 
 
 class ParameterError(RuntimeError):
@@ -234,3 +242,56 @@ def destroyed_on_failure(node):
     except BaseException:
         node.destroy_node()
         raise
+
+
+def distinct_names(value):
+    """
+    Check a list of distinct, non-empty names.
+
+    :param value: list of names
+    :returns: the reason, or None
+    """
+    if not value or any(not name for name in value) or len(set(value)) != len(value):
+        return 'needs distinct, non-empty names'
+    return None
+
+
+def joint_map_of(values):
+    """
+    Return the robot's joint map from parameter values.
+
+    Offsets and directions left at their 4-joint defaults fit 3 joint names too.
+
+    :param values: parameter values with ``joint_names``, ``joint_offsets``, ``joint_directions``
+    :returns: ``(JointMap or None, reason or None)``
+    """
+    names = tuple(values['joint_names'])
+    offsets = tuple(float(x) for x in values['joint_offsets'])
+    directions = tuple(int(x) for x in values['joint_directions'])
+    if len(names) == 3 and offsets == DEFAULT_OFFSETS:
+        offsets = offsets[:3]
+    if len(names) == 3 and directions == DEFAULT_DIRECTIONS:
+        directions = directions[:3]
+    reason = joint_map_problem(names, offsets, directions)
+    return (None, reason) if reason else (JointMap(names, offsets, directions), None)
+
+
+def joint_map_specs(what):
+    """
+    Return the three parameters that map the package's joints to a robot's.
+
+    :param what: which node's messages they describe, for the descriptions
+    :returns: tuple of :class:`Spec`
+    """
+    return (
+        Spec('joint_names', list(JOINT_NAMES),
+             f"The robot's names of the wrist joints in {what}, first to last: three (a "
+             '3-axis wrist) or four (with the redundant joint). Other joints are ignored. '
+             'Fixed at start.', check=distinct_names, read_only=True),
+        Spec('joint_offsets', list(DEFAULT_OFFSETS),
+             "Per joint name: added to the package's angle (after the direction) to get the "
+             "robot's (rad). Fixed at start.", check=finite_array(), read_only=True),
+        Spec('joint_directions', list(DEFAULT_DIRECTIONS),
+             "Per joint name: +1 if the robot's joint turns as the package's, -1 if the other "
+             'way. Fixed at start.', read_only=True),
+    )

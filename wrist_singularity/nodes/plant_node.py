@@ -58,7 +58,8 @@ from wrist_singularity.nodes.conversions import (diagnostic_array, joint_rates_f
                                                  writers_of)
 from wrist_singularity.nodes.entry import run
 from wrist_singularity.nodes.parameters import (declare, destroyed_on_failure, finite_array,
-                                                fix_after_start, MAX_LOOP_RATE, MAX_TIMEOUT,
+                                                fix_after_start, joint_map_of, joint_map_specs,
+                                                MAX_LOOP_RATE, MAX_TIMEOUT,
                                                 MAX_WRIST_RATE, MIN_LOOP_RATE, MIN_TIMEOUT,
                                                 MIN_TIMEOUT_PERIODS, one_of, positive, Spec)
 
@@ -73,6 +74,7 @@ PARAMETERS = (
          'Stops of psi, theta, phi, alpha as lower, upper pairs (rad); a joint stops there. '
          'A range of 2 pi or more: no stops, the angle wraps.',
          check=limits_problem, constraints='8 finite numbers, lower < upper for each joint'),
+    *joint_map_specs('joint_rate_cmd and joint_states'),
     Spec('probe_length', paper.PROBE_LENGTH, 'Distance of the probe tip from the wrist centre.',
          check=positive, lower=0.0, upper=1e6),
     Spec('integration_rate', 30.0, 'Rate of integration steps and published states (Hz).',
@@ -104,6 +106,9 @@ def consistent(values):
     :param values: the plant's parameter values by name
     :returns: the reason, or None
     """
+    reason = joint_map_of(values)[1]
+    if reason:
+        return reason
     index = PositionLimits(values['joint_position_limits']).outside(values['initial_positions'])
     if index is not None:
         return f'initial_positions puts {JOINT_NAMES[index]} outside joint_position_limits'
@@ -127,6 +132,7 @@ class PlantNode(Node):
         super().__init__('plant', **kwargs)
         with destroyed_on_failure(self):
             values = declare(self, PARAMETERS, consistent=consistent)
+            self._joint_map = joint_map_of(values)[0]
             self.model = WristModel(values['initial_positions'], values['probe_length'],
                                     values['max_joint_rate'], values['integrator'],
                                     values['joint_position_limits'])
@@ -224,7 +230,7 @@ class PlantNode(Node):
 
     def _on_command(self, msg):
         try:
-            self._command = joint_rates_from_msg(msg)
+            self._command = joint_rates_from_msg(msg, self._joint_map)
         except MessageError as error:
             self.get_logger().warning(f'ignoring joint_rate_cmd: {error}',
                                       throttle_duration_sec=5.0)
@@ -287,7 +293,8 @@ class PlantNode(Node):
             self._clock_publisher.publish(ClockMsg(clock=stamp))
             self._waiting_since = self._monotonic.now()
         self._state_publisher.publish(
-            joint_state_msg(stamp, self.model.joints, self.model.rates, JOINT_NAMES))
+            joint_state_msg(stamp, self._joint_map.robot_angles(self.model.joints),
+                            self._joint_map.robot_rates(self.model.rates), self._joint_map.names))
         self._pose_publisher.publish(
             pose_msg(stamp, self._frame_id, self.model.tip(), self.model.orientation()))
 
@@ -309,7 +316,7 @@ class PlantNode(Node):
 
     def _publish_diagnostics(self):
         self._diagnostics_publisher.publish(diagnostic_array(
-            time_msg(self.now_ns()), f'{self.get_name()}: wrist model', self.diagnostic_report()))
+            time_msg(self.now_ns()), self, 'wrist model', self.diagnostic_report()))
 
     def _on_reset(self, request, response):
         self.model.reset()

@@ -259,7 +259,7 @@ def plant_counters(statuses):
     """
     result = []
     for status in statuses:
-        if status.name.startswith('plant'):
+        if status.name.startswith('/plant:'):
             values = {pair.key: pair.value for pair in status.values}
             result.append((float(values['time']), int(values['steps']),
                            int(values['missed_commands'])))
