@@ -21,7 +21,7 @@ from sensor_msgs.msg import JointState
 from wrist_singularity.tools.processes import stop_process_group
 
 ROOT = Path(__file__).resolve().parents[2]
-PACKAGE_FILES = ('wrist_singularity', 'resource', 'config', 'package.xml', 'setup.py',
+PACKAGE_FILES = ('wrist_singularity', 'resource', 'config', 'launch', 'package.xml', 'setup.py',
                  'setup.cfg')
 EXECUTABLES = ('command_node', 'controller_node', 'plant_node')
 TOOLS = ('wrist_loop', 'compare', 'report', 'sweep', 'replay', 'benchmark')
@@ -75,6 +75,10 @@ def test_layout_for_ros2_run(install):
     assert (install / 'share' / 'wrist_singularity' / 'package.xml').is_file()
     assert (install / 'share' / 'wrist_singularity' / 'config'
             / 'wrist_singularity.yaml').is_file()
+    assert (install / 'share' / 'wrist_singularity' / 'launch'
+            / 'wrist_singularity.launch.py').is_file()
+    assert (install / 'share' / 'wrist_singularity' / 'config' / 'sros2'
+            / 'wrist_singularity.policy.xml').is_file()
 
 
 def test_ament_index_finds_the_package(install):

@@ -1,0 +1,53 @@
+"""
+Launch one wrist: the controller and the command node, and the simulated plant unless told not to.
+
+On a real install::
+
+    ros2 launch wrist_singularity wrist_singularity.launch.py namespace:=left
+    ros2 launch wrist_singularity wrist_singularity.launch.py use_plant:=false \
+        params_file:=/path/to/my_robot.yaml
+
+With ``use_plant:=false`` the robot's driver provides ``joint_states``; give the
+params file its ``joint_names`` and the controller an ``output_topic``.
+"""
+
+from launch import LaunchDescription
+from launch.actions import DeclareLaunchArgument
+from launch.conditions import IfCondition
+from launch.substitutions import LaunchConfiguration, PathJoinSubstitution
+from launch_ros.actions import Node
+from launch_ros.substitutions import FindPackageShare
+
+PACKAGE = 'wrist_singularity'
+NODES = (('plant_node', 'plant'), ('controller_node', 'controller'), ('command_node', 'command'))
+"""Executable and node name of each node, in start order."""
+
+
+def generate_launch_description():
+    """
+    Return the launch description of one wrist.
+
+    :returns: a ``LaunchDescription``
+    """
+    arguments = [
+        DeclareLaunchArgument('namespace', default_value='',
+                              description='Namespace of the wrist, e.g. left'),
+        DeclareLaunchArgument(
+            'params_file',
+            default_value=PathJoinSubstitution([FindPackageShare(PACKAGE), 'config',
+                                                'wrist_singularity.yaml']),
+            description='Parameters of the three nodes (wildcard keys apply in any namespace)'),
+        DeclareLaunchArgument('use_plant', default_value='true',
+                              description='Start the simulated plant; false on a real robot'),
+        DeclareLaunchArgument('executor', default_value='single',
+                              description='rclpy executor of each node: single or events'),
+    ]
+    nodes = [
+        Node(package=PACKAGE, executable=executable, name=name,
+             namespace=LaunchConfiguration('namespace'),
+             parameters=[LaunchConfiguration('params_file')],
+             arguments=['--executor', LaunchConfiguration('executor')], output='screen',
+             condition=IfCondition(LaunchConfiguration('use_plant')) if name == 'plant' else None)
+        for executable, name in NODES
+    ]
+    return LaunchDescription(arguments + nodes)

@@ -1,0 +1,56 @@
+"""
+The launch file's structure: what it starts exists, its arguments are there.
+
+``launch_ros`` cannot be imported here (it needs ``composition_interfaces``,
+which has no wheel), so the file is read as source, and run only where a real
+Jazzy install has ``ros2 launch``.
+"""
+
+import ast
+from pathlib import Path
+import re
+
+ROOT = Path(__file__).resolve().parents[1]
+LAUNCH = ROOT / 'launch' / 'wrist_singularity.launch.py'
+TREE = ast.parse(LAUNCH.read_text())
+
+
+def constant(name):
+    """
+    Return a module-level constant of the launch file.
+
+    :param name: the constant's name
+    :returns: its value
+    """
+    for node in TREE.body:
+        if isinstance(node, ast.Assign) and node.targets[0].id == name:
+            return ast.literal_eval(node.value)
+    raise KeyError(name)
+
+
+def test_it_starts_the_installed_executables_with_their_node_names():
+    entry_points = re.findall(r"'(\w+) = wrist_singularity\.nodes\.(\w+):main'",
+                              (ROOT / 'setup.py').read_text())
+    executables = {name for name, _ in entry_points}
+    nodes = constant('NODES')
+    started = [executable for executable, _ in nodes]
+    assert started == ['plant_node', 'controller_node', 'command_node']
+    assert all(executable in executables for executable, _ in nodes)
+    assert [name for _, name in nodes] == ['plant', 'controller', 'command']
+    assert constant('PACKAGE') == 'wrist_singularity'
+
+
+def test_it_declares_namespace_params_file_and_an_optional_plant():
+    declared = [call.args[0].value for call in ast.walk(TREE)
+                if isinstance(call, ast.Call) and getattr(call.func, 'id', '') ==
+                'DeclareLaunchArgument']
+    assert declared == ['namespace', 'params_file', 'use_plant', 'executor']
+    assert 'IfCondition' in LAUNCH.read_text()
+
+
+def test_the_files_it_names_are_installed():
+    source = LAUNCH.read_text()
+    assert re.search(r"'config',\s+'wrist_singularity.yaml'", source)
+    assert (ROOT / 'config' / 'wrist_singularity.yaml').is_file()
+    setup = (ROOT / 'setup.py').read_text()
+    assert "glob('launch/*.launch.py')" in setup
