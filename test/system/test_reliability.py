@@ -106,13 +106,17 @@ def test_restart_of_one_node_mid_path(loop, reliability, victim):
         loop.spin_for(0.5)
         processes[victim] = node_process(victim, *ARGS[victim])
         restarted = time.monotonic()
-        assert loop.spin_until(lambda: np.linalg.norm(tip(recorder) - END) < 0.02, 40), (
-            f'the path did not finish after restarting the {victim}: tip {tip(recorder)}')
+        # the killed node stays in the DDS graph for its lease (20 s measured), during which
+        # the wrist holds still (two writers); then the rest of the path
+        finished = loop.spin_until(lambda: np.linalg.norm(tip(recorder) - END) < 0.02, 60)
         finished_after = time.monotonic() - restarted
         checked, peak = all_finite(recorder)
-        assert peak <= LIMIT + 1e-9
     finally:
         statuses = {name: stop_process_group(process) for name, process in processes.items()}
+    logs = '\n'.join(f'--- {name}:\n{stderr[-3000:]}' for name, (_, stderr) in statuses.items())
+    assert finished, (f'the path did not finish after restarting the {victim}: tip '
+                      f'{tip(recorder)}\n{logs}')
+    assert peak <= LIMIT + 1e-9
     for name, (status, stderr) in statuses.items():
         assert status == 0, (name, stderr)
     reliability(f'{victim} killed (SIGKILL) mid-path and restarted, separate processes', 1,
