@@ -27,6 +27,7 @@ setup(
             'controller_node = wrist_singularity.nodes.controller_node:main',
             'plant_node = wrist_singularity.nodes.plant_node:main',
             'wrist_loop = wrist_singularity.nodes.wrist_loop:main',
+            'tip_pose_node = wrist_singularity.nodes.tip_pose_node:main',
             'compare = wrist_singularity.tools.compare:main',
             'report = wrist_singularity.tools.report:main',
             'sweep = wrist_singularity.tools.sweep:main',

@@ -33,6 +33,13 @@
     output_topic: ''                     # e.g. /wrist_velocity_controller/commands; '' is off
     output_joints: [psi, theta, phi, alpha]
     allow_raw_output: false              # raw is refused while output_topic is set, unless true
+/**/tip_pose:
+  ros__parameters:
+    joint_names: [psi, theta, phi, alpha]
+    joint_offsets: [0.0, 0.0, 0.0, 0.0]
+    joint_directions: [1, 1, 1, 1]
+    probe_length: 6.0
+    frame_id: forearm
 /**/plant:
   ros__parameters:
     initial_positions: [1.5707963267948966, 0.0, 0.0, 0.0]  # psi = 90 deg

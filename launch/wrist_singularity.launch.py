@@ -7,20 +7,25 @@ On a real install::
     ros2 launch wrist_singularity wrist_singularity.launch.py use_plant:=false \
         params_file:=/path/to/my_robot.yaml
 
-With ``use_plant:=false`` the robot's driver provides ``joint_states``; give the
-params file its ``joint_names`` and the controller an ``output_topic``.
+With ``use_plant:=false`` the robot's driver provides ``joint_states`` and
+``tip_pose_node`` computes ``tip_pose`` from them; give the params file the
+robot's ``joint_names`` and the controller an ``output_topic``.
 """
 
 from launch import LaunchDescription
 from launch.actions import DeclareLaunchArgument
-from launch.conditions import IfCondition
+from launch.conditions import IfCondition, UnlessCondition
 from launch.substitutions import LaunchConfiguration, PathJoinSubstitution
 from launch_ros.actions import Node
 from launch_ros.substitutions import FindPackageShare
 
 PACKAGE = 'wrist_singularity'
-NODES = (('plant_node', 'plant'), ('controller_node', 'controller'), ('command_node', 'command'))
+NODES = (('plant_node', 'plant'), ('tip_pose_node', 'tip_pose'), ('controller_node', 'controller'),
+         ('command_node', 'command'))
 """Executable and node name of each node, in start order."""
+
+CONDITIONS = {'plant': IfCondition, 'tip_pose': UnlessCondition}
+"""The simulated plant runs with use_plant, the tip pose of the real joints without it."""
 
 
 def generate_launch_description():
@@ -47,7 +52,7 @@ def generate_launch_description():
              namespace=LaunchConfiguration('namespace'),
              parameters=[LaunchConfiguration('params_file')],
              arguments=['--executor', LaunchConfiguration('executor')], output='screen',
-             condition=IfCondition(LaunchConfiguration('use_plant')) if name == 'plant' else None)
+             condition=CONDITIONS.get(name, lambda use: None)(LaunchConfiguration('use_plant')))
         for executable, name in NODES
     ]
     return LaunchDescription(arguments + nodes)

@@ -14,14 +14,15 @@ import xml.etree.ElementTree as ElementTree
 
 import pytest
 from wrist_singularity.core.policies import POLICIES
-from wrist_singularity.nodes import command_node, controller_node, plant_node
+from wrist_singularity.nodes import command_node, controller_node, plant_node, tip_pose_node
 import yaml
 
 ROOT = Path(__file__).resolve().parents[1]
 README = ROOT / 'README.md'
 DOCS = sorted((ROOT / 'docs').glob('*.md'))
 INTERFACES = (ROOT / 'docs' / 'interfaces.md').read_text()
-NODES = {'command': command_node, 'controller': controller_node, 'plant': plant_node}
+NODES = {'command': command_node, 'controller': controller_node, 'plant': plant_node,
+         'tip_pose': tip_pose_node}
 
 
 def parameter_rows(node_name):

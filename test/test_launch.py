@@ -34,9 +34,9 @@ def test_it_starts_the_installed_executables_with_their_node_names():
     executables = {name for name, _ in entry_points}
     nodes = constant('NODES')
     started = [executable for executable, _ in nodes]
-    assert started == ['plant_node', 'controller_node', 'command_node']
+    assert started == ['plant_node', 'tip_pose_node', 'controller_node', 'command_node']
     assert all(executable in executables for executable, _ in nodes)
-    assert [name for _, name in nodes] == ['plant', 'controller', 'command']
+    assert [name for _, name in nodes] == ['plant', 'tip_pose', 'controller', 'command']
     assert constant('PACKAGE') == 'wrist_singularity'
 
 
@@ -45,7 +45,8 @@ def test_it_declares_namespace_params_file_and_an_optional_plant():
                 if isinstance(call, ast.Call) and getattr(call.func, 'id', '') ==
                 'DeclareLaunchArgument']
     assert declared == ['namespace', 'params_file', 'use_plant', 'executor']
-    assert 'IfCondition' in LAUNCH.read_text()
+    source = LAUNCH.read_text()
+    assert "'plant': IfCondition, 'tip_pose': UnlessCondition" in source
 
 
 def test_the_files_it_names_are_installed():

@@ -8,6 +8,7 @@ Float64MultiArray for its ``forward_velocity_controller``.
 
 import math
 
+from geometry_msgs.msg import PoseStamped
 import numpy as np
 import pytest
 from rclpy.node import Node
@@ -17,11 +18,13 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
 
 from wrist_singularity.core.joint_map import JointMap
+from wrist_singularity.core.kinematics import hand_quaternion, tip_position
 from wrist_singularity.core.policies import make_policy, PolicySettings
 from wrist_singularity.nodes.controller_node import ControllerNode
 from wrist_singularity.nodes.conversions import hand_rates_to_msg
 from wrist_singularity.nodes.parameters import ParameterError
 from wrist_singularity.nodes.plant_node import PlantNode
+from wrist_singularity.nodes.tip_pose_node import TipPoseNode
 
 ARM = ['shoulder_pan_joint', 'shoulder_lift_joint', 'elbow_joint', 'wrist_1_joint',
        'wrist_2_joint', 'wrist_3_joint']
@@ -113,3 +116,31 @@ def test_the_plant_speaks_the_robot_convention(loop):
     assert loop.spin_until(lambda: states, 3.0)
     assert list(states[-1].name) == ['a', 'b', 'c', 'd']
     assert states[-1].position[0] == pytest.approx(-plant.model.joints[0] + 0.5)
+
+
+def test_the_tip_pose_of_a_real_arm_comes_from_its_joint_states(loop):
+    loop.add(TipPoseNode(context=loop.context, parameter_overrides=[
+        Parameter('joint_names', value=list(WRIST.names)),
+        Parameter('joint_offsets', value=list(WRIST.offsets)),
+        Parameter('joint_directions', value=list(WRIST.directions))]))
+    arm = loop.add(Node('arm', context=loop.context))
+    states = arm.create_publisher(JointState, 'joint_states', 10)
+    poses = []
+    arm.create_subscription(PoseStamped, 'tip_pose', poses.append, 10)
+    loop.spin_for(0.5)
+    package = np.array([1.2, 0.7, -0.4, 0.0])
+    robot = dict(zip(WRIST.names, WRIST.robot_angles(package)))
+    msg = JointState(name=ARM, position=[0.4, -1.0, 1.7] + [robot[n] for n in ARM[3:]])
+    msg.header.stamp = arm.get_clock().now().to_msg()
+    states.publish(msg)
+    assert loop.spin_until(lambda: poses, 3.0)
+    pose = poses[-1]
+    # before: nothing published a tip pose on hardware, so the path did nothing
+    position = pose.pose.position
+    np.testing.assert_allclose([position.x, position.y, position.z],
+                               tip_position(package, 6.0), atol=1e-12)
+    e = np.array(hand_quaternion(package))
+    e = -e if e[0] < 0 else e
+    q = pose.pose.orientation
+    np.testing.assert_allclose([q.w, q.x, q.y, q.z], e, atol=1e-12)
+    assert pose.header.stamp == msg.header.stamp and pose.header.frame_id == 'forearm'

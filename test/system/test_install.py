@@ -24,6 +24,7 @@ ROOT = Path(__file__).resolve().parents[2]
 PACKAGE_FILES = ('wrist_singularity', 'resource', 'config', 'launch', 'package.xml', 'setup.py',
                  'setup.cfg')
 EXECUTABLES = ('command_node', 'controller_node', 'plant_node')
+HARDWARE = ('tip_pose_node',)
 TOOLS = ('wrist_loop', 'compare', 'report', 'sweep', 'replay', 'benchmark')
 
 
@@ -67,7 +68,7 @@ def installed_environment(prefix):
 
 
 def test_layout_for_ros2_run(install):
-    for executable in EXECUTABLES + TOOLS:
+    for executable in EXECUTABLES + HARDWARE + TOOLS:
         path = install / 'lib' / 'wrist_singularity' / executable
         assert path.is_file() and os.access(path, os.X_OK), path
     assert (install / 'share' / 'ament_index' / 'resource_index' / 'packages'

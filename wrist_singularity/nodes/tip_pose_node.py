@@ -1,0 +1,106 @@
+"""
+The tip pose of a real wrist: its joint states in, ``tip_pose`` out.
+
+On hardware there is no simulated plant to publish ``tip_pose``, so the
+command node's path has nothing to follow.  This node computes it from the
+robot's ``joint_states``, by the same forward kinematics as the plant.
+
+Topics (relative):
+
+* subscribes ``joint_states`` (sensor_msgs/JointState): the robot's joints,
+  read through ``joint_names``, ``joint_offsets`` and ``joint_directions``
+  (:mod:`~wrist_singularity.core.joint_map`), other joints ignored;
+* publishes ``tip_pose`` (geometry_msgs/PoseStamped) in ``frame_id``, stamped
+  with the joint state's stamp: position = probe tip, orientation = hand.
+
+A joint state that lacks a wrist joint, or has a non-finite one, is dropped
+with a throttled warning: the pose is only ever computed from a whole wrist.
+Run it instead of the plant (the launch file's ``use_plant:=false``).
+"""
+
+import sys
+
+from geometry_msgs.msg import PoseStamped
+import numpy as np
+from rclpy.node import Node
+from sensor_msgs.msg import JointState
+
+from wrist_singularity.core import paper
+from wrist_singularity.core.kinematics import hand_quaternion, tip_position
+from wrist_singularity.nodes.conversions import (joint_positions_from_msg, MessageError,
+                                                 pose_msg)
+from wrist_singularity.nodes.entry import run
+from wrist_singularity.nodes.parameters import (declare, destroyed_on_failure, fix_after_start,
+                                                joint_map_of, joint_map_specs, positive, Spec)
+
+PARAMETERS = (
+    *joint_map_specs('joint_states'),
+    Spec('probe_length', paper.PROBE_LENGTH, 'Distance of the probe tip from the wrist centre.',
+         check=positive, lower=0.0, upper=1e6),
+    Spec('frame_id', 'forearm', 'Frame of tip_pose: the fixed forearm frame {F}.',
+         check=lambda value: None if value else 'must not be empty'),
+)
+
+
+def consistent(values):
+    """
+    Check the joint mapping.
+
+    :param values: every parameter's value, by name
+    :returns: the reason, or None
+    """
+    return joint_map_of(values)[1]
+
+
+class TipPoseNode(Node):
+    """
+    Publish the tip pose of the robot's measured joints.
+
+    :param kwargs: passed to ``rclpy.node.Node`` (context, parameter
+        overrides, arguments, ...)
+    """
+
+    def __init__(self, **kwargs):
+        super().__init__('tip_pose', **kwargs)
+        with destroyed_on_failure(self):
+            values = declare(self, PARAMETERS, consistent=consistent)
+            self._joint_map = joint_map_of(values)[0]
+            self._probe_length = values['probe_length']
+            self._frame_id = values['frame_id']
+            self.add_post_set_parameters_callback(self._apply_parameters)
+            self._publisher = self.create_publisher(PoseStamped, 'tip_pose', 10)
+            self.create_subscription(JointState, 'joint_states', self._on_joint_state, 10)
+            fix_after_start(self, ('use_sim_time',))
+
+    def _apply_parameters(self, parameters):
+        for parameter in parameters:
+            if parameter.name == 'probe_length':
+                self._probe_length = parameter.value
+            elif parameter.name == 'frame_id':
+                self._frame_id = parameter.value
+
+    def _on_joint_state(self, msg):
+        try:
+            joints = joint_positions_from_msg(msg, self._joint_map)
+        except MessageError as error:
+            self.get_logger().warning(f'ignoring joint_states: {error}',
+                                      throttle_duration_sec=5.0)
+            return
+        e = np.array(hand_quaternion(joints))
+        self._publisher.publish(pose_msg(msg.header.stamp, self._frame_id,
+                                         tip_position(joints, self._probe_length),
+                                         -e if e[0] < 0.0 else e))
+
+
+def main(args=None):
+    """
+    Run the tip pose node.
+
+    :param args: command-line arguments, or None for ``sys.argv``
+    :returns: exit status
+    """
+    return run(TipPoseNode, args, __doc__.split('\n\n')[0].strip())
+
+
+if __name__ == '__main__':
+    sys.exit(main())
