@@ -66,10 +66,10 @@ from wrist_singularity.core.policies import (DEFAULT_DAMPING_MARGIN, DEFAULT_MAX
                                              DEFAULT_REDUNDANCY_RATE, make_policy, POLICIES,
                                              PolicySettings, switch_policy)
 from wrist_singularity.core.timing import Freshness, RateWatch, StampCheck, step_length
-from wrist_singularity.nodes.conversions import (diagnostic_array, hand_rates_from_msg,
-                                                 joint_positions_from_msg, joint_state_msg,
-                                                 MessageError, node_of, quote, stamp_ns,
-                                                 time_msg, writers_of)
+from wrist_singularity.nodes.conversions import (crowded_inputs, diagnostic_array,
+                                                 hand_rates_from_msg, joint_positions_from_msg,
+                                                 joint_state_msg, MessageError, quote, stamp_ns,
+                                                 time_msg)
 from wrist_singularity.nodes.entry import run
 from wrist_singularity.nodes.parameters import (declare, destroyed_on_failure, distinct_names,
                                                 fix_after_start, joint_map_of, joint_map_specs,
@@ -337,8 +337,8 @@ class ControllerNode(Node):
             return
         self._hand_freshness.arrived(*self._now())
 
-    def _current_hand_rates(self):
-        stale = not self._hand_freshness.fresh(*self._now())
+    def _current_hand_rates(self, monotonic_ns, node_ns):
+        stale = not self._hand_freshness.fresh(monotonic_ns, node_ns)
         if stale and not self._command_was_stale and np.any(self._hand_rates != 0.0):
             self.get_logger().warning(
                 f'no hand_rates for {self._hand_freshness.timeout} s: commanding zero')
@@ -378,7 +378,7 @@ class ControllerNode(Node):
             if warning:
                 self.get_logger().warning(f'joint_states: {warning}', throttle_duration_sec=5.0)
         self._last_step_ns = verdict.time_ns
-        hand_rates = self._current_hand_rates()
+        hand_rates = self._current_hand_rates(monotonic_ns, node_ns)
         step = self._policy.step(joints, hand_rates, dt)
         rates = step.joint_rates
         if not np.all(np.isfinite(rates)):
@@ -414,11 +414,7 @@ class ControllerNode(Node):
         self._publish_rates(self.get_clock().now().to_msg(), np.zeros(4))
 
     def _check_writers(self):
-        writers = {topic: writers_of(self, topic, msg_type)
-                   for topic, msg_type in (('joint_states', JointState), ('hand_rates', Twist))}
-        crowded = [f'{len(found)} publishers on {topic} ({quote(sorted(map(node_of, found)))})'
-                   for topic, found in writers.items() if len(found) > 1]
-        problem = '; '.join(crowded) or None
+        problem = crowded_inputs(self, (('joint_states', JointState), ('hand_rates', Twist)))
         if problem and problem != self._writers_problem:
             self.get_logger().error(f'{problem}: commanding zero until one is left')
             self._publish_rates(self.get_clock().now().to_msg(), np.zeros(4))

@@ -72,6 +72,23 @@ def writers_of(node, topic, msg_type):
             if endpoint.topic_type == wanted]
 
 
+def crowded_inputs(node, inputs):
+    """
+    Say which inputs have more than one publisher that can deliver to the node.
+
+    :param node: the ``rclpy.node.Node``
+    :param inputs: ``(topic, message class)`` pairs
+    :returns: a sentence naming each crowded topic and its writers, or None
+    """
+    crowded = []
+    for topic, msg_type in inputs:
+        found = writers_of(node, topic, msg_type)
+        if len(found) > 1:
+            crowded.append(f'{len(found)} publishers on {topic} '
+                           f'({quote(sorted(map(node_of, found)))})')
+    return '; '.join(crowded) or None
+
+
 def quote(values, most=QUOTED_ITEMS):
     """
     Return a list for a log line: its first few items, then how many more.

@@ -52,10 +52,9 @@ from wrist_singularity.core.limits import limits_problem, NO_LIMITS, PositionLim
 from wrist_singularity.core.monitor import LEVEL_ERROR, LEVEL_OK, LEVEL_WARN, Report
 from wrist_singularity.core.timing import Freshness
 from wrist_singularity.core.wrist_model import INTEGRATORS, WristModel
-from wrist_singularity.nodes.conversions import (diagnostic_array, joint_rates_from_msg,
-                                                 joint_state_msg, MessageError, node_of,
-                                                 pose_msg, quote, stamp_ns, time_msg,
-                                                 writers_of)
+from wrist_singularity.nodes.conversions import (crowded_inputs, diagnostic_array,
+                                                 joint_rates_from_msg, joint_state_msg,
+                                                 MessageError, pose_msg, stamp_ns, time_msg)
 from wrist_singularity.nodes.entry import run
 from wrist_singularity.nodes.parameters import (declare, destroyed_on_failure, finite_array,
                                                 fix_after_start, joint_map_of, joint_map_specs,
@@ -258,11 +257,7 @@ class PlantNode(Node):
         self.model.rates = np.zeros(4)
 
     def _check_writers(self):
-        found = writers_of(self, 'joint_rate_cmd', JointState)
-        problem = None
-        if len(found) > 1:
-            problem = (f'{len(found)} publishers on joint_rate_cmd '
-                       f'({quote(sorted(map(node_of, found)))})')
+        problem = crowded_inputs(self, (('joint_rate_cmd', JointState),))
         if problem and problem != self._writers_problem:
             self.get_logger().error(f'{problem}: the joints stand still until one is left')
         elif self._writers_problem and not problem:
