@@ -22,6 +22,7 @@
   <exec_depend>std_srvs</exec_depend>
   <exec_depend>diagnostic_msgs</exec_depend>
   <exec_depend>rosgraph_msgs</exec_depend>
+  <exec_depend>visualization_msgs</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <!-- comparison run and report only; rosbags (bag writing) comes from pip: pip install rosbags -->
   <exec_depend>python3-matplotlib</exec_depend>

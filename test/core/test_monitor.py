@@ -44,7 +44,7 @@ def test_a_rate_beyond_the_limit_is_an_error_naming_the_joint():
     monitor.record(joints, rates, PolicyStep(rates), hand, DT)
     report = monitor.report('raw', paper.MAX_JOINT_RATE)
     assert report.level == LEVEL_ERROR
-    assert 'beyond the limit' in report.message
+    assert 'beyond its limit' in report.message
     assert report.values['peak_joint'] in ('psi', 'phi')
 
 
@@ -105,3 +105,14 @@ def test_path_monitor_on_the_paper_path():
     follow_up = monitor.report('heading for waypoint 1', 1, True, max_path_error=0.05)
     assert follow_up.values['path_error'] is None
     assert follow_up.values['path_error_since_start'] == report.values['path_error']
+
+
+def test_a_joint_beyond_its_own_limit_is_an_error_though_under_the_largest():
+    monitor = ControlMonitor()
+    limits = (1.0, 0.2, 1.0, 1.0)
+    rates = np.array([0.1, 0.5, 0.1, 0.0])
+    monitor.record((0.0, 0.3, 0.0, 0.0), rates, PolicyStep(rates), (0.1, 0.1, 0.1), 1 / 30)
+    report = monitor.report('scaled', limits)
+    assert report.level == LEVEL_ERROR
+    assert report.message.startswith('theta commanded at 29 deg/s, beyond its limit of 11')
+    assert monitor.report('scaled', 1.0).level != LEVEL_ERROR

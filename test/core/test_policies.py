@@ -103,3 +103,29 @@ def test_ramp_down_within_the_acceleration_limit_when_the_hand_stops():
         speeds.append(abs(step.joint_rates[1]))
     assert speeds[0] == pytest.approx(cruise - 0.1)
     assert speeds[-1] == 0.0
+
+
+@pytest.mark.parametrize('name', ['scaled', 'redundant', 'gradient', 'dls'])
+def test_a_joint_with_its_own_lower_limit_is_held_to_it_and_the_path_kept(name):
+    theta_limit = math.radians(10)
+    settings = PolicySettings(max_joint_rate=LIMIT, redundancy_rate=math.radians(20),
+                              joint_rate_limits=(LIMIT, theta_limit, LIMIT, LIMIT))
+    joints, hand = (0.2, 0.3, 0.4, 0.0), (0.3, math.radians(30), 0.1)
+    free = make_policy(name, PolicySettings(max_joint_rate=LIMIT,
+                                            redundancy_rate=math.radians(20)))
+    step = make_policy(name, settings).step(joints, hand, 1 / 30)
+    wanted = free.step(joints, hand, 1 / 30).joint_rates
+    assert abs(wanted[1]) > theta_limit  # without its own limit theta would go faster
+    assert abs(step.joint_rates[1]) == pytest.approx(theta_limit)
+    assert np.max(np.abs(step.joint_rates)) <= LIMIT + 1e-12
+    if name != 'gradient':  # gradient's fourth joint depends on the limits it rolls out with
+        np.testing.assert_allclose(step.joint_rates, wanted * step.scale, rtol=1e-9)
+    produced = hand_rates_from_joint_rates(joints, step.joint_rates)
+    if name != 'dls':
+        np.testing.assert_allclose(produced, np.array(hand) * step.scale, atol=1e-9)
+
+
+def test_max_joint_rate_stays_the_cap_over_larger_per_joint_limits():
+    settings = PolicySettings(max_joint_rate=LIMIT, joint_rate_limits=(10.0,) * 4)
+    step = ScaledPolicy(settings).step(NEAR_SINGULAR, HAND_RATES, 1 / 30)
+    assert np.max(np.abs(step.joint_rates)) == pytest.approx(LIMIT)

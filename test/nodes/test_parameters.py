@@ -66,6 +66,11 @@ def test_policy_switch_through_the_service(loop):
     ('redundancy_rate', math.inf, 'out of range'),
     ('max_joint_rate', 'fast', 'Wrong parameter type'),
     ('max_joint_rate', 2, 'Wrong parameter type'),
+    ('joint_rate_limits', [1.0, 0.0, 1.0, 1.0], 'limits above 0'),
+    ('joint_rate_limits', [1.0, math.nan, 1.0, 1.0], 'limits above 0'),
+    ('joint_rate_limits', [1.0, 100.0, 1.0, 1.0], 'at most 12.5664'),
+    ('joint_rate_limits', [1.0, 1.0], 'one limit per joint name'),
+    ('joint_rate_limits', [1.0, 1.0, 1.0], 'has 3 values for 4 joint names'),
 ])
 def test_bad_rates_are_refused_with_a_reason(loop, reliability, name, value, reason):
     controller = loop.add(ControllerNode(context=loop.context))
@@ -82,6 +87,8 @@ def test_good_rate_is_applied(loop):
     controller = loop.add(ControllerNode(context=loop.context))
     assert set_remote(loop, 'controller', 'max_joint_rate', 0.5).successful
     assert controller.policy.settings.max_joint_rate == 0.5
+    assert set_remote(loop, 'controller', 'joint_rate_limits', [0.4, 0.2, 1.0, 1.0]).successful
+    assert controller.policy.rate_limits == (0.4, 0.2, 0.5, 0.5)
 
 
 @pytest.mark.parametrize('value, reason', [

@@ -83,7 +83,7 @@ def test_raw_blows_up_near_three_seconds_and_stays_finite(context):
     assert summary.peak_joint_rate_deg > 100 * 60
     assert summary.limit_exceeded
     errors = [s for s in statuses
-              if s.level == DiagnosticStatus.ERROR and 'beyond the limit' in s.message]
+              if s.level == DiagnosticStatus.ERROR and 'beyond its limit' in s.message]
     assert errors
     assert float(diagnostic_values(errors[0])['peak_joint_rate']) > 100 * LIMIT
 
@@ -95,7 +95,7 @@ def test_scaled_keeps_the_limit_and_arrives_about_1_4_s_late(context):
     assert 1.3 <= summary.delay <= 1.8
     assert summary.max_path_error < 0.05
     assert abs(summary.delay - simulated('scaled').delay) <= 2 * paper.PERIOD + 0.01
-    assert all('beyond the limit' not in s.message for s in statuses)
+    assert all('beyond its limit' not in s.message for s in statuses)
     # a passage the policy controls is a warning, never an error (nobody needs to act)
     assert all(s.level != DiagnosticStatus.ERROR for s in statuses)
     at = [s for s in statuses if s.message.startswith('at the singularity')]

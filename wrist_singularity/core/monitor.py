@@ -85,6 +85,7 @@ class ControlMonitor:
         """Forget the period's peaks and start a new one."""
         self.peak_rate = 0.0
         self.peak_joint = JOINT_NAMES[0]
+        self.peak_rates = np.zeros(len(JOINT_NAMES))
         self.min_scale = 1.0
         self.min_margin: Optional[float] = None
         self.worst_level = self.status.level
@@ -120,7 +121,10 @@ class ControlMonitor:
             self.joint_at_stop = step.stopped_joint
         self.stopped_joint = step.stopped_joint or self.stopped_joint
         margin = singularity_margin(joints)
-        peak_index = int(np.argmax(np.abs(rates)))
+        magnitudes = np.abs(rates)
+        np.maximum(self.peak_rates[:len(magnitudes)], magnitudes,
+                   out=self.peak_rates[:len(magnitudes)])
+        peak_index = int(np.argmax(magnitudes))
         if abs(rates[peak_index]) >= self.peak_rate:
             self.peak_rate = float(abs(rates[peak_index]))
             self.peak_joint = JOINT_NAMES[peak_index]
@@ -134,7 +138,7 @@ class ControlMonitor:
                                  f'singularity status: {change} (cos(theta) = {margin:.3g})'))
         return lines
 
-    def report(self, policy: str, max_joint_rate: float,
+    def report(self, policy: str, max_joint_rate,
                lost_states: Optional[str] = None) -> Report:
         """
         Return the period's report.
@@ -146,18 +150,22 @@ class ControlMonitor:
         first joint state.
 
         :param policy: the policy's name
-        :param max_joint_rate: the rate limit the peak is judged against (rad/s)
+        :param max_joint_rate: the rate limit each joint's peak is judged
+            against (rad/s): one for all, or a sequence of one per joint
         :param lost_states: why joint states count as lost, or None while they arrive
         :returns: a :class:`Report`
         """
+        limits = np.broadcast_to(np.asarray(max_joint_rate, dtype=float), self.peak_rates.shape)
         if lost_states:
             level, message = LEVEL_ERROR, lost_states
         elif self.min_margin is None:
             level, message = LEVEL_STALE, 'no joint states'
-        elif self.peak_rate > max_joint_rate:
+        elif np.any(self.peak_rates > limits):
+            beyond = int(np.argmax(self.peak_rates / limits))
             level = LEVEL_ERROR
-            message = (f'{self.peak_joint} commanded at '
-                       f'{math.degrees(self.peak_rate):.0f} deg/s, beyond the limit')
+            message = (f'{JOINT_NAMES[beyond]} commanded at '
+                       f'{math.degrees(self.peak_rates[beyond]):.0f} deg/s, beyond its limit '
+                       f'of {math.degrees(limits[beyond]):.0f} deg/s')
         else:
             level = SINGULARITY_LEVEL[self.worst_level]
             message = SINGULARITY_MESSAGE[self.worst_level]
@@ -178,7 +186,7 @@ class ControlMonitor:
             'hand_rate_error': self.hand_rate_error,
             'peak_joint_rate': self.peak_rate,
             'peak_joint': self.peak_joint,
-            'max_joint_rate': max_joint_rate,
+            'max_joint_rate': float(np.max(limits)),
         }
         return Report(level, message, values)
 

@@ -35,6 +35,9 @@ DEFAULT_MAX_DAMPING = 0.25
 DEFAULT_DAMPING_MARGIN = 0.2
 """``|cos(theta)|`` below which the damping starts (theta about 78.5 deg)."""
 
+NO_RATE_LIMITS = (math.inf,) * len(JOINT_NAMES)
+"""Per-joint rate limits that leave ``max_joint_rate`` alone."""
+
 
 @dataclass(frozen=True)
 class PolicySettings:
@@ -48,6 +51,8 @@ class PolicySettings:
         see :mod:`wrist_singularity.core.limits`
     :param max_damping: lambda_max of :class:`DampedLeastSquaresPolicy`
     :param damping_margin: the ``|cos(theta)|`` below which its damping starts
+    :param joint_rate_limits: a limit per joint from ``psi`` (rad/s); a joint's
+        limit is the smaller of its own and ``max_joint_rate``
     """
 
     max_joint_rate: float = paper.MAX_JOINT_RATE
@@ -56,6 +61,19 @@ class PolicySettings:
     joint_position_limits: tuple = NO_LIMITS
     max_damping: float = DEFAULT_MAX_DAMPING
     damping_margin: float = DEFAULT_DAMPING_MARGIN
+    joint_rate_limits: tuple = NO_RATE_LIMITS
+
+
+def rate_limits(settings: PolicySettings) -> np.ndarray:
+    """
+    Return each joint's rate limit: its own, or ``max_joint_rate`` if smaller.
+
+    :param settings: a :class:`PolicySettings`
+    :returns: numpy array of four limits (rad/s), ``psi`` first
+    """
+    own = np.full(len(JOINT_NAMES), math.inf)
+    own[:len(settings.joint_rate_limits)] = settings.joint_rate_limits[:len(JOINT_NAMES)]
+    return np.minimum(own, settings.max_joint_rate)
 
 
 class PolicyStep(NamedTuple):
@@ -75,22 +93,36 @@ class PolicyStep(NamedTuple):
     stopped_joint: str = ''
 
 
-def scale_to_limit(rates: Vector, max_rate: float) -> Tuple[np.ndarray, float]:
+def scale_to_limit(rates: Vector, max_rate) -> Tuple[np.ndarray, float]:
     """
-    Divide all rates by the same ratio so that none exceeds ``max_rate``.
+    Divide all rates by the same ratio so that none exceeds its limit.
 
     This is the paper's time scaling: the direction of the joint-rate vector,
     and with it the hand's path, is kept; only its speed drops.
 
     :param rates: joint rates (rad/s), a sequence of floats
-    :param max_rate: the largest allowed magnitude (rad/s), positive
+    :param max_rate: the largest allowed magnitude (rad/s), positive: one
+        for every joint, or a sequence of one per joint
     :returns: ``(scaled_rates, scale)``: a numpy array, and ``scale`` in ``(0, 1]``
     """
-    peak = max(map(abs, rates))
-    if peak <= max_rate:
+    ratio = peak_ratio(rates, max_rate)
+    if ratio <= 1.0:
         return np.array(rates), 1.0
-    scale = max_rate / peak
+    scale = 1.0 / ratio
     return np.array([rate * scale for rate in rates]), scale
+
+
+def peak_ratio(rates: Vector, max_rate) -> float:
+    """
+    Return the largest ratio of a joint's rate to its limit.
+
+    :param rates: joint rates (rad/s)
+    :param max_rate: one limit for all (rad/s), or a sequence of one per joint
+    :returns: ``max |rate_i| / limit_i``; above 1, a limit is exceeded
+    """
+    if isinstance(max_rate, (int, float)):
+        return max(map(abs, rates)) / max_rate
+    return max(abs(rate) / limit for rate, limit in zip(rates, max_rate))
 
 
 def acceleration_scale(rates: Vector, previous: Vector,
@@ -134,7 +166,7 @@ class Policy:
 
     def __init__(self, settings: PolicySettings):
         self.settings = settings
-        self.previous_rates = None
+        self.previous_rates = np.zeros(len(JOINT_NAMES))
 
     @property
     def settings(self) -> PolicySettings:
@@ -145,6 +177,9 @@ class Policy:
     def settings(self, settings: PolicySettings) -> None:
         self._settings = settings
         self.limits = PositionLimits(settings.joint_position_limits)
+        limits = rate_limits(settings)
+        # one number when all agree: the rollouts of the gradient policy run faster
+        self.rate_limits = float(limits[0]) if np.all(limits == limits[0]) else tuple(limits)
 
     def step(self, joints: Vector, hand_rates: Vector, dt: float) -> PolicyStep:
         """
@@ -158,8 +193,8 @@ class Policy:
         raise NotImplementedError
 
     def reset(self) -> None:
-        """Forget the rates of the last step."""
-        self.previous_rates = None
+        """Start again from rest: the last rates commanded count as zero."""
+        self.previous_rates = np.zeros(len(JOINT_NAMES))
 
     def position_bounds(self, joints: Vector,
                         dt: float) -> Optional[Tuple[np.ndarray, np.ndarray]]:
@@ -181,7 +216,8 @@ class Policy:
         """
         Return a step's rates within the rate, position and acceleration limits.
 
-        First the paper's time scaling to ``max_joint_rate``; then, for joints
+        First the paper's time scaling to each joint's rate limit
+        (:func:`rate_limits`); then, for joints
         with stops, a further common scale so that every joint can still stop
         before its stop (the wrist slows down and halts on the path instead
         of leaving it); then, with
@@ -197,14 +233,14 @@ class Policy:
         :param bounds: the stops' rate range, from :meth:`position_bounds`
         :returns: a :class:`PolicyStep`
         """
-        rates, scale = scale_to_limit(rates, self.settings.max_joint_rate)
+        rates, scale = scale_to_limit(rates, self.rate_limits)
         kept, stopped = True, ''
         if bounds is not None:
             stop_scale, index = position_scale(rates, *bounds)
             if index is not None:
                 rates, scale, stopped = rates * stop_scale, scale * stop_scale, JOINT_NAMES[index]
         max_change = self.settings.max_joint_accel * dt
-        if max_change > 0.0 and self.previous_rates is not None:
+        if max_change > 0.0:
             extra = acceleration_scale(rates, self.previous_rates, max_change)
             if extra is None:
                 previous = self.previous_rates
@@ -309,7 +345,7 @@ class RedundantPolicy(Policy):
 
 
 def predicted_margin(joints: Vector, hand_rates: Vector, alpha_rate: float, horizon: float,
-                     steps: int, max_rate: float,
+                     steps: int, max_rate,
                      alpha_stops: Tuple[float, float] = (-math.inf, math.inf)) -> float:
     """
     Return the smallest ``cos(theta)^2`` over a short rollout of the wrist.
@@ -323,7 +359,7 @@ def predicted_margin(joints: Vector, hand_rates: Vector, alpha_rate: float, hori
     :param alpha_rate: the fourth joint's rate (rad/s)
     :param horizon: rollout length (s)
     :param steps: Euler steps
-    :param max_rate: joint-rate limit (rad/s)
+    :param max_rate: joint-rate limit (rad/s), one or one per joint
     :param alpha_stops: lower and upper stop of the fourth joint (rad)
     :returns: the performance index, in ``[0, 1]``
     """
@@ -335,8 +371,8 @@ def predicted_margin(joints: Vector, hand_rates: Vector, alpha_rate: float, hori
         if (alpha >= upper and alpha_rate > 0.0) or (alpha <= lower and alpha_rate < 0.0):
             alpha_rate = 0.0
         rates = joint_rate_tuple((psi, theta, phi, alpha), hand_rates, alpha_rate)
-        peak = max(map(abs, rates))
-        scale = h if peak <= max_rate else h * max_rate / peak
+        ratio = peak_ratio(rates, max_rate)
+        scale = h if ratio <= 1.0 else h / ratio
         psi += scale * rates[0]
         theta += scale * rates[1]
         phi += scale * rates[2]
@@ -401,7 +437,7 @@ class GradientPolicy(Policy):
         self.alpha_rate = 0.0
 
     def reset(self) -> None:
-        """Forget the last step's rates, and start the fourth joint from rest."""
+        """Start again from rest, the fourth joint included."""
         super().reset()
         self.alpha_rate = 0.0
 
@@ -423,7 +459,7 @@ class GradientPolicy(Policy):
         return self.limited(joint_rate_tuple(joints, hand_rates, self.alpha_rate), dt, bounds)
 
     def _ascend(self, joints, hand_rates, dt):
-        limit, here = self.settings.max_joint_rate, self.alpha_rate
+        limit, here = self.rate_limits, self.alpha_rate
         stops = (-math.inf, math.inf)
         if not self.limits.continuous[3]:
             stops = (float(self.limits.lower[3]), float(self.limits.upper[3]))

@@ -47,7 +47,7 @@ import dataclasses
 import sys
 
 from diagnostic_msgs.msg import DiagnosticArray
-from geometry_msgs.msg import Twist
+from geometry_msgs.msg import Twist, TwistStamped
 import numpy as np
 from rclpy.clock import Clock, ClockType, JumpThreshold
 from rclpy.duration import Duration
@@ -56,8 +56,10 @@ from rclpy.node import Node
 from rclpy.validate_topic_name import validate_topic_name
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
+from std_srvs.srv import SetBool
 
 from wrist_singularity.core import paper
+from wrist_singularity.core.hand_input import BASE, HAND, HandInput, SPEED_UNITS, UNITLESS
 from wrist_singularity.core.kinematics import JOINT_NAMES
 from wrist_singularity.core.limits import limits_problem, NO_LIMITS
 from wrist_singularity.core.monitor import ControlMonitor
@@ -104,6 +106,34 @@ def valid_topic(value):
     return None
 
 
+HAND_RATES_TYPES = ('twist', 'twist_stamped')
+"""Values of ``hand_rates_type``."""
+
+
+def non_empty(value):
+    """
+    Check a non-empty name.
+
+    :param value: text
+    :returns: the reason, or None
+    """
+    return None if value else 'must not be empty'
+
+
+def rate_limits_problem(value):
+    """
+    Check per-joint rate limits.
+
+    :param value: list of limits (rad/s)
+    :returns: the reason, or None
+    """
+    if len(value) not in (3, 4):
+        return 'needs one limit per joint name (3 or 4)'
+    if not all(0.0 < limit <= MAX_WRIST_RATE for limit in value):
+        return f'needs limits above 0 and at most {MAX_WRIST_RATE:.6g} rad/s'
+    return None
+
+
 PARAMETERS = (
     Spec('policy', 'scaled', 'How hand rates become joint rates: raw (inverse Jacobian), '
          'scaled (time scaling to max_joint_rate), redundant (fourth joint, eq. 7) or '
@@ -114,6 +144,11 @@ PARAMETERS = (
     Spec('max_joint_rate', paper.MAX_JOINT_RATE,
          'Actuator limit on every joint rate for the limiting policies (rad/s).',
          check=positive, lower=0.0, upper=MAX_WRIST_RATE),
+    Spec('joint_rate_limits', [MAX_WRIST_RATE] * len(JOINT_NAMES),
+         'Per joint name, first to last: its own rate limit (rad/s); a joint is held to the '
+         'smaller of this and max_joint_rate. Four values fit three joint names too.',
+         check=rate_limits_problem,
+         constraints=f'one per joint name, each in (0, {MAX_WRIST_RATE:.6g}]'),
     Spec('redundancy_rate', DEFAULT_REDUNDANCY_RATE,
          "Theta of eq. 7: the fourth joint's rate under the redundant policy (rad/s).",
          lower=0.0, upper=MAX_WRIST_RATE),
@@ -143,6 +178,30 @@ PARAMETERS = (
     Spec('hand_rate_deadband', DEFAULT_DEADBAND,
          'Hand rates whose magnitude is below this (rad/s) count as zero, under every policy.',
          lower=0.0, upper=0.1),
+    Spec('hand_rates_type', 'twist',
+         'Message type of hand_rates: twist (geometry_msgs/Twist, in the hand frame) or '
+         'twist_stamped (geometry_msgs/TwistStamped: frame_id hand_frame or base_frame, '
+         'stamp judged for staleness), as teleop devices and MoveIt Servo send. Fixed at '
+         'start.', check=one_of(HAND_RATES_TYPES), constraints='one of: '
+         + ', '.join(HAND_RATES_TYPES), read_only=True),
+    Spec('hand_frame', 'hand',
+         'frame_id of a TwistStamped given in the hand frame {H}. Fixed at start.',
+         check=non_empty, read_only=True),
+    Spec('base_frame', 'forearm',
+         "frame_id of a TwistStamped given in the base frame {F}, tip_pose's frame; turned "
+         'into the hand frame with the measured orientation. Fixed at start.',
+         check=non_empty, read_only=True),
+    Spec('command_in_type', SPEED_UNITS,
+         f'Units of hand_rates: {SPEED_UNITS} (rad/s) or {UNITLESS} (each component in '
+         '[-1, 1], times unitless_scale), as MoveIt Servo. Fixed at start.',
+         check=one_of((SPEED_UNITS, UNITLESS)),
+         constraints=f'one of: {SPEED_UNITS}, {UNITLESS}', read_only=True),
+    Spec('unitless_scale', paper.HAND_RATE,
+         'Hand rate of a unitless component of 1 (rad/s).', check=positive, lower=0.0,
+         upper=MAX_WRIST_RATE),
+    Spec('start_paused', False,
+         'Start paused: zero rates until ~/pause is called with false. Fixed at start.',
+         read_only=True),
     Spec('output_topic', '',
          'Also publish the rates as std_msgs/Float64MultiArray here (for a ros2_control '
          'velocity controller), e.g. /wrist_velocity_controller/commands; empty: off. Fixed '
@@ -185,9 +244,14 @@ def consistent(values):
         return (f'max_joint_accel {accel} rad/s^2 cannot stop the wrist from max_joint_rate '
                 f'{rate} rad/s within {STOP_WITHIN:g} s: use 0 (none) or at least '
                 f'{rate / STOP_WITHIN:.3g}')
+    if values['hand_frame'] == values['base_frame']:
+        return f"hand_frame and base_frame are both {values['hand_frame']!r}: name two frames"
     joint_map, reason = joint_map_of(values)
     if reason:
         return reason
+    if len(values['joint_rate_limits']) < len(joint_map.names):
+        return (f"joint_rate_limits has {len(values['joint_rate_limits'])} values for "
+                f'{len(joint_map.names)} joint names')
     if POLICIES[values['policy']].needs_redundant_joint and not joint_map.redundant:
         return (f"policy {values['policy']} turns the redundant fourth joint, and joint_names "
                 f'names three: choose raw, scaled or dls for a 3-axis wrist')
@@ -229,9 +293,10 @@ class ControllerNode(Node):
             self._settings = PolicySettings(**{name: values[name] for name in SETTINGS})
             self._policy = make_policy(values['policy'], self._settings)
             self._pacer = Pacer(values['control_rate'])
-            self._deadband = values['hand_rate_deadband']
-            self._hand_rates = np.zeros(3)
-            self._hand_freshness = Freshness(values['command_timeout'])
+            self._hand = HandInput(values['command_timeout'], values['hand_rate_deadband'],
+                                   values['command_in_type'], values['unitless_scale'])
+            self._frames = {values['hand_frame']: HAND, values['base_frame']: BASE}
+            self._paused = values['start_paused']
             self._state_freshness = Freshness(values['state_timeout'])
             self._stamps = StampCheck(state_age(values), 'joint_states')
             self._state_rate = RateWatch(values['control_rate'])
@@ -257,7 +322,11 @@ class ControllerNode(Node):
                                          f'std_msgs/Float64MultiArray: {error}') from None
             self._diagnostics_publisher = self.create_publisher(DiagnosticArray, '/diagnostics',
                                                                 10)
-            self.create_subscription(Twist, 'hand_rates', self._on_hand_rates, 10)
+            self._hand_rates_type = (TwistStamped if values['hand_rates_type'] == 'twist_stamped'
+                                     else Twist)
+            self.create_subscription(self._hand_rates_type, 'hand_rates', self._on_hand_rates,
+                                     10)
+            self.create_service(SetBool, '~/pause', self._on_pause)
             self.create_subscription(JointState, 'joint_states', self._on_joint_state, 10)
             self._diagnostics_sent_ns = self._monotonic.now().nanoseconds
             self.create_timer(DIAGNOSTICS_PERIOD, self._publish_diagnostics)
@@ -303,9 +372,11 @@ class ControllerNode(Node):
             self._pacer.set_rate(changed['control_rate'])
             self._state_rate = RateWatch(changed['control_rate'])
         if 'command_timeout' in changed:
-            self._hand_freshness.timeout = changed['command_timeout']
+            self._hand.timeout = changed['command_timeout']
         if 'hand_rate_deadband' in changed:
-            self._deadband = changed['hand_rate_deadband']
+            self._hand.deadband = changed['hand_rate_deadband']
+        if 'unitless_scale' in changed:
+            self._hand.unitless_scale = changed['unitless_scale']
         if 'state_timeout' in changed or 'control_rate' in changed:
             values = {name: self.get_parameter(name).value
                       for name in ('state_timeout', 'control_rate')}
@@ -321,8 +392,7 @@ class ControllerNode(Node):
         self._forget_inputs()
 
     def _forget_inputs(self):
-        self._hand_rates = np.zeros(3)
-        self._hand_freshness.forget()
+        self._hand.forget()
         self._state_freshness.forget()
         self._stamps.forget()
         self._last_step_ns = None
@@ -330,24 +400,49 @@ class ControllerNode(Node):
         self._policy.reset()
 
     def _on_hand_rates(self, msg):
+        stamp, frame = None, HAND
+        if isinstance(msg, TwistStamped):
+            frame = self._frames.get(msg.header.frame_id)
+            if frame is None:
+                self.get_logger().warning(
+                    f'ignoring hand_rates in frame {quote([msg.header.frame_id])}: expected '
+                    f'{quote(list(self._frames))}', throttle_duration_sec=5.0)
+                return
+            stamp, msg = stamp_ns(msg.header.stamp), msg.twist
         try:
-            self._hand_rates = hand_rates_from_msg(msg)
+            rates = hand_rates_from_msg(msg)
         except MessageError as error:
             self.get_logger().warning(f'ignoring hand_rates: {error}', throttle_duration_sec=5.0)
             return
-        self._hand_freshness.arrived(*self._now())
+        taken = self._hand.take(rates, frame, *self._now(), stamp_ns=stamp)
+        if taken.problem:
+            self.get_logger().warning(taken.problem, throttle_duration_sec=5.0)
 
-    def _current_hand_rates(self, monotonic_ns, node_ns):
-        stale = not self._hand_freshness.fresh(monotonic_ns, node_ns)
-        if stale and not self._command_was_stale and np.any(self._hand_rates != 0.0):
+    def _current_hand_rates(self, joints, monotonic_ns, node_ns):
+        stale = not self._hand.fresh(monotonic_ns, node_ns)
+        if stale and not self._command_was_stale and np.any(self._hand.rates != 0.0):
             self.get_logger().warning(
-                f'no hand_rates for {self._hand_freshness.timeout} s: commanding zero')
+                f'no hand_rates for {self._hand.timeout} s: commanding zero')
         elif not stale and self._command_was_stale:
             self.get_logger().info('hand_rates received: following them')
         self._command_was_stale = stale
-        if stale or float(np.linalg.norm(self._hand_rates)) < self._deadband:
-            return np.zeros(3)
-        return self._hand_rates
+        return self._hand.hand_rates(joints, monotonic_ns, node_ns)
+
+    def _on_pause(self, request, response):
+        if request.data == self._paused:
+            response.success = True
+            response.message = 'already paused' if self._paused else 'already running'
+            return response
+        self._paused = request.data
+        self._hand.forget()
+        if self._paused:
+            self._hold_still(self.get_clock().now().to_msg())
+            response.message = 'paused: commanding zero'
+        else:
+            response.message = 'running: following hand_rates sent from now on'
+        self.get_logger().info(response.message)
+        response.success = True
+        return response
 
     def _on_joint_state(self, msg):
         try:
@@ -366,8 +461,8 @@ class ControllerNode(Node):
         if self._state_lost:
             self._state_lost = False
             self.get_logger().info('joint_states received again: controlling')
-        if self._writers_problem:
-            self._publish_rates(time_msg(verdict.time_ns), np.zeros(4))
+        if self._writers_problem or self._paused:
+            self._hold_still(time_msg(verdict.time_ns))
             return
         if not self._pacer.due(verdict.time_ns * 1e-9):
             return
@@ -378,13 +473,14 @@ class ControllerNode(Node):
             if warning:
                 self.get_logger().warning(f'joint_states: {warning}', throttle_duration_sec=5.0)
         self._last_step_ns = verdict.time_ns
-        hand_rates = self._current_hand_rates(monotonic_ns, node_ns)
+        hand_rates = self._current_hand_rates(joints, monotonic_ns, node_ns)
         step = self._policy.step(joints, hand_rates, dt)
         rates = step.joint_rates
         if not np.all(np.isfinite(rates)):
             self.get_logger().error(f'policy {self._policy.name} gave {quote(rates.tolist())}; '
                                     'commanding zero', throttle_duration_sec=5.0)
             rates = np.zeros(4)
+            self._policy.reset()
         self._publish_rates(time_msg(verdict.time_ns), rates)
         self._record(joints, rates, step, hand_rates, dt)
 
@@ -395,9 +491,14 @@ class ControllerNode(Node):
             self._output_publisher.publish(
                 Float64MultiArray(data=self._joint_map.output(rates, self._output_names)))
 
+    def _hold_still(self, stamp):
+        # the policy starts again from rest, so no limit ramps back to the old rates
+        self._policy.reset()
+        self._publish_rates(stamp, np.zeros(4))
+
     def stop_motion(self):
         """Publish zero rates on every output and wait, briefly, for them to be received."""
-        self._publish_rates(self.get_clock().now().to_msg(), np.zeros(4))
+        self._hold_still(self.get_clock().now().to_msg())
         for publisher in (self._command_publisher, self._output_publisher):
             if publisher is not None:
                 publisher.wait_for_all_acked(Duration(seconds=STOP_ACK_TIMEOUT))
@@ -411,13 +512,14 @@ class ControllerNode(Node):
             self._state_lost = True
             self.get_logger().warning(
                 f'no joint_states for {self._state_freshness.timeout} s: commanding zero')
-        self._publish_rates(self.get_clock().now().to_msg(), np.zeros(4))
+        self._hold_still(self.get_clock().now().to_msg())
 
     def _check_writers(self):
-        problem = crowded_inputs(self, (('joint_states', JointState), ('hand_rates', Twist)))
+        problem = crowded_inputs(self, (('joint_states', JointState),
+                                        ('hand_rates', self._hand_rates_type)))
         if problem and problem != self._writers_problem:
             self.get_logger().error(f'{problem}: commanding zero until one is left')
-            self._publish_rates(self.get_clock().now().to_msg(), np.zeros(4))
+            self._hold_still(self.get_clock().now().to_msg())
         elif self._writers_problem and not problem:
             self.get_logger().info('one publisher per input again: controlling')
         self._writers_problem = problem
@@ -442,7 +544,7 @@ class ControllerNode(Node):
         elif self._state_lost:
             lost = f'no joint states for {self._state_freshness.timeout} s: commanding zero'
 
-        return self.monitor.report(self._policy.name, self._settings.max_joint_rate, lost)
+        return self.monitor.report(self._policy.name, self._policy.rate_limits, lost)
 
     def _diagnostics_backstop(self):
         # a frozen node clock (a dead simulated-time source) must not silence them

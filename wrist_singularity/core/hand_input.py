@@ -1,0 +1,139 @@
+"""
+The commanded hand rates, as the controller holds them between steps.
+
+A command arrives as an angular velocity in one of two frames and one of two
+units (``docs/conventions.md``):
+
+* frame: the hand frame {H} (``(p, q, r)``, the package's own), or the
+  forearm (base) frame {F}, the frame of ``tip_pose``, in which teleop
+  devices and MoveIt Servo usually speak; a base-frame command is turned
+  into the hand frame with the orientation measured at each step,
+  ``w_H = R^T w_F`` (:func:`~wrist_singularity.core.kinematics.hand_rotation`);
+* units: rad/s, or unitless, each component in ``[-1, 1]`` and multiplied by
+  a scale (rad/s at full deflection), as a joystick gives them.
+
+A command is fresh for ``timeout`` seconds from its stamp (or from its
+arrival, for an unstamped command or a stamp of zero); a stale command,
+and a command smaller than the deadband, count as zero.  Stamps are judged
+by :class:`~wrist_singularity.core.timing.StampCheck`.  Times are integer
+nanoseconds.
+"""
+
+from typing import NamedTuple, Optional
+
+import numpy as np
+
+from wrist_singularity.core.geometry import Vector
+from wrist_singularity.core.kinematics import hand_rotation
+from wrist_singularity.core.timing import Freshness, StampCheck
+
+HAND, BASE = 'hand', 'base'
+"""The frames a command may be given in."""
+
+SPEED_UNITS, UNITLESS = 'speed_units', 'unitless'
+"""The units a command may be given in: rad/s, or a fraction of a scale."""
+
+
+class Taken(NamedTuple):
+    """
+    What became of one command.
+
+    :param used: whether it is now the command in force
+    :param problem: a sentence to warn with, or None
+    """
+
+    used: bool
+    problem: Optional[str]
+
+
+class HandInput:
+    """
+    The latest hand-rate command, its frame, units and freshness.
+
+    :param timeout: seconds a command stays fresh
+    :param deadband: commands smaller than this (rad/s, after scaling) count as zero
+    :param units: :data:`SPEED_UNITS` or :data:`UNITLESS`
+    :param unitless_scale: rad/s of a unitless component of 1
+    """
+
+    def __init__(self, timeout: float, deadband: float = 0.0, units: str = SPEED_UNITS,
+                 unitless_scale: float = 1.0):
+        self.freshness = Freshness(timeout)
+        self.stamps = StampCheck(timeout, 'hand_rates')
+        self.deadband = deadband
+        self.units = units
+        self.unitless_scale = unitless_scale
+        self.forget()
+
+    @property
+    def timeout(self) -> float:
+        """Return the seconds a command stays fresh."""
+        return self.freshness.timeout
+
+    @timeout.setter
+    def timeout(self, seconds: float) -> None:
+        self.freshness.timeout = seconds
+        self.stamps.max_age = seconds
+
+    def forget(self) -> None:
+        """Drop the command in force (a clock jump, a pause): the wrist waits for a new one."""
+        self.rates = np.zeros(3)
+        self.frame = HAND
+        self.freshness.forget()
+        self.stamps.forget()
+
+    def take(self, rates: Vector, frame: str, monotonic_ns: int, node_ns: int,
+             stamp_ns: Optional[int] = None) -> Taken:
+        """
+        Take a command that has just arrived.
+
+        :param rates: the angular velocity's components, finite, in ``units``
+        :param frame: :data:`HAND` or :data:`BASE`
+        :param monotonic_ns: the monotonic clock now
+        :param node_ns: the node's clock now
+        :param stamp_ns: the command's stamp on the node's clock, or None if unstamped
+        :returns: a :class:`Taken`; a refused command leaves the one in force alone
+        """
+        rates = np.asarray(rates, dtype=float)
+        if self.units == UNITLESS:
+            if np.max(np.abs(rates)) > 1.0:
+                return Taken(False, f'unitless hand rates {np.round(rates, 6).tolist()} lie '
+                                    'outside [-1, 1]: ignored')
+            rates = rates * self.unitless_scale
+        problem, age_ns = None, 0
+        if stamp_ns is not None:
+            verdict = self.stamps.judge(stamp_ns, node_ns)
+            if verdict.time_ns is None:
+                return Taken(False, verdict.problem)
+            problem, age_ns = verdict.problem, node_ns - verdict.time_ns
+        self.rates, self.frame = rates, frame
+        self.freshness.arrived(monotonic_ns - age_ns, node_ns - age_ns)
+        return Taken(True, problem)
+
+    def fresh(self, monotonic_ns: int, node_ns: int) -> bool:
+        """
+        Say whether the command in force is still fresh.
+
+        :param monotonic_ns: the monotonic clock now
+        :param node_ns: the node's clock now
+        :returns: True when fresh
+        """
+        return self.freshness.fresh(monotonic_ns, node_ns)
+
+    def hand_rates(self, joints: Vector, monotonic_ns: int, node_ns: int) -> np.ndarray:
+        """
+        Return the command in force as hand rates, or zero if stale or within the deadband.
+
+        :param joints: the measured joints (rad), for a base-frame command
+        :param monotonic_ns: the monotonic clock now
+        :param node_ns: the node's clock now
+        :returns: ``(p, q, r)`` in {H} (rad/s)
+        """
+        if not self.fresh(monotonic_ns, node_ns):
+            return np.zeros(3)
+        rates = self.rates
+        if self.frame == BASE:
+            rates = hand_rotation(joints).T @ rates
+        if float(np.linalg.norm(rates)) < self.deadband:
+            return np.zeros(3)
+        return rates
