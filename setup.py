@@ -11,7 +11,8 @@ setup(
     data_files=[
         ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
         ('share/' + package_name, ['package.xml']),
-        ('share/' + package_name + '/config', glob('config/*.yaml')),
+        ('share/' + package_name + '/config', glob('config/*.yaml') + glob('config/*.rviz')),
+        ('share/' + package_name + '/urdf', glob('urdf/*.urdf')),
         ('share/' + package_name + '/config/sros2', glob('config/sros2/*.xml')),
         ('share/' + package_name + '/launch', glob('launch/*.launch.py')),
     ],
@@ -28,11 +29,13 @@ setup(
             'plant_node = wrist_singularity.nodes.plant_node:main',
             'wrist_loop = wrist_singularity.nodes.wrist_loop:main',
             'tip_pose_node = wrist_singularity.nodes.tip_pose_node:main',
+            'markers_node = wrist_singularity.nodes.markers_node:main',
             'compare = wrist_singularity.tools.compare:main',
             'report = wrist_singularity.tools.report:main',
             'sweep = wrist_singularity.tools.sweep:main',
             'replay = wrist_singularity.tools.replay:main',
             'benchmark = wrist_singularity.tools.benchmark:main',
+            'urdf = wrist_singularity.tools.urdf:main',
         ],
     },
 )

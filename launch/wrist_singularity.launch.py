@@ -3,25 +3,29 @@ Launch one wrist: the controller and the command node, and the simulated plant u
 
 On a real install::
 
-    ros2 launch wrist_singularity wrist_singularity.launch.py namespace:=left
+    ros2 launch wrist_singularity wrist_singularity.launch.py namespace:=left use_rviz:=true
     ros2 launch wrist_singularity wrist_singularity.launch.py use_plant:=false \
         params_file:=/path/to/my_robot.yaml
 
-With ``use_plant:=false`` the robot's driver provides ``joint_states`` and
-``tip_pose_node`` computes ``tip_pose`` from them; give the params file the
-robot's ``joint_names`` and the controller an ``output_topic``.
+With ``use_plant:=false`` the robot's driver provides ``joint_states`` (and
+its own ``robot_state_publisher``) and ``tip_pose_node`` computes
+``tip_pose`` from them; give the params file the robot's ``joint_names``
+and the controller an ``output_topic``.  With the plant, a
+``robot_state_publisher`` publishes the package's URDF of the wrist;
+``use_rviz:=true`` starts RViz on it with the markers of ``markers_node``.
 """
 
 from launch import LaunchDescription
 from launch.actions import DeclareLaunchArgument
 from launch.conditions import IfCondition, UnlessCondition
-from launch.substitutions import LaunchConfiguration, PathJoinSubstitution
+from launch.substitutions import Command, LaunchConfiguration, PathJoinSubstitution
 from launch_ros.actions import Node
+from launch_ros.parameter_descriptions import ParameterValue
 from launch_ros.substitutions import FindPackageShare
 
 PACKAGE = 'wrist_singularity'
 NODES = (('plant_node', 'plant'), ('tip_pose_node', 'tip_pose'), ('controller_node', 'controller'),
-         ('command_node', 'command'))
+         ('command_node', 'command'), ('markers_node', 'markers'))
 """Executable and node name of each node, in start order."""
 
 CONDITIONS = {'plant': IfCondition, 'tip_pose': UnlessCondition}
@@ -46,6 +50,8 @@ def generate_launch_description():
                               description='Start the simulated plant; false on a real robot'),
         DeclareLaunchArgument('executor', default_value='single',
                               description='rclpy executor of each node: single or events'),
+        DeclareLaunchArgument('use_rviz', default_value='false',
+                              description='Start RViz with config/wrist_singularity.rviz'),
     ]
     nodes = [
         Node(package=PACKAGE, executable=executable, name=name,
@@ -55,4 +61,16 @@ def generate_launch_description():
              condition=CONDITIONS.get(name, lambda use: None)(LaunchConfiguration('use_plant')))
         for executable, name in NODES
     ]
-    return LaunchDescription(arguments + nodes)
+    share = FindPackageShare(PACKAGE)
+    urdf = PathJoinSubstitution([share, 'urdf', 'wrist_singularity.urdf'])
+    others = [
+        Node(package='robot_state_publisher', executable='robot_state_publisher',
+             namespace=LaunchConfiguration('namespace'), output='screen',
+             parameters=[{'robot_description': ParameterValue(Command(['cat ', urdf]),
+                                                              value_type=str)}],
+             condition=IfCondition(LaunchConfiguration('use_plant'))),
+        Node(package='rviz2', executable='rviz2', namespace=LaunchConfiguration('namespace'),
+             arguments=['-d', PathJoinSubstitution([share, 'config', 'wrist_singularity.rviz'])],
+             condition=IfCondition(LaunchConfiguration('use_rviz'))),
+    ]
+    return LaunchDescription(arguments + nodes + others)

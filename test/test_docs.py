@@ -14,7 +14,8 @@ import xml.etree.ElementTree as ElementTree
 
 import pytest
 from wrist_singularity.core.policies import POLICIES
-from wrist_singularity.nodes import command_node, controller_node, plant_node, tip_pose_node
+from wrist_singularity.nodes import (command_node, controller_node, markers_node, plant_node,
+                                     tip_pose_node)
 import yaml
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -22,14 +23,14 @@ README = ROOT / 'README.md'
 DOCS = sorted((ROOT / 'docs').glob('*.md'))
 INTERFACES = (ROOT / 'docs' / 'interfaces.md').read_text()
 NODES = {'command': command_node, 'controller': controller_node, 'plant': plant_node,
-         'tip_pose': tip_pose_node}
+         'tip_pose': tip_pose_node, 'markers': markers_node}
 
 
 def parameter_rows(node_name):
     """
     Return the names in a node's parameter table in docs/interfaces.md.
 
-    :param node_name: ``command``, ``controller`` or ``plant``
+    :param node_name: a key of ``NODES``
     :returns: dict of name to the table row
     """
     section = INTERFACES.split(f'\n{node_name}:\n', 1)[1]

@@ -125,3 +125,17 @@ def test_wrap_angle():
 def test_hand_quaternion_is_the_hand_rotation(joints):
     np.testing.assert_allclose(ep.to_matrix(kin.hand_quaternion(joints)),
                                kin.hand_rotation(joints), atol=1e-12)
+
+
+@pytest.mark.parametrize('psi, phi', [(0.0, 0.0), (0.7, -0.4), (-2.5, 1.9)])
+def test_the_lost_direction_is_what_the_jacobian_cannot_produce_at_the_singularity(psi, phi):
+    joints = (psi, math.pi / 2, phi, 0.0)
+    columns = [kin.hand_rotation(joints) @ kin.hand_rates_from_joint_rates(joints, unit)
+               for unit in np.eye(4)[:3]]
+    direction = kin.lost_direction(joints)
+    assert np.linalg.norm(direction) == pytest.approx(1.0)
+    # every joint rate turns the hand normal to it, and the span of the columns is a plane
+    assert np.allclose([column @ direction for column in columns], 0.0, atol=1e-12)
+    u, singular_values, _ = np.linalg.svd(np.array(columns).T)
+    assert singular_values[-1] < 1e-12
+    assert abs(u[:, -1] @ direction) == pytest.approx(1.0)

@@ -14,10 +14,13 @@ from rclpy.parameter import Parameter
 
 from wrist_singularity.nodes.command_node import CommandNode
 from wrist_singularity.nodes.controller_node import ControllerNode
+from wrist_singularity.nodes.markers_node import MarkersNode
 from wrist_singularity.nodes.plant_node import PlantNode
+from wrist_singularity.nodes.tip_pose_node import TipPoseNode
 
 POLICY = Path(__file__).resolve().parents[2] / 'config' / 'sros2' / 'wrist_singularity.policy.xml'
-NODES = {'plant': PlantNode, 'controller': ControllerNode, 'command': CommandNode}
+NODES = {'plant': PlantNode, 'controller': ControllerNode, 'command': CommandNode,
+         'tip_pose': TipPoseNode, 'markers': MarkersNode}
 OUTPUT = '/wrist_velocity_controller/commands'
 
 
@@ -25,7 +28,7 @@ def allowed(node_name):
     """
     Return what the policy lets a node do.
 
-    :param node_name: ``plant``, ``controller`` or ``command``
+    :param node_name: a key of ``NODES``
     :returns: dict with sets ``publish``, ``subscribe``, ``reply`` of absolute names
     """
     root = ElementTree.parse(POLICY).getroot()

@@ -131,6 +131,23 @@ def singularity_margin(joints: Vector) -> float:
     return math.cos(joints[1])
 
 
+def lost_direction(joints: Vector) -> np.ndarray:
+    """
+    Return the direction in {F} of the hand rate the wrist loses at its singularity.
+
+    The axes of ``psi`` (``z`` of {F}) and ``theta`` (``y`` turned by ``psi``)
+    are always perpendicular; at ``theta = +-90 deg`` the ``phi`` axis lines
+    up with the ``psi`` axis, and the normal to the first two can no longer
+    be produced.  Away from the singularity it is the direction that costs
+    the most joint rate.
+
+    :param joints: joint angles (rad); only ``psi`` matters
+    :returns: unit 3-vector ``(-cos(psi), -sin(psi), 0)``, the first axis
+        crossed with the second
+    """
+    return np.array([-math.cos(joints[0]), -math.sin(joints[0]), 0.0])
+
+
 def joint_rates(joints: Vector, hand_rates: Vector, alpha_rate: float = 0.0) -> np.ndarray:
     """
     Return joint rates that produce the given hand rates (paper eqs. 2 and 6).

@@ -13,6 +13,9 @@ orders:
   the robot's names and convention (:class:`~wrist_singularity.core.joint_map.JointMap`),
   matched by name, in any order, other joints ignored.
 * Units: SI throughout (rad, rad/s, s), REP 103.
+* Markers: the probe, the tip's trail and the lost direction in the frame
+  of ``tip_pose``, namespace ``wrist_singularity``, ids 0, 1, 2
+  (:func:`markers_msg`).
 * Diagnostics: a core :class:`~wrist_singularity.core.monitor.Report` becomes
   a ``DiagnosticStatus`` named after the node's full name, its values as
   text (floats to 6 significant digits, None empty, booleans lower case).
@@ -25,9 +28,11 @@ import math
 
 from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
-from geometry_msgs.msg import PoseStamped, Quaternion, Twist, Vector3
+from geometry_msgs.msg import Point, PoseStamped, Quaternion, Twist, Vector3
 import numpy as np
 from sensor_msgs.msg import JointState
+from std_msgs.msg import ColorRGBA
+from visualization_msgs.msg import Marker, MarkerArray
 
 from wrist_singularity.core.joint_map import JointMap
 from wrist_singularity.core.kinematics import JOINT_NAMES
@@ -353,3 +358,55 @@ def diagnostic_array(stamp, node, what, report: Report):
     array = DiagnosticArray(status=[status])
     array.header.stamp = stamp
     return array
+
+
+MARKER_NAMESPACE = 'wrist_singularity'
+"""``ns`` of every marker, so RViz lists them under one name."""
+
+PROBE, TRAIL, LOST_DIRECTION = 0, 1, 2
+"""Marker ids."""
+
+MARKER_COLOURS = {PROBE: (0.8, 0.8, 0.8), TRAIL: (0.2, 0.5, 1.0), LOST_DIRECTION: (1.0, 0.1, 0.1)}
+"""RGB of each marker; the lost direction fades as the wrist leaves the singularity."""
+
+
+def _marker(stamp, frame_id, marker_id, kind, points, width, alpha=1.0):
+    marker = Marker(ns=MARKER_NAMESPACE, id=marker_id, type=kind, action=Marker.ADD,
+                    points=[Point(x=float(p[0]), y=float(p[1]), z=float(p[2])) for p in points])
+    marker.header.stamp, marker.header.frame_id = stamp, frame_id
+    marker.pose.orientation.w = 1.0
+    marker.scale = Vector3(x=width, y=2.0 * width, z=2.0 * width)
+    red, green, blue = MARKER_COLOURS[marker_id]
+    marker.color = ColorRGBA(r=red, g=green, b=blue, a=float(alpha))
+    return marker
+
+
+def markers_msg(stamp, frame_id, tip, trail, lost_direction, margin):
+    """
+    Return a ``visualization_msgs/MarkerArray`` of the wrist, for RViz.
+
+    * id 0, arrow: the probe, from the wrist centre to the tip;
+    * id 1, line strip: the tip's trail, oldest first;
+    * id 2, arrow: the lost direction (the hand rate the wrist cannot make
+      at its singularity), as long as the probe, opaque at the singularity
+      and fading to a fifth as ``|margin|`` rises to 1.
+
+    :param stamp: ``builtin_interfaces/Time`` of the joint state shown
+    :param frame_id: the frame of ``tip_pose``
+    :param tip: the probe tip (3-vector)
+    :param trail: earlier tips, oldest first (sequence of 3-vectors)
+    :param lost_direction: unit 3-vector
+    :param margin: the singularity margin, in ``[-1, 1]``
+    :returns: the message
+    """
+    tip = np.asarray(tip, dtype=float)
+    length = float(np.linalg.norm(tip))
+    width = 0.02 * length
+    origin = np.zeros(3)
+    return MarkerArray(markers=[
+        _marker(stamp, frame_id, PROBE, Marker.ARROW, [origin, tip], width),
+        _marker(stamp, frame_id, TRAIL, Marker.LINE_STRIP, trail, 0.5 * width),
+        _marker(stamp, frame_id, LOST_DIRECTION, Marker.ARROW,
+                [origin, length * np.asarray(lost_direction, dtype=float)], width,
+                alpha=1.0 - 0.8 * min(1.0, abs(float(margin)))),
+    ])

@@ -25,6 +25,7 @@ from typing import Callable, Optional
 from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor, SetParametersResult
 from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException
 
+from wrist_singularity.core import paper
 from wrist_singularity.core.joint_map import joint_map_problem, JointMap
 from wrist_singularity.core.kinematics import JOINT_NAMES
 
@@ -274,6 +275,21 @@ def joint_map_of(values):
         directions = directions[:3]
     reason = joint_map_problem(names, offsets, directions)
     return (None, reason) if reason else (JointMap(names, offsets, directions), None)
+
+
+def tip_pose_specs():
+    """
+    Return the two parameters that place the tip pose: probe length and frame.
+
+    :returns: tuple of :class:`Spec`
+    """
+    return (
+        Spec('probe_length', paper.PROBE_LENGTH,
+             'Distance of the probe tip from the wrist centre.', check=positive, lower=0.0,
+             upper=1e6),
+        Spec('frame_id', 'forearm', 'Frame of tip_pose: the fixed forearm frame {F}.',
+             check=lambda value: None if value else 'must not be empty'),
+    )
 
 
 def joint_map_specs(what):

@@ -60,7 +60,8 @@ from wrist_singularity.nodes.parameters import (declare, destroyed_on_failure, f
                                                 fix_after_start, joint_map_of, joint_map_specs,
                                                 MAX_LOOP_RATE, MAX_TIMEOUT,
                                                 MAX_WRIST_RATE, MIN_LOOP_RATE, MIN_TIMEOUT,
-                                                MIN_TIMEOUT_PERIODS, one_of, positive, Spec)
+                                                MIN_TIMEOUT_PERIODS, one_of, positive, Spec,
+                                                tip_pose_specs)
 
 WRITERS_CHECK_PERIOD = 0.05
 """Seconds between checks that joint_rate_cmd has one publisher."""
@@ -74,8 +75,7 @@ PARAMETERS = (
          'A range of 2 pi or more: no stops, the angle wraps.',
          check=limits_problem, constraints='8 finite numbers, lower < upper for each joint'),
     *joint_map_specs('joint_rate_cmd and joint_states'),
-    Spec('probe_length', paper.PROBE_LENGTH, 'Distance of the probe tip from the wrist centre.',
-         check=positive, lower=0.0, upper=1e6),
+    *tip_pose_specs(),
     Spec('integration_rate', 30.0, 'Rate of integration steps and published states (Hz).',
          lower=MIN_LOOP_RATE, upper=MAX_LOOP_RATE),
     Spec('max_joint_rate', paper.MAX_JOINT_RATE,
@@ -84,8 +84,6 @@ PARAMETERS = (
     Spec('integrator', 'euler',
          "euler, or adams_bashforth2 (the paper's eq. 8 predictor).",
          check=one_of(INTEGRATORS), constraints='one of: ' + ', '.join(INTEGRATORS)),
-    Spec('frame_id', 'forearm', 'Frame of tip_pose: the fixed forearm frame {F}.',
-         check=lambda value: None if value else 'must not be empty'),
     Spec('command_timeout', 0.5,
          'A rate command older than this (s) is dropped and the joints stand still. At least '
          f'{MIN_TIMEOUT_PERIODS} integration periods.', lower=MIN_TIMEOUT, upper=MAX_TIMEOUT),

@@ -25,20 +25,16 @@ import numpy as np
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
 
-from wrist_singularity.core import paper
 from wrist_singularity.core.kinematics import hand_quaternion, tip_position
 from wrist_singularity.nodes.conversions import (joint_positions_from_msg, MessageError,
                                                  pose_msg)
 from wrist_singularity.nodes.entry import run
 from wrist_singularity.nodes.parameters import (declare, destroyed_on_failure, fix_after_start,
-                                                joint_map_of, joint_map_specs, positive, Spec)
+                                                joint_map_of, joint_map_specs, tip_pose_specs)
 
 PARAMETERS = (
     *joint_map_specs('joint_states'),
-    Spec('probe_length', paper.PROBE_LENGTH, 'Distance of the probe tip from the wrist centre.',
-         check=positive, lower=0.0, upper=1e6),
-    Spec('frame_id', 'forearm', 'Frame of tip_pose: the fixed forearm frame {F}.',
-         check=lambda value: None if value else 'must not be empty'),
+    *tip_pose_specs(),
 )
 
 

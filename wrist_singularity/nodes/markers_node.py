@@ -1,0 +1,110 @@
+"""
+Something to look at: the wrist's probe, the tip's trail and the lost direction in RViz.
+
+Topics (relative):
+
+* subscribes ``joint_states`` (sensor_msgs/JointState): the wrist's joints,
+  read through ``joint_names``, ``joint_offsets`` and ``joint_directions``
+  (:mod:`~wrist_singularity.core.joint_map`), so it shows the simulated plant
+  and a real arm alike;
+* publishes ``wrist_markers`` (visualization_msgs/MarkerArray) in
+  ``frame_id``, the frame of ``tip_pose``, at most ``marker_rate`` times a
+  second by the states' stamps: the probe, the last ``trail_length`` tips
+  and the lost direction (:func:`~wrist_singularity.nodes.conversions.markers_msg`).
+
+With ``robot_state_publisher`` fed the URDF of
+``wrist_singularity.tools.urdf`` and RViz with ``config/wrist_singularity.rviz``
+the wrist's links are drawn under the markers.
+"""
+
+from collections import deque
+import sys
+
+from rclpy.node import Node
+from sensor_msgs.msg import JointState
+from visualization_msgs.msg import MarkerArray
+
+from wrist_singularity.core.kinematics import lost_direction, singularity_margin, tip_position
+from wrist_singularity.core.pacing import Pacer
+from wrist_singularity.nodes.conversions import (joint_positions_from_msg, markers_msg,
+                                                 MessageError, stamp_ns)
+from wrist_singularity.nodes.entry import run
+from wrist_singularity.nodes.parameters import (declare, destroyed_on_failure, fix_after_start,
+                                                joint_map_of, joint_map_specs, Spec,
+                                                tip_pose_specs)
+
+MARKERS_TOPIC = 'wrist_markers'
+"""Where the markers go (relative)."""
+
+MAX_TRAIL = 100_000
+"""Most tips a trail keeps: a bound on the node's memory and each message's size."""
+
+PARAMETERS = (
+    *joint_map_specs('joint_states'),
+    *tip_pose_specs(),
+    Spec('marker_rate', 10.0, 'Highest rate of published markers (Hz), by the states\' stamps.',
+         lower=0.1, upper=100.0),
+    Spec('trail_length', 300, 'Tips kept in the trail, one per published marker array, newest '
+         f'last (at most {MAX_TRAIL}).',
+         check=lambda value: None if 2 <= value <= MAX_TRAIL else f'must lie in 2..{MAX_TRAIL}'),
+)
+
+
+class MarkersNode(Node):
+    """
+    Publish the wrist's markers from its joint states.
+
+    :param kwargs: passed to ``rclpy.node.Node`` (context, parameter
+        overrides, arguments, ...)
+    """
+
+    def __init__(self, **kwargs):
+        super().__init__('markers', **kwargs)
+        with destroyed_on_failure(self):
+            values = declare(self, PARAMETERS, consistent=lambda v: joint_map_of(v)[1])
+            self._joint_map = joint_map_of(values)[0]
+            self._values = values
+            self._pacer = Pacer(values['marker_rate'])
+            self._trail = deque(maxlen=values['trail_length'])
+            self.add_post_set_parameters_callback(self._apply_parameters)
+            self._publisher = self.create_publisher(MarkerArray, MARKERS_TOPIC, 10)
+            self.create_subscription(JointState, 'joint_states', self._on_joint_state, 10)
+            fix_after_start(self, ('use_sim_time',))
+
+    def _apply_parameters(self, parameters):
+        for parameter in parameters:
+            self._values[parameter.name] = parameter.value
+            if parameter.name == 'marker_rate':
+                self._pacer.set_rate(parameter.value)
+            elif parameter.name == 'trail_length':
+                self._trail = deque(self._trail, maxlen=parameter.value)
+
+    def _on_joint_state(self, msg):
+        try:
+            joints = joint_positions_from_msg(msg, self._joint_map)
+        except MessageError as error:
+            self.get_logger().warning(f'ignoring joint_states: {error}',
+                                      throttle_duration_sec=5.0)
+            return
+        stamp = stamp_ns(msg.header.stamp) or self.get_clock().now().nanoseconds
+        if not self._pacer.due(stamp * 1e-9):
+            return
+        tip = tip_position(joints, self._values['probe_length'])
+        self._trail.append(tip)
+        self._publisher.publish(markers_msg(msg.header.stamp, self._values['frame_id'], tip,
+                                            self._trail, lost_direction(joints),
+                                            singularity_margin(joints)))
+
+
+def main(args=None):
+    """
+    Run the markers node.
+
+    :param args: command-line arguments, or None for ``sys.argv``
+    :returns: exit status
+    """
+    return run(MarkersNode, args, __doc__.split('\n\n')[0].strip())
+
+
+if __name__ == '__main__':
+    sys.exit(main())
