@@ -13,6 +13,8 @@
     corner_blend: 0.0                    # rad; > 0 cuts corners instead of stopping in them
     autostart: true
     max_path_error: 0.05                 # rad; /diagnostics warns above it
+    hand_rates_type: twist               # twist | twist_stamped: as the controller takes them
+    hand_frame: hand                     # frame_id of a TwistStamped
 /**/controller:
   ros__parameters:
     policy: scaled                       # raw | scaled | redundant | gradient | dls

@@ -7,6 +7,7 @@ Float64MultiArray for its ``forward_velocity_controller``.
 """
 
 import math
+from pathlib import Path
 
 from geometry_msgs.msg import PoseStamped
 import numpy as np
@@ -20,8 +21,10 @@ from std_msgs.msg import Float64MultiArray
 from wrist_singularity.core.joint_map import JointMap
 from wrist_singularity.core.kinematics import hand_quaternion, tip_position
 from wrist_singularity.core.policies import make_policy, PolicySettings
+from wrist_singularity.nodes.command_node import CommandNode
 from wrist_singularity.nodes.controller_node import ControllerNode
 from wrist_singularity.nodes.conversions import hand_rates_to_msg
+from wrist_singularity.nodes.markers_node import MarkersNode
 from wrist_singularity.nodes.parameters import ParameterError
 from wrist_singularity.nodes.plant_node import PlantNode
 from wrist_singularity.nodes.tip_pose_node import TipPoseNode
@@ -144,3 +147,22 @@ def test_the_tip_pose_of_a_real_arm_comes_from_its_joint_states(loop):
     q = pose.pose.orientation
     np.testing.assert_allclose([q.w, q.x, q.y, q.z], e, atol=1e-12)
     assert pose.header.stamp == msg.header.stamp and pose.header.frame_id == 'forearm'
+
+
+def test_every_node_starts_with_the_example_arm_file_and_maps_the_wrist_as_tested_here(loop):
+    config = Path(__file__).resolve().parents[2] / 'config'
+    arguments = ['--ros-args', '--params-file', str(config / 'wrist_singularity.yaml'),
+                 '--params-file', str(config / 'arm_example.yaml')]
+    nodes = {cls: loop.add(cls(context=loop.context, cli_args=arguments))
+             for cls in (ControllerNode, TipPoseNode, MarkersNode, CommandNode)}
+    for cls in (ControllerNode, TipPoseNode, MarkersNode):
+        node = nodes[cls]
+        assert node.get_parameter('joint_names').value == list(WRIST.names)
+        assert node.get_parameter('joint_offsets').value == pytest.approx(list(WRIST.offsets))
+        assert list(node.get_parameter('joint_directions').value) == list(WRIST.directions)
+    controller = nodes[ControllerNode]
+    assert controller.get_parameter('output_joints').value == ARM
+    assert controller.get_parameter('output_topic').value == OUTPUT
+    assert controller.policy.rate_limits == pytest.approx((math.radians(60), math.radians(45),
+                                                           math.radians(60), math.radians(60)))
+    assert nodes[CommandNode].get_parameter('autostart').value is False

@@ -180,3 +180,21 @@ def test_status_changes_are_logged_once_each(context):
                if log.name == 'controller' and log.msg.startswith('singularity status')]
     assert changes == ['singularity status: approaching', 'singularity status: at singularity',
                        'singularity status: approaching', 'singularity status: ok']
+
+
+def test_the_path_runs_the_same_with_stamped_hand_rates(context):
+    stamped = [Parameter('hand_rates_type', value='twist_stamped')]
+    overrides = {'controller': stamped, 'command': stamped,
+                 'plant': [Parameter('step_timeout', value=2.0)]}
+    loop = InProcessLoop(context, overrides, simulated_time=True, record=False)
+    try:
+        # before: the command node sent only Twist, which a stamped controller cannot take
+        assert loop.run_path(timeout=20.0), 'the path did not complete'
+        assert loop.plant.missed_commands == 0
+        arrival = loop.command.monitor.elapsed
+        tip = loop.plant.model.tip()
+    finally:
+        loop.close()
+    reference = simulated('scaled')
+    assert abs(arrival - reference.arrival_time) <= 2 * paper.PERIOD
+    assert np.linalg.norm(tip - np.array(paper.WAYPOINTS[-1])) < 0.02

@@ -26,7 +26,7 @@ from wrist_singularity.core.analysis import nominal_duration, path_error
 from wrist_singularity.core.geometry import normalize, Vector
 from wrist_singularity.core.kinematics import (hand_rates_from_joint_rates, JOINT_NAMES,
                                                singularity_margin)
-from wrist_singularity.core.policies import PolicyStep
+from wrist_singularity.core.policies import PolicyStep, RateLimit
 from wrist_singularity.core.status import APPROACHING, AT_SINGULARITY, OK, SingularityStatus
 
 LEVEL_OK, LEVEL_WARN, LEVEL_ERROR, LEVEL_STALE = 0, 1, 2, 3
@@ -64,6 +64,10 @@ class LogLine(NamedTuple):
 
     severity: str
     text: str
+
+
+RATE_TOLERANCE = 1e-9
+"""Relative excess over a rate limit that counts as rounding, not as a rate beyond it."""
 
 
 @dataclass
@@ -138,7 +142,7 @@ class ControlMonitor:
                                  f'singularity status: {change} (cos(theta) = {margin:.3g})'))
         return lines
 
-    def report(self, policy: str, max_joint_rate,
+    def report(self, policy: str, max_joint_rate: RateLimit,
                lost_states: Optional[str] = None) -> Report:
         """
         Return the period's report.
@@ -160,7 +164,7 @@ class ControlMonitor:
             level, message = LEVEL_ERROR, lost_states
         elif self.min_margin is None:
             level, message = LEVEL_STALE, 'no joint states'
-        elif np.any(self.peak_rates > limits):
+        elif np.any(self.peak_rates > limits * (1.0 + RATE_TOLERANCE)):
             beyond = int(np.argmax(self.peak_rates / limits))
             level = LEVEL_ERROR
             message = (f'{JOINT_NAMES[beyond]} commanded at '

@@ -17,7 +17,7 @@ position limits and the acceleration limit of :class:`PolicySettings`.
 
 from dataclasses import dataclass
 import math
-from typing import NamedTuple, Optional, Tuple
+from typing import NamedTuple, Optional, Sequence, Tuple, Union
 
 import numpy as np
 
@@ -34,6 +34,9 @@ DEFAULT_MAX_DAMPING = 0.25
 
 DEFAULT_DAMPING_MARGIN = 0.2
 """``|cos(theta)|`` below which the damping starts (theta about 78.5 deg)."""
+
+RateLimit = Union[float, Sequence[float]]
+"""A rate limit (rad/s): one for every joint, or one per joint."""
 
 NO_RATE_LIMITS = (math.inf,) * len(JOINT_NAMES)
 """Per-joint rate limits that leave ``max_joint_rate`` alone."""
@@ -93,7 +96,7 @@ class PolicyStep(NamedTuple):
     stopped_joint: str = ''
 
 
-def scale_to_limit(rates: Vector, max_rate) -> Tuple[np.ndarray, float]:
+def scale_to_limit(rates: Vector, max_rate: RateLimit) -> Tuple[np.ndarray, float]:
     """
     Divide all rates by the same ratio so that none exceeds its limit.
 
@@ -105,14 +108,18 @@ def scale_to_limit(rates: Vector, max_rate) -> Tuple[np.ndarray, float]:
         for every joint, or a sequence of one per joint
     :returns: ``(scaled_rates, scale)``: a numpy array, and ``scale`` in ``(0, 1]``
     """
-    ratio = peak_ratio(rates, max_rate)
-    if ratio <= 1.0:
+    if isinstance(max_rate, (int, float)):
+        peak = max(map(abs, rates))
+        scale = max_rate / peak if peak > max_rate else 1.0
+    else:
+        scale = min([limit / abs(rate) for rate, limit in zip(rates, max_rate)
+                     if abs(rate) > limit], default=1.0)
+    if scale == 1.0:
         return np.array(rates), 1.0
-    scale = 1.0 / ratio
     return np.array([rate * scale for rate in rates]), scale
 
 
-def peak_ratio(rates: Vector, max_rate) -> float:
+def peak_ratio(rates: Vector, max_rate: RateLimit) -> float:
     """
     Return the largest ratio of a joint's rate to its limit.
 
@@ -345,7 +352,7 @@ class RedundantPolicy(Policy):
 
 
 def predicted_margin(joints: Vector, hand_rates: Vector, alpha_rate: float, horizon: float,
-                     steps: int, max_rate,
+                     steps: int, max_rate: RateLimit,
                      alpha_stops: Tuple[float, float] = (-math.inf, math.inf)) -> float:
     """
     Return the smallest ``cos(theta)^2`` over a short rollout of the wrist.

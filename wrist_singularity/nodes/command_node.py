@@ -6,7 +6,9 @@ Topics (relative):
 * subscribes ``tip_pose`` (geometry_msgs/PoseStamped): the measured tip and
   hand orientation in the forearm frame;
 * publishes ``hand_rates`` (geometry_msgs/Twist): ``angular`` = ``(p, q, r)``
-  in the hand frame (rad/s), ``linear`` zero.
+  in the hand frame (rad/s), ``linear`` zero; with ``hand_rates_type``
+  ``twist_stamped``, a TwistStamped in ``hand_frame`` stamped with the tip
+  pose it was computed from.
 
 One command is computed per tip pose received, at most ``publish_rate``
 times per second by the poses' stamps, by
@@ -31,7 +33,7 @@ import math
 import sys
 
 from diagnostic_msgs.msg import DiagnosticArray
-from geometry_msgs.msg import PoseStamped, Twist
+from geometry_msgs.msg import PoseStamped, Twist, TwistStamped
 from rclpy.duration import Duration
 from rclpy.node import Node
 from std_srvs.srv import Trigger
@@ -44,11 +46,13 @@ from wrist_singularity.core.pacing import Pacer
 from wrist_singularity.core.path import DEFAULT_TOLERANCE, PathFollower, waypoints_from_flat
 from wrist_singularity.core.timing import RateWatch, step_length
 from wrist_singularity.nodes.conversions import (diagnostic_array, hand_rates_to_msg,
-                                                 MessageError, pose_from_msg, seconds, stamp_ns)
+                                                 MessageError, pose_from_msg, seconds,
+                                                 stamp_ns, stamped_hand_rates_to_msg)
 from wrist_singularity.nodes.entry import run
 from wrist_singularity.nodes.parameters import (declare, destroyed_on_failure, finite_array,
-                                                fix_after_start, MAX_LOOP_RATE, MIN_LOOP_RATE,
-                                                positive, Spec)
+                                                fix_after_start, hand_rates_specs, MAX_LOOP_RATE,
+                                                MIN_LOOP_RATE, positive, Spec,
+                                                type_clash_refused)
 
 LONGEST_STEP = 1.0
 """Longest step (s) the follower predicts over, however far apart the tip poses come."""
@@ -95,6 +99,7 @@ PARAMETERS = (
     Spec('max_path_error', 0.05,
          'Angle of the tip from the path (rad) above which /diagnostics warns.',
          check=positive, lower=0.0, upper=math.pi),
+    *hand_rates_specs('sends'),
 )
 
 
@@ -120,7 +125,11 @@ class CommandNode(Node):
             self.add_post_set_parameters_callback(self._apply_parameters)
 
             self.monitor = PathMonitor()
-            self._publisher = self.create_publisher(Twist, 'hand_rates', 10)
+            stamped = self._values['hand_rates_type'] == 'twist_stamped'
+            message_type = TwistStamped if stamped else Twist
+            with type_clash_refused(self, 'hand_rates_type', 'hand_rates', message_type):
+                self._publisher = self.create_publisher(message_type, 'hand_rates', 10)
+            self._stamped = stamped
             self._diagnostics_publisher = self.create_publisher(DiagnosticArray, '/diagnostics',
                                                                 10)
             self.create_subscription(PoseStamped, 'tip_pose', self._on_tip_pose, 10)
@@ -177,8 +186,15 @@ class CommandNode(Node):
         """Stop the path and command the hand still."""
         self.running = False
         self._start_pending = False
-        self._publisher.publish(hand_rates_to_msg((0.0, 0.0, 0.0)))
+        self._send(self.get_clock().now().to_msg(), (0.0, 0.0, 0.0))
         self._publisher.wait_for_all_acked(Duration(seconds=0.5))
+
+    def _send(self, stamp, hand_rates):
+        if self._stamped:
+            self._publisher.publish(stamped_hand_rates_to_msg(
+                stamp, self._values['hand_frame'], hand_rates))
+        else:
+            self._publisher.publish(hand_rates_to_msg(hand_rates))
 
     def _on_start(self, request, response):
         response.success, response.message = self.start()
@@ -209,7 +225,7 @@ class CommandNode(Node):
         self._last_step_ns = now_ns
         self.monitor.measure(tip, now_ns)
         command = self.follower.command(tip, ep.to_matrix(orientation), dt)
-        self._publisher.publish(hand_rates_to_msg(command.hand_rates))
+        self._send(msg.header.stamp, command.hand_rates)
         if command.done:
             self.running = False
             self.get_logger().info(f'path complete at t = {seconds(msg.header.stamp):.3f} s')

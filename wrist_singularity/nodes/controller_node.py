@@ -74,11 +74,11 @@ from wrist_singularity.nodes.conversions import (crowded_inputs, diagnostic_arra
                                                  time_msg)
 from wrist_singularity.nodes.entry import run
 from wrist_singularity.nodes.parameters import (declare, destroyed_on_failure, distinct_names,
-                                                fix_after_start, joint_map_of, joint_map_specs,
-                                                MAX_LOOP_RATE, MAX_TIMEOUT, MAX_WRIST_RATE,
-                                                MIN_LOOP_RATE, MIN_TIMEOUT, MIN_TIMEOUT_PERIODS,
-                                                one_of, ParameterError, positive, Spec,
-                                                STOP_WITHIN)
+                                                fix_after_start, hand_rates_specs, joint_map_of,
+                                                joint_map_specs, MAX_LOOP_RATE, MAX_TIMEOUT,
+                                                MAX_WRIST_RATE, MIN_LOOP_RATE, MIN_TIMEOUT,
+                                                MIN_TIMEOUT_PERIODS, non_empty, one_of, positive,
+                                                Spec, STOP_WITHIN, type_clash_refused)
 
 SETTINGS = tuple(field.name for field in dataclasses.fields(PolicySettings))
 """Parameters that are :class:`PolicySettings` fields, of the same names."""
@@ -104,20 +104,6 @@ def valid_topic(value):
     except InvalidTopicNameException as error:
         return f'is not a valid topic name ({error})'
     return None
-
-
-HAND_RATES_TYPES = ('twist', 'twist_stamped')
-"""Values of ``hand_rates_type``."""
-
-
-def non_empty(value):
-    """
-    Check a non-empty name.
-
-    :param value: text
-    :returns: the reason, or None
-    """
-    return None if value else 'must not be empty'
 
 
 def rate_limits_problem(value):
@@ -178,15 +164,7 @@ PARAMETERS = (
     Spec('hand_rate_deadband', DEFAULT_DEADBAND,
          'Hand rates whose magnitude is below this (rad/s) count as zero, under every policy.',
          lower=0.0, upper=0.1),
-    Spec('hand_rates_type', 'twist',
-         'Message type of hand_rates: twist (geometry_msgs/Twist, in the hand frame) or '
-         'twist_stamped (geometry_msgs/TwistStamped: frame_id hand_frame or base_frame, '
-         'stamp judged for staleness), as teleop devices and MoveIt Servo send. Fixed at '
-         'start.', check=one_of(HAND_RATES_TYPES), constraints='one of: '
-         + ', '.join(HAND_RATES_TYPES), read_only=True),
-    Spec('hand_frame', 'hand',
-         'frame_id of a TwistStamped given in the hand frame {H}. Fixed at start.',
-         check=non_empty, read_only=True),
+    *hand_rates_specs('takes'),
     Spec('base_frame', 'forearm',
          "frame_id of a TwistStamped given in the base frame {F}, tip_pose's frame; turned "
          'into the hand frame with the measured orientation. Fixed at start.',
@@ -313,19 +291,18 @@ class ControllerNode(Node):
             self._output_names = list(values['output_joints'])
             self._output_publisher = None
             if values['output_topic']:
-                try:
+                with type_clash_refused(self, 'output_topic', values['output_topic'],
+                                        Float64MultiArray):
                     self._output_publisher = self.create_publisher(
                         Float64MultiArray, values['output_topic'], 10)
-                except Exception as error:  # rclpy raises several kinds for a clash
-                    topic = values['output_topic']
-                    raise ParameterError(f'{self.get_name()}: output_topic {topic} cannot carry '
-                                         f'std_msgs/Float64MultiArray: {error}') from None
             self._diagnostics_publisher = self.create_publisher(DiagnosticArray, '/diagnostics',
                                                                 10)
             self._hand_rates_type = (TwistStamped if values['hand_rates_type'] == 'twist_stamped'
                                      else Twist)
-            self.create_subscription(self._hand_rates_type, 'hand_rates', self._on_hand_rates,
-                                     10)
+            with type_clash_refused(self, 'hand_rates_type', 'hand_rates',
+                                    self._hand_rates_type):
+                self.create_subscription(self._hand_rates_type, 'hand_rates',
+                                         self._on_hand_rates, 10)
             self.create_service(SetBool, '~/pause', self._on_pause)
             self.create_subscription(JointState, 'joint_states', self._on_joint_state, 10)
             self._diagnostics_sent_ns = self._monotonic.now().nanoseconds

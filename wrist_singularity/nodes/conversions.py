@@ -28,7 +28,7 @@ import math
 
 from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
-from geometry_msgs.msg import Point, PoseStamped, Quaternion, Twist, Vector3
+from geometry_msgs.msg import Point, PoseStamped, Quaternion, Twist, TwistStamped, Vector3
 import numpy as np
 from sensor_msgs.msg import JointState
 from std_msgs.msg import ColorRGBA
@@ -156,6 +156,20 @@ def hand_rates_to_msg(hand_rates):
     :returns: the message; ``linear`` is zero
     """
     return Twist(angular=vector_to_msg(hand_rates))
+
+
+def stamped_hand_rates_to_msg(stamp, frame_id, hand_rates):
+    """
+    Return a ``geometry_msgs/TwistStamped`` carrying hand rates in ``twist.angular``.
+
+    :param stamp: ``builtin_interfaces/Time`` of the command
+    :param frame_id: the frame the rates are expressed in
+    :param hand_rates: the angular velocity (rad/s)
+    :returns: the message; ``twist.linear`` is zero
+    """
+    msg = TwistStamped(twist=hand_rates_to_msg(hand_rates))
+    msg.header.stamp, msg.header.frame_id = stamp, frame_id
+    return msg
 
 
 def hand_rates_from_msg(msg):

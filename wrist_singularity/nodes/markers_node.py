@@ -42,7 +42,7 @@ MAX_TRAIL = 100_000
 PARAMETERS = (
     *joint_map_specs('joint_states'),
     *tip_pose_specs(),
-    Spec('marker_rate', 10.0, 'Highest rate of published markers (Hz), by the states\' stamps.',
+    Spec('marker_rate', 10.0, "Highest rate of published markers (Hz), by the states' stamps.",
          lower=0.1, upper=100.0),
     Spec('trail_length', 300, 'Tips kept in the trail, one per published marker array, newest '
          f'last (at most {MAX_TRAIL}).',

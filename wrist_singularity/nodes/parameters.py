@@ -245,6 +245,59 @@ def destroyed_on_failure(node):
         raise
 
 
+@contextmanager
+def type_clash_refused(node, parameter, topic, msg_type):
+    """
+    Turn a topic's type clash (in one process) into a refusal with the parameter to change.
+
+    :param node: the ``rclpy.node.Node`` creating the publisher or subscription
+    :param parameter: the parameter that chose the topic or its type
+    :param topic: the topic's name
+    :param msg_type: the message class the node wanted
+    :yields: nothing
+    :raises ParameterError: when rclpy refused the topic
+    """
+    try:
+        yield
+    except Exception as error:  # rclpy raises several kinds for a clash
+        raise ParameterError(f'{node.get_name()}: {parameter}: {topic} cannot carry '
+                             f'{msg_type.__module__.split(".")[0]}/{msg_type.__name__} '
+                             f'here: {error}') from None
+
+
+HAND_RATES_TYPES = ('twist', 'twist_stamped')
+"""Values of ``hand_rates_type``."""
+
+
+def hand_rates_specs(what):
+    """
+    Return the parameters that say how ``hand_rates`` is sent: its type and the hand frame.
+
+    :param what: what the node does with hand_rates, for the descriptions
+    :returns: tuple of :class:`Spec`
+    """
+    return (
+        Spec('hand_rates_type', 'twist',
+             f'Message type of hand_rates, which this node {what}: twist (geometry_msgs/Twist, '
+             'in the hand frame) or twist_stamped (geometry_msgs/TwistStamped with a frame_id '
+             'and a stamp, as teleop devices and MoveIt Servo send). The same on every node of '
+             'a wrist. Fixed at start.', check=one_of(HAND_RATES_TYPES),
+             constraints='one of: ' + ', '.join(HAND_RATES_TYPES), read_only=True),
+        Spec('hand_frame', 'hand', 'frame_id of a TwistStamped in the hand frame {H}. Fixed at '
+             'start.', check=non_empty, read_only=True),
+    )
+
+
+def non_empty(value):
+    """
+    Check a non-empty name.
+
+    :param value: text
+    :returns: the reason, or None
+    """
+    return None if value else 'must not be empty'
+
+
 def distinct_names(value):
     """
     Check a list of distinct, non-empty names.
@@ -288,7 +341,7 @@ def tip_pose_specs():
              'Distance of the probe tip from the wrist centre.', check=positive, lower=0.0,
              upper=1e6),
         Spec('frame_id', 'forearm', 'Frame of tip_pose: the fixed forearm frame {F}.',
-             check=lambda value: None if value else 'must not be empty'),
+             check=non_empty),
     )
 
 

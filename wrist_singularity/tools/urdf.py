@@ -1,4 +1,4 @@
-"""
+r"""
 Write the URDF of the wrist, for ``robot_state_publisher`` and RViz.
 
 The chain follows :mod:`~wrist_singularity.core.kinematics`: ``forearm``
@@ -16,8 +16,8 @@ into its origin and axis, so ``robot_state_publisher`` fed the robot's own
 Usage::
 
     python -m wrist_singularity.tools.urdf --output urdf/wrist_singularity.urdf
-    python -m wrist_singularity.tools.urdf --joint-names wrist_1_joint wrist_2_joint \\
-        wrist_3_joint --joint-offsets 0.3 -1.5708 0 --joint-directions 1 -1 1 \\
+    python -m wrist_singularity.tools.urdf --joint-names wrist_1_joint wrist_2_joint \
+        wrist_3_joint --joint-offsets 0.3 -1.5708 0 --joint-directions 1 -1 1 \
         --probe-length 0.2
 """
 
