@@ -18,6 +18,7 @@ from std_srvs.srv import SetBool
 
 from wrist_singularity.core.kinematics import (hand_rates_from_joint_rates, hand_rotation,
                                                JOINT_NAMES)
+from wrist_singularity.core.monitor import LEVEL_OK
 from wrist_singularity.core.policies import make_policy, PolicySettings
 from wrist_singularity.nodes.controller_node import ControllerNode
 from wrist_singularity.nodes.conversions import vector_to_msg
@@ -200,6 +201,9 @@ def test_start_paused_holds_still_until_told_to_run(loop):
     rig = Rig(loop, Twist, Parameter('start_paused', value=True))
     rig.send(Twist(angular=vector_to_msg((0.0, 0.0, -math.radians(30)))))
     assert np.all(rig.step() == 0.0)
+    report = rig.controller.diagnostic_report()
+    assert report.level == LEVEL_OK and report.message.startswith('paused: commanding zero')
+    assert report.values['paused'] is True
     rig.pause(False)
     rig.send(Twist(angular=vector_to_msg((0.0, 0.0, -math.radians(30)))))
     assert np.any(rig.step() != 0.0)

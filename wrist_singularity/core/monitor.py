@@ -143,7 +143,7 @@ class ControlMonitor:
         return lines
 
     def report(self, policy: str, max_joint_rate: RateLimit,
-               lost_states: Optional[str] = None) -> Report:
+               lost_states: Optional[str] = None, paused: bool = False) -> Report:
         """
         Return the period's report.
 
@@ -151,17 +151,20 @@ class ControlMonitor:
         WARN approaching or at the singularity: a passage the policy
         controls), or ERROR for what needs a person: a commanded rate beyond
         the limit, lost joint states, a second writer; STALE before the
-        first joint state.
+        first joint state; OK while paused, which is asked for.
 
         :param policy: the policy's name
         :param max_joint_rate: the rate limit each joint's peak is judged
             against (rad/s): one for all, or a sequence of one per joint
         :param lost_states: why joint states count as lost, or None while they arrive
+        :param paused: whether the controller is paused and commanding zero
         :returns: a :class:`Report`
         """
         limits = np.broadcast_to(np.asarray(max_joint_rate, dtype=float), self.peak_rates.shape)
         if lost_states:
             level, message = LEVEL_ERROR, lost_states
+        elif paused:
+            level, message = LEVEL_OK, 'paused: commanding zero until ~/pause false'
         elif self.min_margin is None:
             level, message = LEVEL_STALE, 'no joint states'
         elif np.any(self.peak_rates > limits * (1.0 + RATE_TOLERANCE)):
@@ -181,6 +184,7 @@ class ControlMonitor:
                             f'{self.status.limiting_joint}')
         values = {
             'policy': policy,
+            'paused': paused,
             'singularity_status': self.status.level,
             'scale_factor': self.min_scale,
             'singularity_margin': self.min_margin,

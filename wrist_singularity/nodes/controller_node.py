@@ -469,8 +469,10 @@ class ControllerNode(Node):
                 Float64MultiArray(data=self._joint_map.output(rates, self._output_names)))
 
     def _hold_still(self, stamp):
-        # the policy starts again from rest, so no limit ramps back to the old rates
+        # the policy starts again from rest, so no limit ramps back to the old rates, and the
+        # next step is a first step: the time held still is no step length
         self._policy.reset()
+        self._last_step_ns = None
         self._publish_rates(stamp, np.zeros(4))
 
     def stop_motion(self):
@@ -521,7 +523,8 @@ class ControllerNode(Node):
         elif self._state_lost:
             lost = f'no joint states for {self._state_freshness.timeout} s: commanding zero'
 
-        return self.monitor.report(self._policy.name, self._policy.rate_limits, lost)
+        return self.monitor.report(self._policy.name, self._policy.rate_limits, lost,
+                                   self._paused)
 
     def _diagnostics_backstop(self):
         # a frozen node clock (a dead simulated-time source) must not silence them
