@@ -33,6 +33,7 @@
     joint_names: [psi, theta, phi, alpha]   # the robot's wrist joints, first to last: 3 or 4
     joint_offsets: [0.0, 0.0, 0.0, 0.0]     # rad, added to the package's angle
     joint_directions: [1, 1, 1, 1]          # +1, or -1 for a joint turning the other way
+    wrist_axes: zyxz                     # joint axes first to last; zyz, yzy: roll-pitch-roll
     hand_rate_deadband: 0.001            # rad/s; smaller hand rates count as zero
     hand_rates_type: twist               # twist | twist_stamped (frame_id hand_frame or base_frame)
     hand_frame: hand
@@ -48,6 +49,8 @@
     joint_names: [psi, theta, phi, alpha]
     joint_offsets: [0.0, 0.0, 0.0, 0.0]
     joint_directions: [1, 1, 1, 1]
+    wrist_axes: zyxz                     # joint axes first to last; zyz, yzy: roll-pitch-roll
+    tool_axis: x                         # the hand axis the tool lies along
     probe_length: 6.0
     frame_id: forearm
 /**/markers:
@@ -55,6 +58,8 @@
     joint_names: [psi, theta, phi, alpha]
     joint_offsets: [0.0, 0.0, 0.0, 0.0]
     joint_directions: [1, 1, 1, 1]
+    wrist_axes: zyxz                     # joint axes first to last; zyz, yzy: roll-pitch-roll
+    tool_axis: x                         # the hand axis the tool lies along
     probe_length: 6.0
     frame_id: forearm
     marker_rate: 10.0                    # Hz
@@ -73,5 +78,7 @@
     joint_names: [psi, theta, phi, alpha]
     joint_offsets: [0.0, 0.0, 0.0, 0.0]
     joint_directions: [1, 1, 1, 1]
+    wrist_axes: zyxz                     # joint axes first to last; zyz, yzy: roll-pitch-roll
+    tool_axis: x                         # the hand axis the tool lies along
     simulated_time: false                # own /clock and step in lock with the controller
     step_timeout: 0.1

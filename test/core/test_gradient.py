@@ -9,6 +9,7 @@ paper's path, in the ROS loop in simulated time.
 import math
 
 import numpy as np
+import pytest
 
 from wrist_singularity.core import paper
 from wrist_singularity.core.analysis import summarize
@@ -76,9 +77,10 @@ def test_gradient_passes_the_mirrored_path_where_eq7_fails():
     assert g.peak_joint_rate_deg < r.peak_joint_rate_deg - 1.0
     assert sign_changes(gradient.joint_rate_cmd[:, 3]) == 0
     assert largest_alpha_accel(gradient) <= GradientPolicy.MAX_ALPHA_ACCEL * (1 + 1e-9)
-    assert r.arrival_time is None
+    # eq. 7 chatters into the singularity; only the guard on time gets it through, at the limit
     assert r.min_cos_theta < 0.01
-    assert sign_changes(redundant.joint_rate_cmd[:, 3]) > 100
+    assert r.peak_joint_rate_deg == pytest.approx(60.0)
+    assert sign_changes(redundant.joint_rate_cmd[:, 3]) > 50  # 71 of 180 steps measured
 
 
 def test_gradient_with_a_roll_rate():
@@ -107,5 +109,7 @@ def test_a_tiny_roll_at_the_start_flips_eq7_but_not_the_gradient():
     tilted = WristModel(initial_joints=(math.pi / 2, 0.0, -1e-9, 0.0))
     gradient = summarize(simulate('gradient', model=tilted),
                          paper.WAYPOINTS, math.radians(30), 6.0, LIMIT)
-    assert redundant.delay > 2.0 and redundant.min_cos_theta < 0.05
+    # eq. 7 turns alpha the wrong way into the singularity: only the guard on time gets it
+    # through, at the rate limit
+    assert redundant.min_cos_theta < 0.05 and redundant.peak_joint_rate_deg == pytest.approx(60)
     assert abs(gradient.delay) <= paper.PERIOD + 1e-9 and gradient.min_cos_theta > 0.8

@@ -66,10 +66,14 @@ def test_redundant_eq7_sign_law(phi, sign):
     np.testing.assert_allclose(hand, HAND_RATES, atol=1e-9)
 
 
-def test_redundant_guard_scales_when_needed():
+def test_redundant_guard_keeps_the_time_with_another_exact_solution_when_eq7_would_scale():
+    eq7 = joint_rates(NEAR_SINGULAR, HAND_RATES, -math.radians(20))
+    assert np.max(np.abs(eq7)) > 10 * LIMIT
     step = RedundantPolicy(SETTINGS).step(NEAR_SINGULAR, HAND_RATES, 1 / 30)
     assert np.max(np.abs(step.joint_rates)) <= LIMIT + 1e-12
-    assert step.scale < 1.0
+    assert step.scale == 1.0
+    np.testing.assert_allclose(hand_rates_from_joint_rates(NEAR_SINGULAR, step.joint_rates),
+                               HAND_RATES, atol=1e-9)
 
 
 def test_scale_to_limit():
@@ -118,7 +122,7 @@ def test_a_joint_with_its_own_lower_limit_is_held_to_it_and_the_path_kept(name):
     assert abs(wanted[1]) > theta_limit  # without its own limit theta would go faster
     assert abs(step.joint_rates[1]) == pytest.approx(theta_limit)
     assert np.max(np.abs(step.joint_rates)) <= LIMIT + 1e-12
-    if name != 'gradient':  # gradient's fourth joint depends on the limits it rolls out with
+    if name in ('scaled', 'dls'):  # the 4-axis ones may take another exact solution
         np.testing.assert_allclose(step.joint_rates, wanted * step.scale, rtol=1e-9)
     produced = hand_rates_from_joint_rates(joints, step.joint_rates)
     if name != 'dls':

@@ -14,6 +14,7 @@ import pytest
 
 from wrist_singularity.core.joint_map import JointMap
 from wrist_singularity.core.kinematics import hand_rotation, tip_position
+from wrist_singularity.core.wrist import Wrist
 from wrist_singularity.tools.urdf import main, wrist_urdf
 
 SHIPPED = Path(__file__).resolve().parents[2] / 'urdf' / 'wrist_singularity.urdf'
@@ -102,3 +103,17 @@ def test_the_tool_refuses_a_joint_map_that_describes_no_wrist(capsys):
         main(['--joint-names', 'a', 'b'])
     assert stop.value.code == 2
     assert 'joint_names needs 3 names' in capsys.readouterr().err
+
+
+@pytest.mark.parametrize('axes, tool', [('zyz', 'z'), ('yzyx', 'z'), ('xyz', 'y')])
+def test_the_urdf_follows_any_wrist_and_tool_axis(axes, tool):
+    names = tuple('abcd'[:len(axes)])
+    joint_map = JointMap(names, (0.2,) * len(names), (1, -1, 1, -1)[:len(names)])
+    wrist = Wrist(axes, tool)
+    urdf = wrist_urdf(joint_map, probe_length=0.3, wrist=wrist)
+    for package in np.random.default_rng(3).uniform(-math.pi, math.pi, (20, 4)):
+        if len(axes) == 3:
+            package[3] = 0.0
+        poses = link_poses(urdf, dict(zip(names, joint_map.robot_angles(package))))
+        np.testing.assert_allclose(poses['hand'][0], wrist.rotation(package), atol=1e-9)
+        np.testing.assert_allclose(poses['probe_tip'][1], wrist.tip(package, 0.3), atol=1e-9)

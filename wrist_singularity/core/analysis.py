@@ -19,6 +19,7 @@ import numpy as np
 from wrist_singularity.core.geometry import (arc_angle, chain_angle, distance_to_arcs, normalize,
                                              Vector)
 from wrist_singularity.core.kinematics import JOINT_NAMES
+from wrist_singularity.core.wrist import PAPER_WRIST, Wrist
 from wrist_singularity.core.simulation import Trajectory
 
 ARRIVAL_TOLERANCE = 2e-3
@@ -42,7 +43,8 @@ class Summary:
     :param peak_joint_rate_deg: largest commanded joint rate (deg/s)
     :param peak_joint: the joint that had it
     :param max_abs_theta_deg: largest ``|theta|`` (deg)
-    :param min_cos_theta: smallest ``cos(theta)``
+    :param min_cos_theta: smallest ``|margin|`` (``cos(theta)`` on the paper's wrist,
+        :meth:`~wrist_singularity.core.wrist.Wrist.margin`)
     :param final_tip_error: distance of the last tip from the last waypoint
     :param max_path_error: largest distance of the tip from the ideal path
     :param limit_exceeded: a commanded joint rate beyond ``max_joint_rate``
@@ -92,7 +94,7 @@ def path_error(tip: Vector, waypoints: Sequence[Vector]) -> float:
 
 def summarize(trajectory: Trajectory, waypoints: Sequence[Vector], hand_rate: float,
               probe_length: float, max_joint_rate: float,
-              tolerance: float = ARRIVAL_TOLERANCE) -> Summary:
+              tolerance: float = ARRIVAL_TOLERANCE, wrist: Wrist = PAPER_WRIST) -> Summary:
     """
     Return the figures of merit of a run.
 
@@ -102,6 +104,7 @@ def summarize(trajectory: Trajectory, waypoints: Sequence[Vector], hand_rate: fl
     :param probe_length: the probe length, to turn angles into distances
     :param max_joint_rate: the actuator limit (rad/s)
     :param tolerance: arrival angle (rad)
+    :param wrist: the wrist's geometry, for its margin
     :returns: a :class:`Summary`
     """
     waypoints = [np.asarray(w, dtype=float) for w in waypoints]
@@ -123,7 +126,7 @@ def summarize(trajectory: Trajectory, waypoints: Sequence[Vector], hand_rate: fl
         peak_joint_rate_deg=math.degrees(peak),
         peak_joint=JOINT_NAMES[peak_column],
         max_abs_theta_deg=math.degrees(float(np.max(np.abs(theta)))),
-        min_cos_theta=float(np.min(np.cos(theta))),
+        min_cos_theta=float(np.min(np.abs([wrist.margin(q) for q in trajectory.joints]))),
         final_tip_error=float(np.linalg.norm(trajectory.tip[-1]
                                              - probe_length * normalize(waypoints[-1]))),
         max_path_error=probe_length * max(path_error(tip, waypoints) for tip in trajectory.tip),

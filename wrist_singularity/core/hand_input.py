@@ -8,7 +8,7 @@ units (``docs/conventions.md``):
   forearm (base) frame {F}, the frame of ``tip_pose``, in which teleop
   devices and MoveIt Servo usually speak; a base-frame command is turned
   into the hand frame with the orientation measured at each step,
-  ``w_H = R^T w_F`` (:func:`~wrist_singularity.core.kinematics.hand_rotation`);
+  ``w_H = R^T w_F`` (:meth:`~wrist_singularity.core.wrist.Wrist.rotation`);
 * units: rad/s, or unitless, each component in ``[-1, 1]`` and multiplied by
   a scale (rad/s at full deflection), as a joystick gives them.
 
@@ -24,8 +24,8 @@ from typing import NamedTuple, Optional
 import numpy as np
 
 from wrist_singularity.core.geometry import Vector
-from wrist_singularity.core.kinematics import hand_rotation
 from wrist_singularity.core.timing import Freshness, StampCheck
+from wrist_singularity.core.wrist import PAPER_WRIST, Wrist
 
 HAND, BASE = 'hand', 'base'
 """The frames a command may be given in."""
@@ -54,10 +54,12 @@ class HandInput:
     :param deadband: commands smaller than this (rad/s, after scaling) count as zero
     :param units: :data:`SPEED_UNITS` or :data:`UNITLESS`
     :param unitless_scale: rad/s of a unitless component of 1
+    :param wrist: the wrist's geometry, for a base-frame command
     """
 
     def __init__(self, timeout: float, deadband: float = 0.0, units: str = SPEED_UNITS,
-                 unitless_scale: float = 1.0):
+                 unitless_scale: float = 1.0, wrist: Wrist = PAPER_WRIST):
+        self.wrist = wrist
         self.freshness = Freshness(timeout)
         self.stamps = StampCheck(timeout, 'hand_rates')
         self.deadband = deadband
@@ -133,7 +135,7 @@ class HandInput:
             return np.zeros(3)
         rates = self.rates
         if self.frame == BASE:
-            rates = hand_rotation(joints).T @ rates
+            rates = self.wrist.rotation(joints).T @ rates
         if float(np.linalg.norm(rates)) < self.deadband:
             return np.zeros(3)
         return rates

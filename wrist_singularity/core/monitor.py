@@ -24,10 +24,10 @@ import numpy as np
 
 from wrist_singularity.core.analysis import nominal_duration, path_error
 from wrist_singularity.core.geometry import normalize, Vector
-from wrist_singularity.core.kinematics import (hand_rates_from_joint_rates, JOINT_NAMES,
-                                               singularity_margin)
+from wrist_singularity.core.kinematics import JOINT_NAMES
 from wrist_singularity.core.policies import PolicyStep, RateLimit
 from wrist_singularity.core.status import APPROACHING, AT_SINGULARITY, OK, SingularityStatus
+from wrist_singularity.core.wrist import PAPER_WRIST, Wrist
 
 LEVEL_OK, LEVEL_WARN, LEVEL_ERROR, LEVEL_STALE = 0, 1, 2, 3
 """Report levels, the numbers of ``diagnostic_msgs/DiagnosticStatus``."""
@@ -77,9 +77,11 @@ class ControlMonitor:
 
     :param status: the singularity level with hysteresis, the delay and the
         limiting joint, kept across periods
+    :param wrist: the wrist's geometry, for its margin
     """
 
     status: SingularityStatus = field(default_factory=SingularityStatus)
+    wrist: Wrist = PAPER_WRIST
 
     def __post_init__(self):
         self.joint_at_stop = ''
@@ -113,7 +115,7 @@ class ControlMonitor:
         :returns: what to log: each change of level and of the joint at its stop, once
         """
         lines = []
-        produced = hand_rates_from_joint_rates(joints, rates)
+        produced = self.wrist.hand_rates(joints, rates)
         error = float(np.linalg.norm(step.scale * np.asarray(hand_rates) - produced))
         self.hand_rate_error = max(self.hand_rate_error, error)
         if step.stopped_joint != self.joint_at_stop:
@@ -124,7 +126,7 @@ class ControlMonitor:
                 lines.append(LogLine('info', f'{self.joint_at_stop} clear of its position limit'))
             self.joint_at_stop = step.stopped_joint
         self.stopped_joint = step.stopped_joint or self.stopped_joint
-        margin = singularity_margin(joints)
+        margin = self.wrist.margin(joints)
         magnitudes = np.abs(rates)
         np.maximum(self.peak_rates[:len(magnitudes)], magnitudes,
                    out=self.peak_rates[:len(magnitudes)])
@@ -139,7 +141,8 @@ class ControlMonitor:
             self.worst_level = self.status.level
         if change:
             lines.append(LogLine('info' if change == OK else 'warning',
-                                 f'singularity status: {change} (cos(theta) = {margin:.3g})'))
+                                 f'singularity status: {change} '
+                                 f'({self.wrist.margin_name} = {margin:.3g})'))
         return lines
 
     def report(self, policy: str, max_joint_rate: RateLimit,
@@ -195,6 +198,7 @@ class ControlMonitor:
             'peak_joint_rate': self.peak_rate,
             'peak_joint': self.peak_joint,
             'max_joint_rate': float(np.max(limits)),
+            'wrist_axes': self.wrist.axes,
         }
         return Report(level, message, values)
 

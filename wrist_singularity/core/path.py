@@ -27,7 +27,8 @@ the corner is cut, on purpose, and the path error that costs is the price
 of not stopping there.
 
 Singular case of the path itself: a waypoint opposite the tip has no unique
-great circle; the hand's z axis is then used as the turning axis.
+great circle; a hand axis across the tip (the z axis on the paper's wrist) is then
+used as the turning axis.
 """
 
 from dataclasses import dataclass
@@ -196,7 +197,10 @@ class PathFollower:
         if norm(normal) < 1e-9:
             normal = cross(tip, goal)
             if norm(normal) < 1e-9:
-                return speed * normalize(rotation[:, 2])
+                # turn about a hand axis across the tip (the hand's z if it is), whatever
+                # axis the tool lies along
+                across = np.abs(np.asarray(rotation).T @ tip)[::-1]
+                return speed * normalize(np.asarray(rotation)[:, 2 - int(np.argmin(across))])
         normal = normalize(normal)
         along = cross(normal, tip)
         if norm(along) < 1e-9:

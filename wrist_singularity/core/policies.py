@@ -23,8 +23,9 @@ import numpy as np
 
 from wrist_singularity.core import paper
 from wrist_singularity.core.geometry import Vector
-from wrist_singularity.core.kinematics import jacobian, JOINT_NAMES, joint_rate_tuple
+from wrist_singularity.core.kinematics import JOINT_NAMES
 from wrist_singularity.core.limits import NO_LIMITS, position_scale, PositionLimits
+from wrist_singularity.core.wrist import PAPER_WRIST, Wrist
 
 DEFAULT_REDUNDANCY_RATE = math.pi / 8.0
 """Theta of eq. 7; see :class:`RedundantPolicy` for why this value."""
@@ -37,6 +38,12 @@ DEFAULT_DAMPING_MARGIN = 0.2
 
 RateLimit = Union[float, Sequence[float]]
 """A rate limit (rad/s): one for every joint, or one per joint."""
+
+SINGULAR_VALUE_FLOOR = 1e-9
+"""Singular values below this share of the largest count as zero in a pseudo-inverse."""
+
+NULL_FLOOR = 1e-12
+"""Components of a unit null direction below this count as zero."""
 
 NO_RATE_LIMITS = (math.inf,) * len(JOINT_NAMES)
 """Per-joint rate limits that leave ``max_joint_rate`` alone."""
@@ -56,6 +63,7 @@ class PolicySettings:
     :param damping_margin: the ``|cos(theta)|`` below which its damping starts
     :param joint_rate_limits: a limit per joint from ``psi`` (rad/s); a joint's
         limit is the smaller of its own and ``max_joint_rate``
+    :param wrist: the wrist's geometry (:class:`~wrist_singularity.core.wrist.Wrist`)
     """
 
     max_joint_rate: float = paper.MAX_JOINT_RATE
@@ -65,6 +73,7 @@ class PolicySettings:
     max_damping: float = DEFAULT_MAX_DAMPING
     damping_margin: float = DEFAULT_DAMPING_MARGIN
     joint_rate_limits: tuple = NO_RATE_LIMITS
+    wrist: Wrist = PAPER_WRIST
 
 
 def rate_limits(settings: PolicySettings) -> np.ndarray:
@@ -171,6 +180,19 @@ class Policy:
     needs_redundant_joint = False
     """Whether the policy turns the fourth joint, so a 3-axis wrist cannot run it."""
 
+    @classmethod
+    def unsupported(cls, wrist: Wrist) -> Optional[str]:
+        """
+        Return why the policy cannot run on a wrist, or None.
+
+        :param wrist: the wrist's geometry
+        :returns: the reason, or None
+        """
+        if cls.needs_redundant_joint and not wrist.redundant:
+            return (f'policy {cls.name} turns the redundant fourth joint, and the wrist has '
+                    'three: choose raw, scaled or dls for a 3-axis wrist')
+        return None
+
     def __init__(self, settings: PolicySettings):
         self.settings = settings
         self.previous_rates = np.zeros(len(JOINT_NAMES))
@@ -262,6 +284,47 @@ class Policy:
         self.previous_rates = rates
         return PolicyStep(rates, scale, kept, stopped)
 
+    def rate_caps(self) -> Tuple[float, ...]:
+        """Return each joint's rate limit (rad/s), four of them."""
+        limits = self.rate_limits
+        return (limits,) * len(JOINT_NAMES) if isinstance(limits, float) else tuple(limits)
+
+    def kept_on_time(self, joints: Vector, hand_rates: Vector, rates: Vector, alpha_rate: float,
+                     bounds: Optional[Tuple[np.ndarray, np.ndarray]] = None) -> Vector:
+        """
+        Return 4-axis rates that need no time scaling, when some do: the guard on time.
+
+        A 4-axis policy picks one point of the line of exact solutions
+        (:func:`solution_line`) through its fourth joint's rate.  When that
+        point breaks a rate limit, the nearest point of the line within the
+        limits gives the same hand rates, so the wrist keeps to the path and
+        the time; only when no point is within the limits does the time
+        scaling of :meth:`limited` follow, from the point of least peak.
+        Parked on the 3-axis singularity the fourth joint's rate is fixed by
+        the lost direction, and the point nearest the minimum-norm one is taken.
+
+        :param joints: measured joints (rad)
+        :param hand_rates: commanded hand rates (rad/s)
+        :param rates: the policy's rates, eq. 6 with its ``alpha_rate``
+        :param alpha_rate: the fourth joint's rate the policy chose (rad/s)
+        :param bounds: the stops' rate range, from :meth:`position_bounds`; with
+            stops the guard stays off
+        :returns: the rates to limit
+        """
+        if bounds is not None or peak_ratio(rates, self.rate_limits) <= 1.0:
+            # with stops the policy's own hand-over to the other joints, then the time
+            # scaling, keep the wrist on the path as it halts
+            return rates
+        caps = self.rate_caps()
+        lowest, highest = [-cap for cap in caps], list(caps)
+        line = solution_line(self.settings.wrist, joints, hand_rates)
+        allowed = band(line, lowest, highest)
+        if allowed is None:
+            return on_line(line, least_peak(line, caps))
+        along = float(line.null[3])
+        wanted = (alpha_rate - float(line.particular[3])) / along if abs(along) > 1e-9 else 0.0
+        return on_line(line, min(allowed[1], max(allowed[0], wanted)))
+
     @staticmethod
     def alpha_within_limits(alpha_rate: float,
                             bounds: Optional[Tuple[np.ndarray, np.ndarray]]) -> float:
@@ -295,7 +358,7 @@ class RawPolicy(Policy):
         :param dt: control period (s), unused
         :returns: a :class:`PolicyStep` with ``scale = 1``
         """
-        return PolicyStep(np.array(joint_rate_tuple(joints, hand_rates)))
+        return PolicyStep(np.array(self.settings.wrist.joint_rates(joints, hand_rates)))
 
 
 class ScaledPolicy(Policy):
@@ -312,7 +375,7 @@ class ScaledPolicy(Policy):
         :param dt: control period (s), for the acceleration limit
         :returns: a :class:`PolicyStep` whose ``scale`` is the slow-down
         """
-        return self.limited(joint_rate_tuple(joints, hand_rates), dt,
+        return self.limited(self.settings.wrist.joint_rates(joints, hand_rates), dt,
                             self.position_bounds(joints, dt))
 
 
@@ -334,6 +397,19 @@ class RedundantPolicy(Policy):
     name = 'redundant'
     needs_redundant_joint = True
 
+    @classmethod
+    def unsupported(cls, wrist: Wrist) -> Optional[str]:
+        """
+        Return why eq. 7 cannot run on a wrist: it is the paper's sign law for z-y-x-z.
+
+        :param wrist: the wrist's geometry
+        :returns: the reason, or None
+        """
+        if wrist.redundant and not wrist.paper:
+            return (f"policy redundant is eq. 7, the paper's sign law for the zyxz wrist, and "
+                    f'the wrist is {wrist.axes}: choose gradient or pinv')
+        return super().unsupported(wrist)
+
     def step(self, joints: Vector, hand_rates: Vector, dt: float) -> PolicyStep:
         """
         Return eq. 6's joint rates with eq. 7's fourth-joint rate.
@@ -348,14 +424,20 @@ class RedundantPolicy(Policy):
         alpha_rate = -self.settings.redundancy_rate * sign if moving else 0.0
         bounds = self.position_bounds(joints, dt)
         alpha_rate = self.alpha_within_limits(alpha_rate, bounds)
-        return self.limited(joint_rate_tuple(joints, hand_rates, alpha_rate), dt, bounds)
+        rates = self.settings.wrist.joint_rates(joints, hand_rates, alpha_rate)
+        return self.limited(self.kept_on_time(joints, hand_rates, rates, alpha_rate, bounds),
+                            dt, bounds)
 
 
 def predicted_margin(joints: Vector, hand_rates: Vector, alpha_rate: float, horizon: float,
                      steps: int, max_rate: RateLimit,
-                     alpha_stops: Tuple[float, float] = (-math.inf, math.inf)) -> float:
+                     alpha_stops: Tuple[float, float] = (-math.inf, math.inf),
+                     wrist: Wrist = PAPER_WRIST) -> float:
     """
-    Return the smallest ``cos(theta)^2`` over a short rollout of the wrist.
+    Return the smallest squared singularity margin over a short rollout of the wrist.
+
+    The margin is ``cos(theta)`` on the paper's wrist
+    (:meth:`~wrist_singularity.core.wrist.Wrist.margin`).
 
     The hand rates and the fourth joint's rate are held for ``horizon``
     seconds, integrated in ``steps`` Euler steps with the rates scaled to
@@ -368,24 +450,116 @@ def predicted_margin(joints: Vector, hand_rates: Vector, alpha_rate: float, hori
     :param steps: Euler steps
     :param max_rate: joint-rate limit (rad/s), one or one per joint
     :param alpha_stops: lower and upper stop of the fourth joint (rad)
+    :param wrist: the wrist's geometry
     :returns: the performance index, in ``[0, 1]``
     """
     psi, theta, phi, alpha = (float(j) for j in joints)
     lower, upper = alpha_stops
     h = horizon / steps
-    margin = math.cos(theta) ** 2
+    rates_of, margin_of = wrist.joint_rates, wrist.margin_of_q2
+    margin = margin_of(theta) ** 2
     for _ in range(steps):
         if (alpha >= upper and alpha_rate > 0.0) or (alpha <= lower and alpha_rate < 0.0):
             alpha_rate = 0.0
-        rates = joint_rate_tuple((psi, theta, phi, alpha), hand_rates, alpha_rate)
+        rates = rates_of((psi, theta, phi, alpha), hand_rates, alpha_rate)
         ratio = peak_ratio(rates, max_rate)
         scale = h if ratio <= 1.0 else h / ratio
         psi += scale * rates[0]
         theta += scale * rates[1]
         phi += scale * rates[2]
         alpha = min(upper, max(lower, alpha + scale * rates[3]))
-        margin = min(margin, math.cos(theta) ** 2)
+        margin = min(margin, margin_of(theta) ** 2)
     return margin
+
+
+class SolutionLine(NamedTuple):
+    """
+    Every joint-rate vector of the 4-axis wrist that gives the commanded hand rates.
+
+    The 4-joint Jacobian ``J`` (3 x 4) has rank 3 except at the 4-axis
+    wrist's own singularity, so the exact solutions of ``J q_dot = w`` form
+    a line ``particular + c null``; ``particular`` is the minimum-norm one,
+    ``pinv(J) w``, and ``null`` spans ``J``'s null space.
+
+    :param particular: the minimum-norm solution (rad/s)
+    :param null: unit null-space direction of ``J``
+    :param smallest_singular_value: the 4-axis wrist's distance from its own
+        singularity (0 there), in hand rad/s per joint rad/s
+    """
+
+    particular: np.ndarray
+    null: np.ndarray
+    smallest_singular_value: float
+
+
+def solution_line(wrist: Wrist, joints: Vector, hand_rates: Vector) -> SolutionLine:
+    """
+    Return the line of exact solutions for the hand rates.
+
+    :param wrist: a 4-axis wrist
+    :param joints: joint angles (rad)
+    :param hand_rates: ``(p, q, r)`` in the hand frame (rad/s)
+    :returns: a :class:`SolutionLine`
+    """
+    u, sigma, vt = np.linalg.svd(wrist.jacobian(joints))
+    inverse = np.where(sigma > SINGULAR_VALUE_FLOOR * sigma[0], 1.0 / sigma, 0.0)
+    particular = vt[:3].T @ (inverse * (u.T @ np.asarray(hand_rates, dtype=float)))
+    return SolutionLine(particular, vt[3], float(sigma[2]))
+
+
+def band(line: SolutionLine, lowest: Sequence[float],
+         highest: Sequence[float]) -> Optional[Tuple[float, float]]:
+    """
+    Return the range of ``c`` for which every ``particular_i + c null_i`` is within bounds.
+
+    :param line: a :class:`SolutionLine`
+    :param lowest: each joint's lowest rate (rad/s)
+    :param highest: each joint's highest rate (rad/s)
+    :returns: ``(low, high)``, or None when no point of the line is within the bounds
+    """
+    low, high = -math.inf, math.inf
+    for start, along, bottom, top in zip(line.particular, line.null, lowest, highest):
+        if abs(along) < NULL_FLOOR:
+            if not bottom <= start <= top:
+                return None
+            continue
+        a, b = (bottom - start) / along, (top - start) / along
+        low, high = max(low, min(a, b)), min(high, max(a, b))
+    return (low, high) if low <= high else None
+
+
+def least_peak(line: SolutionLine, limits: Sequence[float]) -> float:
+    """
+    Return the ``c`` whose rates have the smallest largest ratio to their limits.
+
+    The largest ratio is convex and piecewise linear in ``c``; its minimum
+    lies where two joints' ratios meet, or where one is zero.
+
+    :param line: a :class:`SolutionLine`
+    :param limits: each joint's rate limit (rad/s)
+    :returns: ``c``
+    """
+    lines = [(start / limit, along / limit)
+             for start, along, limit in zip(line.particular, line.null, limits)]
+    candidates = [0.0] + [-start / along for start, along in lines if abs(along) > NULL_FLOOR]
+    for i, (a0, a1) in enumerate(lines):
+        for b0, b1 in lines[i + 1:]:
+            for sign in (1.0, -1.0):
+                slope = a1 - sign * b1
+                if abs(slope) > NULL_FLOOR:
+                    candidates.append((sign * b0 - a0) / slope)
+    return min(candidates, key=lambda c: max(abs(a0 + c * a1) for a0, a1 in lines))
+
+
+def on_line(line: SolutionLine, c: float) -> np.ndarray:
+    """
+    Return the point ``c`` of a solution line.
+
+    :param line: a :class:`SolutionLine`
+    :param c: the coordinate along ``null``
+    :returns: joint rates (rad/s)
+    """
+    return line.particular + c * line.null
 
 
 class GradientPolicy(Policy):
@@ -463,7 +637,10 @@ class GradientPolicy(Policy):
         else:
             self.alpha_rate = self.alpha_within_limits(self._ascend(joints, hand_rates, dt),
                                                        bounds)
-        return self.limited(joint_rate_tuple(joints, hand_rates, self.alpha_rate), dt, bounds)
+        rates = self.settings.wrist.joint_rates(joints, hand_rates, self.alpha_rate)
+        rates = self.kept_on_time(joints, hand_rates, rates, self.alpha_rate, bounds)
+        self.alpha_rate = float(rates[3])
+        return self.limited(rates, dt, bounds)
 
     def _ascend(self, joints, hand_rates, dt):
         limit, here = self.rate_limits, self.alpha_rate
@@ -473,7 +650,7 @@ class GradientPolicy(Policy):
 
         def index(alpha_rate):
             return predicted_margin(joints, hand_rates, alpha_rate, self.HORIZON, self.STEPS,
-                                    limit, stops)
+                                    limit, stops, self.settings.wrist)
 
         ahead, back = index(here + self.PROBE), index(here - self.PROBE)
         gradient = (ahead - back) / (2.0 * self.PROBE)
@@ -482,6 +659,37 @@ class GradientPolicy(Policy):
         most = self.MAX_ALPHA_ACCEL * dt
         change = min(most, max(-most, self.ETA * gradient * dt))
         return min(self.MAX_ALPHA_RATE, max(-self.MAX_ALPHA_RATE, here + change))
+
+
+class PseudoInversePolicy(Policy):
+    """
+    4-axis wrist, the minimum-norm pseudo-inverse of the 4-joint Jacobian.
+
+    ``q_dot = pinv(J) w`` with ``J`` the 3 x 4 Jacobian of all four joints
+    (:func:`solution_line`), then the common time scaling to the limits.
+    This is the generic answer (KDL's ``ChainIkSolverVel_pinv``, or
+    ``pinv(J4) w`` by hand), the baseline the other 4-axis policies are
+    measured against.  It needs no formula of the wrist's own: it runs on
+    every axis sequence.  ``theta = +-90 deg`` is singular only for the first
+    three joints, and the fourth turns the hand about the lost direction, so
+    it passes through; it can come close to the 4-axis wrist's own
+    singularity, where the fourth axis lines up with the second.
+    """
+
+    name = 'pinv'
+    needs_redundant_joint = True
+
+    def step(self, joints: Vector, hand_rates: Vector, dt: float) -> PolicyStep:
+        """
+        Return the minimum-norm joint rates, limited.
+
+        :param joints: measured ``(psi, theta, phi, alpha)`` (rad)
+        :param hand_rates: commanded ``(p, q, r)`` (rad/s)
+        :param dt: control period (s), for the limits
+        :returns: a :class:`PolicyStep`
+        """
+        line = solution_line(self.settings.wrist, joints, hand_rates)
+        return self.limited(line.particular, dt, self.position_bounds(joints, dt))
 
 
 class DampedLeastSquaresPolicy(Policy):
@@ -520,13 +728,10 @@ class DampedLeastSquaresPolicy(Policy):
         :param dt: control period (s), for the limits
         :returns: a :class:`PolicyStep`
         """
-        theta, phi = float(joints[1]), float(joints[2])
-        alpha = float(joints[3]) if len(joints) > 3 else 0.0
-        ca, sa = math.cos(alpha), math.sin(alpha)
-        p, q, r = (float(w) for w in hand_rates)
-        before_alpha = np.array([p * ca - q * sa, p * sa + q * ca, r])
-        matrix = jacobian(theta, phi)
-        damping = self.damping(abs(math.cos(theta)))
+        wrist = self.settings.wrist
+        before_alpha = np.array(wrist.before_last(joints, hand_rates))
+        matrix = wrist.jacobian3(joints)
+        damping = self.damping(abs(wrist.margin(joints)))
         rates = matrix.T @ np.linalg.solve(
             matrix @ matrix.T + damping * damping * np.eye(3), before_alpha)
         return self.limited((rates[0], rates[1], rates[2], 0.0), dt,
@@ -547,7 +752,7 @@ class DampedLeastSquaresPolicy(Policy):
 
 POLICIES = {policy.name: policy
             for policy in (RawPolicy, ScaledPolicy, RedundantPolicy, GradientPolicy,
-                           DampedLeastSquaresPolicy)}
+                           PseudoInversePolicy, DampedLeastSquaresPolicy)}
 """The ``policy`` parameter's values and their classes."""
 
 

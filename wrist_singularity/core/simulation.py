@@ -22,9 +22,9 @@ import numpy as np
 from wrist_singularity.core import euler_parameters as ep
 from wrist_singularity.core import paper
 from wrist_singularity.core.geometry import Vector
-from wrist_singularity.core.kinematics import hand_rotation
 from wrist_singularity.core.path import PathFollower
 from wrist_singularity.core.policies import make_policy, PolicySettings
+from wrist_singularity.core.wrist import PAPER_WRIST, Wrist
 from wrist_singularity.core.wrist_model import WristModel
 
 
@@ -98,7 +98,8 @@ def simulate(policy_name: str, settings: Optional[PolicySettings] = None,
 
 def desired_output(follower: Optional[PathFollower] = None,
                    probe_length: float = paper.PROBE_LENGTH, start: Optional[Vector] = None,
-                   period: float = paper.PERIOD, duration: float = 20.0) -> Trajectory:
+                   period: float = paper.PERIOD, duration: float = 20.0,
+                   wrist: Wrist = PAPER_WRIST) -> Trajectory:
     """
     Return the desired output (paper Fig. 6): an ideal hand on the path.
 
@@ -110,17 +111,19 @@ def desired_output(follower: Optional[PathFollower] = None,
     :param start: initial joints (default: the paper's start)
     :param period: step period (s)
     :param duration: the longest time (s)
+    :param wrist: the wrist's geometry, for its start and tool axis
     :returns: a :class:`Trajectory` with time, hand rates and tip filled in
     """
     follower = follower or PathFollower()
-    e = ep.from_matrix(hand_rotation(paper.START if start is None else start))
+    e = ep.from_matrix(wrist.rotation(paper.START if start is None else start))
+    tool = wrist.tip(np.zeros(4), 1.0)
     applied = np.zeros(3)
     times, rates, tips = [], [], []
     for k in range(int(math.ceil(duration / period)) + 1):
         rotation = ep.to_matrix(e)
         times.append(k * period)
         rates.append(applied)
-        tips.append(probe_length * rotation[:, 0])
+        tips.append(probe_length * (rotation @ tool))
         command = follower.command(tips[-1], rotation, period)
         if command.done:
             break

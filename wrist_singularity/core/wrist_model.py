@@ -22,9 +22,9 @@ import numpy as np
 
 from wrist_singularity.core import paper
 from wrist_singularity.core.geometry import Vector
-from wrist_singularity.core.kinematics import (hand_quaternion, hand_rotation, tip_position,
-                                               wrap_angle)
+from wrist_singularity.core.kinematics import wrap_angle
 from wrist_singularity.core.limits import NO_LIMITS, PositionLimits
+from wrist_singularity.core.wrist import PAPER_WRIST, Wrist
 
 INTEGRATORS = ('euler', 'adams_bashforth2')
 """Names accepted by :class:`WristModel`'s ``integrator``."""
@@ -39,6 +39,7 @@ class WristModel:
     :param max_joint_rate: actuator saturation, every joint (rad/s)
     :param integrator: one of :data:`INTEGRATORS`
     :param position_limits: lower and upper stop of each joint, flat (rad)
+    :param wrist: the wrist's geometry (:class:`~wrist_singularity.core.wrist.Wrist`)
     :raises ValueError: for an unknown integrator, unusable limits or initial
         joints outside them
     """
@@ -46,7 +47,7 @@ class WristModel:
     def __init__(self, initial_joints: Vector = paper.START,
                  probe_length: float = paper.PROBE_LENGTH,
                  max_joint_rate: float = paper.MAX_JOINT_RATE, integrator: str = 'euler',
-                 position_limits: Sequence[float] = NO_LIMITS):
+                 position_limits: Sequence[float] = NO_LIMITS, wrist: Wrist = PAPER_WRIST):
         if integrator not in INTEGRATORS:
             raise ValueError(f"unknown integrator '{integrator}'; choose one of: "
                              + ', '.join(INTEGRATORS))
@@ -58,6 +59,7 @@ class WristModel:
         self.probe_length = float(probe_length)
         self.max_joint_rate = float(max_joint_rate)
         self.integrator = integrator
+        self.wrist = wrist
         self.reset()
 
     def reset(self) -> None:
@@ -104,7 +106,7 @@ class WristModel:
 
         :returns: numpy array of shape (3,)
         """
-        return tip_position(self.joints, self.probe_length)
+        return self.wrist.tip(self.joints, self.probe_length)
 
     def rotation(self) -> np.ndarray:
         """
@@ -112,7 +114,7 @@ class WristModel:
 
         :returns: 3x3 rotation matrix
         """
-        return hand_rotation(self.joints)
+        return self.wrist.rotation(self.joints)
 
     def orientation(self) -> np.ndarray:
         """
@@ -120,5 +122,5 @@ class WristModel:
 
         :returns: unit Euler parameters, scalar part ``eta >= 0``
         """
-        e = np.array(hand_quaternion(self.joints))
+        e = np.array(self.wrist.quaternion(self.joints))
         return -e if e[0] < 0.0 else e

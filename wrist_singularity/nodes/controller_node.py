@@ -78,9 +78,11 @@ from wrist_singularity.nodes.parameters import (declare, destroyed_on_failure, d
                                                 joint_map_specs, MAX_LOOP_RATE, MAX_TIMEOUT,
                                                 MAX_WRIST_RATE, MIN_LOOP_RATE, MIN_TIMEOUT,
                                                 MIN_TIMEOUT_PERIODS, non_empty, one_of, positive,
-                                                Spec, STOP_WITHIN, type_clash_refused)
+                                                Spec, STOP_WITHIN, type_clash_refused, wrist_of,
+                                                wrist_specs)
 
-SETTINGS = tuple(field.name for field in dataclasses.fields(PolicySettings))
+SETTINGS = tuple(field.name for field in dataclasses.fields(PolicySettings)
+                 if field.name != 'wrist')
 """Parameters that are :class:`PolicySettings` fields, of the same names."""
 
 DEFAULT_DEADBAND = 1e-3
@@ -185,6 +187,7 @@ PARAMETERS = (
          'velocity controller), e.g. /wrist_velocity_controller/commands; empty: off. Fixed '
          'at start.', check=valid_topic, read_only=True),
     *joint_map_specs('joint_states and joint_rate_cmd'),
+    *wrist_specs(tool=False),
     Spec('output_joints', list(JOINT_NAMES),
          'Joint order of the Float64MultiArray output, as the velocity controller takes it: '
          'robot joint names, every wrist joint among them; the others get 0. Fixed at start.',
@@ -230,9 +233,12 @@ def consistent(values):
     if len(values['joint_rate_limits']) < len(joint_map.names):
         return (f"joint_rate_limits has {len(values['joint_rate_limits'])} values for "
                 f'{len(joint_map.names)} joint names')
-    if POLICIES[values['policy']].needs_redundant_joint and not joint_map.redundant:
-        return (f"policy {values['policy']} turns the redundant fourth joint, and joint_names "
-                f'names three: choose raw, scaled or dls for a 3-axis wrist')
+    wrist, reason = wrist_of(values)
+    if reason:
+        return reason
+    reason = POLICIES[values['policy']].unsupported(wrist)
+    if reason:
+        return reason
     missing = [name for name in joint_map.names if name not in values['output_joints']]
     if values['output_topic'] and missing:
         return f'output_joints lacks the wrist joints {missing}: their rates would be lost'
@@ -268,11 +274,13 @@ class ControllerNode(Node):
         super().__init__('controller', **kwargs)
         with destroyed_on_failure(self):
             values = declare(self, PARAMETERS, consistent=consistent)
-            self._settings = PolicySettings(**{name: values[name] for name in SETTINGS})
+            wrist = wrist_of(values)[0]
+            self._settings = PolicySettings(wrist=wrist,
+                                            **{name: values[name] for name in SETTINGS})
             self._policy = make_policy(values['policy'], self._settings)
             self._pacer = Pacer(values['control_rate'])
             self._hand = HandInput(values['command_timeout'], values['hand_rate_deadband'],
-                                   values['command_in_type'], values['unitless_scale'])
+                                   values['command_in_type'], values['unitless_scale'], wrist)
             self._frames = {values['hand_frame']: HAND, values['base_frame']: BASE}
             self._paused = values['start_paused']
             self._state_freshness = Freshness(values['state_timeout'])
@@ -282,7 +290,7 @@ class ControllerNode(Node):
             self._command_was_stale = True
             self._state_lost = False
             self._writers_problem = None
-            self.monitor = ControlMonitor()
+            self.monitor = ControlMonitor(wrist=wrist)
             self._monotonic = Clock(clock_type=ClockType.STEADY_TIME)
             self.add_post_set_parameters_callback(self._apply_parameters)
 

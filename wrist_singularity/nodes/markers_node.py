@@ -24,14 +24,13 @@ from rclpy.node import Node
 from sensor_msgs.msg import JointState
 from visualization_msgs.msg import MarkerArray
 
-from wrist_singularity.core.kinematics import lost_direction, singularity_margin, tip_position
 from wrist_singularity.core.pacing import Pacer
 from wrist_singularity.nodes.conversions import (joint_positions_from_msg, markers_msg,
                                                  MessageError, stamp_ns)
 from wrist_singularity.nodes.entry import run
 from wrist_singularity.nodes.parameters import (declare, destroyed_on_failure, fix_after_start,
-                                                joint_map_of, joint_map_specs, Spec,
-                                                tip_pose_specs)
+                                                joint_map_specs, mapped_wrist, Spec,
+                                                tip_pose_specs, wrist_specs)
 
 MARKERS_TOPIC = 'wrist_markers'
 """Where the markers go (relative)."""
@@ -41,6 +40,7 @@ MAX_TRAIL = 100_000
 
 PARAMETERS = (
     *joint_map_specs('joint_states'),
+    *wrist_specs(),
     *tip_pose_specs(),
     Spec('marker_rate', 10.0, "Highest rate of published markers (Hz), by the states' stamps.",
          lower=0.1, upper=100.0),
@@ -61,8 +61,8 @@ class MarkersNode(Node):
     def __init__(self, **kwargs):
         super().__init__('markers', **kwargs)
         with destroyed_on_failure(self):
-            values = declare(self, PARAMETERS, consistent=lambda v: joint_map_of(v)[1])
-            self._joint_map = joint_map_of(values)[0]
+            values = declare(self, PARAMETERS, consistent=lambda v: mapped_wrist(v)[2])
+            self._joint_map, self._wrist, _ = mapped_wrist(values)
             self._values = values
             self._pacer = Pacer(values['marker_rate'])
             self._trail = deque(maxlen=values['trail_length'])
@@ -89,11 +89,11 @@ class MarkersNode(Node):
         stamp = stamp_ns(msg.header.stamp) or self.get_clock().now().nanoseconds
         if not self._pacer.due(stamp * 1e-9):
             return
-        tip = tip_position(joints, self._values['probe_length'])
+        tip = self._wrist.tip(joints, self._values['probe_length'])
         self._trail.append(tip)
         self._publisher.publish(markers_msg(msg.header.stamp, self._values['frame_id'], tip,
-                                            self._trail, lost_direction(joints),
-                                            singularity_margin(joints)))
+                                            self._trail, self._wrist.lost_direction(joints),
+                                            self._wrist.margin(joints)))
 
 
 def main(args=None):

@@ -28,6 +28,7 @@ from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValu
 from wrist_singularity.core import paper
 from wrist_singularity.core.joint_map import joint_map_problem, JointMap
 from wrist_singularity.core.kinematics import JOINT_NAMES
+from wrist_singularity.core.wrist import PAPER_AXES, TOOL_AXES, Wrist, wrist_problem
 
 
 MAX_TIMEOUT = 5.0
@@ -328,6 +329,63 @@ def joint_map_of(values):
         directions = directions[:3]
     reason = joint_map_problem(names, offsets, directions)
     return (None, reason) if reason else (JointMap(names, offsets, directions), None)
+
+
+def wrist_specs(tool=True):
+    """
+    Return the parameters that describe the wrist's geometry: its axes, and the tool's.
+
+    :param tool: include ``tool_axis`` (the nodes that place the tip)
+    :returns: tuple of :class:`Spec`
+    """
+    axes = Spec('wrist_axes', PAPER_AXES,
+                'Joint axes from first to last, each about the axis of that name left by the '
+                'joints before it: an Euler or Tait-Bryan sequence (zyx: the paper; zyz, yzy: '
+                'roll-pitch-roll), and a fourth letter for the redundant joint (zyxz). With '
+                'three joint_names the first three. Fixed at start.',
+                check=lambda value: wrist_problem(value), read_only=True,
+                constraints='3 or 4 of x, y, z, no letter twice in a row')
+    if not tool:
+        return (axes,)
+    return (axes, Spec('tool_axis', 'x', 'The hand axis the probe or tool lies along (x in '
+                                         'the paper; most tools z). Fixed at start.',
+                       check=one_of(TOOL_AXES), constraints='one of: x, y, z', read_only=True))
+
+
+def wrist_of(values):
+    """
+    Return the wrist's geometry from parameter values.
+
+    Four ``wrist_axes`` with three ``joint_names`` describe the 3-axis wrist
+    of the first three.
+
+    :param values: parameter values with ``wrist_axes``, ``joint_names`` and
+        optionally ``tool_axis``
+    :returns: ``(Wrist or None, reason or None)``
+    """
+    axes, names = values['wrist_axes'], values['joint_names']
+    if len(names) == 4 and len(axes) == 3:
+        return None, (f'joint_names names 4 joints and wrist_axes {axes!r} only 3: give the '
+                      'redundant joint its axis, e.g. zyxz')
+    reason = wrist_problem(axes, values.get('tool_axis', 'x'))
+    if reason:
+        return None, reason
+    return Wrist(axes[:len(names)] if len(names) in (3, 4) else axes,
+                 values.get('tool_axis', 'x')), None
+
+
+def mapped_wrist(values):
+    """
+    Return the joint map and the wrist's geometry from parameter values, checked together.
+
+    :param values: parameter values of :func:`joint_map_specs` and :func:`wrist_specs`
+    :returns: ``(JointMap or None, Wrist or None, reason or None)``
+    """
+    joint_map, reason = joint_map_of(values)
+    if reason:
+        return None, None, reason
+    wrist, reason = wrist_of(values)
+    return joint_map, wrist, reason
 
 
 def tip_pose_specs():

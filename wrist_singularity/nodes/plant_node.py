@@ -57,11 +57,11 @@ from wrist_singularity.nodes.conversions import (crowded_inputs, diagnostic_arra
                                                  MessageError, pose_msg, stamp_ns, time_msg)
 from wrist_singularity.nodes.entry import run
 from wrist_singularity.nodes.parameters import (declare, destroyed_on_failure, finite_array,
-                                                fix_after_start, joint_map_of, joint_map_specs,
+                                                fix_after_start, joint_map_specs, mapped_wrist,
                                                 MAX_LOOP_RATE, MAX_TIMEOUT,
                                                 MAX_WRIST_RATE, MIN_LOOP_RATE, MIN_TIMEOUT,
                                                 MIN_TIMEOUT_PERIODS, one_of, positive, Spec,
-                                                tip_pose_specs)
+                                                tip_pose_specs, wrist_specs)
 
 WRITERS_CHECK_PERIOD = 0.05
 """Seconds between checks that joint_rate_cmd has one publisher."""
@@ -75,6 +75,7 @@ PARAMETERS = (
          'A range of 2 pi or more: no stops, the angle wraps.',
          check=limits_problem, constraints='8 finite numbers, lower < upper for each joint'),
     *joint_map_specs('joint_rate_cmd and joint_states'),
+    *wrist_specs(),
     *tip_pose_specs(),
     Spec('integration_rate', 30.0, 'Rate of integration steps and published states (Hz).',
          lower=MIN_LOOP_RATE, upper=MAX_LOOP_RATE),
@@ -103,7 +104,7 @@ def consistent(values):
     :param values: the plant's parameter values by name
     :returns: the reason, or None
     """
-    reason = joint_map_of(values)[1]
+    reason = mapped_wrist(values)[2]
     if reason:
         return reason
     index = PositionLimits(values['joint_position_limits']).outside(values['initial_positions'])
@@ -129,10 +130,10 @@ class PlantNode(Node):
         super().__init__('plant', **kwargs)
         with destroyed_on_failure(self):
             values = declare(self, PARAMETERS, consistent=consistent)
-            self._joint_map = joint_map_of(values)[0]
+            self._joint_map, wrist, _ = mapped_wrist(values)
             self.model = WristModel(values['initial_positions'], values['probe_length'],
                                     values['max_joint_rate'], values['integrator'],
-                                    values['joint_position_limits'])
+                                    values['joint_position_limits'], wrist)
             self._frame_id = values['frame_id']
             self._command_freshness = Freshness(values['command_timeout'])
             self._monotonic = Clock(clock_type=ClockType.STEADY_TIME)

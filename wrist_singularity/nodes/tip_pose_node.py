@@ -25,15 +25,16 @@ import numpy as np
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
 
-from wrist_singularity.core.kinematics import hand_quaternion, tip_position
 from wrist_singularity.nodes.conversions import (joint_positions_from_msg, MessageError,
                                                  pose_msg)
 from wrist_singularity.nodes.entry import run
 from wrist_singularity.nodes.parameters import (declare, destroyed_on_failure, fix_after_start,
-                                                joint_map_of, joint_map_specs, tip_pose_specs)
+                                                joint_map_specs, mapped_wrist, tip_pose_specs,
+                                                wrist_specs)
 
 PARAMETERS = (
     *joint_map_specs('joint_states'),
+    *wrist_specs(),
     *tip_pose_specs(),
 )
 
@@ -45,7 +46,7 @@ def consistent(values):
     :param values: every parameter's value, by name
     :returns: the reason, or None
     """
-    return joint_map_of(values)[1]
+    return mapped_wrist(values)[2]
 
 
 class TipPoseNode(Node):
@@ -60,7 +61,7 @@ class TipPoseNode(Node):
         super().__init__('tip_pose', **kwargs)
         with destroyed_on_failure(self):
             values = declare(self, PARAMETERS, consistent=consistent)
-            self._joint_map = joint_map_of(values)[0]
+            self._joint_map, self._wrist, _ = mapped_wrist(values)
             self._probe_length = values['probe_length']
             self._frame_id = values['frame_id']
             self.add_post_set_parameters_callback(self._apply_parameters)
@@ -82,9 +83,9 @@ class TipPoseNode(Node):
             self.get_logger().warning(f'ignoring joint_states: {error}',
                                       throttle_duration_sec=5.0)
             return
-        e = np.array(hand_quaternion(joints))
+        e = np.array(self._wrist.quaternion(joints))
         self._publisher.publish(pose_msg(msg.header.stamp, self._frame_id,
-                                         tip_position(joints, self._probe_length),
+                                         self._wrist.tip(joints, self._probe_length),
                                          -e if e[0] < 0.0 else e))
 
 

@@ -27,6 +27,7 @@ from rclpy.parameter import Parameter
 
 from wrist_singularity.core.path import waypoints_from_flat
 from wrist_singularity.core.policies import POLICIES
+from wrist_singularity.core.wrist import PAPER_WRIST, Wrist, wrist_problem
 from wrist_singularity.nodes.executors import EXECUTORS
 from wrist_singularity.tools.bags import write_bag
 from wrist_singularity.tools.in_process import InProcessLoop
@@ -110,6 +111,13 @@ def main(args=None):
                         help='stops in rad, for the plant and the controller (default: none)')
     parser.add_argument('--corner-blend', type=float, default=0.0,
                         help="the command node's corner_blend in rad (default: none)")
+    parser.add_argument('--wrist-axes', default=PAPER_WRIST.axes,
+                        help='joint axes first to last, for the plant and the controller '
+                             '(default: zyxz, the paper)')
+    parser.add_argument('--tool-axis', default='x', help="the hand axis of the tool (default: x)")
+    parser.add_argument('--initial-positions', type=float, nargs=4,
+                        metavar=('Q1', 'Q2', 'Q3', 'Q4'),
+                        help="the plant's start in rad (default: the paper's)")
     parser.add_argument('--real-time', action='store_true',
                         help='run on the wall clock instead of simulated time')
     parser.add_argument('--executor', choices=EXECUTORS, default='events',
@@ -117,6 +125,15 @@ def main(args=None):
     options = parser.parse_args(args)
     if options.waypoints and len(options.waypoints) % 3:
         parser.error('--waypoints needs 3 numbers per waypoint')
+    problem = wrist_problem(options.wrist_axes, options.tool_axis)
+    if problem:
+        parser.error(problem)
+    wrist = Wrist(options.wrist_axes, options.tool_axis)
+    for policy in list(options.policies):
+        reason = POLICIES[policy].unsupported(wrist)
+        if reason:
+            print(f'skipping {policy}: {reason}', flush=True)
+            options.policies.remove(policy)
     bag_folder = options.output / 'bags'
     options.output.mkdir(parents=True, exist_ok=True)
 
@@ -125,10 +142,16 @@ def main(args=None):
     overrides = {'controller': [Parameter('max_joint_accel', value=options.max_joint_accel)],
                  'command': [Parameter('hand_accel', value=options.hand_accel),
                              Parameter('corner_blend', value=options.corner_blend)]}
+    geometry = [Parameter('wrist_axes', value=options.wrist_axes)]
+    overrides['controller'] += geometry
+    overrides['plant'] = geometry + [Parameter('tool_axis', value=options.tool_axis)]
+    if options.initial_positions:
+        overrides['plant'].append(Parameter('initial_positions',
+                                            value=list(options.initial_positions)))
     if options.joint_position_limits:
         stops = Parameter('joint_position_limits', value=options.joint_position_limits)
         overrides['controller'].append(stops)
-        overrides['plant'] = [stops]
+        overrides['plant'].append(stops)
     if options.waypoints:
         overrides['command'].append(Parameter('waypoints',
                                               value=[float(x) for x in options.waypoints]))

@@ -18,8 +18,8 @@ from rclpy.node import Node
 from rclpy.serialization import deserialize_message
 from sensor_msgs.msg import JointState
 
-from wrist_singularity.core.kinematics import hand_rates_from_joint_rates
 from wrist_singularity.core.simulation import Trajectory
+from wrist_singularity.core.wrist import PAPER_WRIST
 from wrist_singularity.nodes.conversions import (hand_rates_from_msg, joint_positions_from_msg,
                                                  joint_rates_from_msg, seconds, vector_from_msg)
 
@@ -109,7 +109,7 @@ def diagnostic_reports(recorded):
             for _, array in recorded for status in array.status]
 
 
-def trajectory_from_recording(policy, messages):
+def trajectory_from_recording(policy, messages, wrist=PAPER_WRIST):
     """
     Rebuild a run's trajectory from its recorded messages.
 
@@ -122,6 +122,7 @@ def trajectory_from_recording(policy, messages):
 
     :param policy: the policy's name, for the record
     :param messages: iterable of :class:`RecordedMessage`, in arrival order
+    :param wrist: the wrist's geometry, for the forward Jacobian
     :returns: a :class:`~wrist_singularity.core.simulation.Trajectory`
     """
     states, tips, commands, hand_rates = {}, {}, {}, {}
@@ -144,7 +145,7 @@ def trajectory_from_recording(policy, messages):
     joints = np.array([states[t] for t in times])
     joint_rate_cmd = np.array([commands.get(t, np.zeros(4)) for t in times])
     hand_rate_cmd = np.array([hand_rates.get(t, np.zeros(3)) for t in times])
-    hand_rate_out = np.array([hand_rates_from_joint_rates(q, u)
+    hand_rate_out = np.array([wrist.hand_rates(q, u)
                               for q, u in zip(joints, joint_rate_cmd)])
     commanded = np.linalg.norm(hand_rate_cmd, axis=1)
     produced = np.linalg.norm(hand_rate_out, axis=1)

@@ -26,6 +26,7 @@ from wrist_singularity.core.path import PathFollower
 from wrist_singularity.core.path import waypoints_from_flat
 from wrist_singularity.core.simulation import desired_output
 from wrist_singularity.tools.bags import read_bag
+from wrist_singularity.core.wrist import PAPER_WRIST, Wrist
 from wrist_singularity.tools.recorder import trajectory_from_recording
 
 COLUMNS = (
@@ -52,12 +53,14 @@ class Run:
     :param summary: its Summary
     :param max_joint_rate: the limit it was judged against (rad/s)
     :param probe_length: the probe length seen in the tip poses
+    :param wrist: the wrist's geometry: the controller's axes, the tool axis the tips show
     """
 
     trajectory: object
     summary: object
     max_joint_rate: float
     probe_length: float
+    wrist: Wrist = PAPER_WRIST
 
 
 def format_cell(value, template):
@@ -78,14 +81,17 @@ def format_cell(value, template):
     return text
 
 
-def markdown_table(summaries):
+def markdown_table(summaries, wrist=PAPER_WRIST):
     """
     Return summaries as a Markdown table.
 
     :param summaries: list of :class:`~wrist_singularity.core.analysis.Summary`
+    :param wrist: the wrist's geometry, for the margin's name
     :returns: text
     """
-    lines = ['| ' + ' | '.join(title for _, title, _ in COLUMNS) + ' |',
+    titles = [title.replace('cos(theta)', f'\\|{wrist.margin_name}\\|') if not wrist.paper
+              else title for _, title, _ in COLUMNS]
+    lines = ['| ' + ' | '.join(titles) + ' |',
              '|' + '---|' * len(COLUMNS)]
     for summary in summaries:
         row = summary.as_dict()
@@ -128,12 +134,18 @@ def load_run(bag, waypoints=paper.WAYPOINTS, hand_rate=paper.HAND_RATE):
     policy = _diagnostic(messages, 'policy') or Path(bag).name
     limit = _diagnostic(messages, 'max_joint_rate')
     max_joint_rate = float(limit) if limit else paper.MAX_JOINT_RATE
-    trajectory = trajectory_from_recording(policy, messages)
+    axes = _diagnostic(messages, 'wrist_axes') or PAPER_WRIST.axes
+    trajectory = trajectory_from_recording(policy, messages, Wrist(axes))
     if len(trajectory.time) == 0:
         raise ValueError(f'{bag}: no joint_states with matching tip_pose')
     probe_length = float(np.median(np.linalg.norm(trajectory.tip, axis=1)))
-    summary = summarize(trajectory, waypoints, hand_rate, probe_length, max_joint_rate)
-    return Run(trajectory, summary, max_joint_rate, probe_length)
+    # the tool axis is the hand axis the first tip lies along
+    in_hand = Wrist(axes).rotation(trajectory.joints[0]).T @ trajectory.tip[0]
+    tool = 'xyz'[int(np.argmax(np.abs(in_hand)))]
+    wrist = Wrist(axes, tool)
+    summary = summarize(trajectory, waypoints, hand_rate, probe_length, max_joint_rate,
+                        wrist=wrist)
+    return Run(trajectory, summary, max_joint_rate, probe_length, wrist)
 
 
 def build_report(bags, output, waypoints=paper.WAYPOINTS, hand_rate=paper.HAND_RATE):
@@ -151,11 +163,13 @@ def build_report(bags, output, waypoints=paper.WAYPOINTS, hand_rate=paper.HAND_R
     output = Path(output)
     output.mkdir(parents=True, exist_ok=True)
     runs = [load_run(bag, waypoints, hand_rate) for bag in bags]
-    table = markdown_table([run.summary for run in runs])
+    wrist = runs[0].wrist
+    table = markdown_table([run.summary for run in runs], wrist)
     (output / 'comparison.md').write_text(table)
     write_csv([run.summary.as_dict() for run in runs], output / 'comparison.csv')
     probe_length = runs[0].probe_length
-    desired = desired_output(PathFollower(waypoints, hand_rate), probe_length)
+    desired = desired_output(PathFollower(waypoints, hand_rate), probe_length,
+                             start=runs[0].trajectory.joints[0], wrist=wrist)
     figures.desired_output_figure(desired, waypoints, probe_length,
                                   output / 'fig06_desired_output.png')
     for run in runs:

@@ -1,0 +1,313 @@
+"""
+Any spherical wrist: its joint axes from first to last, and the tool's axis.
+
+Conventions (``docs/conventions.md``); this module owns the general wrist,
+:mod:`~wrist_singularity.core.kinematics` the paper's Z-Y-X wrist, which
+is :data:`PAPER_WRIST` here and keeps its own fast formulas:
+
+* Axes: three letters from ``x``, ``y``, ``z``, no letter twice in a row,
+  each joint turning about that axis of the frame the joints before it
+  left (intrinsic): the six Tait-Bryan sequences (``zyx``, ``xyz``, ...)
+  and the six proper Euler sequences (``zyz``, ``yzy``, ...).  A fourth
+  letter, not the third again, is the redundant joint about the hand's axis
+  of that name: ``zyxz`` is the paper's 4-axis wrist.
+  ``R = Rot(a1, q1) Rot(a2, q2) Rot(a3, q3) [Rot(a4, q4)]``, hand to base.
+* Joints: ``(q1, q2, q3, q4)``, named ``(psi, theta, phi, alpha)`` on the
+  topics whatever the axes; ``q4 = 0`` on a 3-axis wrist.
+* Tool: the tip lies on the hand's ``tool_axis`` at ``probe_length``.
+* Hand rates: the hand's angular velocity in the hand frame, rad/s.
+* Singular case: the 3-axis Jacobian's determinant is ``+-cos(q2)`` for a
+  Tait-Bryan sequence and ``+-sin(q2)`` for a proper Euler one;
+  :meth:`Wrist.margin` returns ``cos(q2)`` or ``sin(q2)`` (``cos(theta)``
+  for the paper's wrist).  At zero the first and third axes line up and the
+  hand cannot turn about their common normal with the second (the lost
+  direction, :meth:`Wrist.lost_direction`); joint rates divide by the
+  margin, bounded below by
+  :data:`~wrist_singularity.core.kinematics.MIN_COS_THETA`.
+"""
+
+import math
+from typing import Optional, Tuple
+
+import numpy as np
+
+from wrist_singularity.core.euler_parameters import from_matrix
+from wrist_singularity.core.geometry import Vector
+from wrist_singularity.core.kinematics import (hand_quaternion, hand_rates_from_joint_rates,
+                                               hand_rotation, jacobian, joint_rate_tuple,
+                                               lost_direction, MIN_COS_THETA, rot_x, rot_y,
+                                               rot_z)
+
+AXIS_INDEX = {'x': 0, 'y': 1, 'z': 2}
+"""Index of each axis letter."""
+
+ROTATIONS = {'x': rot_x, 'y': rot_y, 'z': rot_z}
+"""Rotation matrix about each axis."""
+
+PAPER_AXES = 'zyxz'
+"""The paper's 4-axis wrist; ``zyx`` without the redundant joint."""
+
+TOOL_AXES = tuple(AXIS_INDEX)
+"""The hand axes a tool may lie along."""
+
+SEQUENCES = tuple(a + b + c for a in 'xyz' for b in 'xyz' for c in 'xyz' if a != b != c)
+"""The twelve Euler and Tait-Bryan sequences."""
+
+
+def wrist_problem(axes: str, tool_axis: str = 'x') -> Optional[str]:
+    """
+    Return why axes and a tool axis describe no spherical wrist, or None.
+
+    :param axes: joint axes, first to last, three or four letters
+    :param tool_axis: the hand axis the tool lies along
+    :returns: the reason, or None
+    """
+    if not isinstance(axes, str) or len(axes) not in (3, 4) or any(
+            a not in AXIS_INDEX for a in axes):
+        return ('wrist_axes needs 3 letters (a 3-axis wrist) or 4 (with the redundant joint) '
+                'from x, y, z')
+    if axes[:3] not in SEQUENCES:
+        return (f'wrist_axes {axes!r} turns twice in a row about one axis: the first three '
+                f'must be an Euler or Tait-Bryan sequence, e.g. zyx or zyz')
+    if len(axes) == 4 and axes[3] == axes[2]:
+        return (f"wrist_axes {axes!r}: the redundant joint turns about the third joint's axis "
+                'and adds nothing')
+    if tool_axis not in TOOL_AXES:
+        return 'tool_axis needs x, y or z'
+    return None
+
+
+def _turn(index, c, s, v, inverse):
+    # Rot(axis, q) v, or its transpose, by the other two axes in cyclic order
+    b, d = (index + 1) % 3, (index + 2) % 3
+    if inverse:
+        s = -s
+    w = [v[0], v[1], v[2]]
+    w[b] = c * v[b] - s * v[d]
+    w[d] = s * v[b] + c * v[d]
+    return w
+
+
+def _cross(u, v):
+    return (u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0])
+
+
+def _dot(u, v):
+    return u[0] * v[0] + u[1] * v[1] + u[2] * v[2]
+
+
+def _unit(index):
+    return tuple(1.0 if i == index else 0.0 for i in range(3))
+
+
+class Wrist:
+    """
+    A spherical wrist: its joint axes and the tool's axis.
+
+    :param axes: joint axes, first to last (``zyxz``: the paper's)
+    :param tool_axis: the hand axis the probe or tool lies along
+    :raises ValueError: for axes or a tool axis that describe no wrist
+    """
+
+    def __init__(self, axes: str = PAPER_AXES, tool_axis: str = 'x'):
+        problem = wrist_problem(axes, tool_axis)
+        if problem:
+            raise ValueError(problem)
+        self.axes = axes
+        self.tool_axis = tool_axis
+        self.redundant = len(axes) == 4
+        self.proper_euler = axes[0] == axes[2]
+        self.paper = axes in ('zyx', 'zyxz')
+        self._index = tuple(AXIS_INDEX[a] for a in axes)
+        self._units = tuple(_unit(i) for i in self._index)
+        self._tool = np.array(_unit(AXIS_INDEX[tool_axis]))
+        self.margin_name = 'sin(theta)' if self.proper_euler else 'cos(theta)'
+        """The margin in words, ``theta`` being ``q2``."""
+        self.margin_of_q2 = math.sin if self.proper_euler else math.cos
+        """The margin as a function of ``q2`` alone, for loops that integrate the joints."""
+        if self.paper and self.redundant:
+            # the hot path of every policy: the paper's closed form, with no call in between
+            self.joint_rates = joint_rate_tuple
+
+    def __repr__(self):
+        """Return the wrist as its constructor call."""
+        return f'Wrist({self.axes!r}, {self.tool_axis!r})'
+
+    def __eq__(self, other):
+        """Say whether two wrists have the same axes and tool axis."""
+        return isinstance(other, Wrist) and (self.axes, self.tool_axis) == (other.axes,
+                                                                            other.tool_axis)
+
+    def __hash__(self):
+        """Return a hash of the axes and the tool axis."""
+        return hash((self.axes, self.tool_axis))
+
+    @property
+    def three_axis(self) -> 'Wrist':
+        """Return the same wrist without its redundant joint."""
+        return Wrist(self.axes[:3], self.tool_axis)
+
+    def rotation(self, joints: Vector) -> np.ndarray:
+        """
+        Return the hand orientation, hand to base.
+
+        :param joints: ``(q1, q2, q3[, q4])`` (rad); ``q4`` ignored on a 3-axis wrist
+        :returns: 3x3 rotation matrix
+        """
+        if self.paper:
+            return hand_rotation(joints if self.redundant else joints[:3])
+        matrix = np.eye(3)
+        for letter, angle in zip(self.axes, joints):
+            matrix = matrix @ ROTATIONS[letter](float(angle))
+        return matrix
+
+    def quaternion(self, joints: Vector) -> Tuple[float, float, float, float]:
+        """
+        Return the hand orientation as Euler parameters ``(w, x, y, z)``.
+
+        :param joints: joint angles (rad)
+        :returns: unit quaternion, either sign
+        """
+        if self.paper:
+            return hand_quaternion(joints if self.redundant else joints[:3])
+        return tuple(float(c) for c in from_matrix(self.rotation(joints)))
+
+    def tip(self, joints: Vector, probe_length: float) -> np.ndarray:
+        """
+        Return the tool tip in the base frame.
+
+        :param joints: joint angles (rad)
+        :param probe_length: distance of the tip from the wrist centre
+        :returns: 3-vector
+        """
+        return probe_length * (self.rotation(joints) @ self._tool)
+
+    def margin(self, joints: Vector) -> float:
+        """
+        Return the singularity margin: ``cos(q2)`` (Tait-Bryan) or ``sin(q2)`` (proper Euler).
+
+        Its magnitude is the 3-axis Jacobian's determinant's.
+
+        :param joints: joint angles (rad)
+        :returns: in ``[-1, 1]``, zero exactly at the singularity
+        """
+        return math.sin(joints[1]) if self.proper_euler else math.cos(joints[1])
+
+    def _columns(self, joints):
+        # the first three joints' axes in the frame after the third: hand rates before q4
+        i, j, k = self._index[:3]
+        c2, s2 = math.cos(joints[1]), math.sin(joints[1])
+        c3, s3 = math.cos(joints[2]), math.sin(joints[2])
+        third = self._units[2]
+        second = _turn(k, c3, s3, self._units[1], True)
+        first = _turn(k, c3, s3, _turn(j, c2, s2, self._units[0], True), True)
+        return first, second, third
+
+    def jacobian3(self, joints: Vector) -> np.ndarray:
+        """
+        Return the 3-axis Jacobian: hand rates before ``q4`` from the first three joint rates.
+
+        :param joints: joint angles (rad)
+        :returns: 3x3 numpy array, one column per joint
+        """
+        if self.paper:
+            return jacobian(float(joints[1]), float(joints[2]))
+        return np.array(self._columns(joints)).T
+
+    def jacobian(self, joints: Vector) -> np.ndarray:
+        """
+        Return the whole wrist's Jacobian: hand rates in the hand frame from all joint rates.
+
+        :param joints: joint angles (rad), four of them
+        :returns: 3 x 3 (3-axis) or 3 x 4 numpy array
+        """
+        first = self.jacobian3(joints)
+        if not self.redundant:
+            return first
+        last = ROTATIONS[self.axes[3]](float(joints[3]))
+        return np.column_stack([last.T @ first, self._units[3]])
+
+    def before_last(self, joints: Vector, hand_rates: Vector, last_rate: float = 0.0) -> list:
+        """
+        Return the hand rates in the frame before the fourth joint, its own share taken off.
+
+        :param joints: joint angles (rad)
+        :param hand_rates: ``(p, q, r)`` in the hand frame (rad/s)
+        :param last_rate: the fourth joint's rate (rad/s)
+        :returns: the three rates the first three joints must give (rad/s)
+        """
+        w = [float(hand_rates[0]), float(hand_rates[1]), float(hand_rates[2])]
+        if not self.redundant:
+            return w
+        index = self._index[3]
+        angle = float(joints[3])
+        if angle != 0.0:
+            w = _turn(index, math.cos(angle), math.sin(angle), w, False)
+        w = list(w)
+        w[index] -= last_rate
+        return w
+
+    def joint_rates(self, joints: Vector, hand_rates: Vector,
+                    last_rate: float = 0.0) -> Tuple[float, float, float, float]:
+        """
+        Return joint rates that give the hand rates, with the redundant joint at ``last_rate``.
+
+        Eq. 2 (and eq. 6 with the redundant joint) for any sequence: the
+        hand rates are turned into the frame before the fourth joint, its
+        share taken off, and the 3-axis Jacobian inverted in closed form
+        (its adjugate over its determinant, the determinant bounded below
+        by :data:`~wrist_singularity.core.kinematics.MIN_COS_THETA`).
+
+        :param joints: joint angles (rad)
+        :param hand_rates: ``(p, q, r)`` in the hand frame (rad/s)
+        :param last_rate: the fourth joint's rate (rad/s); 0 on a 3-axis wrist
+        :returns: tuple of four rates (rad/s)
+        """
+        if self.paper:
+            return joint_rate_tuple(joints if self.redundant else joints[:3], hand_rates,
+                                    last_rate)
+        first, second, third = self._columns(joints)
+        w = self.before_last(joints, hand_rates, last_rate)
+        across = _cross(second, third)
+        determinant = _dot(first, across)
+        if abs(determinant) < MIN_COS_THETA:
+            determinant = math.copysign(MIN_COS_THETA, determinant)
+        return (_dot(across, w) / determinant, _dot(_cross(third, first), w) / determinant,
+                _dot(_cross(first, second), w) / determinant,
+                float(last_rate) if self.redundant else 0.0)
+
+    def hand_rates(self, joints: Vector, rates: Vector) -> np.ndarray:
+        """
+        Return the hand rates the joint rates give (the forward Jacobian).
+
+        :param joints: joint angles (rad)
+        :param rates: joint rates (rad/s), three or four
+        :returns: ``(p, q, r)`` in the hand frame (rad/s)
+        """
+        if self.paper:
+            return hand_rates_from_joint_rates(joints if self.redundant else joints[:3],
+                                               rates if self.redundant else rates[:3])
+        matrix = self.jacobian(joints)
+        return matrix @ np.asarray(rates[:matrix.shape[1]], dtype=float)
+
+    def lost_direction(self, joints: Vector) -> np.ndarray:
+        """
+        Return the direction in the base frame the wrist loses at its singularity.
+
+        The first joint's axis crossed with the second's: both always
+        perpendicular, and at the singularity the third lines up with the
+        first.
+
+        :param joints: joint angles (rad); only ``q1`` matters
+        :returns: unit 3-vector
+        """
+        if self.paper:
+            return lost_direction(joints)
+        first = self._units[0]
+        angle = float(joints[0])
+        second = _turn(self._index[0], math.cos(angle), math.sin(angle), self._units[1], False)
+        return np.array(_cross(first, second))
+
+
+PAPER_WRIST = Wrist()
+"""The paper's 4-axis Z-Y-X wrist, tool on the hand's x axis."""
