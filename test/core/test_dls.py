@@ -12,6 +12,7 @@ import math
 
 from hypothesis import given, settings, strategies as st
 import numpy as np
+import pytest
 
 from wrist_singularity.core import paper
 from wrist_singularity.core.analysis import summarize
@@ -56,7 +57,11 @@ def test_the_lost_direction_is_dropped_at_the_singularity():
     joints, lost = (0.3, math.pi / 2, 0.0, 0.0), (0.0, 0.0, 0.5)
     policy = make_policy('dls', UNLIMITED)
     rates = policy.step(joints, lost, 1 / 30).joint_rates
-    np.testing.assert_allclose(hand_rates_from_joint_rates(joints, rates), 0.0, atol=1e-12)
+    produced = hand_rates_from_joint_rates(joints, rates)
+    assert abs(produced @ np.array(lost)) < 1e-12  # nothing of the lost direction
+    # what was dropped turns theta back from 90 deg, at the dropped rate
+    assert rates[1] == pytest.approx(-0.5)
+    np.testing.assert_allclose(rates[[0, 2]], 0.0, atol=1e-12)
     # a direction the wrist still has (singular value 1) is damped by 1 / (1 + lambda^2)
     kept = policy.step(joints, (0.0, 0.5, 0.0), 1 / 30).joint_rates
     shrink = 1.0 / (1.0 + policy.damping(0.0) ** 2)
@@ -77,17 +82,17 @@ def stall(waypoints):
     return trajectory, summary, np.sum(near_corner) * (1 / 30)
 
 
-def test_it_stalls_at_a_waypoint_on_the_singularity():
+def test_it_no_longer_stalls_at_a_waypoint_on_the_singularity():
     for waypoints in (paper.WAYPOINTS, MIRROR):
         trajectory, summary, at_corner = stall(waypoints)
         assert np.all(np.isfinite(trajectory.joint_rate_cmd))
         assert not summary.limit_exceeded
         assert summary.max_abs_theta_deg > 89.9
-        # stuck within 0.6 deg of the corner for half a minute, then out
-        assert at_corner > 30.0
-        assert 30.0 < summary.delay < 45.0
-        # the price in path, bounded: about 3 deg of the probe's arc
-        assert 0.1 < summary.max_path_error < 0.35
+        # before: stuck within 0.6 deg of the corner for more than 30 s, 38.5 s late
+        assert at_corner < 1.0
+        assert 0.5 < summary.delay < 2.5
+        # the price in path, bounded: about 8 deg of the probe's arc (0.33 before, stalled)
+        assert 0.3 < summary.max_path_error < 1.0
 
 
 def test_a_blended_corner_lets_it_through_on_time_at_a_bounded_path_error():

@@ -712,9 +712,13 @@ class DampedLeastSquaresPolicy(Policy):
     ``psi`` and ``phi`` axes, which align) is dropped, in full at
     ``theta = +-90 deg``.  A follower working from the measured tip then
     waits for the tip, so the price is paid in time as well as in path
-    error; at a waypoint on the singularity itself, as the paper's corner,
-    the commanded rate lies wholly in the lost direction and the wrist
-    stalls there (see the README).  ``alpha`` stays fixed.
+    error.  At a waypoint on the singularity itself, as the paper's corner
+    or a wrist parked there, the commanded rate lies wholly in the lost
+    direction and a damped inverse alone gives nothing: the wrist would stay
+    frozen.  So the rate the damping drops (the size of ``w - J q_dot``)
+    also turns the second joint away from the singularity, which makes the
+    lost direction reachable again after a few steps; the price is path
+    error and time, both reported.  ``alpha`` stays fixed.
     """
 
     name = 'dls'
@@ -734,6 +738,11 @@ class DampedLeastSquaresPolicy(Policy):
         damping = self.damping(abs(wrist.margin(joints)))
         rates = matrix.T @ np.linalg.solve(
             matrix @ matrix.T + damping * damping * np.eye(3), before_alpha)
+        if damping > 0.0:
+            # what the damping drops turns the second joint off the singularity, so a
+            # command wholly in the lost direction does not leave the wrist frozen there
+            dropped = float(np.linalg.norm(before_alpha - matrix @ rates))
+            rates[1] += wrist.away_from_singularity(joints) * dropped
         return self.limited((rates[0], rates[1], rates[2], 0.0), dt,
                             self.position_bounds(joints, dt))
 

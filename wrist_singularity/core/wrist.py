@@ -193,6 +193,21 @@ class Wrist:
         """
         return math.sin(joints[1]) if self.proper_euler else math.cos(joints[1])
 
+    def away_from_singularity(self, joints: Vector) -> float:
+        """
+        Return the sign of ``q2``'s rate that raises ``|margin|``.
+
+        :param joints: joint angles (rad)
+        :returns: +1 or -1; at the singularity itself, the way back towards ``q2 = 0``
+            (Tait-Bryan) or ``q2 = 90 deg`` (proper Euler)
+        """
+        q2 = float(joints[1])
+        if self.proper_euler:
+            slope = math.copysign(1.0, math.sin(q2)) * math.cos(q2)
+        else:
+            slope = -math.copysign(1.0, math.cos(q2)) * math.sin(q2)
+        return 1.0 if slope >= 0.0 else -1.0
+
     def _columns(self, joints):
         # the first three joints' axes in the frame after the third: hand rates before q4
         i, j, k = self._index[:3]
