@@ -715,8 +715,9 @@ class DampedLeastSquaresPolicy(Policy):
     error.  At a waypoint on the singularity itself, as the paper's corner
     or a wrist parked there, the commanded rate lies wholly in the lost
     direction and a damped inverse alone gives nothing: the wrist would stay
-    frozen.  So the rate the damping drops (the size of ``w - J q_dot``)
-    also turns the second joint away from the singularity, which makes the
+    frozen.  So the rate the damping drops along the lost direction (the
+    normal to the first two joints' axes) also turns the second joint away
+    from the singularity, which makes the
     lost direction reachable again after a few steps; the price is path
     error and time, both reported.  ``alpha`` stays fixed.
     """
@@ -741,7 +742,8 @@ class DampedLeastSquaresPolicy(Policy):
         if damping > 0.0:
             # what the damping drops turns the second joint off the singularity, so a
             # command wholly in the lost direction does not leave the wrist frozen there
-            dropped = float(np.linalg.norm(before_alpha - matrix @ rates))
+            lost = np.cross(matrix[:, 0], matrix[:, 1])  # normal to the first two axes
+            dropped = abs(float(lost @ (before_alpha - matrix @ rates)))
             rates[1] += wrist.away_from_singularity(joints) * dropped
         return self.limited((rates[0], rates[1], rates[2], 0.0), dt,
                             self.position_bounds(joints, dt))
