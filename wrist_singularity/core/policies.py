@@ -206,6 +206,7 @@ class Policy:
     def settings(self, settings: PolicySettings) -> None:
         self._settings = settings
         self.limits = PositionLimits(settings.joint_position_limits)
+        self.wrist = settings.wrist
         limits = rate_limits(settings)
         # one number when all agree: the rollouts of the gradient policy run faster
         self.rate_limits = float(limits[0]) if np.all(limits == limits[0]) else tuple(limits)
@@ -289,6 +290,19 @@ class Policy:
         limits = self.rate_limits
         return (limits,) * len(JOINT_NAMES) if isinstance(limits, float) else tuple(limits)
 
+    def may_break_limits(self, rates: Vector,
+                         bounds: Optional[Tuple[np.ndarray, np.ndarray]]) -> bool:
+        """
+        Say, cheaply, whether :meth:`kept_on_time` may have to act on a step's rates.
+
+        :param rates: the policy's rates (rad/s)
+        :param bounds: the stops' rate range, or None
+        :returns: False when the rates are within one common limit, or stops are set
+        """
+        limits = self.rate_limits
+        return bounds is None and (not isinstance(limits, float)
+                                   or max(map(abs, rates)) > limits)
+
     def kept_on_time(self, joints: Vector, hand_rates: Vector, rates: Vector, alpha_rate: float,
                      bounds: Optional[Tuple[np.ndarray, np.ndarray]] = None) -> Vector:
         """
@@ -311,13 +325,16 @@ class Policy:
             stops the guard stays off
         :returns: the rates to limit
         """
-        if bounds is not None or peak_ratio(rates, self.rate_limits) <= 1.0:
+        limits = self.rate_limits
+        within = (max(map(abs, rates)) <= limits if isinstance(limits, float)
+                  else peak_ratio(rates, limits) <= 1.0)
+        if bounds is not None or within:
             # with stops the policy's own hand-over to the other joints, then the time
             # scaling, keep the wrist on the path as it halts
             return rates
         caps = self.rate_caps()
         lowest, highest = [-cap for cap in caps], list(caps)
-        line = solution_line(self.settings.wrist, joints, hand_rates)
+        line = solution_line(self.wrist, joints, hand_rates)
         allowed = band(line, lowest, highest)
         if allowed is None:
             return on_line(line, least_peak(line, caps))
@@ -358,7 +375,7 @@ class RawPolicy(Policy):
         :param dt: control period (s), unused
         :returns: a :class:`PolicyStep` with ``scale = 1``
         """
-        return PolicyStep(np.array(self.settings.wrist.joint_rates(joints, hand_rates)))
+        return PolicyStep(np.array(self.wrist.joint_rates(joints, hand_rates)))
 
 
 class ScaledPolicy(Policy):
@@ -375,7 +392,7 @@ class ScaledPolicy(Policy):
         :param dt: control period (s), for the acceleration limit
         :returns: a :class:`PolicyStep` whose ``scale`` is the slow-down
         """
-        return self.limited(self.settings.wrist.joint_rates(joints, hand_rates), dt,
+        return self.limited(self.wrist.joint_rates(joints, hand_rates), dt,
                             self.position_bounds(joints, dt))
 
 
@@ -424,9 +441,10 @@ class RedundantPolicy(Policy):
         alpha_rate = -self.settings.redundancy_rate * sign if moving else 0.0
         bounds = self.position_bounds(joints, dt)
         alpha_rate = self.alpha_within_limits(alpha_rate, bounds)
-        rates = self.settings.wrist.joint_rates(joints, hand_rates, alpha_rate)
-        return self.limited(self.kept_on_time(joints, hand_rates, rates, alpha_rate, bounds),
-                            dt, bounds)
+        rates = self.wrist.joint_rates(joints, hand_rates, alpha_rate)
+        if self.may_break_limits(rates, bounds):
+            rates = self.kept_on_time(joints, hand_rates, rates, alpha_rate, bounds)
+        return self.limited(rates, dt, bounds)
 
 
 def predicted_margin(joints: Vector, hand_rates: Vector, alpha_rate: float, horizon: float,
@@ -637,9 +655,10 @@ class GradientPolicy(Policy):
         else:
             self.alpha_rate = self.alpha_within_limits(self._ascend(joints, hand_rates, dt),
                                                        bounds)
-        rates = self.settings.wrist.joint_rates(joints, hand_rates, self.alpha_rate)
-        rates = self.kept_on_time(joints, hand_rates, rates, self.alpha_rate, bounds)
-        self.alpha_rate = float(rates[3])
+        rates = self.wrist.joint_rates(joints, hand_rates, self.alpha_rate)
+        if self.may_break_limits(rates, bounds):
+            rates = self.kept_on_time(joints, hand_rates, rates, self.alpha_rate, bounds)
+            self.alpha_rate = float(rates[3])
         return self.limited(rates, dt, bounds)
 
     def _ascend(self, joints, hand_rates, dt):
@@ -650,7 +669,7 @@ class GradientPolicy(Policy):
 
         def index(alpha_rate):
             return predicted_margin(joints, hand_rates, alpha_rate, self.HORIZON, self.STEPS,
-                                    limit, stops, self.settings.wrist)
+                                    limit, stops, self.wrist)
 
         ahead, back = index(here + self.PROBE), index(here - self.PROBE)
         gradient = (ahead - back) / (2.0 * self.PROBE)
@@ -688,8 +707,88 @@ class PseudoInversePolicy(Policy):
         :param dt: control period (s), for the limits
         :returns: a :class:`PolicyStep`
         """
-        line = solution_line(self.settings.wrist, joints, hand_rates)
+        line = solution_line(self.wrist, joints, hand_rates)
         return self.limited(line.particular, dt, self.position_bounds(joints, dt))
+
+
+class NullSpacePolicy(Policy):
+    """
+    4-axis wrist, the pseudo-inverse with null-space motion that climbs the 4-axis margin.
+
+    The exact solutions of ``J q_dot = w`` form a line ``pinv(J) w + c n``
+    (:func:`solution_line`); ``pinv`` takes ``c = 0``.  This policy moves
+    along the line, which changes no hand rate, to climb the manipulability
+    ``det(J J^T)`` of the 4-joint Jacobian (:func:`manipulability`), the
+    product of its squared singular values: it is zero exactly at the 4-axis
+    wrist's own singularity, and smooth where the smallest singular value is
+    not (climbing that greedily was tried first, and led into the
+    singularity on 3 of 80 random paths)::
+
+        c = L * d(det(J J^T))/dc,  clipped to the band of c in which every joint
+                                    rate stays within max(|w|, the largest pinv rate)
+                                    and its own limit,
+
+    ``L`` the largest joint-rate limit (so the gain follows the limits, not a
+    tuned constant) and the slope taken by central differences of the
+    joints ``PROBE`` along ``n``.  So it never asks more of a joint than the
+    hand's own rate or what ``pinv`` asks at the same pose.  When no point
+    of the line is within the limits, the band is widened to the point of
+    least peak's and the time scaling follows.  Like ``pinv`` it needs no
+    formula of the wrist's own and runs on every axis sequence; the 3-axis
+    margin ``cos(theta)`` plays no part, since the pseudo-inverse does not
+    divide by it.  Cost: three 3 x 4 Jacobians and one SVD per step.
+    """
+
+    name = 'nullspace'
+    needs_redundant_joint = True
+    PROBE = 1e-4
+    """Central-difference step of the joints along the null direction (rad)."""
+
+    def step(self, joints: Vector, hand_rates: Vector, dt: float) -> PolicyStep:
+        """
+        Return the minimum-norm rates moved along the null space, limited.
+
+        :param joints: measured ``(psi, theta, phi, alpha)`` (rad)
+        :param hand_rates: commanded ``(p, q, r)`` (rad/s)
+        :param dt: control period (s), for the limits
+        :returns: a :class:`PolicyStep`
+        """
+        wrist = self.wrist
+        bounds = self.position_bounds(joints, dt)
+        line = solution_line(wrist, joints, hand_rates)
+        caps = self.rate_caps()
+        reach = max(float(np.linalg.norm(hand_rates)), float(np.max(np.abs(line.particular))))
+        highest = [min(cap, reach) for cap in caps]
+        lowest = [-cap for cap in highest]
+        if bounds is not None:
+            lowest = [max(a, float(b)) for a, b in zip(lowest, bounds[0])]
+            highest = [min(a, float(b)) for a, b in zip(highest, bounds[1])]
+        allowed = band(line, lowest, highest)
+        if allowed is None and bounds is None:
+            # no point within the limits: widen the band to the least peak's, which the time
+            # scaling then brings back within them, and climb inside it as well
+            excess = peak_ratio(on_line(line, least_peak(line, caps)), caps) * (1.0 + 1e-9)
+            allowed = band(line, [-cap * excess for cap in caps], [cap * excess for cap in caps])
+        if allowed is None:
+            return self.limited(on_line(line, least_peak(line, caps)), dt, bounds)
+        joints = np.asarray(joints, dtype=float)
+        step = self.PROBE * line.null
+        slope = (manipulability(wrist, joints + step)
+                 - manipulability(wrist, joints - step)) / (2.0 * self.PROBE)
+        wanted = max(caps) * slope
+        return self.limited(on_line(line, min(allowed[1], max(allowed[0], wanted))), dt, bounds)
+
+
+def manipulability(wrist: Wrist, joints: Vector) -> float:
+    """
+    Return ``det(J J^T)`` of the wrist's whole Jacobian: the product of its squared singular values.
+
+    :param wrist: the wrist's geometry
+    :param joints: joint angles (rad)
+    :returns: 0 at the wrist's own singularity, smooth in the joints
+    """
+    matrix = wrist.jacobian(joints)
+    return float(np.linalg.det(matrix @ matrix.T))
 
 
 class DampedLeastSquaresPolicy(Policy):
@@ -733,7 +832,7 @@ class DampedLeastSquaresPolicy(Policy):
         :param dt: control period (s), for the limits
         :returns: a :class:`PolicyStep`
         """
-        wrist = self.settings.wrist
+        wrist = self.wrist
         before_alpha = np.array(wrist.before_last(joints, hand_rates))
         matrix = wrist.jacobian3(joints)
         damping = self.damping(abs(wrist.margin(joints)))
@@ -763,7 +862,7 @@ class DampedLeastSquaresPolicy(Policy):
 
 POLICIES = {policy.name: policy
             for policy in (RawPolicy, ScaledPolicy, RedundantPolicy, GradientPolicy,
-                           PseudoInversePolicy, DampedLeastSquaresPolicy)}
+                           PseudoInversePolicy, NullSpacePolicy, DampedLeastSquaresPolicy)}
 """The ``policy`` parameter's values and their classes."""
 
 

@@ -254,6 +254,10 @@ class Wrist:
         w = [float(hand_rates[0]), float(hand_rates[1]), float(hand_rates[2])]
         if not self.redundant:
             return w
+        if self.paper:
+            alpha = float(joints[3])
+            ca, sa = math.cos(alpha), math.sin(alpha)
+            return [w[0] * ca - w[1] * sa, w[0] * sa + w[1] * ca, w[2] - last_rate]
         index = self._index[3]
         angle = float(joints[3])
         if angle != 0.0:

@@ -42,7 +42,7 @@ from wrist_singularity.nodes.conversions import hand_rates_to_msg
 from wrist_singularity.nodes.executors import EXECUTORS, make_executor, spin_until
 from wrist_singularity.tools.compare import run_policy
 from wrist_singularity.tools.in_process import InProcessLoop
-from wrist_singularity.tools.naive import naive_step
+from wrist_singularity.tools.naive import NAIVE, naive_step
 from wrist_singularity.tools.processes import stop_process_group
 
 LOOP_RATES = (250, 500, 750, 1000, 1500, 2000)
@@ -65,16 +65,22 @@ def core_steps(count):
     hand_rates = [tuple(x) for x in rng.uniform(-1.0, 1.0, (count, 3))]
     settings = PolicySettings()
     rows = []
+    # the check inputs keep the rates within the limits, where the guard on time stays off
+    check = list(zip([tuple(x) for x in rng.uniform(-1.0, 1.0, (20, 4))],
+                     [tuple(x) for x in rng.uniform(-0.2, 0.2, (20, 3))]))
     for name in POLICIES:
         policy = make_policy(name, settings)
         ours = best_rate(lambda: [policy.step(q, w, paper.PERIOD)
                                   for q, w in zip(joints, hand_rates)], count)
+        if name not in NAIVE:
+            rows.append({'policy': name, 'ours': ours, 'naive': None})
+            continue
         memory = {}
         naive = best_rate(lambda: [naive_step(name, q, w, settings, memory)
                                    for q, w in zip(joints, hand_rates)], count)
         policy.reset()
         memory.clear()
-        for q, w in zip(joints[:20], hand_rates[:20]):
+        for q, w in check:
             ours_rates = policy.step(q, w, paper.PERIOD).joint_rates
             naive_rates = naive_step(name, q, w, settings, memory)
             if not np.allclose(ours_rates, naive_rates, rtol=1e-6, atol=1e-9):
@@ -401,8 +407,11 @@ def main(args=None):
     emit('| policy | ours (steps/s) | naive numpy inv (steps/s) | ratio |')
     emit('|---|---|---|---|')
     for row in core_steps(5000 if options.quick else 20000):
-        emit(f"| {row['policy']} | {row['ours']:,.0f} | {row['naive']:,.0f} | "
-             f"{row['ours'] / row['naive']:.1f}x |")
+        if row['naive'] is None:
+            emit(f"| {row['policy']} | {row['ours']:,.0f} | no naive version | |")
+        else:
+            emit(f"| {row['policy']} | {row['ours']:,.0f} | {row['naive']:,.0f} | "
+                 f"{row['ours'] / row['naive']:.1f}x |")
     emit()
     emit('### 2. Controller latency, joint state in to rate command out (ping-pong)')
     emit()

@@ -77,9 +77,17 @@ def naive_margin(joints, hand_rates, alpha_rate, settings):
     return margin
 
 
+NAIVE = ('raw', 'scaled', 'redundant', 'gradient', 'pinv', 'dls')
+"""The policies with a naive version here."""
+
+
 def naive_step(policy, joints, hand_rates, settings, memory):
     """
     Return one policy step computed the naive way, with numpy matrix inversion.
+
+    The 4-axis policies' guard on time and dls's escape from the singularity
+    are left out: compare where they do not act (rates within the limits,
+    ``|cos(theta)|`` above ``damping_margin``).
 
     :param policy: policy name
     :param joints: ``(psi, theta, phi, alpha)``
@@ -97,6 +105,11 @@ def naive_step(policy, joints, hand_rates, settings, memory):
     memory['alpha_rate'] = alpha_rate
     if policy == 'dls':
         return naive_scaled(naive_damped(joints, hand_rates, settings), settings.max_joint_rate)
+    if policy == 'pinv':
+        jacobian = np.column_stack([rot_z(joints[3]).T @ naive_jacobian(joints[1], joints[2]),
+                                    (0.0, 0.0, 1.0)])
+        return naive_scaled(np.linalg.pinv(jacobian) @ np.asarray(hand_rates),
+                            settings.max_joint_rate)
     rates = naive_joint_rates(joints, hand_rates, alpha_rate)
     return rates if policy == 'raw' else naive_scaled(rates, settings.max_joint_rate)
 
