@@ -205,6 +205,9 @@ class PathFollower:
         along = cross(normal, tip)
         if norm(along) < 1e-9:
             return speed * normalize(cross(tip, goal))
+        if float(cross(tip, goal) @ normal) < 0.0:
+            # past the goal (an overshoot): back along the arc, not on round the circle
+            along = -along
         off_plane = float(tip @ normal)
         back = -CROSS_TRACK_GAIN / dt * off_plane * (normal - off_plane * tip)
         if norm(back) > speed:
