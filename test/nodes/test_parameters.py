@@ -159,3 +159,26 @@ def test_a_node_that_refuses_its_parameters_leaves_nothing_behind(loop):
     loop.spin_for(0.3)
     controller.get_logger().warning('still heard')
     assert loop.spin_until(lambda: any(log.msg == 'still heard' for log in logs), 5.0)
+
+
+@pytest.mark.parametrize('node_class, overrides, words', [
+    (ControllerNode, [Parameter('wrist_axes', value='zzy')], 'twice in a row'),
+    (ControllerNode, [Parameter('wrist_axes', value='zyzy')], "paper's sign law"),
+    (ControllerNode, [Parameter('wrist_axes', value='zyz')], 'only 3'),
+    (PlantNode, [Parameter('tool_axis', value='w')], 'one of: x, y, z'),
+    (PlantNode, [Parameter('wrist_axes', value='zyxx')], 'adds nothing'),
+])
+def test_a_geometry_that_is_no_wrist_or_does_not_fit_is_refused_at_start(
+        context, node_class, overrides, words):
+    policy = [Parameter('policy', value='redundant')] if 'sign law' in words else []
+    with pytest.raises(ParameterError, match=words):
+        node_class(context=context, parameter_overrides=policy + overrides)
+
+
+def test_a_roll_pitch_roll_controller_refuses_eq7_at_run_time(loop):
+    controller = loop.add(ControllerNode(context=loop.context, parameter_overrides=[
+        Parameter('wrist_axes', value='zyzy')]))
+    result = set_remote(loop, 'controller', 'policy', 'redundant')
+    assert not result.successful and "paper's sign law" in result.reason
+    assert set_remote(loop, 'controller', 'policy', 'nullspace').successful
+    assert controller.policy.settings.wrist.axes == 'zyzy'

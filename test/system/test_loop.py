@@ -16,7 +16,11 @@ from rclpy.parameter import Parameter
 
 from wrist_singularity.core import paper
 from wrist_singularity.core.analysis import summarize
+from wrist_singularity.core.path import PathFollower
+from wrist_singularity.core.policies import PolicySettings
 from wrist_singularity.core.simulation import simulate
+from wrist_singularity.core.wrist import Wrist
+from wrist_singularity.core.wrist_model import WristModel
 from wrist_singularity.tools.in_process import InProcessLoop
 from wrist_singularity.tools.recorder import trajectory_from_recording
 
@@ -198,3 +202,29 @@ def test_the_path_runs_the_same_with_stamped_hand_rates(context):
     reference = simulated('scaled')
     assert abs(arrival - reference.arrival_time) <= 2 * paper.PERIOD
     assert np.linalg.norm(tip - np.array(paper.WAYPOINTS[-1])) < 0.02
+
+
+@pytest.mark.parametrize('policy', ['scaled', 'nullspace'])
+def test_a_roll_pitch_roll_wrist_through_the_three_nodes_is_the_ros_free_run(context, policy):
+    wrist = Wrist('zyzy', 'z')
+    start = [0.0, math.pi / 2, 0.0, 0.0]
+    waypoints = [(6.0, 0.0, 0.0), (0.0, 0.0, 6.0), (0.0, 6.0, 0.0)]
+    geometry = [Parameter('wrist_axes', value='zyzy')]
+    overrides = {'controller': geometry + [Parameter('policy', value=policy)],
+                 'plant': geometry + [Parameter('tool_axis', value='z'),
+                                      Parameter('initial_positions', value=start),
+                                      Parameter('step_timeout', value=2.0)],
+                 'command': [Parameter('waypoints', value=[c for w in waypoints for c in w])]}
+    loop = InProcessLoop(context, overrides, simulated_time=True)
+    try:
+        assert loop.run_path(timeout=20.0), 'the path did not complete'
+        assert loop.plant.missed_commands == 0
+        trajectory = trajectory_from_recording(policy, loop.recorder.messages, wrist)
+    finally:
+        loop.close()
+    reference = simulate(policy, PolicySettings(wrist=wrist), WristModel(start, wrist=wrist),
+                         PathFollower(waypoints, HAND_RATE))
+    first = int(np.argmax(np.any(trajectory.hand_rate_cmd != 0, axis=1)))
+    ros = trajectory.joints[first - 1:first - 1 + len(reference.time)]
+    np.testing.assert_allclose(ros, reference.joints[:len(ros)], atol=1e-6)
+    assert len(ros) == len(reference.time)

@@ -18,7 +18,7 @@ import pytest
 from wrist_singularity.core import paper
 from wrist_singularity.core.geometry import arc_angle, distance_to_arc
 from wrist_singularity.tools.random_paths import (COUNT, random_paths, RandomPath, run_path,
-                                                 SEED)
+                                                  SEED)
 
 PATHS = random_paths()
 

@@ -19,8 +19,8 @@ import numpy as np
 from wrist_singularity.core.geometry import (arc_angle, chain_angle, distance_to_arcs, normalize,
                                              Vector)
 from wrist_singularity.core.kinematics import JOINT_NAMES
-from wrist_singularity.core.wrist import PAPER_WRIST, Wrist
 from wrist_singularity.core.simulation import Trajectory
+from wrist_singularity.core.wrist import PAPER_WRIST, Wrist
 
 ARRIVAL_TOLERANCE = 2e-3
 """Angle (rad) from the last waypoint that counts as arrived (0.012 on the paper's probe)."""

@@ -181,7 +181,7 @@ class Policy:
     """Whether the policy turns the fourth joint, so a 3-axis wrist cannot run it."""
 
     @classmethod
-    def unsupported(cls, wrist: Wrist) -> Optional[str]:
+    def unsupported(cls: type, wrist: Wrist) -> Optional[str]:
         """
         Return why the policy cannot run on a wrist, or None.
 
@@ -415,7 +415,7 @@ class RedundantPolicy(Policy):
     needs_redundant_joint = True
 
     @classmethod
-    def unsupported(cls, wrist: Wrist) -> Optional[str]:
+    def unsupported(cls: type, wrist: Wrist) -> Optional[str]:
         """
         Return why eq. 7 cannot run on a wrist: it is the paper's sign law for z-y-x-z.
 
@@ -781,7 +781,7 @@ class NullSpacePolicy(Policy):
 
 def manipulability(wrist: Wrist, joints: Vector) -> float:
     """
-    Return ``det(J J^T)`` of the wrist's whole Jacobian: the product of its squared singular values.
+    Return ``det(J J^T)`` of the wrist's whole Jacobian, its squared singular values' product.
 
     :param wrist: the wrist's geometry
     :param joints: joint angles (rad)

@@ -114,7 +114,7 @@ def main(args=None):
     parser.add_argument('--wrist-axes', default=PAPER_WRIST.axes,
                         help='joint axes first to last, for the plant and the controller '
                              '(default: zyxz, the paper)')
-    parser.add_argument('--tool-axis', default='x', help="the hand axis of the tool (default: x)")
+    parser.add_argument('--tool-axis', default='x', help='the hand axis of the tool (default: x)')
     parser.add_argument('--initial-positions', type=float, nargs=4,
                         metavar=('Q1', 'Q2', 'Q3', 'Q4'),
                         help="the plant's start in rad (default: the paper's)")

@@ -25,8 +25,8 @@ from wrist_singularity.core.analysis import summarize
 from wrist_singularity.core.path import PathFollower
 from wrist_singularity.core.path import waypoints_from_flat
 from wrist_singularity.core.simulation import desired_output
-from wrist_singularity.tools.bags import read_bag
 from wrist_singularity.core.wrist import PAPER_WRIST, Wrist
+from wrist_singularity.tools.bags import read_bag
 from wrist_singularity.tools.recorder import trajectory_from_recording
 
 COLUMNS = (
