@@ -36,6 +36,7 @@ setup(
             'replay = wrist_singularity.tools.replay:main',
             'benchmark = wrist_singularity.tools.benchmark:main',
             'urdf = wrist_singularity.tools.urdf:main',
+            'random_paths = wrist_singularity.tools.random_paths:main',
         ],
     },
 )

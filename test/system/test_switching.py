@@ -75,17 +75,21 @@ def test_switch_from_raw_to_redundant_limits_from_the_next_step(context):
         loop.close()
 
 
-def test_a_wrist_stuck_under_dls_is_freed_by_switching_to_gradient(context):
-    loop = InProcessLoop(context, {'controller': [Parameter('policy', value='dls')]},
+def test_a_wrist_parked_under_scaled_is_freed_by_switching_to_nullspace(context):
+    parked = [math.pi / 2, math.pi / 2, 0.0, 0.0]
+    leg = [0.0, 0.0, -6.0, 6.0, 0.0, 0.0]
+    loop = InProcessLoop(context, {'controller': [Parameter('policy', value='scaled')],
+                                   'plant': [Parameter('initial_positions', value=parked)],
+                                   'command': [Parameter('waypoints', value=leg)]},
                          simulated_time=True)
     try:
         corner = np.array([0.0, 0.0, -6.0])
-        assert loop.spin_until(
-            lambda: np.linalg.norm(loop.plant.model.tip() - corner) < 0.01, 10.0)
-        stuck_until = loop.plant.now_ns() + 5_000_000_000
+        assert loop.spin_until(lambda: loop.command.running, 5.0)
+        stuck_until = loop.plant.now_ns() + 500_000_000
         loop.spin_until(lambda: loop.plant.now_ns() > stuck_until, 10.0)
-        assert np.linalg.norm(loop.plant.model.tip() - corner) < 0.06
-        assert loop.set_controller_parameters(policy='gradient')[0].successful
+        # scaled cannot turn the hand about the lost direction: the tip has hardly moved
+        assert np.linalg.norm(loop.plant.model.tip() - corner) < 0.01
+        assert loop.set_controller_parameters(policy='nullspace')[0].successful
         switched_at = latest_state_stamp(loop.recorder)
         assert loop.run_path(timeout=20.0)
         end = np.array([6.0, 0.0, 0.0])
@@ -96,8 +100,7 @@ def test_a_wrist_stuck_under_dls_is_freed_by_switching_to_gradient(context):
                  if stamp > switched_at]
     finally:
         loop.close()
-    # Under dls alone the tip stays there for about 33 s (test_dls). The second arc
-    # is 3 s at 30 deg/s; alpha, about the hand's z axis, takes over the lost r
-    # (measured: arrival 4.5 s after the switch).
-    assert arrived_at - switched_at < 5.0
+    # the leg is 3 s at 30 deg/s; alpha, about the hand's z axis, turns the hand about the
+    # lost direction by itself, so from the switch the wrist is on time
+    assert arrived_at - switched_at < 3.0 + 0.2
     assert max(after) <= LIMIT + 1e-9

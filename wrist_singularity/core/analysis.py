@@ -109,9 +109,14 @@ def summarize(trajectory: Trajectory, waypoints: Sequence[Vector], hand_rate: fl
     """
     waypoints = [np.asarray(w, dtype=float) for w in waypoints]
     rates = np.abs(trajectory.joint_rate_cmd)
-    moved = [k for k, tip in enumerate(trajectory.tip)
-             if arc_angle(tip, trajectory.tip[0]) > START_ANGLE]
-    start = trajectory.time[moved[0] - 1] if moved else trajectory.time[0]
+    commanded = np.flatnonzero(np.any(np.asarray(trajectory.hand_rate_cmd) != 0.0, axis=1))
+    if len(commanded):
+        # from the first hand rate commanded: a wrist that cannot move at once is late
+        start = trajectory.time[commanded[0]]
+    else:
+        moved = [k for k, tip in enumerate(trajectory.tip)
+                 if arc_angle(tip, trajectory.tip[0]) > START_ANGLE]
+        start = trajectory.time[moved[0] - 1] if moved else trajectory.time[0]
     arrived = [k for k, tip in enumerate(trajectory.tip)
                if trajectory.time[k] >= start and arc_angle(tip, waypoints[-1]) <= tolerance]
     arrival = float(trajectory.time[arrived[0]] - start) if arrived else None

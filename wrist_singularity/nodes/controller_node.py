@@ -124,9 +124,10 @@ def rate_limits_problem(value):
 
 PARAMETERS = (
     Spec('policy', 'scaled', 'How hand rates become joint rates: raw (inverse Jacobian), '
-         'scaled (time scaling to max_joint_rate), redundant (fourth joint, eq. 7) or '
-         'gradient (fourth joint climbing the singularity margin) or dls (damped least '
-         'squares, damping rising as the margin falls). raw is refused while output_topic is '
+         'scaled (time scaling to the rate limits), redundant (fourth joint, eq. 7), gradient '
+         '(fourth joint climbing the 3-axis margin), pinv (pseudo-inverse of the 4-joint '
+         'Jacobian), nullspace (pinv moved away from the 4-axis singularity; recommended with a '
+         'fourth joint) or dls (damped least squares). raw is refused while output_topic is '
          'set, unless allow_raw_output.',
          check=one_of(tuple(POLICIES)), constraints='one of: ' + ', '.join(POLICIES)),
     Spec('max_joint_rate', paper.MAX_JOINT_RATE,
