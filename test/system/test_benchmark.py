@@ -5,8 +5,11 @@ from wrist_singularity.tools import benchmark
 
 def test_core_steps_compare_equal_computations():
     rows = benchmark.core_steps(200)
-    assert [row['policy'] for row in rows] == ['raw', 'scaled', 'redundant', 'gradient', 'dls']
-    assert all(row['ours'] > 0 and row['naive'] > 0 for row in rows)
+    assert [row['policy'] for row in rows] == ['raw', 'scaled', 'redundant', 'gradient', 'pinv',
+                                               'nullspace', 'dls']
+    assert all(row['ours'] > 0 for row in rows)
+    assert all(row['naive'] > 0 for row in rows if row['policy'] != 'nullspace')
+    assert [row['naive'] for row in rows if row['policy'] == 'nullspace'] == [None]
 
 
 def test_latency_measures_both_paths():

@@ -61,7 +61,7 @@ def test_gradient_ros_loop_agrees_on_the_paper_path(context):
     assert abs(summary.delay - reference.delay) < 1e-6
 
 
-def test_dls_ros_loop_stalls_as_long(context):
+def test_dls_ros_loop_is_the_ros_free_run_and_reports_its_price(context):
     loop = InProcessLoop(context, {'controller': [Parameter('policy', value='dls')]},
                          simulated_time=True)
     try:
@@ -86,7 +86,8 @@ def test_dls_ros_loop_stalls_as_long(context):
     assert max(errors) > 0.9 * math.radians(30)
     delays = [float(values['elapsed']) - float(values['nominal_duration'])
               for name, values in reported if name.startswith('/command:')]
-    assert max(delays) > 30.0
+    # before: 38.5 s late, stalled at the corner; now 1.5 s, as the ROS-free run
+    assert max(delays) == pytest.approx(reference.delay, abs=0.1)
 
 
 def test_dls_with_a_blended_corner_in_the_ros_loop(context):

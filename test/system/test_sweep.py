@@ -22,9 +22,12 @@ def rows():
     return {row['redundancy_rate_deg']: row for row in sweep()}
 
 
-def test_theta_zero_is_the_scaled_wrist(rows):
-    assert rows[0.0]['max_abs_theta_deg'] == pytest.approx(90.0, abs=0.1)
-    assert rows[0.0]['delay'] == pytest.approx(1.5, abs=0.1)
+def test_theta_zero_is_carried_through_by_the_guard_on_time(rows):
+    # eq. 7 with Theta = 0 is the 3-axis wrist, which loses 1.5 s; the guard takes another
+    # exact solution instead, at the rate limit, and the wrist flips through theta = 90 deg
+    assert rows[0.0]['max_abs_theta_deg'] > 90.0
+    assert abs(rows[0.0]['delay']) <= paper.PERIOD + 1e-9
+    assert rows[0.0]['peak_joint_rate_deg'] == pytest.approx(60.0)
 
 
 def test_default_reproduces_the_paper(rows):
