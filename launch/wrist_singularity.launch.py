@@ -48,8 +48,8 @@ def generate_launch_description():
             description='Parameters of the three nodes (wildcard keys apply in any namespace)'),
         DeclareLaunchArgument('use_plant', default_value='true',
                               description='Start the simulated plant; false on a real robot'),
-        DeclareLaunchArgument('executor', default_value='single',
-                              description='rclpy executor of each node: single or events'),
+        DeclareLaunchArgument('executor', default_value='events',
+                              description='rclpy executor of each node: events or single'),
         DeclareLaunchArgument('use_rviz', default_value='false',
                               description='Start RViz with config/wrist_singularity.rviz'),
     ]

@@ -19,6 +19,7 @@ by :class:`~wrist_singularity.core.timing.StampCheck`.  Times are integer
 nanoseconds.
 """
 
+import math
 from typing import NamedTuple, Optional
 
 import numpy as np
@@ -136,6 +137,6 @@ class HandInput:
         rates = self.rates
         if self.frame == BASE:
             rates = self.wrist.rotation(joints).T @ rates
-        if float(np.linalg.norm(rates)) < self.deadband:
+        if math.sqrt(sum(float(rate) * float(rate) for rate in rates)) < self.deadband:
             return np.zeros(3)
         return rates

@@ -218,11 +218,17 @@ def hand_rates_from_joint_rates(joints: Vector, rates: Vector) -> np.ndarray:
     :param rates: ``(psi_dot, theta_dot, phi_dot[, alpha_dot])`` (rad/s)
     :returns: ``(p, q, r)`` in {H} (rad/s)
     """
-    alpha = joints[3] if len(joints) > 3 else 0.0
-    alpha_rate = rates[3] if len(rates) > 3 else 0.0
-    before_alpha = jacobian(joints[1], joints[2]) @ np.asarray(rates[:3], dtype=float)
-    before_alpha[2] += alpha_rate
-    return rot_z(alpha).T @ before_alpha
+    alpha = float(joints[3]) if len(joints) > 3 else 0.0
+    alpha_rate = float(rates[3]) if len(rates) > 3 else 0.0
+    theta, phi = float(joints[1]), float(joints[2])
+    psi_rate, theta_rate, phi_rate = float(rates[0]), float(rates[1]), float(rates[2])
+    st, ct, sp, cp = math.sin(theta), math.cos(theta), math.sin(phi), math.cos(phi)
+    # jacobian(theta, phi) times the first three rates, in floats: once per control step
+    x = -st * psi_rate + phi_rate
+    y = ct * sp * psi_rate + cp * theta_rate
+    z = ct * cp * psi_rate - sp * theta_rate + alpha_rate
+    ca, sa = math.cos(alpha), math.sin(alpha)
+    return np.array([ca * x + sa * y, -sa * x + ca * y, z])
 
 
 def wrap_angle(angle: float) -> float:

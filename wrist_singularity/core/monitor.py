@@ -116,7 +116,10 @@ class ControlMonitor:
         """
         lines = []
         produced = self.wrist.hand_rates(joints, rates)
-        error = float(np.linalg.norm(step.scale * np.asarray(hand_rates) - produced))
+        scale = step.scale
+        # plain floats: this runs on every control step
+        error = math.sqrt(sum((scale * float(w) - float(p)) ** 2
+                              for w, p in zip(hand_rates, produced)))
         self.hand_rate_error = max(self.hand_rate_error, error)
         if step.stopped_joint != self.joint_at_stop:
             if step.stopped_joint:
@@ -127,12 +130,14 @@ class ControlMonitor:
             self.joint_at_stop = step.stopped_joint
         self.stopped_joint = step.stopped_joint or self.stopped_joint
         margin = self.wrist.margin(joints)
-        magnitudes = np.abs(rates)
-        np.maximum(self.peak_rates[:len(magnitudes)], magnitudes,
-                   out=self.peak_rates[:len(magnitudes)])
-        peak_index = int(np.argmax(magnitudes))
-        if abs(rates[peak_index]) >= self.peak_rate:
-            self.peak_rate = float(abs(rates[peak_index]))
+        magnitudes = [abs(float(rate)) for rate in rates]
+        peaks = self.peak_rates
+        for index, magnitude in enumerate(magnitudes):
+            if magnitude > peaks[index]:
+                peaks[index] = magnitude
+        peak_index = magnitudes.index(max(magnitudes))
+        if magnitudes[peak_index] >= self.peak_rate:
+            self.peak_rate = magnitudes[peak_index]
             self.peak_joint = JOINT_NAMES[peak_index]
         self.min_scale = min(self.min_scale, step.scale)
         self.min_margin = margin if self.min_margin is None else min(self.min_margin, margin)

@@ -48,7 +48,7 @@ from wrist_singularity.core.timing import RateWatch, step_length
 from wrist_singularity.nodes.conversions import (diagnostic_array, hand_rates_to_msg,
                                                  MessageError, pose_from_msg, seconds,
                                                  stamp_ns, stamped_hand_rates_to_msg)
-from wrist_singularity.nodes.entry import run
+from wrist_singularity.nodes.entry import run, Throttled
 from wrist_singularity.nodes.parameters import (declare, destroyed_on_failure, finite_array,
                                                 fix_after_start, hand_rates_specs, MAX_LOOP_RATE,
                                                 MIN_LOOP_RATE, positive, Spec,
@@ -114,6 +114,7 @@ class CommandNode(Node):
     def __init__(self, **kwargs):
         super().__init__('command', **kwargs)
         with destroyed_on_failure(self):
+            self._throttled = Throttled(self)
             self._values = declare(self, PARAMETERS)
             self._pacer = Pacer(self._values['publish_rate'])
             self.follower = self._new_follower()
@@ -204,7 +205,7 @@ class CommandNode(Node):
         try:
             self._last_pose = pose_from_msg(msg)
         except MessageError as error:
-            self.get_logger().warning(f'ignoring tip_pose: {error}', throttle_duration_sec=5.0)
+            self._throttled.warning('bad pose', f'ignoring tip_pose: {error}')
             return
         if self._start_pending and self.count_subscribers('hand_rates') > 0:
             self.start(resume=True)
@@ -221,7 +222,7 @@ class CommandNode(Node):
         if self._last_step_ns is not None and now_ns > self._last_step_ns:
             warning = self._pose_rate.interval((now_ns - self._last_step_ns) * 1e-9)
             if warning:
-                self.get_logger().warning(f'tip_pose: {warning}', throttle_duration_sec=5.0)
+                self._throttled.warning('pose rate', f'tip_pose: {warning}')
         self._last_step_ns = now_ns
         self.monitor.measure(tip, now_ns)
         command = self.follower.command(tip, ep.to_matrix(orientation), dt)

@@ -44,7 +44,9 @@ frozen or jumping clock cannot switch one off.
 """
 
 import dataclasses
+import math
 import sys
+import time
 
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import Twist, TwistStamped
@@ -70,9 +72,9 @@ from wrist_singularity.core.policies import (DEFAULT_DAMPING_MARGIN, DEFAULT_MAX
 from wrist_singularity.core.timing import Freshness, RateWatch, StampCheck, step_length
 from wrist_singularity.nodes.conversions import (crowded_inputs, diagnostic_array,
                                                  hand_rates_from_msg, joint_positions_from_msg,
-                                                 joint_state_msg, MessageError, quote, stamp_ns,
-                                                 time_msg)
-from wrist_singularity.nodes.entry import run
+                                                 MessageError, quote, RateCommandWriter,
+                                                 stamp_ns, time_msg)
+from wrist_singularity.nodes.entry import run, Throttled
 from wrist_singularity.nodes.parameters import (declare, destroyed_on_failure, distinct_names,
                                                 fix_after_start, hand_rates_specs, joint_map_of,
                                                 joint_map_specs, MAX_LOOP_RATE, MAX_TIMEOUT,
@@ -205,6 +207,12 @@ FIXED_AFTER_START = ('use_sim_time',)
 DIAGNOSTICS_PERIOD = 1.0
 """Seconds between diagnostics, on the node's clock, and at most this on the monotonic one."""
 
+MONITOR_PERIOD = 0.05
+"""Seconds between two flushes of the steps' bookkeeping into the monitor."""
+
+MONITOR_BATCH = 200
+"""Steps held for the monitor at most: a bound on memory at any control rate."""
+
 WATCHDOG_PERIOD = (0.05, 0.005)
 """Longest and shortest period (s) of the joint-state watchdog and the graph check."""
 
@@ -274,6 +282,7 @@ class ControllerNode(Node):
     def __init__(self, **kwargs):
         super().__init__('controller', **kwargs)
         with destroyed_on_failure(self):
+            self._throttled = Throttled(self)
             values = declare(self, PARAMETERS, consistent=consistent)
             wrist = wrist_of(values)[0]
             self._settings = PolicySettings(wrist=wrist,
@@ -292,11 +301,13 @@ class ControllerNode(Node):
             self._state_lost = False
             self._writers_problem = None
             self.monitor = ControlMonitor(wrist=wrist)
+            self._unrecorded = []
             self._monotonic = Clock(clock_type=ClockType.STEADY_TIME)
             self.add_post_set_parameters_callback(self._apply_parameters)
 
             self._command_publisher = self.create_publisher(JointState, 'joint_rate_cmd', 10)
             self._joint_map = joint_map_of(values)[0]
+            self._writer = RateCommandWriter(self._joint_map.names)
             self._output_names = list(values['output_joints'])
             self._output_publisher = None
             if values['output_topic']:
@@ -321,6 +332,7 @@ class ControllerNode(Node):
             self._watchdog = None
             self._start_watchdog(values['state_timeout'])
             self.create_timer(WATCHDOG_PERIOD[0], self._check_writers, clock=self._monotonic)
+            self.create_timer(MONITOR_PERIOD, self._flush_monitor, clock=self._monotonic)
             self._jump_handle = self.get_clock().create_jump_callback(
                 JumpThreshold(min_forward=None, min_backward=Duration(nanoseconds=-1),
                               on_clock_change=True), post_callback=self._on_clock_jump)
@@ -336,7 +348,8 @@ class ControllerNode(Node):
         return self._policy
 
     def _now(self):
-        return self._monotonic.now().nanoseconds, self.get_clock().now().nanoseconds
+        # time.monotonic_ns is the steady clock the watchdog timers run on, at a tenth of the cost
+        return time.monotonic_ns(), self.get_clock().now().nanoseconds
 
     def _start_watchdog(self, state_timeout):
         if self._watchdog is not None:
@@ -352,6 +365,7 @@ class ControllerNode(Node):
             self._policy.settings = self._settings
         if 'policy' in changed and changed['policy'] != self._policy.name:
             self._policy = switch_policy(self._policy, changed['policy'], self._settings)
+            self._flush_monitor()
             self.monitor.restart()
             self.get_logger().info(f"policy is now '{self._policy.name}'")
         if 'control_rate' in changed:
@@ -390,19 +404,20 @@ class ControllerNode(Node):
         if isinstance(msg, TwistStamped):
             frame = self._frames.get(msg.header.frame_id)
             if frame is None:
-                self.get_logger().warning(
+                self._throttled.warning(
+                    'frame',
                     f'ignoring hand_rates in frame {quote([msg.header.frame_id])}: expected '
-                    f'{quote(list(self._frames))}', throttle_duration_sec=5.0)
+                    f'{quote(list(self._frames))}')
                 return
             stamp, msg = stamp_ns(msg.header.stamp), msg.twist
         try:
             rates = hand_rates_from_msg(msg)
         except MessageError as error:
-            self.get_logger().warning(f'ignoring hand_rates: {error}', throttle_duration_sec=5.0)
+            self._throttled.warning('bad hand rates', f'ignoring hand_rates: {error}')
             return
         taken = self._hand.take(rates, frame, *self._now(), stamp_ns=stamp)
         if taken.problem:
-            self.get_logger().warning(taken.problem, throttle_duration_sec=5.0)
+            self._throttled.warning('hand stamp', taken.problem)
 
     def _current_hand_rates(self, joints, monotonic_ns, node_ns):
         stale = not self._hand.fresh(monotonic_ns, node_ns)
@@ -434,13 +449,12 @@ class ControllerNode(Node):
         try:
             joints = joint_positions_from_msg(msg, self._joint_map)
         except MessageError as error:
-            self.get_logger().warning(f'ignoring joint_states: {error}',
-                                      throttle_duration_sec=5.0)
+            self._throttled.warning('bad state', f'ignoring joint_states: {error}')
             return
         monotonic_ns, node_ns = self._now()
         verdict = self._stamps.judge(stamp_ns(msg.header.stamp), node_ns)
         if verdict.problem:
-            self.get_logger().warning(verdict.problem, throttle_duration_sec=5.0)
+            self._throttled.warning('state stamp', verdict.problem)
         if verdict.time_ns is None:
             return
         self._state_freshness.arrived(monotonic_ns, node_ns)
@@ -457,25 +471,28 @@ class ControllerNode(Node):
         if self._last_step_ns is not None:
             warning = self._state_rate.interval((verdict.time_ns - self._last_step_ns) * 1e-9)
             if warning:
-                self.get_logger().warning(f'joint_states: {warning}', throttle_duration_sec=5.0)
+                self._throttled.warning('state rate', f'joint_states: {warning}')
         self._last_step_ns = verdict.time_ns
         hand_rates = self._current_hand_rates(joints, monotonic_ns, node_ns)
         step = self._policy.step(joints, hand_rates, dt)
         rates = step.joint_rates
-        if not np.all(np.isfinite(rates)):
-            self.get_logger().error(f'policy {self._policy.name} gave {quote(rates.tolist())}; '
-                                    'commanding zero', throttle_duration_sec=5.0)
+        if not all(math.isfinite(rate) for rate in rates):
+            self._throttled.error('non-finite', f'policy {self._policy.name} gave '
+                                  f'{quote(rates.tolist())}; commanding zero')
             rates = np.zeros(4)
             self._policy.reset()
         self._publish_rates(time_msg(verdict.time_ns), rates)
-        self._record(joints, rates, step, hand_rates, dt)
+        # the bookkeeping waits for the next flush, off the path from state to command
+        self._unrecorded.append((joints, rates, step, hand_rates, dt))
+        if len(self._unrecorded) >= MONITOR_BATCH:
+            self._flush_monitor()
 
     def _publish_rates(self, stamp, rates):
-        self._command_publisher.publish(joint_state_msg(
-            stamp, velocities=self._joint_map.robot_rates(rates), names=self._joint_map.names))
+        self._command_publisher.publish(
+            self._writer.joint_state(stamp, self._joint_map.robot_rates(rates)))
         if self._output_publisher is not None:
             self._output_publisher.publish(
-                Float64MultiArray(data=self._joint_map.output(rates, self._output_names)))
+                self._writer.array(self._joint_map.output(rates, self._output_names)))
 
     def _hold_still(self, stamp):
         # the policy starts again from rest, so no limit ramps back to the old rates, and the
@@ -512,13 +529,15 @@ class ControllerNode(Node):
             self.get_logger().info('one publisher per input again: controlling')
         self._writers_problem = problem
 
-    def _record(self, joints, rates, step, hand_rates, dt):
-        for line in self.monitor.record(joints, rates, step, hand_rates, dt):
-            # rclpy ties a logging call site to one severity, so each has its own
-            if line.severity == 'warning':
-                self.get_logger().warning(line.text)
-            else:
-                self.get_logger().info(line.text)
+    def _flush_monitor(self):
+        unrecorded, self._unrecorded = self._unrecorded, []
+        for record in unrecorded:
+            for line in self.monitor.record(*record):
+                # rclpy ties a logging call site to one severity, so each has its own
+                if line.severity == 'warning':
+                    self.get_logger().warning(line.text)
+                else:
+                    self.get_logger().info(line.text)
 
     def diagnostic_report(self):
         """
@@ -526,6 +545,7 @@ class ControllerNode(Node):
 
         :returns: a :class:`~wrist_singularity.core.monitor.Report`
         """
+        self._flush_monitor()
         lost = None
         if self._writers_problem:
             lost = f'{self._writers_problem}: commanding zero'

@@ -31,7 +31,7 @@ from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from geometry_msgs.msg import Point, PoseStamped, Quaternion, Twist, TwistStamped, Vector3
 import numpy as np
 from sensor_msgs.msg import JointState
-from std_msgs.msg import ColorRGBA
+from std_msgs.msg import ColorRGBA, Float64MultiArray
 from visualization_msgs.msg import Marker, MarkerArray
 
 from wrist_singularity.core.joint_map import JointMap
@@ -208,6 +208,44 @@ def joint_state_msg(stamp, positions=None, velocities=None, names=JOINT_NAMES):
     if velocities is not None:
         msg.velocity = [float(x) for x in velocities]
     return msg
+
+
+class RateCommandWriter:
+    """
+    The controller's two rate messages, built once and refilled for each command.
+
+    A rosidl message's constructor costs tens of microseconds in Python; a
+    publish serializes the message at once, so one object per topic can be
+    refilled and published again.
+
+    :param names: the robot's names of the wrist joints, for ``joint_rate_cmd``
+    """
+
+    def __init__(self, names):
+        self._state = JointState(name=list(names))
+        self._array = Float64MultiArray()
+
+    def joint_state(self, stamp, velocities):
+        """
+        Return the ``JointState`` of a rate command.
+
+        :param stamp: ``builtin_interfaces/Time``
+        :param velocities: the rates in the robot's convention (rad/s), one per name
+        :returns: the refilled message
+        """
+        self._state.header.stamp = stamp
+        self._state.velocity = [float(v) for v in velocities]
+        return self._state
+
+    def array(self, values):
+        """
+        Return the ``Float64MultiArray`` of a rate command.
+
+        :param values: the rates in the velocity controller's joint order (rad/s)
+        :returns: the refilled message
+        """
+        self._array.data = [float(v) for v in values]
+        return self._array
 
 
 def _wrist_values(msg, field, joint_map, every_joint):

@@ -1,10 +1,10 @@
 """
 The ``main`` shared by the executables: init, spin, and a stop on every way out.
 
-Each executable takes ``--executor single`` (rclpy's SingleThreadedExecutor,
-the default) or ``--executor events`` (the experimental EventsExecutor,
-driven by ``spin_once``, since its ``spin()`` processes nothing in the PyPI
-wheels) before ``--ros-args``.
+Each executable takes ``--executor events`` (rclpy's experimental
+EventsExecutor, the default: about ten times cheaper per message, driven by
+``spin_once``, since its ``spin()`` processes nothing in the PyPI wheels) or
+``--executor single`` (the SingleThreadedExecutor) before ``--ros-args``.
 
 Ways out, and what each does before the process ends:
 
@@ -25,14 +25,18 @@ Exit status: 0 after a signal or shutdown, 1 after a fault in a callback,
 import argparse
 import signal
 import sys
+import time
 
 import rclpy
 from rclpy.executors import ExternalShutdownException
 from rclpy.signals import SignalHandlerOptions
 from rclpy.utilities import remove_ros_args
 
-from wrist_singularity.nodes.executors import EXECUTORS, make_executor
+from wrist_singularity.nodes.executors import DEFAULT_EXECUTOR, EXECUTORS, make_executor
 from wrist_singularity.nodes.parameters import ParameterError
+
+WARNING_PERIOD = 5.0
+"""Seconds between two warnings of one kind about bad inputs."""
 
 SPIN_STEP = 0.05
 """Longest wait of one ``spin_once`` (s): how late a signal can be noticed."""
@@ -47,8 +51,8 @@ def parse_options(args, description):
     :returns: the parsed ``argparse.Namespace``
     """
     parser = argparse.ArgumentParser(description=description)
-    parser.add_argument('--executor', choices=EXECUTORS, default='single',
-                        help='rclpy executor (default: single)')
+    parser.add_argument('--executor', choices=EXECUTORS, default=DEFAULT_EXECUTOR,
+                        help=f'rclpy executor (default: {DEFAULT_EXECUTOR})')
     return parser.parse_args(remove_ros_args(args)[1:])
 
 
@@ -136,3 +140,50 @@ def run(node_classes, args=None, description=''):
         rclpy.try_shutdown()
         request.restore()
     return status
+
+
+class Throttled:
+    """
+    Warnings about bad inputs, each kind at most once per period, checked cheaply.
+
+    rclpy's ``throttle_duration_sec`` inspects the caller's frame (reading its
+    source file) on every call, about 100 µs even when it stays silent; a node
+    warned of every bad message would pay that per message.  This checks a
+    monotonic time first and calls the logger only when a warning is due.
+
+    :param node: the ``rclpy.node.Node`` whose logger to use
+    :param period: seconds between two warnings of one kind
+    """
+
+    def __init__(self, node, period=WARNING_PERIOD):
+        self._logger = node.get_logger()
+        self._period_ns = int(period * 1e9)
+        self._last_ns = {}
+
+    def _due(self, kind):
+        now_ns = time.monotonic_ns()
+        last_ns = self._last_ns.get(kind)
+        if last_ns is not None and now_ns - last_ns < self._period_ns:
+            return False
+        self._last_ns[kind] = now_ns
+        return True
+
+    def warning(self, kind, text):
+        """
+        Log a warning unless one of the same kind was logged within the period.
+
+        :param kind: a short name of the warning's kind
+        :param text: the warning
+        """
+        if self._due(kind):
+            self._logger.warning(text)
+
+    def error(self, kind, text):
+        """
+        Log an error unless one of the same kind was logged within the period.
+
+        :param kind: a short name of the error's kind
+        :param text: the error
+        """
+        if self._due(kind):
+            self._logger.error(text)

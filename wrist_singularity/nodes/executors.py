@@ -17,6 +17,10 @@ from rclpy.experimental import EventsExecutor
 EXECUTORS = ('single', 'events')
 """Executor names :func:`make_executor` accepts."""
 
+DEFAULT_EXECUTOR = 'events'
+"""The executables' executor: the EventsExecutor passes the whole test suite and costs a
+tenth of the SingleThreadedExecutor per message (``docs/performance.md``)."""
+
 
 def make_executor(name, context=None):
     """

@@ -27,7 +27,7 @@ from visualization_msgs.msg import MarkerArray
 from wrist_singularity.core.pacing import Pacer
 from wrist_singularity.nodes.conversions import (joint_positions_from_msg, markers_msg,
                                                  MessageError, stamp_ns)
-from wrist_singularity.nodes.entry import run
+from wrist_singularity.nodes.entry import run, Throttled
 from wrist_singularity.nodes.parameters import (declare, destroyed_on_failure, fix_after_start,
                                                 joint_map_specs, mapped_wrist, Spec,
                                                 tip_pose_specs, wrist_specs)
@@ -61,6 +61,7 @@ class MarkersNode(Node):
     def __init__(self, **kwargs):
         super().__init__('markers', **kwargs)
         with destroyed_on_failure(self):
+            self._throttled = Throttled(self)
             values = declare(self, PARAMETERS, consistent=lambda v: mapped_wrist(v)[2])
             self._joint_map, self._wrist, _ = mapped_wrist(values)
             self._values = values
@@ -83,8 +84,7 @@ class MarkersNode(Node):
         try:
             joints = joint_positions_from_msg(msg, self._joint_map)
         except MessageError as error:
-            self.get_logger().warning(f'ignoring joint_states: {error}',
-                                      throttle_duration_sec=5.0)
+            self._throttled.warning('bad state', f'ignoring joint_states: {error}')
             return
         stamp = stamp_ns(msg.header.stamp) or self.get_clock().now().nanoseconds
         if not self._pacer.due(stamp * 1e-9):

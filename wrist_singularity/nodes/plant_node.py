@@ -55,7 +55,7 @@ from wrist_singularity.core.wrist_model import INTEGRATORS, WristModel
 from wrist_singularity.nodes.conversions import (crowded_inputs, diagnostic_array,
                                                  joint_rates_from_msg, joint_state_msg,
                                                  MessageError, pose_msg, stamp_ns, time_msg)
-from wrist_singularity.nodes.entry import run
+from wrist_singularity.nodes.entry import run, Throttled
 from wrist_singularity.nodes.parameters import (declare, destroyed_on_failure, finite_array,
                                                 fix_after_start, joint_map_specs, mapped_wrist,
                                                 MAX_LOOP_RATE, MAX_TIMEOUT,
@@ -129,6 +129,7 @@ class PlantNode(Node):
     def __init__(self, **kwargs):
         super().__init__('plant', **kwargs)
         with destroyed_on_failure(self):
+            self._throttled = Throttled(self)
             values = declare(self, PARAMETERS, consistent=consistent)
             self._joint_map, wrist, _ = mapped_wrist(values)
             self.model = WristModel(values['initial_positions'], values['probe_length'],
@@ -230,8 +231,7 @@ class PlantNode(Node):
         try:
             self._command = joint_rates_from_msg(msg, self._joint_map)
         except MessageError as error:
-            self.get_logger().warning(f'ignoring joint_rate_cmd: {error}',
-                                      throttle_duration_sec=5.0)
+            self._throttled.warning('bad command', f'ignoring joint_rate_cmd: {error}')
             return
         self._command_freshness.arrived(self._monotonic.now().nanoseconds, self.now_ns())
         self._command_stamp_ns = stamp_ns(msg.header.stamp)

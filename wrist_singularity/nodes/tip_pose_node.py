@@ -27,7 +27,7 @@ from sensor_msgs.msg import JointState
 
 from wrist_singularity.nodes.conversions import (joint_positions_from_msg, MessageError,
                                                  pose_msg)
-from wrist_singularity.nodes.entry import run
+from wrist_singularity.nodes.entry import run, Throttled
 from wrist_singularity.nodes.parameters import (declare, destroyed_on_failure, fix_after_start,
                                                 joint_map_specs, mapped_wrist, tip_pose_specs,
                                                 wrist_specs)
@@ -60,6 +60,7 @@ class TipPoseNode(Node):
     def __init__(self, **kwargs):
         super().__init__('tip_pose', **kwargs)
         with destroyed_on_failure(self):
+            self._throttled = Throttled(self)
             values = declare(self, PARAMETERS, consistent=consistent)
             self._joint_map, self._wrist, _ = mapped_wrist(values)
             self._probe_length = values['probe_length']
@@ -80,8 +81,7 @@ class TipPoseNode(Node):
         try:
             joints = joint_positions_from_msg(msg, self._joint_map)
         except MessageError as error:
-            self.get_logger().warning(f'ignoring joint_states: {error}',
-                                      throttle_duration_sec=5.0)
+            self._throttled.warning('bad state', f'ignoring joint_states: {error}')
             return
         e = np.array(self._wrist.quaternion(joints))
         self._publisher.publish(pose_msg(msg.header.stamp, self._frame_id,

@@ -108,6 +108,10 @@ def best_rate(work, count, repeats=3):
     return count / best
 
 
+CONTROL_RATE = 1000.0
+"""The controller's control rate in the latency benchmark (Hz), its highest."""
+
+
 class Relay(Node):
     """The floor: copy each joint state from ``relay_in`` to ``relay_out``."""
 
@@ -132,7 +136,7 @@ def latency(executor_name, samples):
     rclpy.init(context=context)
     executor = make_executor(executor_name, context)
     controller = ControllerNode(context=context, parameter_overrides=[
-        Parameter('control_rate', value=1000.0), Parameter('command_timeout', value=5.0)])
+        Parameter('control_rate', value=CONTROL_RATE), Parameter('command_timeout', value=5.0)])
     relay = Relay(context=context)
     probe = Node('probe', context=context)
     replies = []
@@ -149,8 +153,14 @@ def latency(executor_name, samples):
         spin_for(executor, 0.5)
         twists.publish(hand_rates_to_msg((0.0, 0.5, 0.0)))
         spin_for(executor, 0.1)
+        last_ping = 0.0
         for k in range(2 * (samples + 100)):
             name = 'controller' if k % 2 == 0 else 'relay'
+            if name == 'controller':
+                # one state per control period, so that the controller steps on every one
+                while time.perf_counter() - last_ping < 1.05 / CONTROL_RATE:
+                    executor.spin_once(timeout_sec=0.0002)
+                last_ping = time.perf_counter()
             msg = JointState(name=list(JOINT_NAMES), position=[1.5, 0.3, 0.2, 0.0])
             msg.header.stamp = probe.get_clock().now().to_msg()
             if k % 200 == 0:

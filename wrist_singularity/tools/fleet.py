@@ -1,0 +1,256 @@
+r"""
+The fleet benchmark: N namespaced wrists at 30 Hz on the wall clock, in two layouts.
+
+Each wrist is the three nodes (plant, controller, command) under its own
+namespace ``/w<i>``, running the paper's path and then holding still, the
+loop closing at 30 Hz either way.  Two layouts:
+
+* ``processes``: one ``wrist_loop`` process per wrist (three nodes, one
+  executor each), as ``ros2 run wrist_singularity wrist_loop --ros-args -r
+  __ns:=/w<i>`` starts them;
+* ``one``: all N wrists in this process, under one executor.
+
+Per run it reports missed commands (plant steps whose command was not
+computed from the state just before, counted by the plants), CPU (cores,
+from the processes' own times) and resident memory, in total and per wrist.
+The one-process layout also gives the memory each extra wrist adds.
+
+Usage::
+
+    python -m wrist_singularity.tools.fleet --wrists 10 20 40 --seconds 30 \
+        --output docs/results/fleet.md
+"""
+
+import argparse
+import os
+from pathlib import Path
+import platform
+import subprocess
+import sys
+import time
+
+from diagnostic_msgs.msg import DiagnosticArray
+import rclpy
+from rclpy.context import Context
+from rclpy.node import Node
+
+from wrist_singularity.nodes.command_node import CommandNode
+from wrist_singularity.nodes.controller_node import ControllerNode
+from wrist_singularity.nodes.executors import EXECUTORS, make_executor
+from wrist_singularity.nodes.plant_node import PlantNode
+
+WARM_UP = 3.0
+"""Wall seconds every wrist runs before the measurement starts."""
+
+TICKS = os.sysconf('SC_CLK_TCK')
+"""Clock ticks per second of ``/proc/<pid>/stat``."""
+
+
+def resident_mib(pid='self'):
+    """
+    Return a process's resident memory.
+
+    :param pid: process id, or ``'self'``
+    :returns: MiB
+    """
+    for line in Path(f'/proc/{pid}/status').read_text().splitlines():
+        if line.startswith('VmRSS:'):
+            return int(line.split()[1]) / 1024.0
+    return 0.0
+
+
+def cpu_seconds(pid):
+    """
+    Return a process's user and system time.
+
+    :param pid: process id
+    :returns: seconds
+    """
+    fields = Path(f'/proc/{pid}/stat').read_text().rsplit(')', 1)[1].split()
+    return (int(fields[11]) + int(fields[12])) / TICKS
+
+
+def spin_for(executor, seconds):
+    """Spin an executor for a number of wall seconds."""
+    end = time.monotonic() + seconds
+    while time.monotonic() < end:
+        executor.spin_once(timeout_sec=0.01)
+
+
+def one_process(wrists, seconds, executor_name='events'):
+    """
+    Run every wrist in this process under one executor and measure.
+
+    :param wrists: how many wrists
+    :param seconds: measured wall seconds
+    :param executor_name: executor name
+    :returns: dict of the figures
+    """
+    context = Context()
+    rclpy.init(context=context, args=[])
+    executor = make_executor(executor_name, context)
+    nodes, plants, memory = [], [], []
+    base = resident_mib()
+    try:
+        for index in range(wrists):
+            namespace = f'/w{index}'
+            plant = PlantNode(context=context, namespace=namespace)
+            built = [plant, ControllerNode(context=context, namespace=namespace),
+                     CommandNode(context=context, namespace=namespace)]
+            for node in built:
+                executor.add_node(node)
+            nodes += built
+            plants.append(plant)
+            memory.append(resident_mib())
+        spin_for(executor, WARM_UP)
+        steps = sum(plant.steps for plant in plants)
+        missed = sum(plant.missed_commands for plant in plants)
+        cpu, start = time.process_time(), time.monotonic()
+        spin_for(executor, seconds)
+        elapsed = time.monotonic() - start
+        used = time.process_time() - cpu
+        return {
+            'steps': sum(plant.steps for plant in plants) - steps,
+            'missed': sum(plant.missed_commands for plant in plants) - missed,
+            'cpu': used / elapsed,
+            'memory': resident_mib(),
+            'per_extra_wrist': ((memory[-1] - memory[0]) / (wrists - 1) if wrists > 1
+                                else memory[0] - base),
+            'seconds': elapsed,
+        }
+    finally:
+        executor.shutdown()
+        for node in nodes:
+            node.destroy_node()
+        rclpy.try_shutdown(context=context)
+
+
+def plant_counters(statuses):
+    """
+    Return each plant's last ``(steps, missed)`` from its diagnostics.
+
+    :param statuses: DiagnosticStatus messages from ``/diagnostics``
+    :returns: dict of namespace to ``(steps, missed)``
+    """
+    counters = {}
+    for status in statuses:
+        name = status.name.split(':', 1)[0]
+        if name.endswith('/plant'):
+            values = {pair.key: pair.value for pair in status.values}
+            counters[name[:-len('/plant')]] = (int(values['steps']),
+                                               int(values['missed_commands']))
+    return counters
+
+
+def processes(wrists, seconds, executor_name='events'):
+    """
+    Run one ``wrist_loop`` process per wrist and measure.
+
+    :param wrists: how many wrists
+    :param seconds: measured wall seconds (the plants report once a second)
+    :param executor_name: each process's executor
+    :returns: dict of the figures
+    """
+    started = [subprocess.Popen(
+        [sys.executable, '-m', 'wrist_singularity.nodes.wrist_loop', '--executor',
+         executor_name, '--ros-args', '-r', f'__ns:=/w{index}'],
+        stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
+        for index in range(wrists)]
+    context = Context()
+    rclpy.init(context=context, args=[])
+    listener = Node('fleet_listener', context=context)
+    statuses = []
+    listener.create_subscription(DiagnosticArray, '/diagnostics',
+                                 lambda msg: statuses.extend(msg.status), 100)
+    executor = make_executor('events', context)
+    executor.add_node(listener)
+    try:
+        deadline = time.monotonic() + 60.0 + wrists
+        while len(plant_counters(statuses)) < wrists and time.monotonic() < deadline:
+            spin_for(executor, 0.5)
+        spin_for(executor, WARM_UP)
+        before = plant_counters(statuses)
+        cpu = sum(cpu_seconds(process.pid) for process in started)
+        start = time.monotonic()
+        spin_for(executor, seconds)
+        elapsed = time.monotonic() - start
+        used = sum(cpu_seconds(process.pid) for process in started) - cpu
+        after = plant_counters(statuses)
+        reporting = [ns for ns in after if ns in before]
+        return {
+            'steps': sum(after[ns][0] - before[ns][0] for ns in reporting),
+            'missed': sum(after[ns][1] - before[ns][1] for ns in reporting),
+            'cpu': used / elapsed,
+            'memory': sum(resident_mib(process.pid) for process in started),
+            'per_extra_wrist': None,
+            'seconds': elapsed,
+            'reporting': len(reporting),
+        }
+    finally:
+        for process in started:
+            process.terminate()
+        for process in started:
+            try:
+                process.wait(timeout=10.0)
+            except subprocess.TimeoutExpired:
+                process.kill()
+        executor.shutdown()
+        listener.destroy_node()
+        rclpy.try_shutdown(context=context)
+
+
+def row(layout, wrists, figures):
+    """
+    Return one Markdown row of the table.
+
+    :param layout: ``one`` or ``processes``
+    :param wrists: how many wrists
+    :param figures: a dict from :func:`one_process` or :func:`processes`
+    :returns: text
+    """
+    extra = figures['per_extra_wrist']
+    reporting = figures.get('reporting', wrists)
+    return (f"| {layout} | {wrists} | {figures['steps']:,} | {figures['missed']} | "
+            f"{figures['cpu']:.2f} | {figures['cpu'] / wrists:.3f} | "
+            f"{figures['memory']:.0f} | {figures['memory'] / wrists:.1f} | "
+            f"{'' if extra is None else f'{extra:.1f}'} |"
+            + ('' if reporting == wrists else f' ({reporting} of {wrists} reported)'))
+
+
+def main(args=None):
+    """
+    Run the fleet benchmark and print (and optionally write) the table.
+
+    :param args: command-line arguments, or None for ``sys.argv``
+    :returns: exit status
+    """
+    parser = argparse.ArgumentParser(description=__doc__.split('\n\n')[0].strip())
+    parser.add_argument('--wrists', type=int, nargs='+', default=[10, 20, 40])
+    parser.add_argument('--seconds', type=float, default=30.0)
+    parser.add_argument('--layouts', nargs='+', choices=('one', 'processes'),
+                        default=['one', 'processes'])
+    parser.add_argument('--executor', choices=EXECUTORS, default='events')
+    parser.add_argument('--output', type=Path, help='also write the table to this file')
+    options = parser.parse_args(args)
+    if min(options.wrists) < 1 or options.seconds < 2.0:
+        parser.error('--wrists must be at least 1 and --seconds at least 2')
+    lines = [f'Machine: {platform.machine()}, {os.cpu_count()} cores, Python '
+             f'{platform.python_version()}; {options.seconds:g} s at 30 Hz per run, '
+             f'executor {options.executor}', '',
+             '| layout | wrists | plant steps | missed commands | CPU (cores) | CPU per wrist '
+             '| resident memory (MiB) | per wrist (MiB) | per extra wrist (MiB) |',
+             '|---|---|---|---|---|---|---|---|---|']
+    print('\n'.join(lines), flush=True)
+    for layout in options.layouts:
+        for wrists in options.wrists:
+            measure = one_process if layout == 'one' else processes
+            lines.append(row(layout, wrists, measure(wrists, options.seconds,
+                                                     options.executor)))
+            print(lines[-1], flush=True)
+    if options.output:
+        options.output.write_text('\n'.join(lines) + '\n')
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())
