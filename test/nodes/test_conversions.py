@@ -12,7 +12,8 @@ from wrist_singularity.core.kinematics import hand_quaternion
 from wrist_singularity.core.monitor import LEVEL_WARN, Report
 from wrist_singularity.nodes.conversions import (diagnostic_array, pose_from_msg, pose_msg,
                                                  quaternion_from_msg, quaternion_to_msg,
-                                                 report_text, stamp_ns, time_msg)
+                                                 RateCommandWriter, report_text, stamp_ns,
+                                                 time_msg)
 
 
 def test_quaternion_order_changes_only_here():
@@ -58,3 +59,13 @@ def test_a_report_becomes_one_diagnostic_status_named_after_the_node(context):
     assert status.message == 'approaching the singularity'
     assert [(kv.key, kv.value) for kv in status.values] == [
         ('policy', 'scaled'), ('singularity_margin', '0.2'), ('position_limited_joint', '')]
+
+
+def test_the_rate_command_writer_refills_one_message_per_topic():
+    writer = RateCommandWriter(('a', 'b', 'c'))
+    first = writer.joint_state(time_msg(5), (0.1, 0.2, 0.3))
+    assert list(first.name) == ['a', 'b', 'c'] and list(first.velocity) == [0.1, 0.2, 0.3]
+    second = writer.joint_state(time_msg(7), (1.0, 2.0, 3.0))
+    assert second is first and list(second.velocity) == [1.0, 2.0, 3.0]
+    assert second.header.stamp.nanosec == 7
+    assert list(writer.array((0.0, 4.0)).data) == [0.0, 4.0]

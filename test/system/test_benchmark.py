@@ -24,3 +24,12 @@ def test_highest_rate_stops_after_two_failures():
     rows, held = benchmark.highest_rate(lambda rate: results[rate], [250, 500, 750, 1000])
     assert held == 250
     assert [row[0] for row in rows] == [250, 500, 750]
+
+
+def test_the_fleet_runs_wrists_in_one_process_and_counts_their_misses():
+    from wrist_singularity.tools import fleet
+    figures = fleet.one_process(2, 2.0)
+    # two plants at 30 Hz for 2 s
+    assert 100 <= figures['steps'] <= 140
+    assert figures['missed'] >= 0 and figures['cpu'] > 0.0
+    assert 0.0 < figures['per_extra_wrist'] < 50.0

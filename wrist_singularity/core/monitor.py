@@ -208,6 +208,10 @@ class ControlMonitor:
         return Report(level, message, values)
 
 
+MEASURE_PERIOD_NS = 10_000_000
+"""Shortest time between two path-error samples (ns): 100 a second, three a 30 Hz step."""
+
+
 class PathMonitor:
     """
     The command node's report: how far the tip is from the path, and how late.
@@ -220,6 +224,7 @@ class PathMonitor:
         self.nominal = 0.0
         self.run_path_error = 0.0
         self._started_ns: Optional[int] = None
+        self._measured_ns: Optional[int] = None
         self.elapsed = 0.0
         self.period_path_error: Optional[float] = None
 
@@ -235,6 +240,7 @@ class PathMonitor:
         self.nominal = nominal_duration(self.chain, hand_rate)
         self.run_path_error = 0.0
         self._started_ns = None
+        self._measured_ns = None
 
     def measure(self, tip: Vector, stamp_ns: int) -> None:
         """
@@ -246,7 +252,12 @@ class PathMonitor:
         if self._started_ns is None:
             self._started_ns = stamp_ns
         self.elapsed = (stamp_ns - self._started_ns) * 1e-9
-        if len(self.chain) > 1:
+        # the path error is geometry in floats over every arc: at a 1 kHz loop it took a third
+        # of the command node's time, so it is sampled at most every MEASURE_PERIOD
+        due = (self._measured_ns is None or not 0 <= stamp_ns - self._measured_ns
+               < MEASURE_PERIOD_NS)
+        if len(self.chain) > 1 and due:
+            self._measured_ns = stamp_ns
             error = path_error(tip, self.chain)
             self.period_path_error = max(error, self.period_path_error or 0.0)
             self.run_path_error = max(error, self.run_path_error)

@@ -87,6 +87,8 @@ def crowded_inputs(node, inputs):
     """
     crowded = []
     for topic, msg_type in inputs:
+        if node.count_publishers(topic) <= 1:
+            continue  # the cheap count first: the full query runs tens of times a second
         found = writers_of(node, topic, msg_type)
         if len(found) > 1:
             crowded.append(f'{len(found)} publishers on {topic} '

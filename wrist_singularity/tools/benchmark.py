@@ -403,7 +403,17 @@ def main(args=None):
     parser.add_argument('--output', type=Path, help='also write the report to this file')
     parser.add_argument('--quick', action='store_true',
                         help='fewer samples and shorter loop runs (about a minute)')
+    parser.add_argument('--one-wrist', action='store_true',
+                        help='only one wrist in one process at 500 Hz and 1 kHz for 10 s each')
     options = parser.parse_args(args)
+    if options.one_wrist:
+        print('| rate (Hz) | steps/s | missed commands |')
+        print('|---|---|---|')
+        for rate in (500, 1000):
+            achieved, missed = loop_rate_one_process('events', rate, 10.0)
+            print(f'| {rate} | {achieved:.0f} | {missed} of {achieved * 10:,.0f} '
+                  f'({100 * missed / (achieved * 10):.2f} %) |')
+        return 0
     seconds = 2.0 if options.quick else 3.0
     lines = [f'Machine: {platform.machine()}, {os.cpu_count()} cores, Python '
              f'{platform.python_version()}, {platform.system()} {platform.release()}', '']

@@ -248,7 +248,8 @@ def main(args=None):
                                                      options.executor)))
             print(lines[-1], flush=True)
     if options.output:
-        options.output.write_text('\n'.join(lines) + '\n')
+        # the table alone, so that a doc can quote it as generated; the machine is above
+        options.output.write_text('\n'.join(lines[2:]) + '\n')
     return 0
 
 
