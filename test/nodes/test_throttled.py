@@ -60,5 +60,6 @@ def test_a_silent_warning_inspects_no_frame(context, monkeypatch):
 
 def test_the_executables_default_to_the_events_executor():
     assert DEFAULT_EXECUTOR == 'events'
-    assert parse_options([], 'a node').executor == 'events'
-    assert parse_options(['--executor', 'single'], 'a node').executor == 'single'
+    assert parse_options(['controller_node'], 'a node').executor == 'events'
+    assert parse_options(['controller_node', '--executor', 'single'], 'a node').executor == \
+        'single'

@@ -266,6 +266,22 @@ def resident_mib(pid):
     return None
 
 
+def diagnostics_listener(context, name, depth=10):
+    """
+    Return a node that keeps every ``/diagnostics`` status it receives.
+
+    :param context: the rclpy context
+    :param name: the node's name
+    :param depth: the subscription's queue depth
+    :returns: ``(node, list the statuses are appended to)``
+    """
+    listener = Node(name, context=context)
+    statuses = []
+    listener.create_subscription(DiagnosticArray, '/diagnostics',
+                                 lambda msg: statuses.extend(msg.status), depth)
+    return listener, statuses
+
+
 def plant_counters(statuses):
     """
     Return the plant's ``(time, steps, missed)`` from its diagnostics.
@@ -298,10 +314,7 @@ def loop_rate_three_processes(executor_name, rate, seconds):
                  for name in ('plant', 'controller', 'command')}
     context = Context()
     rclpy.init(context=context)
-    listener = Node('benchmark_listener', context=context)
-    statuses = []
-    listener.create_subscription(DiagnosticArray, '/diagnostics',
-                                 lambda msg: statuses.extend(msg.status), 10)
+    listener, statuses = diagnostics_listener(context, 'benchmark_listener')
     executor = make_executor('single', context)
     executor.add_node(listener)
     try:

@@ -29,34 +29,20 @@ import subprocess
 import sys
 import time
 
-from diagnostic_msgs.msg import DiagnosticArray
 import rclpy
 from rclpy.context import Context
-from rclpy.node import Node
 
 from wrist_singularity.nodes.command_node import CommandNode
 from wrist_singularity.nodes.controller_node import ControllerNode
 from wrist_singularity.nodes.executors import EXECUTORS, make_executor
 from wrist_singularity.nodes.plant_node import PlantNode
+from wrist_singularity.tools.benchmark import diagnostics_listener, resident_mib
 
 WARM_UP = 3.0
 """Wall seconds every wrist runs before the measurement starts."""
 
 TICKS = os.sysconf('SC_CLK_TCK')
 """Clock ticks per second of ``/proc/<pid>/stat``."""
-
-
-def resident_mib(pid='self'):
-    """
-    Return a process's resident memory.
-
-    :param pid: process id, or ``'self'``
-    :returns: MiB
-    """
-    for line in Path(f'/proc/{pid}/status').read_text().splitlines():
-        if line.startswith('VmRSS:'):
-            return int(line.split()[1]) / 1024.0
-    return 0.0
 
 
 def cpu_seconds(pid):
@@ -90,7 +76,7 @@ def one_process(wrists, seconds, executor_name='events'):
     rclpy.init(context=context, args=[])
     executor = make_executor(executor_name, context)
     nodes, plants, memory = [], [], []
-    base = resident_mib()
+    base = resident_mib(os.getpid())
     try:
         for index in range(wrists):
             namespace = f'/w{index}'
@@ -101,7 +87,7 @@ def one_process(wrists, seconds, executor_name='events'):
                 executor.add_node(node)
             nodes += built
             plants.append(plant)
-            memory.append(resident_mib())
+            memory.append(resident_mib(os.getpid()))
         spin_for(executor, WARM_UP)
         steps = sum(plant.steps for plant in plants)
         missed = sum(plant.missed_commands for plant in plants)
@@ -113,7 +99,7 @@ def one_process(wrists, seconds, executor_name='events'):
             'steps': sum(plant.steps for plant in plants) - steps,
             'missed': sum(plant.missed_commands for plant in plants) - missed,
             'cpu': used / elapsed,
-            'memory': resident_mib(),
+            'memory': resident_mib(os.getpid()),
             'per_extra_wrist': ((memory[-1] - memory[0]) / (wrists - 1) if wrists > 1
                                 else memory[0] - base),
             'seconds': elapsed,
@@ -158,10 +144,7 @@ def processes(wrists, seconds, executor_name='events'):
         for index in range(wrists)]
     context = Context()
     rclpy.init(context=context, args=[])
-    listener = Node('fleet_listener', context=context)
-    statuses = []
-    listener.create_subscription(DiagnosticArray, '/diagnostics',
-                                 lambda msg: statuses.extend(msg.status), 100)
+    listener, statuses = diagnostics_listener(context, 'fleet_listener', depth=100)
     executor = make_executor('events', context)
     executor.add_node(listener)
     try:
@@ -181,7 +164,7 @@ def processes(wrists, seconds, executor_name='events'):
             'steps': sum(after[ns][0] - before[ns][0] for ns in reporting),
             'missed': sum(after[ns][1] - before[ns][1] for ns in reporting),
             'cpu': used / elapsed,
-            'memory': sum(resident_mib(process.pid) for process in started),
+            'memory': sum(resident_mib(process.pid) or 0.0 for process in started),
             'per_extra_wrist': None,
             'seconds': elapsed,
             'reporting': len(reporting),
