@@ -37,6 +37,7 @@ setup(
             'benchmark = wrist_singularity.tools.benchmark:main',
             'urdf = wrist_singularity.tools.urdf:main',
             'random_paths = wrist_singularity.tools.random_paths:main',
+            'fleet = wrist_singularity.tools.fleet:main',
         ],
     },
 )

@@ -331,6 +331,12 @@ def joint_map_of(values):
     return (None, reason) if reason else (JointMap(names, offsets, directions), None)
 
 
+def _axes_problem(value):
+    # the Spec names the parameter itself
+    reason = wrist_problem(value)
+    return reason.replace('wrist_axes ', '', 1) if reason else None
+
+
 def wrist_specs(tool=True):
     """
     Return the parameters that describe the wrist's geometry: its axes, and the tool's.
@@ -343,7 +349,7 @@ def wrist_specs(tool=True):
                 'joints before it: an Euler or Tait-Bryan sequence (zyx: the paper; zyz, yzy: '
                 'roll-pitch-roll), and a fourth letter for the redundant joint (zyxz). With '
                 'three joint_names the first three. Fixed at start.',
-                check=lambda value: wrist_problem(value), read_only=True,
+                check=_axes_problem, read_only=True,
                 constraints='3 or 4 of x, y, z, no letter twice in a row')
     if not tool:
         return (axes,)
