@@ -13,7 +13,7 @@ from wrist_singularity.core.monitor import LEVEL_WARN, Report
 from wrist_singularity.nodes.conversions import (diagnostic_array, pose_from_msg, pose_msg,
                                                  quaternion_from_msg, quaternion_to_msg,
                                                  RateCommandWriter, report_text, stamp_ns,
-                                                 time_msg)
+                                                 StateWriter, time_msg)
 
 
 def test_quaternion_order_changes_only_here():
@@ -69,3 +69,14 @@ def test_the_rate_command_writer_refills_one_message_per_topic():
     assert second is first and list(second.velocity) == [1.0, 2.0, 3.0]
     assert second.header.stamp.nanosec == 7
     assert list(writer.array((0.0, 4.0)).data) == [0.0, 4.0]
+
+
+def test_the_state_writer_fills_what_pose_msg_builds():
+    writer = StateWriter(('a', 'b', 'c', 'd'))
+    state = writer.joint_state(time_msg(3), (0.1, 0.2, 0.3, 0.4), (1.0, 2.0, 3.0, 4.0))
+    assert list(state.name) == ['a', 'b', 'c', 'd']
+    assert list(state.position) == [0.1, 0.2, 0.3, 0.4]
+    assert writer.joint_state(time_msg(4), (0,) * 4, (0,) * 4) is state
+    e = (0.5, 0.5, -0.5, 0.5)
+    assert writer.pose(time_msg(5), 'forearm', (1.0, 2.0, 3.0), e) == \
+        pose_msg(time_msg(5), 'forearm', (1.0, 2.0, 3.0), e)

@@ -250,6 +250,55 @@ class RateCommandWriter:
         return self._array
 
 
+class StateWriter:
+    """
+    The plant's two state messages, built once and refilled for each step.
+
+    As :class:`RateCommandWriter`: a publish serializes at once, so one object
+    per topic can be refilled; constructing the nested messages anew took
+    most of the plant's time per step.
+
+    :param names: the robot's names of the wrist joints, for ``joint_states``
+    """
+
+    def __init__(self, names):
+        self._state = JointState(name=list(names))
+        self._pose = PoseStamped()
+
+    def joint_state(self, stamp, positions, velocities):
+        """
+        Return the ``JointState`` of a step.
+
+        :param stamp: ``builtin_interfaces/Time``
+        :param positions: joint angles in the robot's convention (rad)
+        :param velocities: joint rates in the robot's convention (rad/s)
+        :returns: the refilled message
+        """
+        self._state.header.stamp = stamp
+        self._state.position = [float(x) for x in positions]
+        self._state.velocity = [float(x) for x in velocities]
+        return self._state
+
+    def pose(self, stamp, frame_id, position, e):
+        """
+        Return the ``PoseStamped`` of a step, as :func:`pose_msg`.
+
+        :param stamp: ``builtin_interfaces/Time``
+        :param frame_id: the frame of ``position`` and ``e``
+        :param position: 3-vector
+        :param e: Euler parameters ``(w, x, y, z)``
+        :returns: the refilled message
+        """
+        msg = self._pose
+        msg.header.stamp = stamp
+        msg.header.frame_id = frame_id
+        point, orientation = msg.pose.position, msg.pose.orientation
+        point.x, point.y, point.z = float(position[0]), float(position[1]), float(position[2])
+        orientation.w, orientation.x = float(e[0]), float(e[1])
+        orientation.y, orientation.z = float(e[2]), float(e[3])
+        return msg
+
+
 def _wrist_values(msg, field, joint_map, every_joint):
     names, values = list(msg.name), list(getattr(msg, field))
     if len(values) != len(names):

@@ -53,8 +53,8 @@ from wrist_singularity.core.monitor import LEVEL_ERROR, LEVEL_OK, LEVEL_WARN, Re
 from wrist_singularity.core.timing import Freshness
 from wrist_singularity.core.wrist_model import INTEGRATORS, WristModel
 from wrist_singularity.nodes.conversions import (crowded_inputs, diagnostic_array,
-                                                 joint_rates_from_msg, joint_state_msg,
-                                                 MessageError, pose_msg, stamp_ns, time_msg)
+                                                 joint_rates_from_msg, MessageError, stamp_ns,
+                                                 StateWriter, time_msg)
 from wrist_singularity.nodes.entry import run, Throttled
 from wrist_singularity.nodes.parameters import (declare, destroyed_on_failure, finite_array,
                                                 fix_after_start, joint_map_specs, mapped_wrist,
@@ -132,6 +132,7 @@ class PlantNode(Node):
             self._throttled = Throttled(self)
             values = declare(self, PARAMETERS, consistent=consistent)
             self._joint_map, wrist, _ = mapped_wrist(values)
+            self._writer = StateWriter(self._joint_map.names)
             self.model = WristModel(values['initial_positions'], values['probe_length'],
                                     values['max_joint_rate'], values['integrator'],
                                     values['joint_position_limits'], wrist)
@@ -287,10 +288,10 @@ class PlantNode(Node):
             self._clock_publisher.publish(ClockMsg(clock=stamp))
             self._waiting_since = self._monotonic.now()
         self._state_publisher.publish(
-            joint_state_msg(stamp, self._joint_map.robot_angles(self.model.joints),
-                            self._joint_map.robot_rates(self.model.rates), self._joint_map.names))
+            self._writer.joint_state(stamp, self._joint_map.robot_angles(self.model.joints),
+                                     self._joint_map.robot_rates(self.model.rates)))
         self._pose_publisher.publish(
-            pose_msg(stamp, self._frame_id, self.model.tip(), self.model.orientation()))
+            self._writer.pose(stamp, self._frame_id, self.model.tip(), self.model.orientation()))
 
     def diagnostic_report(self):
         """
