@@ -4,14 +4,16 @@
 # file, so that it overrides only what it names:
 #   ros2 launch wrist_singularity wrist_singularity.launch.py use_plant:=false \
 #     params_file:=my_arm.yaml
-# The wrist must be a Z-Y-X (yaw-pitch-roll) wrist in this order, up to the offsets and
-# senses below: the package computes with that geometry. docs/robot.md goes through it.
+# wrist_axes describes the wrist's geometry (yzy: a UR-type roll-pitch-roll wrist), the
+# joint names, offsets and senses map the robot's joints onto it. docs/robot.md goes
+# through it.
 /**/controller:
   ros__parameters:
     policy: scaled                       # 3 wrist joints: raw, scaled or dls
     joint_names: [wrist_1_joint, wrist_2_joint, wrist_3_joint]
     joint_offsets: [0.3, -1.5707963267948966, 0.0]   # rad, robot = direction * package + offset
     joint_directions: [1, -1, 1]
+    wrist_axes: yzy
     joint_rate_limits: [1.0471975511965976, 0.7853981633974483, 1.0471975511965976]  # 60, 45, 60 deg/s
     output_topic: /forward_velocity_controller/commands
     output_joints: [shoulder_pan_joint, shoulder_lift_joint, elbow_joint, wrist_1_joint, wrist_2_joint, wrist_3_joint]
@@ -23,12 +25,16 @@
     joint_names: [wrist_1_joint, wrist_2_joint, wrist_3_joint]
     joint_offsets: [0.3, -1.5707963267948966, 0.0]
     joint_directions: [1, -1, 1]
+    wrist_axes: yzy
+    tool_axis: 'y'                       # quoted: a bare y is a YAML boolean
     probe_length: 0.2                    # m, the tool's length
 /**/markers:
   ros__parameters:
     joint_names: [wrist_1_joint, wrist_2_joint, wrist_3_joint]
     joint_offsets: [0.3, -1.5707963267948966, 0.0]
     joint_directions: [1, -1, 1]
+    wrist_axes: yzy
+    tool_axis: 'y'
     probe_length: 0.2
 /**/command:
   ros__parameters:

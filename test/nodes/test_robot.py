@@ -21,6 +21,7 @@ from std_msgs.msg import Float64MultiArray
 from wrist_singularity.core.joint_map import JointMap
 from wrist_singularity.core.kinematics import hand_quaternion, tip_position
 from wrist_singularity.core.policies import make_policy, PolicySettings
+from wrist_singularity.core.wrist import Wrist
 from wrist_singularity.nodes.command_node import CommandNode
 from wrist_singularity.nodes.controller_node import ControllerNode
 from wrist_singularity.nodes.conversions import hand_rates_to_msg
@@ -166,3 +167,5 @@ def test_every_node_starts_with_the_example_arm_file_and_maps_the_wrist_as_teste
     assert controller.policy.rate_limits == pytest.approx((math.radians(60), math.radians(45),
                                                            math.radians(60), math.radians(60)))
     assert nodes[CommandNode].get_parameter('autostart').value is False
+    assert controller.policy.settings.wrist.axes == 'yzy'
+    assert nodes[TipPoseNode]._wrist == nodes[MarkersNode]._wrist == Wrist('yzy', 'y')
