@@ -295,6 +295,10 @@ class Policy:
         """
         Say, cheaply, whether :meth:`kept_on_time` may have to act on a step's rates.
 
+        With stops set the guard stays off: the policy's own hand-over to the
+        other joints, then the time scaling, keep the wrist on the path as it
+        halts.
+
         :param rates: the policy's rates (rad/s)
         :param bounds: the stops' rate range, or None
         :returns: False when the rates are within one common limit, or stops are set
@@ -303,8 +307,8 @@ class Policy:
         return bounds is None and (not isinstance(limits, float)
                                    or max(map(abs, rates)) > limits)
 
-    def kept_on_time(self, joints: Vector, hand_rates: Vector, rates: Vector, alpha_rate: float,
-                     bounds: Optional[Tuple[np.ndarray, np.ndarray]] = None) -> Vector:
+    def kept_on_time(self, joints: Vector, hand_rates: Vector, rates: Vector,
+                     alpha_rate: float) -> Vector:
         """
         Return 4-axis rates that need no time scaling, when some do: the guard on time.
 
@@ -316,22 +320,16 @@ class Policy:
         scaling of :meth:`limited` follow, from the point of least peak.
         Parked on the 3-axis singularity the fourth joint's rate is fixed by
         the lost direction, and the point nearest the minimum-norm one is taken.
+        Call it where :meth:`may_break_limits` says so.
 
         :param joints: measured joints (rad)
         :param hand_rates: commanded hand rates (rad/s)
         :param rates: the policy's rates, eq. 6 with its ``alpha_rate``
         :param alpha_rate: the fourth joint's rate the policy chose (rad/s)
-        :param bounds: the stops' rate range, from :meth:`position_bounds`; with
-            stops the guard stays off
         :returns: the rates to limit
         """
-        limits = self.rate_limits
-        within = (max(map(abs, rates)) <= limits if isinstance(limits, float)
-                  else peak_ratio(rates, limits) <= 1.0)
-        if bounds is not None or within:
-            # with stops the policy's own hand-over to the other joints, then the time
-            # scaling, keep the wrist on the path as it halts
-            return rates
+        if peak_ratio(rates, self.rate_limits) <= 1.0:
+            return rates  # per-joint limits, which the cheap check leaves to this one
         caps = self.rate_caps()
         lowest, highest = [-cap for cap in caps], list(caps)
         line = solution_line(self.wrist, joints, hand_rates)
@@ -443,7 +441,7 @@ class RedundantPolicy(Policy):
         alpha_rate = self.alpha_within_limits(alpha_rate, bounds)
         rates = self.wrist.joint_rates(joints, hand_rates, alpha_rate)
         if self.may_break_limits(rates, bounds):
-            rates = self.kept_on_time(joints, hand_rates, rates, alpha_rate, bounds)
+            rates = self.kept_on_time(joints, hand_rates, rates, alpha_rate)
         return self.limited(rates, dt, bounds)
 
 
@@ -657,7 +655,7 @@ class GradientPolicy(Policy):
                                                        bounds)
         rates = self.wrist.joint_rates(joints, hand_rates, self.alpha_rate)
         if self.may_break_limits(rates, bounds):
-            rates = self.kept_on_time(joints, hand_rates, rates, self.alpha_rate, bounds)
+            rates = self.kept_on_time(joints, hand_rates, rates, self.alpha_rate)
             self.alpha_rate = float(rates[3])
         return self.limited(rates, dt, bounds)
 
@@ -764,13 +762,16 @@ class NullSpacePolicy(Policy):
             lowest = [max(a, float(b)) for a, b in zip(lowest, bounds[0])]
             highest = [min(a, float(b)) for a, b in zip(highest, bounds[1])]
         allowed = band(line, lowest, highest)
-        if allowed is None and bounds is None:
-            # no point within the limits: widen the band to the least peak's, which the time
-            # scaling then brings back within them, and climb inside it as well
-            excess = peak_ratio(on_line(line, least_peak(line, caps)), caps) * (1.0 + 1e-9)
-            allowed = band(line, [-cap * excess for cap in caps], [cap * excess for cap in caps])
         if allowed is None:
-            return self.limited(on_line(line, least_peak(line, caps)), dt, bounds)
+            least = on_line(line, least_peak(line, caps))
+            if bounds is None:
+                # no point within the limits: widen the band to the least peak's, which the
+                # time scaling then brings back within them, and climb inside it as well
+                excess = peak_ratio(least, caps) * (1.0 + 1e-9)
+                allowed = band(line, [-cap * excess for cap in caps],
+                               [cap * excess for cap in caps])
+            if allowed is None:
+                return self.limited(least, dt, bounds)
         joints = np.asarray(joints, dtype=float)
         step = self.PROBE * line.null
         slope = (manipulability(wrist, joints + step)

@@ -172,6 +172,16 @@ class Wrist:
             return hand_quaternion(joints if self.redundant else joints[:3])
         return tuple(float(c) for c in from_matrix(self.rotation(joints)))
 
+    def orientation(self, joints: Vector) -> np.ndarray:
+        """
+        Return the hand orientation as Euler parameters with ``w >= 0``, as ``tip_pose`` has it.
+
+        :param joints: joint angles (rad)
+        :returns: numpy array ``(w, x, y, z)``, unit length
+        """
+        e = np.array(self.quaternion(joints))
+        return -e if e[0] < 0.0 else e
+
     def tip(self, joints: Vector, probe_length: float) -> np.ndarray:
         """
         Return the tool tip in the base frame.
@@ -191,7 +201,7 @@ class Wrist:
         :param joints: joint angles (rad)
         :returns: in ``[-1, 1]``, zero exactly at the singularity
         """
-        return math.sin(joints[1]) if self.proper_euler else math.cos(joints[1])
+        return self.margin_of_q2(joints[1])
 
     def away_from_singularity(self, joints: Vector) -> float:
         """

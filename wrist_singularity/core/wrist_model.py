@@ -122,5 +122,4 @@ class WristModel:
 
         :returns: unit Euler parameters, scalar part ``eta >= 0``
         """
-        e = np.array(self.wrist.quaternion(self.joints))
-        return -e if e[0] < 0.0 else e
+        return self.wrist.orientation(self.joints)

@@ -21,7 +21,6 @@ Run it instead of the plant (the launch file's ``use_plant:=false``).
 import sys
 
 from geometry_msgs.msg import PoseStamped
-import numpy as np
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
 
@@ -83,10 +82,9 @@ class TipPoseNode(Node):
         except MessageError as error:
             self._throttled.warning('bad state', f'ignoring joint_states: {error}')
             return
-        e = np.array(self._wrist.quaternion(joints))
         self._publisher.publish(pose_msg(msg.header.stamp, self._frame_id,
                                          self._wrist.tip(joints, self._probe_length),
-                                         -e if e[0] < 0.0 else e))
+                                         self._wrist.orientation(joints)))
 
 
 def main(args=None):
