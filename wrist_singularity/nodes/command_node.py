@@ -33,7 +33,7 @@ import math
 import sys
 
 from diagnostic_msgs.msg import DiagnosticArray
-from geometry_msgs.msg import PoseStamped, Twist, TwistStamped
+from geometry_msgs.msg import PoseStamped, TwistStamped
 from rclpy.duration import Duration
 from rclpy.node import Node
 from std_srvs.srv import Trigger
@@ -45,9 +45,9 @@ from wrist_singularity.core.monitor import PathMonitor
 from wrist_singularity.core.pacing import Pacer
 from wrist_singularity.core.path import DEFAULT_TOLERANCE, PathFollower, waypoints_from_flat
 from wrist_singularity.core.timing import RateWatch, step_length
-from wrist_singularity.nodes.conversions import (diagnostic_array, hand_rates_to_msg,
-                                                 MessageError, pose_from_msg, seconds,
-                                                 stamp_ns, stamped_hand_rates_to_msg)
+from wrist_singularity.nodes.conversions import (diagnostic_array, HAND_RATES_MESSAGES,
+                                                 hand_rates_to_msg, MessageError, pose_from_msg,
+                                                 seconds, stamp_ns, stamped_hand_rates_to_msg)
 from wrist_singularity.nodes.entry import run, Throttled
 from wrist_singularity.nodes.parameters import (declare, destroyed_on_failure, finite_array,
                                                 fix_after_start, hand_rates_specs, MAX_LOOP_RATE,
@@ -126,11 +126,10 @@ class CommandNode(Node):
             self.add_post_set_parameters_callback(self._apply_parameters)
 
             self.monitor = PathMonitor()
-            stamped = self._values['hand_rates_type'] == 'twist_stamped'
-            message_type = TwistStamped if stamped else Twist
+            message_type = HAND_RATES_MESSAGES[self._values['hand_rates_type']]
             with type_clash_refused(self, 'hand_rates_type', 'hand_rates', message_type):
                 self._publisher = self.create_publisher(message_type, 'hand_rates', 10)
-            self._stamped = stamped
+            self._stamped = message_type is TwistStamped
             self._diagnostics_publisher = self.create_publisher(DiagnosticArray, '/diagnostics',
                                                                 10)
             self.create_subscription(PoseStamped, 'tip_pose', self._on_tip_pose, 10)

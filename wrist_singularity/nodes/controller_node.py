@@ -49,7 +49,7 @@ import sys
 import time
 
 from diagnostic_msgs.msg import DiagnosticArray
-from geometry_msgs.msg import Twist, TwistStamped
+from geometry_msgs.msg import TwistStamped
 import numpy as np
 from rclpy.clock import Clock, ClockType, JumpThreshold
 from rclpy.duration import Duration
@@ -71,17 +71,17 @@ from wrist_singularity.core.policies import (DEFAULT_DAMPING_MARGIN, DEFAULT_MAX
                                              PolicySettings, switch_policy)
 from wrist_singularity.core.timing import Freshness, RateWatch, StampCheck, step_length
 from wrist_singularity.nodes.conversions import (crowded_inputs, diagnostic_array,
-                                                 hand_rates_from_msg, joint_positions_from_msg,
-                                                 MessageError, quote, RateCommandWriter,
-                                                 stamp_ns, time_msg)
+                                                 hand_rates_from_msg, HAND_RATES_MESSAGES,
+                                                 joint_positions_from_msg, MessageError, quote,
+                                                 RateCommandWriter, stamp_ns, time_msg)
 from wrist_singularity.nodes.entry import run, Throttled
 from wrist_singularity.nodes.parameters import (declare, destroyed_on_failure, distinct_names,
-                                                fix_after_start, hand_rates_specs, joint_map_of,
-                                                joint_map_specs, MAX_LOOP_RATE, MAX_TIMEOUT,
-                                                MAX_WRIST_RATE, MIN_LOOP_RATE, MIN_TIMEOUT,
-                                                MIN_TIMEOUT_PERIODS, non_empty, one_of, positive,
-                                                Spec, STOP_WITHIN, type_clash_refused, wrist_of,
-                                                wrist_specs)
+                                                fix_after_start, hand_rates_specs,
+                                                joint_map_specs, mapped_wrist, MAX_LOOP_RATE,
+                                                MAX_TIMEOUT, MAX_WRIST_RATE, MIN_LOOP_RATE,
+                                                MIN_TIMEOUT, MIN_TIMEOUT_PERIODS, non_empty,
+                                                one_of, positive, Spec, STOP_WITHIN,
+                                                type_clash_refused, wrist_specs)
 
 SETTINGS = tuple(field.name for field in dataclasses.fields(PolicySettings)
                  if field.name != 'wrist')
@@ -236,15 +236,12 @@ def consistent(values):
                 f'{rate / STOP_WITHIN:.3g}')
     if values['hand_frame'] == values['base_frame']:
         return f"hand_frame and base_frame are both {values['hand_frame']!r}: name two frames"
-    joint_map, reason = joint_map_of(values)
+    joint_map, wrist, reason = mapped_wrist(values)
     if reason:
         return reason
     if len(values['joint_rate_limits']) < len(joint_map.names):
         return (f"joint_rate_limits has {len(values['joint_rate_limits'])} values for "
                 f'{len(joint_map.names)} joint names')
-    wrist, reason = wrist_of(values)
-    if reason:
-        return reason
     reason = POLICIES[values['policy']].unsupported(wrist)
     if reason:
         return reason
@@ -284,7 +281,7 @@ class ControllerNode(Node):
         with destroyed_on_failure(self):
             self._throttled = Throttled(self)
             values = declare(self, PARAMETERS, consistent=consistent)
-            wrist = wrist_of(values)[0]
+            self._joint_map, wrist, _ = mapped_wrist(values)
             self._settings = PolicySettings(wrist=wrist,
                                             **{name: values[name] for name in SETTINGS})
             self._policy = make_policy(values['policy'], self._settings)
@@ -306,7 +303,6 @@ class ControllerNode(Node):
             self.add_post_set_parameters_callback(self._apply_parameters)
 
             self._command_publisher = self.create_publisher(JointState, 'joint_rate_cmd', 10)
-            self._joint_map = joint_map_of(values)[0]
             self._writer = RateCommandWriter(self._joint_map.names)
             self._output_names = list(values['output_joints'])
             self._output_publisher = None
@@ -317,8 +313,7 @@ class ControllerNode(Node):
                         Float64MultiArray, values['output_topic'], 10)
             self._diagnostics_publisher = self.create_publisher(DiagnosticArray, '/diagnostics',
                                                                 10)
-            self._hand_rates_type = (TwistStamped if values['hand_rates_type'] == 'twist_stamped'
-                                     else Twist)
+            self._hand_rates_type = HAND_RATES_MESSAGES[values['hand_rates_type']]
             with type_clash_refused(self, 'hand_rates_type', 'hand_rates',
                                     self._hand_rates_type):
                 self.create_subscription(self._hand_rates_type, 'hand_rates',

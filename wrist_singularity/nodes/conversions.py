@@ -38,6 +38,9 @@ from wrist_singularity.core.joint_map import JointMap
 from wrist_singularity.core.kinematics import JOINT_NAMES
 from wrist_singularity.core.monitor import Report
 
+HAND_RATES_MESSAGES = {'twist': Twist, 'twist_stamped': TwistStamped}
+"""The message class of each value of ``hand_rates_type``."""
+
 MAX_HAND_RATE = 100.0
 """Largest hand-rate component (rad/s) accepted as a command, about 16 rev/s."""
 
@@ -110,14 +113,17 @@ def quote(values, most=QUOTED_ITEMS):
     return f'{shown} and {extra} more' if extra > 0 else str(shown)
 
 
-def quaternion_to_msg(e):
+def quaternion_to_msg(e, msg=None):
     """
     Return a ``geometry_msgs/Quaternion`` for Euler parameters.
 
     :param e: ``(eta, q1, q2, q3)`` = ``(w, x, y, z)``
+    :param msg: a message to fill instead of a new one
     :returns: the message, fields ``x, y, z, w``
     """
-    return Quaternion(x=float(e[1]), y=float(e[2]), z=float(e[3]), w=float(e[0]))
+    msg = Quaternion() if msg is None else msg
+    msg.x, msg.y, msg.z, msg.w = float(e[1]), float(e[2]), float(e[3]), float(e[0])
+    return msg
 
 
 def quaternion_from_msg(msg):
@@ -192,19 +198,20 @@ def hand_rates_from_msg(msg):
     return rates
 
 
-def joint_state_msg(stamp, positions=None, velocities=None, names=JOINT_NAMES):
+def joint_state_msg(stamp, positions=None, velocities=None, names=JOINT_NAMES, msg=None):
     """
     Return a ``sensor_msgs/JointState``.
 
     :param stamp: ``builtin_interfaces/Time`` for the header
-    :param positions: joint angles (rad), or None for an empty field
-    :param velocities: joint rates (rad/s), or None for an empty field
+    :param positions: joint angles (rad), or None to leave the field as it is (empty)
+    :param velocities: joint rates (rad/s), or None to leave the field as it is (empty)
     :param names: joint names, in the order of the arrays
+    :param msg: a message built with these names to fill instead of a new one
     :returns: the message
     """
-    msg = JointState()
+    if msg is None:
+        msg = JointState(name=list(names))
     msg.header.stamp = stamp
-    msg.name = list(names)
     if positions is not None:
         msg.position = [float(x) for x in positions]
     if velocities is not None:
@@ -235,9 +242,7 @@ class RateCommandWriter:
         :param velocities: the rates in the robot's convention (rad/s), one per name
         :returns: the refilled message
         """
-        self._state.header.stamp = stamp
-        self._state.velocity = [float(v) for v in velocities]
-        return self._state
+        return joint_state_msg(stamp, velocities=velocities, msg=self._state)
 
     def array(self, values):
         """
@@ -274,10 +279,7 @@ class StateWriter:
         :param velocities: joint rates in the robot's convention (rad/s)
         :returns: the refilled message
         """
-        self._state.header.stamp = stamp
-        self._state.position = [float(x) for x in positions]
-        self._state.velocity = [float(x) for x in velocities]
-        return self._state
+        return joint_state_msg(stamp, positions, velocities, msg=self._state)
 
     def pose(self, stamp, frame_id, position, e):
         """
@@ -289,14 +291,7 @@ class StateWriter:
         :param e: Euler parameters ``(w, x, y, z)``
         :returns: the refilled message
         """
-        msg = self._pose
-        msg.header.stamp = stamp
-        msg.header.frame_id = frame_id
-        point, orientation = msg.pose.position, msg.pose.orientation
-        point.x, point.y, point.z = float(position[0]), float(position[1]), float(position[2])
-        orientation.w, orientation.x = float(e[0]), float(e[1])
-        orientation.y, orientation.z = float(e[2]), float(e[3])
-        return msg
+        return pose_msg(stamp, frame_id, position, e, msg=self._pose)
 
 
 def _wrist_values(msg, field, joint_map, every_joint):
@@ -353,7 +348,7 @@ def joint_rates_from_msg(msg, joint_map=JointMap()):
     return joint_map.package_rates(_wrist_values(msg, 'velocity', joint_map, False))
 
 
-def pose_msg(stamp, frame_id, position, e):
+def pose_msg(stamp, frame_id, position, e, msg=None):
     """
     Return a ``geometry_msgs/PoseStamped``.
 
@@ -361,14 +356,15 @@ def pose_msg(stamp, frame_id, position, e):
     :param frame_id: the frame of ``position`` and ``e``
     :param position: 3-vector
     :param e: Euler parameters ``(w, x, y, z)``
+    :param msg: a message to fill instead of a new one
     :returns: the message
     """
-    msg = PoseStamped()
+    msg = PoseStamped() if msg is None else msg
     msg.header.stamp = stamp
     msg.header.frame_id = frame_id
     msg.pose.position.x, msg.pose.position.y, msg.pose.position.z = (
         float(c) for c in position)
-    msg.pose.orientation = quaternion_to_msg(e)
+    quaternion_to_msg(e, msg.pose.orientation)
     return msg
 
 

@@ -29,6 +29,7 @@ from wrist_singularity.core import paper
 from wrist_singularity.core.joint_map import joint_map_problem, JointMap
 from wrist_singularity.core.kinematics import JOINT_NAMES
 from wrist_singularity.core.wrist import PAPER_AXES, TOOL_AXES, Wrist, wrist_problem
+from wrist_singularity.nodes.conversions import HAND_RATES_MESSAGES
 
 
 MAX_TIMEOUT = 5.0
@@ -266,7 +267,7 @@ def type_clash_refused(node, parameter, topic, msg_type):
                              f'here: {error}') from None
 
 
-HAND_RATES_TYPES = ('twist', 'twist_stamped')
+HAND_RATES_TYPES = tuple(HAND_RATES_MESSAGES)
 """Values of ``hand_rates_type``."""
 
 
