@@ -36,7 +36,7 @@ from wrist_singularity.nodes.command_node import CommandNode
 from wrist_singularity.nodes.controller_node import ControllerNode
 from wrist_singularity.nodes.executors import EXECUTORS, make_executor
 from wrist_singularity.nodes.plant_node import PlantNode
-from wrist_singularity.tools.benchmark import diagnostics_listener, resident_mib
+from wrist_singularity.tools.benchmark import diagnostics_listener, resident_mib, spin_for
 
 WARM_UP = 3.0
 """Wall seconds every wrist runs before the measurement starts."""
@@ -54,13 +54,6 @@ def cpu_seconds(pid):
     """
     fields = Path(f'/proc/{pid}/stat').read_text().rsplit(')', 1)[1].split()
     return (int(fields[11]) + int(fields[12])) / TICKS
-
-
-def spin_for(executor, seconds):
-    """Spin an executor for a number of wall seconds."""
-    end = time.monotonic() + seconds
-    while time.monotonic() < end:
-        executor.spin_once(timeout_sec=0.01)
 
 
 def one_process(wrists, seconds, executor_name='events'):

@@ -26,7 +26,6 @@ Usage::
 """
 
 import argparse
-import csv
 import math
 from pathlib import Path
 import statistics
@@ -38,11 +37,12 @@ import numpy as np
 from wrist_singularity.core import paper
 from wrist_singularity.core.analysis import nominal_duration
 from wrist_singularity.core.geometry import normalize
-from wrist_singularity.core.path import PathFollower
+from wrist_singularity.core.path import PathFollower, rotate
 from wrist_singularity.core.policies import PolicySettings
 from wrist_singularity.core.simulation import simulate
 from wrist_singularity.core.wrist import PAPER_WRIST
 from wrist_singularity.core.wrist_model import WristModel
+from wrist_singularity.tools.report import write_csv
 
 SEED = 20261215
 """The seed of the shipped set."""
@@ -77,9 +77,7 @@ class RandomPath(NamedTuple):
 
 
 def _turned(vector, axis, angle):
-    axis = normalize(axis)
-    return (vector * math.cos(angle) + np.cross(axis, vector) * math.sin(angle)
-            + axis * (axis @ vector) * (1.0 - math.cos(angle)))
+    return rotate(vector, angle * normalize(axis))
 
 
 def _start_joints(tip, roll):
@@ -230,10 +228,7 @@ def main(args=None):
     options.output.mkdir(parents=True, exist_ok=True)
     text = markdown(rows)
     (options.output / 'random_paths.md').write_text(text)
-    with open(options.output / 'random_paths.csv', 'w', newline='') as stream:
-        writer = csv.DictWriter(stream, fieldnames=list(rows[0]))
-        writer.writeheader()
-        writer.writerows(rows)
+    write_csv(rows, options.output / 'random_paths.csv')
     print(text)
     return 0
 
