@@ -217,9 +217,9 @@ def test_a_second_joint_state_writer_stops_the_wrist(loop, reliability):
     # before: every command came from whichever state arrived; now none moves the wrist
     assert len(rates) > 20 and np.all(rates[-20:] == 0.0)
     errors = attacker.warnings('controller', ERROR)
-    assert any('2 publishers on joint_states' in e and '/spoof' in e for e in errors)
+    assert any('2 publishers on /joint_states' in e and '/spoof' in e for e in errors)
     report = loop.nodes[0].diagnostic_report()
-    assert report.level == 2 and '2 publishers on joint_states' in report.message
+    assert report.level == 2 and '2 publishers on /joint_states' in report.message
     spoof.node.destroy_node()
     loop.nodes.remove(spoof.node)
     attacker.loop.spin_for(0.5)
@@ -241,7 +241,7 @@ def test_a_second_hand_rate_writer_stops_the_wrist(loop):
     rogue.twists.publish(hand_rates_to_msg((0.0, -0.3, 0.0)))
     attacker.steps(10)
     assert np.all(attacker.velocities()[-5:] == 0.0)
-    assert any('2 publishers on hand_rates' in e for e in attacker.warnings('controller', ERROR))
+    assert any('2 publishers on /hand_rates' in e for e in attacker.warnings('controller', ERROR))
 
 
 def test_a_second_rate_command_writer_stands_the_plant_still(loop, reliability):
@@ -257,7 +257,7 @@ def test_a_second_rate_command_writer_stands_the_plant_still(loop, reliability):
     # before: the rogue's rate was applied on the steps it happened to win
     np.testing.assert_array_equal(plant.model.joints, start)
     report = plant.diagnostic_report()
-    assert report.level == 2 and '2 publishers on joint_rate_cmd' in report.message
+    assert report.level == 2 and '2 publishers on /joint_rate_cmd' in report.message
     reliability('a second publisher on joint_rate_cmd, 30 pairs of opposite commands', 60,
                 'the plant stood still; ERROR naming both writers', 'nothing: joints unchanged')
 

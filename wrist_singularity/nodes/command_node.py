@@ -166,7 +166,7 @@ class CommandNode(Node):
         """
         if self._last_pose is None:
             return False, 'no tip pose received yet on tip_pose'
-        if self.count_subscribers('hand_rates') == 0:
+        if self._publisher.get_subscription_count() == 0:
             return False, 'nothing listens on hand_rates: start the controller first'
         self.follower = self._new_follower()
         if resume:
@@ -206,11 +206,11 @@ class CommandNode(Node):
         except MessageError as error:
             self._throttled.warning('bad pose', f'ignoring tip_pose: {error}')
             return
-        if self._start_pending and self.count_subscribers('hand_rates') > 0:
+        if self._start_pending and self._publisher.get_subscription_count() > 0:
             self.start(resume=True)
         if not self.running or not self._pacer.due(seconds(msg.header.stamp)):
             return
-        if self.count_subscribers('hand_rates') == 0:
+        if self._publisher.get_subscription_count() == 0:
             self.running = False
             self.get_logger().warning('nothing listens on hand_rates any more: path stopped; '
                                       'call ~/start to run it again')

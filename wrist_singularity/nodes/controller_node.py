@@ -316,10 +316,11 @@ class ControllerNode(Node):
             self._hand_rates_type = HAND_RATES_MESSAGES[values['hand_rates_type']]
             with type_clash_refused(self, 'hand_rates_type', 'hand_rates',
                                     self._hand_rates_type):
-                self.create_subscription(self._hand_rates_type, 'hand_rates',
-                                         self._on_hand_rates, 10)
+                hand_rates = self.create_subscription(self._hand_rates_type, 'hand_rates',
+                                                      self._on_hand_rates, 10)
             self.create_service(SetBool, '~/pause', self._on_pause)
-            self.create_subscription(JointState, 'joint_states', self._on_joint_state, 10)
+            self._inputs = (self.create_subscription(JointState, 'joint_states',
+                                                     self._on_joint_state, 10), hand_rates)
             self._diagnostics_sent_ns = self._monotonic.now().nanoseconds
             self.create_timer(DIAGNOSTICS_PERIOD, self._publish_diagnostics)
             self.create_timer(DIAGNOSTICS_PERIOD, self._diagnostics_backstop,
@@ -515,8 +516,7 @@ class ControllerNode(Node):
         self._hold_still(self.get_clock().now().to_msg())
 
     def _check_writers(self):
-        problem = crowded_inputs(self, (('joint_states', JointState),
-                                        ('hand_rates', self._hand_rates_type)))
+        problem = crowded_inputs(self, self._inputs)
         if problem and problem != self._writers_problem:
             self.get_logger().error(f'{problem}: commanding zero until one is left')
             self._hold_still(self.get_clock().now().to_msg())

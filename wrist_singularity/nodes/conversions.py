@@ -80,21 +80,23 @@ def writers_of(node, topic, msg_type):
             if endpoint.topic_type == wanted]
 
 
-def crowded_inputs(node, inputs):
+def crowded_inputs(node, subscriptions):
     """
     Say which inputs have more than one publisher that can deliver to the node.
 
     :param node: the ``rclpy.node.Node``
-    :param inputs: ``(topic, message class)`` pairs
+    :param subscriptions: the node's ``rclpy.subscription.Subscription`` objects to check
     :returns: a sentence naming each crowded topic and its writers, or None
     """
     crowded = []
-    for topic, msg_type in inputs:
-        if node.count_publishers(topic) <= 1:
-            continue  # the cheap count first: the full query runs tens of times a second
-        found = writers_of(node, topic, msg_type)
+    for subscription in subscriptions:
+        # the middleware's matched count costs the same however large the graph is; the
+        # graph query, which names the writers, runs only when there is more than one
+        if subscription.get_publisher_count() <= 1:
+            continue
+        found = writers_of(node, subscription.topic_name, subscription.msg_type)
         if len(found) > 1:
-            crowded.append(f'{len(found)} publishers on {topic} '
+            crowded.append(f'{len(found)} publishers on {subscription.topic_name} '
                            f'({quote(sorted(map(node_of, found)))})')
     return '; '.join(crowded) or None
 

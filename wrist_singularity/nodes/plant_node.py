@@ -155,7 +155,8 @@ class PlantNode(Node):
             self._pose_publisher = self.create_publisher(PoseStamped, 'tip_pose', 10)
             self._diagnostics_publisher = self.create_publisher(DiagnosticArray, '/diagnostics',
                                                                 10)
-            self.create_subscription(JointState, 'joint_rate_cmd', self._on_command, 10)
+            self._inputs = (self.create_subscription(JointState, 'joint_rate_cmd',
+                                                     self._on_command, 10),)
             self.create_service(Trigger, '~/reset', self._on_reset)
             self._timer = None
             self._period = 1.0 / values['integration_rate']
@@ -257,7 +258,7 @@ class PlantNode(Node):
         self.model.rates = np.zeros(4)
 
     def _check_writers(self):
-        problem = crowded_inputs(self, (('joint_rate_cmd', JointState),))
+        problem = crowded_inputs(self, self._inputs)
         if problem and problem != self._writers_problem:
             self.get_logger().error(f'{problem}: the joints stand still until one is left')
         elif self._writers_problem and not problem:
