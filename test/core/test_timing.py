@@ -3,7 +3,7 @@
 import pytest
 
 from wrist_singularity.core.timing import (Freshness, RateWatch, STAMP_TOLERANCE, StampCheck,
-                                           step_length)
+                                           step_length, StepGrid)
 
 S = 1_000_000_000
 
@@ -60,3 +60,29 @@ def test_a_rate_far_from_the_configured_one_is_said():
     assert all(watch.interval(1 / 30) is None for _ in range(50))
     warnings = [watch.interval(0.2) for _ in range(50)]
     assert warnings[0] is None and 'arrive at 5.0' in warnings[-1]
+
+
+MS = 1_000_000
+
+
+def test_steps_on_a_late_timer_are_stamped_on_the_grid_and_in_order():
+    grid = StepGrid(0.010)
+    # a tick 5.1 ms late rounds up to 20 ms; the catch-up tick at 16 ms must come after it
+    # (it was stamped 16 ms, before the last state, and the controller dropped it)
+    ticks = [0, 10 * MS + 200_000, 15_100_000, 16 * MS, 30 * MS + 300_000, 40 * MS]
+    stamps = [grid.stamp(now) for now in ticks]
+    assert stamps == [0, 10 * MS, 20 * MS, 30 * MS, 40 * MS, 50 * MS]
+    assert all(later > earlier for earlier, later in zip(stamps, stamps[1:]))
+    # once the ticks are on time again, the stamps are the nearest whole periods
+    assert [grid.stamp(now) for now in (70 * MS + 400_000, 80 * MS)] == [70 * MS, 80 * MS]
+
+
+def test_a_clock_set_back_starts_the_grid_again_and_a_new_period_keeps_the_order():
+    grid = StepGrid(0.010)
+    grid.stamp(100 * S)
+    assert grid.stamp(100 * S + 10 * MS) == 100 * S + 10 * MS
+    assert grid.stamp(50 * S + 3) == 50 * S + 3
+    assert grid.stamp(50 * S + 10 * MS) == 50 * S + 10 * MS + 3
+    grid.set_period(0.004)
+    assert grid.stamp(50 * S + 11 * MS) == 50 * S + 14 * MS + 3
+    assert grid.stamp(50 * S + 18 * MS + 3) == 50 * S + 18 * MS + 3

@@ -187,3 +187,47 @@ class RateWatch:
             return (f'inputs arrive at {measured:.3g} Hz but the node is configured for '
                     f'{self.expected:.3g} Hz: steps follow the measured times')
         return None
+
+
+class StepGrid:
+    """
+    Stamps for steps taken on a timer: whole periods from the first step, always increasing.
+
+    A timer that fires late and then catches up would stamp its steps unevenly,
+    and a stamp rounded to the grid may lie up to half a period ahead of the
+    clock; a step that follows at once must still be stamped after it, or its
+    reader drops it as out of order.  The grid starts again when the clock
+    goes back by more than a period (a clock set back).
+
+    :param period: the step period (s)
+    """
+
+    def __init__(self, period: float):
+        self._origin_ns: Optional[int] = None
+        self._last_ns: Optional[int] = None
+        self.set_period(period)
+
+    def set_period(self, period: float) -> None:
+        """
+        Step at another period from now on: the grid starts again at the last stamp.
+
+        :param period: the step period (s)
+        """
+        self.period_ns = round(period * 1e9)
+        self._origin_ns = self._last_ns
+
+    def stamp(self, now_ns: int) -> int:
+        """
+        Return the stamp of a step taken now.
+
+        :param now_ns: the clock's time
+        :returns: a time on the grid, later than the last stamp unless the clock went back
+        """
+        last = self._last_ns
+        if last is None or now_ns < last - self.period_ns:
+            self._origin_ns = self._last_ns = now_ns
+            return now_ns
+        whole = round((now_ns - self._origin_ns) / self.period_ns)
+        stamp = max(self._origin_ns + whole * self.period_ns, last + self.period_ns)
+        self._last_ns = stamp
+        return stamp

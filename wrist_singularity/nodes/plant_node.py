@@ -50,7 +50,7 @@ from wrist_singularity.core import paper
 from wrist_singularity.core.kinematics import JOINT_NAMES
 from wrist_singularity.core.limits import limits_problem, NO_LIMITS, PositionLimits
 from wrist_singularity.core.monitor import LEVEL_ERROR, LEVEL_OK, LEVEL_WARN, Report
-from wrist_singularity.core.timing import Freshness
+from wrist_singularity.core.timing import Freshness, StepGrid
 from wrist_singularity.core.wrist_model import INTEGRATORS, WristModel
 from wrist_singularity.nodes.conversions import (crowded_inputs, diagnostic_array,
                                                  joint_rates_from_msg, MessageError, stamp_ns,
@@ -146,7 +146,6 @@ class PlantNode(Node):
             self._command_stamp_ns = None
             self._state_stamp_ns = None
             self._sim_time_ns = 0
-            self._grid_origin_ns = None
             self.steps = 0
             self.missed_commands = 0
             self.add_post_set_parameters_callback(self._apply_parameters)
@@ -160,6 +159,7 @@ class PlantNode(Node):
             self.create_service(Trigger, '~/reset', self._on_reset)
             self._timer = None
             self._period = 1.0 / values['integration_rate']
+            self._grid = StepGrid(self._period)
             if self.simulated:
                 self._clock_publisher = self.create_publisher(ClockMsg, '/clock', 10)
                 self.set_parameters([Parameter('use_sim_time', value=True)])
@@ -179,7 +179,7 @@ class PlantNode(Node):
 
     def _start_timer(self, rate):
         self._period = 1.0 / rate
-        self._grid_origin_ns = None
+        self._grid.set_period(self._period)
         if self.simulated:
             return
         if self._timer is not None:
@@ -220,14 +220,7 @@ class PlantNode(Node):
         """Return this step's nominal time: on a grid of whole periods."""
         if self.simulated:
             return self._sim_time_ns
-        now = self.get_clock().now().nanoseconds
-        period = round(self._period * 1e9)
-        previous = self._state_stamp_ns
-        if self._grid_origin_ns is None or previous is None or now < previous:
-            self._grid_origin_ns = now
-            return now
-        stamp = self._grid_origin_ns + round((now - self._grid_origin_ns) / period) * period
-        return stamp if stamp > previous else previous + period
+        return self._grid.stamp(self.get_clock().now().nanoseconds)
 
     def _on_command(self, msg):
         try:
