@@ -6,7 +6,8 @@ import numpy as np
 import pytest
 
 from wrist_singularity.core import paper
-from wrist_singularity.core.geometry import (arc_angle, chain_angle, cross, distance_to_arc,
+from wrist_singularity.core.geometry import (arc_angle, ArcChain, chain_angle, cross,
+                                             distance_to_arc,
                                              distance_to_arcs, great_circle_points, norm,
                                              normalize, skew)
 
@@ -41,6 +42,38 @@ def test_distance_to_arc():
     assert distance_to_arc((0, 1, 0.1), (0, 1, 0), (0, 0, -1)) == pytest.approx(math.atan(0.1))
     assert distance_to_arc((1, 1, 0), (0, 1, 0), (0, 0, -1)) == pytest.approx(math.pi / 4)
     assert distance_to_arc((0, 0, 1), (0, 1, 0), (0, 0, -1)) == pytest.approx(math.pi / 2)
+
+
+def sampled_distance(point, start, end, samples=20001):
+    """Return the distance from the nearest of many points along the arc."""
+    along = great_circle_points([start, end], samples=samples)
+    return float(np.min(np.arccos(np.clip(along @ normalize(point), -1.0, 1.0))))
+
+
+def test_distance_to_an_arc_longer_than_120_degrees_is_not_to_its_great_circle():
+    # 150 deg from (1, 0, 0) to (cos 150, sin 150, 0); the point at -60 deg lies before the
+    # start, on the circle but not on the arc: 60 deg from it (it was measured as 0)
+    end = (math.cos(math.radians(150.0)), math.sin(math.radians(150.0)), 0.0)
+    before = (math.cos(math.radians(-60.0)), math.sin(math.radians(-60.0)), 0.0)
+    assert distance_to_arc(before, (1.0, 0.0, 0.0), end) == pytest.approx(math.pi / 3)
+    # any arc, any point: the nearest of 20001 points along the arc, to their spacing
+    for _ in range(300):
+        start, stop, point = RNG.normal(size=(3, 3))
+        spacing = arc_angle(start, stop) / 20000
+        assert distance_to_arc(point, start, stop) == pytest.approx(
+            sampled_distance(point, start, stop), abs=spacing)
+
+
+def test_a_chain_of_arcs_measures_like_its_arcs_and_refuses_nothing_to_measure():
+    chain = ArcChain(paper.WAYPOINTS)
+    for point in RNG.normal(size=(50, 3)):
+        assert chain.distance(point) == min(distance_to_arc(point, *arc) for arc in
+                                            zip(paper.WAYPOINTS[:-1], paper.WAYPOINTS[1:]))
+    # an arc too short to have a plane is measured at its ends
+    assert ArcChain([(0.0, 1.0, 0.0), (0.0, 1.0, 1e-14)]).distance((1.0, 1.0, 0.0)) == \
+        pytest.approx(math.pi / 4)
+    with pytest.raises(ValueError, match='at least one direction'):
+        ArcChain([])
 
 
 def test_distance_to_a_chain_is_to_its_nearest_arc():

@@ -16,8 +16,8 @@ from typing import Sequence
 
 import numpy as np
 
-from wrist_singularity.core.geometry import (arc_angle, chain_angle, distance_to_arcs, normalize,
-                                             Vector)
+from wrist_singularity.core.geometry import (arc_angle, ArcChain, chain_angle, distance_to_arcs,
+                                             normalize, Vector)
 from wrist_singularity.core.kinematics import JOINT_NAMES
 from wrist_singularity.core.simulation import Trajectory
 from wrist_singularity.core.wrist import PAPER_WRIST, Wrist
@@ -134,6 +134,6 @@ def summarize(trajectory: Trajectory, waypoints: Sequence[Vector], hand_rate: fl
         min_cos_theta=float(np.min(np.abs([wrist.margin(q) for q in trajectory.joints]))),
         final_tip_error=float(np.linalg.norm(trajectory.tip[-1]
                                              - probe_length * normalize(waypoints[-1]))),
-        max_path_error=probe_length * max(path_error(tip, waypoints) for tip in trajectory.tip),
+        max_path_error=probe_length * max(map(ArcChain(waypoints).distance, trajectory.tip)),
         limit_exceeded=bool(peak > max_joint_rate + LIMIT_SLACK),
     )

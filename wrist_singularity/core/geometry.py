@@ -8,7 +8,7 @@ rad.  A great-circle arc runs from one direction to another the short way.
 """
 
 import math
-from typing import Sequence
+from typing import Sequence, Tuple
 
 import numpy as np
 
@@ -76,6 +76,78 @@ def arc_angle(a: Vector, b: Vector) -> float:
     return math.atan2(norm(cross(a, b)), float(a @ b))
 
 
+def _unit(v: Vector) -> Tuple[float, float, float]:
+    x, y, z = normalize(v).tolist()
+    return x, y, z
+
+
+def _cross3(a, b):
+    return a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]
+
+
+def _dot3(a, b):
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+
+
+def _angle3(a, b):
+    c = _cross3(a, b)
+    return math.atan2(math.sqrt(_dot3(c, c)), _dot3(a, b))
+
+
+class ArcChain:
+    """
+    A chain of great-circle arcs, set up once so that a distance from it costs little.
+
+    Each arc keeps its unit normal ``n`` and the two directions ``n x start``
+    and ``end x n``, which point into the arc from its ends: a direction whose
+    dot product with both is not negative lies over the arc, at the angle
+    ``asin |p . n|`` from it; any other is nearest to an end.  An arc between
+    two directions too close (or opposite) to have a normal is measured at its
+    ends.  The command node measures its path error with this on every tip
+    pose, so it is plain floats.
+
+    :param directions: the chain's directions, first to last; one direction
+        is a chain of no length
+    :raises ValueError: for no direction, or one with no length
+    """
+
+    def __init__(self, directions: Sequence[Vector]):
+        self.directions = [_unit(d) for d in directions]
+        if not self.directions:
+            raise ValueError('a chain of arcs needs at least one direction')
+        self._arcs = []
+        for start, end in zip(self.directions[:-1], self.directions[1:]):
+            normal = _cross3(start, end)
+            length = math.sqrt(_dot3(normal, normal))
+            if length < 1e-12:
+                self._arcs.append((start, end, None, None, None))
+                continue
+            normal = (normal[0] / length, normal[1] / length, normal[2] / length)
+            self._arcs.append((start, end, normal, _cross3(normal, start),
+                               _cross3(end, normal)))
+
+    def distance(self, point: Vector) -> float:
+        """
+        Return the angle from a direction to the nearest point of the chain.
+
+        :param point: direction to measure
+        :returns: angle in ``[0, pi]``
+        """
+        p = _unit(point)
+        if not self._arcs:
+            return _angle3(p, self.directions[0])
+        nearest = math.pi
+        for start, end, normal, into_start, into_end in self._arcs:
+            if normal is not None:
+                off_plane = _dot3(p, normal)
+                if (abs(off_plane) < 1.0 - 1e-12 and _dot3(p, into_start) >= 0.0
+                        and _dot3(p, into_end) >= 0.0):
+                    nearest = min(nearest, math.asin(min(1.0, abs(off_plane))))
+                    continue
+            nearest = min(nearest, _angle3(p, start), _angle3(p, end))
+        return nearest
+
+
 def distance_to_arc(point: Vector, start: Vector, end: Vector) -> float:
     """
     Return the angular distance of a direction from a great-circle arc.
@@ -85,17 +157,7 @@ def distance_to_arc(point: Vector, start: Vector, end: Vector) -> float:
     :param end: the arc's last direction
     :returns: angle from ``point`` to the nearest point of the arc
     """
-    point, start, end = normalize(point), normalize(start), normalize(end)
-    normal = cross(start, end)
-    if norm(normal) < 1e-12:
-        return min(arc_angle(point, start), arc_angle(point, end))
-    normal = normal / norm(normal)
-    in_plane = point - (point @ normal) * normal
-    if norm(in_plane) > 1e-12:
-        span = arc_angle(start, end)
-        if arc_angle(start, in_plane) <= span and arc_angle(in_plane, end) <= span:
-            return abs(math.asin(max(-1.0, min(1.0, float(point @ normal)))))
-    return min(arc_angle(point, start), arc_angle(point, end))
+    return ArcChain((start, end)).distance(point)
 
 
 def distance_to_arcs(point: Vector, directions: Sequence[Vector]) -> float:
@@ -107,9 +169,7 @@ def distance_to_arcs(point: Vector, directions: Sequence[Vector]) -> float:
         is a chain of no length
     :returns: angle from ``point`` to the nearest point of the chain
     """
-    if len(directions) == 1:
-        return arc_angle(point, directions[0])
-    return min(distance_to_arc(point, a, b) for a, b in zip(directions[:-1], directions[1:]))
+    return ArcChain(directions).distance(point)
 
 
 def chain_angle(directions: Sequence[Vector]) -> float:

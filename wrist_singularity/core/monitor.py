@@ -22,8 +22,8 @@ from typing import List, NamedTuple, Optional, Sequence
 
 import numpy as np
 
-from wrist_singularity.core.analysis import nominal_duration, path_error
-from wrist_singularity.core.geometry import normalize, Vector
+from wrist_singularity.core.analysis import nominal_duration
+from wrist_singularity.core.geometry import ArcChain, normalize, Vector
 from wrist_singularity.core.kinematics import JOINT_NAMES
 from wrist_singularity.core.policies import PolicyStep, RateLimit
 from wrist_singularity.core.status import APPROACHING, AT_SINGULARITY, OK, SingularityStatus
@@ -208,10 +208,6 @@ class ControlMonitor:
         return Report(level, message, values)
 
 
-MEASURE_PERIOD_NS = 10_000_000
-"""Shortest time between two path-error samples (ns): 100 a second, three a 30 Hz step."""
-
-
 class PathMonitor:
     """
     The command node's report: how far the tip is from the path, and how late.
@@ -224,7 +220,7 @@ class PathMonitor:
         self.nominal = 0.0
         self.run_path_error = 0.0
         self._started_ns: Optional[int] = None
-        self._measured_ns: Optional[int] = None
+        self._arcs: Optional[ArcChain] = None
         self.elapsed = 0.0
         self.period_path_error: Optional[float] = None
 
@@ -237,10 +233,10 @@ class PathMonitor:
         :param hand_rate: the commanded hand rate (rad/s)
         """
         self.chain = [normalize(tip)] + [normalize(d) for d in directions]
+        self._arcs = ArcChain(self.chain)
         self.nominal = nominal_duration(self.chain, hand_rate)
         self.run_path_error = 0.0
         self._started_ns = None
-        self._measured_ns = None
 
     def measure(self, tip: Vector, stamp_ns: int) -> None:
         """
@@ -252,13 +248,8 @@ class PathMonitor:
         if self._started_ns is None:
             self._started_ns = stamp_ns
         self.elapsed = (stamp_ns - self._started_ns) * 1e-9
-        # the path error is geometry in floats over every arc: at a 1 kHz loop it took a third
-        # of the command node's time, so it is sampled at most every MEASURE_PERIOD
-        due = (self._measured_ns is None or not 0 <= stamp_ns - self._measured_ns
-               < MEASURE_PERIOD_NS)
-        if len(self.chain) > 1 and due:
-            self._measured_ns = stamp_ns
-            error = path_error(tip, self.chain)
+        if len(self.chain) > 1:
+            error = self._arcs.distance(tip)
             self.period_path_error = max(error, self.period_path_error or 0.0)
             self.run_path_error = max(error, self.run_path_error)
 
