@@ -1,10 +1,12 @@
-"""Warnings about bad inputs: at most one per kind and period, and no frame inspection per call."""
+"""Warnings about bad inputs at most once per kind and period, and the node clock read cheaply."""
 
 import inspect
+import time
 
 from rclpy.node import Node
+from rclpy.parameter import Parameter
 
-from wrist_singularity.nodes.entry import parse_options, Throttled
+from wrist_singularity.nodes.entry import node_time_ns, parse_options, Throttled
 from wrist_singularity.nodes.executors import DEFAULT_EXECUTOR
 
 
@@ -63,3 +65,18 @@ def test_the_executables_default_to_the_events_executor():
     assert parse_options(['controller_node'], 'a node').executor == 'events'
     assert parse_options(['controller_node', '--executor', 'single'], 'a node').executor == \
         'single'
+
+
+def test_the_node_clock_is_read_cheaply_off_simulated_time_and_from_the_clock_on_it(context):
+    wall = Node('wall', context=context)
+    simulated = Node('simulated', context=context,
+                     parameter_overrides=[Parameter('use_sim_time', value=True)])
+    try:
+        read = node_time_ns(wall)
+        assert read is time.time_ns
+        assert abs(read() - wall.get_clock().now().nanoseconds) < 50_000_000
+        # no /clock received yet: simulated time is zero, not the wall's
+        assert node_time_ns(simulated)() == simulated.get_clock().now().nanoseconds == 0
+    finally:
+        wall.destroy_node()
+        simulated.destroy_node()

@@ -74,7 +74,7 @@ from wrist_singularity.nodes.conversions import (crowded_inputs, diagnostic_arra
                                                  hand_rates_from_msg, HAND_RATES_MESSAGES,
                                                  joint_positions_from_msg, MessageError, quote,
                                                  RateCommandWriter, stamp_ns, time_msg)
-from wrist_singularity.nodes.entry import run, Throttled
+from wrist_singularity.nodes.entry import node_time_ns, run, Throttled
 from wrist_singularity.nodes.parameters import (declare, destroyed_on_failure, distinct_names,
                                                 fix_after_start, hand_rates_specs,
                                                 joint_map_specs, mapped_wrist, MAX_LOOP_RATE,
@@ -333,6 +333,7 @@ class ControllerNode(Node):
                 JumpThreshold(min_forward=None, min_backward=Duration(nanoseconds=-1),
                               on_clock_change=True), post_callback=self._on_clock_jump)
             fix_after_start(self, FIXED_AFTER_START)
+            self._node_ns = node_time_ns(self)
 
     @property
     def policy(self):
@@ -345,7 +346,7 @@ class ControllerNode(Node):
 
     def _now(self):
         # time.monotonic_ns is the steady clock the watchdog timers run on, at a tenth of the cost
-        return time.monotonic_ns(), self.get_clock().now().nanoseconds
+        return time.monotonic_ns(), self._node_ns()
 
     def _start_watchdog(self, state_timeout):
         if self._watchdog is not None:

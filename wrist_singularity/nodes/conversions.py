@@ -379,15 +379,19 @@ def pose_from_msg(msg):
     :raises MessageError: for non-finite values, a zero position or a
         quaternion far from unit length
     """
-    position = vector_from_msg(msg.pose.position)
-    e = quaternion_from_msg(msg.pose.orientation)
-    if not (np.all(np.isfinite(position)) and np.all(np.isfinite(e))):
+    point, quaternion = msg.pose.position, msg.pose.orientation
+    # plain floats: the command node checks one pose per step, and numpy's functions cost
+    # microseconds each on four numbers
+    position = (point.x, point.y, point.z)
+    e = (quaternion.w, quaternion.x, quaternion.y, quaternion.z)
+    if not all(map(math.isfinite, position + e)):
         raise MessageError('pose has non-finite values')
-    if np.linalg.norm(position) == 0.0:
+    if position == (0.0, 0.0, 0.0):
         raise MessageError('tip position is at the wrist centre')
-    if abs(np.linalg.norm(e) - 1.0) > 1e-3:
-        raise MessageError(f'orientation {quote(e.tolist())} is not a unit quaternion')
-    return position, e / np.linalg.norm(e)
+    length = math.sqrt(e[0] * e[0] + e[1] * e[1] + e[2] * e[2] + e[3] * e[3])
+    if abs(length - 1.0) > 1e-3:
+        raise MessageError(f'orientation {quote(e)} is not a unit quaternion')
+    return np.array(position), np.array(e) / length
 
 
 def seconds(stamp):

@@ -28,6 +28,7 @@ import sys
 import time
 
 import rclpy
+from rclpy.clock import ClockType
 from rclpy.executors import ExternalShutdownException
 from rclpy.signals import SignalHandlerOptions
 from rclpy.utilities import remove_ros_args
@@ -140,6 +141,23 @@ def run(node_classes, args=None, description=''):
         rclpy.try_shutdown()
         request.restore()
     return status
+
+
+def node_time_ns(node):
+    """
+    Return a function that reads the node's clock in integer nanoseconds, cheaply.
+
+    Off simulated time a ROS clock reads the system clock, which ``time.time_ns``
+    reads in 0.1 us where ``Clock.now`` takes 7 us.  Call it once ``use_sim_time``
+    is final: the nodes hold it fixed after start, so the choice holds.
+
+    :param node: the ``rclpy.node.Node``
+    :returns: a function of no argument
+    """
+    clock = node.get_clock()
+    if clock.clock_type == ClockType.ROS_TIME and not clock.ros_time_is_active:
+        return time.time_ns
+    return lambda: clock.now().nanoseconds
 
 
 class Throttled:

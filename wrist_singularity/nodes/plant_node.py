@@ -34,6 +34,7 @@ carries it, the same sequence of states every run.
 
 import math
 import sys
+import time
 
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PoseStamped
@@ -55,7 +56,7 @@ from wrist_singularity.core.wrist_model import INTEGRATORS, WristModel
 from wrist_singularity.nodes.conversions import (crowded_inputs, diagnostic_array,
                                                  joint_rates_from_msg, MessageError, stamp_ns,
                                                  StateWriter, time_msg)
-from wrist_singularity.nodes.entry import run, Throttled
+from wrist_singularity.nodes.entry import node_time_ns, run, Throttled
 from wrist_singularity.nodes.parameters import (declare, destroyed_on_failure, finite_array,
                                                 fix_after_start, joint_map_specs, mapped_wrist,
                                                 MAX_LOOP_RATE, MAX_TIMEOUT,
@@ -176,6 +177,7 @@ class PlantNode(Node):
                 JumpThreshold(min_forward=None, min_backward=Duration(nanoseconds=-1)),
                 post_callback=self._on_clock_jump)
             fix_after_start(self, ('use_sim_time',))
+            self._node_ns = node_time_ns(self)
 
     def _start_timer(self, rate):
         self._period = 1.0 / rate
@@ -214,13 +216,13 @@ class PlantNode(Node):
 
         :returns: integer nanoseconds
         """
-        return self._sim_time_ns if self.simulated else self.get_clock().now().nanoseconds
+        return self._sim_time_ns if self.simulated else self._node_ns()
 
     def _step_time_ns(self):
         """Return this step's nominal time: on a grid of whole periods."""
         if self.simulated:
             return self._sim_time_ns
-        return self._grid.stamp(self.get_clock().now().nanoseconds)
+        return self._grid.stamp(self._node_ns())
 
     def _on_command(self, msg):
         try:
@@ -228,7 +230,7 @@ class PlantNode(Node):
         except MessageError as error:
             self._throttled.warning('bad command', f'ignoring joint_rate_cmd: {error}')
             return
-        self._command_freshness.arrived(self._monotonic.now().nanoseconds, self.now_ns())
+        self._command_freshness.arrived(time.monotonic_ns(), self.now_ns())
         self._command_stamp_ns = stamp_ns(msg.header.stamp)
         if self.simulated and self._command_stamp_ns == self._state_stamp_ns:
             self._step()
@@ -241,7 +243,7 @@ class PlantNode(Node):
     def _fresh_command(self):
         if self._writers_problem:
             return np.zeros(4)
-        fresh = self._command_freshness.fresh(self._monotonic.now().nanoseconds, self.now_ns())
+        fresh = self._command_freshness.fresh(time.monotonic_ns(), self.now_ns())
         return self._command if fresh else np.zeros(4)
 
     def stop_motion(self):

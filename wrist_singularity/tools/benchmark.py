@@ -156,11 +156,12 @@ def latency(executor_name, samples):
         last_ping = 0.0
         for k in range(2 * (samples + 100)):
             name = 'controller' if k % 2 == 0 else 'relay'
-            if name == 'controller':
-                # one state per control period, so that the controller steps on every one
-                while time.perf_counter() - last_ping < 1.05 / CONTROL_RATE:
-                    executor.spin_once(timeout_sec=0.0002)
-                last_ping = time.perf_counter()
+            # one state per control period, so that the controller steps on every one; the
+            # relay waits as long, because a callback that follows an idle wait on this VM
+            # runs about 2.5 times slower than one that follows work
+            while time.perf_counter() - last_ping < 1.05 / CONTROL_RATE:
+                executor.spin_once(timeout_sec=0.0002)
+            last_ping = time.perf_counter()
             msg = JointState(name=list(JOINT_NAMES), position=[1.5, 0.3, 0.2, 0.0])
             msg.header.stamp = probe.get_clock().now().to_msg()
             if k % 200 == 0:
