@@ -104,6 +104,15 @@ def test_the_paper_wrist_is_the_kinematics_module():
                                hand_rates_from_joint_rates(joints, (1, 2, 3, 4)))
 
 
+def test_the_paper_wrists_tip_turned_by_its_quaternion_is_the_matrix_column():
+    rng = np.random.default_rng(5)
+    for joints in rng.uniform(-math.pi, math.pi, size=(200, 4)):
+        for wrist, used, column in ((PAPER_WRIST, joints, 0), (Wrist('zyx'), joints[:3], 0),
+                                    (Wrist('zyxz', 'z'), joints, 2)):
+            np.testing.assert_allclose(wrist.tip(used, 6.0),
+                                       6.0 * hand_rotation(used)[:, column], atol=1e-12)
+
+
 def test_the_tool_axis_places_the_tip():
     joints = (0.3, 0.4, 0.5, 0.0)
     wrist = Wrist('zyz', 'z')

@@ -75,7 +75,7 @@ class WristModel:
         :param rates: commanded joint rates (rad/s)
         :returns: rates within ``+-max_joint_rate``
         """
-        return np.clip(rates, -self.max_joint_rate, self.max_joint_rate)
+        return np.minimum(np.maximum(rates, -self.max_joint_rate), self.max_joint_rate)
 
     def step(self, commanded_rates: Vector, dt: float) -> None:
         """
