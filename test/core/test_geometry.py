@@ -24,6 +24,9 @@ def test_cross_and_skew_agree_with_numpy():
 
 def test_normalize_gives_unit_length_and_refuses_zero_and_nan():
     np.testing.assert_allclose(normalize((3.0, 0.0, 4.0)), (0.6, 0.0, 0.8))
+    # the length is not a sum of squares, which would underflow to zero here
+    assert normalize((1e-200, 0.0, 0.0)).tolist() == [1.0, 0.0, 0.0]
+    assert norm((1e200, 1e200, 0.0)) == pytest.approx(math.sqrt(2.0) * 1e200)
     for bad in ((0.0, 0.0, 0.0), (math.nan, 0.0, 1.0), (math.inf, 0.0, 0.0)):
         with pytest.raises(ValueError, match='has no direction'):
             normalize(bad)

@@ -275,7 +275,7 @@ def test_a_second_rate_command_writer_stands_the_plant_still(loop, reliability):
     (PlantNode, 'use_sim_time', True, 'fixed after start'),
     (CommandNode, 'use_sim_time', True, 'fixed after start'),
     (CommandNode, 'publish_rate', 1e-9, 'out of range'),
-    (CommandNode, 'waypoints', [1e-200, 0.0, 0.0], 'has no direction'),
+    (CommandNode, 'waypoints', [0.0, 0.0, 0.0], 'has no direction'),
 ])
 def test_settings_that_would_switch_the_stopping_off_are_refused(loop, reliability, node_class,
                                                                  name, value, words):
@@ -317,7 +317,7 @@ def test_an_output_topic_of_another_type_is_a_clear_start_error(loop, context):
 def test_waypoints_without_a_direction_stop_the_command_node_at_start(context):
     with pytest.raises(ParameterError, match='has no direction'):
         CommandNode(context=context,
-                    parameter_overrides=[Parameter('waypoints', value=[1e-200, 0.0, 0.0])])
+                    parameter_overrides=[Parameter('waypoints', value=[0.0, 0.0, 0.0])])
 
 
 def test_a_hand_held_still_does_not_move_the_wrist_under_any_policy(loop, reliability):

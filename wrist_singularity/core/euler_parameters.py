@@ -21,7 +21,7 @@ import math
 
 import numpy as np
 
-from wrist_singularity.core.geometry import cross, norm, normalize, skew, Vector
+from wrist_singularity.core.geometry import cross, norm, normalize, Vector
 
 
 def identity() -> np.ndarray:
@@ -42,10 +42,13 @@ def to_matrix(e: Vector) -> np.ndarray:
     :param e: unit Euler parameters ``(eta, q1, q2, q3)``
     :returns: 3x3 rotation matrix
     """
-    eta = e[0]
-    q = np.asarray(e[1:4], dtype=float)
-    return ((eta * eta - q @ q) * np.eye(3) + 2.0 * np.outer(q, q)
-            + 2.0 * eta * skew(q))
+    # eq. 3 written out in floats: the command node turns one pose a step into a matrix
+    w, x, y, z = float(e[0]), float(e[1]), float(e[2]), float(e[3])
+    diagonal = w * w - x * x - y * y - z * z
+    return np.array([
+        [diagonal + 2.0 * x * x, 2.0 * (x * y - w * z), 2.0 * (x * z + w * y)],
+        [2.0 * (x * y + w * z), diagonal + 2.0 * y * y, 2.0 * (y * z - w * x)],
+        [2.0 * (x * z - w * y), 2.0 * (y * z + w * x), diagonal + 2.0 * z * z]])
 
 
 def from_matrix(matrix: np.ndarray) -> np.ndarray:

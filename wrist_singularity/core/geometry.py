@@ -23,7 +23,7 @@ def norm(v: Vector) -> float:
     :param v: vector
     :returns: its length
     """
-    return math.sqrt(sum(float(x) * float(x) for x in v))
+    return math.hypot(*v)
 
 
 def normalize(v: Vector) -> np.ndarray:

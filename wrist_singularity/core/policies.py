@@ -155,7 +155,8 @@ def acceleration_scale(rates: Vector, previous: Vector,
     :returns: ``s``, or None when no ``s`` meets the limit on every joint
     """
     low, high = 0.0, 1.0
-    for wanted, before in zip(rates, previous):
+    # Python floats: a rate so small that the division overflows gives inf without a warning
+    for wanted, before in zip(map(float, rates), map(float, previous)):
         if wanted == 0.0:
             if abs(before) > max_change:
                 return None

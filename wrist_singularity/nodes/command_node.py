@@ -130,6 +130,7 @@ class CommandNode(Node):
             with type_clash_refused(self, 'hand_rates_type', 'hand_rates', message_type):
                 self._publisher = self.create_publisher(message_type, 'hand_rates', 10)
             self._stamped = message_type is TwistStamped
+            self._message = message_type()
             self._diagnostics_publisher = self.create_publisher(DiagnosticArray, '/diagnostics',
                                                                 10)
             self.create_subscription(PoseStamped, 'tip_pose', self._on_tip_pose, 10)
@@ -190,11 +191,12 @@ class CommandNode(Node):
         self._publisher.wait_for_all_acked(Duration(seconds=0.5))
 
     def _send(self, stamp, hand_rates):
+        # one message refilled per command: building a new one costs more than the rest
         if self._stamped:
             self._publisher.publish(stamped_hand_rates_to_msg(
-                stamp, self._values['hand_frame'], hand_rates))
+                stamp, self._values['hand_frame'], hand_rates, self._message))
         else:
-            self._publisher.publish(hand_rates_to_msg(hand_rates))
+            self._publisher.publish(hand_rates_to_msg(hand_rates, self._message))
 
     def _on_start(self, request, response):
         response.success, response.message = self.start()

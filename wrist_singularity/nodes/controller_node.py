@@ -207,14 +207,14 @@ FIXED_AFTER_START = ('use_sim_time',)
 DIAGNOSTICS_PERIOD = 1.0
 """Seconds between diagnostics, on the node's clock, and at most this on the monotonic one."""
 
-MONITOR_PERIOD = 0.05
-"""Seconds between two flushes of the steps' bookkeeping into the monitor."""
-
 MONITOR_BATCH = 200
 """Steps held for the monitor at most: a bound on memory at any control rate."""
 
 WATCHDOG_PERIOD = (0.05, 0.005)
-"""Longest and shortest period (s) of the joint-state watchdog and the graph check."""
+"""Longest and shortest period (s) of the joint-state watchdog."""
+
+HOUSEKEEPING_PERIOD = 0.05
+"""Seconds between two graph checks for a second writer, and two flushes of the monitor."""
 
 
 def consistent(values):
@@ -326,9 +326,8 @@ class ControllerNode(Node):
             self.create_timer(DIAGNOSTICS_PERIOD, self._diagnostics_backstop,
                               clock=self._monotonic)
             self._watchdog = None
+            self._housekept_ns = time.monotonic_ns()
             self._start_watchdog(values['state_timeout'])
-            self.create_timer(WATCHDOG_PERIOD[0], self._check_writers, clock=self._monotonic)
-            self.create_timer(MONITOR_PERIOD, self._flush_monitor, clock=self._monotonic)
             self._jump_handle = self.get_clock().create_jump_callback(
                 JumpThreshold(min_forward=None, min_backward=Duration(nanoseconds=-1),
                               on_clock_change=True), post_callback=self._on_clock_jump)
@@ -352,7 +351,17 @@ class ControllerNode(Node):
         if self._watchdog is not None:
             self.destroy_timer(self._watchdog)
         period = min(WATCHDOG_PERIOD[0], max(WATCHDOG_PERIOD[1], state_timeout / 10.0))
-        self._watchdog = self.create_timer(period, self._check_states, clock=self._monotonic)
+        self._watchdog = self.create_timer(period, self._on_watchdog, clock=self._monotonic)
+
+    def _on_watchdog(self):
+        # one timer for the three checks: each timer callback costs a wake-up, and a fleet of
+        # controllers in one process paid for three at 20 Hz each
+        self._check_states()
+        now_ns = time.monotonic_ns()
+        if now_ns - self._housekept_ns >= HOUSEKEEPING_PERIOD * 1e9 - 1e6:
+            self._housekept_ns = now_ns
+            self._check_writers()
+            self._flush_monitor()
 
     def _apply_parameters(self, parameters):
         changed = {parameter.name: parameter.value for parameter in parameters}

@@ -158,26 +158,31 @@ def vector_from_msg(msg):
     return np.array([msg.x, msg.y, msg.z])
 
 
-def hand_rates_to_msg(hand_rates):
+def hand_rates_to_msg(hand_rates, msg=None):
     """
     Return a ``geometry_msgs/Twist`` carrying hand rates in ``angular``.
 
     :param hand_rates: ``(p, q, r)`` in the hand frame (rad/s)
+    :param msg: a message to fill instead of a new one
     :returns: the message; ``linear`` is zero
     """
-    return Twist(angular=vector_to_msg(hand_rates))
+    msg = Twist() if msg is None else msg
+    msg.angular.x, msg.angular.y, msg.angular.z = (float(c) for c in hand_rates)
+    return msg
 
 
-def stamped_hand_rates_to_msg(stamp, frame_id, hand_rates):
+def stamped_hand_rates_to_msg(stamp, frame_id, hand_rates, msg=None):
     """
     Return a ``geometry_msgs/TwistStamped`` carrying hand rates in ``twist.angular``.
 
     :param stamp: ``builtin_interfaces/Time`` of the command
     :param frame_id: the frame the rates are expressed in
     :param hand_rates: the angular velocity (rad/s)
+    :param msg: a message to fill instead of a new one
     :returns: the message; ``twist.linear`` is zero
     """
-    msg = TwistStamped(twist=hand_rates_to_msg(hand_rates))
+    msg = TwistStamped() if msg is None else msg
+    hand_rates_to_msg(hand_rates, msg.twist)
     msg.header.stamp, msg.header.frame_id = stamp, frame_id
     return msg
 
@@ -192,12 +197,14 @@ def hand_rates_from_msg(msg):
     :returns: ``(p, q, r)`` (rad/s)
     :raises MessageError: for a non-finite or implausibly large component
     """
-    rates = vector_from_msg(msg.angular)
-    if not np.all(np.isfinite(rates)):
-        raise MessageError(f'hand rates {quote(rates.tolist())} are not finite')
-    if np.max(np.abs(rates)) > MAX_HAND_RATE:
-        raise MessageError(f'hand rates {quote(rates.tolist())} exceed {MAX_HAND_RATE} rad/s')
-    return rates
+    angular = msg.angular
+    rates = (angular.x, angular.y, angular.z)
+    # plain floats: one command a step, and numpy's functions cost microseconds on three numbers
+    if not all(map(math.isfinite, rates)):
+        raise MessageError(f'hand rates {quote(rates)} are not finite')
+    if max(map(abs, rates)) > MAX_HAND_RATE:
+        raise MessageError(f'hand rates {quote(rates)} exceed {MAX_HAND_RATE} rad/s')
+    return np.array(rates)
 
 
 def joint_state_msg(stamp, positions=None, velocities=None, names=JOINT_NAMES, msg=None):

@@ -172,7 +172,7 @@ class PlantNode(Node):
             else:
                 self._start_timer(values['integration_rate'])
                 self.create_timer(1.0, self._publish_diagnostics)
-            self.create_timer(WRITERS_CHECK_PERIOD, self._check_writers, clock=self._monotonic)
+            self._writers_checked_ns = time.monotonic_ns()
             self._jump_handle = self.get_clock().create_jump_callback(
                 JumpThreshold(min_forward=None, min_backward=Duration(nanoseconds=-1)),
                 post_callback=self._on_clock_jump)
@@ -275,6 +275,11 @@ class PlantNode(Node):
         if self.simulated:
             self._sim_time_ns += round(self._period * 1e9)
         self.publish_state()
+        # in the step rather than on a timer of its own, which cost a wake-up 20 times a second
+        now_ns = time.monotonic_ns()
+        if now_ns - self._writers_checked_ns >= WRITERS_CHECK_PERIOD * 1e9 - 1e6:
+            self._writers_checked_ns = now_ns
+            self._check_writers()
 
     def publish_state(self):
         """Publish the joints and the tip pose (and the clock when simulating)."""

@@ -216,7 +216,8 @@ def loop_rate_one_process(executor_name, rate, seconds, command_rate=None):
     :param rate: Hz
     :param seconds: measured wall seconds (after 0.5 s warm-up)
     :param command_rate: the command node's rate (Hz), default the loop rate
-    :returns: ``(achieved steps per second, missed commands)``
+    :returns: ``(achieved steps per second, missed commands, CPU per step (s) of this
+        thread, CPU per step (s) of the process)``
     """
     context = Context()
     rclpy.init(context=context)
@@ -226,9 +227,13 @@ def loop_rate_one_process(executor_name, rate, seconds, command_rate=None):
         loop.spin_until(lambda: loop.command.running, 5.0)
         loop.spin_until(lambda: False, 0.5)
         steps, missed, start = loop.plant.steps, loop.plant.missed_commands, time.monotonic()
+        thread, process = time.thread_time(), time.process_time()
         loop.spin_until(lambda: False, seconds)
         elapsed = time.monotonic() - start
-        return (loop.plant.steps - steps) / elapsed, loop.plant.missed_commands - missed
+        thread, process = time.thread_time() - thread, time.process_time() - process
+        taken = max(1, loop.plant.steps - steps)
+        return (taken / elapsed, loop.plant.missed_commands - missed, thread / taken,
+                process / taken)
     finally:
         loop.close()
         rclpy.try_shutdown(context=context)
@@ -421,12 +426,14 @@ def main(args=None):
                         help='only one wrist in one process at 500 Hz and 1 kHz for 10 s each')
     options = parser.parse_args(args)
     if options.one_wrist:
-        print('| rate (Hz) | steps/s | missed commands |')
-        print('|---|---|---|')
+        print('| rate (Hz) | steps/s | missed commands | CPU per step, Python thread / process '
+              '(ms) |')
+        print('|---|---|---|---|')
         for rate in (500, 1000):
-            achieved, missed = loop_rate_one_process('events', rate, 10.0)
+            achieved, missed, thread, process = loop_rate_one_process('events', rate, 10.0)
             print(f'| {rate} | {achieved:.0f} | {missed} of {achieved * 10:,.0f} '
-                  f'({100 * missed / (achieved * 10):.2f} %) |')
+                  f'({100 * missed / (achieved * 10):.2f} %) | {thread * 1e3:.2f} / '
+                  f'{process * 1e3:.2f} |')
         return 0
     seconds = 2.0 if options.quick else 3.0
     lines = [f'Machine: {platform.machine()}, {os.cpu_count()} cores, Python '
@@ -471,7 +478,7 @@ def main(args=None):
             rows, held = highest_rate(
                 lambda rate: loop_rate_one_process(executor_name, rate, seconds, command_rate),
                 LOOP_RATES)
-            for rate, achieved, missed, ok in rows:
+            for rate, achieved, missed, ok, *_ in rows:
                 emit(f'| {layout} | {executor_name} | {rate} | {achieved:.0f} | {missed} | '
                      f"{'yes' if ok else 'no'} |")
             summary.append(f'{layout}, {executor_name}: {held_text(held)}')
