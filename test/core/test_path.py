@@ -5,6 +5,7 @@ import math
 import numpy as np
 import pytest
 
+from wrist_singularity.core import euler_parameters as ep
 from wrist_singularity.core import paper
 from wrist_singularity.core.analysis import nominal_duration, path_error, summarize
 from wrist_singularity.core.geometry import arc_angle
@@ -14,6 +15,15 @@ from wrist_singularity.core.simulation import simulate
 
 DEG = math.radians(1)
 LIMIT = math.radians(60)
+
+
+def test_rotate_turns_like_the_euler_parameters_of_the_same_rotation():
+    rng = np.random.default_rng(3)
+    for vector, axis in rng.normal(size=(200, 2, 3)):
+        angle = float(np.linalg.norm(axis))
+        expected = ep.to_matrix(ep.from_axis_angle(axis, angle)) @ vector
+        np.testing.assert_allclose(rotate(vector, axis), expected, atol=1e-12)
+    assert rotate((1.0, 2.0, 3.0), (0.0, 0.0, 0.0)).tolist() == [1.0, 2.0, 3.0]
 
 
 def test_paper_command_q_then_r():

@@ -71,14 +71,17 @@ def arc_angle(a: Vector, b: Vector) -> float:
     :param a: direction
     :param b: direction
     :returns: angle in ``[0, pi]``
+    :raises ValueError: for a zero or non-finite vector
     """
-    a, b = normalize(a), normalize(b)
-    return math.atan2(norm(cross(a, b)), float(a @ b))
+    return _angle3(_unit(a), _unit(b))
 
 
 def _unit(v: Vector) -> Tuple[float, float, float]:
-    x, y, z = normalize(v).tolist()
-    return x, y, z
+    x, y, z = float(v[0]), float(v[1]), float(v[2])
+    length = math.hypot(x, y, z)
+    if not math.isfinite(length) or length == 0.0:
+        raise ValueError(f'{[x, y, z]} has no direction (its length is {length})')
+    return x / length, y / length, z / length
 
 
 def _cross3(a, b):

@@ -37,7 +37,6 @@ from typing import List, Sequence, Tuple
 
 import numpy as np
 
-from wrist_singularity.core import euler_parameters as ep
 from wrist_singularity.core import paper
 from wrist_singularity.core.geometry import (arc_angle, cross, distance_to_arc, norm, normalize,
                                              Vector)
@@ -77,7 +76,14 @@ def rotate(vector: Vector, rotation_vector: Vector) -> np.ndarray:
     angle = float(norm(rotation_vector))
     if angle == 0.0:
         return np.asarray(vector, dtype=float)
-    return ep.to_matrix(ep.from_axis_angle(rotation_vector, angle)) @ vector
+    # Rodrigues' formula in floats: v cos + (k x v) sin + k (k . v)(1 - cos), k the unit axis
+    kx, ky, kz = (float(c) / angle for c in rotation_vector)
+    vx, vy, vz = float(vector[0]), float(vector[1]), float(vector[2])
+    cos, sin = math.cos(angle), math.sin(angle)
+    along = (kx * vx + ky * vy + kz * vz) * (1.0 - cos)
+    return np.array([vx * cos + (ky * vz - kz * vy) * sin + kx * along,
+                     vy * cos + (kz * vx - kx * vz) * sin + ky * along,
+                     vz * cos + (kx * vy - ky * vx) * sin + kz * along])
 
 
 @dataclass
