@@ -6,7 +6,8 @@ Benchmarks of the core and the loop, printed side by side as Markdown.
 1. core policy steps per second (pure Python, no rclpy) against the same
    computation written naively with numpy matrix inversion;
 2. controller latency, joint state in to rate command out, p50 / p99, against
-   a bare rclpy relay node in the same executor (the floor of this machine);
+   a bare rclpy relay node in the same executor (the floor of this machine),
+   and the controller's callback alone, warm and after an idle wait;
 3. the highest loop rate the three nodes hold with no missed cycle, in one
    process and as three processes, with each executor;
 4. the comparison run in simulated time: wall time against simulated time;
@@ -180,6 +181,52 @@ def latency(executor_name, samples):
         executor.shutdown()
         for node in (controller, relay, probe):
             node.destroy_node()
+        rclpy.try_shutdown(context=context)
+
+
+def callback_cost(samples):
+    """
+    Time the controller's joint-state callback alone, and a bare publish of a state.
+
+    Both are called directly, with no executor, one per control period: once
+    busy-waiting the period out (warm), once sleeping it (after an idle wait,
+    as in the ping-pong and in a loop).  On this VM code that follows an idle
+    wait runs markedly slower.
+
+    :param samples: calls timed for each
+    :returns: dict ``{name: (warm p50, after idle p50)}`` in us
+    """
+    context = Context()
+    rclpy.init(context=context)
+    controller = ControllerNode(context=context, parameter_overrides=[
+        Parameter('control_rate', value=CONTROL_RATE), Parameter('command_timeout', value=5.0)])
+    publisher = controller.create_publisher(JointState, 'bare_state', 10)
+    clock = controller.get_clock()
+    period = 1.05 / CONTROL_RATE
+    try:
+        controller._on_hand_rates(hand_rates_to_msg((0.0, 0.5, 0.0)))
+
+        def timed(call, idle):
+            times = []
+            for _ in range(samples):
+                msg = JointState(name=list(JOINT_NAMES), position=[1.5, 0.3, 0.2, 0.0])
+                msg.header.stamp = clock.now().to_msg()
+                start = time.perf_counter()
+                call(msg)
+                times.append(time.perf_counter() - start)
+                if idle:
+                    time.sleep(period)
+                else:
+                    while time.perf_counter() - start < period:
+                        pass
+            return float(np.percentile(times, 50)) * 1e6
+
+        # the callback is the node's own; no executor is involved
+        return {name: (timed(call, False), timed(call, True)) for name, call in (
+            ('controller callback', controller._on_joint_state),
+            ('bare publish of the state', publisher.publish))}
+    finally:
+        controller.destroy_node()
         rclpy.try_shutdown(context=context)
 
 
@@ -426,14 +473,17 @@ def main(args=None):
                         help='only one wrist in one process at 500 Hz and 1 kHz for 10 s each')
     options = parser.parse_args(args)
     if options.one_wrist:
-        print('| rate (Hz) | steps/s | missed commands | CPU per step, Python thread / process '
-              '(ms) |')
-        print('|---|---|---|---|')
+        table = ['| rate (Hz) | steps/s | missed commands | CPU per step, Python thread / '
+                 'process (ms) |', '|---|---|---|---|']
+        print('\n'.join(table), flush=True)
         for rate in (500, 1000):
             achieved, missed, thread, process = loop_rate_one_process('events', rate, 10.0)
-            print(f'| {rate} | {achieved:.0f} | {missed} of {achieved * 10:,.0f} '
-                  f'({100 * missed / (achieved * 10):.2f} %) | {thread * 1e3:.2f} / '
-                  f'{process * 1e3:.2f} |')
+            table.append(f'| {rate} | {achieved:.0f} | {missed} of {achieved * 10:,.0f} '
+                         f'({100 * missed / (achieved * 10):.2f} %) | {thread * 1e3:.2f} / '
+                         f'{process * 1e3:.2f} |')
+            print(table[-1], flush=True)
+        if options.output:
+            options.output.write_text('\n'.join(table) + '\n')
         return 0
     seconds = 2.0 if options.quick else 3.0
     lines = [f'Machine: {platform.machine()}, {os.cpu_count()} cores, Python '
@@ -465,6 +515,13 @@ def main(args=None):
         emit(f'| {executor_name} | {controller[0]:.0f} / {controller[1]:.0f} | '
              f'{relay[0]:.0f} / {relay[1]:.0f} | {controller[0] / relay[0]:.2f} / '
              f'{controller[1] / relay[1]:.2f} |')
+    emit()
+    emit('Each alone, called directly at the control rate (p50, us):')
+    emit()
+    emit('| call | warm | after an idle wait |')
+    emit('|---|---|---|')
+    for name, (warm, idle) in callback_cost(samples).items():
+        emit(f'| {name} | {warm:.0f} | {idle:.0f} |')
     emit()
     emit('### 3. Loop rate held with no missed cycle (three nodes, wall clock)')
     emit()
