@@ -4,7 +4,9 @@ Vectors and the tip sphere: lengths, directions, arcs and great circles.
 Plain float code for short vectors, which is many times faster than numpy's
 general functions on 3-vectors (``numpy.cross`` spends most of its time on
 axis handling).  Directions are vectors of any non-zero length; angles are in
-rad.  A great-circle arc runs from one direction to another the short way.
+rad.  A great-circle arc runs from one direction to another the short way;
+one whose ends have no plane (``|start x end| < 1e-12``: equal or opposite)
+is measured at its ends.
 """
 
 import math
