@@ -53,6 +53,10 @@ class MessageError(ValueError):
     """A message that cannot be used, with the reason in its text."""
 
 
+UNNAMED_NODE = '_NODE_NAME_UNKNOWN_'
+"""The name rmw gives an endpoint whose node it has not yet heard of."""
+
+
 def node_of(endpoint):
     """
     Return the full name of the node behind a graph endpoint.
@@ -60,6 +64,9 @@ def node_of(endpoint):
     :param endpoint: a ``TopicEndpointInfo`` from ``get_publishers_info_by_topic``
     :returns: e.g. ``/left/plant``
     """
+    if endpoint.node_name == UNNAMED_NODE:
+        # the middleware matched the writer before its node's name reached the graph
+        return 'a node not yet named in the graph'
     return endpoint.node_namespace.rstrip('/') + '/' + endpoint.node_name
 
 
