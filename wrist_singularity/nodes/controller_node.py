@@ -326,7 +326,7 @@ class ControllerNode(Node):
             self.create_timer(DIAGNOSTICS_PERIOD, self._diagnostics_backstop,
                               clock=self._monotonic)
             self._watchdog = None
-            self._housekept_ns = time.monotonic_ns()
+            self._housekeeping = Pacer(1.0 / HOUSEKEEPING_PERIOD)
             self._start_watchdog(values['state_timeout'])
             self._jump_handle = self.get_clock().create_jump_callback(
                 JumpThreshold(min_forward=None, min_backward=Duration(nanoseconds=-1),
@@ -357,9 +357,7 @@ class ControllerNode(Node):
         # one timer for the three checks: each timer callback costs a wake-up, and a fleet of
         # controllers in one process paid for three at 20 Hz each
         self._check_states()
-        now_ns = time.monotonic_ns()
-        if now_ns - self._housekept_ns >= HOUSEKEEPING_PERIOD * 1e9 - 1e6:
-            self._housekept_ns = now_ns
+        if self._housekeeping.due(time.monotonic()):
             self._check_writers()
             self._flush_monitor()
 

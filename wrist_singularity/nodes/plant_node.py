@@ -51,6 +51,7 @@ from wrist_singularity.core import paper
 from wrist_singularity.core.kinematics import JOINT_NAMES
 from wrist_singularity.core.limits import limits_problem, NO_LIMITS, PositionLimits
 from wrist_singularity.core.monitor import LEVEL_ERROR, LEVEL_OK, LEVEL_WARN, Report
+from wrist_singularity.core.pacing import Pacer
 from wrist_singularity.core.timing import Freshness, StepGrid
 from wrist_singularity.core.wrist_model import INTEGRATORS, WristModel
 from wrist_singularity.nodes.conversions import (crowded_inputs, diagnostic_array,
@@ -172,7 +173,7 @@ class PlantNode(Node):
             else:
                 self._start_timer(values['integration_rate'])
                 self.create_timer(1.0, self._publish_diagnostics)
-            self._writers_checked_ns = time.monotonic_ns()
+            self._writers_check = Pacer(1.0 / WRITERS_CHECK_PERIOD)
             self._jump_handle = self.get_clock().create_jump_callback(
                 JumpThreshold(min_forward=None, min_backward=Duration(nanoseconds=-1)),
                 post_callback=self._on_clock_jump)
@@ -276,9 +277,7 @@ class PlantNode(Node):
             self._sim_time_ns += round(self._period * 1e9)
         self.publish_state()
         # in the step rather than on a timer of its own, which cost a wake-up 20 times a second
-        now_ns = time.monotonic_ns()
-        if now_ns - self._writers_checked_ns >= WRITERS_CHECK_PERIOD * 1e9 - 1e6:
-            self._writers_checked_ns = now_ns
+        if self._writers_check.due(time.monotonic()):
             self._check_writers()
 
     def publish_state(self):
