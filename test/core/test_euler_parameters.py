@@ -38,6 +38,12 @@ def test_matrix_round_trip(e):
     assert ep.angle_between(back, e) == pytest.approx(0.0, abs=1e-7)
 
 
+@pytest.mark.parametrize('e', random_unit_quaternions(20))
+def test_rotate_turns_a_vector_as_the_matrix_does(e):
+    for v in RNG.normal(size=(10, 3)):
+        np.testing.assert_allclose(ep.rotate(e, v), ep.to_matrix(e) @ v, atol=1e-12)
+
+
 def test_from_matrix_near_half_turn():
     e = ep.from_axis_angle((1, 2, 3), math.pi - 1e-9)
     assert ep.angle_between(ep.from_matrix(ep.to_matrix(e)), e) < 1e-6

@@ -51,6 +51,25 @@ def to_matrix(e: Vector) -> np.ndarray:
         [2.0 * (x * z - w * y), 2.0 * (y * z + w * x), diagonal + 2.0 * z * z]])
 
 
+def rotate(e: Vector, v: Vector) -> np.ndarray:
+    """
+    Return a vector turned by the rotation of the Euler parameters: ``R(e) v``.
+
+    ``v + 2 eta (q x v) + 2 q x (q x v)``, written out in floats: no matrix
+    is built (the plant turns the tool axis this way every step).
+
+    :param e: unit Euler parameters ``(eta, q1, q2, q3)``
+    :param v: 3-vector
+    :returns: the turned vector
+    """
+    w, x, y, z = float(e[0]), float(e[1]), float(e[2]), float(e[3])
+    vx, vy, vz = float(v[0]), float(v[1]), float(v[2])
+    tx, ty, tz = 2.0 * (y * vz - z * vy), 2.0 * (z * vx - x * vz), 2.0 * (x * vy - y * vx)
+    return np.array([vx + w * tx + y * tz - z * ty,
+                     vy + w * ty + z * tx - x * tz,
+                     vz + w * tz + x * ty - y * tx])
+
+
 def from_matrix(matrix: np.ndarray) -> np.ndarray:
     """
     Return the Euler parameters of a rotation matrix, with ``eta >= 0``.

@@ -31,7 +31,7 @@ from typing import Optional, Tuple
 
 import numpy as np
 
-from wrist_singularity.core.euler_parameters import from_matrix
+from wrist_singularity.core.euler_parameters import from_matrix, rotate
 from wrist_singularity.core.geometry import Vector
 from wrist_singularity.core.kinematics import (hand_quaternion, hand_rates_from_joint_rates,
                                                hand_rotation, jacobian, joint_rate_tuple,
@@ -121,7 +121,6 @@ class Wrist:
         self._index = tuple(AXIS_INDEX[a] for a in axes)
         self._units = tuple(_unit(i) for i in self._index)
         self._tool = np.array(_unit(AXIS_INDEX[tool_axis]))
-        self._tool_tuple = tuple(float(c) for c in self._tool)
         self.margin_name = 'sin(theta)' if self.proper_euler else 'cos(theta)'
         """The margin in words, ``theta`` being ``q2``."""
         self.margin_of_q2 = math.sin if self.proper_euler else math.cos
@@ -193,14 +192,8 @@ class Wrist:
         """
         if not self.paper:
             return probe_length * (self.rotation(joints) @ self._tool)
-        # the tool axis turned by the paper's quaternion, v + 2w (u x v) + 2u x (u x v), in
-        # floats: the plant does this every step, at a quarter of the matrices' cost
-        w, x, y, z = self.quaternion(joints)
-        vx, vy, vz = self._tool_tuple
-        tx, ty, tz = 2.0 * (y * vz - z * vy), 2.0 * (z * vx - x * vz), 2.0 * (x * vy - y * vx)
-        return probe_length * np.array([vx + w * tx + y * tz - z * ty,
-                                        vy + w * ty + z * tx - x * tz,
-                                        vz + w * tz + x * ty - y * tx])
+        # the paper's closed-form quaternion turns the tool axis at a quarter of the matrices' cost
+        return probe_length * rotate(self.quaternion(joints), self._tool)
 
     def margin(self, joints: Vector) -> float:
         """
