@@ -337,16 +337,18 @@ def diagnostics_listener(context, name, depth=10):
 
 def plant_counters(statuses):
     """
-    Return the plant's ``(time, steps, missed)`` from its diagnostics.
+    Return each plant report's namespace, time, steps and missed commands, in order.
 
     :param statuses: list of DiagnosticStatus from ``/diagnostics``
-    :returns: list of tuples, one per plant status; time on the plant's clock
+    :returns: list of ``(namespace, time, steps, missed)``, one per plant status; the
+        namespace is ``''`` for a plant at the root, the time on the plant's clock
     """
     result = []
     for status in statuses:
-        if status.name.startswith('/plant:'):
+        name = status.name.split(':', 1)[0]
+        if name.endswith('/plant'):
             values = {pair.key: pair.value for pair in status.values}
-            result.append((float(values['time']), int(values['steps']),
+            result.append((name[:-len('/plant')], float(values['time']), int(values['steps']),
                            int(values['missed_commands'])))
     return result
 
@@ -374,7 +376,7 @@ def loop_rate_three_processes(executor_name, rate, seconds):
         spin_for(executor, 3.0)
         first = len(plant_counters(statuses))
         spin_for(executor, seconds + 1.0)
-        counters = plant_counters(statuses)[first:]
+        counters = [counter[1:] for counter in plant_counters(statuses)[first:]]
         memory = {name: resident_mib(p.pid) for name, p in processes.items()}
         if len(counters) < 2:
             return 0.0, None, memory

@@ -36,7 +36,8 @@ from wrist_singularity.nodes.command_node import CommandNode
 from wrist_singularity.nodes.controller_node import ControllerNode
 from wrist_singularity.nodes.executors import EXECUTORS, make_executor
 from wrist_singularity.nodes.plant_node import PlantNode
-from wrist_singularity.tools.benchmark import diagnostics_listener, resident_mib, spin_for
+from wrist_singularity.tools.benchmark import (diagnostics_listener, plant_counters, resident_mib,
+                                               spin_for)
 
 WARM_UP = 3.0
 """Wall seconds every wrist runs before the measurement starts."""
@@ -104,21 +105,15 @@ def one_process(wrists, seconds, executor_name='events'):
         rclpy.try_shutdown(context=context)
 
 
-def plant_counters(statuses):
+def last_counters(statuses):
     """
     Return each plant's last ``(steps, missed)`` from its diagnostics.
 
     :param statuses: DiagnosticStatus messages from ``/diagnostics``
     :returns: dict of namespace to ``(steps, missed)``
     """
-    counters = {}
-    for status in statuses:
-        name = status.name.split(':', 1)[0]
-        if name.endswith('/plant'):
-            values = {pair.key: pair.value for pair in status.values}
-            counters[name[:-len('/plant')]] = (int(values['steps']),
-                                               int(values['missed_commands']))
-    return counters
+    return {namespace: (steps, missed)
+            for namespace, _, steps, missed in plant_counters(statuses)}
 
 
 def processes(wrists, seconds, executor_name='events'):
@@ -142,16 +137,16 @@ def processes(wrists, seconds, executor_name='events'):
     executor.add_node(listener)
     try:
         deadline = time.monotonic() + 60.0 + wrists
-        while len(plant_counters(statuses)) < wrists and time.monotonic() < deadline:
+        while len(last_counters(statuses)) < wrists and time.monotonic() < deadline:
             spin_for(executor, 0.5)
         spin_for(executor, WARM_UP)
-        before = plant_counters(statuses)
+        before = last_counters(statuses)
         cpu = sum(cpu_seconds(process.pid) for process in started)
         start = time.monotonic()
         spin_for(executor, seconds)
         elapsed = time.monotonic() - start
         used = sum(cpu_seconds(process.pid) for process in started) - cpu
-        after = plant_counters(statuses)
+        after = last_counters(statuses)
         reporting = [ns for ns in after if ns in before]
         return {
             'steps': sum(after[ns][0] - before[ns][0] for ns in reporting),
