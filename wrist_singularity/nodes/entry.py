@@ -186,6 +186,7 @@ class Throttled:
         self._last_ns[kind] = now_ns
         return True
 
+    # warning and error stay two methods: rclpy ties each logging call site to one severity
     def warning(self, kind, text):
         """
         Log a warning unless one of the same kind was logged within the period.
