@@ -19,12 +19,11 @@ by :class:`~wrist_singularity.core.timing.StampCheck`.  Times are integer
 nanoseconds.
 """
 
-import math
 from typing import NamedTuple, Optional
 
 import numpy as np
 
-from wrist_singularity.core.geometry import Vector
+from wrist_singularity.core.geometry import norm, Vector
 from wrist_singularity.core.timing import Freshness, StampCheck
 from wrist_singularity.core.wrist import PAPER_WRIST, Wrist
 
@@ -137,6 +136,6 @@ class HandInput:
         rates = self.rates
         if self.frame == BASE:
             rates = self.wrist.rotation(joints).T @ rates
-        if math.sqrt(sum(float(rate) * float(rate) for rate in rates)) < self.deadband:
+        if norm(rates) < self.deadband:
             return np.zeros(3)
         return rates
