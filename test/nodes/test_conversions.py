@@ -7,10 +7,13 @@ from diagnostic_msgs.msg import DiagnosticStatus
 import numpy as np
 import pytest
 from rclpy.node import Node
+from sensor_msgs.msg import JointState
 
+from wrist_singularity.core.joint_map import JointMap
 from wrist_singularity.core.kinematics import hand_quaternion
 from wrist_singularity.core.monitor import LEVEL_WARN, Report
-from wrist_singularity.nodes.conversions import (diagnostic_array, node_of, pose_from_msg,
+from wrist_singularity.nodes.conversions import (diagnostic_array, JointReader, MessageError,
+                                                 node_of, pose_from_msg,
                                                  pose_msg, quaternion_from_msg, quaternion_to_msg,
                                                  RateCommandWriter, report_text, stamp_ns,
                                                  StateWriter, time_msg)
@@ -92,3 +95,40 @@ def test_the_state_writer_fills_what_pose_msg_builds():
     e = (0.5, 0.5, -0.5, 0.5)
     assert writer.pose(time_msg(5), 'forearm', (1.0, 2.0, 3.0), e) == \
         pose_msg(time_msg(5), 'forearm', (1.0, 2.0, 3.0), e)
+
+
+def joint_state(names, values, field='position'):
+    return JointState(name=list(names), **{field: [float(v) for v in values]})
+
+
+def test_a_joint_reader_follows_a_stream_whose_layout_changes():
+    reader = JointReader(JointMap(('w1', 'w2', 'w3'), (0.0, 0.5, 0.0), (1, -1, 1)))
+    expected = [0.1, 0.3, 0.3, 0.0]  # w2: -1 * (0.2 - 0.5)
+    np.testing.assert_allclose(reader.read(joint_state(('w1', 'w2', 'w3'), (0.1, 0.2, 0.3))),
+                               expected)
+    arm = ('elbow', 'w3', 'w1', 'w2')
+    np.testing.assert_allclose(reader.read(joint_state(arm, (9.0, 0.3, 0.1, 0.2))), expected)
+    with pytest.raises(MessageError, match="repeated joint name 'w1'"):
+        reader.read(joint_state(('w1', 'w1', 'w3'), (0.0, 0.0, 0.0)))
+    with pytest.raises(MessageError, match='lacks'):
+        reader.read(joint_state(('w1', 'w3'), (0.0, 0.0)))
+    # the layout the reader knows is still checked value by value
+    with pytest.raises(MessageError, match='position of w3 is nan, not finite'):
+        reader.read(joint_state(arm, (9.0, math.nan, 0.1, 0.2)))
+    with pytest.raises(MessageError, match='4 names but 3 position values'):
+        reader.read(joint_state(arm, (9.0, 0.3, 0.1)))
+    # a joint that is not the wrist's may be anything
+    np.testing.assert_allclose(reader.read(joint_state(arm, (math.nan, 0.3, 0.1, 0.2))),
+                               expected)
+
+
+def test_a_rate_reader_stands_unnamed_wrist_joints_still():
+    reader = JointReader(JointMap(('w1', 'w2', 'w3', 'w4'), (0.0,) * 4, (1, -1, 1, 1)),
+                         'velocity')
+    np.testing.assert_allclose(reader.read(joint_state(('w2',), (0.4,), 'velocity')),
+                               [0.0, -0.4, 0.0, 0.0])
+    np.testing.assert_allclose(
+        reader.read(joint_state(('w4', 'w3', 'w2', 'w1'), (4.0, 3.0, 2.0, 1.0), 'velocity')),
+        [1.0, -2.0, 3.0, 4.0])
+    with pytest.raises(MessageError, match='names none of the wrist joints'):
+        reader.read(joint_state(('elbow',), (1.0,), 'velocity'))

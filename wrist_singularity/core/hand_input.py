@@ -21,8 +21,6 @@ nanoseconds.
 
 from typing import NamedTuple, Optional
 
-import numpy as np
-
 from wrist_singularity.core.geometry import norm, Vector
 from wrist_singularity.core.timing import Freshness, StampCheck
 from wrist_singularity.core.wrist import PAPER_WRIST, Wrist
@@ -32,6 +30,9 @@ HAND, BASE = 'hand', 'base'
 
 SPEED_UNITS, UNITLESS = 'speed_units', 'unitless'
 """The units a command may be given in: rad/s, or a fraction of a scale."""
+
+NO_RATES = (0.0, 0.0, 0.0)
+"""Hand rates of zero: what a stale command, or one within the deadband, becomes."""
 
 
 class Taken(NamedTuple):
@@ -62,7 +63,7 @@ class HandInput:
         self.wrist = wrist
         self.freshness = Freshness(timeout)
         self.stamps = StampCheck(timeout, 'hand_rates')
-        self.deadband = deadband
+        self._deadband = deadband
         self.units = units
         self.unitless_scale = unitless_scale
         self.forget()
@@ -77,9 +78,20 @@ class HandInput:
         self.freshness.timeout = seconds
         self.stamps.max_age = seconds
 
+    @property
+    def deadband(self) -> float:
+        """Return the magnitude (rad/s) below which a command counts as zero."""
+        return self._deadband
+
+    @deadband.setter
+    def deadband(self, magnitude: float) -> None:
+        self._deadband = magnitude
+        self._within_deadband = norm(self.rates) < magnitude
+
     def forget(self) -> None:
         """Drop the command in force (a clock jump, a pause): the wrist waits for a new one."""
-        self.rates = np.zeros(3)
+        self.rates = NO_RATES
+        self._within_deadband = True
         self.frame = HAND
         self.freshness.forget()
         self.stamps.forget()
@@ -96,12 +108,12 @@ class HandInput:
         :param stamp_ns: the command's stamp on the node's clock, or None if unstamped
         :returns: a :class:`Taken`; a refused command leaves the one in force alone
         """
-        rates = np.asarray(rates, dtype=float)
+        rates = tuple(float(rate) for rate in rates)
         if self.units == UNITLESS:
-            if np.max(np.abs(rates)) > 1.0:
-                return Taken(False, f'unitless hand rates {np.round(rates, 6).tolist()} lie '
-                                    'outside [-1, 1]: ignored')
-            rates = rates * self.unitless_scale
+            if max(map(abs, rates)) > 1.0:
+                return Taken(False, f'unitless hand rates {[round(rate, 6) for rate in rates]} '
+                                    'lie outside [-1, 1]: ignored')
+            rates = tuple(rate * self.unitless_scale for rate in rates)
         problem, age_ns = None, 0
         if stamp_ns is not None:
             verdict = self.stamps.judge(stamp_ns, node_ns)
@@ -109,6 +121,8 @@ class HandInput:
                 return Taken(False, verdict.problem)
             problem, age_ns = verdict.problem, node_ns - verdict.time_ns
         self.rates, self.frame = rates, frame
+        # a turn keeps the magnitude, so a base-frame command is judged here once, not each step
+        self._within_deadband = norm(rates) < self._deadband
         self.freshness.arrived(monotonic_ns - age_ns, node_ns - age_ns)
         return Taken(True, problem)
 
@@ -122,7 +136,7 @@ class HandInput:
         """
         return self.freshness.fresh(monotonic_ns, node_ns)
 
-    def hand_rates(self, joints: Vector, monotonic_ns: int, node_ns: int) -> np.ndarray:
+    def hand_rates(self, joints: Vector, monotonic_ns: int, node_ns: int) -> Vector:
         """
         Return the command in force as hand rates, or zero if stale or within the deadband.
 
@@ -132,10 +146,18 @@ class HandInput:
         :returns: ``(p, q, r)`` in {H} (rad/s)
         """
         if not self.fresh(monotonic_ns, node_ns):
-            return np.zeros(3)
-        rates = self.rates
+            return NO_RATES
+        return self.in_force(joints)
+
+    def in_force(self, joints: Vector) -> Vector:
+        """
+        Return the command in force as hand rates, fresh or not; zero within the deadband.
+
+        :param joints: the measured joints (rad), for a base-frame command
+        :returns: ``(p, q, r)`` in {H} (rad/s)
+        """
+        if self._within_deadband:
+            return NO_RATES
         if self.frame == BASE:
-            rates = self.wrist.rotation(joints).T @ rates
-        if norm(rates) < self.deadband:
-            return np.zeros(3)
-        return rates
+            return self.wrist.rotation(joints).T @ self.rates
+        return self.rates

@@ -74,11 +74,18 @@ class JointMap(NamedTuple):
         :returns: ``(psi, theta, phi, alpha)``; alpha 0 on a 3-axis wrist
         :raises KeyError: naming a wrist joint the angles lack
         """
-        joints = np.zeros(4)
-        for index, (name, offset, direction) in enumerate(zip(self.names, self.offsets,
-                                                              self.directions)):
-            joints[index] = direction * (robot_angles[name] - offset)
-        return joints
+        return self.joints_from_robot([robot_angles[name] for name in self.names])
+
+    def joints_from_robot(self, angles: Sequence[float]) -> np.ndarray:
+        """
+        Return the package's four joints from the robot's angles of the wrist joints.
+
+        :param angles: one per name, in the order of :attr:`names` (rad)
+        :returns: ``(psi, theta, phi, alpha)``; alpha 0 on a 3-axis wrist
+        """
+        joints = [direction * (angle - offset) for angle, offset, direction in
+                  zip(angles, self.offsets, self.directions)]
+        return np.array(joints + [0.0] * (len(JOINT_NAMES) - len(joints)), dtype=float)
 
     def robot_angles(self, joints: Sequence[float]) -> List[float]:
         """
@@ -108,10 +115,17 @@ class JointMap(NamedTuple):
         :param robot_rates: robot joint name to rate (rad/s)
         :returns: ``(psi_dot, theta_dot, phi_dot, alpha_dot)``
         """
-        rates = np.zeros(4)
-        for index, (name, direction) in enumerate(zip(self.names, self.directions)):
-            rates[index] = direction * robot_rates.get(name, 0.0)
-        return rates
+        return self.rates_from_robot([robot_rates.get(name, 0.0) for name in self.names])
+
+    def rates_from_robot(self, rates: Sequence[float]) -> np.ndarray:
+        """
+        Return the package's four joint rates from the robot's rates of the wrist joints.
+
+        :param rates: one per name, in the order of :attr:`names` (rad/s)
+        :returns: ``(psi_dot, theta_dot, phi_dot, alpha_dot)``; alpha 0 on a 3-axis wrist
+        """
+        package = [direction * rate for rate, direction in zip(rates, self.directions)]
+        return np.array(package + [0.0] * (len(JOINT_NAMES) - len(package)), dtype=float)
 
     def output(self, rates: Sequence[float], order: Sequence[str]) -> List[float]:
         """

@@ -61,7 +61,8 @@ from std_msgs.msg import Float64MultiArray
 from std_srvs.srv import SetBool
 
 from wrist_singularity.core import paper
-from wrist_singularity.core.hand_input import BASE, HAND, HandInput, SPEED_UNITS, UNITLESS
+from wrist_singularity.core.hand_input import (BASE, HAND, HandInput, NO_RATES, SPEED_UNITS,
+                                               UNITLESS)
 from wrist_singularity.core.kinematics import JOINT_NAMES
 from wrist_singularity.core.limits import limits_problem, NO_LIMITS
 from wrist_singularity.core.monitor import ControlMonitor
@@ -72,7 +73,7 @@ from wrist_singularity.core.policies import (DEFAULT_DAMPING_MARGIN, DEFAULT_MAX
 from wrist_singularity.core.timing import Freshness, RateWatch, StampCheck, step_length
 from wrist_singularity.nodes.conversions import (crowded_inputs, diagnostic_array,
                                                  hand_rates_from_msg, HAND_RATES_MESSAGES,
-                                                 joint_positions_from_msg, MessageError, quote,
+                                                 JointReader, MessageError, quote,
                                                  RateCommandWriter, stamp_ns, time_msg)
 from wrist_singularity.nodes.entry import node_time_ns, run, Throttled
 from wrist_singularity.nodes.parameters import (declare, destroyed_on_failure, distinct_names,
@@ -302,6 +303,7 @@ class ControllerNode(Node):
             self._monotonic = Clock(clock_type=ClockType.STEADY_TIME)
             self.add_post_set_parameters_callback(self._apply_parameters)
 
+            self._state_reader = JointReader(self._joint_map, 'position')
             self._command_publisher = self.create_publisher(JointState, 'joint_rate_cmd', 10)
             self._writer = RateCommandWriter(self._joint_map.names)
             self._output_names = list(values['output_joints'])
@@ -425,13 +427,13 @@ class ControllerNode(Node):
 
     def _current_hand_rates(self, joints, monotonic_ns, node_ns):
         stale = not self._hand.fresh(monotonic_ns, node_ns)
-        if stale and not self._command_was_stale and np.any(self._hand.rates != 0.0):
+        if stale and not self._command_was_stale and any(self._hand.rates):
             self.get_logger().warning(
                 f'no hand_rates for {self._hand.timeout} s: commanding zero')
         elif not stale and self._command_was_stale:
             self.get_logger().info('hand_rates received: following them')
         self._command_was_stale = stale
-        return self._hand.hand_rates(joints, monotonic_ns, node_ns)
+        return NO_RATES if stale else self._hand.in_force(joints)
 
     def _on_pause(self, request, response):
         if request.data == self._paused:
@@ -451,22 +453,27 @@ class ControllerNode(Node):
 
     def _on_joint_state(self, msg):
         try:
-            joints = joint_positions_from_msg(msg, self._joint_map)
+            joints = self._state_reader.read(msg)
         except MessageError as error:
             self._throttled.warning('bad state', f'ignoring joint_states: {error}')
             return
         monotonic_ns, node_ns = self._now()
-        verdict = self._stamps.judge(stamp_ns(msg.header.stamp), node_ns)
+        stamp = msg.header.stamp
+        stamped_ns = stamp_ns(stamp)
+        verdict = self._stamps.judge(stamped_ns, node_ns)
         if verdict.problem:
             self._throttled.warning('state stamp', verdict.problem)
         if verdict.time_ns is None:
             return
+        if verdict.time_ns != stamped_ns:
+            # a zero stamp: the command is stamped with the time the state arrived
+            stamp = time_msg(verdict.time_ns)
         self._state_freshness.arrived(monotonic_ns, node_ns)
         if self._state_lost:
             self._state_lost = False
             self.get_logger().info('joint_states received again: controlling')
         if self._writers_problem or self._paused:
-            self._hold_still(time_msg(verdict.time_ns))
+            self._hold_still(stamp)
             return
         if not self._pacer.due(verdict.time_ns * 1e-9):
             return
@@ -479,15 +486,17 @@ class ControllerNode(Node):
         self._last_step_ns = verdict.time_ns
         hand_rates = self._current_hand_rates(joints, monotonic_ns, node_ns)
         step = self._policy.step(joints, hand_rates, dt)
-        rates = step.joint_rates
-        if not all(math.isfinite(rate) for rate in rates):
+        commanded = step.joint_rates
+        rates = commanded.tolist()
+        if not all(map(math.isfinite, rates)):
             self._throttled.error('non-finite', f'policy {self._policy.name} gave '
-                                  f'{quote(rates.tolist())}; commanding zero')
-            rates = np.zeros(4)
+                                  f'{quote(rates)}; commanding zero')
+            commanded = np.zeros(len(rates))
+            rates = commanded.tolist()
             self._policy.reset()
-        self._publish_rates(time_msg(verdict.time_ns), rates)
+        self._publish_rates(stamp, rates)
         # the bookkeeping waits for the next flush, off the path from state to command
-        self._unrecorded.append((joints, rates, step, hand_rates, dt))
+        self._unrecorded.append((joints, commanded, step, hand_rates, dt))
         if len(self._unrecorded) >= MONITOR_BATCH:
             self._flush_monitor()
 
@@ -503,7 +512,7 @@ class ControllerNode(Node):
         # next step is a first step: the time held still is no step length
         self._policy.reset()
         self._last_step_ns = None
-        self._publish_rates(stamp, np.zeros(4))
+        self._publish_rates(stamp, [0.0] * len(JOINT_NAMES))
 
     def stop_motion(self):
         """Publish zero rates on every output and wait, briefly, for them to be received."""

@@ -24,7 +24,9 @@ Functions that read a message raise :class:`MessageError` with a sentence
 that says what is wrong; the nodes log it (throttled) and drop the message.
 """
 
+import array
 import math
+import operator
 
 from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
@@ -228,10 +230,11 @@ def joint_state_msg(stamp, positions=None, velocities=None, names=JOINT_NAMES, m
     if msg is None:
         msg = JointState(name=list(names))
     msg.header.stamp = stamp
+    # an array.array is taken as it is; a list is checked item by item by the field's setter
     if positions is not None:
-        msg.position = [float(x) for x in positions]
+        msg.position = array.array('d', positions)
     if velocities is not None:
-        msg.velocity = [float(x) for x in velocities]
+        msg.velocity = array.array('d', velocities)
     return msg
 
 
@@ -267,7 +270,7 @@ class RateCommandWriter:
         :param values: the rates in the velocity controller's joint order (rad/s)
         :returns: the refilled message
         """
-        self._array.data = [float(v) for v in values]
+        self._array.data = array.array('d', values)
         return self._array
 
 
@@ -310,34 +313,79 @@ class StateWriter:
         return pose_msg(stamp, frame_id, position, e, msg=self._pose)
 
 
-def _wrist_values(msg, field, joint_map, every_joint):
-    names, values = list(msg.name), list(getattr(msg, field))
-    if len(values) != len(names):
-        raise MessageError(f'{len(names)} names but {len(values)} {field} values')
-    found = {}
-    for name, value in zip(names, values):
-        if name in joint_map.names:
-            if name in found:
-                raise MessageError(f'repeated joint name {name!r}')
-            if not math.isfinite(value):
-                raise MessageError(f'{field} of {name} is {value}, not finite')
-            found[name] = value
-    missing = [name for name in joint_map.names if name not in found]
-    if every_joint and missing:
-        raise MessageError(f'joint state lacks {quote(missing)} of the wrist joints '
-                           f'{list(joint_map.names)} (it names {quote(names)}); a 3-axis '
-                           'wrist is configured with three joint_names')
-    if not found:
-        raise MessageError(f'rate command names none of the wrist joints '
-                           f'{list(joint_map.names)} (it names {quote(names)})')
-    return found
+class JointReader:
+    """
+    Read the wrist's joints from a stream of ``JointState`` messages, checked.
+
+    A driver sends its joints in the same order in every message, so where
+    each wrist joint sits is worked out, and checked, when the names change,
+    and the values are then taken by their place; the names are compared
+    with the last message's on every read.
+
+    :param joint_map: the robot's wrist joints
+    :param field: ``'position'`` (every wrist joint must be named) or
+        ``'velocity'`` (a wrist joint not named stands still)
+    """
+
+    def __init__(self, joint_map=JointMap(), field='position'):
+        self._joint_map = joint_map
+        self._field = field
+        self._names = None
+        self._pick = None
+
+    def read(self, msg):
+        """
+        Return the package's four joint angles, or rates, from a message.
+
+        :param msg: a ``JointState`` in the robot's names and convention
+        :returns: numpy array ``(psi, theta, phi, alpha)`` (rad), or their rates
+            (rad/s); alpha 0 on a 3-axis wrist
+        :raises MessageError: for a length mismatch, a repeated wrist joint, a
+            missing one (positions) or none at all (rates), or a non-finite value
+        """
+        names, values = msg.name, getattr(msg, self._field)
+        if len(values) != len(names):
+            raise MessageError(f'{len(names)} names but {len(values)} {self._field} values')
+        if names != self._names:
+            self._pick = self._picker(names)
+            self._names = list(names)
+        wrist = self._pick(values)
+        if not all(map(math.isfinite, wrist)):
+            name, value = next((name, value) for name, value in zip(self._joint_map.names, wrist)
+                               if not math.isfinite(value))
+            raise MessageError(f'{self._field} of {name} is {value}, not finite')
+        if self._field == 'position':
+            return self._joint_map.joints_from_robot(wrist)
+        return self._joint_map.rates_from_robot(wrist)
+
+    def _picker(self, names):
+        places = {}
+        for place, name in enumerate(names):
+            if name in self._joint_map.names:
+                if name in places:
+                    raise MessageError(f'repeated joint name {name!r}')
+                places[name] = place
+        wrist_names = list(self._joint_map.names)
+        missing = [name for name in wrist_names if name not in places]
+        if self._field == 'position' and missing:
+            raise MessageError(f'joint state lacks {quote(missing)} of the wrist joints '
+                               f'{wrist_names} (it names {quote(names)}); a 3-axis wrist is '
+                               'configured with three joint_names')
+        if not places:
+            raise MessageError(f'rate command names none of the wrist joints {wrist_names} '
+                               f'(it names {quote(names)})')
+        if len(places) == len(wrist_names):  # three or four: itemgetter gives a tuple
+            return operator.itemgetter(*(places[name] for name in wrist_names))
+        where = [places.get(name) for name in wrist_names]
+        return lambda values: tuple(0.0 if place is None else values[place] for place in where)
 
 
 def joint_positions_from_msg(msg, joint_map=JointMap()):
     """
     Return the package's four joint angles from a ``JointState`` in the robot's convention.
 
-    Joints that are not the wrist's are ignored; every wrist joint must be there.
+    Joints that are not the wrist's are ignored; every wrist joint must be
+    there.  A node reading a stream uses a :class:`JointReader`.
 
     :param msg: the message
     :param joint_map: the robot's wrist joints (default: the package's own names)
@@ -345,7 +393,7 @@ def joint_positions_from_msg(msg, joint_map=JointMap()):
     :raises MessageError: for a missing or repeated wrist joint, a length
         mismatch or a non-finite wrist angle
     """
-    return joint_map.package_joints(_wrist_values(msg, 'position', joint_map, True))
+    return JointReader(joint_map, 'position').read(msg)
 
 
 def joint_rates_from_msg(msg, joint_map=JointMap()):
@@ -353,7 +401,8 @@ def joint_rates_from_msg(msg, joint_map=JointMap()):
     Return the package's four joint rates from a rate command in the robot's convention.
 
     A wrist joint the message does not name is commanded to stand still;
-    joints that are not the wrist's are ignored.
+    joints that are not the wrist's are ignored.  A node reading a stream
+    uses a :class:`JointReader`.
 
     :param msg: a ``JointState`` with ``name`` and ``velocity``
     :param joint_map: the robot's wrist joints (default: the package's own names)
@@ -361,7 +410,7 @@ def joint_rates_from_msg(msg, joint_map=JointMap()):
     :raises MessageError: for a message naming no wrist joint, a repeated
         one, a length mismatch or a non-finite rate
     """
-    return joint_map.package_rates(_wrist_values(msg, 'velocity', joint_map, False))
+    return JointReader(joint_map, 'velocity').read(msg)
 
 
 def pose_msg(stamp, frame_id, position, e, msg=None):
