@@ -109,8 +109,18 @@ def best_rate(work, count, repeats=3):
     return count / best
 
 
-CONTROL_RATE = 1000.0
-"""The controller's control rate in the latency benchmark (Hz), its highest."""
+PING_GAP = 1.05e-3
+"""Seconds from one ping of the latency benchmark to the next; each target gets every other."""
+
+CONTROL_RATE = 600.0
+"""
+The controller's control rate in the latency benchmarks (Hz).
+
+Its states come every ``2 * PING_GAP`` or a little more, 400 to 480 a
+second: above that, so that it steps on each, and within the factor of its
+watch on the input rate, which stays quiet as on a robot whose driver runs
+at the control rate.
+"""
 
 
 class Relay(Node):
@@ -157,10 +167,9 @@ def latency(executor_name, samples):
         last_ping = 0.0
         for k in range(2 * (samples + 100)):
             name = 'controller' if k % 2 == 0 else 'relay'
-            # one state per control period, so that the controller steps on every one; the
-            # relay waits as long, because a callback that follows an idle wait on this VM
-            # runs about 2.5 times slower than one that follows work
-            while time.perf_counter() - last_ping < 1.05 / CONTROL_RATE:
+            # both targets wait as long between their pings, because a callback that follows
+            # an idle wait on this VM runs about 2.5 times slower than one that follows work
+            while time.perf_counter() - last_ping < PING_GAP:
                 executor.spin_once(timeout_sec=0.0002)
             last_ping = time.perf_counter()
             msg = JointState(name=list(JOINT_NAMES), position=[1.5, 0.3, 0.2, 0.0])
@@ -202,7 +211,7 @@ def callback_cost(samples):
         Parameter('control_rate', value=CONTROL_RATE), Parameter('command_timeout', value=5.0)])
     publisher = controller.create_publisher(JointState, 'bare_state', 10)
     clock = controller.get_clock()
-    period = 1.05 / CONTROL_RATE
+    period = 2 * PING_GAP
     try:
         controller._on_hand_rates(hand_rates_to_msg((0.0, 0.5, 0.0)))
 
