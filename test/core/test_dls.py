@@ -61,7 +61,7 @@ def test_the_lost_direction_is_dropped_at_the_singularity():
     assert abs(produced @ np.array(lost)) < 1e-12  # nothing of the lost direction
     # what was dropped turns theta back from 90 deg, at the dropped rate
     assert rates[1] == pytest.approx(-0.5)
-    np.testing.assert_allclose(rates[[0, 2]], 0.0, atol=1e-12)
+    np.testing.assert_allclose((rates[0], rates[2]), 0.0, atol=1e-12)
     # a direction the wrist still has (singular value 1) is damped by 1 / (1 + lambda^2)
     kept = policy.step(joints, (0.0, 0.5, 0.0), 1 / 30).joint_rates
     shrink = 1.0 / (1.0 + policy.damping(0.0) ** 2)

@@ -123,7 +123,7 @@ def test_a_joint_with_its_own_lower_limit_is_held_to_it_and_the_path_kept(name):
     assert abs(step.joint_rates[1]) == pytest.approx(theta_limit)
     assert np.max(np.abs(step.joint_rates)) <= LIMIT + 1e-12
     if name in ('scaled', 'dls'):  # the 4-axis ones may take another exact solution
-        np.testing.assert_allclose(step.joint_rates, wanted * step.scale, rtol=1e-9)
+        np.testing.assert_allclose(step.joint_rates, np.array(wanted) * step.scale, rtol=1e-9)
     produced = hand_rates_from_joint_rates(joints, step.joint_rates)
     if name != 'dls':
         np.testing.assert_allclose(produced, np.array(hand) * step.scale, atol=1e-9)

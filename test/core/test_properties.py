@@ -43,7 +43,7 @@ def test_scaled_keeps_the_raw_direction(joints, hand_rates, limit):
     raw = make_policy('raw', PolicySettings(max_joint_rate=limit)).step(joints, hand_rates, 0)
     scaled = make_policy('scaled', PolicySettings(max_joint_rate=limit)).step(
         joints, hand_rates, 0)
-    np.testing.assert_allclose(scaled.joint_rates, raw.joint_rates * scaled.scale,
+    np.testing.assert_allclose(scaled.joint_rates, np.array(raw.joint_rates) * scaled.scale,
                                rtol=1e-12, atol=1e-300)
     CASES['direction checks'] += 1
 
@@ -89,7 +89,7 @@ def test_limiting_policies_keep_the_acceleration_limit(start, commands, accel):
         policy = make_policy(name, configuration)
         previous = None
         for hand_rates in commands:
-            rates = policy.step(start, hand_rates, dt).joint_rates
+            rates = np.array(policy.step(start, hand_rates, dt).joint_rates)
             assert np.max(np.abs(rates)) <= configuration.max_joint_rate * (1 + 1e-12)
             if previous is not None:
                 assert np.max(np.abs(rates - previous)) <= accel * dt * (1 + 1e-9) + 1e-12

@@ -17,9 +17,7 @@ readers ignore them and writers give them zero rate.
 """
 
 import math
-from typing import Dict, List, NamedTuple, Optional, Sequence
-
-import numpy as np
+from typing import Dict, List, NamedTuple, Optional, Sequence, Tuple
 
 from wrist_singularity.core.kinematics import JOINT_NAMES
 
@@ -66,7 +64,7 @@ class JointMap(NamedTuple):
         """Say whether the wrist has the fourth, redundant joint."""
         return len(self.names) == 4
 
-    def package_joints(self, robot_angles: Dict[str, float]) -> np.ndarray:
+    def package_joints(self, robot_angles: Dict[str, float]) -> Tuple[float, ...]:
         """
         Return the package's four joints from the robot's angles by name.
 
@@ -76,7 +74,7 @@ class JointMap(NamedTuple):
         """
         return self.joints_from_robot([robot_angles[name] for name in self.names])
 
-    def joints_from_robot(self, angles: Sequence[float]) -> np.ndarray:
+    def joints_from_robot(self, angles: Sequence[float]) -> Tuple[float, ...]:
         """
         Return the package's four joints from the robot's angles of the wrist joints.
 
@@ -85,7 +83,7 @@ class JointMap(NamedTuple):
         """
         joints = [direction * (angle - offset) for angle, offset, direction in
                   zip(angles, self.offsets, self.directions)]
-        return np.array(joints + [0.0] * (len(JOINT_NAMES) - len(joints)), dtype=float)
+        return tuple(joints + [0.0] * (len(JOINT_NAMES) - len(joints)))
 
     def robot_angles(self, joints: Sequence[float]) -> List[float]:
         """
@@ -106,7 +104,7 @@ class JointMap(NamedTuple):
         """
         return [direction * float(rate) for rate, direction in zip(rates, self.directions)]
 
-    def package_rates(self, robot_rates: Dict[str, float]) -> np.ndarray:
+    def package_rates(self, robot_rates: Dict[str, float]) -> Tuple[float, ...]:
         """
         Return the package's four joint rates from the robot's rates by name.
 
@@ -117,7 +115,7 @@ class JointMap(NamedTuple):
         """
         return self.rates_from_robot([robot_rates.get(name, 0.0) for name in self.names])
 
-    def rates_from_robot(self, rates: Sequence[float]) -> np.ndarray:
+    def rates_from_robot(self, rates: Sequence[float]) -> Tuple[float, ...]:
         """
         Return the package's four joint rates from the robot's rates of the wrist joints.
 
@@ -125,7 +123,7 @@ class JointMap(NamedTuple):
         :returns: ``(psi_dot, theta_dot, phi_dot, alpha_dot)``; alpha 0 on a 3-axis wrist
         """
         package = [direction * rate for rate, direction in zip(rates, self.directions)]
-        return np.array(package + [0.0] * (len(JOINT_NAMES) - len(package)), dtype=float)
+        return tuple(package + [0.0] * (len(JOINT_NAMES) - len(package)))
 
     def output(self, rates: Sequence[float], order: Sequence[str]) -> List[float]:
         """

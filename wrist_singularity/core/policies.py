@@ -48,6 +48,9 @@ NULL_FLOOR = 1e-12
 NO_RATE_LIMITS = (math.inf,) * len(JOINT_NAMES)
 """Per-joint rate limits that leave ``max_joint_rate`` alone."""
 
+STILL = (0.0,) * len(JOINT_NAMES)
+"""Joint rates of a wrist at rest."""
+
 
 @dataclass(frozen=True)
 class PolicySettings:
@@ -92,20 +95,21 @@ class PolicyStep(NamedTuple):
     """
     One control step's result (a named tuple: cheap on the hot path).
 
-    :param joint_rates: ``(psi_dot, theta_dot, phi_dot, alpha_dot)`` (rad/s)
+    :param joint_rates: ``(psi_dot, theta_dot, phi_dot, alpha_dot)`` (rad/s), a tuple of
+        floats: on the controller's path from state to command no numpy call is made
     :param scale: factor the hand rates were multiplied by (1 = as commanded)
     :param path_kept: False when the acceleration limit could not be met
         along the commanded direction and the rates were clipped joint by joint
     :param stopped_joint: the joint whose position limit slowed the step, or ''
     """
 
-    joint_rates: np.ndarray
+    joint_rates: Tuple[float, ...]
     scale: float = 1.0
     path_kept: bool = True
     stopped_joint: str = ''
 
 
-def scale_to_limit(rates: Vector, max_rate: RateLimit) -> Tuple[np.ndarray, float]:
+def scale_to_limit(rates: Vector, max_rate: RateLimit) -> Tuple[Tuple[float, ...], float]:
     """
     Divide all rates by the same ratio so that none exceeds its limit.
 
@@ -115,7 +119,7 @@ def scale_to_limit(rates: Vector, max_rate: RateLimit) -> Tuple[np.ndarray, floa
     :param rates: joint rates (rad/s), a sequence of floats
     :param max_rate: the largest allowed magnitude (rad/s), positive: one
         for every joint, or a sequence of one per joint
-    :returns: ``(scaled_rates, scale)``: a numpy array, and ``scale`` in ``(0, 1]``
+    :returns: ``(scaled_rates, scale)``: a tuple of floats, and ``scale`` in ``(0, 1]``
     """
     if isinstance(max_rate, (int, float)):
         peak = max(map(abs, rates))
@@ -124,8 +128,8 @@ def scale_to_limit(rates: Vector, max_rate: RateLimit) -> Tuple[np.ndarray, floa
         scale = min([limit / abs(rate) for rate, limit in zip(rates, max_rate)
                      if abs(rate) > limit], default=1.0)
     if scale == 1.0:
-        return np.array(rates), 1.0
-    return np.array([rate * scale for rate in rates]), scale
+        return tuple(map(float, rates)), 1.0
+    return tuple(float(rate) * scale for rate in rates), scale
 
 
 def peak_ratio(rates: Vector, max_rate: RateLimit) -> float:
@@ -196,7 +200,7 @@ class Policy:
 
     def __init__(self, settings: PolicySettings):
         self.settings = settings
-        self.previous_rates = np.zeros(len(JOINT_NAMES))
+        self.previous_rates = STILL
 
     @property
     def settings(self) -> PolicySettings:
@@ -225,7 +229,7 @@ class Policy:
 
     def reset(self) -> None:
         """Start again from rest: the last rates commanded count as zero."""
-        self.previous_rates = np.zeros(len(JOINT_NAMES))
+        self.previous_rates = STILL
 
     def position_bounds(self, joints: Vector,
                         dt: float) -> Optional[Tuple[np.ndarray, np.ndarray]]:
@@ -269,19 +273,20 @@ class Policy:
         if bounds is not None:
             stop_scale, index = position_scale(rates, *bounds)
             if index is not None:
-                rates, scale, stopped = rates * stop_scale, scale * stop_scale, JOINT_NAMES[index]
+                rates = tuple(rate * stop_scale for rate in rates)
+                scale, stopped = scale * stop_scale, JOINT_NAMES[index]
         max_change = self.settings.max_joint_accel * dt
         if max_change > 0.0:
             extra = acceleration_scale(rates, self.previous_rates, max_change)
             if extra is None:
                 previous = self.previous_rates
-                brake = max(0.0, 1.0 - max_change / float(np.max(np.abs(previous))))
-                rates = previous * brake
+                brake = max(0.0, 1.0 - max_change / max(map(abs, previous)))
+                rates = tuple(rate * brake for rate in previous)
                 if bounds is not None:
-                    rates = np.clip(rates, *bounds)
+                    rates = tuple(np.clip(rates, *bounds).tolist())
                 kept = False
             else:
-                rates = rates * extra
+                rates = tuple(rate * extra for rate in rates)
                 scale *= extra
         self.previous_rates = rates
         return PolicyStep(rates, scale, kept, stopped)
@@ -374,7 +379,7 @@ class RawPolicy(Policy):
         :param dt: control period (s), unused
         :returns: a :class:`PolicyStep` with ``scale = 1``
         """
-        return PolicyStep(np.array(self.wrist.joint_rates(joints, hand_rates)))
+        return PolicyStep(tuple(map(float, self.wrist.joint_rates(joints, hand_rates))))
 
 
 class ScaledPolicy(Policy):

@@ -50,7 +50,6 @@ import time
 
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import TwistStamped
-import numpy as np
 from rclpy.clock import Clock, ClockType, JumpThreshold
 from rclpy.duration import Duration
 from rclpy.exceptions import InvalidTopicNameException
@@ -69,7 +68,7 @@ from wrist_singularity.core.monitor import ControlMonitor
 from wrist_singularity.core.pacing import Pacer
 from wrist_singularity.core.policies import (DEFAULT_DAMPING_MARGIN, DEFAULT_MAX_DAMPING,
                                              DEFAULT_REDUNDANCY_RATE, make_policy, POLICIES,
-                                             PolicySettings, switch_policy)
+                                             PolicySettings, STILL, switch_policy)
 from wrist_singularity.core.timing import Freshness, RateWatch, StampCheck, step_length
 from wrist_singularity.nodes.conversions import (crowded_inputs, diagnostic_array,
                                                  hand_rates_from_msg, HAND_RATES_MESSAGES,
@@ -486,17 +485,15 @@ class ControllerNode(Node):
         self._last_step_ns = verdict.time_ns
         hand_rates = self._current_hand_rates(joints, monotonic_ns, node_ns)
         step = self._policy.step(joints, hand_rates, dt)
-        commanded = step.joint_rates
-        rates = commanded.tolist()
+        rates = step.joint_rates
         if not all(map(math.isfinite, rates)):
             self._throttled.error('non-finite', f'policy {self._policy.name} gave '
                                   f'{quote(rates)}; commanding zero')
-            commanded = np.zeros(len(rates))
-            rates = commanded.tolist()
+            rates = STILL
             self._policy.reset()
         self._publish_rates(stamp, rates)
         # the bookkeeping waits for the next flush, off the path from state to command
-        self._unrecorded.append((joints, commanded, step, hand_rates, dt))
+        self._unrecorded.append((joints, rates, step, hand_rates, dt))
         if len(self._unrecorded) >= MONITOR_BATCH:
             self._flush_monitor()
 
@@ -512,7 +509,7 @@ class ControllerNode(Node):
         # next step is a first step: the time held still is no step length
         self._policy.reset()
         self._last_step_ns = None
-        self._publish_rates(stamp, [0.0] * len(JOINT_NAMES))
+        self._publish_rates(stamp, STILL)
 
     def stop_motion(self):
         """Publish zero rates on every output and wait, briefly, for them to be received."""

@@ -338,8 +338,8 @@ class JointReader:
         Return the package's four joint angles, or rates, from a message.
 
         :param msg: a ``JointState`` in the robot's names and convention
-        :returns: numpy array ``(psi, theta, phi, alpha)`` (rad), or their rates
-            (rad/s); alpha 0 on a 3-axis wrist
+        :returns: ``(psi, theta, phi, alpha)`` (rad), or their rates (rad/s), a tuple
+            of floats; alpha 0 on a 3-axis wrist
         :raises MessageError: for a length mismatch, a repeated wrist joint, a
             missing one (positions) or none at all (rates), or a non-finite value
         """
@@ -389,7 +389,7 @@ def joint_positions_from_msg(msg, joint_map=JointMap()):
 
     :param msg: the message
     :param joint_map: the robot's wrist joints (default: the package's own names)
-    :returns: numpy array ``(psi, theta, phi, alpha)`` (rad); alpha 0 on a 3-axis wrist
+    :returns: ``(psi, theta, phi, alpha)`` (rad), a tuple; alpha 0 on a 3-axis wrist
     :raises MessageError: for a missing or repeated wrist joint, a length
         mismatch or a non-finite wrist angle
     """
@@ -406,7 +406,7 @@ def joint_rates_from_msg(msg, joint_map=JointMap()):
 
     :param msg: a ``JointState`` with ``name`` and ``velocity``
     :param joint_map: the robot's wrist joints (default: the package's own names)
-    :returns: numpy array ``(psi_dot, theta_dot, phi_dot, alpha_dot)`` (rad/s)
+    :returns: ``(psi_dot, theta_dot, phi_dot, alpha_dot)`` (rad/s), a tuple
     :raises MessageError: for a message naming no wrist joint, a repeated
         one, a length mismatch or a non-finite rate
     """
