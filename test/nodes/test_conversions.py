@@ -77,13 +77,14 @@ def test_a_report_becomes_one_diagnostic_status_named_after_the_node(context):
 
 
 def test_the_rate_command_writer_refills_one_message_per_topic():
-    writer = RateCommandWriter(('a', 'b', 'c'))
-    first = writer.joint_state(time_msg(5), (0.1, 0.2, 0.3))
-    assert list(first.name) == ['a', 'b', 'c'] and list(first.velocity) == [0.1, 0.2, 0.3]
-    second = writer.joint_state(time_msg(7), (1.0, 2.0, 3.0))
-    assert second is first and list(second.velocity) == [1.0, 2.0, 3.0]
+    writer = RateCommandWriter(JointMap(('a', 'b', 'c'), (0.5, 0.0, 0.0), (1, -1, 1)),
+                               ('elbow', 'c', 'a', 'b'))
+    first = writer.joint_state(time_msg(5), (0.1, 0.2, 0.3, 0.0))
+    assert list(first.name) == ['a', 'b', 'c'] and list(first.velocity) == [0.1, -0.2, 0.3]
+    second = writer.joint_state(time_msg(7), (1.0, 2.0, 3.0, 0.0))
+    assert second is first and list(second.velocity) == [1.0, -2.0, 3.0]
     assert second.header.stamp.nanosec == 7
-    assert list(writer.array((0.0, 4.0)).data) == [0.0, 4.0]
+    assert list(writer.array((1.0, 2.0, 3.0, 0.0)).data) == [0.0, 3.0, 1.0, -2.0]
 
 
 def test_the_state_writer_fills_what_pose_msg_builds():

@@ -64,6 +64,12 @@ class JointMap(NamedTuple):
         """Say whether the wrist has the fourth, redundant joint."""
         return len(self.names) == 4
 
+    @property
+    def identity(self) -> bool:
+        """Say whether the robot's angles and rates are the package's: no offset, none turned."""
+        return all(offset == 0.0 for offset in self.offsets) and all(
+            direction == 1 for direction in self.directions)
+
     def package_joints(self, robot_angles: Dict[str, float]) -> Tuple[float, ...]:
         """
         Return the package's four joints from the robot's angles by name.

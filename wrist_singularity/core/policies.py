@@ -275,7 +275,7 @@ class Policy:
             if index is not None:
                 rates = tuple(rate * stop_scale for rate in rates)
                 scale, stopped = scale * stop_scale, JOINT_NAMES[index]
-        max_change = self.settings.max_joint_accel * dt
+        max_change = self._settings.max_joint_accel * dt
         if max_change > 0.0:
             extra = acceleration_scale(rates, self.previous_rates, max_change)
             if extra is None:

@@ -20,6 +20,8 @@ from typing import NamedTuple, Optional
 STAMP_TOLERANCE = 0.5
 """Seconds a stamp may lie ahead of the node's clock (another clock's jitter)."""
 
+TOLERANCE_NS = round(STAMP_TOLERANCE * 1e9)
+
 RATE_WARNING_RATIO = 2.0
 """An input rate off the configured one by more than this factor either way is warned of."""
 
@@ -34,6 +36,16 @@ class Freshness:
     def __init__(self, timeout: float):
         self.timeout = timeout
         self.forget()
+
+    @property
+    def timeout(self) -> float:
+        """Return the age (s) beyond which the input is stale."""
+        return self._timeout
+
+    @timeout.setter
+    def timeout(self, seconds: float) -> None:
+        self._timeout = seconds
+        self._timeout_ns = seconds * 1e9
 
     def forget(self) -> None:
         """Count the input as never received (after a clock jump, or a stop)."""
@@ -74,7 +86,10 @@ class Freshness:
         :param node_ns: the node's clock now
         :returns: True when fresh
         """
-        return self.age(monotonic_ns, node_ns) <= self.timeout
+        if self._monotonic_ns is None or node_ns < self._node_ns:
+            return False
+        # as age() <= timeout, in integers: this runs on every control step
+        return max(monotonic_ns - self._monotonic_ns, node_ns - self._node_ns) <= self._timeout_ns
 
 
 class Verdict(NamedTuple):
@@ -110,6 +125,17 @@ class StampCheck:
         self.what = what
         self.last_ns: Optional[int] = None
 
+    @property
+    def max_age(self) -> float:
+        """Return the oldest stamp taken (s)."""
+        return self._max_age
+
+    @max_age.setter
+    def max_age(self, seconds: float) -> None:
+        self._max_age = seconds
+        # judged in integer nanoseconds: no float arithmetic on each input
+        self._max_age_ns = round(seconds * 1e9)
+
     def forget(self) -> None:
         """Forget the last stamp (after a clock jump)."""
         self.last_ns = None
@@ -126,10 +152,10 @@ class StampCheck:
         if stamp_ns == 0:
             stamp_ns = now_ns
             problem = f'{self.what} stamped 0: stepping on the times they arrive'
-        elif stamp_ns > now_ns + STAMP_TOLERANCE * 1e9:
+        elif stamp_ns > now_ns + TOLERANCE_NS:
             return Verdict(None, f'{self.what} stamped {(stamp_ns - now_ns) * 1e-9:.3g} s '
                                  "ahead of this node's clock: dropped")
-        elif now_ns - stamp_ns > self.max_age * 1e9:
+        elif now_ns - stamp_ns > self._max_age_ns:
             return Verdict(None, f'{self.what} stamped {(now_ns - stamp_ns) * 1e-9:.3g} s '
                                  f'ago, older than {self.max_age} s: dropped')
         if self.last_ns is not None and stamp_ns <= self.last_ns:

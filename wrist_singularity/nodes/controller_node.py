@@ -304,8 +304,7 @@ class ControllerNode(Node):
 
             self._state_reader = JointReader(self._joint_map, 'position')
             self._command_publisher = self.create_publisher(JointState, 'joint_rate_cmd', 10)
-            self._writer = RateCommandWriter(self._joint_map.names)
-            self._output_names = list(values['output_joints'])
+            self._writer = RateCommandWriter(self._joint_map, values['output_joints'])
             self._output_publisher = None
             if values['output_topic']:
                 with type_clash_refused(self, 'output_topic', values['output_topic'],
@@ -456,7 +455,7 @@ class ControllerNode(Node):
         except MessageError as error:
             self._throttled.warning('bad state', f'ignoring joint_states: {error}')
             return
-        monotonic_ns, node_ns = self._now()
+        monotonic_ns, node_ns = time.monotonic_ns(), self._node_ns()
         stamp = msg.header.stamp
         stamped_ns = stamp_ns(stamp)
         verdict = self._stamps.judge(stamped_ns, node_ns)
@@ -478,10 +477,7 @@ class ControllerNode(Node):
             return
         dt = step_length(verdict.time_ns, self._last_step_ns, self._pacer.period,
                          self._state_freshness.timeout)
-        if self._last_step_ns is not None:
-            warning = self._state_rate.interval((verdict.time_ns - self._last_step_ns) * 1e-9)
-            if warning:
-                self._throttled.warning('state rate', f'joint_states: {warning}')
+        interval_ns = None if self._last_step_ns is None else verdict.time_ns - self._last_step_ns
         self._last_step_ns = verdict.time_ns
         hand_rates = self._current_hand_rates(joints, monotonic_ns, node_ns)
         step = self._policy.step(joints, hand_rates, dt)
@@ -492,17 +488,15 @@ class ControllerNode(Node):
             rates = STILL
             self._policy.reset()
         self._publish_rates(stamp, rates)
-        # the bookkeeping waits for the next flush, off the path from state to command
-        self._unrecorded.append((joints, rates, step, hand_rates, dt))
+        # what does not change the command waits for the next flush (a twentieth of a second)
+        self._unrecorded.append((joints, rates, step, hand_rates, dt, interval_ns))
         if len(self._unrecorded) >= MONITOR_BATCH:
             self._flush_monitor()
 
     def _publish_rates(self, stamp, rates):
-        self._command_publisher.publish(
-            self._writer.joint_state(stamp, self._joint_map.robot_rates(rates)))
+        self._command_publisher.publish(self._writer.joint_state(stamp, rates))
         if self._output_publisher is not None:
-            self._output_publisher.publish(
-                self._writer.array(self._joint_map.output(rates, self._output_names)))
+            self._output_publisher.publish(self._writer.array(rates))
 
     def _hold_still(self, stamp):
         # the policy starts again from rest, so no limit ramps back to the old rates, and the
@@ -540,8 +534,12 @@ class ControllerNode(Node):
 
     def _flush_monitor(self):
         unrecorded, self._unrecorded = self._unrecorded, []
-        for record in unrecorded:
-            for line in self.monitor.record(*record):
+        for joints, rates, step, hand_rates, dt, interval_ns in unrecorded:
+            if interval_ns is not None:
+                warning = self._state_rate.interval(interval_ns * 1e-9)
+                if warning:
+                    self._throttled.warning('state rate', f'joint_states: {warning}')
+            for line in self.monitor.record(joints, rates, step, hand_rates, dt):
                 # rclpy ties a logging call site to one severity, so each has its own
                 if line.severity == 'warning':
                     self.get_logger().warning(line.text)

@@ -246,31 +246,41 @@ class RateCommandWriter:
     publish serializes the message at once, so one object per topic can be
     refilled and published again.
 
-    :param names: the robot's names of the wrist joints, for ``joint_rate_cmd``
+    :param joint_map: the robot's wrist joints: the names and directions of ``joint_rate_cmd``
+    :param output_joints: the velocity controller's joints, in its order, for the array
     """
 
-    def __init__(self, names):
-        self._state = JointState(name=list(names))
+    def __init__(self, joint_map, output_joints=()):
+        self._joint_map = joint_map
+        self._output_joints = list(output_joints)
+        # set when the robot's convention is the package's: the rates go out as they are
+        self._count = len(joint_map.names) if joint_map.identity else None
+        self._state = JointState(name=list(joint_map.names))
         self._array = Float64MultiArray()
 
-    def joint_state(self, stamp, velocities):
+    def joint_state(self, stamp, rates):
         """
         Return the ``JointState`` of a rate command.
 
         :param stamp: ``builtin_interfaces/Time``
-        :param velocities: the rates in the robot's convention (rad/s), one per name
-        :returns: the refilled message
+        :param rates: the package's joint rates (rad/s)
+        :returns: the refilled message: the robot's rates of its wrist joints
         """
-        return joint_state_msg(stamp, velocities=velocities, msg=self._state)
+        robot = (self._joint_map.robot_rates(rates) if self._count is None
+                 else rates[:self._count])
+        self._state.header.stamp = stamp
+        self._state.velocity = array.array('d', robot)
+        return self._state
 
-    def array(self, values):
+    def array(self, rates):
         """
         Return the ``Float64MultiArray`` of a rate command.
 
-        :param values: the rates in the velocity controller's joint order (rad/s)
-        :returns: the refilled message
+        :param rates: the package's joint rates (rad/s)
+        :returns: the refilled message: the robot's rates in the velocity
+            controller's joint order, zero for its joints that are not the wrist's
         """
-        self._array.data = array.array('d', values)
+        self._array.data = array.array('d', self._joint_map.output(rates, self._output_joints))
         return self._array
 
 
@@ -332,6 +342,9 @@ class JointReader:
         self._field = field
         self._names = None
         self._pick = None
+        # set when the robot's convention is the package's: the values are taken as they are
+        self._padding = ((0.0,) * (len(JOINT_NAMES) - len(joint_map.names))
+                         if joint_map.identity else None)
 
     def read(self, msg):
         """
@@ -354,6 +367,8 @@ class JointReader:
             name, value = next((name, value) for name, value in zip(self._joint_map.names, wrist)
                                if not math.isfinite(value))
             raise MessageError(f'{self._field} of {name} is {value}, not finite')
+        if self._padding is not None:
+            return wrist + self._padding
         if self._field == 'position':
             return self._joint_map.joints_from_robot(wrist)
         return self._joint_map.rates_from_robot(wrist)
