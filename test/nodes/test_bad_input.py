@@ -222,3 +222,17 @@ def test_float64_multi_array_output_in_the_configured_order(loop):
 def test_bad_output_parameters_stop_the_node(context, name, value, reason):
     with pytest.raises(ParameterError, match=reason):
         ControllerNode(context=context, parameter_overrides=[Parameter(name, value=value)])
+
+
+def test_controller_warns_of_joint_states_far_slower_than_its_control_rate(loop):
+    loop.add(ControllerNode(context=loop.context))
+    driver = Driver(loop)
+    driver.settle()
+    for _ in range(8):  # 10 Hz against the default control_rate of 30 Hz
+        driver.state((0.0, 0.1, 0.2, 0.0))
+        driver.settle(0.1)
+    driver.settle(0.2)  # the rate is judged when the steps are flushed to the monitor
+    warnings = [w for w in driver.warnings_from('controller') if 'inputs arrive at' in w]
+    assert len(warnings) == 1
+    measured = float(warnings[0].split('arrive at ')[1].split(' Hz')[0])
+    assert 7.0 < measured < 11.0 and 'configured for 30 Hz' in warnings[0]
