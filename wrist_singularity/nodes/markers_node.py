@@ -25,7 +25,7 @@ from sensor_msgs.msg import JointState
 from visualization_msgs.msg import MarkerArray
 
 from wrist_singularity.core.pacing import Pacer
-from wrist_singularity.nodes.conversions import (joint_positions_from_msg, markers_msg,
+from wrist_singularity.nodes.conversions import (JointReader, markers_msg,
                                                  MessageError, stamp_ns)
 from wrist_singularity.nodes.entry import run, Throttled
 from wrist_singularity.nodes.parameters import (declare, destroyed_on_failure, fix_after_start,
@@ -64,6 +64,7 @@ class MarkersNode(Node):
             self._throttled = Throttled(self)
             values = declare(self, PARAMETERS, consistent=lambda v: mapped_wrist(v)[2])
             self._joint_map, self._wrist, _ = mapped_wrist(values)
+            self._state_reader = JointReader(self._joint_map)
             self._values = values
             self._pacer = Pacer(values['marker_rate'])
             self._trail = deque(maxlen=values['trail_length'])
@@ -82,7 +83,7 @@ class MarkersNode(Node):
 
     def _on_joint_state(self, msg):
         try:
-            joints = joint_positions_from_msg(msg, self._joint_map)
+            joints = self._state_reader.read(msg)
         except MessageError as error:
             self._throttled.warning('bad state', f'ignoring joint_states: {error}')
             return

@@ -55,7 +55,7 @@ from wrist_singularity.core.pacing import Pacer
 from wrist_singularity.core.timing import Freshness, StepGrid
 from wrist_singularity.core.wrist_model import INTEGRATORS, WristModel
 from wrist_singularity.nodes.conversions import (crowded_inputs, diagnostic_array,
-                                                 joint_rates_from_msg, MessageError, stamp_ns,
+                                                 JointReader, MessageError, stamp_ns,
                                                  StateWriter, time_msg)
 from wrist_singularity.nodes.entry import node_time_ns, run, Throttled
 from wrist_singularity.nodes.parameters import (declare, destroyed_on_failure, finite_array,
@@ -135,6 +135,7 @@ class PlantNode(Node):
             values = declare(self, PARAMETERS, consistent=consistent)
             self._joint_map, wrist, _ = mapped_wrist(values)
             self._writer = StateWriter(self._joint_map.names)
+            self._command_reader = JointReader(self._joint_map, 'velocity')
             self.model = WristModel(values['initial_positions'], values['probe_length'],
                                     values['max_joint_rate'], values['integrator'],
                                     values['joint_position_limits'], wrist)
@@ -227,7 +228,7 @@ class PlantNode(Node):
 
     def _on_command(self, msg):
         try:
-            self._command = joint_rates_from_msg(msg, self._joint_map)
+            self._command = self._command_reader.read(msg)
         except MessageError as error:
             self._throttled.warning('bad command', f'ignoring joint_rate_cmd: {error}')
             return

@@ -24,8 +24,7 @@ from geometry_msgs.msg import PoseStamped
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
 
-from wrist_singularity.nodes.conversions import (joint_positions_from_msg, MessageError,
-                                                 pose_msg)
+from wrist_singularity.nodes.conversions import JointReader, MessageError, pose_msg
 from wrist_singularity.nodes.entry import run, Throttled
 from wrist_singularity.nodes.parameters import (declare, destroyed_on_failure, fix_after_start,
                                                 joint_map_specs, mapped_wrist, tip_pose_specs,
@@ -62,6 +61,7 @@ class TipPoseNode(Node):
             self._throttled = Throttled(self)
             values = declare(self, PARAMETERS, consistent=consistent)
             self._joint_map, self._wrist, _ = mapped_wrist(values)
+            self._state_reader = JointReader(self._joint_map)
             self._probe_length = values['probe_length']
             self._frame_id = values['frame_id']
             self.add_post_set_parameters_callback(self._apply_parameters)
@@ -78,7 +78,7 @@ class TipPoseNode(Node):
 
     def _on_joint_state(self, msg):
         try:
-            joints = joint_positions_from_msg(msg, self._joint_map)
+            joints = self._state_reader.read(msg)
         except MessageError as error:
             self._throttled.warning('bad state', f'ignoring joint_states: {error}')
             return
