@@ -1,5 +1,9 @@
 """
-Conversions between ROS messages and the core's numpy values.
+Conversions between ROS messages and the core's values.
+
+Joint vectors come out as tuples of floats, which the core takes as it takes
+numpy arrays: on the controller's path from state to command no numpy call
+is made (``docs/performance.md``).
 
 Conventions (``docs/conventions.md``); this module owns the message field
 orders:
