@@ -3,7 +3,7 @@
 import pytest
 
 from wrist_singularity.core.timing import (Freshness, RateWatch, STAMP_TOLERANCE, StampCheck,
-                                           step_length, StepGrid)
+                                           step_length, StepGrid, whole_ns)
 
 S = 1_000_000_000
 
@@ -86,3 +86,13 @@ def test_a_clock_set_back_starts_the_grid_again_and_a_new_period_keeps_the_order
     grid.set_period(0.004)
     assert grid.stamp(50 * S + 11 * MS) == 50 * S + 14 * MS + 3
     assert grid.stamp(50 * S + 18 * MS + 3) == 50 * S + 18 * MS + 3
+
+
+def test_bounds_in_whole_nanoseconds_keep_the_verdicts_of_seconds():
+    # 3.5 ns: rounding to the nearest (4) would take an input 4 ns old, which is older
+    assert whole_ns(3.5e-9) == 3
+    assert StampCheck(3.5e-9, 'x').judge(100, 104).time_ns is None
+    assert StampCheck(3.5e-9, 'x').judge(100, 103).time_ns == 100
+    freshness = Freshness(3.5e-9)
+    freshness.arrived(0, 0)
+    assert freshness.fresh(3, 3) and not freshness.fresh(4, 4)

@@ -15,12 +15,28 @@ ones.  What is done with each kind of joint-state stamp is
 :meth:`StampCheck.judge`'s table.
 """
 
+import math
 from typing import NamedTuple, Optional
 
 STAMP_TOLERANCE = 0.5
 """Seconds a stamp may lie ahead of the node's clock (another clock's jitter)."""
 
-TOLERANCE_NS = round(STAMP_TOLERANCE * 1e9)
+
+def whole_ns(seconds: float) -> int:
+    """
+    Return a time bound in whole nanoseconds, for comparing integer times against it.
+
+    Rounded down, so that ``t <= whole_ns(s)`` and ``t > whole_ns(s)`` give, for
+    an integer ``t``, what comparing ``t`` with ``s * 1e9`` gives.
+
+    :param seconds: the bound (s)
+    :returns: nanoseconds
+    """
+    return math.floor(seconds * 1e9)
+
+
+TOLERANCE_NS = whole_ns(STAMP_TOLERANCE)
+""":data:`STAMP_TOLERANCE` in nanoseconds."""
 
 RATE_WARNING_RATIO = 2.0
 """An input rate off the configured one by more than this factor either way is warned of."""
@@ -45,7 +61,7 @@ class Freshness:
     @timeout.setter
     def timeout(self, seconds: float) -> None:
         self._timeout = seconds
-        self._timeout_ns = seconds * 1e9
+        self._timeout_ns = whole_ns(seconds)
 
     def forget(self) -> None:
         """Count the input as never received (after a clock jump, or a stop)."""
@@ -134,7 +150,7 @@ class StampCheck:
     def max_age(self, seconds: float) -> None:
         self._max_age = seconds
         # judged in integer nanoseconds: no float arithmetic on each input
-        self._max_age_ns = round(seconds * 1e9)
+        self._max_age_ns = whole_ns(seconds)
 
     def forget(self) -> None:
         """Forget the last stamp (after a clock jump)."""
