@@ -136,22 +136,11 @@ class HandInput:
         """
         return self.freshness.fresh(monotonic_ns, node_ns)
 
-    def hand_rates(self, joints: Vector, monotonic_ns: int, node_ns: int) -> Vector:
-        """
-        Return the command in force as hand rates, or zero if stale or within the deadband.
-
-        :param joints: the measured joints (rad), for a base-frame command
-        :param monotonic_ns: the monotonic clock now
-        :param node_ns: the node's clock now
-        :returns: ``(p, q, r)`` in {H} (rad/s)
-        """
-        if not self.fresh(monotonic_ns, node_ns):
-            return NO_RATES
-        return self.in_force(joints)
-
     def in_force(self, joints: Vector) -> Vector:
         """
         Return the command in force as hand rates, fresh or not; zero within the deadband.
+
+        The caller asks :meth:`fresh` first, and takes zero for a stale command.
 
         :param joints: the measured joints (rad), for a base-frame command
         :returns: ``(p, q, r)`` in {H} (rad/s)
