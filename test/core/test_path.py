@@ -23,7 +23,7 @@ def test_rotate_turns_like_the_euler_parameters_of_the_same_rotation():
         angle = float(np.linalg.norm(axis))
         expected = ep.to_matrix(ep.from_axis_angle(axis, angle)) @ vector
         np.testing.assert_allclose(rotate(vector, axis), expected, atol=1e-12)
-    assert rotate((1.0, 2.0, 3.0), (0.0, 0.0, 0.0)).tolist() == [1.0, 2.0, 3.0]
+    assert rotate((1.0, 2.0, 3.0), (0.0, 0.0, 0.0)) == (1.0, 2.0, 3.0)
 
 
 def test_paper_command_q_then_r():

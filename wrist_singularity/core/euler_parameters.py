@@ -18,6 +18,7 @@ order and sense:
 """
 
 import math
+from typing import Tuple
 
 import numpy as np
 
@@ -42,13 +43,24 @@ def to_matrix(e: Vector) -> np.ndarray:
     :param e: unit Euler parameters ``(eta, q1, q2, q3)``
     :returns: 3x3 rotation matrix
     """
-    # eq. 3 written out in floats: the command node turns one pose a step into a matrix
+    return np.array(to_rows(e))
+
+
+def to_rows(e: Vector) -> Tuple[Tuple[float, float, float], ...]:
+    """
+    Return the rotation matrix of the Euler parameters as three rows of floats.
+
+    The same matrix as :func:`to_matrix`, without numpy: the command node
+    turns one pose a step into a matrix.
+
+    :param e: unit Euler parameters ``(eta, q1, q2, q3)``
+    :returns: the rows of the 3x3 rotation matrix
+    """
     w, x, y, z = float(e[0]), float(e[1]), float(e[2]), float(e[3])
     diagonal = w * w - x * x - y * y - z * z
-    return np.array([
-        [diagonal + 2.0 * x * x, 2.0 * (x * y - w * z), 2.0 * (x * z + w * y)],
-        [2.0 * (x * y + w * z), diagonal + 2.0 * y * y, 2.0 * (y * z - w * x)],
-        [2.0 * (x * z - w * y), 2.0 * (y * z + w * x), diagonal + 2.0 * z * z]])
+    return ((diagonal + 2.0 * x * x, 2.0 * (x * y - w * z), 2.0 * (x * z + w * y)),
+            (2.0 * (x * y + w * z), diagonal + 2.0 * y * y, 2.0 * (y * z - w * x)),
+            (2.0 * (x * z - w * y), 2.0 * (y * z + w * x), diagonal + 2.0 * z * z))
 
 
 def rotate(e: Vector, v: Vector) -> np.ndarray:

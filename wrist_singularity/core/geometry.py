@@ -75,10 +75,17 @@ def arc_angle(a: Vector, b: Vector) -> float:
     :returns: angle in ``[0, pi]``
     :raises ValueError: for a zero or non-finite vector
     """
-    return _angle3(_unit(a), _unit(b))
+    return _angle3(unit(a), unit(b))
 
 
-def _unit(v: Vector) -> Tuple[float, float, float]:
+def unit(v: Vector) -> Tuple[float, float, float]:
+    """
+    Return ``v`` scaled to unit length, as a tuple of floats.
+
+    :param v: 3-vector of non-zero, finite length
+    :returns: unit vector
+    :raises ValueError: for a zero or non-finite vector
+    """
     x, y, z = float(v[0]), float(v[1]), float(v[2])
     length = math.hypot(x, y, z)
     if not math.isfinite(length) or length == 0.0:
@@ -86,17 +93,31 @@ def _unit(v: Vector) -> Tuple[float, float, float]:
     return x / length, y / length, z / length
 
 
-def _cross3(a, b):
+def cross3(a: Vector, b: Vector) -> Tuple[float, float, float]:
+    """
+    Return the cross product of two 3-vectors of floats, as a tuple.
+
+    :param a: 3-vector
+    :param b: 3-vector
+    :returns: ``a x b``
+    """
     return a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]
 
 
-def _dot3(a, b):
+def dot3(a: Vector, b: Vector) -> float:
+    """
+    Return the dot product of two 3-vectors.
+
+    :param a: 3-vector
+    :param b: 3-vector
+    :returns: ``a . b``
+    """
     return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
 
 
 def _angle3(a, b):
-    c = _cross3(a, b)
-    return math.atan2(math.sqrt(_dot3(c, c)), _dot3(a, b))
+    c = cross3(a, b)
+    return math.atan2(math.sqrt(dot3(c, c)), dot3(a, b))
 
 
 class ArcChain:
@@ -117,19 +138,19 @@ class ArcChain:
     """
 
     def __init__(self, directions: Sequence[Vector]):
-        self.directions = [_unit(d) for d in directions]
+        self.directions = [unit(d) for d in directions]
         if not self.directions:
             raise ValueError('a chain of arcs needs at least one direction')
         self._arcs = []
         for start, end in zip(self.directions[:-1], self.directions[1:]):
-            normal = _cross3(start, end)
-            length = math.sqrt(_dot3(normal, normal))
+            normal = cross3(start, end)
+            length = math.sqrt(dot3(normal, normal))
             if length < 1e-12:
                 self._arcs.append((start, end, None, None, None))
                 continue
             normal = (normal[0] / length, normal[1] / length, normal[2] / length)
-            self._arcs.append((start, end, normal, _cross3(normal, start),
-                               _cross3(end, normal)))
+            self._arcs.append((start, end, normal, cross3(normal, start),
+                               cross3(end, normal)))
 
     def distance(self, point: Vector) -> float:
         """
@@ -138,15 +159,15 @@ class ArcChain:
         :param point: direction to measure
         :returns: angle in ``[0, pi]``
         """
-        p = _unit(point)
+        p = unit(point)
         if not self._arcs:
             return _angle3(p, self.directions[0])
         nearest = math.pi
         for start, end, normal, into_start, into_end in self._arcs:
             if normal is not None:
-                off_plane = _dot3(p, normal)
-                if (abs(off_plane) < 1.0 - 1e-12 and _dot3(p, into_start) >= 0.0
-                        and _dot3(p, into_end) >= 0.0):
+                off_plane = dot3(p, normal)
+                if (abs(off_plane) < 1.0 - 1e-12 and dot3(p, into_start) >= 0.0
+                        and dot3(p, into_end) >= 0.0):
                     nearest = min(nearest, math.asin(min(1.0, abs(off_plane))))
                     continue
             nearest = min(nearest, _angle3(p, start), _angle3(p, end))

@@ -38,7 +38,7 @@ from typing import List, Sequence, Tuple
 import numpy as np
 
 from wrist_singularity.core import paper
-from wrist_singularity.core.geometry import (arc_angle, cross, distance_to_arc, norm, normalize,
+from wrist_singularity.core.geometry import (arc_angle, cross3, distance_to_arc, dot3, norm, unit,
                                              Vector)
 
 DEFAULT_TOLERANCE = 1e-3
@@ -65,25 +65,43 @@ def waypoints_from_flat(values: Sequence[float]) -> List[Tuple[float, float, flo
     return [tuple(values[i:i + 3]) for i in range(0, len(values), 3)]
 
 
-def rotate(vector: Vector, rotation_vector: Vector) -> np.ndarray:
+def rotate(vector: Vector, rotation_vector: Vector) -> Tuple[float, float, float]:
     """
     Rotate a vector by a rotation vector (axis times angle).
 
     :param vector: vector to rotate
     :param rotation_vector: axis scaled by angle (rad), in the same frame
-    :returns: rotated vector
+    :returns: rotated vector, a tuple of floats
     """
-    angle = float(norm(rotation_vector))
-    if angle == 0.0:
-        return np.asarray(vector, dtype=float)
-    # Rodrigues' formula in floats: v cos + (k x v) sin + k (k . v)(1 - cos), k the unit axis
-    kx, ky, kz = (float(c) / angle for c in rotation_vector)
     vx, vy, vz = float(vector[0]), float(vector[1]), float(vector[2])
+    angle = norm(rotation_vector)
+    if angle == 0.0:
+        return vx, vy, vz
+    # Rodrigues' formula: v cos + (k x v) sin + k (k . v)(1 - cos), k the unit axis
+    kx, ky, kz = (float(c) / angle for c in rotation_vector)
     cos, sin = math.cos(angle), math.sin(angle)
     along = (kx * vx + ky * vy + kz * vz) * (1.0 - cos)
-    return np.array([vx * cos + (ky * vz - kz * vy) * sin + kx * along,
-                     vy * cos + (kz * vx - kx * vz) * sin + ky * along,
-                     vz * cos + (kx * vy - ky * vx) * sin + kz * along])
+    return (vx * cos + (ky * vz - kz * vy) * sin + kx * along,
+            vy * cos + (kz * vx - kx * vz) * sin + ky * along,
+            vz * cos + (kx * vy - ky * vx) * sin + kz * along)
+
+
+def _scaled(factor, v):
+    return factor * v[0], factor * v[1], factor * v[2]
+
+
+def _rows(matrix):
+    # a numpy matrix read element by element gives numpy scalars, slower than floats
+    return matrix.tolist() if isinstance(matrix, np.ndarray) else matrix
+
+
+def _transposed_times(rows, v):
+    return (rows[0][0] * v[0] + rows[1][0] * v[1] + rows[2][0] * v[2],
+            rows[0][1] * v[0] + rows[1][1] * v[1] + rows[2][1] * v[2],
+            rows[0][2] * v[0] + rows[1][2] * v[1] + rows[2][2] * v[2])
+
+
+NO_ROTATION = (0.0, 0.0, 0.0)
 
 
 @dataclass
@@ -91,12 +109,12 @@ class PathCommand:
     """
     What the follower commands for one step.
 
-    :param hand_rates: ``(p, q, r)`` in {H} (rad/s)
+    :param hand_rates: ``(p, q, r)`` in {H} (rad/s), a tuple of floats
     :param target: index of the waypoint being approached
     :param done: the last waypoint has been reached
     """
 
-    hand_rates: np.ndarray
+    hand_rates: Tuple[float, float, float]
     target: int
     done: bool
 
@@ -118,7 +136,7 @@ class PathFollower:
     def __init__(self, waypoints: Sequence[Vector] = paper.WAYPOINTS,
                  hand_rate: float = paper.HAND_RATE, tolerance: float = DEFAULT_TOLERANCE,
                  hand_accel: float = 0.0, corner_blend: float = 0.0):
-        self.directions = [normalize(w) for w in waypoints]
+        self.directions = [unit(w) for w in waypoints]
         if not self.directions:
             raise ValueError('a path needs at least one waypoint')
         self.hand_rate = float(hand_rate)
@@ -132,7 +150,7 @@ class PathFollower:
         self.target = 0
         self.done = False
         self._segment_start = None
-        self._last_rotation_rate = np.zeros(3)
+        self._last_rotation_rate = NO_ROTATION
 
     def resume(self, tip: Vector) -> None:
         """
@@ -155,20 +173,25 @@ class PathFollower:
             self.target = nearest + 1
             self._segment_start = self.directions[nearest]
 
-    def command(self, tip: Vector, rotation: np.ndarray, dt: float) -> PathCommand:
+    def command(self, tip: Vector, rotation: Sequence[Vector], dt: float) -> PathCommand:
         """
         Return the hand rates for the next step.
 
+        Plain floats throughout: the command node calls this on every tip
+        pose, and numpy's calls on 3-vectors cost more than the arithmetic.
+
         :param tip: measured tip position in {F}
-        :param rotation: measured hand orientation, 3x3, hand to forearm
+        :param rotation: measured hand orientation, 3x3 (rows, or a numpy
+            array), hand to forearm
         :param dt: step period (s)
         :returns: a :class:`PathCommand`
         """
-        measured = normalize(tip)
+        rows = _rows(rotation)
+        measured = unit(tip)
         if self._segment_start is None:
             self._segment_start = measured
-        predicted = rotate(measured, self._last_rotation_rate * dt)
-        rotation_rate = np.zeros(3)
+        predicted = rotate(measured, _scaled(dt, self._last_rotation_rate))
+        rotation_rate = NO_ROTATION
         while not self.done:
             goal = self.directions[self.target]
             last = self.target + 1 == len(self.directions)
@@ -180,7 +203,7 @@ class PathFollower:
                     last = norm(self._last_rotation_rate)
                     speed = min(speed, last + self.hand_accel * dt,
                                 math.sqrt(2.0 * self.hand_accel * remaining))
-                rotation_rate = self._rotation_towards(predicted, goal, speed, rotation, dt)
+                rotation_rate = self._rotation_towards(predicted, goal, speed, rows, dt)
                 break
             self._segment_start = goal if reach == self.tolerance else predicted
             if not last:
@@ -189,9 +212,9 @@ class PathFollower:
                 self.done = arc_angle(measured, goal) <= self.tolerance
                 break
         self._last_rotation_rate = rotation_rate
-        return PathCommand(np.asarray(rotation).T @ rotation_rate, self.target, self.done)
+        return PathCommand(_transposed_times(rows, rotation_rate), self.target, self.done)
 
-    def _rotation_towards(self, tip, goal, speed, rotation, dt):
+    def _rotation_towards(self, tip, goal, speed, rows, dt):
         """
         Return the angular velocity in {F} that moves the tip along the arc.
 
@@ -199,25 +222,29 @@ class PathFollower:
         the arc's normal; off it, the tip is also steered back to the arc's
         plane, taking off half the cross-track error per step.
         """
-        normal = cross(self._segment_start, goal)
+        normal = cross3(self._segment_start, goal)
         if norm(normal) < 1e-9:
-            normal = cross(tip, goal)
+            normal = cross3(tip, goal)
             if norm(normal) < 1e-9:
                 # turn about a hand axis across the tip (the hand's z if it is), whatever
                 # axis the tool lies along
-                across = np.abs(np.asarray(rotation).T @ tip)[::-1]
-                return speed * normalize(np.asarray(rotation)[:, 2 - int(np.argmin(across))])
-        normal = normalize(normal)
-        along = cross(normal, tip)
+                across = [abs(c) for c in _transposed_times(rows, tip)]
+                column = 2 - min(range(3), key=across[::-1].__getitem__)
+                return _scaled(speed, unit([row[column] for row in rows]))
+        normal = unit(normal)
+        along = cross3(normal, tip)
         if norm(along) < 1e-9:
-            return speed * normalize(cross(tip, goal))
-        if float(cross(tip, goal) @ normal) < 0.0:
+            return _scaled(speed, unit(cross3(tip, goal)))
+        if dot3(cross3(tip, goal), normal) < 0.0:
             # past the goal (an overshoot): back along the arc, not on round the circle
-            along = -along
-        off_plane = float(tip @ normal)
-        back = -CROSS_TRACK_GAIN / dt * off_plane * (normal - off_plane * tip)
-        if norm(back) > speed:
+            along = _scaled(-1.0, along)
+        off_plane = dot3(tip, normal)
+        gain = -CROSS_TRACK_GAIN / dt * off_plane
+        back = tuple(gain * (n - off_plane * t) for n, t in zip(normal, tip))
+        back_speed = norm(back)
+        if back_speed > speed:
             # bounded for any step length: a short step must not turn into a fast correction
-            back = back * (speed / norm(back))
-        velocity = speed * normalize(along) + back
-        return cross(tip, velocity)
+            back = _scaled(speed / back_speed, back)
+        forward = unit(along)
+        velocity = tuple(speed * f + b for f, b in zip(forward, back))
+        return cross3(tip, velocity)

@@ -226,7 +226,7 @@ class CommandNode(Node):
                 self._throttled.warning('pose rate', f'tip_pose: {warning}')
         self._last_step_ns = now_ns
         self.monitor.measure(tip, now_ns)
-        command = self.follower.command(tip, ep.to_matrix(orientation), dt)
+        command = self.follower.command(tip, ep.to_rows(orientation), dt)
         self._send(msg.header.stamp, command.hand_rates)
         if command.done:
             self.running = False

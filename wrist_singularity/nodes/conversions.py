@@ -457,7 +457,7 @@ def pose_from_msg(msg):
     Return the position and orientation of a ``PoseStamped``, checked.
 
     :param msg: the message
-    :returns: ``(position, e)``, e as Euler parameters ``(w, x, y, z)``
+    :returns: ``(position, e)``, tuples of floats, e as Euler parameters ``(w, x, y, z)``
     :raises MessageError: for non-finite values, a zero position or a
         quaternion far from unit length
     """
@@ -473,7 +473,7 @@ def pose_from_msg(msg):
     length = math.sqrt(e[0] * e[0] + e[1] * e[1] + e[2] * e[2] + e[3] * e[3])
     if abs(length - 1.0) > 1e-3:
         raise MessageError(f'orientation {quote(e)} is not a unit quaternion')
-    return np.array(position), np.array(e) / length
+    return position, (e[0] / length, e[1] / length, e[2] / length, e[3] / length)
 
 
 def seconds(stamp):
