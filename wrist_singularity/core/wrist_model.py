@@ -84,21 +84,26 @@ class WristModel:
         :param commanded_rates: ``(psi_dot, theta_dot, phi_dot, alpha_dot)`` (rad/s)
         :param dt: step length (s)
         """
-        rates = self.saturate(np.asarray(commanded_rates, dtype=float))
-        if self.integrator == 'adams_bashforth2' and self._previous_rates is not None:
-            increment = 0.5 * dt * (3.0 * rates - self._previous_rates)
+        # floats rather than numpy's calls on four numbers: the plant node steps this at its rate
+        limit = self.max_joint_rate
+        rates = [min(max(float(rate), -limit), limit) for rate in commanded_rates]
+        previous = self._previous_rates
+        if self.integrator == 'adams_bashforth2' and previous is not None:
+            half = 0.5 * dt
+            increment = [half * (3.0 * rate - before) for rate, before in zip(rates, previous)]
         else:
-            increment = dt * rates
+            increment = [dt * rate for rate in rates]
         self._previous_rates = rates
-        moved = self.joints + increment
+        moved = [angle + change for angle, change in zip(self.joints.tolist(), increment)]
         if self.limits.any:
-            moved, at_stop = self.limits.clamp(moved)
+            clamped, at_stop = self.limits.clamp(np.array(moved))
             if np.any(at_stop):
                 self.stops += 1
-                rates = np.where(at_stop, (moved - self.joints) / dt, rates)
-        self.rates = rates
-        self.joints = np.array([wrap_angle(a) if continuous else a
-                                for a, continuous in zip(moved, self.limits.continuous)])
+                rates = np.where(at_stop, (clamped - self.joints) / dt, rates).tolist()
+            moved = clamped.tolist()
+        self.rates = np.array(rates)
+        self.joints = np.array([wrap_angle(angle) if continuous else angle
+                                for angle, continuous in zip(moved, self.limits.continuous)])
 
     def tip(self) -> np.ndarray:
         """
