@@ -2,14 +2,14 @@
 The ``main`` shared by the executables: init, spin, and a stop on every way out.
 
 Each executable takes ``--executor events`` (rclpy's experimental
-EventsExecutor, the default: about ten times cheaper per message, driven by
-``spin_once``, since its ``spin()`` processes nothing in the PyPI wheels) or
+EventsExecutor, the default: about ten times cheaper per message) or
 ``--executor single`` (the SingleThreadedExecutor) before ``--ros-args``.
+Either runs in batches (:func:`~wrist_singularity.nodes.executors.spin_batches`).
 
 Ways out, and what each does before the process ends:
 
-* SIGINT or SIGTERM: the handlers only note the signal; the spin loop, which
-  waits at most :data:`SPIN_STEP` at a time, then ends;
+* SIGINT or SIGTERM: the handlers note the signal and end the running batch
+  after its callback; an idle executor notices within :data:`SPIN_STEP`;
 * an exception in a callback: logged as one line with its reason;
 * an external shutdown of the context.
 
@@ -33,14 +33,15 @@ from rclpy.executors import ExternalShutdownException
 from rclpy.signals import SignalHandlerOptions
 from rclpy.utilities import remove_ros_args
 
-from wrist_singularity.nodes.executors import DEFAULT_EXECUTOR, EXECUTORS, make_executor
+from wrist_singularity.nodes.executors import (BatchStop, DEFAULT_EXECUTOR, EXECUTORS,
+                                               make_executor, spin_batches)
 from wrist_singularity.nodes.parameters import ParameterError
 
 WARNING_PERIOD = 5.0
 """Seconds between two warnings of one kind about bad inputs."""
 
 SPIN_STEP = 0.05
-"""Longest wait of one ``spin_once`` (s): how late a signal can be noticed."""
+"""Longest idle wait of one batch of callbacks (s): how late an idle process notices a signal."""
 
 
 def parse_options(args, description):
@@ -58,10 +59,15 @@ def parse_options(args, description):
 
 
 class StopRequest:
-    """The signals that ask the process to stop, noted instead of raised."""
+    """
+    The signals that ask the process to stop, noted instead of raised.
+
+    A signal also completes :attr:`stopped`, which ends a batch of callbacks.
+    """
 
     def __init__(self):
         self.signal = None
+        self.stopped = BatchStop()
         self._previous = {}
 
     def install(self):
@@ -76,6 +82,7 @@ class StopRequest:
 
     def _note(self, signum, frame):
         self.signal = signum
+        self.stopped.set_result(signum)
 
 
 def stop_motion(nodes, logger):
@@ -121,8 +128,8 @@ def run(node_classes, args=None, description=''):
         executor = make_executor(options.executor, None)
         for node in nodes:
             executor.add_node(node)
-        while request.signal is None and rclpy.ok():
-            executor.spin_once(timeout_sec=SPIN_STEP)
+        spin_batches(executor, lambda: request.signal is None and rclpy.ok(),
+                     request.stopped, SPIN_STEP)
     except ParameterError as error:
         logger.fatal(str(error))
         status = 2

@@ -40,7 +40,7 @@ from wrist_singularity.core.kinematics import JOINT_NAMES
 from wrist_singularity.core.policies import make_policy, POLICIES, PolicySettings
 from wrist_singularity.nodes.controller_node import ControllerNode
 from wrist_singularity.nodes.conversions import hand_rates_to_msg
-from wrist_singularity.nodes.executors import EXECUTORS, make_executor, spin_until
+from wrist_singularity.nodes.executors import BATCH, EXECUTORS, make_executor, spin_batches
 from wrist_singularity.tools.compare import run_policy
 from wrist_singularity.tools.in_process import InProcessLoop
 from wrist_singularity.tools.naive import NAIVE, naive_step
@@ -241,13 +241,15 @@ def callback_cost(samples):
 
 def spin_for(executor, seconds):
     """
-    Spin an executor for a number of wall seconds.
+    Spin an executor for a number of wall seconds, in batches as the executables do.
+
+    A busy EventsExecutor may run past the end by its batch: measure elapsed time.
 
     :param executor: the executor
     :param seconds: how long
     """
     end = time.monotonic() + seconds
-    spin_until(executor, lambda: time.monotonic() >= end, seconds + 1.0)
+    spin_batches(executor, lambda: time.monotonic() < end, batch=min(BATCH, seconds))
 
 
 def rate_overrides(rate, command_rate=None):
@@ -281,10 +283,10 @@ def loop_rate_one_process(executor_name, rate, seconds, command_rate=None):
                          record=False)
     try:
         loop.spin_until(lambda: loop.command.running, 5.0)
-        loop.spin_until(lambda: False, 0.5)
+        spin_for(loop.executor, 0.5)
         steps, missed, start = loop.plant.steps, loop.plant.missed_commands, time.monotonic()
         thread, process = time.thread_time(), time.process_time()
-        loop.spin_until(lambda: False, seconds)
+        spin_for(loop.executor, seconds)
         elapsed = time.monotonic() - start
         thread, process = time.thread_time() - thread, time.process_time() - process
         taken = max(1, loop.plant.steps - steps)
