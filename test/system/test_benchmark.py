@@ -28,8 +28,14 @@ def test_highest_rate_stops_after_two_failures():
 
 def test_the_fleet_runs_wrists_in_one_process_and_counts_their_misses():
     from wrist_singularity.tools import fleet
-    figures = fleet.one_process(2, 2.0)
+    timeline = []
+    figures = fleet.one_process(2, 2.0, timeline=timeline)
     # two plants at 30 Hz for 2 s
     assert 100 <= figures['steps'] <= 140
     assert figures['missed'] >= 0 and figures['cpu'] > 0.0
     assert 0.0 < figures['per_extra_wrist'] < 50.0
+    # a line per second, which add up to the whole
+    assert len(timeline) == 2
+    assert 0.9 < timeline[0][0] < timeline[1][0]
+    assert sum(missed for _, missed, _ in timeline) == figures['missed']
+    assert all(cores > 0.0 for _, _, cores in timeline)

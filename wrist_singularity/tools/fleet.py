@@ -57,13 +57,15 @@ def cpu_seconds(pid):
     return (int(fields[11]) + int(fields[12])) / TICKS
 
 
-def one_process(wrists, seconds, executor_name='events'):
+def one_process(wrists, seconds, executor_name='events', timeline=None):
     """
     Run every wrist in this process under one executor and measure.
 
     :param wrists: how many wrists
     :param seconds: measured wall seconds
     :param executor_name: executor name
+    :param timeline: a list to append ``(seconds since the start of the
+        measurement, missed commands, CPU in cores)`` to for each second, or None
     :returns: dict of the figures
     """
     context = Context()
@@ -86,7 +88,10 @@ def one_process(wrists, seconds, executor_name='events'):
         steps = sum(plant.steps for plant in plants)
         missed = sum(plant.missed_commands for plant in plants)
         cpu, start = time.process_time(), time.monotonic()
-        spin_for(executor, seconds)
+        if timeline is None:
+            spin_for(executor, seconds)
+        else:
+            spin_timeline(executor, plants, seconds, timeline)
         elapsed = time.monotonic() - start
         used = time.process_time() - cpu
         return {
@@ -103,6 +108,26 @@ def one_process(wrists, seconds, executor_name='events'):
         for node in nodes:
             node.destroy_node()
         rclpy.try_shutdown(context=context)
+
+
+def spin_timeline(executor, plants, seconds, timeline):
+    """
+    Spin for a number of seconds, noting missed commands and CPU each second.
+
+    :param executor: the executor
+    :param plants: the plant nodes
+    :param seconds: how long
+    :param timeline: list to append ``(seconds since the start, missed, cores)`` to
+    """
+    start = time.monotonic()
+    missed = sum(plant.missed_commands for plant in plants)
+    cpu, since = time.process_time(), start
+    while since - start < seconds - 1e-6:
+        spin_for(executor, min(1.0, seconds - (since - start)))
+        now, now_cpu = time.monotonic(), time.process_time()
+        now_missed = sum(plant.missed_commands for plant in plants)
+        timeline.append((now - start, now_missed - missed, (now_cpu - cpu) / (now - since)))
+        missed, cpu, since = now_missed, now_cpu, now
 
 
 def last_counters(statuses):
@@ -202,6 +227,9 @@ def main(args=None):
                         default=['one', 'processes'])
     parser.add_argument('--executor', choices=EXECUTORS, default='events')
     parser.add_argument('--output', type=Path, help='also write the table to this file')
+    parser.add_argument('--timeline', action='store_true',
+                        help='print missed commands and CPU for each second of the one-process '
+                             'layout')
     options = parser.parse_args(args)
     if min(options.wrists) < 1 or options.seconds < 2.0:
         parser.error('--wrists must be at least 1 and --seconds at least 2')
@@ -214,10 +242,16 @@ def main(args=None):
     print('\n'.join(lines), flush=True)
     for layout in options.layouts:
         for wrists in options.wrists:
-            measure = one_process if layout == 'one' else processes
-            lines.append(row(layout, wrists, measure(wrists, options.seconds,
-                                                     options.executor)))
+            timeline = [] if options.timeline and layout == 'one' else None
+            if layout == 'one':
+                figures = one_process(wrists, options.seconds, options.executor, timeline)
+            else:
+                figures = processes(wrists, options.seconds, options.executor)
+            lines.append(row(layout, wrists, figures))
             print(lines[-1], flush=True)
+            for second, missed, cores in timeline or ():
+                print(f'    {wrists} wrists, second {second:4.1f} of the measurement: '
+                      f'{missed} missed, {cores:.2f} cores', flush=True)
     if options.output:
         # the table alone, so that a doc can quote it as generated; the machine is above
         options.output.write_text('\n'.join(lines[2:]) + '\n')
