@@ -19,6 +19,11 @@ def test_latency_measures_both_paths():
         assert 0 < p50 <= p99
 
 
+def test_no_loop_rate_tried_is_one_the_nodes_refuse():
+    from wrist_singularity.nodes.parameters import MAX_LOOP_RATE
+    assert max(benchmark.LOOP_RATES) == MAX_LOOP_RATE
+
+
 def test_highest_rate_stops_after_two_failures():
     results = {250: (250.0, 0), 500: (400.0, 3), 750: (500.0, 9), 1000: (1000.0, 0)}
     rows, held = benchmark.highest_rate(lambda rate: results[rate], [250, 500, 750, 1000])
@@ -28,8 +33,8 @@ def test_highest_rate_stops_after_two_failures():
 
 def test_the_fleet_runs_wrists_in_one_process_and_counts_their_misses():
     from wrist_singularity.tools import fleet
-    timeline = []
-    figures = fleet.one_process(2, 2.0, timeline=timeline)
+    timeline, callbacks = [], fleet.CallbackTimes()
+    figures = fleet.one_process(2, 2.0, timeline=timeline, callbacks=callbacks)
     # two plants at 30 Hz for 2 s
     assert 100 <= figures['steps'] <= 140
     assert figures['missed'] >= 0 and figures['cpu'] > 0.0
@@ -39,3 +44,10 @@ def test_the_fleet_runs_wrists_in_one_process_and_counts_their_misses():
     assert 0.9 < timeline[0][0] < timeline[1][0]
     assert sum(missed for _, missed, _ in timeline) == figures['missed']
     assert all(cores > 0.0 for _, _, cores in timeline)
+    # every joint state of both plants reached its controller through the timed callback
+    states, plant_steps = (callbacks.totals['controller <- joint_states'][1],
+                           callbacks.totals[f'plant timer, {1 / 30:g} s'][1])
+    assert abs(states - figures['steps']) <= 4 and abs(plant_steps - figures['steps']) <= 4
+    # the table's rates cover the measurement only, not the teardown after it
+    plant_row = next(line for line in callbacks.table() if line.startswith('| plant timer, 0.03'))
+    assert 50 <= float(plant_row.split('|')[2]) <= 70

@@ -46,8 +46,9 @@ from wrist_singularity.tools.in_process import InProcessLoop
 from wrist_singularity.tools.naive import NAIVE, naive_step
 from wrist_singularity.tools.processes import stop_process_group
 
-LOOP_RATES = (250, 500, 750, 1000, 1500, 2000)
-"""Loop rates tried (Hz)."""
+LOOP_RATES = (250, 500, 750, 1000)
+"""Loop rates tried (Hz), up to the nodes' highest (``parameters.MAX_LOOP_RATE``): they refuse
+a faster one."""
 
 
 class BenchmarkError(RuntimeError):

@@ -57,7 +57,79 @@ def cpu_seconds(pid):
     return (int(fields[11]) + int(fields[12])) / TICKS
 
 
-def one_process(wrists, seconds, executor_name='events', timeline=None):
+class CallbackTimes:
+    """
+    The wall time the nodes spend in each kind of callback, over every wrist.
+
+    Each subscription's and timer's callback is wrapped in a timer of its
+    own (the executors look the callback up on every call).  A kind is the
+    node's name and the topic or the timer's period; wall time includes any
+    time the thread was kept off the CPU.
+    """
+
+    def __init__(self):
+        self.totals = {}
+        self._since = time.monotonic()
+        self._until = None
+
+    def watch(self, node):
+        """
+        Time every subscription and timer callback of a node.
+
+        :param node: the ``rclpy.node.Node``
+        """
+        for subscription in node.subscriptions:
+            kind = f"{node.get_name()} <- {subscription.topic_name.rsplit('/', 1)[-1]}"
+            subscription.callback = self._timed(kind, subscription.callback, True)
+        for timer in node.timers:
+            kind = f'{node.get_name()} timer, {timer.timer_period_ns * 1e-9:g} s'
+            timer.callback = self._timed(kind, timer.callback, False)
+
+    def restart(self):
+        """Forget what was timed so far."""
+        for total in self.totals.values():
+            total[:] = [0, 0]
+        self._since, self._until = time.monotonic(), None
+
+    def finish(self):
+        """End the period the table covers: what runs later is timed but not counted in it."""
+        self._until = time.monotonic()
+
+    def table(self):
+        """
+        Return the timed callbacks since the restart, busiest first, as Markdown lines.
+
+        :returns: list of str
+        """
+        seconds = (self._until or time.monotonic()) - self._since
+        lines = ['| callback | calls/s | mean (us) | cores |', '|---|---|---|---|']
+        for kind, (ns, calls) in sorted(self.totals.items(), key=lambda item: -item[1][0]):
+            if calls:
+                lines.append(f'| {kind} | {calls / seconds:.0f} | {ns / calls * 1e-3:.1f} | '
+                             f'{ns * 1e-9 / seconds:.3f} |')
+        return lines
+
+    def _timed(self, kind, callback, takes_message):
+        total = self.totals.setdefault(kind, [0, 0])
+        clock = time.perf_counter_ns
+
+        def timed_message(msg):
+            start = clock()
+            callback(msg)
+            total[0] += clock() - start
+            total[1] += 1
+
+        def timed_tick():
+            start = clock()
+            callback()
+            total[0] += clock() - start
+            total[1] += 1
+
+        return timed_message if takes_message else timed_tick
+
+
+def one_process(wrists, seconds, executor_name='events', timeline=None, warm_up=WARM_UP,
+                callbacks=None):
     """
     Run every wrist in this process under one executor and measure.
 
@@ -66,6 +138,8 @@ def one_process(wrists, seconds, executor_name='events', timeline=None):
     :param executor_name: executor name
     :param timeline: a list to append ``(seconds since the start of the
         measurement, missed commands, CPU in cores)`` to for each second, or None
+    :param warm_up: wall seconds before the measurement
+    :param callbacks: a :class:`CallbackTimes` to time the callbacks with, or None
     :returns: dict of the figures
     """
     context = Context()
@@ -81,12 +155,16 @@ def one_process(wrists, seconds, executor_name='events', timeline=None):
                      CommandNode(context=context, namespace=namespace)]
             for node in built:
                 executor.add_node(node)
+                if callbacks is not None:
+                    callbacks.watch(node)
             nodes += built
             plants.append(plant)
             memory.append(resident_mib(os.getpid()))
-        spin_for(executor, WARM_UP)
+        spin_for(executor, warm_up)
         steps = sum(plant.steps for plant in plants)
         missed = sum(plant.missed_commands for plant in plants)
+        if callbacks is not None:
+            callbacks.restart()
         cpu, start = time.process_time(), time.monotonic()
         if timeline is None:
             spin_for(executor, seconds)
@@ -94,6 +172,8 @@ def one_process(wrists, seconds, executor_name='events', timeline=None):
             spin_timeline(executor, plants, seconds, timeline)
         elapsed = time.monotonic() - start
         used = time.process_time() - cpu
+        if callbacks is not None:
+            callbacks.finish()
         return {
             'steps': sum(plant.steps for plant in plants) - steps,
             'missed': sum(plant.missed_commands for plant in plants) - missed,
@@ -227,12 +307,18 @@ def main(args=None):
                         default=['one', 'processes'])
     parser.add_argument('--executor', choices=EXECUTORS, default='events')
     parser.add_argument('--output', type=Path, help='also write the table to this file')
+    parser.add_argument('--warm-up', type=float, default=WARM_UP,
+                        help='wall seconds before the measurement, in the one-process layout '
+                             '(the wrists run the path for about the first 8)')
+    parser.add_argument('--callbacks', action='store_true',
+                        help='time each kind of callback in the one-process layout')
     parser.add_argument('--timeline', action='store_true',
                         help='print missed commands and CPU for each second of the one-process '
                              'layout')
     options = parser.parse_args(args)
-    if min(options.wrists) < 1 or options.seconds < 2.0:
-        parser.error('--wrists must be at least 1 and --seconds at least 2')
+    if min(options.wrists) < 1 or options.seconds < 2.0 or options.warm_up < 0.0:
+        parser.error('--wrists must be at least 1, --seconds at least 2 and --warm-up '
+                     'not negative')
     lines = [f'Machine: {platform.machine()}, {os.cpu_count()} cores, Python '
              f'{platform.python_version()}; {options.seconds:g} s at 30 Hz per run, '
              f'executor {options.executor}', '',
@@ -243,8 +329,10 @@ def main(args=None):
     for layout in options.layouts:
         for wrists in options.wrists:
             timeline = [] if options.timeline and layout == 'one' else None
+            callbacks = CallbackTimes() if options.callbacks and layout == 'one' else None
             if layout == 'one':
-                figures = one_process(wrists, options.seconds, options.executor, timeline)
+                figures = one_process(wrists, options.seconds, options.executor, timeline,
+                                      options.warm_up, callbacks)
             else:
                 figures = processes(wrists, options.seconds, options.executor)
             lines.append(row(layout, wrists, figures))
@@ -252,6 +340,9 @@ def main(args=None):
             for second, missed, cores in timeline or ():
                 print(f'    {wrists} wrists, second {second:4.1f} of the measurement: '
                       f'{missed} missed, {cores:.2f} cores', flush=True)
+            if callbacks is not None:
+                table = '\n'.join(callbacks.table())
+                print(f'\nCallbacks of {wrists} wrists:\n\n{table}\n', flush=True)
     if options.output:
         # the table alone, so that a doc can quote it as generated; the machine is above
         options.output.write_text('\n'.join(lines[2:]) + '\n')
