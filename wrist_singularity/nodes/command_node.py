@@ -48,7 +48,7 @@ from wrist_singularity.core.timing import RateWatch, step_length
 from wrist_singularity.nodes.conversions import (diagnostic_array, HAND_RATES_MESSAGES,
                                                  hand_rates_to_msg, MessageError, pose_from_msg,
                                                  seconds, stamp_ns, stamped_hand_rates_to_msg)
-from wrist_singularity.nodes.entry import run, Throttled
+from wrist_singularity.nodes.entry import CheapLogging, run, Throttled
 from wrist_singularity.nodes.parameters import (declare, destroyed_on_failure, finite_array,
                                                 fix_after_start, hand_rates_specs, MAX_LOOP_RATE,
                                                 MIN_LOOP_RATE, positive, Spec,
@@ -103,7 +103,7 @@ PARAMETERS = (
 )
 
 
-class CommandNode(Node):
+class CommandNode(CheapLogging, Node):
     """
     Publish hand rates that follow the tip path from the measured pose.
 

@@ -74,7 +74,7 @@ from wrist_singularity.nodes.conversions import (crowded_inputs, diagnostic_arra
                                                  hand_rates_from_msg, HAND_RATES_MESSAGES,
                                                  JointReader, MessageError, quote,
                                                  RateCommandWriter, stamp_ns, time_msg)
-from wrist_singularity.nodes.entry import node_time_ns, run, Throttled
+from wrist_singularity.nodes.entry import CheapLogging, node_time_ns, run, Throttled
 from wrist_singularity.nodes.parameters import (declare, destroyed_on_failure, distinct_names,
                                                 fix_after_start, hand_rates_specs,
                                                 joint_map_specs, mapped_wrist, MAX_LOOP_RATE,
@@ -268,7 +268,7 @@ def state_age(values):
     return min(values['state_timeout'], MIN_TIMEOUT_PERIODS / values['control_rate'])
 
 
-class ControllerNode(Node):
+class ControllerNode(CheapLogging, Node):
     """
     Turn commanded hand rates into joint-rate commands under a policy.
 

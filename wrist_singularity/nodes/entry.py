@@ -30,6 +30,8 @@ import time
 import rclpy
 from rclpy.clock import ClockType
 from rclpy.executors import ExternalShutdownException
+from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
+from rclpy.logging import LoggingSeverity
 from rclpy.signals import SignalHandlerOptions
 from rclpy.utilities import remove_ros_args
 
@@ -165,6 +167,111 @@ def node_time_ns(node):
     if clock.clock_type == ClockType.ROS_TIME and not clock.ros_time_is_active:
         return time.time_ns
     return lambda: clock.now().nanoseconds
+
+
+_RCUTILS_LOG = getattr(_rclpy, 'rclpy_logging_rcutils_log', None)
+_SEVERITIES = {'debug': LoggingSeverity.DEBUG, 'info': LoggingSeverity.INFO,
+               'warning': LoggingSeverity.WARN, 'error': LoggingSeverity.ERROR,
+               'fatal': LoggingSeverity.FATAL}
+
+
+class CheapLogger:
+    """
+    A node's logger whose lines cost microseconds instead of a millisecond.
+
+    rclpy's logger names the calling function, file and line with
+    ``inspect.getframeinfo``, which looks for the source file among every
+    loaded module: about 1 ms a line here, spent inside the callback that
+    logs.  A controller at 1 kHz that logs its singularity status misses that
+    cycle, and 40 wrists in one process passing the singularity together log
+    160 lines within two seconds.  This logger hands rcutils the same
+    severity, name, message and caller, read from the frame itself, so the
+    console, ``/rosout`` and the log files get the same line.  The logger's
+    level still applies.  It offers no filters (``once``,
+    ``throttle_duration_sec``): :class:`Throttled` is the package's.  Any
+    other attribute is the rclpy logger's.
+
+    :param logger: the node's ``rclpy`` logger
+    """
+
+    def __init__(self, logger):
+        self._logger = logger
+        self.name = logger.name
+
+    def __getattr__(self, attribute):
+        return getattr(self._logger, attribute)
+
+    def _log(self, severity, message):
+        if _RCUTILS_LOG is None:
+            # an rclpy without the call: its own logger, at its own cost
+            return self._logger.log(message, severity)
+        if not _rclpy.rclpy_logging_logger_is_enabled_for(self.name, severity):
+            return False
+        caller = sys._getframe(2)
+        _RCUTILS_LOG(severity, self.name, str(message), caller.f_code.co_name,
+                     caller.f_code.co_filename, caller.f_lineno)
+        return True
+
+    def debug(self, message):
+        """
+        Log a message at DEBUG.
+
+        :param message: the text
+        :returns: whether it was logged (the level allows it)
+        """
+        return self._log(_SEVERITIES['debug'], message)
+
+    def info(self, message):
+        """
+        Log a message at INFO.
+
+        :param message: the text
+        :returns: whether it was logged (the level allows it)
+        """
+        return self._log(_SEVERITIES['info'], message)
+
+    def warning(self, message):
+        """
+        Log a message at WARN.
+
+        :param message: the text
+        :returns: whether it was logged (the level allows it)
+        """
+        return self._log(_SEVERITIES['warning'], message)
+
+    def error(self, message):
+        """
+        Log a message at ERROR.
+
+        :param message: the text
+        :returns: whether it was logged (the level allows it)
+        """
+        return self._log(_SEVERITIES['error'], message)
+
+    def fatal(self, message):
+        """
+        Log a message at FATAL.
+
+        :param message: the text
+        :returns: whether it was logged (the level allows it)
+        """
+        return self._log(_SEVERITIES['fatal'], message)
+
+
+class CheapLogging:
+    """A mixin before ``rclpy.node.Node``: its ``get_logger()`` gives a :class:`CheapLogger`."""
+
+    def get_logger(self):
+        """
+        Return the node's logger.
+
+        :returns: a :class:`CheapLogger` of rclpy's logger of the node
+        """
+        try:
+            return self._cheap_logger
+        except AttributeError:
+            self._cheap_logger = CheapLogger(super().get_logger())
+            return self._cheap_logger
 
 
 class Throttled:

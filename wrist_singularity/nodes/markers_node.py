@@ -27,7 +27,7 @@ from visualization_msgs.msg import MarkerArray
 from wrist_singularity.core.pacing import Pacer
 from wrist_singularity.nodes.conversions import (JointReader, markers_msg,
                                                  MessageError, stamp_ns)
-from wrist_singularity.nodes.entry import run, Throttled
+from wrist_singularity.nodes.entry import CheapLogging, run, Throttled
 from wrist_singularity.nodes.parameters import (declare, destroyed_on_failure, fix_after_start,
                                                 joint_map_specs, mapped_wrist, Spec,
                                                 tip_pose_specs, wrist_specs)
@@ -50,7 +50,7 @@ PARAMETERS = (
 )
 
 
-class MarkersNode(Node):
+class MarkersNode(CheapLogging, Node):
     """
     Publish the wrist's markers from its joint states.
 

@@ -57,7 +57,7 @@ from wrist_singularity.core.wrist_model import INTEGRATORS, WristModel
 from wrist_singularity.nodes.conversions import (crowded_inputs, diagnostic_array,
                                                  JointReader, MessageError, stamp_ns,
                                                  StateWriter, time_msg)
-from wrist_singularity.nodes.entry import node_time_ns, run, Throttled
+from wrist_singularity.nodes.entry import CheapLogging, node_time_ns, run, Throttled
 from wrist_singularity.nodes.parameters import (declare, destroyed_on_failure, finite_array,
                                                 fix_after_start, joint_map_specs, mapped_wrist,
                                                 MAX_LOOP_RATE, MAX_TIMEOUT,
@@ -120,7 +120,7 @@ def consistent(values):
     return None
 
 
-class PlantNode(Node):
+class PlantNode(CheapLogging, Node):
     """
     A kinematic 4-joint wrist driven by joint-rate commands.
 

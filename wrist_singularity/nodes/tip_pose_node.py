@@ -25,7 +25,7 @@ from rclpy.node import Node
 from sensor_msgs.msg import JointState
 
 from wrist_singularity.nodes.conversions import JointReader, MessageError, pose_msg
-from wrist_singularity.nodes.entry import run, Throttled
+from wrist_singularity.nodes.entry import CheapLogging, run, Throttled
 from wrist_singularity.nodes.parameters import (declare, destroyed_on_failure, fix_after_start,
                                                 joint_map_specs, mapped_wrist, tip_pose_specs,
                                                 wrist_specs)
@@ -47,7 +47,7 @@ def consistent(values):
     return mapped_wrist(values)[2]
 
 
-class TipPoseNode(Node):
+class TipPoseNode(CheapLogging, Node):
     """
     Publish the tip pose of the robot's measured joints.
 
