@@ -19,6 +19,7 @@ plant's timer did not make.  Times are wall-clock; nothing here is a test.
 """
 
 import argparse
+import contextlib
 import math
 import os
 from pathlib import Path
@@ -31,6 +32,7 @@ from diagnostic_msgs.msg import DiagnosticArray
 import numpy as np
 import rclpy
 from rclpy.context import Context
+from rclpy.logging import get_logger
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from sensor_msgs.msg import JointState
@@ -196,14 +198,16 @@ def latency(executor_name, samples):
 
 def callback_cost(samples):
     """
-    Time the controller's joint-state callback alone, and a bare publish of a state.
+    Time the controller's joint-state callback alone, a bare publish of a state, and a log line.
 
-    Both are called directly, with no executor, one per control period: once
+    Each is called directly, with no executor, one per control period: once
     busy-waiting the period out (warm), once sleeping it (after an idle wait,
     as in the ping-pong and in a loop).  On this VM code that follows an idle
-    wait runs markedly slower.
+    wait runs markedly slower.  The log lines, by rclpy's logger and by the
+    nodes' own (:class:`~wrist_singularity.nodes.entry.CheapLogger`), go to
+    the console with standard error closed for the time.
 
-    :param samples: calls timed for each
+    :param samples: calls timed for each (a tenth of them for the log lines)
     :returns: dict ``{name: (warm p50, after idle p50)}`` in us
     """
     context = Context()
@@ -213,12 +217,13 @@ def callback_cost(samples):
     publisher = controller.create_publisher(JointState, 'bare_state', 10)
     clock = controller.get_clock()
     period = 2 * PING_GAP
+    text = 'singularity status: approaching (cos(theta) = 0.242)'
     try:
         controller._on_hand_rates(hand_rates_to_msg((0.0, 0.5, 0.0)))
 
-        def timed(call, idle):
+        def timed(call, idle, count=samples):
             times = []
-            for _ in range(samples):
+            for _ in range(count):
                 msg = JointState(name=list(JOINT_NAMES), position=[1.5, 0.3, 0.2, 0.0])
                 msg.header.stamp = clock.now().to_msg()
                 start = time.perf_counter()
@@ -232,12 +237,33 @@ def callback_cost(samples):
             return float(np.percentile(times, 50)) * 1e6
 
         # the callback is the node's own; no executor is involved
-        return {name: (timed(call, False), timed(call, True)) for name, call in (
+        costs = {name: (timed(call, False), timed(call, True)) for name, call in (
             ('controller callback', controller._on_joint_state),
             ('bare publish of the state', publisher.publish))}
+        with closed_stderr():
+            for name, logger in (("a log line, rclpy's logger", get_logger('bench')),
+                                 ("a log line, the nodes' logger", controller.get_logger())):
+                costs[name] = tuple(timed(lambda msg: logger.warning(text), idle,
+                                          max(1, samples // 10)) for idle in (False, True))
+        return costs
     finally:
         controller.destroy_node()
         rclpy.try_shutdown(context=context)
+
+
+@contextlib.contextmanager
+def closed_stderr():
+    """Send file descriptor 2 to the null device for the ``with`` block."""
+    sys.stderr.flush()
+    saved = os.dup(2)
+    null = os.open(os.devnull, os.O_WRONLY)
+    os.dup2(null, 2)
+    os.close(null)
+    try:
+        yield
+    finally:
+        os.dup2(saved, 2)
+        os.close(saved)
 
 
 def spin_for(executor, seconds):
