@@ -131,11 +131,16 @@ def test_limits_through_the_parameter_services_and_the_ros_loop(context):
         assert 'outside joint_position_limits' in clash.result().results[0].reason
         assert not loop.run_path(timeout=6.0)
         trajectory = trajectory_from_recording('gradient', loop.recorder.messages)
-        report = loop.controller.diagnostic_report()
+        # the last report on /diagnostics: a report asked for now may cover a period the
+        # last publish has just begun, with no step in it yet
+        status = [status for _, array in loop.recorder.of_topic('/diagnostics')
+                  for status in array.status
+                  if any(kv.key == 'position_limited_joint' for kv in status.values)][-1]
     finally:
         loop.close()
     psi = np.degrees(trajectory.joints[:, 0])
     assert min(abs(psi[-1] - 60.0), abs(psi[-1] - 150.0)) < 0.5
     assert 60.0 - 1e-7 <= np.min(psi) and np.max(psi) <= 150.0 + 1e-7
-    assert report.values['position_limited_joint'] == 'psi'
-    assert "psi's position limit" in report.message
+    values = {kv.key: kv.value for kv in status.values}
+    assert values['position_limited_joint'] == 'psi'
+    assert "psi's position limit" in status.message
