@@ -170,9 +170,6 @@ def node_time_ns(node):
 
 
 _RCUTILS_LOG = getattr(_rclpy, 'rclpy_logging_rcutils_log', None)
-_SEVERITIES = {'debug': LoggingSeverity.DEBUG, 'info': LoggingSeverity.INFO,
-               'warning': LoggingSeverity.WARN, 'error': LoggingSeverity.ERROR,
-               'fatal': LoggingSeverity.FATAL}
 
 
 class CheapLogger:
@@ -212,50 +209,20 @@ class CheapLogger:
                      caller.f_code.co_filename, caller.f_lineno)
         return True
 
-    def debug(self, message):
-        """
-        Log a message at DEBUG.
+    def _at(severity):
+        def log(self, message):
+            return self._log(severity, message)
 
-        :param message: the text
-        :returns: whether it was logged (the level allows it)
-        """
-        return self._log(_SEVERITIES['debug'], message)
+        log.__doc__ = (f'Log a message at {severity.name}; return whether it was logged '
+                       '(the level allows it).')
+        return log
 
-    def info(self, message):
-        """
-        Log a message at INFO.
-
-        :param message: the text
-        :returns: whether it was logged (the level allows it)
-        """
-        return self._log(_SEVERITIES['info'], message)
-
-    def warning(self, message):
-        """
-        Log a message at WARN.
-
-        :param message: the text
-        :returns: whether it was logged (the level allows it)
-        """
-        return self._log(_SEVERITIES['warning'], message)
-
-    def error(self, message):
-        """
-        Log a message at ERROR.
-
-        :param message: the text
-        :returns: whether it was logged (the level allows it)
-        """
-        return self._log(_SEVERITIES['error'], message)
-
-    def fatal(self, message):
-        """
-        Log a message at FATAL.
-
-        :param message: the text
-        :returns: whether it was logged (the level allows it)
-        """
-        return self._log(_SEVERITIES['fatal'], message)
+    debug = _at(LoggingSeverity.DEBUG)
+    info = _at(LoggingSeverity.INFO)
+    warning = _at(LoggingSeverity.WARN)
+    error = _at(LoggingSeverity.ERROR)
+    fatal = _at(LoggingSeverity.FATAL)
+    del _at
 
 
 class CheapLogging:
