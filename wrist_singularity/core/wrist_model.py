@@ -16,7 +16,7 @@ Integrators (one step of length ``dt``):
   with an Euler first step.
 """
 
-from typing import Sequence
+from typing import List, Sequence
 
 import numpy as np
 
@@ -68,14 +68,16 @@ class WristModel:
         self.rates = np.zeros(4)
         self._previous_rates = None
 
-    def saturate(self, rates: Vector) -> np.ndarray:
+    def saturate(self, rates: Vector) -> List[float]:
         """
         Return the rates each actuator can deliver, clipped joint by joint.
 
         :param rates: commanded joint rates (rad/s)
-        :returns: rates within ``+-max_joint_rate``
+        :returns: rates within ``+-max_joint_rate``, a list of floats (numpy's calls on
+            four numbers cost more than the arithmetic: the plant steps at its rate)
         """
-        return np.minimum(np.maximum(rates, -self.max_joint_rate), self.max_joint_rate)
+        limit = self.max_joint_rate
+        return [min(max(float(rate), -limit), limit) for rate in rates]
 
     def step(self, commanded_rates: Vector, dt: float) -> None:
         """
@@ -84,9 +86,7 @@ class WristModel:
         :param commanded_rates: ``(psi_dot, theta_dot, phi_dot, alpha_dot)`` (rad/s)
         :param dt: step length (s)
         """
-        # floats rather than numpy's calls on four numbers: the plant node steps this at its rate
-        limit = self.max_joint_rate
-        rates = [min(max(float(rate), -limit), limit) for rate in commanded_rates]
+        rates = self.saturate(commanded_rates)
         previous = self._previous_rates
         if self.integrator == 'adams_bashforth2' and previous is not None:
             half = 0.5 * dt
