@@ -455,7 +455,7 @@ class ControllerNode(CheapLogging, Node):
         except MessageError as error:
             self._throttled.warning('bad state', f'ignoring joint_states: {error}')
             return
-        monotonic_ns, node_ns = time.monotonic_ns(), self._node_ns()
+        monotonic_ns, node_ns = self._now()
         stamp = msg.header.stamp
         stamped_ns = stamp_ns(stamp)
         verdict = self._stamps.judge(stamped_ns, node_ns)
@@ -540,11 +540,7 @@ class ControllerNode(CheapLogging, Node):
                 if warning:
                     self._throttled.warning('state rate', f'joint_states: {warning}')
             for line in self.monitor.record(joints, rates, step, hand_rates, dt):
-                # rclpy ties a logging call site to one severity, so each has its own
-                if line.severity == 'warning':
-                    self.get_logger().warning(line.text)
-                else:
-                    self.get_logger().info(line.text)
+                getattr(self.get_logger(), line.severity)(line.text)
 
     def diagnostic_report(self):
         """
