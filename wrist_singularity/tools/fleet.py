@@ -22,6 +22,7 @@ Usage::
 """
 
 import argparse
+import functools
 import os
 from pathlib import Path
 import platform
@@ -80,10 +81,10 @@ class CallbackTimes:
         """
         for subscription in node.subscriptions:
             kind = f"{node.get_name()} <- {subscription.topic_name.rsplit('/', 1)[-1]}"
-            subscription.callback = self._timed(kind, subscription.callback, True)
+            subscription.callback = self._timed(kind, subscription.callback)
         for timer in node.timers:
             kind = f'{node.get_name()} timer, {timer.timer_period_ns * 1e-9:g} s'
-            timer.callback = self._timed(kind, timer.callback, False)
+            timer.callback = self._timed(kind, timer.callback)
 
     def restart(self):
         """Forget what was timed so far."""
@@ -109,23 +110,20 @@ class CallbackTimes:
                              f'{ns * 1e-9 / seconds:.3f} |')
         return lines
 
-    def _timed(self, kind, callback, takes_message):
+    def _timed(self, kind, callback):
         total = self.totals.setdefault(kind, [0, 0])
         clock = time.perf_counter_ns
 
-        def timed_message(msg):
+        # wraps gives the wrapper the callback's signature, which the executors read to decide
+        # whether a timer's callback takes a TimerInfo
+        @functools.wraps(callback)
+        def timed(*args):
             start = clock()
-            callback(msg)
+            callback(*args)
             total[0] += clock() - start
             total[1] += 1
 
-        def timed_tick():
-            start = clock()
-            callback()
-            total[0] += clock() - start
-            total[1] += 1
-
-        return timed_message if takes_message else timed_tick
+        return timed
 
 
 def one_process(wrists, seconds, executor_name='events', timeline=None, warm_up=WARM_UP,
