@@ -8,6 +8,7 @@ import pytest
 from rcl_interfaces.msg import Log
 from rclpy.node import Node
 from rclpy.parameter import Parameter
+from rclpy.serialization import serialize_message
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
 
@@ -236,3 +237,36 @@ def test_controller_warns_of_joint_states_far_slower_than_its_control_rate(loop)
     assert len(warnings) == 1
     measured = float(warnings[0].split('arrive at ')[1].split(' Hz')[0])
     assert 7.0 < measured < 11.0 and 'configured for 30 Hz' in warnings[0]
+
+
+def malformed(message):
+    """Return bytes that no reader can take as the message: its CDR cut after the stamp."""
+    return serialize_message(message)[:16]
+
+
+def test_malformed_bytes_on_every_input_are_refused_with_their_reason(loop, reliability):
+    plant = loop.add(PlantNode(context=loop.context, namespace='/plant'))
+    loop.add(ControllerNode(context=loop.context, namespace='/controller'))
+    command = loop.add(CommandNode(context=loop.context, namespace='/command'))
+    raw = loop.add(Node('raw', context=loop.context))
+    inputs = (('/controller/joint_states', JointState(name=list(JOINT_NAMES))),
+              ('/controller/hand_rates', Twist()),
+              ('/plant/joint_rate_cmd', JointState(name=list(JOINT_NAMES), velocity=[1.0] * 4)),
+              ('/command/tip_pose', PoseStamped()))
+    publishers = [raw.create_publisher(type(message), topic, 10) for topic, message in inputs]
+    logs = []
+    raw.create_subscription(Log, '/rosout', logs.append, 100)
+    loop.spin_until(lambda: all(p.get_subscription_count() for p in publishers), 5.0)
+    for publisher, (_, message) in zip(publishers, inputs):
+        publisher.publish(malformed(message))
+        publisher.publish(b'\x00\x01\x00\x00' + b'\xff' * 40)
+    loop.spin_for(0.5)
+    refusals = [log.msg for log in logs if log.level == WARN and 'malformed' in log.msg]
+    assert sorted(refusal.split(':')[0] for refusal in refusals) == [
+        'ignoring hand_rates', 'ignoring joint_rate_cmd', 'ignoring joint_states',
+        'ignoring tip_pose']
+    assert all(math.isfinite(angle) for angle in plant.model.joints)
+    assert plant.steps > 0 and not command.running
+    reliability('CDR bytes cut short or garbled, on joint_states, hand_rates, joint_rate_cmd, '
+                'tip_pose', 8, 'refused with the reason, one warning per input; the nodes '
+                'kept running', 'nothing')

@@ -45,6 +45,7 @@ from wrist_singularity.core.monitor import PathMonitor
 from wrist_singularity.core.pacing import Pacer
 from wrist_singularity.core.path import DEFAULT_TOLERANCE, PathFollower, waypoints_from_flat
 from wrist_singularity.core.timing import RateWatch, step_length
+from wrist_singularity.nodes import wire
 from wrist_singularity.nodes.conversions import (diagnostic_array, HAND_RATES_MESSAGES,
                                                  hand_rates_to_msg, MessageError, pose_from_msg,
                                                  seconds, stamp_ns, stamped_hand_rates_to_msg)
@@ -133,7 +134,7 @@ class CommandNode(CheapLogging, Node):
             self._message = message_type()
             self._diagnostics_publisher = self.create_publisher(DiagnosticArray, '/diagnostics',
                                                                 10)
-            self.create_subscription(PoseStamped, 'tip_pose', self._on_tip_pose, 10)
+            wire.subscribe(self, PoseStamped, 'tip_pose', self._on_tip_pose, self._refuse_pose)
             self.create_service(Trigger, '~/start', self._on_start)
             self.create_timer(1.0, self._publish_diagnostics)
             fix_after_start(self, ('use_sim_time',))
@@ -202,11 +203,14 @@ class CommandNode(CheapLogging, Node):
         response.success, response.message = self.start()
         return response
 
+    def _refuse_pose(self, error):
+        self._throttled.warning('bad pose', f'ignoring tip_pose: {error}')
+
     def _on_tip_pose(self, msg):
         try:
             self._last_pose = pose_from_msg(msg)
         except MessageError as error:
-            self._throttled.warning('bad pose', f'ignoring tip_pose: {error}')
+            self._refuse_pose(error)
             return
         if self._start_pending and self._publisher.get_subscription_count() > 0:
             self.start(resume=True)

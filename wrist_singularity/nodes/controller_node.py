@@ -70,6 +70,7 @@ from wrist_singularity.core.policies import (DEFAULT_DAMPING_MARGIN, DEFAULT_MAX
                                              DEFAULT_REDUNDANCY_RATE, make_policy, POLICIES,
                                              PolicySettings, STILL, switch_policy)
 from wrist_singularity.core.timing import Freshness, RateWatch, StampCheck, step_length
+from wrist_singularity.nodes import wire
 from wrist_singularity.nodes.conversions import (crowded_inputs, diagnostic_array,
                                                  hand_rates_from_msg, HAND_RATES_MESSAGES,
                                                  JointReader, MessageError, quote,
@@ -316,11 +317,11 @@ class ControllerNode(CheapLogging, Node):
             self._hand_rates_type = HAND_RATES_MESSAGES[values['hand_rates_type']]
             with type_clash_refused(self, 'hand_rates_type', 'hand_rates',
                                     self._hand_rates_type):
-                hand_rates = self.create_subscription(self._hand_rates_type, 'hand_rates',
-                                                      self._on_hand_rates, 10)
+                hand_rates = wire.subscribe(self, self._hand_rates_type, 'hand_rates',
+                                            self._on_hand_rates, self._refuse_hand_rates)
             self.create_service(SetBool, '~/pause', self._on_pause)
-            self._inputs = (self.create_subscription(JointState, 'joint_states',
-                                                     self._on_joint_state, 10), hand_rates)
+            self._inputs = (wire.subscribe(self, JointState, 'joint_states',
+                                           self._on_joint_state, self._refuse_state), hand_rates)
             self._diagnostics_sent_ns = self._monotonic.now().nanoseconds
             self.create_timer(DIAGNOSTICS_PERIOD, self._publish_diagnostics)
             self.create_timer(DIAGNOSTICS_PERIOD, self._diagnostics_backstop,
@@ -403,9 +404,12 @@ class ControllerNode(CheapLogging, Node):
         self._pacer.set_rate(1.0 / self._pacer.period)
         self._policy.reset()
 
+    def _refuse_hand_rates(self, error):
+        self._throttled.warning('bad hand rates', f'ignoring hand_rates: {error}')
+
     def _on_hand_rates(self, msg):
         stamp, frame = None, HAND
-        if isinstance(msg, TwistStamped):
+        if self._hand_rates_type is TwistStamped:
             frame = self._frames.get(msg.header.frame_id)
             if frame is None:
                 self._throttled.warning(
@@ -417,7 +421,7 @@ class ControllerNode(CheapLogging, Node):
         try:
             rates = hand_rates_from_msg(msg)
         except MessageError as error:
-            self._throttled.warning('bad hand rates', f'ignoring hand_rates: {error}')
+            self._refuse_hand_rates(error)
             return
         taken = self._hand.take(rates, frame, *self._now(), stamp_ns=stamp)
         if taken.problem:
@@ -449,11 +453,14 @@ class ControllerNode(CheapLogging, Node):
         response.success = True
         return response
 
+    def _refuse_state(self, error):
+        self._throttled.warning('bad state', f'ignoring joint_states: {error}')
+
     def _on_joint_state(self, msg):
         try:
             joints = self._state_reader.read(msg)
         except MessageError as error:
-            self._throttled.warning('bad state', f'ignoring joint_states: {error}')
+            self._refuse_state(error)
             return
         monotonic_ns, node_ns = self._now()
         stamp = msg.header.stamp

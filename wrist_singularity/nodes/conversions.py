@@ -196,7 +196,8 @@ def stamped_hand_rates_to_msg(stamp, frame_id, hand_rates, msg=None):
     """
     msg = TwistStamped() if msg is None else msg
     hand_rates_to_msg(hand_rates, msg.twist)
-    msg.header.stamp, msg.header.frame_id = stamp, frame_id
+    copy_stamp(stamp, msg.header)
+    msg.header.frame_id = frame_id
     return msg
 
 
@@ -233,7 +234,7 @@ def joint_state_msg(stamp, positions=None, velocities=None, names=JOINT_NAMES, m
     """
     if msg is None:
         msg = JointState(name=list(names))
-    msg.header.stamp = stamp
+    copy_stamp(stamp, msg.header)
     # an array.array is taken as it is; a list is checked item by item by the field's setter
     if positions is not None:
         msg.position = array.array('d', positions)
@@ -272,7 +273,7 @@ class RateCommandWriter:
         """
         robot = (self._joint_map.robot_rates(rates) if self._count is None
                  else rates[:self._count])
-        self._state.header.stamp = stamp
+        copy_stamp(stamp, self._state.header)
         self._state.velocity = array.array('d', robot)
         return self._state
 
@@ -444,7 +445,7 @@ def pose_msg(stamp, frame_id, position, e, msg=None):
     :returns: the message
     """
     msg = PoseStamped() if msg is None else msg
-    msg.header.stamp = stamp
+    copy_stamp(stamp, msg.header)
     msg.header.frame_id = frame_id
     msg.pose.position.x, msg.pose.position.y, msg.pose.position.z = (
         float(c) for c in position)
@@ -494,6 +495,17 @@ def stamp_ns(stamp):
     :returns: nanoseconds since the clock's epoch
     """
     return stamp.sec * 1_000_000_000 + stamp.nanosec
+
+
+def copy_stamp(stamp, header):
+    """
+    Set a header's stamp to a time, field by field.
+
+    :param stamp: a ``builtin_interfaces/Time``, or a time read from the wire
+        (:mod:`~wrist_singularity.nodes.wire`): anything with ``sec`` and ``nanosec``
+    :param header: the ``std_msgs/Header`` to set
+    """
+    header.stamp.sec, header.stamp.nanosec = stamp.sec, stamp.nanosec
 
 
 def time_msg(nanoseconds):

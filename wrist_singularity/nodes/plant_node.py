@@ -54,6 +54,7 @@ from wrist_singularity.core.monitor import LEVEL_ERROR, LEVEL_OK, LEVEL_WARN, Re
 from wrist_singularity.core.pacing import Pacer
 from wrist_singularity.core.timing import Freshness, StepGrid
 from wrist_singularity.core.wrist_model import INTEGRATORS, WristModel
+from wrist_singularity.nodes import wire
 from wrist_singularity.nodes.conversions import (crowded_inputs, diagnostic_array,
                                                  JointReader, MessageError, stamp_ns,
                                                  StateWriter, time_msg)
@@ -157,8 +158,8 @@ class PlantNode(CheapLogging, Node):
             self._pose_publisher = self.create_publisher(PoseStamped, 'tip_pose', 10)
             self._diagnostics_publisher = self.create_publisher(DiagnosticArray, '/diagnostics',
                                                                 10)
-            self._inputs = (self.create_subscription(JointState, 'joint_rate_cmd',
-                                                     self._on_command, 10),)
+            self._inputs = (wire.subscribe(self, JointState, 'joint_rate_cmd', self._on_command,
+                                           self._refuse_command),)
             self.create_service(Trigger, '~/reset', self._on_reset)
             self._timer = None
             self._period = 1.0 / values['integration_rate']
@@ -226,11 +227,14 @@ class PlantNode(CheapLogging, Node):
             return self._sim_time_ns
         return self._grid.stamp(self._node_ns())
 
+    def _refuse_command(self, error):
+        self._throttled.warning('bad command', f'ignoring joint_rate_cmd: {error}')
+
     def _on_command(self, msg):
         try:
             self._command = self._command_reader.read(msg)
         except MessageError as error:
-            self._throttled.warning('bad command', f'ignoring joint_rate_cmd: {error}')
+            self._refuse_command(error)
             return
         self._command_freshness.arrived(time.monotonic_ns(), self.now_ns())
         self._command_stamp_ns = stamp_ns(msg.header.stamp)

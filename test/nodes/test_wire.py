@@ -1,0 +1,124 @@
+"""Inputs read from their serialized bytes: the same values as rclpy's, or a refusal."""
+
+import math
+import struct
+
+from geometry_msgs.msg import PoseStamped, Twist, TwistStamped
+from hypothesis import given, settings, strategies as st
+import pytest
+from rclpy.serialization import serialize_message
+from sensor_msgs.msg import JointState
+
+from wrist_singularity.nodes import wire
+from wrist_singularity.nodes.conversions import JointReader, MessageError
+
+SETTINGS = {'deadline': None, 'max_examples': 300}
+# names of every length mod 4 and non-ASCII text, so each string ends at every alignment
+TEXT = st.text(alphabet=st.sampled_from('abcxyz_0é→'), max_size=9)
+DOUBLE = st.floats(allow_nan=False)
+DOUBLES = st.lists(DOUBLE, max_size=6)
+SEC = st.integers(-2**31, 2**31 - 1)
+NANOSEC = st.integers(0, 2**32 - 1)
+
+
+def header_fields(msg):
+    return msg.header.stamp.sec, msg.header.stamp.nanosec, msg.header.frame_id
+
+
+@settings(**SETTINGS)
+@given(sec=SEC, nanosec=NANOSEC, frame_id=TEXT, names=st.lists(TEXT, max_size=6),
+       position=DOUBLES, velocity=DOUBLES, effort=DOUBLES)
+def test_a_joint_state_reads_as_rclpy_wrote_it(sec, nanosec, frame_id, names, position,
+                                               velocity, effort):
+    msg = JointState(name=names, position=position, velocity=velocity, effort=effort)
+    msg.header.stamp.sec, msg.header.stamp.nanosec, msg.header.frame_id = sec, nanosec, frame_id
+    view = wire.read(serialize_message(msg), JointState)
+    assert isinstance(view, wire.JointStateView)
+    assert header_fields(view) == (sec, nanosec, frame_id)
+    assert view.name == names
+    assert (view.position, view.velocity, view.effort) == (
+        tuple(position), tuple(velocity), tuple(effort))
+
+
+@settings(**SETTINGS)
+@given(sec=SEC, nanosec=NANOSEC, frame_id=TEXT, values=st.lists(DOUBLE, min_size=7, max_size=7))
+def test_a_pose_reads_as_rclpy_wrote_it(sec, nanosec, frame_id, values):
+    msg = PoseStamped()
+    msg.header.stamp.sec, msg.header.stamp.nanosec, msg.header.frame_id = sec, nanosec, frame_id
+    position, orientation = msg.pose.position, msg.pose.orientation
+    (position.x, position.y, position.z,
+     orientation.x, orientation.y, orientation.z, orientation.w) = values
+    view = wire.read(serialize_message(msg), PoseStamped)
+    assert header_fields(view) == (sec, nanosec, frame_id)
+    assert tuple(view.pose.position) + tuple(view.pose.orientation) == tuple(values)
+    assert view.pose.orientation.w == values[6]
+
+
+@settings(**SETTINGS)
+@given(stamped=st.booleans(), frame_id=TEXT, values=st.lists(DOUBLE, min_size=6, max_size=6))
+def test_a_twist_reads_as_rclpy_wrote_it(stamped, frame_id, values):
+    msg = TwistStamped() if stamped else Twist()
+    twist = msg.twist if stamped else msg
+    if stamped:
+        msg.header.frame_id = frame_id
+    (twist.linear.x, twist.linear.y, twist.linear.z,
+     twist.angular.x, twist.angular.y, twist.angular.z) = values
+    view = wire.read(serialize_message(msg), type(msg))
+    if stamped:
+        assert view.header.frame_id == frame_id
+        view = view.twist
+    assert tuple(view.linear) + tuple(view.angular) == tuple(values)
+
+
+def test_a_big_endian_message_goes_to_rclpy():
+    values = (1.0, 2.0, 3.0, 0.25, -0.5, 4.0)
+    msg = wire.read(b'\x00\x00\x00\x00' + struct.pack('>6d', *values), Twist)
+    assert isinstance(msg, Twist)
+    assert (msg.angular.x, msg.angular.y, msg.angular.z) == values[3:]
+
+
+@pytest.mark.parametrize('message', [
+    JointState(name=['psi', 'theta', 'phi', 'alpha'], position=[0.1, 0.2, 0.3, 0.4],
+               velocity=[1.0, 2.0, 3.0, 4.0]),
+    PoseStamped(), Twist(), TwistStamped()], ids=lambda message: type(message).__name__)
+def test_every_cut_short_message_is_refused(message):
+    data = serialize_message(message)
+    whole = wire.read(data, type(message))
+    for length in range(len(data)):
+        try:
+            part = wire.read(data[:length], type(message))
+        except MessageError as error:
+            assert type(message).__name__ in str(error)
+            continue
+        # a cut in the trailing padding loses nothing: the same values
+        assert part == whole, f'{length} of {len(data)} bytes read as {part}'
+
+
+@pytest.mark.parametrize('count_at, what', [(20, 'joint names'), (32, 'float64')])
+def test_a_huge_count_is_refused_without_reading_on(count_at, what):
+    # psi only: the name count sits at byte 20 of the message and the positions' at 32
+    data = bytearray(serialize_message(JointState(name=['psi'], position=[0.5])))
+    data[count_at:count_at + 4] = struct.pack('<I', 2**32 - 1)
+    with pytest.raises(MessageError, match=what):
+        wire.read(bytes(data), JointState)
+
+
+@settings(**SETTINGS)
+@given(data=st.binary(max_size=200))
+def test_random_bytes_read_or_are_refused(data):
+    for message_type in wire.READERS:
+        try:
+            wire.read(data, message_type)
+        except MessageError:
+            pass
+
+
+def test_a_joint_state_read_from_bytes_reads_as_the_message_does():
+    msg = JointState(name=['elbow', 'alpha', 'phi', 'theta', 'psi'],
+                     position=[9.0, 0.4, 0.3, 0.2, 0.1])
+    view = wire.read(serialize_message(msg), JointState)
+    reader = JointReader()
+    assert reader.read(view) == reader.read(msg) == (0.1, 0.2, 0.3, 0.4)
+    msg.position[1] = math.inf
+    with pytest.raises(MessageError, match='alpha is inf'):
+        reader.read(wire.read(serialize_message(msg), JointState))
