@@ -4,19 +4,23 @@ import math
 
 from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticStatus
+from geometry_msgs.msg import PoseStamped, Twist, TwistStamped
 import numpy as np
 import pytest
 from rclpy.node import Node
+from rclpy.serialization import deserialize_message
 from sensor_msgs.msg import JointState
 
 from wrist_singularity.core.joint_map import JointMap
 from wrist_singularity.core.kinematics import hand_quaternion
 from wrist_singularity.core.monitor import LEVEL_WARN, Report
-from wrist_singularity.nodes.conversions import (diagnostic_array, JointReader, MessageError,
-                                                 node_of, pose_from_msg,
-                                                 pose_msg, quaternion_from_msg, quaternion_to_msg,
+from wrist_singularity.nodes.conversions import (diagnostic_array, hand_rates_to_msg,
+                                                 HandRatesWriter, JointReader, MessageError,
+                                                 node_of, pose_from_msg, pose_msg,
+                                                 quaternion_from_msg, quaternion_to_msg,
                                                  RateCommandWriter, report_text, stamp_ns,
-                                                 StateWriter, time_msg)
+                                                 stamped_hand_rates_to_msg, StateWriter,
+                                                 time_msg)
 
 
 def test_quaternion_order_changes_only_here():
@@ -76,26 +80,43 @@ def test_a_report_becomes_one_diagnostic_status_named_after_the_node(context):
         ('policy', 'scaled'), ('singularity_margin', '0.2'), ('position_limited_joint', '')]
 
 
-def test_the_rate_command_writer_refills_one_message_per_topic():
+def test_the_rate_command_writer_writes_the_robots_convention():
     writer = RateCommandWriter(JointMap(('a', 'b', 'c'), (0.5, 0.0, 0.0), (1, -1, 1)),
                                ('elbow', 'c', 'a', 'b'))
-    first = writer.joint_state(time_msg(5), (0.1, 0.2, 0.3, 0.0))
+    first = deserialize_message(writer.joint_state(time_msg(5), (0.1, 0.2, 0.3, 0.0)),
+                                JointState)
     assert list(first.name) == ['a', 'b', 'c'] and list(first.velocity) == [0.1, -0.2, 0.3]
-    second = writer.joint_state(time_msg(7), (1.0, 2.0, 3.0, 0.0))
-    assert second is first and list(second.velocity) == [1.0, -2.0, 3.0]
-    assert second.header.stamp.nanosec == 7
+    assert list(first.position) == [] and first.header.stamp.nanosec == 5
+    second = deserialize_message(writer.joint_state(time_msg(7), (1.0, 2.0, 3.0, 0.0)),
+                                 JointState)
+    assert list(second.velocity) == [1.0, -2.0, 3.0] and second.header.stamp.nanosec == 7
     assert list(writer.array((1.0, 2.0, 3.0, 0.0)).data) == [0.0, 3.0, 1.0, -2.0]
 
 
-def test_the_state_writer_fills_what_pose_msg_builds():
+def test_the_state_writer_writes_what_pose_msg_builds():
     writer = StateWriter(('a', 'b', 'c', 'd'))
-    state = writer.joint_state(time_msg(3), (0.1, 0.2, 0.3, 0.4), (1.0, 2.0, 3.0, 4.0))
+    state = deserialize_message(
+        writer.joint_state(time_msg(3), (0.1, 0.2, 0.3, 0.4), (1.0, 2.0, 3.0, 4.0)), JointState)
     assert list(state.name) == ['a', 'b', 'c', 'd']
     assert list(state.position) == [0.1, 0.2, 0.3, 0.4]
-    assert writer.joint_state(time_msg(4), (0,) * 4, (0,) * 4) is state
+    assert list(state.velocity) == [1.0, 2.0, 3.0, 4.0] and list(state.effort) == []
     e = (0.5, 0.5, -0.5, 0.5)
-    assert writer.pose(time_msg(5), 'forearm', (1.0, 2.0, 3.0), e) == \
-        pose_msg(time_msg(5), 'forearm', (1.0, 2.0, 3.0), e)
+    for frame_id in ('forearm', 'tool0', 'forearm'):
+        assert deserialize_message(writer.pose(time_msg(5), frame_id, (1.0, 2.0, 3.0), e),
+                                   PoseStamped) == \
+            pose_msg(time_msg(5), frame_id, (1.0, 2.0, 3.0), e)
+
+
+@pytest.mark.parametrize('stamped', [False, True])
+def test_the_hand_rates_writer_writes_what_the_message_functions_build(stamped):
+    writer = HandRatesWriter(stamped)
+    rates = (0.1, -0.2, 0.3)
+    if stamped:
+        assert deserialize_message(writer.write(time_msg(9), 'hand', rates), TwistStamped) == \
+            stamped_hand_rates_to_msg(time_msg(9), 'hand', rates)
+    else:
+        assert deserialize_message(writer.write(None, '', rates), Twist) == \
+            hand_rates_to_msg(rates)
 
 
 def joint_state(names, values, field='position'):

@@ -6,7 +6,7 @@ import struct
 from geometry_msgs.msg import PoseStamped, Twist, TwistStamped
 from hypothesis import given, settings, strategies as st
 import pytest
-from rclpy.serialization import serialize_message
+from rclpy.serialization import deserialize_message, serialize_message
 from sensor_msgs.msg import JointState
 
 from wrist_singularity.nodes import wire
@@ -122,3 +122,36 @@ def test_a_joint_state_read_from_bytes_reads_as_the_message_does():
     msg.position[1] = math.inf
     with pytest.raises(MessageError, match='alpha is inf'):
         reader.read(wire.read(serialize_message(msg), JointState))
+
+
+@settings(**SETTINGS)
+@given(sec=SEC, nanosec=NANOSEC, names=st.lists(TEXT, max_size=6), fields=st.sampled_from(
+    [(True, True), (False, True), (True, False)]), data=st.data())
+def test_joint_state_bytes_read_back_through_rclpy(sec, nanosec, names, fields, data):
+    values = [tuple(data.draw(st.lists(DOUBLE, min_size=len(names), max_size=len(names))))
+              if present else () for present in fields]
+    writer = wire.JointStateWriter(names, *fields)
+    msg = deserialize_message(writer.write(sec, nanosec, *values), JointState)
+    assert header_fields(msg) == (sec, nanosec, '')
+    assert list(msg.name) == names
+    assert (tuple(msg.position), tuple(msg.velocity), tuple(msg.effort)) == (*values, ())
+
+
+@settings(**SETTINGS)
+@given(sec=SEC, nanosec=NANOSEC, frames=st.lists(TEXT, min_size=1, max_size=3),
+       values=st.lists(DOUBLE, min_size=7, max_size=7))
+def test_pose_and_twist_bytes_read_back_through_rclpy(sec, nanosec, frames, values):
+    poses, twists = wire.StampedWriter(7), wire.StampedWriter(6)
+    for frame_id in frames:  # the layout follows a frame that changes
+        pose = deserialize_message(poses.write(sec, nanosec, frame_id, values), PoseStamped)
+        assert header_fields(pose) == (sec, nanosec, frame_id)
+        position, orientation = pose.pose.position, pose.pose.orientation
+        assert (position.x, position.y, position.z, orientation.x, orientation.y,
+                orientation.z, orientation.w) == tuple(values)
+        twist = deserialize_message(twists.write(sec, nanosec, frame_id, values[:6]),
+                                    TwistStamped)
+        assert header_fields(twist) == (sec, nanosec, frame_id)
+        assert (twist.twist.linear.x, twist.twist.angular.z) == (values[0], values[5])
+    twist = deserialize_message(wire.TWIST.pack(wire.ENCAPSULATION, *values[:6]), Twist)
+    assert (twist.linear.x, twist.linear.y, twist.linear.z, twist.angular.x, twist.angular.y,
+            twist.angular.z) == tuple(values[:6])

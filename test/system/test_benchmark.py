@@ -12,9 +12,10 @@ def test_core_steps_compare_equal_computations():
     assert [row['naive'] for row in rows if row['policy'] == 'nullspace'] == [None]
 
 
-def test_latency_measures_both_paths():
+def test_latency_measures_every_path():
     measured = benchmark.latency('events', 20)
-    for name in ('controller', 'relay'):
+    assert sorted(measured) == ['controller', 'raw_relay', 'relay']
+    for name in measured:
         p50, p99 = measured[name]
         assert 0 < p50 <= p99
 

@@ -47,8 +47,8 @@ from wrist_singularity.core.path import DEFAULT_TOLERANCE, PathFollower, waypoin
 from wrist_singularity.core.timing import RateWatch, step_length
 from wrist_singularity.nodes import wire
 from wrist_singularity.nodes.conversions import (diagnostic_array, HAND_RATES_MESSAGES,
-                                                 hand_rates_to_msg, MessageError, pose_from_msg,
-                                                 seconds, stamp_ns, stamped_hand_rates_to_msg)
+                                                 HandRatesWriter, MessageError, pose_from_msg,
+                                                 seconds, stamp_ns)
 from wrist_singularity.nodes.entry import CheapLogging, run, Throttled
 from wrist_singularity.nodes.parameters import (declare, destroyed_on_failure, finite_array,
                                                 fix_after_start, hand_rates_specs, MAX_LOOP_RATE,
@@ -130,8 +130,7 @@ class CommandNode(CheapLogging, Node):
             message_type = HAND_RATES_MESSAGES[self._values['hand_rates_type']]
             with type_clash_refused(self, 'hand_rates_type', 'hand_rates', message_type):
                 self._publisher = self.create_publisher(message_type, 'hand_rates', 10)
-            self._stamped = message_type is TwistStamped
-            self._message = message_type()
+            self._writer = HandRatesWriter(stamped=message_type is TwistStamped)
             self._diagnostics_publisher = self.create_publisher(DiagnosticArray, '/diagnostics',
                                                                 10)
             wire.subscribe(self, PoseStamped, 'tip_pose', self._on_tip_pose, self._refuse_pose)
@@ -192,12 +191,8 @@ class CommandNode(CheapLogging, Node):
         self._publisher.wait_for_all_acked(Duration(seconds=0.5))
 
     def _send(self, stamp, hand_rates):
-        # one message refilled per command: building a new one costs more than the rest
-        if self._stamped:
-            self._publisher.publish(stamped_hand_rates_to_msg(
-                stamp, self._values['hand_frame'], hand_rates, self._message))
-        else:
-            self._publisher.publish(hand_rates_to_msg(hand_rates, self._message))
+        self._publisher.publish(self._writer.write(stamp, self._values['hand_frame'],
+                                                   hand_rates))
 
     def _on_start(self, request, response):
         response.success, response.message = self.start()

@@ -43,6 +43,8 @@ from visualization_msgs.msg import Marker, MarkerArray
 from wrist_singularity.core.joint_map import JointMap
 from wrist_singularity.core.kinematics import JOINT_NAMES
 from wrist_singularity.core.monitor import Report
+from wrist_singularity.nodes.wire import (ENCAPSULATION, JointStateWriter, MessageError,
+                                          StampedWriter, TWIST)
 
 HAND_RATES_MESSAGES = {'twist': Twist, 'twist_stamped': TwistStamped}
 """The message class of each value of ``hand_rates_type``."""
@@ -53,10 +55,6 @@ MAX_HAND_RATE = 100.0
 
 QUOTED_ITEMS = 4
 """Items of a list a warning quotes; the rest are counted (a hostile message can be huge)."""
-
-
-class MessageError(ValueError):
-    """A message that cannot be used, with the reason in its text."""
 
 
 UNNAMED_NODE = '_NODE_NAME_UNKNOWN_'
@@ -245,11 +243,10 @@ def joint_state_msg(stamp, positions=None, velocities=None, names=JOINT_NAMES, m
 
 class RateCommandWriter:
     """
-    The controller's two rate messages, built once and refilled for each command.
+    The controller's two rate messages, laid out once and written for each command.
 
-    A rosidl message's constructor costs tens of microseconds in Python; a
-    publish serializes the message at once, so one object per topic can be
-    refilled and published again.
+    The ``JointState`` goes out as bytes (:mod:`~wrist_singularity.nodes.wire`):
+    filling a message and having rclpy convert it cost more than the policy.
 
     :param joint_map: the robot's wrist joints: the names and directions of ``joint_rate_cmd``
     :param output_joints: the velocity controller's joints, in its order, for the array
@@ -260,22 +257,20 @@ class RateCommandWriter:
         self._output_joints = list(output_joints)
         # set when the robot's convention is the package's: the rates go out as they are
         self._count = len(joint_map.names) if joint_map.identity else None
-        self._state = JointState(name=list(joint_map.names))
+        self._state = JointStateWriter(joint_map.names, position=False)
         self._array = Float64MultiArray()
 
     def joint_state(self, stamp, rates):
         """
-        Return the ``JointState`` of a rate command.
+        Return the ``JointState`` of a rate command, serialized.
 
-        :param stamp: ``builtin_interfaces/Time``
+        :param stamp: ``builtin_interfaces/Time``, or anything with ``sec`` and ``nanosec``
         :param rates: the package's joint rates (rad/s)
-        :returns: the refilled message: the robot's rates of its wrist joints
+        :returns: bytes: the robot's rates of its wrist joints
         """
         robot = (self._joint_map.robot_rates(rates) if self._count is None
                  else rates[:self._count])
-        copy_stamp(stamp, self._state.header)
-        self._state.velocity = array.array('d', robot)
-        return self._state
+        return self._state.write(stamp.sec, stamp.nanosec, velocity=robot)
 
     def array(self, rates):
         """
@@ -291,41 +286,63 @@ class RateCommandWriter:
 
 class StateWriter:
     """
-    The plant's two state messages, built once and refilled for each step.
-
-    As :class:`RateCommandWriter`: a publish serializes at once, so one object
-    per topic can be refilled; constructing the nested messages anew took
-    most of the plant's time per step.
+    The plant's two state messages, laid out once and written as bytes for each step.
 
     :param names: the robot's names of the wrist joints, for ``joint_states``
     """
 
     def __init__(self, names):
-        self._state = JointState(name=list(names))
-        self._pose = PoseStamped()
+        self._state = JointStateWriter(names)
+        self._pose = StampedWriter(7)
 
     def joint_state(self, stamp, positions, velocities):
         """
-        Return the ``JointState`` of a step.
+        Return the ``JointState`` of a step, serialized.
 
-        :param stamp: ``builtin_interfaces/Time``
+        :param stamp: ``builtin_interfaces/Time``, or anything with ``sec`` and ``nanosec``
         :param positions: joint angles in the robot's convention (rad)
         :param velocities: joint rates in the robot's convention (rad/s)
-        :returns: the refilled message
+        :returns: bytes
         """
-        return joint_state_msg(stamp, positions, velocities, msg=self._state)
+        return self._state.write(stamp.sec, stamp.nanosec, positions, velocities)
 
     def pose(self, stamp, frame_id, position, e):
         """
-        Return the ``PoseStamped`` of a step, as :func:`pose_msg`.
+        Return the ``PoseStamped`` of a step, serialized, as :func:`pose_msg` fills it.
 
-        :param stamp: ``builtin_interfaces/Time``
+        :param stamp: ``builtin_interfaces/Time``, or anything with ``sec`` and ``nanosec``
         :param frame_id: the frame of ``position`` and ``e``
         :param position: 3-vector
         :param e: Euler parameters ``(w, x, y, z)``
-        :returns: the refilled message
+        :returns: bytes
         """
-        return pose_msg(stamp, frame_id, position, e, msg=self._pose)
+        return self._pose.write(stamp.sec, stamp.nanosec, frame_id,
+                                (*position, e[1], e[2], e[3], e[0]))
+
+
+class HandRatesWriter:
+    """
+    The command node's ``hand_rates``, written as bytes: a ``Twist`` or a ``TwistStamped``.
+
+    :param stamped: whether to write a ``TwistStamped``
+    """
+
+    def __init__(self, stamped):
+        self._stamped = StampedWriter(6) if stamped else None
+
+    def write(self, stamp, frame_id, hand_rates):
+        """
+        Return one command, serialized; ``linear`` is zero.
+
+        :param stamp: the command's time (``sec`` and ``nanosec``), for a ``TwistStamped``
+        :param frame_id: the frame of the rates, for a ``TwistStamped``
+        :param hand_rates: the angular velocity (rad/s)
+        :returns: bytes
+        """
+        if self._stamped is None:
+            return TWIST.pack(ENCAPSULATION, 0.0, 0.0, 0.0, *hand_rates)
+        return self._stamped.write(stamp.sec, stamp.nanosec, frame_id,
+                                   (0.0, 0.0, 0.0, *hand_rates))
 
 
 class JointReader:

@@ -288,9 +288,9 @@ class PlantNode(CheapLogging, Node):
     def publish_state(self):
         """Publish the joints and the tip pose (and the clock when simulating)."""
         self._state_stamp_ns = self._step_time_ns()
-        stamp = time_msg(self._state_stamp_ns)
+        stamp = wire.Time(*divmod(self._state_stamp_ns, 1_000_000_000))
         if self.simulated:
-            self._clock_publisher.publish(ClockMsg(clock=stamp))
+            self._clock_publisher.publish(ClockMsg(clock=time_msg(self._state_stamp_ns)))
             self._waiting_since = self._monotonic.now()
         self._state_publisher.publish(
             self._writer.joint_state(stamp, self._joint_map.robot_angles(self.model.joints),

@@ -1,5 +1,5 @@
 """
-The nodes' hot inputs read straight from their serialized bytes.
+The nodes' hot inputs and outputs, read and written as serialized bytes.
 
 rclpy turns every message it receives into Python objects through the
 messages' generated constructors: here a ``JointState`` took 58 µs, a
@@ -18,6 +18,12 @@ string is its length with the terminating NUL, then its bytes and the NUL; a
 sequence is its length, then its items, aligned only when there is one.  Bytes
 with any other encapsulation go to rclpy's own deserializer, and bytes that
 do not hold a whole message are refused with a :class:`MessageError`.
+
+The messages published every step are written here the same way and
+published as bytes: filling a message and having rclpy convert and serialize
+it took 40 µs for a ``JointState``, one :mod:`struct` call and a raw publish
+about 12.  A message's layout (its joint names, how many values) is fixed
+when its :class:`Layout` is made, so each write is that one call.
 """
 
 from collections import namedtuple
@@ -27,7 +33,10 @@ from geometry_msgs.msg import PoseStamped, Twist, TwistStamped
 from rclpy.serialization import deserialize_message
 from sensor_msgs.msg import JointState
 
-from wrist_singularity.nodes.conversions import MessageError
+
+class MessageError(ValueError):
+    """A message that cannot be used, with the reason in its text."""
+
 
 LITTLE_ENDIAN_CDR = b'\x00\x01'
 """The encapsulation read here; the two option bytes after it carry nothing read."""
@@ -127,6 +136,9 @@ READERS = {JointState: _joint_state, PoseStamped: _pose_stamped, Twist: _twist,
            TwistStamped: _twist_stamped}
 """The message types read here, and how."""
 
+ENCAPSULATION = LITTLE_ENDIAN_CDR + b'\x00\x00'
+"""What the messages written here start with."""
+
 
 def read(data, message_type):
     """
@@ -172,3 +184,159 @@ def subscribe(node, message_type, topic, callback, refuse, qos=10):
         callback(msg)
 
     return node.create_subscription(message_type, topic, on_bytes, qos, raw=True)
+
+
+def _text(text):
+    """Return a string's CDR bytes after its length: the UTF-8 text and its NUL."""
+    return text.encode() + b'\x00'
+
+
+class Layout:
+    """
+    A message's CDR layout, built field by field: one :class:`struct.Struct` packs it.
+
+    :param stamped: whether the message starts with a ``std_msgs/Header``,
+        whose stamp is then the first two values to pack and its frame_id
+        the next field to add
+    """
+
+    def __init__(self, stamped=True):
+        self._format = ['<4s']
+        self._offset = 0
+        if stamped:
+            self._format.append('iI')
+            self._offset = 8
+
+    def _align(self, size):
+        gap = -self._offset % size
+        if gap:
+            self._format.append(f'{gap}x')
+            self._offset += gap
+
+    def _fixed(self, data):
+        self._format.append(f'{len(data)}s')
+        self._offset += len(data)
+        return data
+
+    def string(self, text):
+        """
+        Add a string field whose value is fixed now.
+
+        :param text: the string
+        :returns: the bytes to pack for it, after its alignment
+        """
+        self._align(4)
+        data = _text(text)
+        return self._fixed(_COUNT.pack(len(data)) + data)
+
+    def strings(self, texts):
+        """
+        Add a string sequence field whose value is fixed now.
+
+        :param texts: the strings
+        :returns: the bytes to pack for it, after its alignment
+        """
+        self._align(4)
+        field = bytearray(_COUNT.pack(len(texts)))
+        for text in texts:
+            field += b'\x00' * (-(self._offset + len(field)) % 4)
+            data = _text(text)
+            field += _COUNT.pack(len(data)) + data
+        return self._fixed(bytes(field))
+
+    def doubles(self, count, sequence=True):
+        """
+        Add ``count`` float64 values, packed as arguments.
+
+        :param count: how many
+        :param sequence: whether they are a sequence field: its length comes first
+        :returns: self
+        """
+        if sequence:
+            self._align(4)
+            self._format.append('I')
+            self._offset += 4
+        if count:
+            self._align(8)
+            self._format.append(f'{count}d')
+            self._offset += 8 * count
+        return self
+
+    def packer(self):
+        """
+        Return the layout's packer.
+
+        :returns: a :class:`struct.Struct`; pack :data:`ENCAPSULATION` first,
+            then the stamp, then each field's value in order
+        """
+        return struct.Struct(''.join(self._format))
+
+
+class JointStateWriter:
+    """
+    ``JointState`` bytes for a fixed list of names, with positions, velocities or both.
+
+    :param names: the joint names
+    :param position: whether the message carries positions (one per name)
+    :param velocity: whether it carries velocities (one per name)
+    """
+
+    def __init__(self, names, position=True, velocity=True):
+        layout = Layout()
+        self._count = len(names)
+        self._prefix = (layout.string(''), layout.strings(list(names)))
+        self._fields = (position, velocity)
+        for present in (position, velocity, False):
+            layout.doubles(self._count if present else 0)
+        self._packer = layout.packer()
+
+    def write(self, sec, nanosec, position=(), velocity=()):
+        """
+        Return the message's bytes.
+
+        :param sec: the stamp's seconds
+        :param nanosec: the stamp's nanoseconds
+        :param position: the positions, if the layout has them
+        :param velocity: the velocities, if the layout has them
+        :returns: bytes, ready for a raw publish
+        """
+        counts = [self._count if present else 0 for present in self._fields]
+        return self._packer.pack(ENCAPSULATION, sec, nanosec, *self._prefix,
+                                 counts[0], *position, counts[1], *velocity, 0)
+
+
+class StampedWriter:
+    """
+    The bytes of a header and float64 fields: ``PoseStamped`` (7) or ``TwistStamped`` (6).
+
+    The packer is made again when the frame changes, which a parameter may do.
+
+    :param count: how many float64 values follow the header
+    """
+
+    def __init__(self, count):
+        self._count = count
+        self._frame_id = None
+        self._packer = self._frame = None
+
+    def write(self, sec, nanosec, frame_id, values):
+        """
+        Return the message's bytes.
+
+        :param sec: the stamp's seconds
+        :param nanosec: the stamp's nanoseconds
+        :param frame_id: the header's frame
+        :param values: the float64 fields in order (for a pose: position x, y,
+            z, then orientation x, y, z, w)
+        :returns: bytes, ready for a raw publish
+        """
+        if frame_id != self._frame_id:
+            layout = Layout()
+            self._frame = layout.string(frame_id)
+            self._packer = layout.doubles(self._count, sequence=False).packer()
+            self._frame_id = frame_id
+        return self._packer.pack(ENCAPSULATION, sec, nanosec, self._frame, *values)
+
+
+TWIST = Layout(stamped=False).doubles(6, sequence=False).packer()
+"""A ``Twist``'s packer: :data:`ENCAPSULATION`, then linear x, y, z, angular x, y, z."""

@@ -6,8 +6,9 @@ Benchmarks of the core and the loop, printed side by side as Markdown.
 1. core policy steps per second (pure Python, no rclpy) against the same
    computation written naively with numpy matrix inversion;
 2. controller latency, joint state in to rate command out, p50 / p99, against
-   a bare rclpy relay node in the same executor (the floor of this machine),
-   and the controller's callback alone, warm and after an idle wait;
+   a bare rclpy relay node in the same executor, and against one that copies
+   the bytes (the floor of this machine), and the controller's callback
+   alone, warm and after an idle wait;
 3. the highest loop rate the three nodes hold with no missed cycle, in one
    process and as three processes, with each executor;
 4. the comparison run in simulated time: wall time against simulated time;
@@ -35,6 +36,7 @@ from rclpy.context import Context
 from rclpy.logging import get_logger
 from rclpy.node import Node
 from rclpy.parameter import Parameter
+from rclpy.serialization import serialize_message
 from sensor_msgs.msg import JointState
 
 from wrist_singularity.core import paper
@@ -127,40 +129,54 @@ at the control rate.
 
 
 class Relay(Node):
-    """The floor: copy each joint state from ``relay_in`` to ``relay_out``."""
+    """
+    The floor: copy each joint state from ``<name>_in`` to ``<name>_out``.
 
-    def __init__(self, **kwargs):
-        super().__init__('relay', **kwargs)
-        self._publisher = self.create_publisher(JointState, 'relay_out', 10)
-        self.create_subscription(JointState, 'relay_in', self._publisher.publish, 10)
+    :param raw: copy the serialized bytes, with no message built in Python
+        (``raw_relay``), instead of rclpy's messages (``relay``)
+    :param kwargs: passed to ``rclpy.node.Node``
+    """
+
+    def __init__(self, raw=False, **kwargs):
+        name = 'raw_relay' if raw else 'relay'
+        super().__init__(name, **kwargs)
+        self._publisher = self.create_publisher(JointState, f'{name}_out', 10)
+        self.create_subscription(JointState, f'{name}_in', self._publisher.publish, 10, raw=raw)
+
+
+RELAYS = ('relay', 'raw_relay')
+"""The latency benchmark's floors: rclpy's messages, and bytes as the nodes' hot inputs."""
 
 
 def latency(executor_name, samples):
     """
-    Measure joint state in to message out for the controller and a bare relay.
+    Measure joint state in to message out for the controller and two bare relays.
 
-    Both nodes sit in one executor with the probe; the probe pings them in
-    turn (ping-pong), so both see the same conditions.
+    The nodes sit in one executor with the probe; the probe pings them in
+    turn (ping-pong), so all see the same conditions.
 
     :param executor_name: executor name
     :param samples: round trips measured for each (after 100 for warm-up)
-    :returns: dict ``{'controller': (p50, p99), 'relay': (p50, p99)}`` in us
+    :returns: dict ``{'controller': (p50, p99), 'relay': ..., 'raw_relay': ...}`` in us
     """
     context = Context()
     rclpy.init(context=context)
     executor = make_executor(executor_name, context)
     controller = ControllerNode(context=context, parameter_overrides=[
         Parameter('control_rate', value=CONTROL_RATE), Parameter('command_timeout', value=5.0)])
-    relay = Relay(context=context)
+    relays = [Relay(raw=name == 'raw_relay', context=context) for name in RELAYS]
     probe = Node('probe', context=context)
     replies = []
-    for topic in ('joint_rate_cmd', 'relay_out'):
+    for topic in ('joint_rate_cmd', *(f'{name}_out' for name in RELAYS)):
         probe.create_subscription(JointState, topic,
                                   lambda msg: replies.append(time.perf_counter()), 10)
-    targets = {'controller': probe.create_publisher(JointState, 'joint_states', 10),
-               'relay': probe.create_publisher(JointState, 'relay_in', 10)}
+    targets = {'controller': probe.create_publisher(JointState, 'joint_states', 10)}
+    for name in RELAYS:
+        targets[name] = probe.create_publisher(JointState, f'{name}_in', 10)
+    names = list(targets)
     twists = probe.create_publisher(type(hand_rates_to_msg((0, 0, 0))), 'hand_rates', 10)
-    for node in (controller, relay, probe):
+    nodes = (controller, *relays, probe)
+    for node in nodes:
         executor.add_node(node)
     times = {name: [] for name in targets}
     try:
@@ -168,8 +184,8 @@ def latency(executor_name, samples):
         twists.publish(hand_rates_to_msg((0.0, 0.5, 0.0)))
         spin_for(executor, 0.1)
         last_ping = 0.0
-        for k in range(2 * (samples + 100)):
-            name = 'controller' if k % 2 == 0 else 'relay'
+        for k in range(len(names) * (samples + 100)):
+            name = names[k % len(names)]
             # both targets wait as long between their pings, because a callback that follows
             # an idle wait on this VM runs about 2.5 times slower than one that follows work
             while time.perf_counter() - last_ping < PING_GAP:
@@ -185,13 +201,13 @@ def latency(executor_name, samples):
             deadline = sent + 1.0
             while len(replies) == count and time.perf_counter() < deadline:
                 executor.spin_once(timeout_sec=0.001)
-            if len(replies) > count and k >= 200:
+            if len(replies) > count and k >= 100 * len(names):
                 times[name].append((replies[-1] - sent) * 1e6)
         return {name: (float(np.percentile(values, 50)), float(np.percentile(values, 99)))
                 for name, values in times.items()}
     finally:
         executor.shutdown()
-        for node in (controller, relay, probe):
+        for node in nodes:
             node.destroy_node()
         rclpy.try_shutdown(context=context)
 
@@ -221,11 +237,13 @@ def callback_cost(samples):
     try:
         controller._on_hand_rates(hand_rates_to_msg((0.0, 0.5, 0.0)))
 
-        def timed(call, idle, count=samples):
+        def timed(call, idle, count=samples, serialized=False):
             times = []
             for _ in range(count):
                 msg = JointState(name=list(JOINT_NAMES), position=[1.5, 0.3, 0.2, 0.0])
                 msg.header.stamp = clock.now().to_msg()
+                if serialized:
+                    msg = serialize_message(msg)
                 start = time.perf_counter()
                 call(msg)
                 times.append(time.perf_counter() - start)
@@ -237,9 +255,12 @@ def callback_cost(samples):
             return float(np.percentile(times, 50)) * 1e6
 
         # the callback is the node's own; no executor is involved
-        costs = {name: (timed(call, False), timed(call, True)) for name, call in (
-            ('controller callback', controller._on_joint_state),
-            ('bare publish of the state', publisher.publish))}
+        # the subscription's own callback: the state's bytes read, then the controller's step
+        state_callback = controller._inputs[0].callback
+        costs = {'controller callback': tuple(timed(state_callback, idle, serialized=True)
+                                              for idle in (False, True)),
+                 'bare publish of the state': (timed(publisher.publish, False),
+                                               timed(publisher.publish, True))}
         with closed_stderr():
             for name, logger in (("a log line, rclpy's logger", get_logger('bench')),
                                  ("a log line, the nodes' logger", controller.get_logger())):
@@ -546,15 +567,19 @@ def main(args=None):
     emit()
     emit('### 2. Controller latency, joint state in to rate command out (ping-pong)')
     emit()
-    emit('| executor | controller p50 / p99 (us) | bare relay p50 / p99 (us) | ratio p50 / p99 |')
-    emit('|---|---|---|---|')
+    emit('| executor | controller p50 / p99 (us) | bare relay p50 / p99 (us) | ratio p50 / p99 | '
+         'raw relay p50 / p99 (us) | ratio to it p50 / p99 |')
+    emit('|---|---|---|---|---|---|')
     samples = 500 if options.quick else 2000
     for executor_name in EXECUTORS:
         measured = latency(executor_name, samples)
-        controller, relay = measured['controller'], measured['relay']
-        emit(f'| {executor_name} | {controller[0]:.0f} / {controller[1]:.0f} | '
-             f'{relay[0]:.0f} / {relay[1]:.0f} | {controller[0] / relay[0]:.2f} / '
-             f'{controller[1] / relay[1]:.2f} |')
+        controller = measured['controller']
+        cells = [f'{controller[0]:.0f} / {controller[1]:.0f}']
+        for name in RELAYS:
+            relay = measured[name]
+            cells += [f'{relay[0]:.0f} / {relay[1]:.0f}',
+                      f'{controller[0] / relay[0]:.2f} / {controller[1] / relay[1]:.2f}']
+        emit(f"| {executor_name} | {' | '.join(cells)} |")
     emit()
     emit('Each alone, called directly at the control rate (p50, us):')
     emit()
