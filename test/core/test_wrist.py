@@ -128,3 +128,16 @@ def test_a_description_of_no_wrist_is_refused_with_the_reason(axes, tool, words)
     assert words in wrist_problem(axes, tool)
     with pytest.raises(ValueError, match=words):
         Wrist(axes, tool)
+
+
+@pytest.mark.parametrize('wrist', [PAPER_WRIST, general('zyx'), general('zyz'),
+                                   general('xyx', 'z')],
+                         ids=['paper', 'zyx-by-the-general-formulas', 'zyz', 'xyx-z'])
+def test_the_pose_is_the_tip_and_the_orientation_from_one_quaternion(wrist):
+    rng = np.random.default_rng(7)
+    for joints in rng.uniform(-math.pi, math.pi, (50, 4)):
+        tip, e = wrist.pose(joints, 6.0)
+        assert all(isinstance(c, float) for c in tip + e)
+        np.testing.assert_allclose(tip, wrist.tip(joints, 6.0), atol=1e-12)
+        np.testing.assert_allclose(e, wrist.orientation(joints), atol=1e-12)
+        assert e[0] >= 0.0

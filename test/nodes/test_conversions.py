@@ -94,12 +94,18 @@ def test_the_rate_command_writer_writes_the_robots_convention():
 
 
 def test_the_state_writer_writes_what_pose_msg_builds():
-    writer = StateWriter(('a', 'b', 'c', 'd'))
+    writer = StateWriter(JointMap(('a', 'b', 'c', 'd')))
     state = deserialize_message(
         writer.joint_state(time_msg(3), (0.1, 0.2, 0.3, 0.4), (1.0, 2.0, 3.0, 4.0)), JointState)
     assert list(state.name) == ['a', 'b', 'c', 'd']
     assert list(state.position) == [0.1, 0.2, 0.3, 0.4]
     assert list(state.velocity) == [1.0, 2.0, 3.0, 4.0] and list(state.effort) == []
+    turned = StateWriter(JointMap(('a', 'b', 'c'), (0.5, 0.0, 0.0), (1, -1, 1)))
+    state = deserialize_message(
+        turned.joint_state(time_msg(3), (0.1, 0.2, 0.3, 0.0), (1.0, 2.0, 3.0, 0.0)), JointState)
+    assert list(state.name) == ['a', 'b', 'c']
+    np.testing.assert_allclose(state.position, [0.6, -0.2, 0.3])
+    assert list(state.velocity) == [1.0, -2.0, 3.0]
     e = (0.5, 0.5, -0.5, 0.5)
     for frame_id in ('forearm', 'tool0', 'forearm'):
         assert deserialize_message(writer.pose(time_msg(5), frame_id, (1.0, 2.0, 3.0), e),

@@ -195,6 +195,28 @@ class Wrist:
         # the paper's closed-form quaternion turns the tool axis at a quarter of the matrices' cost
         return probe_length * rotate(self.quaternion(joints), self._tool)
 
+    def pose(self, joints: Vector,
+             probe_length: float) -> Tuple[Tuple[float, ...], Tuple[float, ...]]:
+        """
+        Return the tool tip and the orientation together, as ``tip_pose`` carries them.
+
+        The same values as :meth:`tip` and :meth:`orientation`, in floats,
+        from one quaternion: the plant publishes both every step.
+
+        :param joints: joint angles (rad)
+        :param probe_length: distance of the tip from the wrist centre
+        :returns: ``(tip, e)``: the tip's 3 coordinates, and ``(w, x, y, z)`` with ``w >= 0``
+        """
+        if not self.paper:
+            return tuple(self.tip(joints, probe_length).tolist()), tuple(
+                self.orientation(joints).tolist())
+        e = self.quaternion(joints)
+        tip = rotate(e, self._tool)
+        if e[0] < 0.0:
+            e = tuple(-c for c in e)
+        return (probe_length * float(tip[0]), probe_length * float(tip[1]),
+                probe_length * float(tip[2])), tuple(float(c) for c in e)
+
     def margin(self, joints: Vector) -> float:
         """
         Return the singularity margin: ``cos(q2)`` (Tait-Bryan) or ``sin(q2)`` (proper Euler).

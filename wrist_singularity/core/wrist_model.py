@@ -16,7 +16,7 @@ Integrators (one step of length ``dt``):
   with an Euler first step.
 """
 
-from typing import List, Sequence
+from typing import List, Sequence, Tuple
 
 import numpy as np
 
@@ -112,6 +112,14 @@ class WristModel:
         :returns: numpy array of shape (3,)
         """
         return self.wrist.tip(self.joints, self.probe_length)
+
+    def pose(self) -> Tuple[Tuple[float, ...], Tuple[float, ...]]:
+        """
+        Return the probe tip and the hand orientation, as :meth:`tip` and :meth:`orientation`.
+
+        :returns: ``(tip, e)``, tuples of floats; ``e`` is ``(eta, q1, q2, q3)`` with ``eta >= 0``
+        """
+        return self.wrist.pose(self.joints, self.probe_length)
 
     def rotation(self) -> np.ndarray:
         """

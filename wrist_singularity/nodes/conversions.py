@@ -288,22 +288,30 @@ class StateWriter:
     """
     The plant's two state messages, laid out once and written as bytes for each step.
 
-    :param names: the robot's names of the wrist joints, for ``joint_states``
+    :param joint_map: the robot's wrist joints: the names and convention of ``joint_states``
     """
 
-    def __init__(self, names):
-        self._state = JointStateWriter(names)
+    def __init__(self, joint_map):
+        self._joint_map = joint_map
+        # set when the robot's convention is the package's: the values go out as they are
+        self._count = len(joint_map.names) if joint_map.identity else None
+        self._state = JointStateWriter(joint_map.names)
         self._pose = StampedWriter(7)
 
-    def joint_state(self, stamp, positions, velocities):
+    def joint_state(self, stamp, joints, rates):
         """
         Return the ``JointState`` of a step, serialized.
 
         :param stamp: ``builtin_interfaces/Time``, or anything with ``sec`` and ``nanosec``
-        :param positions: joint angles in the robot's convention (rad)
-        :param velocities: joint rates in the robot's convention (rad/s)
-        :returns: bytes
+        :param joints: the package's joint angles (rad)
+        :param rates: the package's joint rates (rad/s)
+        :returns: bytes: the robot's angles and rates of its wrist joints
         """
+        if self._count is None:
+            positions = self._joint_map.robot_angles(joints)
+            velocities = self._joint_map.robot_rates(rates)
+        else:
+            positions, velocities = joints[:self._count], rates[:self._count]
         return self._state.write(stamp.sec, stamp.nanosec, positions, velocities)
 
     def pose(self, stamp, frame_id, position, e):

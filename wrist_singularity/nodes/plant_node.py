@@ -135,7 +135,7 @@ class PlantNode(CheapLogging, Node):
             self._throttled = Throttled(self)
             values = declare(self, PARAMETERS, consistent=consistent)
             self._joint_map, wrist, _ = mapped_wrist(values)
-            self._writer = StateWriter(self._joint_map.names)
+            self._writer = StateWriter(self._joint_map)
             self._command_reader = JointReader(self._joint_map, 'velocity')
             self.model = WristModel(values['initial_positions'], values['probe_length'],
                                     values['max_joint_rate'], values['integrator'],
@@ -293,10 +293,8 @@ class PlantNode(CheapLogging, Node):
             self._clock_publisher.publish(ClockMsg(clock=time_msg(self._state_stamp_ns)))
             self._waiting_since = self._monotonic.now()
         self._state_publisher.publish(
-            self._writer.joint_state(stamp, self._joint_map.robot_angles(self.model.joints),
-                                     self._joint_map.robot_rates(self.model.rates)))
-        self._pose_publisher.publish(
-            self._writer.pose(stamp, self._frame_id, self.model.tip(), self.model.orientation()))
+            self._writer.joint_state(stamp, self.model.joints, self.model.rates))
+        self._pose_publisher.publish(self._writer.pose(stamp, self._frame_id, *self.model.pose()))
 
     def diagnostic_report(self):
         """

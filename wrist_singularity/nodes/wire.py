@@ -95,9 +95,20 @@ def _doubles(data, at):
     return struct.unpack_from(f'<{count}d', data, at), end
 
 
-def _joint_state(data):
-    header, at = _header(data)
+class _LastNames:
+    """The joint names block last read, and its names: a driver sends the same ones each time."""
+
+    block = b''
+    names = ()
+
+
+def _names(data, at):
+    """Return the joint names at ``at`` (aligned to 4) and the offset after them."""
     at += -(at - BODY) % 4
+    last = _LastNames
+    if last.block and data.startswith(last.block, at):
+        return list(last.names), at + len(last.block)
+    start = at
     (count,) = _COUNT.unpack_from(data, at)
     at += 4
     if 4 * count > len(data) - at:
@@ -106,6 +117,13 @@ def _joint_state(data):
     for _ in range(count):
         name, at = _string(data, at)
         names.append(name)
+    last.block, last.names = data[start:at], tuple(names)
+    return names, at
+
+
+def _joint_state(data):
+    header, at = _header(data)
+    names, at = _names(data, at)
     position, at = _doubles(data, at)
     velocity, at = _doubles(data, at)
     effort, at = _doubles(data, at)
