@@ -54,41 +54,43 @@ PoseStampedView = namedtuple('PoseStampedView', 'header pose')
 TwistView = namedtuple('TwistView', 'linear angular')
 TwistStampedView = namedtuple('TwistStampedView', 'header twist')
 
-_STAMP_AND_LENGTH = struct.Struct('<iII')
+_STAMP = struct.Struct('<iI')
 _COUNT = struct.Struct('<I')
 _SIX = struct.Struct('<6d')
 _SEVEN = struct.Struct('<7d')
 
 
-def _string(data, at):
-    """Return the string at ``at`` (aligned to 4) and where the next field may start."""
-    at += -(at - BODY) % 4
+def _aligned(at, size):
+    """Return the first offset from ``at`` on that is aligned to ``size``, counted from BODY."""
+    return at + -(at - BODY) % size
+
+
+def _string(data, at, field='a string'):
+    """Return the string ``field`` at ``at`` (aligned to 4) and where the next field may start."""
+    at = _aligned(at, 4)
     (length,) = _COUNT.unpack_from(data, at)
     at += 4
     end = at + length
     if end > len(data):
-        raise MessageError(f'a string of {length} bytes runs past the {len(data)}-byte message')
+        raise MessageError(f'{field} of {length} bytes runs past the {len(data)}-byte message')
     return data[at:end].rstrip(b'\x00').decode(), end
 
 
 def _header(data):
     """Return the header at the start of the fields and the offset after it."""
-    sec, nanosec, length = _STAMP_AND_LENGTH.unpack_from(data, BODY)
-    start = BODY + 12
-    end = start + length
-    if end > len(data):
-        raise MessageError(f'a frame_id of {length} bytes runs past the {len(data)}-byte message')
-    return Header(Time(sec, nanosec), data[start:end].rstrip(b'\x00').decode()), end
+    sec, nanosec = _STAMP.unpack_from(data, BODY)
+    frame_id, end = _string(data, BODY + _STAMP.size, 'a frame_id')
+    return Header(Time(sec, nanosec), frame_id), end
 
 
 def _doubles(data, at):
     """Return the float64 sequence at ``at`` and the offset after it."""
-    at += -(at - BODY) % 4
+    at = _aligned(at, 4)
     (count,) = _COUNT.unpack_from(data, at)
     at += 4
     if not count:
         return (), at
-    at += -(at - BODY) % 8
+    at = _aligned(at, 8)
     end = at + 8 * count
     if end > len(data):
         raise MessageError(f'{count} float64 values run past the {len(data)}-byte message')
@@ -104,7 +106,7 @@ class _LastNames:
 
 def _names(data, at):
     """Return the joint names at ``at`` (aligned to 4) and the offset after them."""
-    at += -(at - BODY) % 4
+    at = _aligned(at, 4)
     last = _LastNames
     if last.block and data.startswith(last.block, at):
         return list(last.names), at + len(last.block)
@@ -115,7 +117,7 @@ def _names(data, at):
         raise MessageError(f'{count} joint names cannot fit in a {len(data)}-byte message')
     names = []
     for _ in range(count):
-        name, at = _string(data, at)
+        name, at = _string(data, at, 'a joint name')
         names.append(name)
     last.block, last.names = data[start:at], tuple(names)
     return names, at
@@ -131,7 +133,7 @@ def _joint_state(data):
 
 
 def _pose(data, at):
-    x, y, z, qx, qy, qz, qw = _SEVEN.unpack_from(data, at + -(at - BODY) % 8)
+    x, y, z, qx, qy, qz, qw = _SEVEN.unpack_from(data, _aligned(at, 8))
     return Pose(Vector3(x, y, z), Quaternion(qx, qy, qz, qw))
 
 
@@ -141,7 +143,7 @@ def _pose_stamped(data):
 
 
 def _twist(data, at=BODY):
-    values = _SIX.unpack_from(data, at + -(at - BODY) % 8)
+    values = _SIX.unpack_from(data, _aligned(at, 8))
     return TwistView(Vector3(*values[:3]), Vector3(*values[3:]))
 
 
@@ -204,9 +206,10 @@ def subscribe(node, message_type, topic, callback, refuse, qos=10):
     return node.create_subscription(message_type, topic, on_bytes, qos, raw=True)
 
 
-def _text(text):
-    """Return a string's CDR bytes after its length: the UTF-8 text and its NUL."""
-    return text.encode() + b'\x00'
+def _string_bytes(text):
+    """Return a string field's CDR bytes: its length with the NUL, the UTF-8 text, the NUL."""
+    data = text.encode() + b'\x00'
+    return _COUNT.pack(len(data)) + data
 
 
 class Layout:
@@ -244,8 +247,7 @@ class Layout:
         :returns: the bytes to pack for it, after its alignment
         """
         self._align(4)
-        data = _text(text)
-        return self._fixed(_COUNT.pack(len(data)) + data)
+        return self._fixed(_string_bytes(text))
 
     def strings(self, texts):
         """
@@ -258,8 +260,7 @@ class Layout:
         field = bytearray(_COUNT.pack(len(texts)))
         for text in texts:
             field += b'\x00' * (-(self._offset + len(field)) % 4)
-            data = _text(text)
-            field += _COUNT.pack(len(data)) + data
+            field += _string_bytes(text)
         return self._fixed(bytes(field))
 
     def doubles(self, count, sequence=True):
@@ -301,11 +302,10 @@ class JointStateWriter:
 
     def __init__(self, names, position=True, velocity=True):
         layout = Layout()
-        self._count = len(names)
         self._prefix = (layout.string(''), layout.strings(list(names)))
-        self._fields = (position, velocity)
-        for present in (position, velocity, False):
-            layout.doubles(self._count if present else 0)
+        self._counts = [len(names) if present else 0 for present in (position, velocity)]
+        for count in (*self._counts, 0):
+            layout.doubles(count)
         self._packer = layout.packer()
 
     def write(self, sec, nanosec, position=(), velocity=()):
@@ -318,9 +318,8 @@ class JointStateWriter:
         :param velocity: the velocities, if the layout has them
         :returns: bytes, ready for a raw publish
         """
-        counts = [self._count if present else 0 for present in self._fields]
         return self._packer.pack(ENCAPSULATION, sec, nanosec, *self._prefix,
-                                 counts[0], *position, counts[1], *velocity, 0)
+                                 self._counts[0], *position, self._counts[1], *velocity, 0)
 
 
 class StampedWriter:
