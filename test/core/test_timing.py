@@ -19,6 +19,17 @@ def test_an_input_is_stale_when_either_clock_says_so():
     assert not freshness.fresh(10 * S, 101 * S)
 
 
+def test_the_time_an_input_stays_fresh_is_set_by_the_older_clock():
+    freshness = Freshness(0.5)
+    assert freshness.remaining(0, 0) == float('inf')
+    freshness.arrived(10 * S, 100 * S)
+    assert freshness.remaining(10 * S + S // 10, 100 * S) == pytest.approx(0.4)
+    assert freshness.remaining(10 * S, 100 * S + S // 5) == pytest.approx(0.3)
+    assert freshness.remaining(11 * S, 100 * S) == 0.0
+    # the node clock went back: stale at once
+    assert freshness.remaining(10 * S, 99 * S) == 0.0
+
+
 def test_a_clock_that_went_back_makes_every_input_stale():
     freshness = Freshness(0.5)
     freshness.arrived(10 * S, 110 * S)

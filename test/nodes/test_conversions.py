@@ -16,7 +16,7 @@ from wrist_singularity.core.kinematics import hand_quaternion
 from wrist_singularity.core.monitor import LEVEL_WARN, Report
 from wrist_singularity.nodes.conversions import (diagnostic_array, hand_rates_to_msg,
                                                  HandRatesWriter, JointReader, MessageError,
-                                                 node_of, pose_from_msg, pose_msg,
+                                                 pose_from_msg, pose_msg,
                                                  quaternion_from_msg, quaternion_to_msg,
                                                  RateCommandWriter, report_text, stamp_ns,
                                                  stamped_hand_rates_to_msg, StateWriter,
@@ -28,18 +28,6 @@ def test_quaternion_order_changes_only_here():
     msg = quaternion_to_msg(e)
     assert (msg.x, msg.y, msg.z, msg.w) == tuple(float(c) for c in (e[1], e[2], e[3], e[0]))
     np.testing.assert_array_equal(quaternion_from_msg(msg), e)
-
-
-def test_a_writer_whose_node_is_not_yet_in_the_graph_is_said_so():
-    class Endpoint:
-        def __init__(self, namespace, name):
-            self.node_namespace, self.node_name = namespace, name
-
-    assert node_of(Endpoint('/w3', 'plant')) == '/w3/plant'
-    assert node_of(Endpoint('/', 'spoof')) == '/spoof'
-    # what rmw reports for a writer matched before its node's name arrived
-    assert node_of(Endpoint('_NODE_NAMESPACE_UNKNOWN_', '_NODE_NAME_UNKNOWN_')) == \
-        'a node not yet named in the graph'
 
 
 def test_a_pose_round_trips():

@@ -227,9 +227,39 @@ def test_a_second_joint_state_writer_stops_the_wrist(loop, reliability):
     attacker.steps(5)
     assert attacker.velocities()[-1][1] != 0.0
     reliability('a second publisher on joint_states, stamped 20 ms after each real state', 60,
-                'zero rates from the moment the graph shows two writers; ERROR naming both on '
-                '/diagnostics; control resumed when the spoof left', 'nothing: no step was '
-                'computed from either writer meanwhile')
+                'zero rates from the moment the middleware matched the spoof; ERROR naming '
+                'both on /diagnostics; control resumed when the spoof left',
+                'nothing: no step was computed from either writer meanwhile')
+
+
+def test_not_one_state_of_a_second_writer_is_stepped_on(loop, reliability):
+    controller(loop, ('command_timeout', 5.0))
+    attacker = Attacker(loop)
+    attacker.settle()
+    attacker.twists.publish(hand_rates_to_msg((0.0, 0.3, 0.0)))
+    stepped_on, spoofs = [], 3
+    for index in range(spoofs):
+        attacker.steps(5)
+        assert attacker.velocities()[-1][1] != 0.0
+        spoof = loop.add(Node(f'spoof{index}', context=loop.context))
+        states = spoof.create_publisher(JointState, 'joint_states', 10)
+        # its first state goes out the moment its writer is matched
+        loop.spin_until(lambda: states.get_subscription_count() > 0, 5.0)
+        stamp = spoof.get_clock().now().to_msg()
+        states.publish(joint_state_msg(stamp, positions=(math.pi / 2, 0.0, 0.0, 0.0)))
+        loop.spin_for(0.1)
+        stepped_on += [c for c in attacker.commands
+                       if c.header.stamp == stamp and any(c.velocity)]
+        loop.nodes.remove(spoof)
+        spoof.destroy_node()
+        loop.spin_for(0.1)
+    # before: the writers were counted 20 times a second, and a state in between was stepped on
+    assert stepped_on == []
+    assert sum('2 publishers on /joint_states' in e
+               for e in attacker.warnings('controller', ERROR)) == spoofs
+    reliability('a second publisher on joint_states sends its first state the moment it is '
+                'matched', spoofs, 'each first state held still (zero rates), ERROR naming the '
+                'writers', 'nothing')
 
 
 def test_a_second_hand_rate_writer_stops_the_wrist(loop):

@@ -94,6 +94,18 @@ class Freshness:
             return float('inf')
         return max(monotonic_ns - self._monotonic_ns, node_ns - self._node_ns) * 1e-9
 
+    def remaining(self, monotonic_ns: int, node_ns: int) -> float:
+        """
+        Return how long the input stays fresh if no other arrives, both clocks running on.
+
+        :param monotonic_ns: the monotonic clock now
+        :param node_ns: the node's clock now
+        :returns: seconds, 0 when stale, infinite when it never arrived
+        """
+        if self._monotonic_ns is None:
+            return float('inf')
+        return max(0.0, self._timeout - self.age(monotonic_ns, node_ns))
+
     def fresh(self, monotonic_ns: int, node_ns: int) -> bool:
         """
         Say whether the input is younger than the timeout on both clocks.

@@ -71,8 +71,8 @@ from wrist_singularity.core.policies import (DEFAULT_DAMPING_MARGIN, DEFAULT_MAX
                                              PolicySettings, STILL, switch_policy)
 from wrist_singularity.core.timing import Freshness, RateWatch, StampCheck, step_length
 from wrist_singularity.nodes import wire
-from wrist_singularity.nodes.conversions import (crowded_inputs, diagnostic_array,
-                                                 hand_rates_from_msg, HAND_RATES_MESSAGES,
+from wrist_singularity.nodes.conversions import (diagnostic_array, hand_rates_from_msg,
+                                                 HAND_RATES_MESSAGES,
                                                  JointReader, MessageError, quote,
                                                  RateCommandWriter, stamp_ns, time_msg)
 from wrist_singularity.nodes.entry import CheapLogging, node_time_ns, run, Throttled
@@ -83,6 +83,7 @@ from wrist_singularity.nodes.parameters import (declare, destroyed_on_failure, d
                                                 MIN_TIMEOUT, MIN_TIMEOUT_PERIODS, non_empty,
                                                 one_of, positive, Spec, STOP_WITHIN,
                                                 type_clash_refused, wrist_specs)
+from wrist_singularity.nodes.writers import WriterCheck
 
 SETTINGS = tuple(field.name for field in dataclasses.fields(PolicySettings)
                  if field.name != 'wrist')
@@ -212,10 +213,10 @@ MONITOR_BATCH = 200
 """Steps held for the monitor at most: a bound on memory at any control rate."""
 
 WATCHDOG_PERIOD = (0.05, 0.005)
-"""Longest and shortest period (s) of the joint-state watchdog."""
+"""Longest and shortest period (s) of the joint-state watchdog while the states are lost."""
 
-HOUSEKEEPING_PERIOD = 0.05
-"""Seconds between two graph checks for a second writer, and two flushes of the monitor."""
+MONITOR_FLUSH_PERIOD = 0.05
+"""Seconds between two flushes of the steps held for the monitor."""
 
 
 def consistent(values):
@@ -326,8 +327,11 @@ class ControllerNode(CheapLogging, Node):
             self.create_timer(DIAGNOSTICS_PERIOD, self._publish_diagnostics)
             self.create_timer(DIAGNOSTICS_PERIOD, self._diagnostics_backstop,
                               clock=self._monotonic)
+            self._writer_check = WriterCheck(self, self._inputs)
+            self._sim_time = self.get_parameter('use_sim_time').value
             self._watchdog = None
-            self._housekeeping = Pacer(1.0 / HOUSEKEEPING_PERIOD)
+            self._watching = False
+            self._monitor_flush = Pacer(1.0 / MONITOR_FLUSH_PERIOD)
             self._start_watchdog(values['state_timeout'])
             self._jump_handle = self.get_clock().create_jump_callback(
                 JumpThreshold(min_forward=None, min_backward=Duration(nanoseconds=-1),
@@ -351,16 +355,34 @@ class ControllerNode(CheapLogging, Node):
     def _start_watchdog(self, state_timeout):
         if self._watchdog is not None:
             self.destroy_timer(self._watchdog)
-        period = min(WATCHDOG_PERIOD[0], max(WATCHDOG_PERIOD[1], state_timeout / 10.0))
-        self._watchdog = self.create_timer(period, self._on_watchdog, clock=self._monotonic)
+        self._watch_period = min(WATCHDOG_PERIOD[0], max(WATCHDOG_PERIOD[1], state_timeout / 10))
+        self._watchdog = self.create_timer(self._watch_period, self._on_watchdog,
+                                           clock=self._monotonic)
+        self._watch_states()
+
+    def _watch_states(self):
+        # the watchdog wakes only when the states may have gone stale: at the deadline of the
+        # latest one while they come, every tenth of the timeout while they are lost (the zero
+        # rates go out again each time), never before the first one; a wake-up costs tens of
+        # microseconds on a loaded machine, and it woke 20 times a second before
+        if self._state_lost:
+            delay = self._watch_period
+        elif self._state_freshness.ever:
+            delay = self._state_freshness.remaining(*self._now())
+            if self._sim_time:
+                # simulated time may run faster than the monotonic clock the timer is on
+                delay = min(delay, self._watch_period)
+        else:
+            self._watchdog.cancel()
+            self._watching = False
+            return
+        self._watchdog.timer_period_ns = round(max(delay, WATCHDOG_PERIOD[1]) * 1e9)
+        self._watchdog.reset()
+        self._watching = True
 
     def _on_watchdog(self):
-        # one timer for the three checks: each timer callback costs a wake-up, and a fleet of
-        # controllers in one process paid for three at 20 Hz each
         self._check_states()
-        if self._housekeeping.due(time.monotonic()):
-            self._check_writers()
-            self._flush_monitor()
+        self._watch_states()
 
     def _apply_parameters(self, parameters):
         changed = {parameter.name: parameter.value for parameter in parameters}
@@ -474,9 +496,12 @@ class ControllerNode(CheapLogging, Node):
             # a zero stamp: the command is stamped with the time the state arrived
             stamp = time_msg(verdict.time_ns)
         self._state_freshness.arrived(monotonic_ns, node_ns)
-        if self._state_lost:
-            self._state_lost = False
-            self.get_logger().info('joint_states received again: controlling')
+        if self._state_lost or not self._watching:
+            if self._state_lost:
+                self._state_lost = False
+                self.get_logger().info('joint_states received again: controlling')
+            self._watch_states()
+        self._check_writers()
         if self._writers_problem or self._paused:
             self._hold_still(stamp)
             return
@@ -497,7 +522,8 @@ class ControllerNode(CheapLogging, Node):
         self._publish_rates(stamp, rates)
         # what does not change the command waits for the next flush (a twentieth of a second)
         self._unrecorded.append((joints, rates, step, hand_rates, dt, interval_ns))
-        if len(self._unrecorded) >= MONITOR_BATCH:
+        if (len(self._unrecorded) >= MONITOR_BATCH
+                or self._monitor_flush.due(monotonic_ns * 1e-9)):
             self._flush_monitor()
 
     def _publish_rates(self, stamp, rates):
@@ -526,15 +552,16 @@ class ControllerNode(CheapLogging, Node):
             return
         if not self._state_lost:
             self._state_lost = True
+            self._flush_monitor()
             self.get_logger().warning(
                 f'no joint_states for {self._state_freshness.timeout} s: commanding zero')
         self._hold_still(self.get_clock().now().to_msg())
 
-    def _check_writers(self):
-        problem = crowded_inputs(self, self._inputs)
+    def _check_writers(self, refresh=False):
+        # before every step: the states and hand rates of a second writer are never stepped on
+        problem = self._writer_check.check(refresh)
         if problem and problem != self._writers_problem:
             self.get_logger().error(f'{problem}: commanding zero until one is left')
-            self._hold_still(self.get_clock().now().to_msg())
         elif self._writers_problem and not problem:
             self.get_logger().info('one publisher per input again: controlling')
         self._writers_problem = problem
@@ -556,6 +583,7 @@ class ControllerNode(CheapLogging, Node):
         :returns: a :class:`~wrist_singularity.core.monitor.Report`
         """
         self._flush_monitor()
+        self._check_writers(refresh=True)
         lost = None
         if self._writers_problem:
             lost = f'{self._writers_problem}: commanding zero'

@@ -57,61 +57,6 @@ QUOTED_ITEMS = 4
 """Items of a list a warning quotes; the rest are counted (a hostile message can be huge)."""
 
 
-UNNAMED_NODE = '_NODE_NAME_UNKNOWN_'
-"""The name rmw gives an endpoint whose node it has not yet heard of."""
-
-
-def node_of(endpoint):
-    """
-    Return the full name of the node behind a graph endpoint.
-
-    :param endpoint: a ``TopicEndpointInfo`` from ``get_publishers_info_by_topic``
-    :returns: e.g. ``/left/plant``
-    """
-    if endpoint.node_name == UNNAMED_NODE:
-        # the middleware matched the writer before its node's name reached the graph
-        return 'a node not yet named in the graph'
-    return endpoint.node_namespace.rstrip('/') + '/' + endpoint.node_name
-
-
-def writers_of(node, topic, msg_type):
-    """
-    Return the publishers on a topic that can deliver ``msg_type`` to the node.
-
-    A publisher of another type cannot: the middleware does not match it.
-
-    :param node: the ``rclpy.node.Node``
-    :param topic: topic name, relative or absolute
-    :param msg_type: the message class the node subscribes with
-    :returns: list of ``TopicEndpointInfo``
-    """
-    wanted = f"{msg_type.__module__.split('.')[0]}/msg/{msg_type.__name__}"
-    return [endpoint for endpoint in
-            node.get_publishers_info_by_topic(node.resolve_topic_name(topic))
-            if endpoint.topic_type == wanted]
-
-
-def crowded_inputs(node, subscriptions):
-    """
-    Say which inputs have more than one publisher that can deliver to the node.
-
-    :param node: the ``rclpy.node.Node``
-    :param subscriptions: the node's ``rclpy.subscription.Subscription`` objects to check
-    :returns: a sentence naming each crowded topic and its writers, or None
-    """
-    crowded = []
-    for subscription in subscriptions:
-        # the middleware's matched count costs the same however large the graph is; the
-        # graph query, which names the writers, runs only when there is more than one
-        if subscription.get_publisher_count() <= 1:
-            continue
-        found = writers_of(node, subscription.topic_name, subscription.msg_type)
-        if len(found) > 1:
-            crowded.append(f'{len(found)} publishers on {subscription.topic_name} '
-                           f'({quote(sorted(map(node_of, found)))})')
-    return '; '.join(crowded) or None
-
-
 def quote(values, most=QUOTED_ITEMS):
     """
     Return a list for a log line: its first few items, then how many more.

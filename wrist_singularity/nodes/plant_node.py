@@ -51,13 +51,11 @@ from wrist_singularity.core import paper
 from wrist_singularity.core.kinematics import JOINT_NAMES
 from wrist_singularity.core.limits import limits_problem, NO_LIMITS, PositionLimits
 from wrist_singularity.core.monitor import LEVEL_ERROR, LEVEL_OK, LEVEL_WARN, Report
-from wrist_singularity.core.pacing import Pacer
 from wrist_singularity.core.timing import Freshness, StepGrid
 from wrist_singularity.core.wrist_model import INTEGRATORS, WristModel
 from wrist_singularity.nodes import wire
-from wrist_singularity.nodes.conversions import (crowded_inputs, diagnostic_array,
-                                                 JointReader, MessageError, stamp_ns,
-                                                 StateWriter, time_msg)
+from wrist_singularity.nodes.conversions import (diagnostic_array, JointReader, MessageError,
+                                                 stamp_ns, StateWriter, time_msg)
 from wrist_singularity.nodes.entry import CheapLogging, node_time_ns, run, Throttled
 from wrist_singularity.nodes.parameters import (declare, destroyed_on_failure, finite_array,
                                                 fix_after_start, joint_map_specs, mapped_wrist,
@@ -65,9 +63,7 @@ from wrist_singularity.nodes.parameters import (declare, destroyed_on_failure, f
                                                 MAX_WRIST_RATE, MIN_LOOP_RATE, MIN_TIMEOUT,
                                                 MIN_TIMEOUT_PERIODS, one_of, positive, Spec,
                                                 tip_pose_specs, wrist_specs)
-
-WRITERS_CHECK_PERIOD = 0.05
-"""Seconds between checks that joint_rate_cmd has one publisher."""
+from wrist_singularity.nodes.writers import WriterCheck
 
 PARAMETERS = (
     Spec('initial_positions', list(paper.START),
@@ -158,8 +154,8 @@ class PlantNode(CheapLogging, Node):
             self._pose_publisher = self.create_publisher(PoseStamped, 'tip_pose', 10)
             self._diagnostics_publisher = self.create_publisher(DiagnosticArray, '/diagnostics',
                                                                 10)
-            self._inputs = (wire.subscribe(self, JointState, 'joint_rate_cmd', self._on_command,
-                                           self._refuse_command),)
+            self._writer_check = WriterCheck(self, (wire.subscribe(
+                self, JointState, 'joint_rate_cmd', self._on_command, self._refuse_command),))
             self.create_service(Trigger, '~/reset', self._on_reset)
             self._timer = None
             self._period = 1.0 / values['integration_rate']
@@ -175,7 +171,6 @@ class PlantNode(CheapLogging, Node):
             else:
                 self._start_timer(values['integration_rate'])
                 self.create_timer(1.0, self._publish_diagnostics)
-            self._writers_check = Pacer(1.0 / WRITERS_CHECK_PERIOD)
             self._jump_handle = self.get_clock().create_jump_callback(
                 JumpThreshold(min_forward=None, min_backward=Duration(nanoseconds=-1)),
                 post_callback=self._on_clock_jump)
@@ -258,8 +253,8 @@ class PlantNode(CheapLogging, Node):
         self._command_freshness.forget()
         self.model.rates = np.zeros(4)
 
-    def _check_writers(self):
-        problem = crowded_inputs(self, self._inputs)
+    def _check_writers(self, refresh=False):
+        problem = self._writer_check.check(refresh)
         if problem and problem != self._writers_problem:
             self.get_logger().error(f'{problem}: the joints stand still until one is left')
         elif self._writers_problem and not problem:
@@ -276,14 +271,13 @@ class PlantNode(CheapLogging, Node):
         answered = self._command_stamp_ns == self._state_stamp_ns
         if self._command_stamp_ns is not None and not answered:
             self.missed_commands += 1
+        # before every step: not one command of a second writer is applied
+        self._check_writers()
         self.model.step(self._fresh_command(), self._period)
         self.steps += 1
         if self.simulated:
             self._sim_time_ns += round(self._period * 1e9)
         self.publish_state()
-        # in the step rather than on a timer of its own, which cost a wake-up 20 times a second
-        if self._writers_check.due(time.monotonic()):
-            self._check_writers()
 
     def publish_state(self):
         """Publish the joints and the tip pose (and the clock when simulating)."""
@@ -302,6 +296,7 @@ class PlantNode(CheapLogging, Node):
 
         :returns: a :class:`~wrist_singularity.core.monitor.Report`
         """
+        self._check_writers(refresh=True)
         level, message = LEVEL_OK, 'stepping'
         if self._writers_problem:
             level, message = LEVEL_ERROR, f'{self._writers_problem}: standing still'
