@@ -3,7 +3,7 @@
 import math
 
 from builtin_interfaces.msg import Time
-from diagnostic_msgs.msg import DiagnosticStatus
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from geometry_msgs.msg import PoseStamped, Twist, TwistStamped
 import numpy as np
 import pytest
@@ -14,9 +14,9 @@ from sensor_msgs.msg import JointState
 from wrist_singularity.core.joint_map import JointMap
 from wrist_singularity.core.kinematics import hand_quaternion
 from wrist_singularity.core.monitor import LEVEL_WARN, Report
-from wrist_singularity.nodes.conversions import (diagnostic_array, hand_rates_to_msg,
-                                                 HandRatesWriter, JointReader, MessageError,
-                                                 pose_from_msg, pose_msg,
+from wrist_singularity.nodes.conversions import (diagnostic_array, diagnostic_bytes,
+                                                 hand_rates_to_msg, HandRatesWriter, JointReader,
+                                                 MessageError, pose_from_msg, pose_msg,
                                                  quaternion_from_msg, quaternion_to_msg,
                                                  RateCommandWriter, report_text, stamp_ns,
                                                  stamped_hand_rates_to_msg, StateWriter,
@@ -55,6 +55,9 @@ def test_a_report_becomes_one_diagnostic_status_named_after_the_node(context):
     node = Node('controller', namespace='/left', context=context)
     try:
         array = diagnostic_array(time_msg(2_000_000_000), node, 'wrist singularity', report)
+        # what the nodes publish: the same message, as bytes
+        written = diagnostic_bytes(2_000_000_000, node, 'wrist singularity', report)
+        assert deserialize_message(written, DiagnosticArray) == array
     finally:
         node.destroy_node()
     assert array.header.stamp.sec == 2

@@ -3,6 +3,7 @@
 import math
 import struct
 
+from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PoseStamped, Twist, TwistStamped
 from hypothesis import given, settings, strategies as st
 import pytest
@@ -155,3 +156,19 @@ def test_pose_and_twist_bytes_read_back_through_rclpy(sec, nanosec, frames, valu
     twist = deserialize_message(wire.TWIST.pack(wire.ENCAPSULATION, *values[:6]), Twist)
     assert (twist.linear.x, twist.linear.y, twist.linear.z, twist.angular.x, twist.angular.y,
             twist.angular.z) == tuple(values[:6])
+
+
+@settings(**SETTINGS)
+@given(sec=SEC, nanosec=NANOSEC, level=st.integers(0, 3),
+       texts=st.lists(TEXT, min_size=3, max_size=3),
+       values=st.lists(st.tuples(TEXT, TEXT), max_size=5))
+def test_diagnostics_bytes_read_back_through_rclpy(sec, nanosec, level, texts, values):
+    name, message, hardware_id = texts
+    msg = deserialize_message(
+        wire.diagnostics(sec, nanosec, level, name, message, hardware_id, values),
+        DiagnosticArray)
+    assert header_fields(msg) == (sec, nanosec, '')
+    status, = msg.status
+    assert (status.level, status.name, status.message, status.hardware_id) == (
+        bytes([level]), name, message, hardware_id)
+    assert [(kv.key, kv.value) for kv in status.values] == values

@@ -46,7 +46,7 @@ from wrist_singularity.core.pacing import Pacer
 from wrist_singularity.core.path import DEFAULT_TOLERANCE, PathFollower, waypoints_from_flat
 from wrist_singularity.core.timing import RateWatch, step_length
 from wrist_singularity.nodes import wire
-from wrist_singularity.nodes.conversions import (diagnostic_array, HAND_RATES_MESSAGES,
+from wrist_singularity.nodes.conversions import (diagnostic_bytes, HAND_RATES_MESSAGES,
                                                  HandRatesWriter, MessageError, pose_from_msg,
                                                  seconds, stamp_ns)
 from wrist_singularity.nodes.entry import CheapLogging, run, Throttled
@@ -254,9 +254,8 @@ class CommandNode(CheapLogging, Node):
                                    self._values['max_path_error'])
 
     def _publish_diagnostics(self):
-        self._diagnostics_publisher.publish(diagnostic_array(
-            self.get_clock().now().to_msg(), self, 'path',
-            self.diagnostic_report()))
+        self._diagnostics_publisher.publish(diagnostic_bytes(
+            self.get_clock().now().nanoseconds, self, 'path', self.diagnostic_report()))
 
 
 def main(args=None):

@@ -71,7 +71,7 @@ from wrist_singularity.core.policies import (DEFAULT_DAMPING_MARGIN, DEFAULT_MAX
                                              PolicySettings, STILL, switch_policy)
 from wrist_singularity.core.timing import Freshness, RateWatch, StampCheck, step_length
 from wrist_singularity.nodes import wire
-from wrist_singularity.nodes.conversions import (diagnostic_array, hand_rates_from_msg,
+from wrist_singularity.nodes.conversions import (diagnostic_bytes, hand_rates_from_msg,
                                                  HAND_RATES_MESSAGES,
                                                  JointReader, MessageError, quote,
                                                  RateCommandWriter, stamp_ns, time_msg)
@@ -601,9 +601,8 @@ class ControllerNode(CheapLogging, Node):
 
     def _publish_diagnostics(self):
         self._diagnostics_sent_ns = self._monotonic.now().nanoseconds
-        self._diagnostics_publisher.publish(diagnostic_array(
-            self.get_clock().now().to_msg(), self, 'wrist singularity',
-            self.diagnostic_report()))
+        self._diagnostics_publisher.publish(diagnostic_bytes(
+            self._node_ns(), self, 'wrist singularity', self.diagnostic_report()))
         self.monitor.start_period()
 
 

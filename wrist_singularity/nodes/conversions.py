@@ -43,8 +43,8 @@ from visualization_msgs.msg import Marker, MarkerArray
 from wrist_singularity.core.joint_map import JointMap
 from wrist_singularity.core.kinematics import JOINT_NAMES
 from wrist_singularity.core.monitor import Report
-from wrist_singularity.nodes.wire import (ENCAPSULATION, JointStateWriter, MessageError,
-                                          StampedWriter, TWIST)
+from wrist_singularity.nodes.wire import (diagnostics, ENCAPSULATION, JointStateWriter,
+                                          MessageError, StampedWriter, TWIST)
 
 HAND_RATES_MESSAGES = {'twist': Twist, 'twist_stamped': TwistStamped}
 """The message class of each value of ``hand_rates_type``."""
@@ -504,6 +504,14 @@ def report_text(value):
     return str(value)
 
 
+def _status_fields(node, what, report):
+    """Return a report's status level, name, message, hardware id and values as text."""
+    namespace = node.get_namespace().rstrip('/')
+    return (report.level, f'{node.get_fully_qualified_name()}: {what}', report.message,
+            f'{namespace}/wrist',
+            [(key, report_text(value)) for key, value in report.values.items()])
+
+
 def diagnostic_array(stamp, node, what, report: Report):
     """
     Return a ``diagnostic_msgs/DiagnosticArray`` holding one report of a node.
@@ -518,15 +526,28 @@ def diagnostic_array(stamp, node, what, report: Report):
     :param report: the :class:`~wrist_singularity.core.monitor.Report`
     :returns: the message
     """
-    namespace = node.get_namespace().rstrip('/')
-    status = DiagnosticStatus(name=f'{node.get_fully_qualified_name()}: {what}',
-                              hardware_id=f'{namespace}/wrist', level=bytes([report.level]),
-                              message=report.message,
-                              values=[KeyValue(key=key, value=report_text(value))
-                                      for key, value in report.values.items()])
+    level, name, message, hardware_id, values = _status_fields(node, what, report)
+    status = DiagnosticStatus(name=name, hardware_id=hardware_id, level=bytes([level]),
+                              message=message,
+                              values=[KeyValue(key=key, value=value) for key, value in values])
     array = DiagnosticArray(status=[status])
     array.header.stamp = stamp
     return array
+
+
+def diagnostic_bytes(stamp_ns, node, what, report: Report):
+    """
+    Return :func:`diagnostic_array`'s message serialized, for a raw publish.
+
+    Building the message and having rclpy convert it took 110–170 µs a report.
+
+    :param stamp_ns: the header's stamp (integer ns)
+    :param node: the reporting ``rclpy.node.Node``
+    :param what: what the report is about
+    :param report: the :class:`~wrist_singularity.core.monitor.Report`
+    :returns: bytes
+    """
+    return diagnostics(*divmod(stamp_ns, 1_000_000_000), *_status_fields(node, what, report))
 
 
 MARKER_NAMESPACE = 'wrist_singularity'

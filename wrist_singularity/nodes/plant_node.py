@@ -54,7 +54,7 @@ from wrist_singularity.core.monitor import LEVEL_ERROR, LEVEL_OK, LEVEL_WARN, Re
 from wrist_singularity.core.timing import Freshness, StepGrid
 from wrist_singularity.core.wrist_model import INTEGRATORS, WristModel
 from wrist_singularity.nodes import wire
-from wrist_singularity.nodes.conversions import (diagnostic_array, JointReader, MessageError,
+from wrist_singularity.nodes.conversions import (diagnostic_bytes, JointReader, MessageError,
                                                  stamp_ns, StateWriter, time_msg)
 from wrist_singularity.nodes.entry import CheapLogging, node_time_ns, run, Throttled
 from wrist_singularity.nodes.parameters import (declare, destroyed_on_failure, finite_array,
@@ -308,8 +308,8 @@ class PlantNode(CheapLogging, Node):
             'simulated_time': self.simulated})
 
     def _publish_diagnostics(self):
-        self._diagnostics_publisher.publish(diagnostic_array(
-            time_msg(self.now_ns()), self, 'wrist model', self.diagnostic_report()))
+        self._diagnostics_publisher.publish(diagnostic_bytes(
+            self.now_ns(), self, 'wrist model', self.diagnostic_report()))
 
     def _on_reset(self, request, response):
         self.model.reset()

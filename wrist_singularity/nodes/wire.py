@@ -357,3 +357,42 @@ class StampedWriter:
 
 TWIST = Layout(stamped=False).doubles(6, sequence=False).packer()
 """A ``Twist``'s packer: :data:`ENCAPSULATION`, then linear x, y, z, angular x, y, z."""
+
+
+def _put_string(body, text):
+    body += b'\x00' * (-len(body) % 4)
+    body += _string_bytes(text)
+
+
+def _put_count(body, count):
+    body += b'\x00' * (-len(body) % 4)
+    body += _COUNT.pack(count)
+
+
+def diagnostics(sec, nanosec, level, name, message, hardware_id, values):
+    """
+    Return a ``DiagnosticArray`` of one status, serialized.
+
+    Every field after the stamp is a string or a count, so the message is
+    written field by field; the alignments count from after the encapsulation.
+
+    :param sec: the stamp's seconds
+    :param nanosec: the stamp's nanoseconds
+    :param level: the status level, 0 to 3
+    :param name: the status name
+    :param message: the status message
+    :param hardware_id: the status hardware id
+    :param values: ``(key, value)`` pairs of strings
+    :returns: bytes, ready for a raw publish
+    """
+    body = bytearray(_STAMP.pack(sec, nanosec))
+    _put_string(body, '')
+    _put_count(body, 1)
+    body.append(level)
+    for text in (name, message, hardware_id):
+        _put_string(body, text)
+    _put_count(body, len(values))
+    for key, value in values:
+        _put_string(body, key)
+        _put_string(body, value)
+    return ENCAPSULATION + bytes(body)
