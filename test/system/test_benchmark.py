@@ -1,5 +1,7 @@
 """The benchmark's measurements run and measure the same computation (no timing asserts)."""
 
+import os
+
 from wrist_singularity.tools import benchmark
 
 
@@ -40,6 +42,7 @@ def test_the_fleet_runs_wrists_in_one_process_and_counts_their_misses():
     assert 100 <= figures['steps'] <= 140
     assert figures['missed'] >= 0 and figures['cpu'] > 0.0
     assert 0.0 < figures['per_extra_wrist'] < 50.0
+    assert 0.0 <= figures['stolen'] <= os.cpu_count()
     # a line per second, which add up to the whole
     assert len(timeline) == 2
     assert 0.9 < timeline[0][0] < timeline[1][0]

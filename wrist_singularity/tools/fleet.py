@@ -12,7 +12,10 @@ loop closing at 30 Hz either way.  Two layouts:
 
 Per run it reports missed commands (plant steps whose command was not
 computed from the state just before, counted by the plants), CPU (cores,
-from the processes' own times) and resident memory, in total and per wrist.
+from the processes' own times) and resident memory, in total and per wrist,
+and the CPU the host took from this virtual machine meanwhile (the steal
+time of ``/proc/stat``, in cores), which moves the other figures from run
+to run.
 The one-process layout also gives the memory each extra wrist adds.
 
 Usage::
@@ -45,6 +48,16 @@ WARM_UP = 3.0
 
 TICKS = os.sysconf('SC_CLK_TCK')
 """Clock ticks per second of ``/proc/<pid>/stat``."""
+
+
+def stolen_seconds():
+    """
+    Return the CPU time the host has taken from this machine's cores since it started.
+
+    :returns: seconds, over all the cores; 0 where ``/proc/stat`` has no steal time
+    """
+    fields = Path('/proc/stat').read_text().split('\n', 1)[0].split()
+    return int(fields[8]) / TICKS if len(fields) > 8 else 0.0
 
 
 def cpu_seconds(pid):
@@ -163,7 +176,7 @@ def one_process(wrists, seconds, executor_name='events', timeline=None, warm_up=
         missed = sum(plant.missed_commands for plant in plants)
         if callbacks is not None:
             callbacks.restart()
-        cpu, start = time.process_time(), time.monotonic()
+        cpu, stolen, start = time.process_time(), stolen_seconds(), time.monotonic()
         if timeline is None:
             spin_for(executor, seconds)
         else:
@@ -176,6 +189,7 @@ def one_process(wrists, seconds, executor_name='events', timeline=None, warm_up=
             'steps': sum(plant.steps for plant in plants) - steps,
             'missed': sum(plant.missed_commands for plant in plants) - missed,
             'cpu': used / elapsed,
+            'stolen': (stolen_seconds() - stolen) / elapsed,
             'memory': resident_mib(os.getpid()),
             'per_extra_wrist': ((memory[-1] - memory[0]) / (wrists - 1) if wrists > 1
                                 else memory[0] - base),
@@ -245,7 +259,7 @@ def processes(wrists, seconds, executor_name='events'):
         spin_for(executor, WARM_UP)
         before = last_counters(statuses)
         cpu = sum(cpu_seconds(process.pid) for process in started)
-        start = time.monotonic()
+        stolen, start = stolen_seconds(), time.monotonic()
         spin_for(executor, seconds)
         elapsed = time.monotonic() - start
         used = sum(cpu_seconds(process.pid) for process in started) - cpu
@@ -255,6 +269,7 @@ def processes(wrists, seconds, executor_name='events'):
             'steps': sum(after[ns][0] - before[ns][0] for ns in reporting),
             'missed': sum(after[ns][1] - before[ns][1] for ns in reporting),
             'cpu': used / elapsed,
+            'stolen': (stolen_seconds() - stolen) / elapsed,
             'memory': sum(resident_mib(process.pid) or 0.0 for process in started),
             'per_extra_wrist': None,
             'seconds': elapsed,
@@ -287,7 +302,7 @@ def row(layout, wrists, figures):
     return (f"| {layout} | {wrists} | {figures['steps']:,} | {figures['missed']} | "
             f"{figures['cpu']:.2f} | {figures['cpu'] / wrists:.3f} | "
             f"{figures['memory']:.0f} | {figures['memory'] / wrists:.1f} | "
-            f"{'' if extra is None else f'{extra:.1f}'} |"
+            f"{'' if extra is None else f'{extra:.1f}'} | {figures['stolen']:.2f} |"
             + ('' if reporting == wrists else f' ({reporting} of {wrists} reported)'))
 
 
@@ -321,8 +336,9 @@ def main(args=None):
              f'{platform.python_version()}; {options.seconds:g} s at 30 Hz per run, '
              f'executor {options.executor}', '',
              '| layout | wrists | plant steps | missed commands | CPU (cores) | CPU per wrist '
-             '| resident memory (MiB) | per wrist (MiB) | per extra wrist (MiB) |',
-             '|---|---|---|---|---|---|---|---|---|']
+             '| resident memory (MiB) | per wrist (MiB) | per extra wrist (MiB) '
+             '| taken by the host (cores) |',
+             '|---|---|---|---|---|---|---|---|---|---|']
     print('\n'.join(lines), flush=True)
     for layout in options.layouts:
         for wrists in options.wrists:
