@@ -34,6 +34,7 @@ class Input:
 
     def __init__(self, topic):
         self.topic_name, self.count = topic, 1
+        self.handle = self
 
     def get_publisher_count(self):
         return self.count

@@ -62,6 +62,11 @@ class WriterCheck:
     def __init__(self, node, subscriptions):
         self._node = node
         self._subscriptions = tuple(subscriptions)
+        # the handles' own counts: a quarter of the cost of Subscription.get_publisher_count,
+        # which guards the handle against a destruction from another thread; the nodes check
+        # from their callbacks, which never run once the node is destroyed
+        self._counters = [subscription.handle.get_publisher_count
+                          for subscription in self._subscriptions]
         self._counts = None
         self.problem: Optional[str] = None
         """The last check's sentence naming each crowded input and its writers, or None."""
@@ -73,7 +78,7 @@ class WriterCheck:
         :param refresh: name the writers from the graph again even if no count changed
         :returns: a sentence naming each crowded input and its writers, or None
         """
-        counts = tuple(subscription.get_publisher_count() for subscription in self._subscriptions)
+        counts = [counter() for counter in self._counters]
         if counts != self._counts or (refresh and self.problem):
             self._counts = counts
             self.problem = '; '.join(
