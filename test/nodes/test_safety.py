@@ -223,6 +223,8 @@ def test_a_second_joint_state_writer_stops_the_wrist(loop, reliability):
     spoof.node.destroy_node()
     loop.nodes.remove(spoof.node)
     attacker.loop.spin_for(0.5)
+    # one writer again from this state on: hand rates sent before it are forgotten
+    attacker.steps(1)
     attacker.twists.publish(hand_rates_to_msg((0.0, 0.3, 0.0)))
     attacker.steps(5)
     assert attacker.velocities()[-1][1] != 0.0
@@ -236,9 +238,11 @@ def test_not_one_state_of_a_second_writer_is_stepped_on(loop, reliability):
     controller(loop, ('command_timeout', 5.0))
     attacker = Attacker(loop)
     attacker.settle()
-    attacker.twists.publish(hand_rates_to_msg((0.0, 0.3, 0.0)))
     stepped_on, spoofs = [], 3
     for index in range(spoofs):
+        # one writer again from the first state on: hand rates sent before it are forgotten
+        attacker.steps(1)
+        attacker.twists.publish(hand_rates_to_msg((0.0, 0.3, 0.0)))
         attacker.steps(5)
         assert attacker.velocities()[-1][1] != 0.0
         spoof = loop.add(Node(f'spoof{index}', context=loop.context))
@@ -274,6 +278,24 @@ def test_a_second_hand_rate_writer_stops_the_wrist(loop):
     assert any('2 publishers on /hand_rates' in e for e in attacker.warnings('controller', ERROR))
 
 
+def test_the_hand_rates_of_a_writer_that_left_do_not_move_the_wrist(loop):
+    controller(loop, ('command_timeout', 5.0))
+    attacker = Attacker(loop)
+    rogue = loop.add(Node('rogue', context=loop.context))
+    twists = rogue.create_publisher(Twist, 'hand_rates', 10)
+    attacker.settle()
+    attacker.steps(3)
+    twists.publish(hand_rates_to_msg((0.0, -0.3, 0.0)))
+    attacker.steps(3)
+    assert np.all(attacker.velocities()[-3:] == 0.0)
+    loop.nodes.remove(rogue)
+    rogue.destroy_node()
+    loop.spin_for(0.1)
+    # before: its -0.3 rad/s, still fresh, was followed once one writer was left
+    attacker.steps(5)
+    assert np.all(attacker.velocities()[-5:] == 0.0)
+
+
 def test_a_second_rate_command_writer_stands_the_plant_still(loop, reliability):
     plant = loop.add(PlantNode(context=loop.context))
     writers = [loop.add(Node(name, context=loop.context)) for name in ('good', 'rogue')]
@@ -288,6 +310,15 @@ def test_a_second_rate_command_writer_stands_the_plant_still(loop, reliability):
     np.testing.assert_array_equal(plant.model.joints, start)
     report = plant.diagnostic_report()
     assert report.level == 2 and '2 publishers on /joint_rate_cmd' in report.message
+    # the rogue leaves with its command the last one taken; before, it was applied once the
+    # plant counted one writer again
+    loop.nodes.remove(writers[1])
+    writers[1].destroy_node()
+    loop.spin_for(0.3)
+    np.testing.assert_array_equal(plant.model.joints, start)
+    publishers[0].publish(joint_state_msg(time_msg(0), velocities=[0.5, 0.0, 0.0, 0.0]))
+    loop.spin_until(lambda: plant.model.joints[0] > start[0], 2.0)
+    assert plant.model.joints[0] > start[0]
     reliability('a second publisher on joint_rate_cmd, 30 pairs of opposite commands', 60,
                 'the plant stood still; ERROR naming both writers', 'nothing: joints unchanged')
 

@@ -563,7 +563,10 @@ class ControllerNode(CheapLogging, Node):
         if problem and problem != self._writers_problem:
             self.get_logger().error(f'{problem}: commanding zero until one is left')
         elif self._writers_problem and not problem:
-            self.get_logger().info('one publisher per input again: controlling')
+            # the hand rates in force may be the ones that left: only those sent from now on move
+            self._hand.forget()
+            self.get_logger().info('one publisher per input again: following hand_rates sent '
+                                   'from now on')
         self._writers_problem = problem
 
     def _flush_monitor(self):

@@ -258,7 +258,11 @@ class PlantNode(CheapLogging, Node):
         if problem and problem != self._writers_problem:
             self.get_logger().error(f'{problem}: the joints stand still until one is left')
         elif self._writers_problem and not problem:
-            self.get_logger().info('one publisher on joint_rate_cmd again: following it')
+            # the last command may be the one that left: only one sent from now on moves
+            self._command = np.zeros(4)
+            self._command_freshness.forget()
+            self.get_logger().info('one publisher on joint_rate_cmd again: following commands '
+                                   'sent from now on')
         self._writers_problem = problem
 
     def _on_clock_jump(self, jump):
