@@ -298,7 +298,6 @@ class ControllerNode(CheapLogging, Node):
             self._last_step_ns = None
             self._command_was_stale = True
             self._state_lost = False
-            self._writers_problem = None
             self.monitor = ControlMonitor(wrist=wrist)
             self._unrecorded = []
             self._monotonic = Clock(clock_type=ClockType.STEADY_TIME)
@@ -502,7 +501,7 @@ class ControllerNode(CheapLogging, Node):
                 self.get_logger().info('joint_states received again: controlling')
             self._watch_states()
         self._check_writers()
-        if self._writers_problem or self._paused:
+        if self._writer_check.problem or self._paused:
             self._hold_still(stamp)
             return
         if not self._pacer.due(verdict.time_ns * 1e-9):
@@ -559,15 +558,15 @@ class ControllerNode(CheapLogging, Node):
 
     def _check_writers(self, refresh=False):
         # before every step: the states and hand rates of a second writer are never stepped on
+        before = self._writer_check.problem
         problem = self._writer_check.check(refresh)
-        if problem and problem != self._writers_problem:
+        if problem and problem != before:
             self.get_logger().error(f'{problem}: commanding zero until one is left')
-        elif self._writers_problem and not problem:
+        elif before and not problem:
             # the hand rates in force may be the ones that left: only those sent from now on move
             self._hand.forget()
             self.get_logger().info('one publisher per input again: following hand_rates sent '
                                    'from now on')
-        self._writers_problem = problem
 
     def _flush_monitor(self):
         unrecorded, self._unrecorded = self._unrecorded, []
@@ -588,8 +587,8 @@ class ControllerNode(CheapLogging, Node):
         self._flush_monitor()
         self._check_writers(refresh=True)
         lost = None
-        if self._writers_problem:
-            lost = f'{self._writers_problem}: commanding zero'
+        if self._writer_check.problem:
+            lost = f'{self._writer_check.problem}: commanding zero'
         elif self._state_lost:
             lost = f'no joint states for {self._state_freshness.timeout} s: commanding zero'
 

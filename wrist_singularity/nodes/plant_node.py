@@ -139,7 +139,6 @@ class PlantNode(CheapLogging, Node):
             self._frame_id = values['frame_id']
             self._command_freshness = Freshness(values['command_timeout'])
             self._monotonic = Clock(clock_type=ClockType.STEADY_TIME)
-            self._writers_problem = None
             self._step_timeout = values['step_timeout']
             self.simulated = values['simulated_time']
             self._command = np.zeros(4)
@@ -242,28 +241,30 @@ class PlantNode(CheapLogging, Node):
             self._step()
 
     def _fresh_command(self):
-        if self._writers_problem:
+        if self._writer_check.problem:
             return np.zeros(4)
         fresh = self._command_freshness.fresh(time.monotonic_ns(), self.now_ns())
         return self._command if fresh else np.zeros(4)
 
-    def stop_motion(self):
-        """Stand the joints still: forget the command, as a drive's watchdog would."""
+    def _forget_command(self):
         self._command = np.zeros(4)
         self._command_freshness.forget()
+
+    def stop_motion(self):
+        """Stand the joints still: forget the command, as a drive's watchdog would."""
+        self._forget_command()
         self.model.rates = np.zeros(4)
 
     def _check_writers(self, refresh=False):
+        before = self._writer_check.problem
         problem = self._writer_check.check(refresh)
-        if problem and problem != self._writers_problem:
+        if problem and problem != before:
             self.get_logger().error(f'{problem}: the joints stand still until one is left')
-        elif self._writers_problem and not problem:
+        elif before and not problem:
             # the last command may be the one that left: only one sent from now on moves
-            self._command = np.zeros(4)
-            self._command_freshness.forget()
+            self._forget_command()
             self.get_logger().info('one publisher on joint_rate_cmd again: following commands '
                                    'sent from now on')
-        self._writers_problem = problem
 
     def _on_clock_jump(self, jump):
         self.get_logger().warning(
@@ -302,8 +303,8 @@ class PlantNode(CheapLogging, Node):
         """
         self._check_writers(refresh=True)
         level, message = LEVEL_OK, 'stepping'
-        if self._writers_problem:
-            level, message = LEVEL_ERROR, f'{self._writers_problem}: standing still'
+        if self._writer_check.problem:
+            level, message = LEVEL_ERROR, f'{self._writer_check.problem}: standing still'
         elif self.missed_commands:
             level, message = LEVEL_WARN, f'{self.missed_commands} steps without a fresh command'
         return Report(level, message, {
@@ -317,8 +318,7 @@ class PlantNode(CheapLogging, Node):
 
     def _on_reset(self, request, response):
         self.model.reset()
-        self._command = np.zeros(4)
-        self._command_freshness.forget()
+        self._forget_command()
         response.success = True
         response.message = 'joints reset to ' + ', '.join(
             f'{name}={math.degrees(angle):.1f} deg'

@@ -206,6 +206,11 @@ def subscribe(node, message_type, topic, callback, refuse, qos=10):
     return node.create_subscription(message_type, topic, on_bytes, qos, raw=True)
 
 
+def _padding(offset, size):
+    """Return the zero bytes that align a field written at ``offset`` (from BODY) to ``size``."""
+    return b'\x00' * (-offset % size)
+
+
 def _string_bytes(text):
     """Return a string field's CDR bytes: its length with the NUL, the UTF-8 text, the NUL."""
     data = text.encode() + b'\x00'
@@ -259,7 +264,7 @@ class Layout:
         self._align(4)
         field = bytearray(_COUNT.pack(len(texts)))
         for text in texts:
-            field += b'\x00' * (-(self._offset + len(field)) % 4)
+            field += _padding(self._offset + len(field), 4)
             field += _string_bytes(text)
         return self._fixed(bytes(field))
 
@@ -360,12 +365,12 @@ TWIST = Layout(stamped=False).doubles(6, sequence=False).packer()
 
 
 def _put_string(body, text):
-    body += b'\x00' * (-len(body) % 4)
+    body += _padding(len(body), 4)
     body += _string_bytes(text)
 
 
 def _put_count(body, count):
-    body += b'\x00' * (-len(body) % 4)
+    body += _padding(len(body), 4)
     body += _COUNT.pack(count)
 
 
