@@ -36,16 +36,17 @@ def context():
 
 class Loop:
     """
-    Nodes in one SingleThreadedExecutor, spun until a condition holds.
+    Nodes in one executor, spun until a condition holds.
 
     :param context: the rclpy context of all the nodes
+    :param executor: ``single`` (rclpy's SingleThreadedExecutor) or ``events``
     """
 
-    def __init__(self, context):
-        from rclpy.executors import SingleThreadedExecutor
+    def __init__(self, context, executor='single'):
+        from wrist_singularity.nodes.executors import make_executor
 
         self.context = context
-        self.executor = SingleThreadedExecutor(context=context)
+        self.executor = make_executor(executor, context)
         self.nodes = []
 
     def add(self, node):
@@ -58,6 +59,16 @@ class Loop:
         self.nodes.append(node)
         self.executor.add_node(node)
         return node
+
+    def remove(self, node):
+        """
+        Take a node out of the executor and destroy it.
+
+        :param node: one of the loop's nodes
+        """
+        self.nodes.remove(node)
+        self.executor.remove_node(node)
+        node.destroy_node()
 
     def spin_until(self, condition, timeout):
         """
@@ -109,6 +120,18 @@ def loop(context):
     harness.close()
 
 
+@pytest.fixture(params=['single', 'events'])
+def each_loop(request, context):
+    """
+    Yield a :class:`Loop` on the test's private context, once with each executor.
+
+    :returns: the loop
+    """
+    harness = Loop(context, request.param)
+    yield harness
+    harness.close()
+
+
 RELIABILITY_ROWS = []
 
 
@@ -124,7 +147,9 @@ def reliability():
     :returns: the recording function
     """
     def record(fault, cases, happened, lost):
-        RELIABILITY_ROWS.append((fault, cases, happened, lost))
+        # a test run once with each executor gives its row once
+        if (fault, cases, happened, lost) not in RELIABILITY_ROWS:
+            RELIABILITY_ROWS.append((fault, cases, happened, lost))
     return record
 
 

@@ -234,7 +234,9 @@ def test_a_second_joint_state_writer_stops_the_wrist(loop, reliability):
                 'nothing: no step was computed from either writer meanwhile')
 
 
-def test_not_one_state_of_a_second_writer_is_stepped_on(loop, reliability):
+def test_not_one_state_of_a_second_writer_is_stepped_on(each_loop, reliability):
+    # each executor takes the matched event before the first message of the writer it tells of
+    loop = each_loop
     controller(loop, ('command_timeout', 5.0))
     attacker = Attacker(loop)
     attacker.settle()
@@ -254,16 +256,16 @@ def test_not_one_state_of_a_second_writer_is_stepped_on(loop, reliability):
         loop.spin_for(0.1)
         stepped_on += [c for c in attacker.commands
                        if c.header.stamp == stamp and any(c.velocity)]
-        loop.nodes.remove(spoof)
-        spoof.destroy_node()
+        loop.remove(spoof)
         loop.spin_for(0.1)
-    # before: the writers were counted 20 times a second, and a state in between was stepped on
+    # before: the writers were counted 20 times a second, and a state in between was stepped on;
+    # with the EventsExecutor, rclpy's matched event alone is acted on after that state
     assert stepped_on == []
     assert sum('2 publishers on /joint_states' in e
                for e in attacker.warnings('controller', ERROR)) == spoofs
     reliability('a second publisher on joint_states sends its first state the moment it is '
-                'matched', spoofs, 'each first state held still (zero rates), ERROR naming the '
-                'writers', 'nothing')
+                'matched (either executor)', spoofs,
+                'each first state held still (zero rates), ERROR naming the writers', 'nothing')
 
 
 def test_a_second_hand_rate_writer_stops_the_wrist(loop):
@@ -296,7 +298,8 @@ def test_the_hand_rates_of_a_writer_that_left_do_not_move_the_wrist(loop):
     assert np.all(attacker.velocities()[-5:] == 0.0)
 
 
-def test_a_second_rate_command_writer_stands_the_plant_still(loop, reliability):
+def test_a_second_rate_command_writer_stands_the_plant_still(each_loop, reliability):
+    loop = each_loop
     plant = loop.add(PlantNode(context=loop.context))
     writers = [loop.add(Node(name, context=loop.context)) for name in ('good', 'rogue')]
     publishers = [w.create_publisher(JointState, 'joint_rate_cmd', 10) for w in writers]
@@ -312,14 +315,14 @@ def test_a_second_rate_command_writer_stands_the_plant_still(loop, reliability):
     assert report.level == 2 and '2 publishers on /joint_rate_cmd' in report.message
     # the rogue leaves with its command the last one taken; before, it was applied once the
     # plant counted one writer again
-    loop.nodes.remove(writers[1])
-    writers[1].destroy_node()
+    loop.remove(writers[1])
     loop.spin_for(0.3)
     np.testing.assert_array_equal(plant.model.joints, start)
     publishers[0].publish(joint_state_msg(time_msg(0), velocities=[0.5, 0.0, 0.0, 0.0]))
     loop.spin_until(lambda: plant.model.joints[0] > start[0], 2.0)
     assert plant.model.joints[0] > start[0]
-    reliability('a second publisher on joint_rate_cmd, 30 pairs of opposite commands', 60,
+    reliability('a second publisher on joint_rate_cmd, 30 pairs of opposite commands (either '
+                'executor)', 60,
                 'the plant stood still; ERROR naming both writers', 'nothing: joints unchanged')
 
 

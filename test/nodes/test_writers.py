@@ -1,5 +1,7 @@
-"""One writer per input: the matched counts decide, the graph names the writers."""
+"""One writer per input: the matched events decide, the graph names the writers."""
 
+from geometry_msgs.msg import Twist
+from rclpy.node import Node
 from sensor_msgs.msg import JointState
 
 from wrist_singularity.nodes.writers import node_of, WriterCheck
@@ -12,34 +14,6 @@ class Endpoint:
         self.node_namespace, self.node_name, self.topic_type = namespace, name, topic_type
 
 
-class Graph:
-    """A node's graph queries, counted."""
-
-    def __init__(self):
-        self.endpoints = {}
-        self.queries = 0
-
-    def resolve_topic_name(self, topic):
-        return topic
-
-    def get_publishers_info_by_topic(self, topic):
-        self.queries += 1
-        return self.endpoints.get(topic, [])
-
-
-class Input:
-    """A subscription's matched count, as the middleware keeps it."""
-
-    msg_type = JointState
-
-    def __init__(self, topic):
-        self.topic_name, self.count = topic, 1
-        self.handle = self
-
-    def get_publisher_count(self):
-        return self.count
-
-
 def test_a_writer_whose_node_is_not_yet_in_the_graph_is_said_so():
     assert node_of(Endpoint('/w3', 'plant')) == '/w3/plant'
     assert node_of(Endpoint('/', 'spoof')) == '/spoof'
@@ -48,21 +22,40 @@ def test_a_writer_whose_node_is_not_yet_in_the_graph_is_said_so():
         'a node not yet named in the graph'
 
 
-def test_the_matched_count_decides_and_the_graph_is_asked_only_when_it_changes():
-    graph, states = Graph(), Input('/joint_states')
-    check = WriterCheck(graph, [states, Input('/hand_rates')])
-    graph.endpoints['/joint_states'] = [Endpoint('/', 'plant')]
-    assert check.check() is None and graph.queries == 0
-    # matched before the graph heard of it: before, a graph count of 1 let it through
-    states.count = 2
-    assert check.check() == "2 publishers on /joint_states (['/plant'] and 1 not yet in the graph)"
-    assert graph.queries == 1
-    graph.endpoints['/joint_states'].append(Endpoint('/', 'spoof'))
-    for _ in range(100):
-        check.check()
-    assert graph.queries == 1
-    assert check.check(refresh=True) == "2 publishers on /joint_states (['/plant', '/spoof'])"
-    assert graph.queries == 2
-    states.count = 1
-    assert check.check() is None and check.problem is None
-    assert check.check(refresh=True) is None and graph.queries == 2
+class GraphCounted(Node):
+    """A node whose graph queries are counted."""
+
+    def __init__(self, **kwargs):
+        super().__init__('watched', **kwargs)
+        self.queries = 0
+
+    def get_publishers_info_by_topic(self, topic, no_mangle=False):
+        self.queries += 1
+        return super().get_publishers_info_by_topic(topic, no_mangle)
+
+
+def test_the_matched_events_decide_and_the_graph_is_asked_only_when_a_count_changes(each_loop):
+    loop = each_loop
+    node, changes = loop.add(GraphCounted(context=loop.context)), []
+    check = WriterCheck(node, lambda before, problem: changes.append((before, problem)))
+    states = check.subscribe(JointState, 'joint_states', lambda msg: None, None)
+    check.subscribe(Twist, 'hand_rates', lambda msg: None, None)
+    assert states.topic_name == '/joint_states' and len(list(node.subscriptions)) == 2
+    writers = [loop.add(Node(name, context=loop.context)) for name in ('plant', 'spoof')]
+    writers[0].create_publisher(JointState, 'joint_states', 10)
+    writers[1].create_publisher(Twist, 'hand_rates', 10)
+    loop.spin_for(0.5)
+    assert check.problem is None and changes == [] and node.queries == 0
+    writers[1].create_publisher(JointState, 'joint_states', 10)
+    assert loop.spin_until(lambda: check.problem is not None, 5.0)
+    assert check.problem.startswith('2 publishers on /joint_states (')
+    assert changes == [(None, check.problem)] and node.queries == 1
+    loop.spin_for(0.3)
+    assert node.queries == 1
+    named = "2 publishers on /joint_states (['/plant', '/spoof'])"
+    assert loop.spin_until(lambda: check.check(refresh=True) == named, 5.0)
+    loop.remove(writers[1])
+    assert loop.spin_until(lambda: check.problem is None, 5.0)
+    assert changes[-1] == (named, None)
+    queries = node.queries
+    assert check.check(refresh=True) is None and node.queries == queries

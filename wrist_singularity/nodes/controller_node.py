@@ -70,7 +70,6 @@ from wrist_singularity.core.policies import (DEFAULT_DAMPING_MARGIN, DEFAULT_MAX
                                              DEFAULT_REDUNDANCY_RATE, make_policy, POLICIES,
                                              PolicySettings, STILL, switch_policy)
 from wrist_singularity.core.timing import Freshness, RateWatch, StampCheck, step_length
-from wrist_singularity.nodes import wire
 from wrist_singularity.nodes.conversions import (diagnostic_bytes, hand_rates_from_msg,
                                                  HAND_RATES_MESSAGES,
                                                  JointReader, MessageError, quote,
@@ -315,18 +314,19 @@ class ControllerNode(CheapLogging, Node):
             self._diagnostics_publisher = self.create_publisher(DiagnosticArray, '/diagnostics',
                                                                 10)
             self._hand_rates_type = HAND_RATES_MESSAGES[values['hand_rates_type']]
+            self._writer_check = WriterCheck(self, self._writers_changed)
             with type_clash_refused(self, 'hand_rates_type', 'hand_rates',
                                     self._hand_rates_type):
-                hand_rates = wire.subscribe(self, self._hand_rates_type, 'hand_rates',
-                                            self._on_hand_rates, self._refuse_hand_rates)
+                hand_rates = self._writer_check.subscribe(
+                    self._hand_rates_type, 'hand_rates', self._on_hand_rates,
+                    self._refuse_hand_rates)
             self.create_service(SetBool, '~/pause', self._on_pause)
-            self._inputs = (wire.subscribe(self, JointState, 'joint_states',
-                                           self._on_joint_state, self._refuse_state), hand_rates)
+            self._inputs = (self._writer_check.subscribe(
+                JointState, 'joint_states', self._on_joint_state, self._refuse_state), hand_rates)
             self._diagnostics_sent_ns = self._monotonic.now().nanoseconds
             self.create_timer(DIAGNOSTICS_PERIOD, self._publish_diagnostics)
             self.create_timer(DIAGNOSTICS_PERIOD, self._diagnostics_backstop,
                               clock=self._monotonic)
-            self._writer_check = WriterCheck(self, self._inputs)
             self._sim_time = self.get_parameter('use_sim_time').value
             self._watchdog = None
             self._watching = False
@@ -500,7 +500,6 @@ class ControllerNode(CheapLogging, Node):
                 self._state_lost = False
                 self.get_logger().info('joint_states received again: controlling')
             self._watch_states()
-        self._check_writers()
         if self._writer_check.problem or self._paused:
             self._hold_still(stamp)
             return
@@ -556,11 +555,8 @@ class ControllerNode(CheapLogging, Node):
                 f'no joint_states for {self._state_freshness.timeout} s: commanding zero')
         self._hold_still(self.get_clock().now().to_msg())
 
-    def _check_writers(self, refresh=False):
-        # before every step: the states and hand rates of a second writer are never stepped on
-        before = self._writer_check.problem
-        problem = self._writer_check.check(refresh)
-        if problem and problem != before:
+    def _writers_changed(self, before, problem):
+        if problem:
             self.get_logger().error(f'{problem}: commanding zero until one is left')
         elif before and not problem:
             # the hand rates in force may be the ones that left: only those sent from now on move
@@ -585,7 +581,7 @@ class ControllerNode(CheapLogging, Node):
         :returns: a :class:`~wrist_singularity.core.monitor.Report`
         """
         self._flush_monitor()
-        self._check_writers(refresh=True)
+        self._writer_check.check(refresh=True)
         lost = None
         if self._writer_check.problem:
             lost = f'{self._writer_check.problem}: commanding zero'

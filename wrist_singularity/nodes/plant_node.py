@@ -153,8 +153,9 @@ class PlantNode(CheapLogging, Node):
             self._pose_publisher = self.create_publisher(PoseStamped, 'tip_pose', 10)
             self._diagnostics_publisher = self.create_publisher(DiagnosticArray, '/diagnostics',
                                                                 10)
-            self._writer_check = WriterCheck(self, (wire.subscribe(
-                self, JointState, 'joint_rate_cmd', self._on_command, self._refuse_command),))
+            self._writer_check = WriterCheck(self, self._writers_changed)
+            self._writer_check.subscribe(JointState, 'joint_rate_cmd', self._on_command,
+                                         self._refuse_command)
             self.create_service(Trigger, '~/reset', self._on_reset)
             self._timer = None
             self._period = 1.0 / values['integration_rate']
@@ -255,10 +256,8 @@ class PlantNode(CheapLogging, Node):
         self._forget_command()
         self.model.rates = np.zeros(4)
 
-    def _check_writers(self, refresh=False):
-        before = self._writer_check.problem
-        problem = self._writer_check.check(refresh)
-        if problem and problem != before:
+    def _writers_changed(self, before, problem):
+        if problem:
             self.get_logger().error(f'{problem}: the joints stand still until one is left')
         elif before and not problem:
             # the last command may be the one that left: only one sent from now on moves
@@ -276,8 +275,6 @@ class PlantNode(CheapLogging, Node):
         answered = self._command_stamp_ns == self._state_stamp_ns
         if self._command_stamp_ns is not None and not answered:
             self.missed_commands += 1
-        # before every step: not one command of a second writer is applied
-        self._check_writers()
         self.model.step(self._fresh_command(), self._period)
         self.steps += 1
         if self.simulated:
@@ -301,7 +298,7 @@ class PlantNode(CheapLogging, Node):
 
         :returns: a :class:`~wrist_singularity.core.monitor.Report`
         """
-        self._check_writers(refresh=True)
+        self._writer_check.check(refresh=True)
         level, message = LEVEL_OK, 'stepping'
         if self._writer_check.problem:
             level, message = LEVEL_ERROR, f'{self._writer_check.problem}: standing still'

@@ -1,20 +1,28 @@
 """
-One writer per input: who publishes on a node's inputs, asked before every step.
+One writer per input: who publishes on a node's inputs, known before every step.
 
 A second publisher on ``joint_states``, ``hand_rates`` or ``joint_rate_cmd``
 (a spoof, a forgotten test node, a second teleop) would have the wrist
-follow whichever message came last.  The nodes ask :class:`WriterCheck`
-before each step and stand still while an input has more than one.
+follow whichever message came last.  The nodes subscribe through
+:class:`WriterCheck` and stand still while an input has more than one.
 
 The fact is the middleware's matched count: a writer is counted from the
-moment it can deliver, so not even its first message is stepped on.  It is
-read on every call, an rcl call that costs the same however large the graph
-is.  The graph, which names the writers for the log and ``/diagnostics``,
-is queried only when a count changes or a refresh is asked for.
+moment it can deliver, so not even its first message is stepped on.  The
+count is read when the middleware says it changed (a subscription's
+*matched* event), not on every step.  Both executors take that event before
+the first message of the writer it announces: the middleware matches a
+writer before it takes its data, the EventsExecutor runs events in the order
+they came, and rclpy's SingleThreadedExecutor runs ready events (waitables)
+before ready subscriptions.  The graph, which names the writers for the log
+and ``/diagnostics``, is queried only when a count changes or a refresh is
+asked for.
 """
 
-from typing import Optional
+from typing import Callable, Optional
 
+from rclpy.event_handler import EventHandler, QoSSubscriptionEventType
+
+from wrist_singularity.nodes import wire
 from wrist_singularity.nodes.conversions import quote
 
 UNNAMED_NODE = '_NODE_NAME_UNKNOWN_'
@@ -51,25 +59,80 @@ def writers_of(node, topic, msg_type):
             if endpoint.topic_type == wanted]
 
 
+class MatchedNow(EventHandler):
+    """
+    A subscription's matched event, acted on the moment the executor takes it.
+
+    rclpy's ``EventHandler`` calls back from ``execute``, which the
+    EventsExecutor runs as a task queued behind whatever came meanwhile, such
+    as the first message of the writer the event announces.  ``take_data``
+    runs when the event is dispatched, under either executor, so the
+    callback is called there and ``execute`` has nothing left to do.
+
+    :param subscription: the ``rclpy.subscription.Subscription``
+    :param callback: called with the ``rmw_matched_status_t``
+    """
+
+    def __init__(self, subscription, callback):
+        super().__init__(callback_group=subscription.callback_group, callback=callback,
+                         event_type=QoSSubscriptionEventType.RCL_SUBSCRIPTION_MATCHED,
+                         parent_impl=subscription.handle)
+
+    def take_data(self):
+        """
+        Take the event from the middleware and call back with it.
+
+        :returns: None: nothing is left for ``execute``
+        """
+        status = super().take_data()
+        if status is not None:
+            self.callback(status)
+        return None
+
+
 class WriterCheck:
     """
     Which of a node's inputs have more than one publisher that can deliver to it.
 
     :param node: the ``rclpy.node.Node``
-    :param subscriptions: the node's ``rclpy.subscription.Subscription`` objects to watch
+    :param on_change: called with the problem before and after each change
+        of :attr:`problem` (each a sentence or None), from the executor's
+        thread, before any message of a writer it counts is handed on
     """
 
-    def __init__(self, node, subscriptions):
+    def __init__(self, node, on_change: Callable[[Optional[str], Optional[str]], None]):
         self._node = node
-        self._subscriptions = tuple(subscriptions)
-        # the handles' own counts: a quarter of the cost of Subscription.get_publisher_count,
-        # which guards the handle against a destruction from another thread; the nodes check
-        # from their callbacks, which never run once the node is destroyed
-        self._counters = [subscription.handle.get_publisher_count
-                          for subscription in self._subscriptions]
+        self._on_change = on_change
+        self._subscriptions = []
+        self._counters = []
         self._counts = None
         self.problem: Optional[str] = None
-        """The last check's sentence naming each crowded input and its writers, or None."""
+        """The sentence naming each crowded input and its writers, or None."""
+
+    def subscribe(self, message_type, topic, callback, refuse, qos=10):
+        """
+        Subscribe as :func:`~wrist_singularity.nodes.wire.subscribe` does and count the writers.
+
+        :param message_type: one of ``wire.READERS``' types
+        :param topic: the topic name
+        :param callback: called with each readable message
+        :param refuse: called with the ``MessageError`` of each unreadable one
+        :param qos: the subscription's QoS profile or depth
+        :returns: the subscription
+        """
+        subscription = wire.subscribe(self._node, message_type, topic, callback, refuse, qos)
+        matched = MatchedNow(subscription, self._on_matched)
+        # destroyed with the subscription, as the event handlers rclpy makes for it are
+        subscription.event_handlers.append(matched)
+        self._node.add_waitable(matched)
+        self._subscriptions.append(subscription)
+        # the handle's own count: a quarter of the cost of Subscription.get_publisher_count,
+        # which guards the handle against a destruction from another thread; it is read from
+        # the node's callbacks, which never run once the node is destroyed
+        self._counters.append(subscription.handle.get_publisher_count)
+        # writers matched before the handler existed
+        self.check()
+        return subscription
 
     def check(self, refresh: bool = False) -> Optional[str]:
         """
@@ -81,10 +144,18 @@ class WriterCheck:
         counts = [counter() for counter in self._counters]
         if counts != self._counts or (refresh and self.problem):
             self._counts = counts
+            before = self.problem
             self.problem = '; '.join(
                 self._crowded(subscription, count)
                 for subscription, count in zip(self._subscriptions, counts) if count > 1) or None
+            if self.problem != before:
+                self._on_change(before, self.problem)
         return self.problem
+
+    def _on_matched(self, status):
+        # a writer came or went on one input; the counts are read again rather than summed
+        # from the events, which the middleware may merge
+        self.check()
 
     def _crowded(self, subscription, count):
         topic = subscription.topic_name
