@@ -130,6 +130,7 @@ class CommandNode(CheapLogging, Node):
             message_type = HAND_RATES_MESSAGES[self._values['hand_rates_type']]
             with type_clash_refused(self, 'hand_rates_type', 'hand_rates', message_type):
                 self._publisher = self.create_publisher(message_type, 'hand_rates', 10)
+            self._publish = wire.publish_bytes(self._publisher)
             self._writer = HandRatesWriter(stamped=message_type is TwistStamped)
             self._diagnostics_publisher = self.create_publisher(DiagnosticArray, '/diagnostics',
                                                                 10)
@@ -191,8 +192,7 @@ class CommandNode(CheapLogging, Node):
         self._publisher.wait_for_all_acked(Duration(seconds=0.5))
 
     def _send(self, stamp, hand_rates):
-        self._publisher.publish(self._writer.write(stamp, self._values['hand_frame'],
-                                                   hand_rates))
+        self._publish(self._writer.write(stamp, self._values['hand_frame'], hand_rates))
 
     def _on_start(self, request, response):
         response.success, response.message = self.start()

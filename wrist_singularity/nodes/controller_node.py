@@ -70,6 +70,7 @@ from wrist_singularity.core.policies import (DEFAULT_DAMPING_MARGIN, DEFAULT_MAX
                                              DEFAULT_REDUNDANCY_RATE, make_policy, POLICIES,
                                              PolicySettings, STILL, switch_policy)
 from wrist_singularity.core.timing import Freshness, RateWatch, StampCheck, step_length
+from wrist_singularity.nodes import wire
 from wrist_singularity.nodes.conversions import (diagnostic_bytes, hand_rates_from_msg,
                                                  HAND_RATES_MESSAGES,
                                                  JointReader, MessageError, quote,
@@ -304,6 +305,7 @@ class ControllerNode(CheapLogging, Node):
 
             self._state_reader = JointReader(self._joint_map, 'position')
             self._command_publisher = self.create_publisher(JointState, 'joint_rate_cmd', 10)
+            self._publish_command = wire.publish_bytes(self._command_publisher)
             self._writer = RateCommandWriter(self._joint_map, values['output_joints'])
             self._output_publisher = None
             if values['output_topic']:
@@ -525,7 +527,7 @@ class ControllerNode(CheapLogging, Node):
             self._flush_monitor()
 
     def _publish_rates(self, stamp, rates):
-        self._command_publisher.publish(self._writer.joint_state(stamp, rates))
+        self._publish_command(self._writer.joint_state(stamp, rates))
         if self._output_publisher is not None:
             self._output_publisher.publish(self._writer.array(rates))
 

@@ -149,8 +149,10 @@ class PlantNode(CheapLogging, Node):
             self.missed_commands = 0
             self.add_post_set_parameters_callback(self._apply_parameters)
 
-            self._state_publisher = self.create_publisher(JointState, 'joint_states', 10)
-            self._pose_publisher = self.create_publisher(PoseStamped, 'tip_pose', 10)
+            self._publish_state = wire.publish_bytes(
+                self.create_publisher(JointState, 'joint_states', 10))
+            self._publish_pose = wire.publish_bytes(
+                self.create_publisher(PoseStamped, 'tip_pose', 10))
             self._diagnostics_publisher = self.create_publisher(DiagnosticArray, '/diagnostics',
                                                                 10)
             self._writer_check = WriterCheck(self, self._writers_changed)
@@ -288,9 +290,8 @@ class PlantNode(CheapLogging, Node):
         if self.simulated:
             self._clock_publisher.publish(ClockMsg(clock=time_msg(self._state_stamp_ns)))
             self._waiting_since = self._monotonic.now()
-        self._state_publisher.publish(
-            self._writer.joint_state(stamp, self.model.joints, self.model.rates))
-        self._pose_publisher.publish(self._writer.pose(stamp, self._frame_id, *self.model.pose()))
+        self._publish_state(self._writer.joint_state(stamp, self.model.joints, self.model.rates))
+        self._publish_pose(self._writer.pose(stamp, self._frame_id, *self.model.pose()))
 
     def diagnostic_report(self):
         """

@@ -183,6 +183,21 @@ def read(data, message_type):
                            f'{error}')
 
 
+def publish_bytes(publisher):
+    """
+    Return the call that publishes bytes written here on a publisher.
+
+    ``Publisher.publish`` enters the handle and checks the type of what it is
+    given before it makes this same call: a fifth of a raw publish, for
+    bytes that are known to be bytes.  The call raises, as ``publish`` does,
+    once the publisher is destroyed.
+
+    :param publisher: an ``rclpy.publisher.Publisher``
+    :returns: a callable taking the serialized message
+    """
+    return publisher.handle.publish_raw
+
+
 def subscribe(node, message_type, topic, callback, refuse, qos=10):
     """
     Subscribe to a topic raw and hand ``callback`` each message as :func:`read` gives it.
