@@ -176,6 +176,7 @@ def test_a_state_older_than_the_last_one_is_dropped(loop):
     attacker.settle()
     now = attacker.node.get_clock().now().nanoseconds
     attacker.state(stamp=time_msg(now))
+    attacker.loop.spin_until(lambda: attacker.commands, 1.0)
     attacker.state(stamp=time_msg(now - 20_000_000))
     attacker.loop.spin_for(0.1)
     assert len(attacker.commands) == 1
@@ -189,17 +190,25 @@ def test_states_that_waited_in_a_queue_are_not_stepped_on(loop, reliability):
     attacker.twists.publish(hand_rates_to_msg((0.0, 0.3, 0.0)))
     attacker.loop.spin_for(0.1)
     now = attacker.node.get_clock().now().nanoseconds
-    # a controller stalled for 0.45 s finds these in its queue: 0.3 s to 0.15 s old
-    for age in (0.3, 0.25, 0.2, 0.15):
-        attacker.state(stamp=time_msg(int(now - age * 1e9)))
-    attacker.state(stamp=time_msg(now))
+    # a controller stalled for 0.1 s finds these three in its queue, each younger than the
+    # 0.1 s a state may be old, 40 ms apart: more than a control period
+    stamps = [time_msg(int(now - age * 1e9)) for age in (0.08, 0.04, 0.0)]
+    for stamp in stamps:
+        attacker.state(stamp=stamp)
     attacker.loop.spin_for(0.3)
-    # before: a command from each of the five, the first four from where the wrist was
-    assert len(attacker.commands) == 1
+    # before: a command from each of the three, the first two from where the wrist was
+    assert [command.header.stamp for command in attacker.commands] == stamps[-1:]
+    # a state that waited elsewhere arrives alone, too old: dropped
+    old = time_msg(attacker.node.get_clock().now().nanoseconds - 150_000_000)
+    attacker.state(stamp=old)
+    attacker.loop.spin_for(0.3)
+    assert all(command.header.stamp != old for command in attacker.commands)
     assert any('older than 0.1 s' in w for w in attacker.warnings('controller'))
-    reliability('controller stalled, 4 queued joint_states 0.15-0.3 s old, then a fresh one', 5,
-                'the 4 old states dropped (older than 3 control periods, 0.1 s); one step, '
-                'from the fresh state', 'nothing')
+    reliability('controller stalled, 3 queued joint_states 80, 40 and 0 ms old', 3,
+                'the two older ones replaced in the queue by the newest (depth 1); one step, '
+                'from the newest', 'nothing')
+    reliability('a joint_state 0.15 s old arrives alone', 1,
+                'dropped (older than 3 control periods, 0.1 s), warned', 'nothing')
 
 
 def test_a_second_joint_state_writer_stops_the_wrist(loop, reliability):

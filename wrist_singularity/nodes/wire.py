@@ -183,6 +183,15 @@ def read(data, message_type):
                            f'{error}')
 
 
+NEWEST_ONLY = 1
+"""Queue depth of the inputs of every step: a newer message replaces one not yet taken.
+
+A step acts on the newest state or command; one queued behind a newer one is stale, and taking
+it only delays the newer one.  ros2_controllers keep the newest command the same way (a realtime
+buffer).  Under load this sheds the stale messages instead of carrying a backlog that makes every
+later step late."""
+
+
 def publish_bytes(publisher):
     """
     Return the call that publishes bytes written here on a publisher.
@@ -198,7 +207,7 @@ def publish_bytes(publisher):
     return publisher.handle.publish_raw
 
 
-def subscribe(node, message_type, topic, callback, refuse, qos=10):
+def subscribe(node, message_type, topic, callback, refuse, qos=NEWEST_ONLY):
     """
     Subscribe to a topic raw and hand ``callback`` each message as :func:`read` gives it.
 

@@ -109,7 +109,7 @@ class WriterCheck:
         self.problem: Optional[str] = None
         """The sentence naming each crowded input and its writers, or None."""
 
-    def subscribe(self, message_type, topic, callback, refuse, qos=10):
+    def subscribe(self, message_type, topic, callback, refuse, qos=wire.NEWEST_ONLY):
         """
         Subscribe as :func:`~wrist_singularity.nodes.wire.subscribe` does and count the writers.
 
