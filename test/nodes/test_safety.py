@@ -538,3 +538,29 @@ def test_a_start_with_no_controller_moves_nothing_later(loop, reliability):
     assert not command.running and twists == []
     reliability('`command/start` while no controller runs, a controller appearing later', 1,
                 f'refused: "{response.message}"; no hand rate sent later', 'nothing')
+
+
+def test_the_path_waits_for_a_controller_and_stops_when_it_leaves(each_loop):
+    loop = each_loop
+    command = loop.add(CommandNode(context=loop.context))
+    tip = loop.add(Node('tip', context=loop.context))
+    poses = tip.create_publisher(PoseStamped, 'tip_pose', 10)
+
+    def pose_sent():
+        pose = PoseStamped()
+        pose.header.stamp = tip.get_clock().now().to_msg()
+        pose.pose.position.y, pose.pose.orientation.w = 6.0, 1.0
+        poses.publish(pose)
+        loop.spin_for(1 / 30)
+        return True
+
+    for _ in range(10):
+        pose_sent()
+    assert not command.running
+    listener = loop.add(Node('late_controller', context=loop.context))
+    twists = []
+    listener.create_subscription(Twist, 'hand_rates', twists.append, 10)
+    # the listener is counted when the middleware matches it, not asked for on every pose
+    assert loop.spin_until(lambda: pose_sent() and command.running and twists, 5.0)
+    loop.remove(listener)
+    assert loop.spin_until(lambda: pose_sent() and not command.running, 5.0)

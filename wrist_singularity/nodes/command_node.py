@@ -54,6 +54,7 @@ from wrist_singularity.nodes.parameters import (declare, destroyed_on_failure, f
                                                 fix_after_start, hand_rates_specs, MAX_LOOP_RATE,
                                                 MIN_LOOP_RATE, positive, Spec,
                                                 type_clash_refused)
+from wrist_singularity.nodes.writers import watch_matches
 
 LONGEST_STEP = 1.0
 """Longest step (s) the follower predicts over, however far apart the tip poses come."""
@@ -131,6 +132,9 @@ class CommandNode(CheapLogging, Node):
             with type_clash_refused(self, 'hand_rates_type', 'hand_rates', message_type):
                 self._publisher = self.create_publisher(message_type, 'hand_rates', 10)
             self._publish = wire.publish_bytes(self._publisher)
+            # counted when the middleware says it changed, not on every pose
+            watch_matches(self, self._publisher, self._count_listeners)
+            self._count_listeners()
             self._writer = HandRatesWriter(stamped=message_type is TwistStamped)
             self._diagnostics_publisher = self.create_publisher(DiagnosticArray, '/diagnostics',
                                                                 10)
@@ -191,6 +195,9 @@ class CommandNode(CheapLogging, Node):
         self._send(self.get_clock().now().to_msg(), (0.0, 0.0, 0.0))
         self._publisher.wait_for_all_acked(Duration(seconds=0.5))
 
+    def _count_listeners(self, status=None):
+        self._listeners = self._publisher.get_subscription_count()
+
     def _send(self, stamp, hand_rates):
         self._publish(self._writer.write(stamp, self._values['hand_frame'], hand_rates))
 
@@ -207,11 +214,11 @@ class CommandNode(CheapLogging, Node):
         except MessageError as error:
             self._refuse_pose(error)
             return
-        if self._start_pending and self._publisher.get_subscription_count() > 0:
+        if self._start_pending and self._listeners > 0:
             self.start(resume=True)
         if not self.running or not self._pacer.due(seconds(msg.header.stamp)):
             return
-        if self._publisher.get_subscription_count() == 0:
+        if self._listeners == 0:
             self.running = False
             self.get_logger().warning('nothing listens on hand_rates any more: path stopped; '
                                       'call ~/start to run it again')

@@ -20,7 +20,8 @@ asked for.
 
 from typing import Callable, Optional
 
-from rclpy.event_handler import EventHandler, QoSSubscriptionEventType
+from rclpy.event_handler import EventHandler, QoSPublisherEventType, QoSSubscriptionEventType
+from rclpy.subscription import Subscription
 
 from wrist_singularity.nodes import wire
 from wrist_singularity.nodes.conversions import quote
@@ -61,7 +62,7 @@ def writers_of(node, topic, msg_type):
 
 class MatchedNow(EventHandler):
     """
-    A subscription's matched event, acted on the moment the executor takes it.
+    A subscription's or publisher's matched event, acted on the moment the executor takes it.
 
     rclpy's ``EventHandler`` calls back from ``execute``, which the
     EventsExecutor runs as a task queued behind whatever came meanwhile, such
@@ -69,14 +70,17 @@ class MatchedNow(EventHandler):
     runs when the event is dispatched, under either executor, so the
     callback is called there and ``execute`` has nothing left to do.
 
-    :param subscription: the ``rclpy.subscription.Subscription``
+    :param endpoint: the ``rclpy`` ``Subscription`` or ``Publisher``
     :param callback: called with the ``rmw_matched_status_t``
+    :param callback_group: the callback group the event runs in
     """
 
-    def __init__(self, subscription, callback):
-        super().__init__(callback_group=subscription.callback_group, callback=callback,
-                         event_type=QoSSubscriptionEventType.RCL_SUBSCRIPTION_MATCHED,
-                         parent_impl=subscription.handle)
+    def __init__(self, endpoint, callback, callback_group):
+        event_type = (QoSSubscriptionEventType.RCL_SUBSCRIPTION_MATCHED
+                      if isinstance(endpoint, Subscription)
+                      else QoSPublisherEventType.RCL_PUBLISHER_MATCHED)
+        super().__init__(callback_group=callback_group, callback=callback,
+                         event_type=event_type, parent_impl=endpoint.handle)
 
     def take_data(self):
         """
@@ -88,6 +92,23 @@ class MatchedNow(EventHandler):
         if status is not None:
             self.callback(status)
         return None
+
+
+def watch_matches(node, endpoint, callback):
+    """
+    Call back whenever the middleware matches or unmatches an endpoint of a node's.
+
+    :param node: the ``rclpy.node.Node`` the endpoint belongs to
+    :param endpoint: its ``Subscription`` or ``Publisher``
+    :param callback: called with the ``rmw_matched_status_t``
+    """
+    # a publisher keeps no callback group: its events run in the node's default one, as
+    # rclpy's own event handlers for it do
+    matched = MatchedNow(endpoint, callback,
+                         getattr(endpoint, 'callback_group', node.default_callback_group))
+    # destroyed with the endpoint, as the event handlers rclpy makes for it are
+    endpoint.event_handlers.append(matched)
+    node.add_waitable(matched)
 
 
 class WriterCheck:
@@ -121,10 +142,7 @@ class WriterCheck:
         :returns: the subscription
         """
         subscription = wire.subscribe(self._node, message_type, topic, callback, refuse, qos)
-        matched = MatchedNow(subscription, self._on_matched)
-        # destroyed with the subscription, as the event handlers rclpy makes for it are
-        subscription.event_handlers.append(matched)
-        self._node.add_waitable(matched)
+        watch_matches(self._node, subscription, self._on_matched)
         self._subscriptions.append(subscription)
         # the handle's own count: a quarter of the cost of Subscription.get_publisher_count,
         # which guards the handle against a destruction from another thread; it is read from
