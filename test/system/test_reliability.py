@@ -211,7 +211,7 @@ def test_command_flood_does_not_raise_the_output_rate(loop, reliability):
     reliability('hand_rates flood into the controller, same executor', int(sent[0]),
                 f'{flood_rate:.0f} Twists/s in; rate commands stayed at {output_rate:.1f}/s, '
                 f'plant at {state_rate:.1f} steps/s; peak RSS +{(rss_after - rss_before)} KiB',
-                'nothing: the 10-deep queues drop the excess')
+                'nothing: the 1-deep queues keep the newest and drop the rest')
 
 
 def test_lost_joint_states_command_zero_once_said(loop, reliability):
