@@ -560,7 +560,7 @@ class ControllerNode(CheapLogging, Node):
     def _writers_changed(self, before, problem):
         if problem:
             self.get_logger().error(f'{problem}: commanding zero until one is left')
-        elif before and not problem:
+        elif before:
             # the hand rates in force may be the ones that left: only those sent from now on move
             self._hand.forget()
             self.get_logger().info('one publisher per input again: following hand_rates sent '

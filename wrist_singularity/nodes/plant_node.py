@@ -261,7 +261,7 @@ class PlantNode(CheapLogging, Node):
     def _writers_changed(self, before, problem):
         if problem:
             self.get_logger().error(f'{problem}: the joints stand still until one is left')
-        elif before and not problem:
+        elif before:
             # the last command may be the one that left: only one sent from now on moves
             self._forget_command()
             self.get_logger().info('one publisher on joint_rate_cmd again: following commands '

@@ -9,11 +9,12 @@ follow whichever message came last.  The nodes subscribe through
 The fact is the middleware's matched count: a writer is counted from the
 moment it can deliver, so not even its first message is stepped on.  The
 count is read when the middleware says it changed (a subscription's
-*matched* event), not on every step.  Both executors take that event before
-the first message of the writer it announces: the middleware matches a
-writer before it takes its data, the EventsExecutor runs events in the order
-they came, and rclpy's SingleThreadedExecutor runs ready events (waitables)
-before ready subscriptions.  The graph, which names the writers for the log
+*matched* event, acted on by :class:`MatchedNow`), not on every step.  Both
+executors dispatch that event before the first message of the writer it
+announces: the middleware matches a writer before it takes its data, the
+EventsExecutor dispatches in the order things came, and rclpy's
+SingleThreadedExecutor dispatches ready events (waitables) before ready
+subscriptions.  The graph, which names the writers for the log
 and ``/diagnostics``, is queried only when a count changes or a refresh is
 asked for.
 """
