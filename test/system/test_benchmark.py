@@ -45,9 +45,13 @@ def test_the_fleet_runs_wrists_in_one_process_and_counts_their_misses():
     assert 0.0 <= figures['stolen'] <= os.cpu_count()
     # a line per second, which add up to the whole
     assert len(timeline) == 2
-    assert 0.9 < timeline[0][0] < timeline[1][0]
-    assert sum(missed for _, missed, _ in timeline) == figures['missed']
-    assert all(cores > 0.0 for _, _, cores in timeline)
+    assert 0.9 < timeline[0].end < timeline[1].end
+    assert sum(second.missed for second in timeline) == figures['missed']
+    assert all(second.cores > 0.0 for second in timeline)
+    # the probe timed its work in each second, about as fast as over the whole run
+    assert all(0.2 < second.slowdown < 5.0 for second in timeline)
+    # the timed callbacks' mean, second by second
+    assert all(1.0 < second.callback_us < 20_000.0 for second in timeline)
     # every joint state of both plants reached its controller through the timed callback
     states, plant_steps = (callbacks.totals['controller <- joint_states'][1],
                            callbacks.totals[f'plant timer, {1 / 30:g} s'][1])
@@ -55,3 +59,9 @@ def test_the_fleet_runs_wrists_in_one_process_and_counts_their_misses():
     # the table's rates cover the measurement only, not the teardown after it
     plant_row = next(line for line in callbacks.table() if line.startswith('| plant timer, 0.03'))
     assert 50 <= float(plant_row.split('|')[2]) <= 70
+
+
+def test_the_callback_order_times_every_call_in_both_orders():
+    from wrist_singularity.tools import fleet
+    in_a_row, in_turn = fleet.callback_order(wrists=2, repeats=2, rounds=1, gap=0.0)
+    assert 1.0 < in_a_row < 20_000.0 and 1.0 < in_turn < 20_000.0

@@ -25,26 +25,49 @@ Usage::
 """
 
 import argparse
+import collections
 import functools
 import os
 from pathlib import Path
 import platform
+import statistics
 import subprocess
 import sys
 import time
 
 import rclpy
 from rclpy.context import Context
+from rclpy.parameter import Parameter
+from rclpy.serialization import serialize_message
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Header
 
+from wrist_singularity.core import paper
+from wrist_singularity.core.kinematics import JOINT_NAMES
 from wrist_singularity.nodes.command_node import CommandNode
 from wrist_singularity.nodes.controller_node import ControllerNode
 from wrist_singularity.nodes.executors import EXECUTORS, make_executor
+from wrist_singularity.nodes.parameters import MAX_LOOP_RATE
 from wrist_singularity.nodes.plant_node import PlantNode
 from wrist_singularity.tools.benchmark import (diagnostics_listener, plant_counters, resident_mib,
                                                spin_for)
+from wrist_singularity.tools.machine_speed import slowdowns, SpeedProbe
 
 WARM_UP = 3.0
 """Wall seconds every wrist runs before the measurement starts."""
+
+Second = collections.namedtuple('Second', 'end missed cores slowdown callback_us')
+Second.__doc__ = """
+One window of the one-process layout's timeline (a second unless told).
+
+:param end: seconds since the start of the measurement
+:param missed: missed commands in it
+:param cores: CPU of this process in it
+:param slowdown: how much slower a fixed piece of work ran in another process in it than
+    over the whole measurement (:mod:`~wrist_singularity.tools.machine_speed`), or None
+:param callback_us: the mean wall time of a timed callback in it (us), or None when
+    the callbacks are not timed
+"""
 
 TICKS = os.sysconf('SC_CLK_TCK')
 """Clock ticks per second of ``/proc/<pid>/stat``."""
@@ -140,23 +163,23 @@ class CallbackTimes:
 
 
 def one_process(wrists, seconds, executor_name='events', timeline=None, warm_up=WARM_UP,
-                callbacks=None):
+                callbacks=None, window=1.0):
     """
     Run every wrist in this process under one executor and measure.
 
     :param wrists: how many wrists
     :param seconds: measured wall seconds
     :param executor_name: executor name
-    :param timeline: a list to append ``(seconds since the start of the
-        measurement, missed commands, CPU in cores)`` to for each second, or None
+    :param timeline: a list to append a :class:`Second` to for each window, or None
     :param warm_up: wall seconds before the measurement
     :param callbacks: a :class:`CallbackTimes` to time the callbacks with, or None
+    :param window: seconds of one window of the timeline
     :returns: dict of the figures
     """
     context = Context()
     rclpy.init(context=context, args=[])
     executor = make_executor(executor_name, context)
-    nodes, plants, memory = [], [], []
+    nodes, plants, memory, probe = [], [], [], None
     base = resident_mib(os.getpid())
     try:
         for index in range(wrists):
@@ -176,15 +199,21 @@ def one_process(wrists, seconds, executor_name='events', timeline=None, warm_up=
         missed = sum(plant.missed_commands for plant in plants)
         if callbacks is not None:
             callbacks.restart()
+        probe = None if timeline is None else SpeedProbe(seconds + 0.5)
         cpu, stolen, start = time.process_time(), stolen_seconds(), time.monotonic()
-        if timeline is None:
+        if probe is None:
             spin_for(executor, seconds)
         else:
-            spin_timeline(executor, plants, seconds, timeline)
+            windows = spin_timeline(executor, plants, seconds, callbacks, window)
         elapsed = time.monotonic() - start
         used = time.process_time() - cpu
         if callbacks is not None:
             callbacks.finish()
+        if probe is not None:
+            ratios = slowdowns(probe.samples(), [window[:2] for window in windows])
+            first = windows[0][0]
+            timeline.extend(Second((end - first) * 1e-9, missed, cores, ratio, mean_us)
+                            for (_, end, missed, cores, mean_us), ratio in zip(windows, ratios))
         return {
             'steps': sum(plant.steps for plant in plants) - steps,
             'missed': sum(plant.missed_commands for plant in plants) - missed,
@@ -196,30 +225,44 @@ def one_process(wrists, seconds, executor_name='events', timeline=None, warm_up=
             'seconds': elapsed,
         }
     finally:
+        if probe is not None:
+            probe.close()
         executor.shutdown()
         for node in nodes:
             node.destroy_node()
         rclpy.try_shutdown(context=context)
 
 
-def spin_timeline(executor, plants, seconds, timeline):
+def spin_timeline(executor, plants, seconds, callbacks=None, window=1.0):
     """
-    Spin for a number of seconds, noting missed commands and CPU each second.
+    Spin for a number of seconds, noting missed commands and CPU in each window.
 
     :param executor: the executor
     :param plants: the plant nodes
     :param seconds: how long
-    :param timeline: list to append ``(seconds since the start, missed, cores)`` to
+    :param callbacks: the :class:`CallbackTimes` timing the nodes, or None
+    :param window: seconds of one window
+    :returns: list of ``(start ns, end ns, missed, cores, mean callback us or None)`` on the
+        monotonic clock, one per window
     """
-    start = time.monotonic()
+    def timed():
+        if callbacks is None:
+            return 0, 0
+        return tuple(map(sum, zip(*callbacks.totals.values()))) or (0, 0)
+
+    windows = []
+    start = since = time.monotonic_ns()
     missed = sum(plant.missed_commands for plant in plants)
-    cpu, since = time.process_time(), start
-    while since - start < seconds - 1e-6:
-        spin_for(executor, min(1.0, seconds - (since - start)))
-        now, now_cpu = time.monotonic(), time.process_time()
+    cpu, (ns, calls) = time.process_time(), timed()
+    while (since - start) * 1e-9 < seconds - 1e-6:
+        spin_for(executor, min(window, seconds - (since - start) * 1e-9))
+        now, now_cpu, (now_ns, now_calls) = time.monotonic_ns(), time.process_time(), timed()
         now_missed = sum(plant.missed_commands for plant in plants)
-        timeline.append((now - start, now_missed - missed, (now_cpu - cpu) / (now - since)))
-        missed, cpu, since = now_missed, now_cpu, now
+        mean_us = (now_ns - ns) / (now_calls - calls) * 1e-3 if now_calls > calls else None
+        windows.append((since, now, now_missed - missed,
+                        (now_cpu - cpu) / ((now - since) * 1e-9), mean_us))
+        since, missed, cpu, ns, calls = now, now_missed, now_cpu, now_ns, now_calls
+    return windows
 
 
 def last_counters(statuses):
@@ -288,6 +331,77 @@ def processes(wrists, seconds, executor_name='events'):
         rclpy.try_shutdown(context=context)
 
 
+def callback_order(wrists=40, repeats=4, rounds=5, gap=1.5e-3):
+    """
+    Time the controllers' state callback called wrist by wrist, and in turn.
+
+    The same calls in two orders: each controller ``repeats`` times in a row before the
+    next (as when each wrist's chain runs to its end before the next starts), and one
+    call per controller in turn (as when a busy executor's queue interleaves the
+    wrists).  Each call follows ``gap`` seconds of sleep, as in a loaded executor.
+
+    :param wrists: how many controllers
+    :param repeats: calls of each controller per round
+    :param rounds: rounds of both orders, alternating
+    :param gap: seconds slept before each call
+    :returns: ``(in a row, in turn)``: the median wall time of a call in each order (us)
+    """
+    context = Context()
+    rclpy.init(context=context, args=[])
+    controllers = []
+    try:
+        for index in range(wrists):
+            # at the highest control rate, every call is a step: none is paced out
+            controllers.append(ControllerNode(
+                context=context, namespace=f'/w{index}',
+                parameter_overrides=[Parameter('control_rate', value=MAX_LOOP_RATE)]))
+        callbacks = [next(subscription.callback for subscription in controller.subscriptions
+                          if subscription.topic_name.endswith('/joint_states'))
+                     for controller in controllers]
+        clock = controllers[0].get_clock()
+        orders = {'in a row': [i for i in range(wrists) for _ in range(repeats)],
+                  'in turn': list(range(wrists)) * repeats}
+        times = {order: [] for order in orders}
+        for _ in range(rounds):
+            for order, indices in orders.items():
+                for index in indices:
+                    state = serialize_message(JointState(
+                        header=Header(stamp=clock.now().to_msg()), name=list(JOINT_NAMES),
+                        position=list(paper.START)))
+                    time.sleep(gap)
+                    start = time.perf_counter_ns()
+                    callbacks[index](state)
+                    times[order].append(time.perf_counter_ns() - start)
+        return tuple(statistics.median(times[order]) * 1e-3 for order in orders)
+    finally:
+        for controller in controllers:
+            controller.destroy_node()
+        rclpy.try_shutdown(context=context)
+
+
+def slowdown_summary(timeline):
+    """
+    Return a sentence on how slow the machine ran in the windows with misses and without.
+
+    :param timeline: :class:`Second` s
+    :returns: text
+    """
+    def mean(seconds, field, digits):
+        values = [getattr(second, field) for second in seconds]
+        values = [value for value in values if value is not None]
+        return f'{sum(values) / len(values):.{digits}f}' if values else 'n/a'
+
+    missing = [second for second in timeline if second.missed]
+    clean = [second for second in timeline if not second.missed]
+    text = (f'the machine ran {mean(missing, "slowdown", 2)} times slower on average in the '
+            f'{len(missing)} windows with misses, {mean(clean, "slowdown", 2)} in the '
+            f'{len(clean)} without')
+    if any(second.callback_us is not None for second in timeline):
+        text += (f'; a callback took {mean(missing, "callback_us", 0)} us on average in '
+                 f'them, {mean(clean, "callback_us", 0)} us without')
+    return text
+
+
 def row(layout, wrists, figures):
     """
     Return one Markdown row of the table.
@@ -326,12 +440,25 @@ def main(args=None):
     parser.add_argument('--callbacks', action='store_true',
                         help='time each kind of callback in the one-process layout')
     parser.add_argument('--timeline', action='store_true',
-                        help='print missed commands and CPU for each second of the one-process '
-                             'layout')
+                        help='print missed commands, CPU and how slow the machine ran '
+                             '(tools/machine_speed.py) for each second of the one-process layout')
+    parser.add_argument('--window', type=float, default=1.0,
+                        help='seconds of one line of --timeline')
+    parser.add_argument('--order', action='store_true',
+                        help="only time the controllers' state callback called wrist by wrist "
+                             'and in turn, for the largest --wrists')
     options = parser.parse_args(args)
+    if options.order:
+        in_a_row, in_turn = callback_order(max(options.wrists))
+        print(f'{max(options.wrists)} controllers, median of a state callback: {in_a_row:.1f} '
+              f'us called 4 times in a row each, {in_turn:.1f} us called in turn '
+              f'({in_turn / in_a_row:.2f} times)')
+        return 0
     if min(options.wrists) < 1 or options.seconds < 2.0 or options.warm_up < 0.0:
         parser.error('--wrists must be at least 1, --seconds at least 2 and --warm-up '
                      'not negative')
+    if not 0.05 <= options.window <= options.seconds:
+        parser.error('--window must be from 0.05 s to --seconds')
     lines = [f'Machine: {platform.machine()}, {os.cpu_count()} cores, Python '
              f'{platform.python_version()}; {options.seconds:g} s at 30 Hz per run, '
              f'executor {options.executor}', '',
@@ -346,14 +473,21 @@ def main(args=None):
             callbacks = CallbackTimes() if options.callbacks and layout == 'one' else None
             if layout == 'one':
                 figures = one_process(wrists, options.seconds, options.executor, timeline,
-                                      options.warm_up, callbacks)
+                                      options.warm_up, callbacks, options.window)
             else:
                 figures = processes(wrists, options.seconds, options.executor)
             lines.append(row(layout, wrists, figures))
             print(lines[-1], flush=True)
-            for second, missed, cores in timeline or ():
-                print(f'    {wrists} wrists, second {second:4.1f} of the measurement: '
-                      f'{missed} missed, {cores:.2f} cores', flush=True)
+            for second in timeline or ():
+                speed = ('' if second.slowdown is None
+                         else f', the machine {second.slowdown:.2f} times slower')
+                mean = ('' if second.callback_us is None
+                        else f', a callback {second.callback_us:.0f} us')
+                print(f'    {wrists} wrists, at {second.end:4.1f} s of the measurement: '
+                      f'{second.missed} missed, {second.cores:.2f} cores{speed}{mean}',
+                      flush=True)
+            if timeline:
+                print(f'    {slowdown_summary(timeline)}', flush=True)
             if callbacks is not None:
                 table = '\n'.join(callbacks.table())
                 print(f'\nCallbacks of {wrists} wrists:\n\n{table}\n', flush=True)
