@@ -50,8 +50,11 @@ def test_the_fleet_runs_wrists_in_one_process_and_counts_their_misses():
     assert all(second.cores > 0.0 for second in timeline)
     # the probe timed its work in each second, about as fast as over the whole run
     assert all(0.2 < second.slowdown < 5.0 for second in timeline)
-    # the timed callbacks' mean, second by second
+    # the timed callbacks' mean, second by second, and how the two wrists interleave: between
+    # two callbacks of one wrist, at most the other wrist's four of a step (plant timer, state,
+    # pose, command) and its hand rates while on the path, at the median
     assert all(1.0 < second.callback_us < 20_000.0 for second in timeline)
+    assert all(0 <= second.interleaving <= 5 for second in timeline)
     # every joint state of both plants reached its controller through the timed callback
     states, plant_steps = (callbacks.totals['controller <- joint_states'][1],
                            callbacks.totals[f'plant timer, {1 / 30:g} s'][1])

@@ -56,7 +56,7 @@ from wrist_singularity.tools.machine_speed import slowdowns, SpeedProbe
 WARM_UP = 3.0
 """Wall seconds every wrist runs before the measurement starts."""
 
-Second = collections.namedtuple('Second', 'end missed cores slowdown callback_us')
+Second = collections.namedtuple('Second', 'end missed cores slowdown callback_us interleaving')
 Second.__doc__ = """
 One window of the one-process layout's timeline (a second unless told).
 
@@ -67,6 +67,8 @@ One window of the one-process layout's timeline (a second unless told).
     over the whole measurement (:mod:`~wrist_singularity.tools.machine_speed`), or None
 :param callback_us: the mean wall time of a timed callback in it (us), or None when
     the callbacks are not timed
+:param interleaving: the median count of other wrists' callbacks between two of one wrist
+    in it (:class:`CallbackTimes`), or None when the callbacks are not timed
 """
 
 TICKS = os.sysconf('SC_CLK_TCK')
@@ -102,10 +104,17 @@ class CallbackTimes:
     own (the executors look the callback up on every call).  A kind is the
     node's name and the topic or the timer's period; wall time includes any
     time the thread was kept off the CPU.
+
+    It also notes how the wrists interleave: for each callback, how many
+    callbacks of other wrists (namespaces) ran since the last one of its own,
+    appended to ``interleaving``.
     """
 
     def __init__(self):
         self.totals = {}
+        self.interleaving = []
+        self._calls = 0
+        self._last_call = {}
         self._since = time.monotonic()
         self._until = None
 
@@ -117,15 +126,17 @@ class CallbackTimes:
         """
         for subscription in node.subscriptions:
             kind = f"{node.get_name()} <- {subscription.topic_name.rsplit('/', 1)[-1]}"
-            subscription.callback = self._timed(kind, subscription.callback)
+            subscription.callback = self._timed(kind, node.get_namespace(),
+                                                subscription.callback)
         for timer in node.timers:
             kind = f'{node.get_name()} timer, {timer.timer_period_ns * 1e-9:g} s'
-            timer.callback = self._timed(kind, timer.callback)
+            timer.callback = self._timed(kind, node.get_namespace(), timer.callback)
 
     def restart(self):
         """Forget what was timed so far."""
         for total in self.totals.values():
             total[:] = [0, 0]
+        self.interleaving.clear()
         self._since, self._until = time.monotonic(), None
 
     def finish(self):
@@ -146,9 +157,10 @@ class CallbackTimes:
                              f'{ns * 1e-9 / seconds:.3f} |')
         return lines
 
-    def _timed(self, kind, callback):
+    def _timed(self, kind, wrist, callback):
         total = self.totals.setdefault(kind, [0, 0])
         clock = time.perf_counter_ns
+        interleaving, last_call = self.interleaving, self._last_call
 
         # wraps gives the wrapper the callback's signature, which the executors read to decide
         # whether a timer's callback takes a TimerInfo
@@ -158,6 +170,10 @@ class CallbackTimes:
             callback(*args)
             total[0] += clock() - start
             total[1] += 1
+            self._calls += 1
+            if wrist in last_call:
+                interleaving.append(self._calls - last_call[wrist] - 1)
+            last_call[wrist] = self._calls
 
         return timed
 
@@ -212,8 +228,8 @@ def one_process(wrists, seconds, executor_name='events', timeline=None, warm_up=
         if probe is not None:
             ratios = slowdowns(probe.samples(), [window[:2] for window in windows])
             first = windows[0][0]
-            timeline.extend(Second((end - first) * 1e-9, missed, cores, ratio, mean_us)
-                            for (_, end, missed, cores, mean_us), ratio in zip(windows, ratios))
+            timeline.extend(Second((end - first) * 1e-9, missed, cores, ratio, *means)
+                            for (_, end, missed, cores, *means), ratio in zip(windows, ratios))
         return {
             'steps': sum(plant.steps for plant in plants) - steps,
             'missed': sum(plant.missed_commands for plant in plants) - missed,
@@ -242,26 +258,31 @@ def spin_timeline(executor, plants, seconds, callbacks=None, window=1.0):
     :param seconds: how long
     :param callbacks: the :class:`CallbackTimes` timing the nodes, or None
     :param window: seconds of one window
-    :returns: list of ``(start ns, end ns, missed, cores, mean callback us or None)`` on the
-        monotonic clock, one per window
+    :returns: list of ``(start ns, end ns, missed, cores, mean callback us, median
+        interleaving)`` on the monotonic clock, one per window; the last two None without
+        ``callbacks``
     """
     def timed():
         if callbacks is None:
-            return 0, 0
-        return tuple(map(sum, zip(*callbacks.totals.values()))) or (0, 0)
+            return 0, 0, 0
+        ns, calls = tuple(map(sum, zip(*callbacks.totals.values()))) or (0, 0)
+        return ns, calls, len(callbacks.interleaving)
 
     windows = []
     start = since = time.monotonic_ns()
     missed = sum(plant.missed_commands for plant in plants)
-    cpu, (ns, calls) = time.process_time(), timed()
+    cpu, counts = time.process_time(), timed()
     while (since - start) * 1e-9 < seconds - 1e-6:
         spin_for(executor, min(window, seconds - (since - start) * 1e-9))
-        now, now_cpu, (now_ns, now_calls) = time.monotonic_ns(), time.process_time(), timed()
+        now, now_cpu, now_counts = time.monotonic_ns(), time.process_time(), timed()
         now_missed = sum(plant.missed_commands for plant in plants)
-        mean_us = (now_ns - ns) / (now_calls - calls) * 1e-3 if now_calls > calls else None
+        ns, calls = now_counts[0] - counts[0], now_counts[1] - counts[1]
+        gaps = callbacks.interleaving[counts[2]:] if callbacks is not None else ()
         windows.append((since, now, now_missed - missed,
-                        (now_cpu - cpu) / ((now - since) * 1e-9), mean_us))
-        since, missed, cpu, ns, calls = now, now_missed, now_cpu, now_ns, now_calls
+                        (now_cpu - cpu) / ((now - since) * 1e-9),
+                        ns / calls * 1e-3 if calls else None,
+                        statistics.median(gaps) if gaps else None))
+        since, missed, cpu, counts = now, now_missed, now_cpu, now_counts
     return windows
 
 
@@ -398,7 +419,10 @@ def slowdown_summary(timeline):
             f'{len(clean)} without')
     if any(second.callback_us is not None for second in timeline):
         text += (f'; a callback took {mean(missing, "callback_us", 0)} us on average in '
-                 f'them, {mean(clean, "callback_us", 0)} us without')
+                 f'them, {mean(clean, "callback_us", 0)} us without, and '
+                 f'{mean(missing, "interleaving", 1)} callbacks of other wrists ran between two '
+                 f'of one wrist in them (the median of a window, on average), '
+                 f'{mean(clean, "interleaving", 1)} without')
     return text
 
 
@@ -482,7 +506,8 @@ def main(args=None):
                 speed = ('' if second.slowdown is None
                          else f', the machine {second.slowdown:.2f} times slower')
                 mean = ('' if second.callback_us is None
-                        else f', a callback {second.callback_us:.0f} us')
+                        else f', a callback {second.callback_us:.0f} us, '
+                             f'{second.interleaving:g} of other wrists between two of one')
                 print(f'    {wrists} wrists, at {second.end:4.1f} s of the measurement: '
                       f'{second.missed} missed, {second.cores:.2f} cores{speed}{mean}',
                       flush=True)
