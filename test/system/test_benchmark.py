@@ -1,6 +1,7 @@
 """The benchmark's measurements run and measure the same computation (no timing asserts)."""
 
 import os
+import time
 
 from wrist_singularity.tools import benchmark
 
@@ -68,3 +69,16 @@ def test_the_callback_order_times_every_call_in_both_orders():
     from wrist_singularity.tools import fleet
     in_a_row, in_turn = fleet.callback_order(wrists=2, repeats=2, rounds=1, gap=0.0)
     assert 1.0 < in_a_row < 20_000.0 and 1.0 < in_turn < 20_000.0
+
+
+def test_thread_seconds_put_the_main_threads_time_under_main():
+    from wrist_singularity.tools import fleet
+    pid = os.getpid()
+    before = fleet.thread_seconds([pid])
+    end = time.process_time() + 0.3
+    while time.process_time() < end:
+        pass
+    after = fleet.thread_seconds([pid, 2 ** 22 + 1])  # a pid that is not there is skipped
+    assert after['main'] - before['main'] >= 0.2
+    # threads that ended no longer count, so the threads add up to at most the process
+    assert sum(after.values()) <= fleet.cpu_seconds(pid) + 0.05

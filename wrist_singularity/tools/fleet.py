@@ -96,6 +96,35 @@ def cpu_seconds(pid):
     return (int(fields[11]) + int(fields[12])) / TICKS
 
 
+def thread_seconds(pids):
+    """
+    Return the user and system time of the processes' threads, by thread name.
+
+    Each process's main thread counts as ``main``; the others go by the names
+    they gave themselves (Fast DDS's ``dds.*``, or the program's name).
+
+    :param pids: process ids
+    :returns: dict of name to seconds, summed over the processes
+    """
+    totals = collections.Counter()
+    for pid in pids:
+        try:
+            tasks = list(Path(f'/proc/{pid}/task').iterdir())
+        except FileNotFoundError:
+            continue  # the process ended
+        for task in tasks:
+            try:
+                text = (task / 'stat').read_text()
+            except FileNotFoundError:
+                continue  # the thread ended
+            name = 'main' if task.name == str(pid) else text[text.index('(') + 1:text.rindex(')')]
+            # the per-port receive threads of Fast DDS, one kind
+            name = name.rsplit('.', 1)[0] if name.startswith('dds.') else name
+            fields = text.rsplit(')', 1)[1].split()
+            totals[name] += (int(fields[11]) + int(fields[12])) / TICKS
+    return totals
+
+
 class CallbackTimes:
     """
     The wall time the nodes spend in each kind of callback, over every wrist.
@@ -323,10 +352,13 @@ def processes(wrists, seconds, executor_name='events'):
         spin_for(executor, WARM_UP)
         before = last_counters(statuses)
         cpu = sum(cpu_seconds(process.pid) for process in started)
+        threads = thread_seconds(process.pid for process in started)
         stolen, start = stolen_seconds(), time.monotonic()
         spin_for(executor, seconds)
         elapsed = time.monotonic() - start
         used = sum(cpu_seconds(process.pid) for process in started) - cpu
+        threads = {name: (seconds - threads.get(name, 0.0)) / elapsed for name, seconds
+                   in thread_seconds(process.pid for process in started).items()}
         after = last_counters(statuses)
         reporting = [ns for ns in after if ns in before]
         return {
@@ -338,6 +370,7 @@ def processes(wrists, seconds, executor_name='events'):
             'per_extra_wrist': None,
             'seconds': elapsed,
             'reporting': len(reporting),
+            'threads': threads,
         }
     finally:
         for process in started:
@@ -466,6 +499,9 @@ def main(args=None):
     parser.add_argument('--timeline', action='store_true',
                         help='print missed commands, CPU and how slow the machine ran '
                              '(tools/machine_speed.py) for each second of the one-process layout')
+    parser.add_argument('--threads', action='store_true',
+                        help='print the CPU of the busiest kinds of thread in the processes '
+                             'layout')
     parser.add_argument('--window', type=float, default=1.0,
                         help='seconds of one line of --timeline')
     parser.add_argument('--order', action='store_true',
@@ -502,6 +538,10 @@ def main(args=None):
                 figures = processes(wrists, options.seconds, options.executor)
             lines.append(row(layout, wrists, figures))
             print(lines[-1], flush=True)
+            if options.threads and layout == 'processes':
+                busiest = sorted(figures['threads'].items(), key=lambda item: -item[1])[:5]
+                shares = ', '.join(f'{name} {cores:.2f}' for name, cores in busiest)
+                print(f'    cores by thread: {shares}', flush=True)
             for second in timeline or ():
                 speed = ('' if second.slowdown is None
                          else f', the machine {second.slowdown:.2f} times slower')
