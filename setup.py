@@ -38,6 +38,7 @@ setup(
             'urdf = wrist_singularity.tools.urdf:main',
             'random_paths = wrist_singularity.tools.random_paths:main',
             'fleet = wrist_singularity.tools.fleet:main',
+            'machine_speed = wrist_singularity.tools.machine_speed:main',
         ],
     },
 )
