@@ -25,7 +25,8 @@ PACKAGE_FILES = ('wrist_singularity', 'resource', 'config', 'launch', 'package.x
                  'setup.cfg')
 EXECUTABLES = ('command_node', 'controller_node', 'plant_node')
 HARDWARE = ('tip_pose_node',)
-TOOLS = ('wrist_loop', 'compare', 'report', 'sweep', 'replay', 'benchmark', 'fleet', 'machine_speed')
+TOOLS = ('wrist_loop', 'compare', 'report', 'sweep', 'replay', 'benchmark', 'fleet',
+         'machine_speed')
 
 
 @pytest.fixture(scope='module')
