@@ -82,3 +82,18 @@ def test_thread_seconds_put_the_main_threads_time_under_main():
     assert after['main'] - before['main'] >= 0.2
     # threads that ended no longer count, so the threads add up to at most the process
     assert sum(after.values()) <= fleet.cpu_seconds(pid) + 0.05
+
+
+def test_the_summary_sets_the_windows_with_misses_against_the_others():
+    from wrist_singularity.tools import fleet
+    timeline = [fleet.Second(1.0, 0, 0.5, 1.0, 100.0, 1),
+                fleet.Second(2.0, 40, 1.0, 1.2, 150.0, 14),
+                fleet.Second(3.0, 0, 0.5, 0.8, 80.0, 0)]
+    assert fleet.slowdown_summary(timeline) == (
+        'on average, in the 1 windows with misses: the machine 1.20 times slower, a callback '
+        '150 us, 14.0 callbacks of other wrists between two of one wrist (the median of a '
+        'window); in the 2 windows without: the machine 0.90 times slower, a callback 90 us, '
+        '0.5 callbacks of other wrists between two of one wrist (the median of a window)')
+    # untimed callbacks and no misses: only what was measured
+    assert fleet.slowdown_summary([fleet.Second(1.0, 0, 0.5, 1.0, None, None)]) == (
+        'on average, in the 1 windows without: the machine 1.00 times slower')

@@ -435,28 +435,30 @@ def callback_order(wrists=40, repeats=4, rounds=5, gap=1.5e-3):
 
 def slowdown_summary(timeline):
     """
-    Return a sentence on how slow the machine ran in the windows with misses and without.
+    Return a sentence on the windows with misses and those without, on average.
 
     :param timeline: :class:`Second` s
     :returns: text
     """
-    def mean(seconds, field, digits):
-        values = [getattr(second, field) for second in seconds]
+    def mean(windows, field, digits):
+        values = [getattr(window, field) for window in windows]
         values = [value for value in values if value is not None]
         return f'{sum(values) / len(values):.{digits}f}' if values else 'n/a'
 
-    missing = [second for second in timeline if second.missed]
-    clean = [second for second in timeline if not second.missed]
-    text = (f'the machine ran {mean(missing, "slowdown", 2)} times slower on average in the '
-            f'{len(missing)} windows with misses, {mean(clean, "slowdown", 2)} in the '
-            f'{len(clean)} without')
-    if any(second.callback_us is not None for second in timeline):
-        text += (f'; a callback took {mean(missing, "callback_us", 0)} us on average in '
-                 f'them, {mean(clean, "callback_us", 0)} us without, and '
-                 f'{mean(missing, "interleaving", 1)} callbacks of other wrists ran between two '
-                 f'of one wrist in them (the median of a window, on average), '
-                 f'{mean(clean, "interleaving", 1)} without')
-    return text
+    def describe(windows):
+        text = f'the machine {mean(windows, "slowdown", 2)} times slower'
+        if any(window.callback_us is not None for window in windows):
+            text += (f', a callback {mean(windows, "callback_us", 0)} us, '
+                     f'{mean(windows, "interleaving", 1)} callbacks of other wrists between '
+                     'two of one wrist (the median of a window)')
+        return text
+
+    missing = [window for window in timeline if window.missed]
+    clean = [window for window in timeline if not window.missed]
+    groups = ((f'{len(missing)} windows with misses', missing),
+              (f'{len(clean)} windows without', clean))
+    return 'on average, ' + '; '.join(f'in the {label}: {describe(windows)}'
+                                      for label, windows in groups if windows)
 
 
 def row(layout, wrists, figures):
