@@ -18,6 +18,13 @@ time of ``/proc/stat``, in cores), which moves the other figures from run
 to run.
 The one-process layout also gives the memory each extra wrist adds.
 
+To see where misses come from: ``--timeline`` prints each window's misses,
+CPU and how slow the machine ran (:mod:`~wrist_singularity.tools.machine_speed`),
+with ``--callbacks`` also the mean callback time and how the wrists'
+callbacks interleave (``--window`` sets its length); ``--threads`` gives the
+processes layout's CPU by kind of thread; ``--order`` times the controllers'
+state callback called wrist by wrist and in turn.
+
 Usage::
 
     python -m wrist_singularity.tools.fleet --wrists 10 20 40 --seconds 30 \
@@ -70,6 +77,9 @@ One window of the one-process layout's timeline (a second unless told).
 :param interleaving: the median count of other wrists' callbacks between two of one wrist
     in it (:class:`CallbackTimes`), or None when the callbacks are not timed
 """
+
+IN_A_ROW = 4
+"""Calls of each controller in a row, in :func:`callback_order`."""
 
 TICKS = os.sysconf('SC_CLK_TCK')
 """Clock ticks per second of ``/proc/<pid>/stat``."""
@@ -255,7 +265,7 @@ def one_process(wrists, seconds, executor_name='events', timeline=None, warm_up=
         if callbacks is not None:
             callbacks.finish()
         if probe is not None:
-            ratios = slowdowns(probe.samples(), [window[:2] for window in windows])
+            ratios = slowdowns(probe.samples(), [bounds[:2] for bounds in windows])
             first = windows[0][0]
             timeline.extend(Second((end - first) * 1e-9, missed, cores, ratio, *means)
                             for (_, end, missed, cores, *means), ratio in zip(windows, ratios))
@@ -352,12 +362,12 @@ def processes(wrists, seconds, executor_name='events'):
         spin_for(executor, WARM_UP)
         before = last_counters(statuses)
         cpu = sum(cpu_seconds(process.pid) for process in started)
-        threads = thread_seconds(process.pid for process in started)
+        threads_before = thread_seconds(process.pid for process in started)
         stolen, start = stolen_seconds(), time.monotonic()
         spin_for(executor, seconds)
         elapsed = time.monotonic() - start
         used = sum(cpu_seconds(process.pid) for process in started) - cpu
-        threads = {name: (seconds - threads.get(name, 0.0)) / elapsed for name, seconds
+        threads = {name: (seconds - threads_before.get(name, 0.0)) / elapsed for name, seconds
                    in thread_seconds(process.pid for process in started).items()}
         after = last_counters(statuses)
         reporting = [ns for ns in after if ns in before]
@@ -385,7 +395,7 @@ def processes(wrists, seconds, executor_name='events'):
         rclpy.try_shutdown(context=context)
 
 
-def callback_order(wrists=40, repeats=4, rounds=5, gap=1.5e-3):
+def callback_order(wrists=40, repeats=IN_A_ROW, rounds=5, gap=1.5e-3):
     """
     Time the controllers' state callback called wrist by wrist, and in turn.
 
@@ -513,7 +523,7 @@ def main(args=None):
     if options.order:
         in_a_row, in_turn = callback_order(max(options.wrists))
         print(f'{max(options.wrists)} controllers, median of a state callback: {in_a_row:.1f} '
-              f'us called 4 times in a row each, {in_turn:.1f} us called in turn '
+              f'us called {IN_A_ROW} times in a row each, {in_turn:.1f} us called in turn '
               f'({in_turn / in_a_row:.2f} times)')
         return 0
     if min(options.wrists) < 1 or options.seconds < 2.0 or options.warm_up < 0.0:
