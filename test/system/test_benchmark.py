@@ -97,3 +97,14 @@ def test_the_summary_sets_the_windows_with_misses_against_the_others():
     # untimed callbacks and no misses: only what was measured
     assert fleet.slowdown_summary([fleet.Second(1.0, 0, 0.5, 1.0, None, None)]) == (
         'on average, in the 1 windows without: the machine 1.00 times slower')
+
+
+def test_the_callback_order_refuses_no_wrists_with_a_reason(capsys):
+    from wrist_singularity.tools import fleet
+    try:
+        fleet.main(['--order', '--wrists', '0'])
+    except SystemExit as stop:
+        assert stop.code == 2
+    else:
+        raise AssertionError('--order --wrists 0 was not refused')
+    assert '--wrists must be at least 1' in capsys.readouterr().err

@@ -27,7 +27,7 @@ state callback called wrist by wrist and in turn.
 
 Usage::
 
-    python -m wrist_singularity.tools.fleet --wrists 10 20 40 --seconds 30 \
+    python -m wrist_singularity.tools.fleet --wrists 10 20 30 40 --seconds 30 \
         --output docs/results/fleet.md
 """
 
@@ -102,7 +102,12 @@ def cpu_seconds(pid):
     :param pid: process id
     :returns: seconds
     """
-    fields = Path(f'/proc/{pid}/stat').read_text().rsplit(')', 1)[1].split()
+    return _stat_seconds(Path(f'/proc/{pid}/stat').read_text())
+
+
+def _stat_seconds(stat):
+    """Return the user and system time in a process's or thread's ``stat`` text."""
+    fields = stat.rsplit(')', 1)[1].split()
     return (int(fields[11]) + int(fields[12])) / TICKS
 
 
@@ -130,8 +135,7 @@ def thread_seconds(pids):
             name = 'main' if task.name == str(pid) else text[text.index('(') + 1:text.rindex(')')]
             # the per-port receive threads of Fast DDS, one kind
             name = name.rsplit('.', 1)[0] if name.startswith('dds.') else name
-            fields = text.rsplit(')', 1)[1].split()
-            totals[name] += (int(fields[11]) + int(fields[12])) / TICKS
+            totals[name] += _stat_seconds(text)
     return totals
 
 
@@ -367,7 +371,7 @@ def processes(wrists, seconds, executor_name='events'):
         spin_for(executor, seconds)
         elapsed = time.monotonic() - start
         used = sum(cpu_seconds(process.pid) for process in started) - cpu
-        threads = {name: (seconds - threads_before.get(name, 0.0)) / elapsed for name, seconds
+        threads = {name: (total - threads_before.get(name, 0.0)) / elapsed for name, total
                    in thread_seconds(process.pid for process in started).items()}
         after = last_counters(statuses)
         reporting = [ns for ns in after if ns in before]
@@ -510,7 +514,8 @@ def main(args=None):
                         help='time each kind of callback in the one-process layout')
     parser.add_argument('--timeline', action='store_true',
                         help='print missed commands, CPU and how slow the machine ran '
-                             '(tools/machine_speed.py) for each second of the one-process layout')
+                             '(tools/machine_speed.py) for each window (--window) of the '
+                             'one-process layout')
     parser.add_argument('--threads', action='store_true',
                         help='print the CPU of the busiest kinds of thread in the processes '
                              'layout')
@@ -520,15 +525,15 @@ def main(args=None):
                         help="only time the controllers' state callback called wrist by wrist "
                              'and in turn, for the largest --wrists')
     options = parser.parse_args(args)
+    if min(options.wrists) < 1 or options.seconds < 2.0 or options.warm_up < 0.0:
+        parser.error('--wrists must be at least 1, --seconds at least 2 and --warm-up '
+                     'not negative')
     if options.order:
         in_a_row, in_turn = callback_order(max(options.wrists))
         print(f'{max(options.wrists)} controllers, median of a state callback: {in_a_row:.1f} '
               f'us called {IN_A_ROW} times in a row each, {in_turn:.1f} us called in turn '
               f'({in_turn / in_a_row:.2f} times)')
         return 0
-    if min(options.wrists) < 1 or options.seconds < 2.0 or options.warm_up < 0.0:
-        parser.error('--wrists must be at least 1, --seconds at least 2 and --warm-up '
-                     'not negative')
     if not 0.05 <= options.window <= options.seconds:
         parser.error('--window must be from 0.05 s to --seconds')
     lines = [f'Machine: {platform.machine()}, {os.cpu_count()} cores, Python '
