@@ -108,3 +108,16 @@ def test_the_callback_order_refuses_no_wrists_with_a_reason(capsys):
     else:
         raise AssertionError('--order --wrists 0 was not refused')
     assert '--wrists must be at least 1' in capsys.readouterr().err
+
+
+def test_the_fleet_table_gives_each_row_every_column_and_the_machine_speed(tmp_path):
+    from wrist_singularity.tools import fleet
+    output = tmp_path / 'fleet.md'
+    assert fleet.main(['--wrists', '1', '--seconds', '2', '--layouts', 'one', '--warm-up', '0',
+                       '--output', str(output)]) == 0
+    header, rule, only_row = output.read_text().splitlines()
+    cells = [cell.strip() for cell in only_row.strip('|').split('|')]
+    assert len(cells) == header.count('|') - 1 == rule.count('---')
+    assert cells[:2] == ['one', '1']
+    assert header.rstrip(' |').endswith('fixed work before it (us)')
+    assert 1.0 < float(cells[-1]) < 100_000.0

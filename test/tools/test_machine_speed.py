@@ -29,3 +29,20 @@ def test_the_probe_samples_every_period_in_a_process_of_its_own():
     starts = [start for start, _ in samples]
     assert starts == sorted(starts)
     assert all(duration > 0 for _, duration in samples)
+
+
+def test_the_work_time_is_the_median_sample_in_microseconds(monkeypatch):
+    asked = []
+
+    def three_samples(seconds):
+        asked.append(seconds)
+        return [(0, 1_000), (10, 3_000), (20, 2_000)]
+
+    monkeypatch.setattr(machine_speed, 'sample', three_samples)
+    assert machine_speed.work_time_us(0.5) == 2.0
+    assert asked == [0.5]
+
+
+def test_the_work_time_of_this_machine_is_measured_in_microseconds():
+    # 2000 additions take a hundred microseconds or so: far from 1 us and from 0.1 s
+    assert 1.0 < machine_speed.work_time_us(0.2) < 100_000.0

@@ -47,6 +47,7 @@ from wrist_singularity.nodes.conversions import hand_rates_to_msg
 from wrist_singularity.nodes.executors import BATCH, EXECUTORS, make_executor, spin_batches
 from wrist_singularity.tools.compare import run_policy
 from wrist_singularity.tools.in_process import InProcessLoop
+from wrist_singularity.tools.machine_speed import work_time_us
 from wrist_singularity.tools.naive import NAIVE, naive_step
 from wrist_singularity.tools.processes import stop_process_group
 
@@ -535,20 +536,22 @@ def main(args=None):
     options = parser.parse_args(args)
     if options.one_wrist:
         table = ['| rate (Hz) | steps/s | missed commands | CPU per step, Python thread / '
-                 'process (ms) |', '|---|---|---|---|']
+                 'process (ms) | fixed work before it (us) |', '|---|---|---|---|---|']
         print('\n'.join(table), flush=True)
         for rate in (500, 1000):
+            work_us = work_time_us()
             achieved, missed, thread, process = loop_rate_one_process('events', rate, 10.0)
             table.append(f'| {rate} | {achieved:.0f} | {missed} of {achieved * 10:,.0f} '
                          f'({100 * missed / (achieved * 10):.2f} %) | {thread * 1e3:.2f} / '
-                         f'{process * 1e3:.2f} |')
+                         f'{process * 1e3:.2f} | {work_us:.0f} |')
             print(table[-1], flush=True)
         if options.output:
             options.output.write_text('\n'.join(table) + '\n')
         return 0
     seconds = 2.0 if options.quick else 3.0
     lines = [f'Machine: {platform.machine()}, {os.cpu_count()} cores, Python '
-             f'{platform.python_version()}, {platform.system()} {platform.release()}', '']
+             f'{platform.python_version()}, {platform.system()} {platform.release()}; '
+             f'the fixed work of tools/machine_speed.py took {work_time_us():.0f} us', '']
 
     def emit(line=''):
         print(line, flush=True)

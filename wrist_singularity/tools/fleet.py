@@ -15,7 +15,8 @@ computed from the state just before, counted by the plants), CPU (cores,
 from the processes' own times) and resident memory, in total and per wrist,
 and the CPU the host took from this virtual machine meanwhile (the steal
 time of ``/proc/stat``, in cores), which moves the other figures from run
-to run.
+to run, and how fast the host ran just before it: the median time of a
+fixed piece of work (:func:`~wrist_singularity.tools.machine_speed.work_time_us`).
 The one-process layout also gives the memory each extra wrist adds.
 
 To see where misses come from: ``--timeline`` prints each window's misses,
@@ -58,7 +59,7 @@ from wrist_singularity.nodes.parameters import MAX_LOOP_RATE
 from wrist_singularity.nodes.plant_node import PlantNode
 from wrist_singularity.tools.benchmark import (diagnostics_listener, plant_counters, resident_mib,
                                                spin_for)
-from wrist_singularity.tools.machine_speed import slowdowns, SpeedProbe
+from wrist_singularity.tools.machine_speed import slowdowns, SpeedProbe, work_time_us
 
 WARM_UP = 3.0
 """Wall seconds every wrist runs before the measurement starts."""
@@ -481,7 +482,8 @@ def row(layout, wrists, figures):
 
     :param layout: ``one`` or ``processes``
     :param wrists: how many wrists
-    :param figures: a dict from :func:`one_process` or :func:`processes`
+    :param figures: a dict from :func:`one_process` or :func:`processes`, and ``work_us``
+        (:func:`~wrist_singularity.tools.machine_speed.work_time_us`)
     :returns: text
     """
     extra = figures['per_extra_wrist']
@@ -489,7 +491,8 @@ def row(layout, wrists, figures):
     return (f"| {layout} | {wrists} | {figures['steps']:,} | {figures['missed']} | "
             f"{figures['cpu']:.2f} | {figures['cpu'] / wrists:.3f} | "
             f"{figures['memory']:.0f} | {figures['memory'] / wrists:.1f} | "
-            f"{'' if extra is None else f'{extra:.1f}'} | {figures['stolen']:.2f} |"
+            f"{'' if extra is None else f'{extra:.1f}'} | {figures['stolen']:.2f} | "
+            f"{figures['work_us']:.0f} |"
             + ('' if reporting == wrists else f' ({reporting} of {wrists} reported)'))
 
 
@@ -541,19 +544,20 @@ def main(args=None):
              f'executor {options.executor}', '',
              '| layout | wrists | plant steps | missed commands | CPU (cores) | CPU per wrist '
              '| resident memory (MiB) | per wrist (MiB) | per extra wrist (MiB) '
-             '| taken by the host (cores) |',
-             '|---|---|---|---|---|---|---|---|---|---|']
+             '| taken by the host (cores) | fixed work before it (us) |',
+             '|---|---|---|---|---|---|---|---|---|---|---|']
     print('\n'.join(lines), flush=True)
     for layout in options.layouts:
         for wrists in options.wrists:
             timeline = [] if options.timeline and layout == 'one' else None
             callbacks = CallbackTimes() if options.callbacks and layout == 'one' else None
+            work_us = work_time_us()
             if layout == 'one':
                 figures = one_process(wrists, options.seconds, options.executor, timeline,
                                       options.warm_up, callbacks, options.window)
             else:
                 figures = processes(wrists, options.seconds, options.executor)
-            lines.append(row(layout, wrists, figures))
+            lines.append(row(layout, wrists, dict(figures, work_us=work_us)))
             print(lines[-1], flush=True)
             if options.threads and layout == 'processes':
                 busiest = sorted(figures['threads'].items(), key=lambda item: -item[1])[:5]

@@ -9,6 +9,10 @@ same few hundred microseconds of arithmetic every :data:`PERIOD`.
 whole run: 1.3 for a window in which the machine ran 1.3 times slower.  The
 probe keeps its core busy about a twentieth of the time.
 
+:func:`work_time_us` is the same work's median time over a second: a figure
+of how fast the host is, which the benchmarks print beside their results,
+since the hosts this VM lands on differ several times in speed.
+
 Usage::
 
     python -m wrist_singularity.tools.machine_speed --seconds 30 --output speed.txt
@@ -26,7 +30,7 @@ PERIOD = 0.01
 """Seconds from one timing of the work to the next."""
 
 WORK_STEPS = 2000
-"""Additions in one piece of work: about 0.4 ms on this machine."""
+"""Additions in one piece of work: 0.1 to 0.4 ms on the hosts seen so far."""
 
 
 def fixed_work(steps=WORK_STEPS):
@@ -58,6 +62,16 @@ def sample(seconds, period=PERIOD):
         fixed_work()
         samples.append((start, time.monotonic_ns() - start))
     return samples
+
+
+def work_time_us(seconds=1.0):
+    """
+    Return how long the fixed work takes on this machine now.
+
+    :param seconds: how long to sample it (:func:`sample`)
+    :returns: the median time of one piece of work (us)
+    """
+    return statistics.median(duration for _, duration in sample(seconds)) * 1e-3
 
 
 def slowdowns(samples, windows):
