@@ -121,3 +121,26 @@ def test_the_fleet_table_gives_each_row_every_column_and_the_machine_speed(tmp_p
     assert cells[:2] == ['one', '1']
     assert header.rstrip(' |').endswith('fixed work before it (us)')
     assert 1.0 < float(cells[-1]) < 100_000.0
+
+
+def plant_status(namespace, steps, missed):
+    from diagnostic_msgs.msg import DiagnosticStatus, KeyValue
+    return DiagnosticStatus(name=f'{namespace}/plant: wrist model', values=[
+        KeyValue(key='steps', value=str(steps)),
+        KeyValue(key='missed_commands', value=str(missed)), KeyValue(key='time', value='0.0')])
+
+
+def test_misses_are_noted_per_plant_when_they_come_and_not_for_a_plant_seen_late(loop):
+    from rclpy.node import Node
+    from wrist_singularity.tools import fleet
+    statuses = [plant_status('/w0', 10, 3)]
+    reports = iter([[plant_status('/w0', 20, 3)],
+                    [plant_status('/w0', 30, 5), plant_status('/w1', 30, 7)],
+                    [plant_status('/w0', 40, 5), plant_status('/w1', 40, 7)]])
+    node = loop.add(Node('reports', context=loop.context))
+    node.create_timer(0.3, lambda: statuses.extend(next(reports, [])))
+    misses, since = [], time.monotonic()
+    fleet.spin_noting_misses(loop.executor, statuses, 2.0, misses, since)
+    # /w0 missed 2 between the first and second report (0.6 s in); /w1's 7 came before it was seen
+    assert [(namespace, missed) for _, namespace, missed in misses] == [('/w0', 2)]
+    assert 0.6 <= misses[0][0] <= 2.0 + fleet.MISS_STEP

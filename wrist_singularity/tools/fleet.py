@@ -23,7 +23,8 @@ To see where misses come from: ``--timeline`` prints each window's misses,
 CPU and how slow the machine ran (:mod:`~wrist_singularity.tools.machine_speed`),
 with ``--callbacks`` also the mean callback time and how the wrists'
 callbacks interleave (``--window`` sets its length); ``--threads`` gives the
-processes layout's CPU by kind of thread; ``--order`` times the controllers'
+processes layout's CPU by kind of thread, and ``--misses`` each of its
+plants' new misses every half second; ``--order`` times the controllers'
 state callback called wrist by wrist and in turn.
 
 Usage::
@@ -78,6 +79,9 @@ One window of the one-process layout's timeline (a second unless told).
 :param interleaving: the median count of other wrists' callbacks between two of one wrist
     in it (:class:`CallbackTimes`), or None when the callbacks are not timed
 """
+
+MISS_STEP = 0.5
+"""Seconds between two readings of the plants' misses, in :func:`spin_noting_misses`."""
 
 IN_A_ROW = 4
 """Calls of each controller in a row, in :func:`callback_order`."""
@@ -341,13 +345,37 @@ def last_counters(statuses):
             for namespace, _, steps, missed in plant_counters(statuses)}
 
 
-def processes(wrists, seconds, executor_name='events'):
+def spin_noting_misses(executor, statuses, seconds, misses, since):
+    """
+    Spin for a number of seconds, noting each plant's new misses every :data:`MISS_STEP`.
+
+    :param executor: the executor the diagnostics listener is in
+    :param statuses: the listener's statuses
+    :param seconds: how long
+    :param misses: a list to append ``(seconds since ``since``, namespace, new misses)`` to
+    :param since: a ``time.monotonic()`` reading
+    """
+    last = last_counters(statuses)
+    end = time.monotonic() + seconds
+    while time.monotonic() < end:
+        spin_for(executor, min(MISS_STEP, end - time.monotonic()))
+        now = last_counters(statuses)
+        for namespace, (_, missed) in now.items():
+            before = last[namespace][1] if namespace in last else missed
+            if missed > before:
+                misses.append((time.monotonic() - since, namespace, missed - before))
+        last = now
+
+
+def processes(wrists, seconds, executor_name='events', misses=None):
     """
     Run one ``wrist_loop`` process per wrist and measure.
 
     :param wrists: how many wrists
     :param seconds: measured wall seconds (the plants report once a second)
     :param executor_name: each process's executor
+    :param misses: a list to append each plant's new misses to, from the time every plant has
+        reported (the warm-up included), as :func:`spin_noting_misses` does; or None
     :returns: dict of the figures
     """
     started = [subprocess.Popen(
@@ -364,12 +392,20 @@ def processes(wrists, seconds, executor_name='events'):
         deadline = time.monotonic() + 60.0 + wrists
         while len(last_counters(statuses)) < wrists and time.monotonic() < deadline:
             spin_for(executor, 0.5)
-        spin_for(executor, WARM_UP)
+        every_plant_up = time.monotonic()
+
+        def spin(wall_seconds):
+            if misses is None:
+                spin_for(executor, wall_seconds)
+            else:
+                spin_noting_misses(executor, statuses, wall_seconds, misses, every_plant_up)
+
+        spin(WARM_UP)
         before = last_counters(statuses)
         cpu = sum(cpu_seconds(process.pid) for process in started)
         threads_before = thread_seconds(process.pid for process in started)
         stolen, start = stolen_seconds(), time.monotonic()
-        spin_for(executor, seconds)
+        spin(seconds)
         elapsed = time.monotonic() - start
         used = sum(cpu_seconds(process.pid) for process in started) - cpu
         threads = {name: (total - threads_before.get(name, 0.0)) / elapsed for name, total
@@ -522,6 +558,10 @@ def main(args=None):
     parser.add_argument('--threads', action='store_true',
                         help='print the CPU of the busiest kinds of thread in the processes '
                              'layout')
+    parser.add_argument('--misses', action='store_true',
+                        help="print each plant's new misses every half second in the processes "
+                             'layout, from the time every plant has reported (warm-up '
+                             f'included: the measurement starts {WARM_UP:g} s later)')
     parser.add_argument('--window', type=float, default=1.0,
                         help='seconds of one line of --timeline')
     parser.add_argument('--order', action='store_true',
@@ -550,19 +590,23 @@ def main(args=None):
     for layout in options.layouts:
         for wrists in options.wrists:
             timeline = [] if options.timeline and layout == 'one' else None
+            misses = [] if options.misses and layout == 'processes' else None
             callbacks = CallbackTimes() if options.callbacks and layout == 'one' else None
             work_us = work_time_us()
             if layout == 'one':
                 figures = one_process(wrists, options.seconds, options.executor, timeline,
                                       options.warm_up, callbacks, options.window)
             else:
-                figures = processes(wrists, options.seconds, options.executor)
+                figures = processes(wrists, options.seconds, options.executor, misses)
             lines.append(row(layout, wrists, dict(figures, work_us=work_us)))
             print(lines[-1], flush=True)
             if options.threads and layout == 'processes':
                 busiest = sorted(figures['threads'].items(), key=lambda item: -item[1])[:5]
                 shares = ', '.join(f'{name} {cores:.2f}' for name, cores in busiest)
                 print(f'    cores by thread: {shares}', flush=True)
+            for since, namespace, missed in misses or ():
+                print(f'    {wrists} wrists, {since:4.1f} s after every plant reported: '
+                      f'{namespace} missed {missed}', flush=True)
             for second in timeline or ():
                 speed = ('' if second.slowdown is None
                          else f', the machine {second.slowdown:.2f} times slower')
