@@ -49,7 +49,13 @@ def test_eq2_away_from_the_singularity_and_bounded_near_it(joints, hand_rates):
         np.testing.assert_allclose(rates, joint_rate_tuple(joints, hand_rates, 0.0),
                                    rtol=1e-9, atol=1e-12)
     else:
-        bound = np.linalg.norm(hand_rates) / (2.0 * policy.damping(margin))
+        # the damped inverse amplifies by at most 1 / (2 lambda); the turn off the singularity
+        # adds to theta's rate at most the dropped rate, itself at most |w|
+        # (hypothesis found theta = 1.3984375 rad, w = (0, 0, 1) rad/s: 3.903 rad/s against the
+        # damped inverse's bound alone, 3.888)
+        damped_bound = np.linalg.norm(hand_rates) / (2.0 * policy.damping(margin))
+        assert math.hypot(rates[0], rates[2]) <= damped_bound * (1 + 1e-9) + 1e-12
+        bound = damped_bound + np.linalg.norm(hand_rates)
         assert np.linalg.norm(rates[:3]) <= bound * (1 + 1e-9) + 1e-12
 
 

@@ -810,8 +810,11 @@ class DampedLeastSquaresPolicy(Policy):
     ``lambda^2 = lambda_max^2 (1 - (m / damping_margin)^2)``, to
     ``max_damping`` at the singularity.  A damped inverse amplifies no hand
     rate by more than ``1 / (2 lambda)``, so with the default 0.25 the
-    paper's 30 deg/s hand rate cannot ask for more than 60 deg/s at the
-    singularity; the guard still scales to ``max_joint_rate``.
+    paper's 30 deg/s hand rate cannot ask it for more than 60 deg/s at the
+    singularity.  The turn off the singularity (below) adds to the second
+    joint at most the rate the damping dropped, itself at most ``|w|``: a
+    step asks for at most ``|w| (1 / (2 lambda) + 1)``.  The guard still
+    scales every step to ``max_joint_rate``.
 
     The price is that the hand does not turn as commanded near the
     singularity: the part of ``w`` along the lost direction (normal to the
