@@ -10,9 +10,11 @@ reads the last message on each output.
 
 import math
 from pathlib import Path
+import select
 import signal
 import subprocess
 import sys
+import time
 
 import numpy as np
 import pytest
@@ -44,6 +46,26 @@ class FaultyController(ControllerNode):
 
 
 sys.exit(run(FaultyController, sys.argv))
+"""
+
+STUCK = """
+import ctypes
+import sys
+from rclpy.node import Node
+from wrist_singularity.nodes.entry import run
+
+
+class StuckInTeardown(Node):
+    def __init__(self, **kwargs):
+        super().__init__('stuck', **kwargs)
+        self.create_timer(0.1, lambda: print('up', flush=True))
+
+    def destroy_node(self):
+        # blocks in C with the GIL held, as Fast DDS's deadlock in destroying a publisher does
+        ctypes.PyDLL(None).sleep(60)
+
+
+sys.exit(run(StuckInTeardown, sys.argv))
 """
 
 
@@ -142,3 +164,30 @@ def test_a_fault_in_a_callback_ends_with_zero_and_a_reason(loop, reliability):
     reliability("an exception in the controller's joint-state callback mid-motion", 1,
                 'zero rates on both outputs, the reason in one log line, exit status 1',
                 'nothing')
+
+
+def test_a_teardown_that_hangs_in_the_middleware_still_ends_the_process(reliability):
+    # within ros2 launch's 5 s from SIGINT to SIGTERM, with room for a slow machine
+    bound = 8.0
+    process = subprocess.Popen([sys.executable, '-c', STUCK], cwd=ROOT, stdout=subprocess.PIPE,
+                               stderr=subprocess.PIPE, text=True, start_new_session=True)
+    try:
+        ready, _, _ = select.select([process.stdout], [], [], 20.0)
+        assert ready and process.stdout.readline() == 'up\n', 'the node never came up'
+        process.send_signal(signal.SIGTERM)
+        start = time.monotonic()
+        try:
+            process.wait(timeout=bound + 10.0)
+        except subprocess.TimeoutExpired:
+            pass
+        took = time.monotonic() - start
+    finally:
+        status, stderr = stop_process_group(process)
+    # before: the process waited out the whole 60 s sleep
+    assert took < bound, f'still running {took:.1f} s after SIGTERM'
+    assert status == 1
+    # faulthandler's dump names the call that hung
+    assert 'Timeout (' in stderr and 'destroy_node' in stderr
+    reliability('a node process whose teardown hangs in the middleware after the stop', 1,
+                f'ended {took:.1f} s after SIGTERM, exit status 1, the stack of every thread on '
+                'the log', 'nothing: the stop ran before the teardown')

@@ -18,11 +18,19 @@ up (the controller publishes zero rates on every output and waits for them
 to be acknowledged), then the nodes are destroyed.  SIGKILL cannot be
 caught: a drive needs its own command watchdog for that.
 
-Exit status: 0 after a signal or shutdown, 1 after a fault in a callback,
-2 when a node refuses its start parameters (the reason on the log).
+The teardown after the stop gets :data:`TEARDOWN_TIMEOUT`.  Fast DDS 2.14 can
+deadlock while it destroys a publisher when many peers leave at once
+(eProsima/Fast-DDS#6502): the process would then never end.  A watchdog that
+needs no Python (``faulthandler``) then prints every thread's stack and ends
+the process with status 1.
+
+Exit status: 0 after a signal or shutdown, 1 after a fault in a callback or
+a teardown that hung, 2 when a node refuses its start parameters (the
+reason on the log).
 """
 
 import argparse
+import faulthandler
 import signal
 import sys
 import time
@@ -44,6 +52,11 @@ WARNING_PERIOD = 5.0
 
 SPIN_STEP = 0.05
 """Longest idle wait of one batch of callbacks (s): how late an idle process notices a signal."""
+
+TEARDOWN_TIMEOUT = 3.0
+"""Seconds the nodes' teardown may take once the wrist is stopped, before the process ends.
+
+Within ``ros2 launch``'s 5 s between SIGINT and SIGTERM; the teardown takes well under a second."""
 
 
 def parse_options(args, description):
@@ -143,12 +156,18 @@ def run(node_classes, args=None, description=''):
     finally:
         if rclpy.ok():
             stop_motion(nodes, logger)
-        if executor is not None:
-            executor.shutdown()
-        for node in nodes:
-            node.destroy_node()
-        rclpy.try_shutdown()
-        request.restore()
+        # the wrist is stopped; a middleware that hangs in the teardown may hold the GIL, so the
+        # watchdog is faulthandler's thread, which runs without it
+        faulthandler.dump_traceback_later(TEARDOWN_TIMEOUT, exit=True)
+        try:
+            if executor is not None:
+                executor.shutdown()
+            for node in nodes:
+                node.destroy_node()
+            rclpy.try_shutdown()
+        finally:
+            faulthandler.cancel_dump_traceback_later()
+            request.restore()
     return status
 
 

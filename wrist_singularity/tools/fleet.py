@@ -424,6 +424,11 @@ def processes(wrists, seconds, executor_name='events', misses=None):
             'threads': threads,
         }
     finally:
+        # the listener goes first: Fast DDS 2.14 can deadlock destroying a publisher while many
+        # peers leave at once (eProsima/Fast-DDS#6502), and this process hung there once
+        executor.shutdown()
+        listener.destroy_node()
+        rclpy.try_shutdown(context=context)
         for process in started:
             process.terminate()
         for process in started:
@@ -431,9 +436,6 @@ def processes(wrists, seconds, executor_name='events', misses=None):
                 process.wait(timeout=10.0)
             except subprocess.TimeoutExpired:
                 process.kill()
-        executor.shutdown()
-        listener.destroy_node()
-        rclpy.try_shutdown(context=context)
 
 
 def callback_order(wrists=40, repeats=IN_A_ROW, rounds=5, gap=1.5e-3):
