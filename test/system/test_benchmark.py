@@ -42,7 +42,8 @@ def test_the_fleet_runs_wrists_in_one_process_and_counts_their_misses():
     # two plants at 30 Hz for 2 s
     assert 100 <= figures['steps'] <= 140
     assert figures['missed'] >= 0 and figures['cpu'] > 0.0
-    assert 0.0 < figures['per_extra_wrist'] < 50.0
+    # the second wrist may fit in pages the first left free: its growth can be 0
+    assert 0.0 <= figures['per_extra_wrist'] < 50.0
     assert 0.0 <= figures['stolen'] <= os.cpu_count()
     # a line per second, which add up to the whole
     assert len(timeline) == 2
