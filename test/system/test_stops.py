@@ -167,8 +167,8 @@ def test_a_fault_in_a_callback_ends_with_zero_and_a_reason(loop, reliability):
 
 
 def test_a_teardown_that_hangs_in_the_middleware_still_ends_the_process(reliability):
-    # within ros2 launch's 5 s from SIGINT to SIGTERM, with room for a slow machine
-    bound = 8.0
+    # before ros2 launch's SIGKILL, 10 s after its SIGINT
+    bound = 10.0
     process = subprocess.Popen([sys.executable, '-c', STUCK], cwd=ROOT, stdout=subprocess.PIPE,
                                stderr=subprocess.PIPE, text=True, start_new_session=True)
     try:

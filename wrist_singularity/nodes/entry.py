@@ -53,10 +53,11 @@ WARNING_PERIOD = 5.0
 SPIN_STEP = 0.05
 """Longest idle wait of one batch of callbacks (s): how late an idle process notices a signal."""
 
-TEARDOWN_TIMEOUT = 3.0
+TEARDOWN_TIMEOUT = 8.0
 """Seconds the nodes' teardown may take once the wrist is stopped, before the process ends.
 
-Within ``ros2 launch``'s 5 s between SIGINT and SIGTERM; the teardown takes well under a second."""
+A wrist alone tears down in well under a second; 40 ``wrist_loop`` processes ended together on
+2 cores took up to 4.1 s.  ``ros2 launch`` sends SIGKILL 10 s after its SIGINT."""
 
 
 def parse_options(args, description):
