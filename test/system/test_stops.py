@@ -61,7 +61,8 @@ class StuckInTeardown(Node):
         self.create_timer(0.1, lambda: print('up', flush=True))
 
     def destroy_node(self):
-        # blocks in C with the GIL held, as Fast DDS's deadlock in destroying a publisher does
+        # blocks in C with the GIL held: the worst case of Fast DDS's deadlock in destroying a
+        # publisher, which rclpy's destroy may enter with the GIL held
         ctypes.PyDLL(None).sleep(60)
 
 

@@ -561,8 +561,8 @@ def main(args=None):
                         help='print the CPU of the busiest kinds of thread in the processes '
                              'layout')
     parser.add_argument('--misses', action='store_true',
-                        help="print each plant's new misses every half second in the processes "
-                             'layout, from the time every plant has reported (warm-up '
+                        help=f"print each plant's new misses every {MISS_STEP:g} s in the "
+                             'processes layout, from the time every plant has reported (warm-up '
                              f'included: the measurement starts {WARM_UP:g} s later)')
     parser.add_argument('--window', type=float, default=1.0,
                         help='seconds of one line of --timeline')
