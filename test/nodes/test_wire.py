@@ -41,6 +41,62 @@ def test_a_joint_state_reads_as_rclpy_wrote_it(sec, nanosec, frame_id, names, po
         tuple(position), tuple(velocity), tuple(effort))
 
 
+def joint_state_bytes(names, position=(), velocity=(), effort=(), sec=0, frame_id=''):
+    msg = JointState(name=list(names), position=list(position), velocity=list(velocity),
+                     effort=list(effort))
+    msg.header.stamp.sec, msg.header.frame_id = sec, frame_id
+    return serialize_message(msg)
+
+
+# a few layouts, so that a stream both repeats one and changes to another
+STREAM_LAYOUT = st.tuples(st.sampled_from(['', 'base']),
+                          st.sampled_from([('psi',), ('psi', 'theta', 'phi', 'alpha'), ('é',)]),
+                          st.lists(st.integers(0, 2), min_size=3, max_size=3))
+
+
+@settings(**SETTINGS)
+@given(stream=st.lists(st.tuples(STREAM_LAYOUT, SEC, st.integers(0, 50)), max_size=8),
+       tail=st.integers(0, 8))
+def test_a_stream_of_joint_states_reads_as_each_message_alone(stream, tail):
+    reader = wire.JointStateStream()
+    for (frame_id, names, counts), sec, seed in stream:
+        values = [[seed + k + 0.5 * field for k in range(count * len(names))]
+                  for field, count in enumerate(counts)]
+        # trailing bytes, as some publishers leave, are not part of the message
+        data = joint_state_bytes(names, *values, sec=sec, frame_id=frame_id) + b'\x07' * tail
+        assert wire.read(data, JointState, reader.read) == wire.read(data, JointState)
+
+
+def test_a_stream_reads_a_repeated_layout_in_one_call(monkeypatch):
+    names = ('psi', 'theta', 'phi', 'alpha')
+    reader = wire.JointStateStream()
+    reader.read(joint_state_bytes(names, (0.1, 0.2, 0.3, 0.4), sec=1))
+    # only the layout's struct may read the next one
+    monkeypatch.setattr(wire, '_joint_state_and_names_end', None)
+    view = reader.read(joint_state_bytes(names, (1.0, 2.0, 3.0, 4.0), sec=2))
+    assert (view.header.stamp.sec, view.name) == (2, list(names))
+    assert view.position == (1.0, 2.0, 3.0, 4.0)
+
+
+def test_a_stream_notices_counts_that_moved_within_the_same_length():
+    names = ('psi', 'theta')
+    reader = wire.JointStateStream()
+    first = joint_state_bytes(names, (0.1, 0.2), velocity=(1.0, 2.0))
+    moved = joint_state_bytes(names, (0.1, 0.2), effort=(5.0, 6.0))
+    assert len(first) == len(moved) and first[:40] == moved[:40]
+    reader.read(first)
+    view = reader.read(moved)
+    assert (view.velocity, view.effort) == ((), (5.0, 6.0))
+
+
+def test_a_stream_refuses_a_cut_short_message_after_a_whole_one():
+    data = joint_state_bytes(('psi', 'theta'), (0.1, 0.2), velocity=(1.0, 2.0))
+    reader = wire.JointStateStream()
+    wire.read(data, JointState, reader.read)
+    with pytest.raises(MessageError, match='JointState'):
+        wire.read(data[:-12], JointState, reader.read)
+
+
 @settings(**SETTINGS)
 @given(sec=SEC, nanosec=NANOSEC, frame_id=TEXT, values=st.lists(DOUBLE, min_size=7, max_size=7))
 def test_a_pose_reads_as_rclpy_wrote_it(sec, nanosec, frame_id, values):

@@ -8,7 +8,9 @@ whole step.  The inputs that arrive every step (``joint_states``,
 ``joint_rate_cmd``, ``tip_pose``, ``hand_rates``) are therefore subscribed
 raw and read here with :mod:`struct` into named tuples shaped like the
 messages (``msg.header.stamp.sec``, ``msg.name``, ``msg.pose.position.x``,
-...), so the code that checks them takes either.
+...), so the code that checks them takes either.  A subscription reads its
+``JointState`` bytes through a :class:`JointStateStream`, which reads a
+message laid out as the last one (a driver's next state) in one call.
 
 The wire format is CDR, XCDR version 1, little endian, as rmw_fastrtps,
 rmw_cyclonedds and rmw_zenoh write ROS 2 messages: a 4-byte encapsulation
@@ -58,6 +60,7 @@ _STAMP = struct.Struct('<iI')
 _COUNT = struct.Struct('<I')
 _SIX = struct.Struct('<6d')
 _SEVEN = struct.Struct('<7d')
+_FRAME_ID_AT = BODY + _STAMP.size
 
 
 def _aligned(at, size):
@@ -79,7 +82,7 @@ def _string(data, at, field='a string'):
 def _header(data):
     """Return the header at the start of the fields and the offset after it."""
     sec, nanosec = _STAMP.unpack_from(data, BODY)
-    frame_id, end = _string(data, BODY + _STAMP.size, 'a frame_id')
+    frame_id, end = _string(data, _FRAME_ID_AT, 'a frame_id')
     return Header(Time(sec, nanosec), frame_id), end
 
 
@@ -97,20 +100,9 @@ def _doubles(data, at):
     return struct.unpack_from(f'<{count}d', data, at), end
 
 
-class _LastNames:
-    """The joint names block last read, and its names: a driver sends the same ones each time."""
-
-    block = b''
-    names = ()
-
-
 def _names(data, at):
     """Return the joint names at ``at`` (aligned to 4) and the offset after them."""
     at = _aligned(at, 4)
-    last = _LastNames
-    if last.block and data.startswith(last.block, at):
-        return list(last.names), at + len(last.block)
-    start = at
     (count,) = _COUNT.unpack_from(data, at)
     at += 4
     if 4 * count > len(data) - at:
@@ -119,17 +111,21 @@ def _names(data, at):
     for _ in range(count):
         name, at = _string(data, at, 'a joint name')
         names.append(name)
-    last.block, last.names = data[start:at], tuple(names)
     return names, at
 
 
-def _joint_state(data):
-    header, at = _header(data)
-    names, at = _names(data, at)
-    position, at = _doubles(data, at)
+def _joint_state_and_names_end(data):
+    """Return a joint state and the offset where its names end."""
+    header, names_end = _header(data)
+    names, names_end = _names(data, names_end)
+    position, at = _doubles(data, names_end)
     velocity, at = _doubles(data, at)
     effort, at = _doubles(data, at)
-    return JointStateView(header, names, position, velocity, effort)
+    return JointStateView(header, names, position, velocity, effort), names_end
+
+
+def _joint_state(data):
+    return _joint_state_and_names_end(data)[0]
 
 
 def _pose(data, at):
@@ -160,19 +156,21 @@ ENCAPSULATION = LITTLE_ENDIAN_CDR + b'\x00\x00'
 """What the messages written here start with."""
 
 
-def read(data, message_type):
+def read(data, message_type, parse=None):
     """
     Return a serialized message as named tuples shaped like the message.
 
     :param data: the serialized message, as a raw subscription receives it
     :param message_type: one of :data:`READERS`' types
+    :param parse: what reads little-endian XCDR1 bytes of the type:
+        :data:`READERS`' function by default, or a stream's (:func:`stream_reader`)
     :returns: the named tuples, or the message itself for an encapsulation
         other than little-endian XCDR1
     :raises MessageError: for bytes that do not hold a whole message
     """
     try:
         if data[:2] == LITTLE_ENDIAN_CDR:
-            return READERS[message_type](data)
+            return (parse or READERS[message_type])(data)
         return deserialize_message(data, message_type)
     except (struct.error, UnicodeDecodeError) as error:
         raise MessageError(f'malformed {message_type.__name__} of {len(data)} bytes: {error}')
@@ -181,6 +179,78 @@ def read(data, message_type):
     except Exception as error:  # rclpy's deserializer raises what its C code chose
         raise MessageError(f'{message_type.__name__} of {len(data)} bytes not readable: '
                            f'{error}')
+
+
+class JointStateStream:
+    """
+    Read the ``JointState`` bytes of one topic, in one call when the layout repeats.
+
+    A driver sends the same frame, joint names and value counts in every
+    message: only the stamp and the values change.  Once a message has been
+    read field by field, its bytes from the frame_id to the first position
+    are kept, with one :class:`struct.Struct` for the whole message.  A next
+    message that holds those same bytes there, is long enough for that
+    struct, and has the same velocity and effort counts where the struct
+    finds them, has every field where the last one had it: it is read with
+    that one call, into what reading it field by field gives.  Any other
+    message is read field by field, and its layout is kept in turn.
+    """
+
+    def __init__(self):
+        self._fixed = None
+        self._unpack = None
+        self._size = 0
+        self._counts = ()
+        self._frame_id = ''
+        self._names = ()
+
+    def read(self, data):
+        """
+        Return the joint state in little-endian XCDR1 bytes, as :func:`read` does.
+
+        :param data: the serialized message
+        :returns: a :class:`JointStateView`
+        :raises MessageError: for bytes that do not hold a whole message
+        :raises struct.error: likewise, as :data:`READERS`' functions do
+        """
+        if (self._fixed is not None and len(data) >= self._size
+                and data.startswith(self._fixed, _FRAME_ID_AT)):
+            values = self._unpack(data)
+            positions, velocities, efforts = self._counts
+            velocity_at = 3 + positions
+            effort_at = velocity_at + 1 + velocities
+            if values[velocity_at] == velocities and values[effort_at] == efforts:
+                return JointStateView(Header(Time(values[1], values[2]), self._frame_id),
+                                      list(self._names), values[3:velocity_at],
+                                      values[velocity_at + 1:effort_at], values[effort_at + 1:])
+        view, names_end = _joint_state_and_names_end(data)
+        self._keep_layout(data, view, names_end)
+        return view
+
+    def _keep_layout(self, data, view, names_end):
+        counts = tuple(map(len, (view.position, view.velocity, view.effort)))
+        positions_at = _aligned(names_end, 4) + 4
+        if counts[0]:
+            positions_at = _aligned(positions_at, 8)
+        layout = Layout().skip(positions_at - _FRAME_ID_AT).doubles(counts[0], sequence=False)
+        packer = layout.doubles(counts[1]).doubles(counts[2]).packer()
+        self._fixed = data[_FRAME_ID_AT:positions_at]
+        self._unpack, self._size = packer.unpack_from, packer.size
+        self._counts = counts
+        self._frame_id, self._names = view.header.frame_id, tuple(view.name)
+
+
+def stream_reader(message_type):
+    """
+    Return what reads one topic's little-endian XCDR1 bytes of a type, for :func:`read`.
+
+    :param message_type: one of :data:`READERS`' types
+    :returns: a :class:`JointStateStream`'s read for a ``JointState``, else
+        :data:`READERS`' function
+    """
+    if message_type is JointState:
+        return JointStateStream().read
+    return READERS[message_type]
 
 
 NEWEST_ONLY = 1
@@ -219,9 +289,11 @@ def subscribe(node, message_type, topic, callback, refuse, qos=NEWEST_ONLY):
     :param qos: the subscription's QoS profile or depth
     :returns: the subscription
     """
+    parse = stream_reader(message_type)
+
     def on_bytes(data):
         try:
-            msg = read(data, message_type)
+            msg = read(data, message_type, parse)
         except MessageError as error:
             refuse(error)
             return
@@ -267,6 +339,17 @@ class Layout:
         self._format.append(f'{len(data)}s')
         self._offset += len(data)
         return data
+
+    def skip(self, size):
+        """
+        Add ``size`` bytes that are neither packed nor unpacked.
+
+        :param size: how many
+        :returns: self
+        """
+        self._format.append(f'{size}x')
+        self._offset += size
+        return self
 
     def string(self, text):
         """
