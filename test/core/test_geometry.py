@@ -48,8 +48,12 @@ def test_distance_to_arc():
 
 
 def sampled_distance(point, start, end, samples=20001):
-    """Return the distance from the nearest of many points along the arc."""
-    along = great_circle_points([start, end], samples=samples)
+    """Return the distance from the nearest of many points along the arc: start turned on."""
+    start, end = np.asarray(normalize(start)), np.asarray(normalize(end))
+    normal = np.cross(start, end)
+    normal /= np.linalg.norm(normal)
+    turned = np.linspace(0.0, arc_angle(start, end), samples)[:, np.newaxis]
+    along = np.cos(turned) * start + np.sin(turned) * np.cross(normal, start)
     return float(np.min(np.arccos(np.clip(along @ normalize(point), -1.0, 1.0))))
 
 
