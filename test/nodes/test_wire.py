@@ -89,6 +89,18 @@ def test_a_stream_notices_counts_that_moved_within_the_same_length():
     assert (view.velocity, view.effort) == ((), (5.0, 6.0))
 
 
+def test_a_stream_reads_messages_whose_padding_changes_each_time():
+    # bytes 17-19 pad the empty frame_id, 42-43 the name 'theta': a publisher may leave anything
+    names = ('psi', 'theta', 'phi', 'alpha')
+    reader = wire.JointStateStream()
+    for k in range(6):
+        data = bytearray(joint_state_bytes(names, (0.1 * k, 0.2, 0.3, 0.4), sec=k))
+        data[17 + k % 3] = data[42 + k % 2] = 1 + k
+        view = reader.read(bytes(data))
+        assert view == wire.read(bytes(data), JointState)
+        assert (view.header.stamp.sec, view.position[0]) == (k, 0.1 * k)
+
+
 def test_a_stream_refuses_a_cut_short_message_after_a_whole_one():
     data = joint_state_bytes(('psi', 'theta'), (0.1, 0.2), velocity=(1.0, 2.0))
     reader = wire.JointStateStream()

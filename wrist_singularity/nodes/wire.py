@@ -232,11 +232,16 @@ class JointStateStream:
         positions_at = _aligned(names_end, 4) + 4
         if counts[0]:
             positions_at = _aligned(positions_at, 8)
-        layout = Layout().skip(positions_at - _FRAME_ID_AT).doubles(counts[0], sequence=False)
-        packer = layout.doubles(counts[1]).doubles(counts[2]).packer()
-        self._fixed = data[_FRAME_ID_AT:positions_at]
-        self._unpack, self._size = packer.unpack_from, packer.size
-        self._counts = counts
+        fixed = data[_FRAME_ID_AT:positions_at]
+        # a publisher that leaves other bytes in the padding each time keeps its struct
+        same_places = (self._fixed is not None and len(fixed) == len(self._fixed)
+                       and counts == self._counts)
+        if not same_places:
+            layout = Layout().skip(len(fixed)).doubles(counts[0], sequence=False)
+            packer = layout.doubles(counts[1]).doubles(counts[2]).packer()
+            self._unpack, self._size = packer.unpack_from, packer.size
+            self._counts = counts
+        self._fixed = fixed
         self._frame_id, self._names = view.header.frame_id, tuple(view.name)
 
 
