@@ -290,7 +290,9 @@ class PlantNode(CheapLogging, Node):
         if self.simulated:
             self._clock_publisher.publish(ClockMsg(clock=time_msg(self._state_stamp_ns)))
             self._waiting_since = self._monotonic.now()
-        self._publish_state(self._writer.joint_state(stamp, self.model.joints, self.model.rates))
+        # the writer packs floats: the arrays' own items would cost it 6 us more
+        self._publish_state(self._writer.joint_state(stamp, self.model.joints.tolist(),
+                                                     self.model.rates.tolist()))
         self._publish_pose(self._writer.pose(stamp, self._frame_id, *self.model.pose()))
 
     def diagnostic_report(self):
