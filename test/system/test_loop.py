@@ -151,6 +151,41 @@ def test_reset_and_start_run_the_path_again(context):
         loop.close()
 
 
+def test_a_simulated_run_is_recorded_from_the_plants_first_state(context):
+    # the plant publishes its first state, at simulated time 0, as it starts: a recorder made
+    # after it began wherever discovery let it, and the comparison's last digits changed
+    loop = InProcessLoop(context, simulated_time=True, autostart=False)
+    try:
+        assert loop.spin_until(lambda: len(loop.recorder.of_topic('joint_states')) >= 3, 10.0)
+        stamps = [msg.header.stamp for _, msg in loop.recorder.of_topic('joint_states')]
+    finally:
+        loop.close()
+    assert [(stamp.sec, stamp.nanosec) for stamp in stamps[:2]] == [(0, 0), (0, 33333333)]
+
+
+def test_a_run_from_its_path_start_does_not_depend_on_the_idle_steps_before_it(context):
+    # the comparison records from a moment set by a service's wall-clock round trip, so the
+    # idle steps before the path vary from run to run; its table and figures must not
+    overrides = {'plant': [Parameter('step_timeout', value=2.0)]}
+    loop = InProcessLoop(context, overrides, simulated_time=True, autostart=False)
+    try:
+        assert loop.spin_until(lambda: loop.plant.steps >= 10, 10.0)
+        loop.start_path()
+        assert loop.run_path(timeout=20.0), 'the path did not complete'
+        messages = list(loop.recorder.messages)
+    finally:
+        loop.close()
+    states = [k for k, record in enumerate(messages) if record.topic == 'joint_states']
+    whole, later = (trajectory_from_recording('scaled', recording, from_path_start=True)
+                    for recording in (messages, messages[states[4]:]))
+    np.testing.assert_array_equal(whole.time, later.time)
+    np.testing.assert_array_equal(whole.joints, later.joints)
+    assert whole.time[0] == 0.0 and not np.any(whole.hand_rate_cmd[0])
+    assert np.any(whole.hand_rate_cmd[1])
+    assert (summarize(whole, paper.WAYPOINTS, HAND_RATE, 6.0, LIMIT)
+            == summarize(later, paper.WAYPOINTS, HAND_RATE, 6.0, LIMIT))
+
+
 @pytest.mark.parametrize('executor', ['single', 'events'])
 @pytest.mark.parametrize('policy', ['raw', 'scaled', 'redundant'])
 def test_simulated_time_ros_run_is_the_ros_free_run(context, policy, executor):

@@ -48,13 +48,16 @@ class InProcessLoop:
         sim = [Parameter('use_sim_time', value=True)] if simulated_time else []
         self.simulated_time = simulated_time
         self.executor = make_executor(executor, context)
-        self.plant = PlantNode(context=context, parameter_overrides=[
-            Parameter('simulated_time', value=simulated_time), *overrides.get('plant', [])])
         self.controller = ControllerNode(
             context=context, parameter_overrides=sim + list(overrides.get('controller', [])))
         self.command = CommandNode(context=context, parameter_overrides=[
             *sim, Parameter('autostart', value=autostart), *overrides.get('command', [])])
         self.recorder = RecorderNode(context=context, parameter_overrides=sim) if record else None
+        # the plant comes last: its first state, published as it starts, then reaches every
+        # node (in one process the middleware matches local endpoints as they are made), and
+        # a run records the same states whatever discovery's timing
+        self.plant = PlantNode(context=context, parameter_overrides=[
+            Parameter('simulated_time', value=simulated_time), *overrides.get('plant', [])])
         self.client = Node('loop_client', context=context, parameter_overrides=sim)
         self.nodes = [node for node in (self.plant, self.controller, self.command,
                                         self.recorder, self.client) if node is not None]

@@ -21,7 +21,7 @@ from sensor_msgs.msg import JointState
 from wrist_singularity.core.simulation import Trajectory
 from wrist_singularity.core.wrist import PAPER_WRIST
 from wrist_singularity.nodes.conversions import (hand_rates_from_msg, joint_positions_from_msg,
-                                                 joint_rates_from_msg, seconds, vector_from_msg)
+                                                 joint_rates_from_msg, stamp_ns, vector_from_msg)
 
 LOOP_TOPICS = {
     'joint_states': JointState,
@@ -109,7 +109,7 @@ def diagnostic_reports(recorded):
             for _, array in recorded for status in array.status]
 
 
-def trajectory_from_recording(policy, messages, wrist=PAPER_WRIST):
+def trajectory_from_recording(policy, messages, wrist=PAPER_WRIST, from_path_start=False):
     """
     Rebuild a run's trajectory from its recorded messages.
 
@@ -123,7 +123,12 @@ def trajectory_from_recording(policy, messages, wrist=PAPER_WRIST):
     :param policy: the policy's name, for the record
     :param messages: iterable of :class:`RecordedMessage`, in arrival order
     :param wrist: the wrist's geometry, for the forward Jacobian
-    :returns: a :class:`~wrist_singularity.core.simulation.Trajectory`
+    :param from_path_start: begin at the state before the first hand rates
+        commanded (the state the first moving command answers), not at the
+        first state recorded: a run then does not depend on how many idle
+        steps were recorded before its path started
+    :returns: a :class:`~wrist_singularity.core.simulation.Trajectory`;
+        times in seconds from its first row, taken from whole nanoseconds
     """
     states, tips, commands, hand_rates = {}, {}, {}, {}
     latest_hand_rates = np.zeros(3)
@@ -132,14 +137,17 @@ def trajectory_from_recording(policy, messages, wrist=PAPER_WRIST):
         if record.topic == 'hand_rates':
             latest_hand_rates = hand_rates_from_msg(msg)
         elif record.topic == 'joint_states':
-            stamp = seconds(msg.header.stamp)
+            stamp = stamp_ns(msg.header.stamp)
             states[stamp] = joint_positions_from_msg(msg)
             hand_rates[stamp] = latest_hand_rates
         elif record.topic == 'tip_pose':
-            tips[seconds(msg.header.stamp)] = vector_from_msg(msg.pose.position)
+            tips[stamp_ns(msg.header.stamp)] = vector_from_msg(msg.pose.position)
         elif record.topic == 'joint_rate_cmd':
-            commands[seconds(msg.header.stamp)] = joint_rates_from_msg(msg)
+            commands[stamp_ns(msg.header.stamp)] = joint_rates_from_msg(msg)
     times = sorted(t for t in states if t in tips)
+    if from_path_start:
+        moving = [k for k, t in enumerate(times) if any(rate != 0.0 for rate in hand_rates[t])]
+        times = times[max(0, moving[0] - 1):] if moving else times
     if not times:
         return Trajectory(policy)
     joints = np.array([states[t] for t in times])
@@ -152,7 +160,7 @@ def trajectory_from_recording(policy, messages, wrist=PAPER_WRIST):
     scale = np.divide(produced, commanded, out=np.ones(len(times)), where=commanded > 0)
     return Trajectory(
         policy,
-        time=np.array(times) - times[0],
+        time=(np.array(times) - times[0]) * 1e-9,
         joints=joints,
         joint_rate_cmd=joint_rate_cmd,
         hand_rate_cmd=hand_rate_cmd,

@@ -135,7 +135,7 @@ def load_run(bag, waypoints=paper.WAYPOINTS, hand_rate=paper.HAND_RATE):
     limit = _diagnostic(messages, 'max_joint_rate')
     max_joint_rate = float(limit) if limit else paper.MAX_JOINT_RATE
     axes = _diagnostic(messages, 'wrist_axes') or PAPER_WRIST.axes
-    trajectory = trajectory_from_recording(policy, messages, Wrist(axes))
+    trajectory = trajectory_from_recording(policy, messages, Wrist(axes), from_path_start=True)
     if len(trajectory.time) == 0:
         raise ValueError(f'{bag}: no joint_states with matching tip_pose')
     probe_length = float(np.median(np.linalg.norm(trajectory.tip, axis=1)))
