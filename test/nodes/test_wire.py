@@ -72,7 +72,7 @@ def test_a_stream_reads_a_repeated_layout_in_one_call(monkeypatch):
     reader = wire.JointStateStream()
     reader.read(joint_state_bytes(names, (0.1, 0.2, 0.3, 0.4), sec=1))
     # only the layout's struct may read the next one
-    monkeypatch.setattr(wire, '_joint_state_and_names_end', None)
+    monkeypatch.setattr(wire, '_joint_state_and_positions_at', None)
     view = reader.read(joint_state_bytes(names, (1.0, 2.0, 3.0, 4.0), sec=2))
     assert (view.header.stamp.sec, view.name) == (2, list(names))
     assert view.position == (1.0, 2.0, 3.0, 4.0)

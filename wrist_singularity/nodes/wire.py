@@ -114,18 +114,19 @@ def _names(data, at):
     return names, at
 
 
-def _joint_state_and_names_end(data):
-    """Return a joint state and the offset where its names end."""
-    header, names_end = _header(data)
-    names, names_end = _names(data, names_end)
-    position, at = _doubles(data, names_end)
-    velocity, at = _doubles(data, at)
+def _joint_state_and_positions_at(data):
+    """Return a joint state and the offset of its first position (or of its velocity count)."""
+    header, at = _header(data)
+    names, at = _names(data, at)
+    position, positions_end = _doubles(data, at)
+    velocity, at = _doubles(data, positions_end)
     effort, at = _doubles(data, at)
-    return JointStateView(header, names, position, velocity, effort), names_end
+    view = JointStateView(header, names, position, velocity, effort)
+    return view, positions_end - 8 * len(position)
 
 
 def _joint_state(data):
-    return _joint_state_and_names_end(data)[0]
+    return _joint_state_and_positions_at(data)[0]
 
 
 def _pose(data, at):
@@ -223,15 +224,12 @@ class JointStateStream:
                 return JointStateView(Header(Time(values[1], values[2]), self._frame_id),
                                       list(self._names), values[3:velocity_at],
                                       values[velocity_at + 1:effort_at], values[effort_at + 1:])
-        view, names_end = _joint_state_and_names_end(data)
-        self._keep_layout(data, view, names_end)
+        view, positions_at = _joint_state_and_positions_at(data)
+        self._keep_layout(data, view, positions_at)
         return view
 
-    def _keep_layout(self, data, view, names_end):
+    def _keep_layout(self, data, view, positions_at):
         counts = tuple(map(len, (view.position, view.velocity, view.effort)))
-        positions_at = _aligned(names_end, 4) + 4
-        if counts[0]:
-            positions_at = _aligned(positions_at, 8)
         fixed = data[_FRAME_ID_AT:positions_at]
         # a publisher that leaves other bytes in the padding each time keeps its struct
         same_places = (self._fixed is not None and len(fixed) == len(self._fixed)
