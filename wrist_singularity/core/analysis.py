@@ -12,7 +12,7 @@ arcs between the waypoints.
 
 from dataclasses import asdict, dataclass
 import math
-from typing import Sequence
+from typing import Optional, Sequence
 
 import numpy as np
 
@@ -70,6 +70,17 @@ class Summary:
         return asdict(self)
 
 
+def first_commanded(hand_rate_cmd: Sequence[Vector]) -> Optional[int]:
+    """
+    Return the first row in which a hand rate is commanded.
+
+    :param hand_rate_cmd: the commanded hand rates, one row per sample
+    :returns: the row's index, or None when none is commanded
+    """
+    commanded = np.flatnonzero(np.any(np.asarray(hand_rate_cmd) != 0.0, axis=1))
+    return int(commanded[0]) if len(commanded) else None
+
+
 def nominal_duration(waypoints: Sequence[Vector], hand_rate: float) -> float:
     """
     Return the time the path takes at the commanded hand rate.
@@ -109,10 +120,10 @@ def summarize(trajectory: Trajectory, waypoints: Sequence[Vector], hand_rate: fl
     """
     waypoints = [np.asarray(w, dtype=float) for w in waypoints]
     rates = np.abs(trajectory.joint_rate_cmd)
-    commanded = np.flatnonzero(np.any(np.asarray(trajectory.hand_rate_cmd) != 0.0, axis=1))
-    if len(commanded):
+    commanded = first_commanded(trajectory.hand_rate_cmd)
+    if commanded is not None:
         # from the first hand rate commanded: a wrist that cannot move at once is late
-        start = trajectory.time[commanded[0]]
+        start = trajectory.time[commanded]
     else:
         moved = [k for k, tip in enumerate(trajectory.tip)
                  if arc_angle(tip, trajectory.tip[0]) > START_ANGLE]

@@ -18,6 +18,7 @@ from rclpy.node import Node
 from rclpy.serialization import deserialize_message
 from sensor_msgs.msg import JointState
 
+from wrist_singularity.core.analysis import first_commanded
 from wrist_singularity.core.simulation import Trajectory
 from wrist_singularity.core.wrist import PAPER_WRIST
 from wrist_singularity.nodes.conversions import (hand_rates_from_msg, joint_positions_from_msg,
@@ -145,9 +146,10 @@ def trajectory_from_recording(policy, messages, wrist=PAPER_WRIST, from_path_sta
         elif record.topic == 'joint_rate_cmd':
             commands[stamp_ns(msg.header.stamp)] = joint_rates_from_msg(msg)
     times = sorted(t for t in states if t in tips)
-    if from_path_start:
-        moving = [k for k, t in enumerate(times) if any(rate != 0.0 for rate in hand_rates[t])]
-        times = times[max(0, moving[0] - 1):] if moving else times
+    if from_path_start and times:
+        commanded = first_commanded([hand_rates[t] for t in times])
+        if commanded is not None:
+            times = times[max(0, commanded - 1):]
     if not times:
         return Trajectory(policy)
     joints = np.array([states[t] for t in times])
