@@ -174,21 +174,23 @@ def test_the_same_frame_for_hand_and_base_is_refused(context):
 
 def test_pause_stops_at_once_and_running_again_waits_for_a_new_command(loop, reliability):
     rig = Rig(loop, Twist, Parameter('max_joint_accel', value=2.0))
-    rig.send(Twist(angular=vector_to_msg((0.0, 0.0, -math.radians(30)))))
+    command = Twist(angular=vector_to_msg((0.0, 0.0, -math.radians(30))))
+    rig.send(command)
     for _ in range(20):
+        rig.commands.publish(command)  # as a device does, so a slow host stays in the timeout
         moving = rig.step()
     assert np.max(np.abs(moving)) > 0.4
     count = len(rig.received)
     response = rig.pause(True)
     assert response.success and response.message == 'paused: commanding zero'
     assert len(rig.received) > count and not np.any(rig.received[count].velocity)
-    rig.send(Twist(angular=vector_to_msg((0.0, 0.0, -math.radians(30)))))
+    rig.send(command)
     # before: no way to stop commanding but to kill the node; and braking from the old rates
     assert np.all(rig.step() == 0.0) and np.all(rig.step() == 0.0)
     assert rig.pause(True).message == 'already paused'
     assert rig.pause(False).success
     assert np.all(rig.step() == 0.0)  # the command sent while paused is not followed
-    rig.send(Twist(angular=vector_to_msg((0.0, 0.0, -math.radians(30)))))
+    rig.send(command)
     first = rig.step()
     # ramps up from rest: 2 rad/s^2 over one gap between states (under 0.2 s here)
     assert 0.0 < np.max(np.abs(first)) <= 2.0 * 0.2 < np.max(np.abs(moving))
