@@ -72,6 +72,18 @@ def test_the_callback_order_times_every_call_in_both_orders():
     assert 1.0 < in_a_row < 20_000.0 and 1.0 < in_turn < 20_000.0
 
 
+def test_the_callback_order_spins_its_busy_gaps_and_sleeps_the_others():
+    from wrist_singularity.tools import fleet
+    calls, gap = 2 * 2 * 2, 0.05  # two orders of two wrists called twice each
+    used = {}
+    for busy in (True, False):
+        start = time.process_time()
+        fleet.callback_order(wrists=2, repeats=2, rounds=1, gap=gap, busy=busy)
+        used[busy] = time.process_time() - start
+    # spun, the gaps alone take calls * gap of CPU; slept, next to none (the nodes take some)
+    assert used[True] - used[False] >= 0.8 * calls * gap, used
+
+
 def test_thread_seconds_put_the_main_threads_time_under_main():
     from wrist_singularity.tools import fleet
     pid = os.getpid()

@@ -86,6 +86,9 @@ MISS_STEP = 0.5
 IN_A_ROW = 4
 """Calls of each controller in a row, in :func:`callback_order`."""
 
+ORDER_GAP = 1.5e-3
+"""Seconds before each call in :func:`callback_order`: about a loaded executor's wait."""
+
 TICKS = os.sysconf('SC_CLK_TCK')
 """Clock ticks per second of ``/proc/<pid>/stat``."""
 
@@ -438,19 +441,21 @@ def processes(wrists, seconds, executor_name='events', misses=None):
                 process.kill()
 
 
-def callback_order(wrists=40, repeats=IN_A_ROW, rounds=5, gap=1.5e-3):
+def callback_order(wrists=40, repeats=IN_A_ROW, rounds=5, gap=ORDER_GAP, busy=False):
     """
     Time the controllers' state callback called wrist by wrist, and in turn.
 
     The same calls in two orders: each controller ``repeats`` times in a row before the
     next (as when each wrist's chain runs to its end before the next starts), and one
     call per controller in turn (as when a busy executor's queue interleaves the
-    wrists).  Each call follows ``gap`` seconds of sleep, as in a loaded executor.
+    wrists).  Each call follows ``gap`` seconds of sleep, as in a loaded executor, or
+    with ``busy`` of a loop reading the clock, which keeps the core from idling.
 
     :param wrists: how many controllers
     :param repeats: calls of each controller per round
     :param rounds: rounds of both orders, alternating
-    :param gap: seconds slept before each call
+    :param gap: seconds slept, or spun with ``busy``, before each call
+    :param busy: spin the gap instead of sleeping it
     :returns: ``(in a row, in turn)``: the median wall time of a call in each order (us)
     """
     context = Context()
@@ -469,13 +474,14 @@ def callback_order(wrists=40, repeats=IN_A_ROW, rounds=5, gap=1.5e-3):
         orders = {'in a row': [i for i in range(wrists) for _ in range(repeats)],
                   'in turn': list(range(wrists)) * repeats}
         times = {order: [] for order in orders}
+        wait = spin_wait if busy else time.sleep
         for _ in range(rounds):
             for order, indices in orders.items():
                 for index in indices:
                     state = serialize_message(JointState(
                         header=Header(stamp=clock.now().to_msg()), name=list(JOINT_NAMES),
                         position=list(paper.START)))
-                    time.sleep(gap)
+                    wait(gap)
                     start = time.perf_counter_ns()
                     callbacks[index](state)
                     times[order].append(time.perf_counter_ns() - start)
@@ -484,6 +490,13 @@ def callback_order(wrists=40, repeats=IN_A_ROW, rounds=5, gap=1.5e-3):
         for controller in controllers:
             controller.destroy_node()
         rclpy.try_shutdown(context=context)
+
+
+def spin_wait(seconds):
+    """Wait a number of seconds without letting the core idle: a loop on the clock."""
+    end = time.perf_counter() + seconds
+    while time.perf_counter() < end:
+        pass
 
 
 def slowdown_summary(timeline):
@@ -568,16 +581,19 @@ def main(args=None):
                         help='seconds of one line of --timeline')
     parser.add_argument('--order', action='store_true',
                         help="only time the controllers' state callback called wrist by wrist "
-                             'and in turn, for the largest --wrists')
+                             'and in turn, for the largest --wrists, each call after a sleep '
+                             'and after a busy wait')
     options = parser.parse_args(args)
     if min(options.wrists) < 1 or options.seconds < 2.0 or options.warm_up < 0.0:
         parser.error('--wrists must be at least 1, --seconds at least 2 and --warm-up '
                      'not negative')
     if options.order:
-        in_a_row, in_turn = callback_order(max(options.wrists))
-        print(f'{max(options.wrists)} controllers, median of a state callback: {in_a_row:.1f} '
-              f'us called {IN_A_ROW} times in a row each, {in_turn:.1f} us called in turn '
-              f'({in_turn / in_a_row:.2f} times)')
+        for busy in (False, True):
+            in_a_row, in_turn = callback_order(max(options.wrists), busy=busy)
+            print(f'{max(options.wrists)} controllers, median of a state callback after '
+                  f"{'a busy wait' if busy else 'a sleep'} of {ORDER_GAP * 1e3:g} ms: "
+                  f'{in_a_row:.1f} us called {IN_A_ROW} times in a row each, {in_turn:.1f} us '
+                  f'called in turn ({in_turn / in_a_row:.2f} times)', flush=True)
         return 0
     if not 0.05 <= options.window <= options.seconds:
         parser.error('--window must be from 0.05 s to --seconds')
