@@ -136,6 +136,18 @@ def test_the_fleet_table_gives_each_row_every_column_and_the_machine_speed(tmp_p
     assert 1.0 < float(cells[-1]) < 100_000.0
 
 
+def test_the_package_runs_before_its_floor_whatever_order_the_layouts_are_given_in(tmp_path):
+    from wrist_singularity.tools import fleet
+    output = tmp_path / 'fleet.md'
+    assert fleet.main(['--wrists', '1', '--seconds', '2', '--layouts', 'relays', 'one',
+                       '--warm-up', '0', '--output', str(output)]) == 0
+    rows = output.read_text().splitlines()[2:]
+    assert [row.split('|')[1].strip() for row in rows] == ['one', 'relays']
+    # a wrist of relays answers its plant: 30 Hz for 2 s
+    steps = int(rows[1].split('|')[3].replace(',', ''))
+    assert 50 <= steps <= 70
+
+
 def plant_status(namespace, steps, missed):
     from diagnostic_msgs.msg import DiagnosticStatus, KeyValue
     return DiagnosticStatus(name=f'{namespace}/plant: wrist model', values=[

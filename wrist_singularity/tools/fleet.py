@@ -1,5 +1,5 @@
 r"""
-The fleet benchmark: N namespaced wrists at 30 Hz on the wall clock, in two layouts.
+The fleet benchmark: N namespaced wrists at 30 Hz on the wall clock, in two layouts and a floor.
 
 Each wrist is the three nodes (plant, controller, command) under its own
 namespace ``/w<i>``, running the paper's path and then holding still, the
@@ -8,7 +8,10 @@ loop closing at 30 Hz either way.  Two layouts:
 * ``processes``: one ``wrist_loop`` process per wrist (three nodes, one
   executor each), as ``ros2 run wrist_singularity wrist_loop --ros-args -r
   __ns:=/w<i>`` starts them;
-* ``one``: all N wrists in this process, under one executor.
+* ``one``: all N wrists in this process, under one executor;
+* ``relays``: the floor of ``one``: N wrists of relays in this process
+  (:mod:`~wrist_singularity.tools.relays`), the same messages with none of the
+  package's work, which is what rclpy, the executor and Fast DDS cost for them.
 
 Per run it reports missed commands (plant steps whose command was not
 computed from the state just before, counted by the plants), CPU (cores,
@@ -61,6 +64,7 @@ from wrist_singularity.nodes.plant_node import PlantNode
 from wrist_singularity.tools.benchmark import (diagnostics_listener, plant_counters, resident_mib,
                                                spin_for)
 from wrist_singularity.tools.machine_speed import slowdowns, SpeedProbe, work_time_us
+from wrist_singularity.tools.relays import RELAY_WRIST
 
 WARM_UP = 3.0
 """Wall seconds every wrist runs before the measurement starts."""
@@ -229,8 +233,15 @@ class CallbackTimes:
         return timed
 
 
+LAYOUTS = ('one', 'processes', 'relays')
+"""The layouts, in the order they run: ``one`` first, so that no other has grown the process."""
+
+PACKAGE_WRIST = (PlantNode, ControllerNode, CommandNode)
+"""The three node classes of a wrist, the plant first."""
+
+
 def one_process(wrists, seconds, executor_name='events', timeline=None, warm_up=WARM_UP,
-                callbacks=None, window=1.0):
+                callbacks=None, window=1.0, wrist=PACKAGE_WRIST):
     """
     Run every wrist in this process under one executor and measure.
 
@@ -241,6 +252,8 @@ def one_process(wrists, seconds, executor_name='events', timeline=None, warm_up=
     :param warm_up: wall seconds before the measurement
     :param callbacks: a :class:`CallbackTimes` to time the callbacks with, or None
     :param window: seconds of one window of the timeline
+    :param wrist: the node classes of a wrist, the plant first: :data:`PACKAGE_WRIST` or
+        :data:`~wrist_singularity.tools.relays.RELAY_WRIST`
     :returns: dict of the figures
     """
     context = Context()
@@ -251,15 +264,13 @@ def one_process(wrists, seconds, executor_name='events', timeline=None, warm_up=
     try:
         for index in range(wrists):
             namespace = f'/w{index}'
-            plant = PlantNode(context=context, namespace=namespace)
-            built = [plant, ControllerNode(context=context, namespace=namespace),
-                     CommandNode(context=context, namespace=namespace)]
+            built = [node_class(context=context, namespace=namespace) for node_class in wrist]
             for node in built:
                 executor.add_node(node)
                 if callbacks is not None:
                     callbacks.watch(node)
             nodes += built
-            plants.append(plant)
+            plants.append(built[0])
             memory.append(resident_mib(os.getpid()))
         spin_for(executor, warm_up)
         steps = sum(plant.steps for plant in plants)
@@ -531,7 +542,7 @@ def row(layout, wrists, figures):
     """
     Return one Markdown row of the table.
 
-    :param layout: ``one`` or ``processes``
+    :param layout: ``one``, ``processes`` or ``relays``
     :param wrists: how many wrists
     :param figures: a dict from :func:`one_process` or :func:`processes`, and ``work_us``
         (:func:`~wrist_singularity.tools.machine_speed.work_time_us`)
@@ -557,8 +568,9 @@ def main(args=None):
     parser = argparse.ArgumentParser(description=__doc__.split('\n\n')[0].strip())
     parser.add_argument('--wrists', type=int, nargs='+', default=[10, 20, 40])
     parser.add_argument('--seconds', type=float, default=30.0)
-    parser.add_argument('--layouts', nargs='+', choices=('one', 'processes'),
-                        default=['one', 'processes'])
+    parser.add_argument('--layouts', nargs='+', choices=LAYOUTS, default=list(LAYOUTS),
+                        help='relays: the floor, the same messages in one process with none of '
+                             "the package's work")
     parser.add_argument('--executor', choices=EXECUTORS, default='events')
     parser.add_argument('--output', type=Path, help='also write the table to this file')
     parser.add_argument('--warm-up', type=float, default=WARM_UP,
@@ -605,15 +617,17 @@ def main(args=None):
              '| taken by the host (cores) | fixed work before it (us) |',
              '|---|---|---|---|---|---|---|---|---|---|---|']
     print('\n'.join(lines), flush=True)
-    for layout in options.layouts:
+    for layout in sorted(set(options.layouts), key=LAYOUTS.index):
         for wrists in options.wrists:
-            timeline = [] if options.timeline and layout == 'one' else None
+            in_one = layout in ('one', 'relays')
+            timeline = [] if options.timeline and in_one else None
             misses = [] if options.misses and layout == 'processes' else None
-            callbacks = CallbackTimes() if options.callbacks and layout == 'one' else None
+            callbacks = CallbackTimes() if options.callbacks and in_one else None
             work_us = work_time_us()
-            if layout == 'one':
+            if in_one:
                 figures = one_process(wrists, options.seconds, options.executor, timeline,
-                                      options.warm_up, callbacks, options.window)
+                                      options.warm_up, callbacks, options.window,
+                                      RELAY_WRIST if layout == 'relays' else PACKAGE_WRIST)
             else:
                 figures = processes(wrists, options.seconds, options.executor, misses)
             lines.append(row(layout, wrists, dict(figures, work_us=work_us)))
