@@ -210,13 +210,14 @@ def jacobian(theta: float, phi: float) -> np.ndarray:
     return np.array([[-st, 0.0, 1.0], [ct * sp, cp, 0.0], [ct * cp, -sp, 0.0]])
 
 
-def hand_rates_from_joint_rates(joints: Vector, rates: Vector) -> np.ndarray:
+def hand_rates_from_joint_rates(joints: Vector, rates: Vector) -> Tuple[float, float, float]:
     """
     Return the hand rates that the given joint rates produce (forward Jacobian).
 
     :param joints: ``(psi, theta, phi[, alpha])`` (rad)
     :param rates: ``(psi_dot, theta_dot, phi_dot[, alpha_dot])`` (rad/s)
-    :returns: ``(p, q, r)`` in {H} (rad/s)
+    :returns: ``(p, q, r)`` in {H} (rad/s), floats: the controller's monitor checks
+        every control step with them
     """
     alpha = float(joints[3]) if len(joints) > 3 else 0.0
     alpha_rate = float(rates[3]) if len(rates) > 3 else 0.0
@@ -228,7 +229,7 @@ def hand_rates_from_joint_rates(joints: Vector, rates: Vector) -> np.ndarray:
     y = ct * sp * psi_rate + cp * theta_rate
     z = ct * cp * psi_rate - sp * theta_rate + alpha_rate
     ca, sa = math.cos(alpha), math.sin(alpha)
-    return np.array([ca * x + sa * y, -sa * x + ca * y, z])
+    return (ca * x + sa * y, -sa * x + ca * y, z)
 
 
 def wrap_angle(angle: float) -> float:

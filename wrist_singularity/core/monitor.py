@@ -91,7 +91,8 @@ class ControlMonitor:
         """Forget the period's peaks and start a new one."""
         self.peak_rate = 0.0
         self.peak_joint = JOINT_NAMES[0]
-        self.peak_rates = np.zeros(len(JOINT_NAMES))
+        # floats, not an array: record updates them on every control step
+        self.peak_rates = [0.0] * len(JOINT_NAMES)
         self.min_scale = 1.0
         self.min_margin: Optional[float] = None
         self.worst_level = self.status.level
@@ -168,18 +169,19 @@ class ControlMonitor:
         :param paused: whether the controller is paused and commanding zero
         :returns: a :class:`Report`
         """
-        limits = np.broadcast_to(np.asarray(max_joint_rate, dtype=float), self.peak_rates.shape)
+        peaks = np.array(self.peak_rates)
+        limits = np.broadcast_to(np.asarray(max_joint_rate, dtype=float), peaks.shape)
         if lost_states:
             level, message = LEVEL_ERROR, lost_states
         elif paused:
             level, message = LEVEL_OK, 'paused: commanding zero until ~/pause false'
         elif self.min_margin is None:
             level, message = LEVEL_STALE, 'no joint states'
-        elif np.any(self.peak_rates > limits * (1.0 + RATE_TOLERANCE)):
-            beyond = int(np.argmax(self.peak_rates / limits))
+        elif np.any(peaks > limits * (1.0 + RATE_TOLERANCE)):
+            beyond = int(np.argmax(peaks / limits))
             level = LEVEL_ERROR
             message = (f'{JOINT_NAMES[beyond]} commanded at '
-                       f'{math.degrees(self.peak_rates[beyond]):.0f} deg/s, beyond its limit '
+                       f'{math.degrees(peaks[beyond]):.0f} deg/s, beyond its limit '
                        f'of {math.degrees(limits[beyond]):.0f} deg/s')
         else:
             level = SINGULARITY_LEVEL[self.worst_level]

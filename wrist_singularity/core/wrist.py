@@ -330,19 +330,19 @@ class Wrist:
                 _dot(_cross(first, second), w) / determinant,
                 float(last_rate) if self.redundant else 0.0)
 
-    def hand_rates(self, joints: Vector, rates: Vector) -> np.ndarray:
+    def hand_rates(self, joints: Vector, rates: Vector) -> Tuple[float, float, float]:
         """
         Return the hand rates the joint rates give (the forward Jacobian).
 
         :param joints: joint angles (rad)
         :param rates: joint rates (rad/s), three or four
-        :returns: ``(p, q, r)`` in the hand frame (rad/s)
+        :returns: ``(p, q, r)`` in the hand frame (rad/s), floats
         """
         if self.paper:
             return hand_rates_from_joint_rates(joints if self.redundant else joints[:3],
                                                rates if self.redundant else rates[:3])
         matrix = self.jacobian(joints)
-        return matrix @ np.asarray(rates[:matrix.shape[1]], dtype=float)
+        return tuple((matrix @ np.asarray(rates[:matrix.shape[1]], dtype=float)).tolist())
 
     def lost_direction(self, joints: Vector) -> np.ndarray:
         """
