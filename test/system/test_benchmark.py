@@ -141,11 +141,14 @@ def test_the_package_runs_before_its_floor_whatever_order_the_layouts_are_given_
     output = tmp_path / 'fleet.md'
     assert fleet.main(['--wrists', '1', '--seconds', '2', '--layouts', 'relays', 'one',
                        '--warm-up', '0', '--output', str(output)]) == 0
-    rows = output.read_text().splitlines()[2:]
-    assert [row.split('|')[1].strip() for row in rows] == ['one', 'relays']
+    header, _, *rows = output.read_text().splitlines()
+    cells = [[cell.strip() for cell in row.strip('|').split('|')] for row in rows]
+    assert [row[0] for row in cells] == ['one', 'relays']
     # a wrist of relays answers its plant: 30 Hz for 2 s
-    steps = int(rows[1].split('|')[3].replace(',', ''))
-    assert 50 <= steps <= 70
+    assert 50 <= int(cells[1][2].replace(',', '')) <= 70
+    # every column, but none of the memory the package's wrist left in the process
+    assert len(cells[1]) == header.count('|') - 1
+    assert cells[1][6:9] == ['', '', ''] and float(cells[0][6]) > 0.0
 
 
 def plant_status(namespace, steps, missed):

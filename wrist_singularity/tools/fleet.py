@@ -544,15 +544,16 @@ def row(layout, wrists, figures):
 
     :param layout: ``one``, ``processes`` or ``relays``
     :param wrists: how many wrists
-    :param figures: a dict from :func:`one_process` or :func:`processes`, and ``work_us``
+    :param figures: a dict from :func:`one_process` or :func:`processes`, and ``work_us``;
+        ``memory`` None leaves the memory cells empty
         (:func:`~wrist_singularity.tools.machine_speed.work_time_us`)
     :returns: text
     """
-    extra = figures['per_extra_wrist']
+    extra, memory = figures['per_extra_wrist'], figures['memory']
     reporting = figures.get('reporting', wrists)
+    memory_cells = ' | ' if memory is None else f'{memory:.0f} | {memory / wrists:.1f}'
     return (f"| {layout} | {wrists} | {figures['steps']:,} | {figures['missed']} | "
-            f"{figures['cpu']:.2f} | {figures['cpu'] / wrists:.3f} | "
-            f"{figures['memory']:.0f} | {figures['memory'] / wrists:.1f} | "
+            f"{figures['cpu']:.2f} | {figures['cpu'] / wrists:.3f} | {memory_cells} | "
             f"{'' if extra is None else f'{extra:.1f}'} | {figures['stolen']:.2f} | "
             f"{figures['work_us']:.0f} |"
             + ('' if reporting == wrists else f' ({reporting} of {wrists} reported)'))
@@ -628,6 +629,9 @@ def main(args=None):
                 figures = one_process(wrists, options.seconds, options.executor, timeline,
                                       options.warm_up, callbacks, options.window,
                                       RELAY_WRIST if layout == 'relays' else PACKAGE_WRIST)
+                if layout == 'relays':
+                    # the process holds the pages the package's wrists left behind
+                    figures.update(memory=None, per_extra_wrist=None)
             else:
                 figures = processes(wrists, options.seconds, options.executor, misses)
             lines.append(row(layout, wrists, dict(figures, work_us=work_us)))
