@@ -3,7 +3,7 @@ The fleet benchmark: N namespaced wrists at 30 Hz on the wall clock, in two layo
 
 Each wrist is the three nodes (plant, controller, command) under its own
 namespace ``/w<i>``, running the paper's path and then holding still, the
-loop closing at 30 Hz either way.  Two layouts:
+loop closing at 30 Hz either way.  Two layouts and a floor:
 
 * ``processes``: one ``wrist_loop`` process per wrist (three nodes, one
   executor each), as ``ros2 run wrist_singularity wrist_loop --ros-args -r
@@ -544,9 +544,9 @@ def row(layout, wrists, figures):
 
     :param layout: ``one``, ``processes`` or ``relays``
     :param wrists: how many wrists
-    :param figures: a dict from :func:`one_process` or :func:`processes`, and ``work_us``;
-        ``memory`` None leaves the memory cells empty
-        (:func:`~wrist_singularity.tools.machine_speed.work_time_us`)
+    :param figures: a dict from :func:`one_process` or :func:`processes`, and ``work_us``
+        (:func:`~wrist_singularity.tools.machine_speed.work_time_us`); ``memory`` None
+        leaves the memory cells empty
     :returns: text
     """
     extra, memory = figures['per_extra_wrist'], figures['memory']

@@ -32,9 +32,6 @@ from wrist_singularity.core.wrist import PAPER_WRIST
 from wrist_singularity.nodes import wire
 from wrist_singularity.nodes.conversions import HandRatesWriter, StateWriter
 
-PERIOD = 1.0 / 30.0
-"""The plant's step period (s): the fleet's 30 Hz."""
-
 PUBLISHED_DEPTH = 10
 """Queue depth of the publishers, as the package's nodes give theirs."""
 
@@ -52,8 +49,8 @@ def messages(frame_id='forearm'):
     """
     Return a step's messages at the start of the path, written by the package's writers.
 
-    Written once, so that the relays send the same bytes as the package's nodes
-    (rclpy's serializer pads a joint state to 4 more) and do none of the writing.
+    Written once, so that the relays send the bytes the package's nodes send (rclpy's
+    serializer would add 4 bytes of padding to the joint state) and write none.
 
     :param frame_id: the tip pose's frame, the plant's ``frame_id``
     :returns: :class:`Messages`: the plant's joint state (its four joints, their
@@ -68,7 +65,7 @@ def messages(frame_id='forearm'):
 
 
 class RelayPlant(Node):
-    """Publish a state and a tip pose at 30 Hz; count the steps whose state went unanswered."""
+    """Publish a state and a tip pose every paper period; count the steps left unanswered."""
 
     def __init__(self, **kwargs):
         super().__init__('plant', **kwargs)
@@ -83,7 +80,7 @@ class RelayPlant(Node):
         self.steps = 0
         self.missed_commands = 0
         self._answered = None
-        self._timer = self.create_timer(PERIOD, self._step)
+        self._timer = self.create_timer(paper.PERIOD, self._step)
 
     def _step(self):
         if self._answered is False:
