@@ -2,6 +2,7 @@
 
 import math
 import struct
+import time
 
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PoseStamped, Twist, TwistStamped
@@ -240,3 +241,31 @@ def test_diagnostics_bytes_read_back_through_rclpy(sec, nanosec, level, texts, v
     assert (status.level, status.name, status.message, status.hardware_id) == (
         bytes([level]), name, message, hardware_id)
     assert [(kv.key, kv.value) for kv in status.values] == values
+
+
+def wait_and_take(subscription, timeout=2.0):
+    """Take a message waiting in a subscription, polling without spinning; return whether."""
+    deadline = time.monotonic() + timeout
+    while not wire.take_waiting(subscription):
+        if time.monotonic() > deadline:
+            return False
+        time.sleep(0.005)
+    return True
+
+
+def test_a_message_taken_outside_the_executor_is_handed_over_once(each_loop):
+    import rclpy
+
+    node = each_loop.add(rclpy.create_node('reader', context=each_loop.context))
+    taken, refused = [], []
+    subscription = wire.subscribe(node, JointState, 'commands', taken.append, refused.append)
+    publisher = node.create_publisher(JointState, 'commands', 1)
+    assert each_loop.spin_until(lambda: publisher.get_subscription_count() == 1, 5.0)
+    assert not wire.take_waiting(subscription)
+    publisher.publish(JointState(name=['psi'], velocity=[0.25]))
+    assert wait_and_take(subscription)
+    assert [list(msg.velocity) for msg in taken] == [[0.25]]
+    # the executor's event for it finds nothing left to take
+    each_loop.spin_for(0.2)
+    assert len(taken) == 1 and not refused
+    assert not wire.take_waiting(subscription)

@@ -263,3 +263,47 @@ def test_a_roll_pitch_roll_wrist_through_the_three_nodes_is_the_ros_free_run(con
     ros = trajectory.joints[first - 1:first - 1 + len(reference.time)]
     np.testing.assert_allclose(ros, reference.joints[:len(ros)], atol=1e-6)
     assert len(ros) == len(reference.time)
+
+
+def test_an_answer_still_queued_behind_the_plants_step_is_stepped_on_not_missed(loop):
+    # an executor that runs late can hold the answer's event behind the next step's timer
+    # event; the step used to count it missed and integrate the command before
+    import time
+
+    from sensor_msgs.msg import JointState
+
+    from wrist_singularity.core.kinematics import JOINT_NAMES
+    from wrist_singularity.nodes.plant_node import PlantNode
+
+    plant = loop.add(PlantNode(context=loop.context))
+    plant.destroy_timer(plant._timer)  # the test steps the plant itself
+    driver = loop.add(rclpy_node(loop.context, 'driver'))
+    commands = driver.create_publisher(JointState, 'joint_rate_cmd', 10)
+    assert loop.spin_until(lambda: commands.get_subscription_count() == 1, 5.0)
+
+    def answer(rate):
+        msg = JointState(name=list(JOINT_NAMES), velocity=[rate, 0.0, 0.0, 0.0])
+        msg.header.stamp.sec, msg.header.stamp.nanosec = divmod(plant._state_stamp_ns,
+                                                                1_000_000_000)
+        commands.publish(msg)
+
+    plant._step()
+    answer(0.1)
+    assert loop.spin_until(lambda: plant._command_stamp_ns == plant._state_stamp_ns, 5.0)
+    plant._step()
+    assert plant.missed_commands == 0
+    before = plant.model.joints.copy()
+    answer(0.3)
+    time.sleep(0.3)  # delivered to the plant's subscription; nothing spins meanwhile
+    plant._step()
+    assert plant.missed_commands == 0
+    assert plant.model.joints[0] - before[0] == pytest.approx(0.3 * plant._period)
+    plant._step()  # not answered, and nothing waits
+    assert plant.missed_commands == 1
+
+
+def rclpy_node(context, name):
+    """Return a bare rclpy node on a context."""
+    import rclpy
+
+    return rclpy.create_node(name, context=context)

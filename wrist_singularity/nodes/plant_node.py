@@ -19,7 +19,8 @@ at ``max_joint_rate`` per joint, as real drives are) over ``1 /
 integration_rate`` and publishes; a command older than ``command_timeout``
 is dropped and the joints stand still.  A step whose command was not computed
 from the state published just before (the command's stamp tells) counts as
-a missed command.
+a missed command; before counting one, the step takes a command waiting in
+its subscription, as a drive reads its newest command at the start of a cycle.
 
 Time: by default a wall-clock timer at ``integration_rate`` paces the steps,
 and each state is stamped with its step's nominal time on the node's clock
@@ -156,8 +157,8 @@ class PlantNode(CheapLogging, Node):
             self._diagnostics_publisher = self.create_publisher(DiagnosticArray, '/diagnostics',
                                                                 10)
             self._writer_check = WriterCheck(self, self._writers_changed)
-            self._writer_check.subscribe(JointState, 'joint_rate_cmd', self._on_command,
-                                         self._refuse_command)
+            self._command_subscription = self._writer_check.subscribe(
+                JointState, 'joint_rate_cmd', self._on_command, self._refuse_command)
             self.create_service(Trigger, '~/reset', self._on_reset)
             self._timer = None
             self._period = 1.0 / values['integration_rate']
@@ -274,6 +275,9 @@ class PlantNode(CheapLogging, Node):
         self._command_freshness.forget()
 
     def _step(self):
+        if not self.simulated and self._command_stamp_ns != self._state_stamp_ns:
+            # the answer to the last state may be in, its event queued behind this step's
+            wire.take_waiting(self._command_subscription)
         answered = self._command_stamp_ns == self._state_stamp_ns
         if self._command_stamp_ns is not None and not answered:
             self.missed_commands += 1

@@ -305,6 +305,26 @@ def subscribe(node, message_type, topic, callback, refuse, qos=NEWEST_ONLY):
     return node.create_subscription(message_type, topic, on_bytes, qos, raw=True)
 
 
+def take_waiting(subscription):
+    """
+    Hand a subscription's callback the message waiting in it, if one is, outside the executor.
+
+    A node whose step must act on an input that arrived just before it calls this: in a
+    process whose executor runs late, the input may have reached the subscription with its
+    event still queued behind the step's own.  The executor's event then finds nothing to
+    take, and no callback runs twice for one message.
+
+    :param subscription: a raw subscription, as :func:`subscribe` makes
+    :returns: whether a message was waiting
+    """
+    with subscription.handle:
+        taken = subscription.handle.take_message(subscription.msg_type, subscription.raw)
+    if taken is None:
+        return False
+    subscription.callback(taken[0])
+    return True
+
+
 def _padding(offset, size):
     """Return the zero bytes that align a field written at ``offset`` (from BODY) to ``size``."""
     return b'\x00' * (-offset % size)

@@ -10,7 +10,8 @@ is its own Python.
 
 * the plant's timer publishes a joint state, stamped with the step's count, and a
   tip pose, both written once at the start; a step whose state was not answered
-  counts as a missed command, as in the package's plant;
+  counts as a missed command, as in the package's plant, which first takes an
+  answer waiting in its subscription;
 * the controller answers each state with its own bytes on ``joint_rate_cmd`` (a
   rate command carrying the state's stamp) and takes ``hand_rates`` without
   reading them;
@@ -75,14 +76,16 @@ class RelayPlant(Node):
             self.create_publisher(JointState, 'joint_states', PUBLISHED_DEPTH))
         self._publish_pose = wire.publish_bytes(
             self.create_publisher(PoseStamped, 'tip_pose', PUBLISHED_DEPTH))
-        self.create_subscription(JointState, 'joint_rate_cmd', self._on_command,
-                                 wire.NEWEST_ONLY, raw=True)
+        self._commands = self.create_subscription(JointState, 'joint_rate_cmd',
+                                                  self._on_command, wire.NEWEST_ONLY, raw=True)
         self.steps = 0
         self.missed_commands = 0
         self._answered = None
         self._timer = self.create_timer(paper.PERIOD, self._step)
 
     def _step(self):
+        if self._answered is False:
+            wire.take_waiting(self._commands)
         if self._answered is False:
             self.missed_commands += 1
         self.steps += 1
