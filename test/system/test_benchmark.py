@@ -3,6 +3,8 @@
 import os
 import time
 
+import pytest
+
 from wrist_singularity.tools import benchmark
 
 
@@ -132,6 +134,9 @@ def test_the_fleet_table_gives_each_row_every_column_and_the_machine_speed(tmp_p
     cells = [cell.strip() for cell in only_row.strip('|').split('|')]
     assert len(cells) == header.count('|') - 1 == rule.count('---')
     assert cells[:2] == ['one', '1']
+    # one plant at 30 Hz for 2 s: its steps against the 60 due
+    assert 90.0 <= float(cells[3]) <= 110.0
+    assert float(cells[3]) == pytest.approx(100 * int(cells[2]) / 60, abs=5.0)
     assert header.rstrip(' |').endswith('fixed work before it (us)')
     assert 1.0 < float(cells[-1]) < 100_000.0
 
@@ -148,7 +153,25 @@ def test_the_package_runs_before_its_floor_whatever_order_the_layouts_are_given_
     assert 50 <= int(cells[1][2].replace(',', '')) <= 70
     # every column, but none of the memory the package's wrist left in the process
     assert len(cells[1]) == header.count('|') - 1
-    assert cells[1][6:9] == ['', '', ''] and float(cells[0][6]) > 0.0
+    assert cells[1][7:10] == ['', '', ''] and float(cells[0][7]) > 0.0
+
+
+def test_a_process_each_gives_the_steps_due_from_the_plants_own_clocks():
+    from wrist_singularity.tools import fleet
+    figures = fleet.processes(1, 2.0)
+    assert figures['reporting'] == 1
+    # the counts come from reports about a second apart: what lies between two of them
+    assert 30.0 <= figures['due'] <= 120.0
+    assert figures['steps'] == pytest.approx(figures['due'], abs=2.0)
+
+
+def test_a_loop_too_late_to_step_at_30_hz_shows_in_the_table_with_no_command_missed():
+    from wrist_singularity.tools import fleet
+    # 160 wrists on the 2026-12-21 host: every step had its answer, but the steps came late
+    figures = {'steps': 88_469, 'due': 96_000.0, 'missed': 0, 'cpu': 0.98,
+               'per_extra_wrist': 4.6, 'memory': 800.0, 'stolen': 0.0, 'work_us': 140.0}
+    cells = [cell.strip() for cell in fleet.row('one', 160, figures).strip('|').split('|')]
+    assert cells[2:5] == ['88,469', '92.2', '0']
 
 
 def plant_status(namespace, steps, missed):

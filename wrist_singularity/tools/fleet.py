@@ -13,8 +13,10 @@ loop closing at 30 Hz either way.  Two layouts and a floor:
   (:mod:`~wrist_singularity.tools.relays`), the same messages with none of the
   package's work, which is what rclpy, the executor and Fast DDS cost for them.
 
-Per run it reports missed commands (plant steps whose command was not
-computed from the state just before, counted by the plants), CPU (cores,
+Per run it reports the plant steps and what share they are of those due at
+30 Hz (a loop that runs late steps less often), missed commands (plant steps
+whose command was not computed from the state just before, counted by the
+plants), CPU (cores,
 from the processes' own times) and resident memory, in total and per wrist,
 and the CPU the host took from this virtual machine meanwhile (the steal
 time of ``/proc/stat``, in cores), which moves the other figures from run
@@ -294,6 +296,7 @@ def one_process(wrists, seconds, executor_name='events', timeline=None, warm_up=
                             for (_, end, missed, cores, *means), ratio in zip(windows, ratios))
         return {
             'steps': sum(plant.steps for plant in plants) - steps,
+            'due': wrists * elapsed / paper.PERIOD,
             'missed': sum(plant.missed_commands for plant in plants) - missed,
             'cpu': used / elapsed,
             'stolen': (stolen_seconds() - stolen) / elapsed,
@@ -350,13 +353,13 @@ def spin_timeline(executor, plants, seconds, callbacks=None, window=1.0):
 
 def last_counters(statuses):
     """
-    Return each plant's last ``(steps, missed)`` from its diagnostics.
+    Return each plant's last ``(steps, missed, time)`` from its diagnostics.
 
     :param statuses: DiagnosticStatus messages from ``/diagnostics``
-    :returns: dict of namespace to ``(steps, missed)``
+    :returns: dict of namespace to ``(steps, missed, time)``, the time on the plant's clock (s)
     """
-    return {namespace: (steps, missed)
-            for namespace, _, steps, missed in plant_counters(statuses)}
+    return {namespace: (steps, missed, stamp)
+            for namespace, stamp, steps, missed in plant_counters(statuses)}
 
 
 def spin_noting_misses(executor, statuses, seconds, misses, since):
@@ -374,7 +377,7 @@ def spin_noting_misses(executor, statuses, seconds, misses, since):
     while time.monotonic() < end:
         spin_for(executor, min(MISS_STEP, end - time.monotonic()))
         now = last_counters(statuses)
-        for namespace, (_, missed) in now.items():
+        for namespace, (_, missed, _) in now.items():
             before = last[namespace][1] if namespace in last else missed
             if missed > before:
                 misses.append((time.monotonic() - since, namespace, missed - before))
@@ -428,6 +431,8 @@ def processes(wrists, seconds, executor_name='events', misses=None):
         reporting = [ns for ns in after if ns in before]
         return {
             'steps': sum(after[ns][0] - before[ns][0] for ns in reporting),
+            # each plant's steps lie between two of its reports, a second apart or more
+            'due': sum(after[ns][2] - before[ns][2] for ns in reporting) / paper.PERIOD,
             'missed': sum(after[ns][1] - before[ns][1] for ns in reporting),
             'cpu': used / elapsed,
             'stolen': (stolen_seconds() - stolen) / elapsed,
@@ -552,7 +557,9 @@ def row(layout, wrists, figures):
     extra, memory = figures['per_extra_wrist'], figures['memory']
     reporting = figures.get('reporting', wrists)
     memory_cells = ' | ' if memory is None else f'{memory:.0f} | {memory / wrists:.1f}'
-    return (f"| {layout} | {wrists} | {figures['steps']:,} | {figures['missed']} | "
+    due = figures['due']
+    on_time = f"{100.0 * figures['steps'] / due:.1f}" if due else ''
+    return (f"| {layout} | {wrists} | {figures['steps']:,} | {on_time} | {figures['missed']} | "
             f"{figures['cpu']:.2f} | {figures['cpu'] / wrists:.3f} | {memory_cells} | "
             f"{'' if extra is None else f'{extra:.1f}'} | {figures['stolen']:.2f} | "
             f"{figures['work_us']:.0f} |"
@@ -613,10 +620,11 @@ def main(args=None):
     lines = [f'Machine: {platform.machine()}, {os.cpu_count()} cores, Python '
              f'{platform.python_version()}; {options.seconds:g} s at 30 Hz per run, '
              f'executor {options.executor}', '',
-             '| layout | wrists | plant steps | missed commands | CPU (cores) | CPU per wrist '
+             '| layout | wrists | plant steps | of 30 Hz (%) | missed commands | CPU (cores) '
+             '| CPU per wrist '
              '| resident memory (MiB) | per wrist (MiB) | per extra wrist (MiB) '
              '| taken by the host (cores) | fixed work before it (us) |',
-             '|---|---|---|---|---|---|---|---|---|---|---|']
+             '|---|---|---|---|---|---|---|---|---|---|---|---|']
     print('\n'.join(lines), flush=True)
     for layout in sorted(set(options.layouts), key=LAYOUTS.index):
         for wrists in options.wrists:
