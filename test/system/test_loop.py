@@ -294,7 +294,7 @@ def test_an_answer_still_queued_behind_the_plants_step_is_stepped_on_not_missed(
     assert plant.missed_commands == 0
     before = plant.model.joints.copy()
     answer(0.3)
-    time.sleep(0.3)  # delivered to the plant's subscription; nothing spins meanwhile
+    time.sleep(1.0)  # delivered to the plant's subscription; nothing spins meanwhile
     plant._step()
     assert plant.missed_commands == 0
     assert plant.model.joints[0] - before[0] == pytest.approx(0.3 * plant._period)

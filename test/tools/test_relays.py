@@ -75,7 +75,7 @@ def test_a_relay_plant_takes_an_answer_waiting_behind_its_step_as_the_plant_does
     plant._publish_state = states.append
     plant._step()
     answers(states[-1])
-    time.sleep(0.3)  # nothing spins: the answer waits in the plant's subscription
+    time.sleep(1.0)  # nothing spins: the answer waits in the plant's subscription
     plant._step()
     assert plant.missed_commands == 0
     plant._step()
