@@ -270,6 +270,7 @@ def test_an_answer_still_queued_behind_the_plants_step_is_stepped_on_not_missed(
     # event; the step used to count it missed and integrate the command before
     import time
 
+    import rclpy
     from sensor_msgs.msg import JointState
 
     from wrist_singularity.core.kinematics import JOINT_NAMES
@@ -277,7 +278,7 @@ def test_an_answer_still_queued_behind_the_plants_step_is_stepped_on_not_missed(
 
     plant = loop.add(PlantNode(context=loop.context))
     plant.destroy_timer(plant._timer)  # the test steps the plant itself
-    driver = loop.add(rclpy_node(loop.context, 'driver'))
+    driver = loop.add(rclpy.create_node('driver', context=loop.context))
     commands = driver.create_publisher(JointState, 'joint_rate_cmd', 10)
     assert loop.spin_until(lambda: commands.get_subscription_count() == 1, 5.0)
 
@@ -300,10 +301,3 @@ def test_an_answer_still_queued_behind_the_plants_step_is_stepped_on_not_missed(
     assert plant.model.joints[0] - before[0] == pytest.approx(0.3 * plant._period)
     plant._step()  # not answered, and nothing waits
     assert plant.missed_commands == 1
-
-
-def rclpy_node(context, name):
-    """Return a bare rclpy node on a context."""
-    import rclpy
-
-    return rclpy.create_node(name, context=context)

@@ -63,18 +63,14 @@ def test_a_wrist_of_relays_answers_the_plant_in_the_fleets_one_process(loop):
 def test_a_relay_plant_takes_an_answer_waiting_behind_its_step_as_the_plant_does(loop):
     import time
 
-    from sensor_msgs.msg import JointState
-
     plant = loop.add(relays.RelayPlant(context=loop.context))
     plant.destroy_timer(plant._timer)
     controller = loop.add(relays.RelayController(context=loop.context))
-    publisher = controller.create_publisher(JointState, 'joint_rate_cmd', 10)
-    assert loop.spin_until(lambda: publisher.get_subscription_count() == 1, 5.0)
-    answers = publisher.handle.publish_raw
+    assert loop.spin_until(lambda: plant._commands.get_publisher_count() == 1, 5.0)
     states = []
     plant._publish_state = states.append
     plant._step()
-    answers(states[-1])
+    controller._on_state(states[-1])  # its answer, with nothing spinning
     time.sleep(1.0)  # nothing spins: the answer waits in the plant's subscription
     plant._step()
     assert plant.missed_commands == 0

@@ -275,10 +275,11 @@ class PlantNode(CheapLogging, Node):
         self._command_freshness.forget()
 
     def _step(self):
-        if not self.simulated and self._command_stamp_ns != self._state_stamp_ns:
+        answered = self._command_stamp_ns == self._state_stamp_ns
+        if not answered and not self.simulated:
             # the answer to the last state may be in, its event queued behind this step's
             wire.take_waiting(self._command_subscription)
-        answered = self._command_stamp_ns == self._state_stamp_ns
+            answered = self._command_stamp_ns == self._state_stamp_ns
         if self._command_stamp_ns is not None and not answered:
             self.missed_commands += 1
         self.model.step(self._fresh_command(), self._period)

@@ -16,8 +16,8 @@ loop closing at 30 Hz either way.  Two layouts and a floor:
 Per run it reports the plant steps and what share they are of those due at
 30 Hz (a loop that runs late steps less often), missed commands (plant steps
 whose command was not computed from the state just before, counted by the
-plants), CPU (cores,
-from the processes' own times) and resident memory, in total and per wrist,
+plants), CPU (cores, from the processes' own times) and resident memory, in
+total and per wrist,
 and the CPU the host took from this virtual machine meanwhile (the steal
 time of ``/proc/stat``, in cores), which moves the other figures from run
 to run, and how fast the host ran just before it: the median time of a
@@ -621,8 +621,7 @@ def main(args=None):
              f'{platform.python_version()}; {options.seconds:g} s at 30 Hz per run, '
              f'executor {options.executor}', '',
              '| layout | wrists | plant steps | of 30 Hz (%) | missed commands | CPU (cores) '
-             '| CPU per wrist '
-             '| resident memory (MiB) | per wrist (MiB) | per extra wrist (MiB) '
+             '| CPU per wrist | resident memory (MiB) | per wrist (MiB) | per extra wrist (MiB) '
              '| taken by the host (cores) | fixed work before it (us) |',
              '|---|---|---|---|---|---|---|---|---|---|---|---|']
     print('\n'.join(lines), flush=True)

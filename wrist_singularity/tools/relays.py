@@ -10,8 +10,8 @@ is its own Python.
 
 * the plant's timer publishes a joint state, stamped with the step's count, and a
   tip pose, both written once at the start; a step whose state was not answered
-  counts as a missed command, as in the package's plant, which first takes an
-  answer waiting in its subscription;
+  counts as a missed command, as in the package's plant; like it, the step first
+  takes an answer waiting in its subscription;
 * the controller answers each state with its own bytes on ``joint_rate_cmd`` (a
   rate command carrying the state's stamp) and takes ``hand_rates`` without
   reading them;
@@ -86,8 +86,8 @@ class RelayPlant(Node):
     def _step(self):
         if self._answered is False:
             wire.take_waiting(self._commands)
-        if self._answered is False:
-            self.missed_commands += 1
+            if self._answered is False:
+                self.missed_commands += 1
         self.steps += 1
         STAMP.pack_into(self._state, STAMP_OFFSET, self.steps, 0)
         self._answered = False
