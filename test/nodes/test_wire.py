@@ -11,6 +11,7 @@ import pytest
 from rclpy.serialization import deserialize_message, serialize_message
 from sensor_msgs.msg import JointState
 
+from wrist_singularity.core.joint_map import JointMap
 from wrist_singularity.nodes import wire
 from wrist_singularity.nodes.conversions import JointReader, MessageError
 
@@ -192,6 +193,65 @@ def test_a_joint_state_read_from_bytes_reads_as_the_message_does():
     msg.position[1] = math.inf
     with pytest.raises(MessageError, match='alpha is inf'):
         reader.read(wire.read(serialize_message(msg), JointState))
+
+
+# joint names a driver may send: all four, three, some missing, one repeated, arm joints among
+WRIST_NAMES = st.sampled_from([('psi', 'theta', 'phi', 'alpha'), ('alpha', 'phi', 'theta', 'psi'),
+                               ('elbow', 'psi', 'theta', 'phi'), ('psi', 'theta'),
+                               ('psi', 'psi', 'theta', 'phi'), ('elbow',)])
+VALUE = st.sampled_from([0.0, 0.25, -1.5, 3.0, math.nan, math.inf])
+
+
+def read_or_refusal(read, *args):
+    try:
+        return read(*args)
+    except MessageError as error:
+        return str(error)
+
+
+@settings(**SETTINGS)
+@given(field=st.sampled_from(['position', 'velocity']), mapped=st.booleans(),
+       stream=st.lists(st.tuples(WRIST_NAMES, st.lists(VALUE, min_size=4, max_size=4),
+                                 st.booleans(), SEC), min_size=1, max_size=8))
+def test_a_joint_reader_reads_a_stream_of_bytes_as_each_message_alone(field, mapped, stream):
+    joint_map = (JointMap(('psi', 'theta', 'phi', 'alpha'), (0.0, 0.5, 0.0, 0.0), (1, -1, 1, 1))
+                 if mapped else JointMap())
+    reader = JointReader(joint_map, field)
+    for names, values, with_positions, sec in stream:
+        fields = {field: values[:len(names)]}
+        if field == 'velocity' and with_positions:
+            fields['position'] = [0.5] * len(names)  # a rate command may carry positions too
+        data = joint_state_bytes(names, sec=sec, **fields)
+        alone = read_or_refusal(JointReader(joint_map, field).read,
+                                deserialize_message(data, JointState))
+        expected = alone if isinstance(alone, str) else (sec, 0, alone)
+        assert read_or_refusal(reader.read_bytes, data) == expected
+
+
+def test_a_joint_reader_reads_a_repeated_layout_from_bytes_in_one_call(monkeypatch):
+    names = ('elbow', 'alpha', 'phi', 'theta', 'psi')
+    reader = JointReader()
+    reader.read_bytes(joint_state_bytes(names, (9.0, 0.4, 0.3, 0.2, 0.1), sec=1))
+    # neither the field-by-field reading nor the message's reader may run again
+    monkeypatch.setattr(wire, '_joint_state_and_positions_at', None)
+    monkeypatch.setattr(reader, 'read', None)
+    assert reader.read_bytes(joint_state_bytes(names, (8.0, 4.0, 3.0, 2.0, 1.0), sec=2)) == \
+        (2, 0, (1.0, 2.0, 3.0, 4.0))
+
+
+def test_a_joint_reader_takes_no_other_encapsulation_for_the_layout_it_knows(monkeypatch):
+    little = joint_state_bytes(('psi', 'theta', 'phi', 'alpha'), (0.1, 0.2, 0.3, 0.4), sec=1)
+    reader = JointReader()
+    assert reader.read_bytes(little) == (1, 0, (0.1, 0.2, 0.3, 0.4))
+    # the same bytes after another encapsulation header are rclpy's to read, not the layout's
+    handed = []
+    monkeypatch.setattr(wire, 'deserialize_message',
+                        lambda data, msg_type: handed.append(data) or deserialize_message(
+                            b'\x00\x01' + data[2:], msg_type))
+    other = b'\x00\x03' + little[2:]
+    assert reader.read_bytes(other) == (1, 0, (0.1, 0.2, 0.3, 0.4))
+    assert handed == [other]
+    assert reader.read_bytes(little) == (1, 0, (0.1, 0.2, 0.3, 0.4)) and handed == [other]
 
 
 @settings(**SETTINGS)

@@ -324,7 +324,8 @@ class ControllerNode(CheapLogging, Node):
                     self._refuse_hand_rates)
             self.create_service(SetBool, '~/pause', self._on_pause)
             self._inputs = (self._writer_check.subscribe(
-                JointState, 'joint_states', self._on_joint_state, self._refuse_state), hand_rates)
+                JointState, 'joint_states', self._on_joint_state, self._refuse_state,
+                reader=self._state_reader.read_bytes), hand_rates)
             self._diagnostics_sent_ns = self._monotonic.now().nanoseconds
             self.create_timer(DIAGNOSTICS_PERIOD, self._publish_diagnostics)
             self.create_timer(DIAGNOSTICS_PERIOD, self._diagnostics_backstop,
@@ -479,15 +480,11 @@ class ControllerNode(CheapLogging, Node):
     def _refuse_state(self, error):
         self._throttled.warning('bad state', f'ignoring joint_states: {error}')
 
-    def _on_joint_state(self, msg):
-        try:
-            joints = self._state_reader.read(msg)
-        except MessageError as error:
-            self._refuse_state(error)
-            return
+    def _on_joint_state(self, state):
+        sec, nanosec, joints = state
         monotonic_ns, node_ns = self._now()
-        stamp = msg.header.stamp
-        stamped_ns = stamp_ns(stamp)
+        stamp = wire.Time(sec, nanosec)
+        stamped_ns = sec * 1_000_000_000 + nanosec
         verdict = self._stamps.judge(stamped_ns, node_ns)
         if verdict.problem:
             self._throttled.warning('state stamp', verdict.problem)

@@ -43,8 +43,9 @@ from visualization_msgs.msg import Marker, MarkerArray
 from wrist_singularity.core.joint_map import JointMap
 from wrist_singularity.core.kinematics import JOINT_NAMES
 from wrist_singularity.core.monitor import Report
-from wrist_singularity.nodes.wire import (diagnostics, ENCAPSULATION, JointStateWriter,
-                                          MessageError, StampedWriter, TWIST)
+from wrist_singularity.nodes.wire import (diagnostics, ENCAPSULATION, JointStateStream,
+                                          JointStateWriter, LITTLE_ENDIAN_CDR, MessageError,
+                                          read as read_serialized, StampedWriter, TWIST)
 
 HAND_RATES_MESSAGES = {'twist': Twist, 'twist_stamped': TwistStamped}
 """The message class of each value of ``hand_rates_type``."""
@@ -305,7 +306,10 @@ class JointReader:
     A driver sends its joints in the same order in every message, so where
     each wrist joint sits is worked out, and checked, when the names change,
     and the values are then taken by their place; the names are compared
-    with the last message's on every read.
+    with the last message's on every read.  Read from bytes
+    (:meth:`read_bytes`), a message laid out as the last one has the same
+    names in the same places, and is read in one call
+    (:class:`~wrist_singularity.nodes.wire.JointStateStream`).
 
     :param joint_map: the robot's wrist joints
     :param field: ``'position'`` (every wrist joint must be named) or
@@ -317,9 +321,14 @@ class JointReader:
         self._field = field
         self._names = None
         self._pick = None
+        self._stream = JointStateStream()
+        # what picks the wrist's values from the stream's one call, while its layout holds
+        self._take = None
         # set when the robot's convention is the package's: the values are taken as they are
         self._padding = ((0.0,) * (len(JOINT_NAMES) - len(joint_map.names))
                          if joint_map.identity else None)
+        self._from_robot = (joint_map.joints_from_robot if field == 'position'
+                            else joint_map.rates_from_robot)
 
     def read(self, msg):
         """
@@ -344,13 +353,35 @@ class JointReader:
             raise MessageError(f'{self._field} of {name} is {value}, not finite')
         if self._padding is not None:
             return wrist + self._padding
-        if self._field == 'position':
-            return self._joint_map.joints_from_robot(wrist)
-        return self._joint_map.rates_from_robot(wrist)
+        return self._from_robot(wrist)
 
-    def _picker(self, names):
+    def read_bytes(self, data):
+        """
+        Return the stamp and the joints of a serialized ``JointState``, checked as :meth:`read`.
+
+        :param data: the message's bytes, as a raw subscription receives them
+        :returns: ``(sec, nanosec, joints)``: the stamp, and what :meth:`read` returns
+        :raises MessageError: as :meth:`read`, and for bytes that do not hold a whole message
+        """
+        values = self._stream.repeated(data)
+        if values is not None and self._take is not None:
+            wrist = self._take(values)
+            if all(map(math.isfinite, wrist)):
+                if self._padding is not None:
+                    return values[1], values[2], wrist + self._padding
+                return values[1], values[2], self._from_robot(wrist)
+        self._take = None
+        msg = read_serialized(data, JointState, self._stream.read)
+        joints = self.read(msg)
+        if data.startswith(LITTLE_ENDIAN_CDR):
+            # the stream keeps this message's layout: the values sit after the stamp
+            first = 3 if self._field == 'position' else 4 + len(msg.position)
+            self._take = self._picker(msg.name, first)
+        return msg.header.stamp.sec, msg.header.stamp.nanosec, joints
+
+    def _picker(self, names, first=0):
         places = {}
-        for place, name in enumerate(names):
+        for place, name in enumerate(names, first):
             if name in self._joint_map.names:
                 if name in places:
                     raise MessageError(f'repeated joint name {name!r}')

@@ -55,8 +55,8 @@ from wrist_singularity.core.monitor import LEVEL_ERROR, LEVEL_OK, LEVEL_WARN, Re
 from wrist_singularity.core.timing import Freshness, StepGrid
 from wrist_singularity.core.wrist_model import INTEGRATORS, WristModel
 from wrist_singularity.nodes import wire
-from wrist_singularity.nodes.conversions import (diagnostic_bytes, JointReader, MessageError,
-                                                 stamp_ns, StateWriter, time_msg)
+from wrist_singularity.nodes.conversions import (diagnostic_bytes, JointReader, StateWriter,
+                                                 time_msg)
 from wrist_singularity.nodes.entry import CheapLogging, node_time_ns, run, Throttled
 from wrist_singularity.nodes.parameters import (declare, destroyed_on_failure, finite_array,
                                                 fix_after_start, joint_map_specs, mapped_wrist,
@@ -158,7 +158,8 @@ class PlantNode(CheapLogging, Node):
                                                                 10)
             self._writer_check = WriterCheck(self, self._writers_changed)
             self._command_subscription = self._writer_check.subscribe(
-                JointState, 'joint_rate_cmd', self._on_command, self._refuse_command)
+                JointState, 'joint_rate_cmd', self._on_command, self._refuse_command,
+                reader=self._command_reader.read_bytes)
             self.create_service(Trigger, '~/reset', self._on_reset)
             self._timer = None
             self._period = 1.0 / values['integration_rate']
@@ -228,14 +229,10 @@ class PlantNode(CheapLogging, Node):
     def _refuse_command(self, error):
         self._throttled.warning('bad command', f'ignoring joint_rate_cmd: {error}')
 
-    def _on_command(self, msg):
-        try:
-            self._command = self._command_reader.read(msg)
-        except MessageError as error:
-            self._refuse_command(error)
-            return
+    def _on_command(self, command):
+        sec, nanosec, self._command = command
         self._command_freshness.arrived(time.monotonic_ns(), self.now_ns())
-        self._command_stamp_ns = stamp_ns(msg.header.stamp)
+        self._command_stamp_ns = sec * 1_000_000_000 + nanosec
         if self.simulated and self._command_stamp_ns == self._state_stamp_ns:
             self._step()
 

@@ -29,6 +29,7 @@ when its :class:`Layout` is made, so each write is that one call.
 """
 
 from collections import namedtuple
+import functools
 import struct
 
 from geometry_msgs.msg import PoseStamped, Twist, TwistStamped
@@ -202,8 +203,27 @@ class JointStateStream:
         self._unpack = None
         self._size = 0
         self._counts = ()
+        self._velocity_at = self._effort_at = 0
         self._frame_id = ''
         self._names = ()
+
+    def repeated(self, data):
+        """
+        Return the values of a message laid out as the last one read, in one call, or None.
+
+        :param data: the serialized message
+        :returns: ``(encapsulation, sec, nanosec, *position, velocity count, *velocity,
+            effort count, *effort)``, the positions from index 3; None for bytes not laid
+            out as the last message :meth:`read` read field by field
+        """
+        if (self._fixed is not None and len(data) >= self._size
+                and data.startswith(self._fixed, _FRAME_ID_AT)
+                and data.startswith(LITTLE_ENDIAN_CDR)):
+            values = self._unpack(data)
+            if (values[self._velocity_at] == self._counts[1]
+                    and values[self._effort_at] == self._counts[2]):
+                return values
+        return None
 
     def read(self, data):
         """
@@ -214,16 +234,12 @@ class JointStateStream:
         :raises MessageError: for bytes that do not hold a whole message
         :raises struct.error: likewise, as :data:`READERS`' functions do
         """
-        if (self._fixed is not None and len(data) >= self._size
-                and data.startswith(self._fixed, _FRAME_ID_AT)):
-            values = self._unpack(data)
-            positions, velocities, efforts = self._counts
-            velocity_at = 3 + positions
-            effort_at = velocity_at + 1 + velocities
-            if values[velocity_at] == velocities and values[effort_at] == efforts:
-                return JointStateView(Header(Time(values[1], values[2]), self._frame_id),
-                                      list(self._names), values[3:velocity_at],
-                                      values[velocity_at + 1:effort_at], values[effort_at + 1:])
+        values = self.repeated(data)
+        if values is not None:
+            velocity_at, effort_at = self._velocity_at, self._effort_at
+            return JointStateView(Header(Time(values[1], values[2]), self._frame_id),
+                                  list(self._names), values[3:velocity_at],
+                                  values[velocity_at + 1:effort_at], values[effort_at + 1:])
         view, positions_at = _joint_state_and_positions_at(data)
         self._keep_layout(data, view, positions_at)
         return view
@@ -239,6 +255,8 @@ class JointStateStream:
             packer = layout.doubles(counts[1]).doubles(counts[2]).packer()
             self._unpack, self._size = packer.unpack_from, packer.size
             self._counts = counts
+            self._velocity_at = 3 + counts[0]
+            self._effort_at = self._velocity_at + 1 + counts[1]
         self._fixed = fixed
         self._frame_id, self._names = view.header.frame_id, tuple(view.name)
 
@@ -280,9 +298,9 @@ def publish_bytes(publisher):
     return publisher.handle.publish_raw
 
 
-def subscribe(node, message_type, topic, callback, refuse, qos=NEWEST_ONLY):
+def subscribe(node, message_type, topic, callback, refuse, qos=NEWEST_ONLY, reader=None):
     """
-    Subscribe to a topic raw and hand ``callback`` each message as :func:`read` gives it.
+    Subscribe to a topic raw and hand ``callback`` each message as ``reader`` gives it.
 
     :param node: the node
     :param message_type: one of :data:`READERS`' types
@@ -290,13 +308,18 @@ def subscribe(node, message_type, topic, callback, refuse, qos=NEWEST_ONLY):
     :param callback: called with each readable message
     :param refuse: called with the :class:`MessageError` of each unreadable one
     :param qos: the subscription's QoS profile or depth
+    :param reader: what turns a message's bytes into what ``callback`` takes, raising
+        :class:`MessageError` for bytes it cannot use; by default :func:`read`, through a
+        stream of the topic's (:func:`stream_reader`)
     :returns: the subscription
     """
-    parse = stream_reader(message_type)
+    if reader is None:
+        reader = functools.partial(read, message_type=message_type,
+                                   parse=stream_reader(message_type))
 
     def on_bytes(data):
         try:
-            msg = read(data, message_type, parse)
+            msg = reader(data)
         except MessageError as error:
             refuse(error)
             return

@@ -131,7 +131,8 @@ class WriterCheck:
         self.problem: Optional[str] = None
         """The sentence naming each crowded input and its writers, or None."""
 
-    def subscribe(self, message_type, topic, callback, refuse, qos=wire.NEWEST_ONLY):
+    def subscribe(self, message_type, topic, callback, refuse, qos=wire.NEWEST_ONLY,
+                  reader=None):
         """
         Subscribe as :func:`~wrist_singularity.nodes.wire.subscribe` does and count the writers.
 
@@ -140,9 +141,11 @@ class WriterCheck:
         :param callback: called with each readable message
         :param refuse: called with the ``MessageError`` of each unreadable one
         :param qos: the subscription's QoS profile or depth
+        :param reader: what reads each message's bytes, as for ``wire.subscribe``
         :returns: the subscription
         """
-        subscription = wire.subscribe(self._node, message_type, topic, callback, refuse, qos)
+        subscription = wire.subscribe(self._node, message_type, topic, callback, refuse, qos,
+                                      reader)
         watch_matches(self._node, subscription, self._on_matched)
         self._subscriptions.append(subscription)
         # the handle's own count: a quarter of the cost of Subscription.get_publisher_count,
