@@ -19,10 +19,33 @@ def test_core_steps_compare_equal_computations():
 
 def test_latency_measures_every_path():
     measured = benchmark.latency('events', 20)
-    assert sorted(measured) == ['controller', 'raw_relay', 'relay']
+    assert sorted(measured) == ['controller', 'policy_relay', 'raw_relay', 'relay']
     for name in measured:
         p50, p99 = measured[name]
         assert 0 < p50 <= p99
+
+
+def test_the_policy_relay_answers_a_state_with_the_policy_s_rates(context):
+    from rclpy.serialization import deserialize_message, serialize_message
+    from sensor_msgs.msg import JointState
+    from wrist_singularity.core.policies import make_policy, PolicySettings
+    joints = (1.5, 0.3, 0.2, 0.0)
+    relay = benchmark.PolicyRelay(make_policy('scaled', PolicySettings(max_joint_rate=0.4)),
+                                  context=context)
+    try:
+        answers = []
+        relay._publish = answers.append
+        state = JointState(name=['psi', 'theta', 'phi', 'alpha'], position=list(joints))
+        state.header.stamp.sec, state.header.stamp.nanosec = 3, 7
+        next(iter(relay.subscriptions)).callback(serialize_message(state))
+        answer = deserialize_message(answers[0], JointState)
+    finally:
+        relay.destroy_node()
+    expected = make_policy('scaled', PolicySettings(max_joint_rate=0.4)).step(
+        joints, benchmark.PING_HAND_RATES, 1.0 / benchmark.CONTROL_RATE)
+    assert expected.scale < 1.0  # the policy's own limit acted
+    assert tuple(answer.velocity) == expected.joint_rates
+    assert (answer.header.stamp.sec, answer.header.stamp.nanosec) == (3, 7)
 
 
 def test_no_loop_rate_tried_is_one_the_nodes_refuse():

@@ -40,10 +40,12 @@ from rclpy.serialization import serialize_message
 from sensor_msgs.msg import JointState
 
 from wrist_singularity.core import paper
+from wrist_singularity.core.joint_map import JointMap
 from wrist_singularity.core.kinematics import JOINT_NAMES
 from wrist_singularity.core.policies import make_policy, POLICIES, PolicySettings
+from wrist_singularity.nodes import wire
 from wrist_singularity.nodes.controller_node import ControllerNode
-from wrist_singularity.nodes.conversions import hand_rates_to_msg
+from wrist_singularity.nodes.conversions import hand_rates_to_msg, JointReader, RateCommandWriter
 from wrist_singularity.nodes.executors import BATCH, EXECUTORS, make_executor, spin_batches
 from wrist_singularity.tools.compare import run_policy
 from wrist_singularity.tools.in_process import InProcessLoop
@@ -118,14 +120,14 @@ def best_rate(work, count, repeats=3):
 PING_GAP = 1.05e-3
 """Seconds from one ping of the latency benchmark to the next; each target gets every other."""
 
-CONTROL_RATE = 600.0
+CONTROL_RATE = 350.0
 """
 The controller's control rate in the latency benchmarks (Hz).
 
-Its states come every ``2 * PING_GAP`` or a little more, 400 to 480 a
-second: above that, so that it steps on each, and within the factor of its
-watch on the input rate, which stays quiet as on a robot whose driver runs
-at the control rate.
+Its states come every ``len(FLOORS) + 1`` pings or a little later, 200 to
+238 a second: above that, so that it steps on each, and within the factor
+of its watch on the input rate, which stays quiet as on a robot whose driver
+runs at the control rate.
 """
 
 
@@ -148,17 +150,58 @@ class Relay(Node):
 RELAYS = ('relay', 'raw_relay')
 """The latency benchmark's floors: rclpy's messages, and bytes as the nodes' hot inputs."""
 
+PING_HAND_RATES = (0.0, 0.5, 0.0)
+"""The hand rates (rad/s) the latency benchmark commands."""
+
+
+class PolicyRelay(Node):
+    """
+    The controller with nothing but its policy: state bytes in, the policy's rates out.
+
+    Each joint state on ``policy_relay_in`` is read by the controller's
+    reader, stepped on by a policy with fixed hand rates and a fixed step,
+    and answered on ``policy_relay_out`` by the controller's writer.  None of
+    the controller's checks runs (stamps, freshness, pacing, writers, the
+    hand command's age, the monitor): its hop less this one's is what they cost.
+
+    :param policy: the policy to step, a :class:`~wrist_singularity.core.policies.Policy`
+    :param kwargs: passed to ``rclpy.node.Node``
+    """
+
+    def __init__(self, policy, **kwargs):
+        super().__init__('policy_relay', **kwargs)
+        self._policy = policy
+        self._reader = JointReader()
+        self._writer = RateCommandWriter(JointMap())
+        self._publish = wire.publish_bytes(self.create_publisher(JointState, 'policy_relay_out',
+                                                                 10))
+        wire.subscribe(self, JointState, 'policy_relay_in', self._on_state, self._refuse,
+                       reader=self._reader.read_bytes)
+
+    def _refuse(self, error):
+        raise BenchmarkError(f'the policy relay was sent a state it cannot read: {error}')
+
+    def _on_state(self, state):
+        sec, nanosec, joints = state
+        step = self._policy.step(joints, PING_HAND_RATES, 1.0 / CONTROL_RATE)
+        self._publish(self._writer.joint_state(wire.Time(sec, nanosec), step.joint_rates))
+
+
+FLOORS = (*RELAYS, 'policy_relay')
+"""Every node the controller is pinged beside."""
+
 
 def latency(executor_name, samples):
     """
-    Measure joint state in to message out for the controller and two bare relays.
+    Measure joint state in to message out for the controller, two bare relays and the policy.
 
     The nodes sit in one executor with the probe; the probe pings them in
     turn (ping-pong), so all see the same conditions.
 
     :param executor_name: executor name
     :param samples: round trips measured for each (after 100 for warm-up)
-    :returns: dict ``{'controller': (p50, p99), 'relay': ..., 'raw_relay': ...}`` in us
+    :returns: dict ``{'controller': (p50, p99), 'relay': ..., 'raw_relay': ...,
+        'policy_relay': ...}`` in us
     """
     context = Context()
     rclpy.init(context=context)
@@ -166,13 +209,15 @@ def latency(executor_name, samples):
     controller = ControllerNode(context=context, parameter_overrides=[
         Parameter('control_rate', value=CONTROL_RATE), Parameter('command_timeout', value=5.0)])
     relays = [Relay(raw=name == 'raw_relay', context=context) for name in RELAYS]
+    relays.append(PolicyRelay(make_policy(controller.policy.name, controller.policy.settings),
+                              context=context))
     probe = Node('probe', context=context)
     replies = []
-    for topic in ('joint_rate_cmd', *(f'{name}_out' for name in RELAYS)):
+    for topic in ('joint_rate_cmd', *(f'{name}_out' for name in FLOORS)):
         probe.create_subscription(JointState, topic,
                                   lambda msg: replies.append(time.perf_counter()), 10)
     targets = {'controller': probe.create_publisher(JointState, 'joint_states', 10)}
-    for name in RELAYS:
+    for name in FLOORS:
         targets[name] = probe.create_publisher(JointState, f'{name}_in', 10)
     names = list(targets)
     twists = probe.create_publisher(type(hand_rates_to_msg((0, 0, 0))), 'hand_rates', 10)
@@ -182,7 +227,7 @@ def latency(executor_name, samples):
     times = {name: [] for name in targets}
     try:
         spin_for(executor, 0.5)
-        twists.publish(hand_rates_to_msg((0.0, 0.5, 0.0)))
+        twists.publish(hand_rates_to_msg(PING_HAND_RATES))
         spin_for(executor, 0.1)
         last_ping = 0.0
         for k in range(len(names) * (samples + 100)):
@@ -195,7 +240,7 @@ def latency(executor_name, samples):
             msg = JointState(name=list(JOINT_NAMES), position=[1.5, 0.3, 0.2, 0.0])
             msg.header.stamp = probe.get_clock().now().to_msg()
             if k % 200 == 0:
-                twists.publish(hand_rates_to_msg((0.0, 0.5, 0.0)))
+                twists.publish(hand_rates_to_msg(PING_HAND_RATES))
             count = len(replies)
             sent = time.perf_counter()
             targets[name].publish(msg)
@@ -211,6 +256,16 @@ def latency(executor_name, samples):
         for node in nodes:
             node.destroy_node()
         rclpy.try_shutdown(context=context)
+
+
+def hop_cells(hop):
+    """Return a hop's ``p50 / p99`` table cell (us)."""
+    return f'{hop[0]:.0f} / {hop[1]:.0f}'
+
+
+def ratio_cells(hop, floor):
+    """Return the ``p50 / p99`` table cell of a hop's ratio to a floor's."""
+    return f'{hop[0] / floor[0]:.2f} / {hop[1] / floor[1]:.2f}'
 
 
 def callback_cost(samples):
@@ -571,18 +626,17 @@ def main(args=None):
     emit('### 2. Controller latency, joint state in to rate command out (ping-pong)')
     emit()
     emit('| executor | controller p50 / p99 (us) | bare relay p50 / p99 (us) | ratio p50 / p99 | '
-         'raw relay p50 / p99 (us) | ratio to it p50 / p99 |')
-    emit('|---|---|---|---|---|---|')
+         'raw relay p50 / p99 (us) | ratio to it p50 / p99 | policy relay p50 / p99 (us) | '
+         'its ratio to the bare relay p50 / p99 |')
+    emit('|---|---|---|---|---|---|---|---|')
     samples = 500 if options.quick else 2000
     for executor_name in EXECUTORS:
         measured = latency(executor_name, samples)
-        controller = measured['controller']
-        cells = [f'{controller[0]:.0f} / {controller[1]:.0f}']
-        for name in RELAYS:
-            relay = measured[name]
-            cells += [f'{relay[0]:.0f} / {relay[1]:.0f}',
-                      f'{controller[0] / relay[0]:.2f} / {controller[1] / relay[1]:.2f}']
-        emit(f"| {executor_name} | {' | '.join(cells)} |")
+        controller, relay, raw, policy = (measured[name] for name in ('controller', *FLOORS))
+        emit(f'| {executor_name} | {hop_cells(controller)} | {hop_cells(relay)} | '
+             f'{ratio_cells(controller, relay)} | {hop_cells(raw)} | '
+             f'{ratio_cells(controller, raw)} | {hop_cells(policy)} | '
+             f'{ratio_cells(policy, relay)} |')
     emit()
     emit('Each alone, called directly at the control rate (p50, us):')
     emit()
