@@ -62,6 +62,7 @@ class HandInput:
                  unitless_scale: float = 1.0, wrist: Wrist = PAPER_WRIST):
         self.wrist = wrist
         self.freshness = Freshness(timeout)
+        """When the command in force arrived, and whether it is still fresh."""
         self.stamps = StampCheck(timeout, 'hand_rates')
         self._deadband = deadband
         self.units = units
@@ -126,21 +127,11 @@ class HandInput:
         self.freshness.arrived(monotonic_ns - age_ns, node_ns - age_ns)
         return Taken(True, problem)
 
-    def fresh(self, monotonic_ns: int, node_ns: int) -> bool:
-        """
-        Say whether the command in force is still fresh.
-
-        :param monotonic_ns: the monotonic clock now
-        :param node_ns: the node's clock now
-        :returns: True when fresh
-        """
-        return self.freshness.fresh(monotonic_ns, node_ns)
-
     def in_force(self, joints: Vector) -> Vector:
         """
         Return the command in force as hand rates, fresh or not; zero within the deadband.
 
-        The caller asks :meth:`fresh` first, and takes zero for a stale command.
+        The caller asks :attr:`freshness` first, and takes zero for a stale command.
 
         :param joints: the measured joints (rad), for a base-frame command
         :returns: ``(p, q, r)`` in {H} (rad/s)

@@ -215,8 +215,9 @@ MONITOR_BATCH = 200
 WATCHDOG_PERIOD = (0.05, 0.005)
 """Longest and shortest period (s) of the joint-state watchdog while the states are lost."""
 
-MONITOR_FLUSH_PERIOD = 0.05
-"""Seconds between two flushes of the steps held for the monitor."""
+MONITOR_FLUSH_PERIOD_NS = 50_000_000
+"""Nanoseconds, on the monotonic clock, from one flush of the steps held for the monitor to the
+next."""
 
 
 def consistent(values):
@@ -333,7 +334,7 @@ class ControllerNode(CheapLogging, Node):
             self._sim_time = self.get_parameter('use_sim_time').value
             self._watchdog = None
             self._watching = False
-            self._monitor_flush = Pacer(1.0 / MONITOR_FLUSH_PERIOD)
+            self._flush_due_ns = time.monotonic_ns() + MONITOR_FLUSH_PERIOD_NS
             self._start_watchdog(values['state_timeout'])
             self._jump_handle = self.get_clock().create_jump_callback(
                 JumpThreshold(min_forward=None, min_backward=Duration(nanoseconds=-1),
@@ -452,7 +453,7 @@ class ControllerNode(CheapLogging, Node):
             self._throttled.warning('hand stamp', taken.problem)
 
     def _current_hand_rates(self, joints, monotonic_ns, node_ns):
-        stale = not self._hand.fresh(monotonic_ns, node_ns)
+        stale = not self._hand.freshness.fresh(monotonic_ns, node_ns)
         if stale and not self._command_was_stale and any(self._hand.rates):
             self.get_logger().warning(
                 f'no hand_rates for {self._hand.timeout} s: commanding zero')
@@ -482,7 +483,7 @@ class ControllerNode(CheapLogging, Node):
 
     def _on_joint_state(self, state):
         sec, nanosec, joints = state
-        monotonic_ns, node_ns = self._now()
+        monotonic_ns, node_ns = time.monotonic_ns(), self._node_ns()
         stamp = wire.Time(sec, nanosec)
         stamped_ns = sec * 1_000_000_000 + nanosec
         verdict = self._stamps.judge(stamped_ns, node_ns)
@@ -520,7 +521,7 @@ class ControllerNode(CheapLogging, Node):
         # what does not change the command waits for the next flush (a twentieth of a second)
         self._unrecorded.append((joints, rates, step, hand_rates, dt, interval_ns))
         if (len(self._unrecorded) >= MONITOR_BATCH
-                or self._monitor_flush.due(monotonic_ns * 1e-9)):
+                or monotonic_ns >= self._flush_due_ns):
             self._flush_monitor()
 
     def _publish_rates(self, stamp, rates):
@@ -565,6 +566,7 @@ class ControllerNode(CheapLogging, Node):
 
     def _flush_monitor(self):
         unrecorded, self._unrecorded = self._unrecorded, []
+        self._flush_due_ns = time.monotonic_ns() + MONITOR_FLUSH_PERIOD_NS
         for joints, rates, step, hand_rates, dt, interval_ns in unrecorded:
             if interval_ns is not None:
                 warning = self._state_rate.interval(interval_ns * 1e-9)
