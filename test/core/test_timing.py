@@ -45,18 +45,18 @@ def test_a_clock_that_went_back_makes_every_input_stale():
     (50 * S - S // 10, 50 * S - S // 10, None),
 ])
 def test_stamps_are_judged_against_the_node_clock(stamp, taken, words):
-    verdict = StampCheck(1.0, 'joint_states').judge(stamp, 50 * S)
-    assert verdict.time_ns == taken
-    assert (verdict.problem is None) if words is None else (words in verdict.problem)
+    time_ns, problem = StampCheck(1.0, 'joint_states').judge(stamp, 50 * S)
+    assert time_ns == taken
+    assert (problem is None) if words is None else (words in problem)
 
 
 def test_a_stamp_not_after_the_last_one_taken_is_dropped():
     check = StampCheck(1.0, 'joint_states')
-    assert check.judge(50 * S, 50 * S).time_ns == 50 * S
-    repeated = check.judge(50 * S, 50 * S)
-    assert repeated.time_ns is None and 'before the last one' in repeated.problem
+    assert check.judge(50 * S, 50 * S) == (50 * S, None)
+    time_ns, problem = check.judge(50 * S, 50 * S)
+    assert time_ns is None and 'before the last one' in problem
     check.forget()
-    assert check.judge(50 * S - S // 2, 50 * S).time_ns == 50 * S - S // 2
+    assert check.judge(50 * S - S // 2, 50 * S) == (50 * S - S // 2, None)
 
 
 def test_a_step_is_the_measured_time_between_states_bounded():
@@ -102,8 +102,8 @@ def test_a_clock_set_back_starts_the_grid_again_and_a_new_period_keeps_the_order
 def test_bounds_in_whole_nanoseconds_keep_the_verdicts_of_seconds():
     # 3.5 ns: rounding to the nearest (4) would take an input 4 ns old, which is older
     assert whole_ns(3.5e-9) == 3
-    assert StampCheck(3.5e-9, 'x').judge(100, 104).time_ns is None
-    assert StampCheck(3.5e-9, 'x').judge(100, 103).time_ns == 100
+    assert StampCheck(3.5e-9, 'x').judge(100, 104)[0] is None
+    assert StampCheck(3.5e-9, 'x').judge(100, 103) == (100, None)
     freshness = Freshness(3.5e-9)
     freshness.arrived(0, 0)
     assert freshness.fresh(3, 3) and not freshness.fresh(4, 4)

@@ -74,13 +74,12 @@ def test_a_report_becomes_one_diagnostic_status_named_after_the_node(context):
 def test_the_rate_command_writer_writes_the_robots_convention():
     writer = RateCommandWriter(JointMap(('a', 'b', 'c'), (0.5, 0.0, 0.0), (1, -1, 1)),
                                ('elbow', 'c', 'a', 'b'))
-    first = deserialize_message(writer.joint_state(time_msg(5), (0.1, 0.2, 0.3, 0.0)),
-                                JointState)
+    first = deserialize_message(writer.joint_state(0, 5, (0.1, 0.2, 0.3, 0.0)), JointState)
     assert list(first.name) == ['a', 'b', 'c'] and list(first.velocity) == [0.1, -0.2, 0.3]
     assert list(first.position) == [] and first.header.stamp.nanosec == 5
-    second = deserialize_message(writer.joint_state(time_msg(7), (1.0, 2.0, 3.0, 0.0)),
-                                 JointState)
-    assert list(second.velocity) == [1.0, -2.0, 3.0] and second.header.stamp.nanosec == 7
+    second = deserialize_message(writer.joint_state(4, 7, (1.0, 2.0, 3.0, 0.0)), JointState)
+    assert list(second.velocity) == [1.0, -2.0, 3.0]
+    assert (second.header.stamp.sec, second.header.stamp.nanosec) == (4, 7)
     assert list(writer.array((1.0, 2.0, 3.0, 0.0)).data) == [0.0, 3.0, 1.0, -2.0]
 
 

@@ -117,10 +117,10 @@ class HandInput:
             rates = tuple(rate * self.unitless_scale for rate in rates)
         problem, age_ns = None, 0
         if stamp_ns is not None:
-            verdict = self.stamps.judge(stamp_ns, node_ns)
-            if verdict.time_ns is None:
-                return Taken(False, verdict.problem)
-            problem, age_ns = verdict.problem, node_ns - verdict.time_ns
+            time_ns, problem = self.stamps.judge(stamp_ns, node_ns)
+            if time_ns is None:
+                return Taken(False, problem)
+            age_ns = node_ns - time_ns
         self.rates, self.frame = rates, frame
         # a turn keeps the magnitude, so a base-frame command is judged here once, not each step
         self._within_deadband = norm(rates) < self._deadband

@@ -16,7 +16,7 @@ ones.  What is done with each kind of joint-state stamp is
 """
 
 import math
-from typing import NamedTuple, Optional
+from typing import Optional, Tuple
 
 STAMP_TOLERANCE = 0.5
 """Seconds a stamp may lie ahead of the node's clock (another clock's jitter)."""
@@ -120,18 +120,6 @@ class Freshness:
         return max(monotonic_ns - self._monotonic_ns, node_ns - self._node_ns) <= self._timeout_ns
 
 
-class Verdict(NamedTuple):
-    """
-    What to do with one stamped input.
-
-    :param time_ns: the time to step on, or None to drop the input
-    :param problem: a sentence to warn with, or None for a good stamp
-    """
-
-    time_ns: Optional[int]
-    problem: Optional[str]
-
-
 class StampCheck:
     """
     Judge the stamps of a stream of inputs against the node's clock and each other.
@@ -168,29 +156,34 @@ class StampCheck:
         """Forget the last stamp (after a clock jump)."""
         self.last_ns = None
 
-    def judge(self, stamp_ns: int, now_ns: int) -> Verdict:
+    def judge(self, stamp_ns: int, now_ns: int) -> Tuple[Optional[int], Optional[str]]:
         """
         Return what to do with an input stamped ``stamp_ns`` arriving at ``now_ns``.
 
+        A plain pair, not a named one: building a named tuple is one more Python
+        call on every control step.
+
         :param stamp_ns: the input's stamp
         :param now_ns: the node's clock now
-        :returns: a :class:`Verdict`; a taken time becomes the last one
+        :returns: ``(time_ns, problem)``: the time to step on, or None to drop the
+            input, and a sentence to warn with, or None for a good stamp; a taken
+            time becomes the last one
         """
         problem = None
         if stamp_ns == 0:
             stamp_ns = now_ns
             problem = f'{self.what} stamped 0: stepping on the times they arrive'
         elif stamp_ns > now_ns + TOLERANCE_NS:
-            return Verdict(None, f'{self.what} stamped {(stamp_ns - now_ns) * 1e-9:.3g} s '
-                                 "ahead of this node's clock: dropped")
+            return None, (f'{self.what} stamped {(stamp_ns - now_ns) * 1e-9:.3g} s ahead of '
+                          "this node's clock: dropped")
         elif now_ns - stamp_ns > self._max_age_ns:
-            return Verdict(None, f'{self.what} stamped {(now_ns - stamp_ns) * 1e-9:.3g} s '
-                                 f'ago, older than {self.max_age} s: dropped')
+            return None, (f'{self.what} stamped {(now_ns - stamp_ns) * 1e-9:.3g} s ago, older '
+                          f'than {self.max_age} s: dropped')
         if self.last_ns is not None and stamp_ns <= self.last_ns:
-            return Verdict(None, f'{self.what} stamped {(self.last_ns - stamp_ns) * 1e-9:.3g} s '
-                                 'before the last one taken: dropped')
+            return None, (f'{self.what} stamped {(self.last_ns - stamp_ns) * 1e-9:.3g} s '
+                          'before the last one taken: dropped')
         self.last_ns = stamp_ns
-        return Verdict(stamp_ns, problem)
+        return stamp_ns, problem
 
 
 def step_length(stamp_ns: int, previous_ns: Optional[int], shortest: float,

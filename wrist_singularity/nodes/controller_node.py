@@ -74,7 +74,7 @@ from wrist_singularity.nodes import wire
 from wrist_singularity.nodes.conversions import (diagnostic_bytes, hand_rates_from_msg,
                                                  HAND_RATES_MESSAGES,
                                                  JointReader, MessageError, quote,
-                                                 RateCommandWriter, stamp_ns, time_msg)
+                                                 RateCommandWriter, stamp_ns)
 from wrist_singularity.nodes.entry import CheapLogging, node_time_ns, run, Throttled
 from wrist_singularity.nodes.parameters import (declare, destroyed_on_failure, distinct_names,
                                                 fix_after_start, hand_rates_specs,
@@ -470,7 +470,7 @@ class ControllerNode(CheapLogging, Node):
         self._paused = request.data
         self._hand.forget()
         if self._paused:
-            self._hold_still(self.get_clock().now().to_msg())
+            self._hold_still_now()
             response.message = 'paused: commanding zero'
         else:
             response.message = 'running: following hand_rates sent from now on'
@@ -484,16 +484,15 @@ class ControllerNode(CheapLogging, Node):
     def _on_joint_state(self, state):
         sec, nanosec, joints = state
         monotonic_ns, node_ns = time.monotonic_ns(), self._node_ns()
-        stamp = wire.Time(sec, nanosec)
         stamped_ns = sec * 1_000_000_000 + nanosec
-        verdict = self._stamps.judge(stamped_ns, node_ns)
-        if verdict.problem:
-            self._throttled.warning('state stamp', verdict.problem)
-        if verdict.time_ns is None:
+        time_ns, problem = self._stamps.judge(stamped_ns, node_ns)
+        if problem:
+            self._throttled.warning('state stamp', problem)
+        if time_ns is None:
             return
-        if verdict.time_ns != stamped_ns:
+        if time_ns != stamped_ns:
             # a zero stamp: the command is stamped with the time the state arrived
-            stamp = time_msg(verdict.time_ns)
+            sec, nanosec = divmod(time_ns, 1_000_000_000)
         self._state_freshness.arrived(monotonic_ns, node_ns)
         if self._state_lost or not self._watching:
             if self._state_lost:
@@ -501,14 +500,14 @@ class ControllerNode(CheapLogging, Node):
                 self.get_logger().info('joint_states received again: controlling')
             self._watch_states()
         if self._writer_check.problem or self._paused:
-            self._hold_still(stamp)
+            self._hold_still(sec, nanosec)
             return
-        if not self._pacer.due(verdict.time_ns * 1e-9):
+        if not self._pacer.due(time_ns * 1e-9):
             return
-        dt = step_length(verdict.time_ns, self._last_step_ns, self._pacer.period,
+        dt = step_length(time_ns, self._last_step_ns, self._pacer.period,
                          self._state_freshness.timeout)
-        interval_ns = None if self._last_step_ns is None else verdict.time_ns - self._last_step_ns
-        self._last_step_ns = verdict.time_ns
+        interval_ns = None if self._last_step_ns is None else time_ns - self._last_step_ns
+        self._last_step_ns = time_ns
         hand_rates = self._current_hand_rates(joints, monotonic_ns, node_ns)
         step = self._policy.step(joints, hand_rates, dt)
         rates = step.joint_rates
@@ -517,28 +516,31 @@ class ControllerNode(CheapLogging, Node):
                                   f'{quote(rates)}; commanding zero')
             rates = STILL
             self._policy.reset()
-        self._publish_rates(stamp, rates)
+        self._publish_rates(sec, nanosec, rates)
         # what does not change the command waits for the next flush (a twentieth of a second)
         self._unrecorded.append((joints, rates, step, hand_rates, dt, interval_ns))
         if (len(self._unrecorded) >= MONITOR_BATCH
                 or monotonic_ns >= self._flush_due_ns):
             self._flush_monitor()
 
-    def _publish_rates(self, stamp, rates):
-        self._publish_command(self._writer.joint_state(stamp, rates))
+    def _publish_rates(self, sec, nanosec, rates):
+        self._publish_command(self._writer.joint_state(sec, nanosec, rates))
         if self._output_publisher is not None:
             self._output_publisher.publish(self._writer.array(rates))
 
-    def _hold_still(self, stamp):
+    def _hold_still(self, sec, nanosec):
         # the policy starts again from rest, so no limit ramps back to the old rates, and the
         # next step is a first step: the time held still is no step length
         self._policy.reset()
         self._last_step_ns = None
-        self._publish_rates(stamp, STILL)
+        self._publish_rates(sec, nanosec, STILL)
+
+    def _hold_still_now(self):
+        self._hold_still(*divmod(self._node_ns(), 1_000_000_000))
 
     def stop_motion(self):
         """Publish zero rates on every output and wait, briefly, for them to be received."""
-        self._hold_still(self.get_clock().now().to_msg())
+        self._hold_still_now()
         for publisher in (self._command_publisher, self._output_publisher):
             if publisher is not None:
                 publisher.wait_for_all_acked(Duration(seconds=STOP_ACK_TIMEOUT))
@@ -553,7 +555,7 @@ class ControllerNode(CheapLogging, Node):
             self._flush_monitor()
             self.get_logger().warning(
                 f'no joint_states for {self._state_freshness.timeout} s: commanding zero')
-        self._hold_still(self.get_clock().now().to_msg())
+        self._hold_still_now()
 
     def _writers_changed(self, before, problem):
         if problem:

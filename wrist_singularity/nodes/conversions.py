@@ -206,17 +206,18 @@ class RateCommandWriter:
         self._state = JointStateWriter(joint_map.names, position=False)
         self._array = Float64MultiArray()
 
-    def joint_state(self, stamp, rates):
+    def joint_state(self, sec, nanosec, rates):
         """
         Return the ``JointState`` of a rate command, serialized.
 
-        :param stamp: ``builtin_interfaces/Time``, or anything with ``sec`` and ``nanosec``
+        :param sec: the stamp's seconds
+        :param nanosec: the stamp's nanoseconds
         :param rates: the package's joint rates (rad/s)
         :returns: bytes: the robot's rates of its wrist joints
         """
         robot = (self._joint_map.robot_rates(rates) if self._count is None
                  else rates[:self._count])
-        return self._state.write(stamp.sec, stamp.nanosec, velocity=robot)
+        return self._state.write(sec, nanosec, velocity=robot)
 
     def array(self, rates):
         """

@@ -184,7 +184,7 @@ class PolicyRelay(Node):
     def _on_state(self, state):
         sec, nanosec, joints = state
         step = self._policy.step(joints, PING_HAND_RATES, 1.0 / CONTROL_RATE)
-        self._publish(self._writer.joint_state(wire.Time(sec, nanosec), step.joint_rates))
+        self._publish(self._writer.joint_state(sec, nanosec, step.joint_rates))
 
 
 FLOORS = (*RELAYS, 'policy_relay')
