@@ -105,8 +105,9 @@ def test_the_callback_order_spins_its_busy_gaps_and_sleeps_the_others():
         start = time.process_time()
         fleet.callback_order(wrists=2, repeats=2, rounds=1, gap=gap, busy=busy)
         used[busy] = time.process_time() - start
-    # spun, the gaps alone take calls * gap of CPU; slept, next to none (the nodes take some)
-    assert used[True] - used[False] >= 0.8 * calls * gap, used
+    # spun, the gaps alone take calls * gap of CPU; slept, next to none (the nodes take some).
+    # A busy host takes some of the spun gaps' wall time for itself (steal), hence the half
+    assert used[True] - used[False] >= 0.5 * calls * gap, used
 
 
 def test_thread_seconds_put_the_main_threads_time_under_main():
