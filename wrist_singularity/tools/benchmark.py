@@ -6,9 +6,10 @@ Benchmarks of the core and the loop, printed side by side as Markdown.
 1. core policy steps per second (pure Python, no rclpy) against the same
    computation written naively with numpy matrix inversion;
 2. controller latency, joint state in to rate command out, p50 / p99, against
-   a bare rclpy relay node in the same executor, and against one that copies
-   the bytes (the floor of this machine), and the controller's callback
-   alone, warm and after an idle wait;
+   a bare rclpy relay node in the same executor, against one that copies
+   the bytes (the floor of this machine) and against the controller with
+   nothing but its policy (:class:`PolicyRelay`), and the controller's
+   callback alone, warm and after an idle wait;
 3. the highest loop rate the three nodes hold with no missed cycle, in one
    process and as three processes, with each executor;
 4. the comparison run in simulated time: wall time against simulated time;
@@ -118,7 +119,7 @@ def best_rate(work, count, repeats=3):
 
 
 PING_GAP = 1.05e-3
-"""Seconds from one ping of the latency benchmark to the next; each target gets every other."""
+"""Seconds from one ping of the latency benchmark to the next; the targets take them in turn."""
 
 CONTROL_RATE = 350.0
 """
