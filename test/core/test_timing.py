@@ -1,9 +1,11 @@
 """Fresh inputs, trustworthy stamps and measured steps, on clocks the test sets."""
 
+from hypothesis import given, settings, strategies as st
 import pytest
 
+from wrist_singularity.core.pacing import Pacer
 from wrist_singularity.core.timing import (Freshness, RateWatch, STAMP_TOLERANCE, StampCheck,
-                                           step_length, StepGrid, whole_ns)
+                                           StateSteps, step_length, StepGrid, whole_ns)
 
 S = 1_000_000_000
 
@@ -107,3 +109,68 @@ def test_bounds_in_whole_nanoseconds_keep_the_verdicts_of_seconds():
     freshness = Freshness(3.5e-9)
     freshness.arrived(0, 0)
     assert freshness.fresh(3, 3) and not freshness.fresh(4, 4)
+
+
+class ComposedSteps:
+    """What a node did with each state before StateSteps: the four parts called one by one."""
+
+    def __init__(self, max_age, timeout, rate):
+        self.stamps = StampCheck(max_age, 'joint_states')
+        self.freshness = Freshness(timeout)
+        self.pacer = Pacer(rate)
+        self.last_step_ns = None
+
+    def take(self, stamp_ns, monotonic_ns, node_ns):
+        time_ns, problem = self.stamps.judge(stamp_ns, node_ns)
+        if time_ns is None:
+            return None, None, problem
+        self.freshness.arrived(monotonic_ns, node_ns)
+        if not self.pacer.due(time_ns * 1e-9):
+            return time_ns, None, problem
+        dt = step_length(time_ns, self.last_step_ns, self.pacer.period, self.freshness.timeout)
+        self.last_step_ns = time_ns
+        return time_ns, dt, problem
+
+
+# stamps around the clock (ahead, just within the age, just past it) and around the last one
+STAMP_OFFSETS = st.sampled_from([0, 1, -1, 2_000_000, -5_000_000, -10_000_000, -10_000_001,
+                                 int(STAMP_TOLERANCE * S), int(STAMP_TOLERANCE * S) + 1, 3 * S])
+# the clock standing still or moving by parts of the 3.3 ms period
+ADVANCES = st.sampled_from([0, 1, 1_000_000, 1_700_000, 3_300_000, 8_000_000, S])
+KINDS = st.sampled_from(['stamped', 'stamped', 'repeated', 'before the last', 'after the last',
+                         'zero', 'negative', 'restart', 'forget'])
+
+
+@settings(deadline=None, max_examples=300)
+@given(start=st.sampled_from([1_000 * S, 1_000_000]),  # a simulated clock starts near zero
+       events=st.lists(st.tuples(ADVANCES, STAMP_OFFSETS, KINDS), max_size=40))
+def test_state_steps_take_each_state_as_its_four_parts_do(start, events):
+    steps, parts = StateSteps(0.01, 0.5, 300.0, 'joint_states'), ComposedSteps(0.01, 0.5, 300.0)
+    now = last = start
+    for advance, offset, kind in events:
+        now += advance
+        if kind == 'restart':  # standing still: the next step is a first step
+            steps.restart()
+            parts.last_step_ns = None
+            continue
+        if kind == 'forget':  # a clock jump
+            steps.forget()
+            parts = ComposedSteps(0.01, 0.5, 300.0)
+            continue
+        stamp = {'stamped': now + offset, 'repeated': last, 'before the last': last - 1,
+                 'after the last': last + 1, 'zero': 0, 'negative': -S}[kind]
+        taken = steps.take(stamp, now // 7, now)
+        assert taken == parts.take(stamp, now // 7, now)
+        assert steps.fresh(now // 7, now) == parts.freshness.fresh(now // 7, now)
+        assert steps.last_step_ns == parts.last_step_ns
+        last = taken[0] if taken[0] is not None else last
+
+
+def test_state_steps_measure_the_time_between_steps():
+    steps = StateSteps(1.0, 0.5, 100.0, 'joint_states')
+    assert steps.take(100 * S, 0, 100 * S) == (100 * S, 0.01, None)
+    assert steps.interval_ns is None
+    assert steps.take(100 * S + S // 20, 0, 100 * S + S // 20) == (100 * S + S // 20, 0.05, None)
+    assert steps.interval_ns == S // 20
+    steps.timeout = 0.02  # the longest step follows the timeout
+    assert steps.take(100 * S + S // 10, 0, 100 * S + S // 10)[1] == 0.02

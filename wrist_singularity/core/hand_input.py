@@ -127,15 +127,18 @@ class HandInput:
         self.freshness.arrived(monotonic_ns - age_ns, node_ns - age_ns)
         return Taken(True, problem)
 
-    def in_force(self, joints: Vector) -> Vector:
+    def current(self, joints: Vector, monotonic_ns: int, node_ns: int) -> Optional[Vector]:
         """
-        Return the command in force as hand rates, fresh or not; zero within the deadband.
-
-        The caller asks :attr:`freshness` first, and takes zero for a stale command.
+        Return the command in force as hand rates, or None when it is stale.
 
         :param joints: the measured joints (rad), for a base-frame command
-        :returns: ``(p, q, r)`` in {H} (rad/s)
+        :param monotonic_ns: the monotonic clock now
+        :param node_ns: the node's clock now
+        :returns: ``(p, q, r)`` in {H} (rad/s), zero within the deadband; None
+            when no command is fresh
         """
+        if not self.freshness.fresh(monotonic_ns, node_ns):
+            return None
         if self._within_deadband:
             return NO_RATES
         if self.frame == BASE:

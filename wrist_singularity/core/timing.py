@@ -18,6 +18,8 @@ ones.  What is done with each kind of joint-state stamp is
 import math
 from typing import Optional, Tuple
 
+from wrist_singularity.core.pacing import Pacer
+
 STAMP_TOLERANCE = 0.5
 """Seconds a stamp may lie ahead of the node's clock (another clock's jitter)."""
 
@@ -150,7 +152,7 @@ class StampCheck:
     def max_age(self, seconds: float) -> None:
         self._max_age = seconds
         # judged in integer nanoseconds: no float arithmetic on each input
-        self._max_age_ns = whole_ns(seconds)
+        self.max_age_ns = whole_ns(seconds)
 
     def forget(self) -> None:
         """Forget the last stamp (after a clock jump)."""
@@ -176,7 +178,7 @@ class StampCheck:
         elif stamp_ns > now_ns + TOLERANCE_NS:
             return None, (f'{self.what} stamped {(stamp_ns - now_ns) * 1e-9:.3g} s ahead of '
                           "this node's clock: dropped")
-        elif now_ns - stamp_ns > self._max_age_ns:
+        elif now_ns - stamp_ns > self.max_age_ns:
             return None, (f'{self.what} stamped {(now_ns - stamp_ns) * 1e-9:.3g} s ago, older '
                           f'than {self.max_age} s: dropped')
         if self.last_ns is not None and stamp_ns <= self.last_ns:
@@ -184,6 +186,79 @@ class StampCheck:
                           'before the last one taken: dropped')
         self.last_ns = stamp_ns
         return stamp_ns, problem
+
+
+class StateSteps(Freshness):
+    """
+    The freshness of a stream of stamped states, and the steps taken on them: one call a state.
+
+    Each state's stamp is judged (:attr:`stamps`, :class:`StampCheck`'s table),
+    its arrival noted (as :meth:`Freshness.arrived`), a step paced on the
+    stamps (:attr:`pacer`), and the step's length measured as
+    :func:`step_length` does, from the period to the timeout.  A stamp after
+    the last one taken, not ahead of the clock and not too old, is taken here
+    as ``judge`` would take it; any other goes to ``judge``.  On a control
+    step every Python call counts (a few microseconds each after an idle
+    wait), and this is one.
+
+    :param max_age: the oldest stamp taken (s)
+    :param timeout: the age (s) beyond which the states are stale; the longest step
+    :param rate: the highest rate of steps (Hz)
+    :param what: the input's name, for the sentences
+    """
+
+    def __init__(self, max_age: float, timeout: float, rate: float, what: str):
+        self.stamps = StampCheck(max_age, what)
+        self.pacer = Pacer(rate)
+        self.last_step_ns: Optional[int] = None
+        """The time of the last step, or None when the next one is a first step."""
+        self.interval_ns: Optional[int] = None
+        """The time from the step before to the last step, None after a first step."""
+        super().__init__(timeout)
+
+    def forget(self) -> None:
+        """Forget every state (after a clock jump): the next is judged and paced afresh."""
+        super().forget()
+        self.stamps.forget()
+        self.restart()
+        self.pacer.set_rate(1.0 / self.pacer.period)
+
+    def restart(self) -> None:
+        """Make the next step a first step (after standing still): no time between them."""
+        self.last_step_ns = None
+
+    def take(self, stamp_ns: int, monotonic_ns: int,
+             node_ns: int) -> Tuple[Optional[int], Optional[float], Optional[str]]:
+        """
+        Take a state that has just arrived.
+
+        :param stamp_ns: the state's stamp
+        :param monotonic_ns: the monotonic clock now
+        :param node_ns: the node's clock now
+        :returns: ``(time_ns, dt, problem)``: the time the state is stepped on,
+            or None to drop it; the length (s) of the step due on it, or None
+            when none is due; a sentence to warn with, or None
+        """
+        stamps = self.stamps
+        last = stamps.last_ns
+        if (last is not None and 0 < stamp_ns and last < stamp_ns <= node_ns + TOLERANCE_NS
+                and node_ns - stamp_ns <= stamps.max_age_ns):
+            stamps.last_ns = time_ns = stamp_ns
+            problem = None
+        else:
+            time_ns, problem = stamps.judge(stamp_ns, node_ns)
+            if time_ns is None:
+                return None, None, problem
+        self._monotonic_ns, self._node_ns = monotonic_ns, node_ns
+        pacer = self.pacer
+        if not pacer.due(time_ns * 1e-9):
+            return time_ns, None, problem
+        previous, self.last_step_ns = self.last_step_ns, time_ns
+        if previous is None:
+            self.interval_ns = None
+            return time_ns, pacer.period, problem
+        self.interval_ns = time_ns - previous
+        return time_ns, min(self._timeout, max(pacer.period, self.interval_ns * 1e-9)), problem
 
 
 def step_length(stamp_ns: int, previous_ns: Optional[int], shortest: float,

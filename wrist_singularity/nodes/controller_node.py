@@ -65,11 +65,10 @@ from wrist_singularity.core.hand_input import (BASE, HAND, HandInput, NO_RATES, 
 from wrist_singularity.core.kinematics import JOINT_NAMES
 from wrist_singularity.core.limits import limits_problem, NO_LIMITS
 from wrist_singularity.core.monitor import ControlMonitor
-from wrist_singularity.core.pacing import Pacer
 from wrist_singularity.core.policies import (DEFAULT_DAMPING_MARGIN, DEFAULT_MAX_DAMPING,
                                              DEFAULT_REDUNDANCY_RATE, make_policy, POLICIES,
                                              PolicySettings, STILL, switch_policy)
-from wrist_singularity.core.timing import Freshness, RateWatch, StampCheck, step_length
+from wrist_singularity.core.timing import RateWatch, StateSteps
 from wrist_singularity.nodes import wire
 from wrist_singularity.nodes.conversions import (diagnostic_bytes, hand_rates_from_msg,
                                                  HAND_RATES_MESSAGES,
@@ -288,15 +287,15 @@ class ControllerNode(CheapLogging, Node):
             self._settings = PolicySettings(wrist=wrist,
                                             **{name: values[name] for name in SETTINGS})
             self._policy = make_policy(values['policy'], self._settings)
-            self._pacer = Pacer(values['control_rate'])
             self._hand = HandInput(values['command_timeout'], values['hand_rate_deadband'],
                                    values['command_in_type'], values['unitless_scale'], wrist)
             self._frames = {values['hand_frame']: HAND, values['base_frame']: BASE}
             self._paused = values['start_paused']
-            self._state_freshness = Freshness(values['state_timeout'])
-            self._stamps = StampCheck(state_age(values), 'joint_states')
+            self._steps = StateSteps(state_age(values), values['state_timeout'],
+                                     values['control_rate'], 'joint_states')
+            # the states' freshness, which the watchdog asks after
+            self._state_freshness = self._steps
             self._state_rate = RateWatch(values['control_rate'])
-            self._last_step_ns = None
             self._command_was_stale = True
             self._state_lost = False
             self.monitor = ControlMonitor(wrist=wrist)
@@ -399,7 +398,7 @@ class ControllerNode(CheapLogging, Node):
             self.monitor.restart()
             self.get_logger().info(f"policy is now '{self._policy.name}'")
         if 'control_rate' in changed:
-            self._pacer.set_rate(changed['control_rate'])
+            self._steps.pacer.set_rate(changed['control_rate'])
             self._state_rate = RateWatch(changed['control_rate'])
         if 'command_timeout' in changed:
             self._hand.timeout = changed['command_timeout']
@@ -411,8 +410,8 @@ class ControllerNode(CheapLogging, Node):
             values = {name: self.get_parameter(name).value
                       for name in ('state_timeout', 'control_rate')}
             values.update({name: changed[name] for name in values if name in changed})
-            self._state_freshness.timeout = values['state_timeout']
-            self._stamps.max_age = state_age(values)
+            self._steps.timeout = values['state_timeout']
+            self._steps.stamps.max_age = state_age(values)
             self._start_watchdog(values['state_timeout'])
 
     def _on_clock_jump(self, jump):
@@ -423,10 +422,7 @@ class ControllerNode(CheapLogging, Node):
 
     def _forget_inputs(self):
         self._hand.forget()
-        self._state_freshness.forget()
-        self._stamps.forget()
-        self._last_step_ns = None
-        self._pacer.set_rate(1.0 / self._pacer.period)
+        self._steps.forget()
         self._policy.reset()
 
     def _refuse_hand_rates(self, error):
@@ -452,15 +448,13 @@ class ControllerNode(CheapLogging, Node):
         if taken.problem:
             self._throttled.warning('hand stamp', taken.problem)
 
-    def _current_hand_rates(self, joints, monotonic_ns, node_ns):
-        stale = not self._hand.freshness.fresh(monotonic_ns, node_ns)
-        if stale and not self._command_was_stale and any(self._hand.rates):
+    def _hand_command_changed(self, stale):
+        if stale and any(self._hand.rates):
             self.get_logger().warning(
                 f'no hand_rates for {self._hand.timeout} s: commanding zero')
-        elif not stale and self._command_was_stale:
+        elif not stale:
             self.get_logger().info('hand_rates received: following them')
         self._command_was_stale = stale
-        return NO_RATES if stale else self._hand.in_force(joints)
 
     def _on_pause(self, request, response):
         if request.data == self._paused:
@@ -485,7 +479,7 @@ class ControllerNode(CheapLogging, Node):
         sec, nanosec, joints = state
         monotonic_ns, node_ns = time.monotonic_ns(), self._node_ns()
         stamped_ns = sec * 1_000_000_000 + nanosec
-        time_ns, problem = self._stamps.judge(stamped_ns, node_ns)
+        time_ns, dt, problem = self._steps.take(stamped_ns, monotonic_ns, node_ns)
         if problem:
             self._throttled.warning('state stamp', problem)
         if time_ns is None:
@@ -493,7 +487,6 @@ class ControllerNode(CheapLogging, Node):
         if time_ns != stamped_ns:
             # a zero stamp: the command is stamped with the time the state arrived
             sec, nanosec = divmod(time_ns, 1_000_000_000)
-        self._state_freshness.arrived(monotonic_ns, node_ns)
         if self._state_lost or not self._watching:
             if self._state_lost:
                 self._state_lost = False
@@ -502,13 +495,13 @@ class ControllerNode(CheapLogging, Node):
         if self._writer_check.problem or self._paused:
             self._hold_still(sec, nanosec)
             return
-        if not self._pacer.due(time_ns * 1e-9):
+        if dt is None:
             return
-        dt = step_length(time_ns, self._last_step_ns, self._pacer.period,
-                         self._state_freshness.timeout)
-        interval_ns = None if self._last_step_ns is None else time_ns - self._last_step_ns
-        self._last_step_ns = time_ns
-        hand_rates = self._current_hand_rates(joints, monotonic_ns, node_ns)
+        hand_rates = self._hand.current(joints, monotonic_ns, node_ns)
+        if (hand_rates is None) is not self._command_was_stale:
+            self._hand_command_changed(hand_rates is None)
+        if hand_rates is None:
+            hand_rates = NO_RATES
         step = self._policy.step(joints, hand_rates, dt)
         rates = step.joint_rates
         if not all(map(math.isfinite, rates)):
@@ -518,7 +511,7 @@ class ControllerNode(CheapLogging, Node):
             self._policy.reset()
         self._publish_rates(sec, nanosec, rates)
         # what does not change the command waits for the next flush (a twentieth of a second)
-        self._unrecorded.append((joints, rates, step, hand_rates, dt, interval_ns))
+        self._unrecorded.append((joints, rates, step, hand_rates, dt, self._steps.interval_ns))
         if (len(self._unrecorded) >= MONITOR_BATCH
                 or monotonic_ns >= self._flush_due_ns):
             self._flush_monitor()
@@ -532,7 +525,7 @@ class ControllerNode(CheapLogging, Node):
         # the policy starts again from rest, so no limit ramps back to the old rates, and the
         # next step is a first step: the time held still is no step length
         self._policy.reset()
-        self._last_step_ns = None
+        self._steps.restart()
         self._publish_rates(sec, nanosec, STILL)
 
     def _hold_still_now(self):
