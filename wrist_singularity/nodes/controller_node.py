@@ -498,7 +498,7 @@ class ControllerNode(CheapLogging, Node):
         if dt is None:
             return
         hand_rates = self._hand.current(joints, monotonic_ns, node_ns)
-        if (hand_rates is None) is not self._command_was_stale:
+        if (hand_rates is None) != self._command_was_stale:
             self._hand_command_changed(hand_rates is None)
         if hand_rates is None:
             hand_rates = NO_RATES
