@@ -293,8 +293,6 @@ class ControllerNode(CheapLogging, Node):
             self._paused = values['start_paused']
             self._steps = StateSteps(state_age(values), values['state_timeout'],
                                      values['control_rate'], 'joint_states')
-            # the states' freshness, which the watchdog asks after
-            self._state_freshness = self._steps
             self._state_rate = RateWatch(values['control_rate'])
             self._command_was_stale = True
             self._state_lost = False
@@ -369,8 +367,8 @@ class ControllerNode(CheapLogging, Node):
         # microseconds on a loaded machine, and it woke 20 times a second before
         if self._state_lost:
             delay = self._watch_period
-        elif self._state_freshness.ever:
-            delay = self._state_freshness.remaining(*self._now())
+        elif self._steps.ever:
+            delay = self._steps.remaining(*self._now())
             if self._sim_time:
                 # simulated time may run faster than the monotonic clock the timer is on
                 delay = min(delay, self._watch_period)
@@ -539,15 +537,15 @@ class ControllerNode(CheapLogging, Node):
                 publisher.wait_for_all_acked(Duration(seconds=STOP_ACK_TIMEOUT))
 
     def _check_states(self):
-        if not self._state_freshness.ever and not self._state_lost:
+        if not self._steps.ever and not self._state_lost:
             return
-        if self._state_freshness.fresh(*self._now()):
+        if self._steps.fresh(*self._now()):
             return
         if not self._state_lost:
             self._state_lost = True
             self._flush_monitor()
             self.get_logger().warning(
-                f'no joint_states for {self._state_freshness.timeout} s: commanding zero')
+                f'no joint_states for {self._steps.timeout} s: commanding zero')
         self._hold_still_now()
 
     def _writers_changed(self, before, problem):
@@ -582,7 +580,7 @@ class ControllerNode(CheapLogging, Node):
         if self._writer_check.problem:
             lost = f'{self._writer_check.problem}: commanding zero'
         elif self._state_lost:
-            lost = f'no joint states for {self._state_freshness.timeout} s: commanding zero'
+            lost = f'no joint states for {self._steps.timeout} s: commanding zero'
 
         return self.monitor.report(self._policy.name, self._policy.rate_limits, lost,
                                    self._paused)

@@ -209,8 +209,8 @@ def latency(executor_name, samples):
     executor = make_executor(executor_name, context)
     controller = ControllerNode(context=context, parameter_overrides=[
         Parameter('control_rate', value=CONTROL_RATE), Parameter('command_timeout', value=5.0)])
-    relays = [Relay(raw=name == 'raw_relay', context=context) for name in RELAYS]
-    relays.append(PolicyRelay(make_policy(controller.policy.name, controller.policy.settings),
+    floors = [Relay(raw=name == 'raw_relay', context=context) for name in RELAYS]
+    floors.append(PolicyRelay(make_policy(controller.policy.name, controller.policy.settings),
                               context=context))
     probe = Node('probe', context=context)
     replies = []
@@ -222,7 +222,7 @@ def latency(executor_name, samples):
         targets[name] = probe.create_publisher(JointState, f'{name}_in', 10)
     names = list(targets)
     twists = probe.create_publisher(type(hand_rates_to_msg((0, 0, 0))), 'hand_rates', 10)
-    nodes = (controller, *relays, probe)
+    nodes = (controller, *floors, probe)
     for node in nodes:
         executor.add_node(node)
     times = {name: [] for name in targets}

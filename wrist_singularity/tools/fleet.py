@@ -17,11 +17,11 @@ Per run it reports the plant steps and what share they are of those due at
 30 Hz (a loop that runs late steps less often), missed commands (plant steps
 whose command was not computed from the state just before, counted by the
 plants), CPU (cores, from the processes' own times) and resident memory, in
-total and per wrist,
-and the CPU the host took from this virtual machine meanwhile (the steal
-time of ``/proc/stat``, in cores), which moves the other figures from run
-to run, and how fast the host ran just before it: the median time of a
-fixed piece of work (:func:`~wrist_singularity.tools.machine_speed.work_time_us`).
+total and per wrist, and the CPU the host took from this virtual machine
+meanwhile (the steal time of ``/proc/stat``, in cores), which moves the
+other figures from run to run, and how fast the host ran just before it:
+the median time of a fixed piece of work
+(:func:`~wrist_singularity.tools.machine_speed.work_time_us`).
 The one-process layout also gives the memory each extra wrist adds.
 
 To see where misses come from: ``--timeline`` prints each window's misses,
