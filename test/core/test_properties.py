@@ -1,13 +1,16 @@
 """Property tests of the core (hypothesis): random joints and hand rates."""
 
 import math
+import warnings
 
 from hypothesis import given, settings, strategies as st
 import numpy as np
 
 from wrist_singularity.core import euler_parameters as ep
+from wrist_singularity.core.geometry import all_finite
 from wrist_singularity.core.kinematics import hand_rates_from_joint_rates, joint_rates
-from wrist_singularity.core.policies import make_policy, POLICIES, PolicySettings
+from wrist_singularity.core.policies import (make_policy, POLICIES, PolicySettings,
+                                             scale_to_limit)
 
 ANGLE = st.floats(-4 * math.pi, 4 * math.pi, allow_nan=False)
 RATE = st.floats(-100.0, 100.0, allow_nan=False)
@@ -17,6 +20,11 @@ NEAR_SINGULAR = st.tuples(ANGLE, st.sampled_from([math.pi / 2, -math.pi / 2]).fl
     lambda centre: st.floats(centre - 1e-6, centre + 1e-6)), ANGLE, ANGLE)
 LIMITS = st.floats(1e-3, 100.0)
 SETTINGS = {'deadline': None, 'max_examples': 300}
+ANY_FLOAT = st.one_of(st.floats(), st.sampled_from([0.0, -0.0, math.inf, -math.inf, math.nan,
+                                                    1.7976931348623157e308, 5e-324]))
+NUMBERS = st.lists(st.one_of(ANY_FLOAT, ANY_FLOAT.map(np.float64),
+                             st.floats(width=32).map(np.float32), st.integers(-10**6, 10**6)),
+                   max_size=6)
 CASES = {'policy steps': 0, 'direction checks': 0, 'Jacobian checks': 0,
          'long integrations': 0}
 
@@ -94,3 +102,27 @@ def test_limiting_policies_keep_the_acceleration_limit(start, commands, accel):
             if previous is not None:
                 assert np.max(np.abs(rates - previous)) <= accel * dt * (1 + 1e-9) + 1e-12
             previous = rates
+
+
+@settings(**SETTINGS)
+@given(values=NUMBERS)
+def test_all_finite_is_math_isfinite_of_each_without_a_warning(values):
+    with warnings.catch_warnings():
+        warnings.simplefilter('error')
+        assert all_finite(values) == all(math.isfinite(value) for value in values)
+        assert all_finite(tuple(values)) == all_finite(values)
+
+
+@settings(**SETTINGS)
+@given(rates=st.lists(st.floats(-1e6, 1e6), min_size=1, max_size=4),
+       limit=st.one_of(LIMITS, st.integers(1, 5)), as_array=st.booleans())
+def test_one_limit_scales_to_its_peak_rate_or_leaves_the_rates(rates, limit, as_array):
+    given_rates = np.array(rates) if as_array else tuple(rates)
+    scaled, scale = scale_to_limit(given_rates, limit)
+    peak = max(abs(rate) for rate in rates)
+    assert all(type(rate) is float for rate in scaled)
+    if peak <= limit:
+        assert (scaled, scale) == (tuple(rates), 1.0)
+    else:
+        assert scale == limit / peak
+        assert scaled == tuple(rate * scale for rate in rates)

@@ -121,15 +121,25 @@ def scale_to_limit(rates: Vector, max_rate: RateLimit) -> Tuple[Tuple[float, ...
         for every joint, or a sequence of one per joint
     :returns: ``(scaled_rates, scale)``: a tuple of floats, and ``scale`` in ``(0, 1]``
     """
-    if isinstance(max_rate, (int, float)):
-        peak = max(map(abs, rates))
-        scale = max_rate / peak if peak > max_rate else 1.0
-    else:
+    if not isinstance(max_rate, (int, float)):
         scale = min([limit / abs(rate) for rate, limit in zip(rates, max_rate)
                      if abs(rate) > limit], default=1.0)
-    if scale == 1.0:
-        return tuple(map(float, rates)), 1.0
-    return tuple(float(rate) * scale for rate in rates), scale
+        return tuple(float(rate) * scale for rate in rates), scale
+    # every step of every policy with one limit comes here: a loop of float operations, not
+    # max(map(abs, ...)) and tuple(map(float, ...)), whose builtins take several times as
+    # long after an idle wait (see geometry.all_finite)
+    floats, peak = [], 0.0
+    for rate in rates:
+        rate = float(rate)
+        floats.append(rate)
+        if rate > peak:
+            peak = rate
+        elif -rate > peak:
+            peak = -rate
+    if peak <= max_rate:
+        return tuple(floats), 1.0
+    scale = max_rate / peak
+    return tuple([rate * scale for rate in floats]), scale
 
 
 def peak_ratio(rates: Vector, max_rate: RateLimit) -> float:

@@ -44,7 +44,6 @@ frozen or jumping clock cannot switch one off.
 """
 
 import dataclasses
-import math
 import sys
 import time
 
@@ -60,6 +59,7 @@ from std_msgs.msg import Float64MultiArray
 from std_srvs.srv import SetBool
 
 from wrist_singularity.core import paper
+from wrist_singularity.core.geometry import all_finite
 from wrist_singularity.core.hand_input import (BASE, HAND, HandInput, NO_RATES, SPEED_UNITS,
                                                UNITLESS)
 from wrist_singularity.core.kinematics import JOINT_NAMES
@@ -502,7 +502,7 @@ class ControllerNode(CheapLogging, Node):
             hand_rates = NO_RATES
         step = self._policy.step(joints, hand_rates, dt)
         rates = step.joint_rates
-        if not all(map(math.isfinite, rates)):
+        if not all_finite(rates):
             self._throttled.error('non-finite', f'policy {self._policy.name} gave '
                                   f'{quote(rates)}; commanding zero')
             rates = STILL

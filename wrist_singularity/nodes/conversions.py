@@ -40,6 +40,7 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import ColorRGBA, Float64MultiArray
 from visualization_msgs.msg import Marker, MarkerArray
 
+from wrist_singularity.core.geometry import all_finite
 from wrist_singularity.core.joint_map import JointMap
 from wrist_singularity.core.kinematics import JOINT_NAMES
 from wrist_singularity.core.monitor import Report
@@ -158,7 +159,7 @@ def hand_rates_from_msg(msg):
     angular = msg.angular
     rates = (angular.x, angular.y, angular.z)
     # plain floats: one command a step, and numpy's functions cost microseconds on three numbers
-    if not all(map(math.isfinite, rates)):
+    if not all_finite(rates):
         raise MessageError(f'hand rates {quote(rates)} are not finite')
     if max(map(abs, rates)) > MAX_HAND_RATE:
         raise MessageError(f'hand rates {quote(rates)} exceed {MAX_HAND_RATE} rad/s')
@@ -348,7 +349,7 @@ class JointReader:
             self._pick = self._picker(names)
             self._names = list(names)
         wrist = self._pick(values)
-        if not all(map(math.isfinite, wrist)):
+        if not all_finite(wrist):
             name, value = next((name, value) for name, value in zip(self._joint_map.names, wrist)
                                if not math.isfinite(value))
             raise MessageError(f'{self._field} of {name} is {value}, not finite')
@@ -367,7 +368,7 @@ class JointReader:
         values = self._stream.repeated(data)
         if values is not None and self._take is not None:
             wrist = self._take(values)
-            if all(map(math.isfinite, wrist)):
+            if all_finite(wrist):
                 if self._padding is not None:
                     return values[1], values[2], wrist + self._padding
                 return values[1], values[2], self._from_robot(wrist)
@@ -469,7 +470,7 @@ def pose_from_msg(msg):
     # microseconds each on four numbers
     position = (point.x, point.y, point.z)
     e = (quaternion.w, quaternion.x, quaternion.y, quaternion.z)
-    if not all(map(math.isfinite, position + e)):
+    if not all_finite(position + e):
         raise MessageError('pose has non-finite values')
     if position == (0.0, 0.0, 0.0):
         raise MessageError('tip position is at the wrist centre')
