@@ -143,9 +143,12 @@ KINDS = st.sampled_from(['stamped', 'stamped', 'repeated', 'before the last', 'a
 
 @settings(deadline=None, max_examples=300)
 @given(start=st.sampled_from([1_000 * S, 1_000_000]),  # a simulated clock starts near zero
-       events=st.lists(st.tuples(ADVANCES, STAMP_OFFSETS, KINDS), max_size=40))
-def test_state_steps_take_each_state_as_its_four_parts_do(start, events):
-    steps, parts = StateSteps(0.01, 0.5, 300.0, 'joint_states'), ComposedSteps(0.01, 0.5, 300.0)
+       events=st.lists(st.tuples(ADVANCES, STAMP_OFFSETS, KINDS), max_size=40),
+       # a timeout shorter than the period too: the step is then always the timeout
+       timeout=st.sampled_from([0.5, 0.002]))
+def test_state_steps_take_each_state_as_its_four_parts_do(start, events, timeout):
+    steps = StateSteps(0.01, timeout, 300.0, 'joint_states')
+    parts = ComposedSteps(0.01, timeout, 300.0)
     now = last = start
     for advance, offset, kind in events:
         now += advance
@@ -155,7 +158,7 @@ def test_state_steps_take_each_state_as_its_four_parts_do(start, events):
             continue
         if kind == 'forget':  # a clock jump
             steps.forget()
-            parts = ComposedSteps(0.01, 0.5, 300.0)
+            parts = ComposedSteps(0.01, timeout, 300.0)
             continue
         stamp = {'stamped': now + offset, 'repeated': last, 'before the last': last - 1,
                  'after the last': last + 1, 'zero': 0, 'negative': -S}[kind]
@@ -164,6 +167,20 @@ def test_state_steps_take_each_state_as_its_four_parts_do(start, events):
         assert steps.fresh(now // 7, now) == parts.freshness.fresh(now // 7, now)
         assert steps.last_step_ns == parts.last_step_ns
         last = taken[0] if taken[0] is not None else last
+
+
+@settings(deadline=None, max_examples=300)
+@given(arrived=st.tuples(st.integers(0, 10 * S), st.integers(0, 10 * S)),
+       ages=st.tuples(st.integers(-S, S), st.integers(-S, S)),
+       timeout=st.sampled_from([0.1, 3.5e-9, 0.25]))
+def test_an_input_is_fresh_while_its_age_on_both_clocks_is_within_the_timeout(arrived, ages,
+                                                                              timeout):
+    freshness = Freshness(timeout)
+    freshness.arrived(*arrived)
+    monotonic_ns, node_ns = arrived[0] + ages[0], arrived[1] + ages[1]
+    # a node clock that went back leaves the input stale; the monotonic one never goes back
+    expected = ages[1] >= 0 and max(ages) <= whole_ns(timeout)
+    assert freshness.fresh(monotonic_ns, node_ns) == expected
 
 
 def test_state_steps_measure_the_time_between_steps():

@@ -118,8 +118,9 @@ class Freshness:
         """
         if self._monotonic_ns is None or node_ns < self._node_ns:
             return False
-        # as age() <= timeout, in integers: this runs on every control step
-        return max(monotonic_ns - self._monotonic_ns, node_ns - self._node_ns) <= self._timeout_ns
+        # as age() <= timeout, in integers and with no call: this runs on every control step
+        return (monotonic_ns - self._monotonic_ns <= self._timeout_ns
+                and node_ns - self._node_ns <= self._timeout_ns)
 
 
 class StampCheck:
@@ -258,7 +259,13 @@ class StateSteps(Freshness):
             self.interval_ns = None
             return time_ns, pacer.period, problem
         self.interval_ns = time_ns - previous
-        return time_ns, min(self._timeout, max(pacer.period, self.interval_ns * 1e-9)), problem
+        # step_length's bound, written out: a call fewer
+        dt = self.interval_ns * 1e-9
+        if dt < pacer.period:
+            dt = pacer.period
+        if dt > self._timeout:
+            dt = self._timeout
+        return time_ns, dt, problem
 
 
 def step_length(stamp_ns: int, previous_ns: Optional[int], shortest: float,
