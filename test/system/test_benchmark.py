@@ -25,6 +25,26 @@ def test_latency_measures_every_path():
         assert 0 < p50 <= p99
 
 
+def test_the_controller_and_the_policy_relay_are_pinged_after_a_bare_relay(monkeypatch):
+    from rclpy.publisher import Publisher
+    pinged = []
+    publish = Publisher.publish
+
+    def record(publisher, msg):
+        if publisher.topic_name in ('/joint_states', '/relay_in', '/raw_relay_in',
+                                    '/policy_relay_in'):
+            pinged.append(publisher.topic_name)
+        publish(publisher, msg)
+
+    monkeypatch.setattr(Publisher, 'publish', record)
+    benchmark.latency('events', 3)
+    for target in ('/joint_states', '/policy_relay_in'):
+        before = [pinged[k - 1] for k in range(1, len(pinged)) if pinged[k] == target]
+        assert len(before) >= 102  # 103 rounds; the controller's first ping has none before it
+        # the bare relays run rclpy's code only: none of the reader, the policy or the writer
+        assert set(before) <= {'/relay_in', '/raw_relay_in'}, target
+
+
 def test_the_policy_relay_answers_a_state_with_the_policy_s_rates(context):
     from rclpy.serialization import deserialize_message, serialize_message
     from sensor_msgs.msg import JointState

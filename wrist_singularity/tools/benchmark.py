@@ -191,13 +191,25 @@ class PolicyRelay(Node):
 FLOORS = (*RELAYS, 'policy_relay')
 """Every node the controller is pinged beside."""
 
+PING_ORDER = ('controller', 'relay', 'policy_relay', 'raw_relay')
+"""
+The order the ping-pong takes its targets in, round after round.
+
+Each target's caches hold what the one pinged before it ran.  The
+controller and the policy relay each follow a bare relay, which runs none
+of the package's Python, as a controller on a robot follows other work.
+When the controller followed the policy relay, which runs its reader,
+policy and writer, its hop was 0.04 to 0.13 of the relay's shorter (five
+pairs of runs on the 2026-12-21 host).
+"""
+
 
 def latency(executor_name, samples):
     """
     Measure joint state in to message out for the controller, two bare relays and the policy.
 
     The nodes sit in one executor with the probe; the probe pings them in
-    turn (ping-pong), so all see the same conditions.
+    turn (ping-pong, in :data:`PING_ORDER`), so all see the same conditions.
 
     :param executor_name: executor name
     :param samples: round trips measured for each (after 100 for warm-up)
@@ -217,10 +229,10 @@ def latency(executor_name, samples):
     for topic in ('joint_rate_cmd', *(f'{name}_out' for name in FLOORS)):
         probe.create_subscription(JointState, topic,
                                   lambda msg: replies.append(time.perf_counter()), 10)
-    targets = {'controller': probe.create_publisher(JointState, 'joint_states', 10)}
-    for name in FLOORS:
-        targets[name] = probe.create_publisher(JointState, f'{name}_in', 10)
-    names = list(targets)
+    targets = {name: probe.create_publisher(
+        JointState, 'joint_states' if name == 'controller' else f'{name}_in', 10)
+        for name in PING_ORDER}
+    names = list(PING_ORDER)
     twists = probe.create_publisher(type(hand_rates_to_msg((0, 0, 0))), 'hand_rates', 10)
     nodes = (controller, *floors, probe)
     for node in nodes:
