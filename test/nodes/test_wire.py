@@ -268,6 +268,18 @@ def test_joint_state_bytes_read_back_through_rclpy(sec, nanosec, names, fields, 
 
 
 @settings(**SETTINGS)
+@given(sec=SEC, nanosec=NANOSEC, names=st.lists(TEXT, max_size=6), data=st.data())
+def test_the_packer_of_velocities_writes_what_write_does(sec, nanosec, names, data):
+    velocity = tuple(data.draw(st.lists(DOUBLE, min_size=len(names), max_size=len(names))))
+    writer = wire.JointStateWriter(names, position=False)
+    pack, leading = writer.velocities_packer()
+    assert (pack(wire.ENCAPSULATION, sec, nanosec, *leading, *velocity, 0)
+            == writer.write(sec, nanosec, velocity=velocity))
+    with pytest.raises(ValueError, match='positions'):
+        wire.JointStateWriter(names or ['a']).velocities_packer()
+
+
+@settings(**SETTINGS)
 @given(sec=SEC, nanosec=NANOSEC, frames=st.lists(TEXT, min_size=1, max_size=3),
        values=st.lists(DOUBLE, min_size=7, max_size=7))
 def test_pose_and_twist_bytes_read_back_through_rclpy(sec, nanosec, frames, values):

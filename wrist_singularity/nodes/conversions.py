@@ -204,7 +204,8 @@ class RateCommandWriter:
         self._output_joints = list(output_joints)
         # set when the robot's convention is the package's: the rates go out as they are
         self._count = len(joint_map.names) if joint_map.identity else None
-        self._state = JointStateWriter(joint_map.names, position=False)
+        self._pack, self._leading = JointStateWriter(joint_map.names,
+                                                     position=False).velocities_packer()
         self._array = Float64MultiArray()
 
     def joint_state(self, sec, nanosec, rates):
@@ -218,7 +219,7 @@ class RateCommandWriter:
         """
         robot = (self._joint_map.robot_rates(rates) if self._count is None
                  else rates[:self._count])
-        return self._state.write(sec, nanosec, velocity=robot)
+        return self._pack(ENCAPSULATION, sec, nanosec, *self._leading, *robot, 0)
 
     def array(self, rates):
         """

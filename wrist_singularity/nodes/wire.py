@@ -479,6 +479,23 @@ class JointStateWriter:
         return self._packer.pack(ENCAPSULATION, sec, nanosec, *self._prefix,
                                  self._counts[0], *position, self._counts[1], *velocity, 0)
 
+    def velocities_packer(self):
+        """
+        Return :meth:`write` for velocities alone as one ``struct`` call, for a hot path.
+
+        ``pack(ENCAPSULATION, sec, nanosec, *leading, *velocity, 0)`` (the last
+        value is the count of efforts) gives the bytes of ``write(sec, nanosec,
+        velocity=velocity)``.  After an idle wait each Python call and each
+        object looked up costs about half a microsecond, and the controller
+        writes a command on every state.
+
+        :returns: ``(pack, leading)``
+        :raises ValueError: for a layout with positions
+        """
+        if self._counts[0]:
+            raise ValueError('the layout carries positions: use write()')
+        return self._packer.pack, (*self._prefix, 0, self._counts[1])
+
 
 class StampedWriter:
     """
