@@ -47,3 +47,14 @@ def test_set_rate():
     pacer = Pacer(10.0)
     pacer.set_rate(100.0)
     assert count_taken(pacer, [k / 1000 for k in range(1000)]) == pytest.approx(100, abs=1)
+
+
+def test_restart_takes_the_next_event_and_keeps_the_rate():
+    pacer = Pacer(10.0)
+    assert pacer.due(5.0)
+    assert not pacer.due(5.01)
+    pacer.restart()
+    assert pacer.due(5.02)
+    assert pacer.period == 0.1
+    later = [5.02 + k / 1000 for k in range(1, 1001)]
+    assert count_taken(pacer, later) == pytest.approx(10, abs=1)

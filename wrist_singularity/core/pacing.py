@@ -38,6 +38,10 @@ class Pacer:
         :param rate: the highest rate of steps (Hz), positive
         """
         self.period = 1.0 / rate
+        self.restart()
+
+    def restart(self) -> None:
+        """Pace afresh: the next event is taken, and the period counts from it."""
         self._next_due = None
 
     def due(self, time: float) -> bool:

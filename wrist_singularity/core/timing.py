@@ -222,7 +222,7 @@ class StateSteps(Freshness):
         super().forget()
         self.stamps.forget()
         self.restart()
-        self.pacer.set_rate(1.0 / self.pacer.period)
+        self.pacer.restart()
 
     def restart(self) -> None:
         """Make the next step a first step (after standing still): no time between them."""
