@@ -239,3 +239,20 @@ def test_misses_are_noted_per_plant_when_they_come_and_not_for_a_plant_seen_late
     # /w0 missed 2 between the first and second report (0.6 s in); /w1's 7 came before it was seen
     assert [(namespace, missed) for _, namespace, missed in misses] == [('/w0', 2)]
     assert 0.6 <= misses[0][0] <= 2.0 + fleet.MISS_STEP
+
+
+def test_every_timed_controller_callback_is_a_step_that_follows_the_hand_command(monkeypatch):
+    published = []
+
+    class Recording(benchmark.ControllerNode):
+        def _publish_rates(self, sec, nanosec, rates):
+            published.append(rates)
+            super()._publish_rates(sec, nanosec, rates)
+
+    monkeypatch.setattr(benchmark, 'ControllerNode', Recording)
+    # a command sent once goes stale within the run: 30 calls each way take 0.25 s
+    monkeypatch.setattr(benchmark, 'PING_COMMAND_TIMEOUT', 0.05, raising=False)
+    benchmark.callback_cost(30)
+    assert len(published) == 60
+    assert all(rates == published[0] for rates in published)
+    assert abs(published[0][1]) > 0.1  # theta follows the commanded q of 0.5 rad/s

@@ -154,6 +154,9 @@ RELAYS = ('relay', 'raw_relay')
 PING_HAND_RATES = (0.0, 0.5, 0.0)
 """The hand rates (rad/s) the latency benchmark commands."""
 
+PING_COMMAND_TIMEOUT = 5.0
+"""The controller's ``command_timeout`` (s) in the latency benchmarks."""
+
 
 class PolicyRelay(Node):
     """
@@ -220,7 +223,8 @@ def latency(executor_name, samples):
     rclpy.init(context=context)
     executor = make_executor(executor_name, context)
     controller = ControllerNode(context=context, parameter_overrides=[
-        Parameter('control_rate', value=CONTROL_RATE), Parameter('command_timeout', value=5.0)])
+        Parameter('control_rate', value=CONTROL_RATE),
+        Parameter('command_timeout', value=PING_COMMAND_TIMEOUT)])
     floors = [Relay(raw=name == 'raw_relay', context=context) for name in RELAYS]
     floors.append(PolicyRelay(make_policy(controller.policy.name, controller.policy.settings),
                               context=context))
@@ -285,12 +289,14 @@ def callback_cost(samples):
     """
     Time the controller's joint-state callback alone, a bare publish of a state, and a log line.
 
-    Each is called directly, with no executor, one per control period: once
-    busy-waiting the period out (warm), once sleeping it (after an idle wait,
-    as in the ping-pong and in a loop).  On this VM code that follows an idle
-    wait runs markedly slower.  The log lines, by rclpy's logger and by the
-    nodes' own (:class:`~wrist_singularity.nodes.entry.CheapLogger`), go to
-    the console with standard error closed for the time.
+    Each is called directly, with no executor, as far apart as the
+    controller's states in the ping-pong, so that each state is a control
+    step on a fresh hand command: once busy-waiting the gap out (warm), once
+    sleeping it (after an idle wait, as in the ping-pong and in a loop).  On
+    this VM code that follows an idle wait runs markedly slower.  The log
+    lines, by rclpy's logger and by the nodes' own
+    (:class:`~wrist_singularity.nodes.entry.CheapLogger`), go to the console
+    with standard error closed for the time.
 
     :param samples: calls timed for each (a tenth of them for the log lines)
     :returns: dict ``{name: (warm p50, after idle p50)}`` in us
@@ -298,13 +304,16 @@ def callback_cost(samples):
     context = Context()
     rclpy.init(context=context)
     controller = ControllerNode(context=context, parameter_overrides=[
-        Parameter('control_rate', value=CONTROL_RATE), Parameter('command_timeout', value=5.0)])
+        Parameter('control_rate', value=CONTROL_RATE),
+        Parameter('command_timeout', value=PING_COMMAND_TIMEOUT)])
     publisher = controller.create_publisher(JointState, 'bare_state', 10)
     clock = controller.get_clock()
-    period = 2 * PING_GAP
+    # as far apart as the controller's states in the ping-pong: each one is a step
+    period = len(PING_ORDER) * PING_GAP
     text = 'singularity status: approaching (cos(theta) = 0.242)'
+    command = hand_rates_to_msg(PING_HAND_RATES)
     try:
-        controller._on_hand_rates(hand_rates_to_msg((0.0, 0.5, 0.0)))
+        controller._on_hand_rates(command)
 
         def timed(call, idle, count=samples, serialized=False):
             times = []
@@ -316,6 +325,9 @@ def callback_cost(samples):
                 start = time.perf_counter()
                 call(msg)
                 times.append(time.perf_counter() - start)
+                # the command again, untimed and before the wait: every step follows it, where
+                # one sent once went stale within the run and the steps stood still
+                controller._on_hand_rates(command)
                 if idle:
                     time.sleep(period)
                 else:
