@@ -663,7 +663,7 @@ def main(args=None):
              f'{ratio_cells(controller, raw)} | {hop_cells(policy)} | '
              f'{ratio_cells(policy, relay)} |')
     emit()
-    emit('Each alone, called directly at the control rate (p50, us):')
+    emit("Each alone, called directly, as far apart as the controller's states above (p50, us):")
     emit()
     emit('| call | warm | after an idle wait |')
     emit('|---|---|---|')
