@@ -44,7 +44,7 @@ def run(policy, kind, side):
     """Return the run's arrival time past nominal, its summary and trajectory."""
     waypoints = paths(side)[kind]
     wrist = WRIST if POLICIES[policy].needs_redundant_joint else WRIST.three_axis
-    trajectory = simulate(policy, PolicySettings(wrist=wrist), WristModel(START, wrist=wrist),
+    trajectory = simulate(policy, PolicySettings(chain=wrist), WristModel(START, wrist=wrist),
                           PathFollower(waypoints, paper.HAND_RATE), duration=60.0)
     summary = summarize(trajectory, waypoints, paper.HAND_RATE, 6.0, paper.MAX_JOINT_RATE,
                         wrist=wrist)

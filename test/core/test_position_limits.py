@@ -14,9 +14,9 @@ import pytest
 
 from wrist_singularity.core import paper
 from wrist_singularity.core.analysis import summarize
-from wrist_singularity.core.limits import (limits_in_degrees, limits_problem, NO_LIMITS,
-                                           PositionLimits)
 from wrist_singularity.core.policies import PolicySettings
+from wrist_singularity.core.position_limits import (limits_in_degrees, limits_problem,
+                                                    NO_LIMITS, PositionLimits)
 from wrist_singularity.core.simulation import simulate
 from wrist_singularity.core.wrist_model import WristModel
 

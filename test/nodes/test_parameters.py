@@ -181,4 +181,4 @@ def test_a_roll_pitch_roll_controller_refuses_eq7_at_run_time(loop):
     result = set_remote(loop, 'controller', 'policy', 'redundant')
     assert not result.successful and "paper's sign law" in result.reason
     assert set_remote(loop, 'controller', 'policy', 'nullspace').successful
-    assert controller.policy.settings.wrist.axes == 'zyzy'
+    assert controller.policy.settings.chain.axes == 'zyzy'

@@ -167,5 +167,5 @@ def test_every_node_starts_with_the_example_arm_file_and_maps_the_wrist_as_teste
     assert controller.policy.rate_limits == pytest.approx((math.radians(60), math.radians(45),
                                                            math.radians(60), math.radians(60)))
     assert nodes[CommandNode].get_parameter('autostart').value is False
-    assert controller.policy.settings.wrist.axes == 'yzy'
+    assert controller.policy.settings.chain.axes == 'yzy'
     assert nodes[TipPoseNode]._wrist == nodes[MarkersNode]._wrist == Wrist('yzy', 'y')

@@ -257,7 +257,7 @@ def test_a_roll_pitch_roll_wrist_through_the_three_nodes_is_the_ros_free_run(con
         trajectory = trajectory_from_recording(policy, loop.recorder.messages, wrist)
     finally:
         loop.close()
-    reference = simulate(policy, PolicySettings(wrist=wrist), WristModel(start, wrist=wrist),
+    reference = simulate(policy, PolicySettings(chain=wrist), WristModel(start, wrist=wrist),
                          PathFollower(waypoints, HAND_RATE))
     first = int(np.argmax(np.any(trajectory.hand_rate_cmd != 0, axis=1)))
     ros = trajectory.joints[first - 1:first - 1 + len(reference.time)]

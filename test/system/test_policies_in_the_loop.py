@@ -15,8 +15,8 @@ from rclpy.parameter_client import AsyncParameterClient
 
 from wrist_singularity.core import paper
 from wrist_singularity.core.analysis import summarize
-from wrist_singularity.core.limits import limits_in_degrees
 from wrist_singularity.core.path import PathFollower
+from wrist_singularity.core.position_limits import limits_in_degrees
 from wrist_singularity.core.simulation import simulate
 from wrist_singularity.nodes.parameters import ParameterError
 from wrist_singularity.nodes.plant_node import PlantNode

@@ -34,9 +34,9 @@ import numpy as np
 from wrist_singularity.core.euler_parameters import from_matrix, rotate
 from wrist_singularity.core.geometry import Vector
 from wrist_singularity.core.kinematics import (hand_quaternion, hand_rates_from_joint_rates,
-                                               hand_rotation, jacobian, joint_rate_tuple,
-                                               lost_direction, MIN_COS_THETA, rot_x, rot_y,
-                                               rot_z)
+                                               hand_rotation, jacobian, JOINT_NAMES,
+                                               joint_rate_tuple, lost_direction, MIN_COS_THETA,
+                                               rot_x, rot_y, rot_z)
 
 AXIS_INDEX = {'x': 0, 'y': 1, 'z': 2}
 """Index of each axis letter."""
@@ -108,6 +108,9 @@ class Wrist:
     :param tool_axis: the hand axis the probe or tool lies along
     :raises ValueError: for axes or a tool axis that describe no wrist
     """
+
+    joint_names = JOINT_NAMES
+    """The joints, in the order of every joint vector: four, ``alpha`` still on a 3-axis wrist."""
 
     def __init__(self, axes: str = PAPER_AXES, tool_axis: str = 'x'):
         problem = wrist_problem(axes, tool_axis)

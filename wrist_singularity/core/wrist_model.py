@@ -6,7 +6,7 @@ Conventions as in :mod:`wrist_singularity.core.kinematics`: joints
 x axis.  Each joint is a rate-controlled actuator that saturates at
 ``max_joint_rate``: a commanded rate beyond it is clipped, joint by joint,
 as a real drive would (this is how the raw policy fails to follow the path).
-A joint with position limits stops at them (:mod:`wrist_singularity.core.limits`);
+A joint with position limits stops at them (:mod:`wrist_singularity.core.position_limits`);
 the angles of continuous joints are wrapped into ``[-pi, pi)``.
 
 Integrators (one step of length ``dt``):
@@ -23,7 +23,7 @@ import numpy as np
 from wrist_singularity.core import paper
 from wrist_singularity.core.geometry import Vector
 from wrist_singularity.core.kinematics import wrap_angle
-from wrist_singularity.core.limits import NO_LIMITS, PositionLimits
+from wrist_singularity.core.position_limits import NO_LIMITS, PositionLimits
 from wrist_singularity.core.wrist import PAPER_WRIST, Wrist
 
 INTEGRATORS = ('euler', 'adams_bashforth2')

@@ -63,11 +63,11 @@ from wrist_singularity.core.geometry import all_finite
 from wrist_singularity.core.hand_input import (BASE, HAND, HandInput, NO_RATES, SPEED_UNITS,
                                                UNITLESS)
 from wrist_singularity.core.kinematics import JOINT_NAMES
-from wrist_singularity.core.limits import limits_problem, NO_LIMITS
 from wrist_singularity.core.monitor import ControlMonitor
 from wrist_singularity.core.policies import (DEFAULT_DAMPING_MARGIN, DEFAULT_MAX_DAMPING,
                                              DEFAULT_REDUNDANCY_RATE, make_policy, POLICIES,
-                                             PolicySettings, STILL, switch_policy)
+                                             PolicySettings, switch_policy)
+from wrist_singularity.core.position_limits import limits_problem, NO_LIMITS
 from wrist_singularity.core.timing import RateWatch, StateSteps
 from wrist_singularity.nodes import wire
 from wrist_singularity.nodes.conversions import (diagnostic_bytes, hand_rates_from_msg,
@@ -85,7 +85,7 @@ from wrist_singularity.nodes.parameters import (declare, destroyed_on_failure, d
 from wrist_singularity.nodes.writers import WriterCheck
 
 SETTINGS = tuple(field.name for field in dataclasses.fields(PolicySettings)
-                 if field.name != 'wrist')
+                 if field.name != 'chain')
 """Parameters that are :class:`PolicySettings` fields, of the same names."""
 
 DEFAULT_DEADBAND = 1e-3
@@ -284,7 +284,7 @@ class ControllerNode(CheapLogging, Node):
             self._throttled = Throttled(self)
             values = declare(self, PARAMETERS, consistent=consistent)
             self._joint_map, wrist, _ = mapped_wrist(values)
-            self._settings = PolicySettings(wrist=wrist,
+            self._settings = PolicySettings(chain=wrist,
                                             **{name: values[name] for name in SETTINGS})
             self._policy = make_policy(values['policy'], self._settings)
             self._hand = HandInput(values['command_timeout'], values['hand_rate_deadband'],
@@ -505,7 +505,7 @@ class ControllerNode(CheapLogging, Node):
         if not all_finite(rates):
             self._throttled.error('non-finite', f'policy {self._policy.name} gave '
                                   f'{quote(rates)}; commanding zero')
-            rates = STILL
+            rates = self._policy.limits.still
             self._policy.reset()
         self._publish_rates(sec, nanosec, rates)
         # what does not change the command waits for the next flush (a twentieth of a second)
@@ -524,7 +524,7 @@ class ControllerNode(CheapLogging, Node):
         # next step is a first step: the time held still is no step length
         self._policy.reset()
         self._steps.restart()
-        self._publish_rates(sec, nanosec, STILL)
+        self._publish_rates(sec, nanosec, self._policy.limits.still)
 
     def _hold_still_now(self):
         self._hold_still(*divmod(self._node_ns(), 1_000_000_000))

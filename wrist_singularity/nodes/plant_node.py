@@ -50,8 +50,8 @@ from std_srvs.srv import Trigger
 
 from wrist_singularity.core import paper
 from wrist_singularity.core.kinematics import JOINT_NAMES
-from wrist_singularity.core.limits import limits_problem, NO_LIMITS, PositionLimits
 from wrist_singularity.core.monitor import LEVEL_ERROR, LEVEL_OK, LEVEL_WARN, Report
+from wrist_singularity.core.position_limits import limits_problem, NO_LIMITS, PositionLimits
 from wrist_singularity.core.timing import Freshness, StepGrid
 from wrist_singularity.core.wrist_model import INTEGRATORS, WristModel
 from wrist_singularity.nodes import wire

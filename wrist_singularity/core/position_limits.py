@@ -1,16 +1,17 @@
 """
-Joint position limits of the wrist: the stops a real wrist has.
+Joint position limits: the stops a real joint has.
 
-Conventions as in :mod:`wrist_singularity.core.kinematics`: joints ``(psi, theta,
-phi, alpha)`` in rad, rates in rad/s.  The limits are given flat, as a ROS
-parameter holds them: ``lower_psi, upper_psi, lower_theta, upper_theta, ...``
-in joint order.  A range of a full turn (2 pi) or more has no stops: the
-joint is continuous, as URDF calls it, and its angle is wrapped into
-``[-pi, pi)``; a joint with stops is never wrapped.
+Conventions (``docs/conventions.md``): joints in rad, rates in rad/s.  The
+limits are given flat, as a ROS parameter holds them: ``lower_0, upper_0,
+lower_1, upper_1, ...`` in joint order (on the wrist ``psi, theta, phi,
+alpha``).  A range of a full turn (2 pi) or more has no stops: the joint is
+continuous, as URDF calls it, and its angle is wrapped into ``[-pi, pi)``; a
+joint with stops is never wrapped.
 
 The plant stops a joint at its limit (:meth:`PositionLimits.clamp`); the
-controller keeps the commanded rates within what lets every joint still stop
-before its limit (:meth:`PositionLimits.rate_bounds`).
+policies keep the commanded rates within what lets every joint still stop
+before its limit (:meth:`PositionLimits.rate_bounds`).  A joint already
+beyond a limit may only move back inside.
 """
 
 import math
@@ -23,13 +24,23 @@ from wrist_singularity.core.kinematics import JOINT_NAMES
 
 FULL_TURN = 2.0 * math.pi
 
-NO_LIMITS = (-math.pi, math.pi) * 4
-"""The default: every joint continuous."""
+NO_LIMITS = (-math.pi, math.pi) * len(JOINT_NAMES)
+"""The wrist's default: every joint continuous."""
+
+
+def no_limits(count: int) -> Tuple[float, ...]:
+    """
+    Return flat limits that leave ``count`` joints continuous.
+
+    :param count: number of joints
+    :returns: ``2 * count`` floats
+    """
+    return (-math.pi, math.pi) * count
 
 
 def limits_in_degrees(**stops: Tuple[float, float]) -> Tuple[float, ...]:
     """
-    Return flat limits from stops given in degrees by joint name; other joints are continuous.
+    Return the wrist's flat limits from stops in degrees by joint name; other joints continuous.
 
     :param stops: ``joint=(lower_deg, upper_deg)``, e.g. ``psi=(60, 150)``
     :returns: 8 floats (rad), as the ``joint_position_limits`` parameter takes them
@@ -39,24 +50,27 @@ def limits_in_degrees(**stops: Tuple[float, float]) -> Tuple[float, ...]:
     if unknown:
         raise ValueError(f'no joints named {sorted(unknown)}; the joints are {list(JOINT_NAMES)}')
     flat = []
-    for name, free in zip(JOINT_NAMES, zip(NO_LIMITS[0::2], NO_LIMITS[1::2])):
+    for name in JOINT_NAMES:
         pair = stops.get(name)
-        flat += [math.radians(pair[0]), math.radians(pair[1])] if pair else list(free)
+        flat += [math.radians(pair[0]), math.radians(pair[1])] if pair else [-math.pi, math.pi]
     return tuple(flat)
 
 
-def limits_problem(flat: Sequence[float]) -> Optional[str]:
+def limits_problem(flat: Sequence[float],
+                   names: Sequence[str] = JOINT_NAMES) -> Optional[str]:
     """
     Return why a flat list of limits is unusable, or None.
 
-    :param flat: ``lower_psi, upper_psi, ...``, 8 numbers (rad)
+    :param flat: ``lower_0, upper_0, ...``, two numbers per joint (rad)
+    :param names: the joints' names, in order
     :returns: the reason, or None when good
     """
-    if len(flat) != 8:
-        return 'needs 8 numbers: lower and upper limit of psi, theta, phi, alpha'
+    if len(flat) != 2 * len(names):
+        return (f'needs {2 * len(names)} numbers: lower and upper limit of '
+                + ', '.join(names))
     if not all(math.isfinite(x) for x in flat):
         return 'needs finite numbers'
-    for name, lower, upper in zip(('psi', 'theta', 'phi', 'alpha'), flat[0::2], flat[1::2]):
+    for name, lower, upper in zip(names, flat[0::2], flat[1::2]):
         if not lower < upper:
             return f'needs the lower limit of {name} below its upper limit'
     return None
@@ -66,14 +80,17 @@ class PositionLimits:
     """
     Lower and upper stop of each joint.
 
-    :param flat: ``lower_psi, upper_psi, ...`` (rad), see :func:`limits_problem`
+    :param flat: ``lower_0, upper_0, ...`` (rad), see :func:`limits_problem`
+    :param names: the joints' names, in order
     :raises ValueError: for unusable limits, with the reason
     """
 
-    def __init__(self, flat: Sequence[float] = NO_LIMITS):
-        reason = limits_problem(flat)
+    def __init__(self, flat: Sequence[float] = NO_LIMITS,
+                 names: Sequence[str] = JOINT_NAMES):
+        reason = limits_problem(flat, names)
         if reason:
             raise ValueError(f'joint position limits {reason}')
+        self.names = tuple(names)
         self.lower = np.array(flat[0::2], dtype=float)
         self.upper = np.array(flat[1::2], dtype=float)
         self.continuous = self.upper - self.lower >= FULL_TURN
@@ -109,14 +126,15 @@ class PositionLimits:
 
         Towards a stop a joint may move no farther than the stop in one step;
         with ``max_accel`` it must also be able to brake before it, so its
-        speed is at most ``sqrt(2 max_accel room)``.
+        speed is at most ``sqrt(2 max_accel room)``.  Beyond a stop there is
+        no room: the joint may only move back.
 
         :param joints: joint angles (rad)
         :param dt: step length (s)
         :param max_accel: the acceleration limit (rad/s^2); 0: none
         :returns: ``(low, high)``: numpy arrays, ``low <= 0 <= high``
         """
-        joints = np.asarray(joints, dtype=float)[:4]
+        joints = np.asarray(joints, dtype=float)[:len(self.lower)]
         room_up = np.maximum(self.upper - joints, 0.0)
         room_down = np.maximum(joints - self.lower, 0.0)
         high, low = room_up / dt, room_down / dt

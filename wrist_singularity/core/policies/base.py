@@ -1,0 +1,113 @@
+"""
+The interface every policy has: :meth:`Policy.step`, and what it shares.
+
+Conventions as in :mod:`~wrist_singularity.core.policies.settings`.
+"""
+
+from typing import Optional, Tuple
+
+from wrist_singularity.core.geometry import Vector
+from wrist_singularity.core.policies.limits import Limits
+from wrist_singularity.core.policies.settings import PolicySettings, PolicyStep
+from wrist_singularity.core.wrist import Wrist
+
+
+class Policy:
+    """
+    Interface of a policy: :meth:`step` maps joints and task rates to joint rates.
+
+    A policy is one class with a :attr:`name`; the registry
+    :data:`~wrist_singularity.core.policies.POLICIES` maps the ``policy``
+    parameter's values to the classes.  The limiting policies (all but
+    ``raw``) send their rates through :attr:`limits`
+    (:class:`~wrist_singularity.core.policies.limits.Limits`).
+
+    :param settings: the tunables, a :class:`PolicySettings`
+    """
+
+    name = ''
+    """Value of the controller's ``policy`` parameter that selects it."""
+
+    needs_redundant_joint = False
+    """Whether the policy turns the wrist's fourth joint, so a 3-axis wrist cannot run it."""
+
+    @classmethod
+    def unsupported(cls: type, chain: Wrist) -> Optional[str]:
+        """
+        Return why the policy cannot run on a chain, or None.
+
+        :param chain: the robot's kinematics
+        :returns: the reason, or None
+        """
+        if cls.needs_redundant_joint and not chain.redundant:
+            return (f'policy {cls.name} turns the redundant fourth joint, and the wrist has '
+                    'three: choose raw, scaled or dls for a 3-axis wrist')
+        return None
+
+    def __init__(self, settings: PolicySettings):
+        self.limits = None
+        self.settings = settings
+
+    @property
+    def settings(self) -> PolicySettings:
+        """Return the :class:`PolicySettings` in force; new ones take effect next step."""
+        return self._settings
+
+    @settings.setter
+    def settings(self, settings: PolicySettings) -> None:
+        self._settings = settings
+        self.chain = settings.chain
+        previous = None if self.limits is None else self.limits.previous
+        self.limits = Limits(settings, self.chain.joint_names)
+        if previous is not None:
+            self.limits.previous = previous
+
+    @property
+    def rate_limits(self):
+        """Return the rate limit (rad/s): one for every joint, or a tuple of one per joint."""
+        return self.limits.rate_limit
+
+    @property
+    def previous_rates(self) -> Tuple[float, ...]:
+        """Return the rates the last limited step commanded (zero after a reset)."""
+        return self.limits.previous
+
+    @previous_rates.setter
+    def previous_rates(self, rates: Vector) -> None:
+        self.limits.previous = tuple(float(rate) for rate in rates)
+
+    def step(self, joints: Vector, task_rates: Vector, dt: float) -> PolicyStep:
+        """
+        Return the joint rates for one control step.
+
+        :param joints: measured joints (rad)
+        :param task_rates: commanded task rates (on a wrist ``(p, q, r)``, rad/s)
+        :param dt: control period (s)
+        :returns: a :class:`PolicyStep`
+        """
+        raise NotImplementedError
+
+    def reset(self) -> None:
+        """Start again from rest: the last rates commanded count as zero."""
+        self.limits.reset()
+
+    def limited(self, rates: Vector, dt: float, bounds=None) -> PolicyStep:
+        """
+        Return a step's rates within the rate, position and acceleration limits.
+
+        :param rates: the wanted joint rates (rad/s)
+        :param dt: the control period (s)
+        :param bounds: the stops' rate range, from :meth:`position_bounds`
+        :returns: a :class:`PolicyStep`
+        """
+        return self.limits.apply(rates, dt, bounds)
+
+    def position_bounds(self, joints: Vector, dt: float):
+        """
+        Return the range of rates the joints' stops allow this step, or None without stops.
+
+        :param joints: measured joints (rad)
+        :param dt: the control period (s)
+        :returns: ``(low, high)`` numpy arrays, or None
+        """
+        return self.limits.bounds(joints, dt)

@@ -1,0 +1,140 @@
+"""
+The 4-axis wrist's policies that choose the fourth joint's rate and solve eq. 6 for the rest.
+
+Conventions as in :mod:`~wrist_singularity.core.policies.settings`.  A
+policy of this kind picks ``alpha_dot`` (:meth:`FourthJointPolicy.alpha_rate`);
+eq. 6 then gives the other three joints' rates, one point of the line of
+exact solutions (:mod:`~wrist_singularity.core.policies.solution_line`).
+When that point breaks a rate limit, the guard on time
+(:meth:`FourthJointPolicy.kept_on_time`) takes the nearest point of the line
+within the limits instead, so the wrist keeps the path and the time; only
+when no point is within the limits does time scaling follow.
+"""
+
+from typing import Optional
+
+from wrist_singularity.core.geometry import Vector
+from wrist_singularity.core.policies.base import Policy
+from wrist_singularity.core.policies.limits import Bounds, peak_ratio
+from wrist_singularity.core.policies.settings import PolicyStep
+from wrist_singularity.core.policies.solution_line import (band, least_peak, on_line,
+                                                           solution_line)
+
+ALPHA = 3
+"""Index of the fourth joint, ``alpha``."""
+
+
+class FourthJointPolicy(Policy):
+    """A 4-axis policy of eq. 6 with a fourth-joint rate of its choosing, and the guard on time."""
+
+    needs_redundant_joint = True
+
+    def alpha_rate(self, joints: Vector, hand_rates: Vector, dt: float,
+                   bounds: Bounds) -> float:
+        """
+        Return the fourth joint's rate for this step.
+
+        :param joints: measured ``(psi, theta, phi, alpha)`` (rad)
+        :param hand_rates: commanded ``(p, q, r)`` (rad/s)
+        :param dt: control period (s)
+        :param bounds: the stops' range of rates, or None
+        :returns: ``alpha_dot`` (rad/s)
+        """
+        raise NotImplementedError
+
+    def guarded(self, rates: Vector) -> None:
+        """
+        Take note of the rates the guard on time chose (the gradient policy climbs from them).
+
+        :param rates: the rates after the guard (rad/s)
+        """
+
+    def step(self, joints: Vector, hand_rates: Vector, dt: float) -> PolicyStep:
+        """
+        Return eq. 6's joint rates with the policy's fourth-joint rate, guarded and limited.
+
+        :param joints: measured ``(psi, theta, phi, alpha)`` (rad)
+        :param hand_rates: commanded ``(p, q, r)`` (rad/s)
+        :param dt: control period (s)
+        :returns: a :class:`~wrist_singularity.core.policies.settings.PolicyStep`
+        """
+        bounds = self.position_bounds(joints, dt)
+        alpha_rate = self.alpha_within_limits(self.alpha_rate(joints, hand_rates, dt, bounds),
+                                              bounds)
+        rates = self.chain.joint_rates(joints, hand_rates, alpha_rate)
+        if self.may_break_limits(rates, bounds):
+            rates = self.kept_on_time(joints, hand_rates, rates, alpha_rate)
+            self.guarded(rates)
+        return self.limited(rates, dt, bounds)
+
+    def may_break_limits(self, rates: Vector, bounds: Bounds) -> bool:
+        """
+        Say, cheaply, whether :meth:`kept_on_time` may have to act on a step's rates.
+
+        With stops set the guard stays off: the policy's own hand-over to the
+        other joints, then the time scaling, keep the wrist on the path as it
+        halts.
+
+        :param rates: the policy's rates (rad/s)
+        :param bounds: the stops' rate range, or None
+        :returns: False when the rates are within one common limit, or stops are set
+        """
+        limit = self.rate_limits
+        return bounds is None and (not isinstance(limit, float)
+                                   or max(map(abs, rates)) > limit)
+
+    def kept_on_time(self, joints: Vector, hand_rates: Vector, rates: Vector,
+                     alpha_rate: float) -> Vector:
+        """
+        Return rates that need no time scaling, when the policy's own do: the guard on time.
+
+        The nearest point of the line of exact solutions within the limits
+        gives the same hand rates.  When no point is within the limits, the
+        point of least peak is taken, and the time scaling follows.  Parked on
+        the 3-axis singularity the fourth joint's rate is fixed by the lost
+        direction, and the point nearest the minimum-norm one is taken.
+
+        :param joints: measured joints (rad)
+        :param hand_rates: commanded hand rates (rad/s)
+        :param rates: the policy's rates, eq. 6 with its ``alpha_rate``
+        :param alpha_rate: the fourth joint's rate the policy chose (rad/s)
+        :returns: the rates to limit
+        """
+        if peak_ratio(rates, self.rate_limits) <= 1.0:
+            return rates  # per-joint limits, which the cheap check leaves to this one
+        caps = self.limits.caps
+        line = solution_line(self.chain, joints, hand_rates)
+        allowed = band(line, [-cap for cap in caps], list(caps))
+        if allowed is None:
+            return on_line(line, least_peak(line, caps))
+        along = float(line.null[ALPHA])
+        wanted = ((alpha_rate - float(line.particular[ALPHA])) / along if abs(along) > 1e-9
+                  else 0.0)
+        return on_line(line, min(allowed[1], max(allowed[0], wanted)))
+
+    @staticmethod
+    def alpha_within_limits(alpha_rate: float, bounds: Optional[Bounds]) -> float:
+        """
+        Return the fourth joint's rate cut to what its stops allow.
+
+        The other joints then take over the rest of the hand's motion through
+        eq. 6, so a fourth joint at its stop does not halt the wrist.
+
+        :param alpha_rate: the wanted fourth-joint rate (rad/s)
+        :param bounds: the stops' rate range, or None
+        :returns: the rate (rad/s)
+        """
+        if bounds is None:
+            return alpha_rate
+        low, high = bounds
+        return min(float(high[ALPHA]), max(float(low[ALPHA]), alpha_rate))
+
+
+def stopped(hand_rates: Vector) -> bool:
+    """
+    Say whether no hand rate is commanded, so the fourth joint rests as well.
+
+    :param hand_rates: commanded ``(p, q, r)`` (rad/s)
+    :returns: True when all three are zero
+    """
+    return hand_rates[0] == 0.0 and hand_rates[1] == 0.0 and hand_rates[2] == 0.0

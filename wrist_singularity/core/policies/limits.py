@@ -1,0 +1,276 @@
+"""
+The limits a limiting policy keeps, as pieces applied one after the other.
+
+Conventions as in :mod:`~wrist_singularity.core.policies.settings`.  Each
+piece takes joint rates (rad/s) and returns them within its limit, with the
+common factor it scaled them by; one common factor keeps the rates'
+direction, and with it the commanded path:
+
+1. :class:`RateScaling`: the paper's time scaling to each joint's rate limit;
+2. :class:`PositionStops`: a further common factor so that every joint can
+   still stop before its stop (the wrist halts on the path instead of
+   leaving it);
+3. :class:`AccelerationLimit`: with ``max_joint_accel``, a further common
+   factor so that no rate changes by more than ``max_joint_accel * dt``;
+   where none can (the direction itself must turn faster, as at a corner or
+   when stopping), the last rates are braked along their own direction.
+
+:class:`Limits` is the three in that order, as every limiting policy uses them.
+"""
+
+import math
+from typing import Optional, Sequence, Tuple, Union
+
+import numpy as np
+
+from wrist_singularity.core.geometry import Vector
+from wrist_singularity.core.policies.settings import PolicySettings, PolicyStep
+from wrist_singularity.core.position_limits import position_scale, PositionLimits
+
+RateLimit = Union[float, Sequence[float]]
+"""A rate limit (rad/s): one for every joint, or one per joint."""
+
+Bounds = Optional[Tuple[np.ndarray, np.ndarray]]
+"""The stops' range of rates this step, ``(low, high)``, or None with no stops."""
+
+
+def scale_to_limit(rates: Vector, max_rate: RateLimit) -> Tuple[Tuple[float, ...], float]:
+    """
+    Divide all rates by the same ratio so that none exceeds its limit.
+
+    This is the paper's time scaling: the direction of the joint-rate vector,
+    and with it the hand's path, is kept; only its speed drops.
+
+    :param rates: joint rates (rad/s), a sequence of floats
+    :param max_rate: the largest allowed magnitude (rad/s), positive: one
+        for every joint, or a sequence of one per joint
+    :returns: ``(scaled_rates, scale)``: a tuple of floats, and ``scale`` in ``(0, 1]``
+    """
+    floats = [float(rate) for rate in rates]
+    if not isinstance(max_rate, (int, float)):
+        scale = min([limit / abs(rate) for rate, limit in zip(floats, max_rate)
+                     if abs(rate) > limit], default=1.0)
+        return tuple(rate * scale for rate in floats), scale
+    peak = max(map(abs, floats))
+    if peak <= max_rate:
+        return tuple(floats), 1.0
+    scale = max_rate / peak
+    return tuple([rate * scale for rate in floats]), scale
+
+
+def peak_ratio(rates: Vector, max_rate: RateLimit) -> float:
+    """
+    Return the largest ratio of a joint's rate to its limit.
+
+    :param rates: joint rates (rad/s)
+    :param max_rate: one limit for all (rad/s), or a sequence of one per joint
+    :returns: ``max |rate_i| / limit_i``; above 1, a limit is exceeded
+    """
+    if isinstance(max_rate, (int, float)):
+        return max(abs(float(rate)) for rate in rates) / max_rate
+    return max(abs(float(rate)) / limit for rate, limit in zip(rates, max_rate))
+
+
+def acceleration_scale(rates: Vector, previous: Vector,
+                       max_change: float) -> Optional[float]:
+    """
+    Return the largest ``s`` in ``[0, 1]`` with ``|s rates_i - previous_i| <= max_change``.
+
+    Scaling all rates by one ``s`` keeps their direction, and so the path;
+    this extends the paper's time scaling to an acceleration limit.
+
+    :param rates: the rates wanted this step (rad/s)
+    :param previous: the rates commanded last step (rad/s)
+    :param max_change: the largest change of any rate in one step (rad/s)
+    :returns: ``s``, or None when no ``s`` meets the limit on every joint
+    """
+    low, high = 0.0, 1.0
+    # Python floats: a rate so small that the division overflows gives inf without a warning
+    for wanted, before in zip(map(float, rates), map(float, previous)):
+        if wanted == 0.0:
+            if abs(before) > max_change:
+                return None
+            continue
+        a, b = (before - max_change) / wanted, (before + max_change) / wanted
+        low, high = max(low, min(a, b)), min(high, max(a, b))
+        if low > high:
+            return None
+    return high
+
+
+def rate_caps(settings: PolicySettings, count: int) -> Tuple[float, ...]:
+    """
+    Return each joint's rate limit: its own, or ``max_joint_rate`` if smaller.
+
+    :param settings: a :class:`PolicySettings`
+    :param count: number of joints
+    :returns: ``count`` limits (rad/s), first joint first
+    """
+    own = list(settings.joint_rate_limits[:count]) + [math.inf] * count
+    return tuple(min(float(limit), settings.max_joint_rate) for limit in own[:count])
+
+
+class RateScaling:
+    """
+    The paper's time scaling: one common factor brings every joint within its rate limit.
+
+    :param caps: each joint's rate limit (rad/s)
+    """
+
+    def __init__(self, caps: Sequence[float]):
+        self.caps = tuple(caps)
+        # one number when all agree: the rollouts of the gradient policy run faster
+        self.limit: RateLimit = (self.caps[0] if all(cap == self.caps[0] for cap in self.caps)
+                                 else self.caps)
+
+    def apply(self, rates: Vector) -> Tuple[Tuple[float, ...], float]:
+        """
+        Return the rates scaled within the limits, and the factor.
+
+        :param rates: joint rates (rad/s)
+        :returns: ``(rates, scale)``
+        """
+        return scale_to_limit(rates, self.limit)
+
+
+class PositionStops:
+    """
+    The joints' stops: a common factor so that every joint can still stop before its stop.
+
+    :param limits: the joints' :class:`~wrist_singularity.core.position_limits.PositionLimits`
+    :param max_accel: the acceleration limit (rad/s^2) a joint must brake with; 0: none
+    """
+
+    def __init__(self, limits: PositionLimits, max_accel: float = 0.0):
+        self.limits = limits
+        self.max_accel = max_accel
+
+    def bounds(self, joints: Vector, dt: float) -> Bounds:
+        """
+        Return the range of rates the stops allow this step, or None when no joint has stops.
+
+        :param joints: measured joints (rad)
+        :param dt: the control period (s)
+        :returns: ``(low, high)`` from
+            :meth:`~wrist_singularity.core.position_limits.PositionLimits.rate_bounds`
+        """
+        if not self.limits.any:
+            return None
+        return self.limits.rate_bounds(joints, dt, self.max_accel)
+
+    @staticmethod
+    def apply(rates: Vector, bounds: Bounds) -> Tuple[Tuple[float, ...], float, Optional[int]]:
+        """
+        Return the rates scaled within the bounds, the factor and the joint that set it.
+
+        :param rates: joint rates (rad/s)
+        :param bounds: from :meth:`bounds`
+        :returns: ``(rates, scale, index or None)``
+        """
+        rates = tuple(rates)
+        if bounds is None:
+            return rates, 1.0, None
+        scale, index = position_scale(rates, *bounds)
+        if index is None:
+            return rates, 1.0, None
+        return tuple(rate * scale for rate in rates), scale, index
+
+
+class AccelerationLimit:
+    """
+    A common factor so that no rate changes by more than ``max_accel * dt`` in one step.
+
+    :param max_accel: the limit (rad/s^2); 0: none
+    """
+
+    def __init__(self, max_accel: float):
+        self.max_accel = max_accel
+
+    def apply(self, rates: Vector, previous: Vector, dt: float,
+              bounds: Bounds) -> Tuple[Tuple[float, ...], float, bool]:
+        """
+        Return the rates within the limit, the factor, and whether their direction was kept.
+
+        When no common factor can meet the limit, the previous rates are
+        braked along their own direction by the allowed change (within the
+        stops' bounds), and the direction is not kept.
+
+        :param rates: the rates wanted this step (rad/s)
+        :param previous: the rates commanded last step (rad/s)
+        :param dt: the control period (s)
+        :param bounds: the stops' range, or None
+        :returns: ``(rates, scale, kept)``
+        """
+        rates = tuple(rates)
+        max_change = self.max_accel * dt
+        if max_change <= 0.0:
+            return rates, 1.0, True
+        extra = acceleration_scale(rates, previous, max_change)
+        if extra is not None:
+            return tuple(rate * extra for rate in rates), extra, True
+        brake = max(0.0, 1.0 - max_change / max(map(abs, previous)))
+        braked = tuple(rate * brake for rate in previous)
+        if bounds is not None:
+            braked = tuple(np.clip(braked, *bounds).tolist())
+        return braked, 1.0, False
+
+
+class Limits:
+    """
+    The limiting policies' pipeline: time scaling, the stops, the acceleration limit.
+
+    It keeps the rates it commanded last, which the acceleration limit
+    changes from; :meth:`reset` sets them to zero.
+
+    :param settings: the :class:`PolicySettings` (rates, stops, acceleration)
+    :param names: the joints' names, in order
+    """
+
+    def __init__(self, settings: PolicySettings, names: Sequence[str]):
+        self.names = tuple(names)
+        self.rate = RateScaling(rate_caps(settings, len(self.names)))
+        self.stops = PositionStops(PositionLimits(settings.joint_position_limits, self.names),
+                                   settings.max_joint_accel)
+        self.acceleration = AccelerationLimit(settings.max_joint_accel)
+        self.still = (0.0,) * len(self.names)
+        self.previous = self.still
+
+    @property
+    def rate_limit(self) -> RateLimit:
+        """Return the rate limit (rad/s): one number when every joint has the same."""
+        return self.rate.limit
+
+    @property
+    def caps(self) -> Tuple[float, ...]:
+        """Return each joint's rate limit (rad/s)."""
+        return self.rate.caps
+
+    def reset(self) -> None:
+        """Count the last rates commanded as zero."""
+        self.previous = self.still
+
+    def bounds(self, joints: Vector, dt: float) -> Bounds:
+        """
+        Return the stops' range of rates this step, or None with no stops.
+
+        :param joints: measured joints (rad)
+        :param dt: the control period (s)
+        :returns: see :meth:`PositionStops.bounds`
+        """
+        return self.stops.bounds(joints, dt)
+
+    def apply(self, rates: Vector, dt: float, bounds: Bounds = None) -> PolicyStep:
+        """
+        Return the rates through the three limits, as this step's result.
+
+        :param rates: the wanted joint rates (rad/s)
+        :param dt: the control period (s)
+        :param bounds: the stops' range, from :meth:`bounds`
+        :returns: a :class:`~wrist_singularity.core.policies.settings.PolicyStep`
+        """
+        rates, scale = self.rate.apply(rates)
+        rates, stop_scale, index = self.stops.apply(rates, bounds)
+        rates, accel_scale, kept = self.acceleration.apply(rates, self.previous, dt, bounds)
+        self.previous = rates
+        scale *= stop_scale * (accel_scale if kept else 1.0)
+        return PolicyStep(rates, scale, kept, '' if index is None else self.names[index])

@@ -1,0 +1,94 @@
+"""A 4-axis policy: the pseudo-inverse moved along the null space, off its own singularity."""
+
+import numpy as np
+
+from wrist_singularity.core.geometry import Vector
+from wrist_singularity.core.policies.base import Policy
+from wrist_singularity.core.policies.limits import peak_ratio
+from wrist_singularity.core.policies.settings import PolicyStep
+from wrist_singularity.core.policies.solution_line import (band, least_peak, on_line,
+                                                           solution_line)
+from wrist_singularity.core.wrist import Wrist
+
+
+class NullSpacePolicy(Policy):
+    """
+    4-axis wrist, the pseudo-inverse with null-space motion that climbs the 4-axis margin.
+
+    The exact solutions of ``J q_dot = w`` form a line ``pinv(J) w + c n``
+    (:func:`solution_line`); ``pinv`` takes ``c = 0``.  This policy moves
+    along the line, which changes no hand rate, to climb the manipulability
+    ``det(J J^T)`` of the 4-joint Jacobian (:func:`manipulability`), the
+    product of its squared singular values: it is zero exactly at the 4-axis
+    wrist's own singularity, and smooth where the smallest singular value is
+    not (climbing that greedily was tried first, and led into the
+    singularity on 3 of 80 random paths)::
+
+        c = L * d(det(J J^T))/dc,  clipped to the band of c in which every joint
+                                    rate stays within max(|w|, the largest pinv rate)
+                                    and its own limit,
+
+    ``L`` the largest joint-rate limit (so the gain follows the limits, not a
+    tuned constant) and the slope taken by central differences of the
+    joints ``PROBE`` along ``n``.  So it never asks more of a joint than the
+    hand's own rate or what ``pinv`` asks at the same pose.  When no point
+    of the line is within the limits, the band is widened to the point of
+    least peak's and the time scaling follows.  Like ``pinv`` it needs no
+    formula of the wrist's own and runs on every axis sequence; the 3-axis
+    margin ``cos(theta)`` plays no part, since the pseudo-inverse does not
+    divide by it.  Cost: three 3 x 4 Jacobians and one SVD per step.
+    """
+
+    name = 'nullspace'
+    needs_redundant_joint = True
+    PROBE = 1e-4
+    """Central-difference step of the joints along the null direction (rad)."""
+
+    def step(self, joints: Vector, hand_rates: Vector, dt: float) -> PolicyStep:
+        """
+        Return the minimum-norm rates moved along the null space, limited.
+
+        :param joints: measured ``(psi, theta, phi, alpha)`` (rad)
+        :param hand_rates: commanded ``(p, q, r)`` (rad/s)
+        :param dt: control period (s), for the limits
+        :returns: a :class:`PolicyStep`
+        """
+        wrist = self.chain
+        bounds = self.position_bounds(joints, dt)
+        line = solution_line(wrist, joints, hand_rates)
+        caps = self.limits.caps
+        reach = max(float(np.linalg.norm(hand_rates)), float(np.max(np.abs(line.particular))))
+        highest = [min(cap, reach) for cap in caps]
+        lowest = [-cap for cap in highest]
+        if bounds is not None:
+            lowest = [max(a, float(b)) for a, b in zip(lowest, bounds[0])]
+            highest = [min(a, float(b)) for a, b in zip(highest, bounds[1])]
+        allowed = band(line, lowest, highest)
+        if allowed is None:
+            least = on_line(line, least_peak(line, caps))
+            if bounds is None:
+                # no point within the limits: widen the band to the least peak's, which the
+                # time scaling then brings back within them, and climb inside it as well
+                excess = peak_ratio(least, caps) * (1.0 + 1e-9)
+                allowed = band(line, [-cap * excess for cap in caps],
+                               [cap * excess for cap in caps])
+            if allowed is None:
+                return self.limited(least, dt, bounds)
+        joints = np.asarray(joints, dtype=float)
+        step = self.PROBE * line.null
+        slope = (manipulability(wrist, joints + step)
+                 - manipulability(wrist, joints - step)) / (2.0 * self.PROBE)
+        wanted = max(caps) * slope
+        return self.limited(on_line(line, min(allowed[1], max(allowed[0], wanted))), dt, bounds)
+
+
+def manipulability(wrist: Wrist, joints: Vector) -> float:
+    """
+    Return ``det(J J^T)`` of the wrist's whole Jacobian, its squared singular values' product.
+
+    :param wrist: the wrist's geometry
+    :param joints: joint angles (rad)
+    :returns: 0 at the wrist's own singularity, smooth in the joints
+    """
+    matrix = wrist.jacobian(joints)
+    return float(np.linalg.det(matrix @ matrix.T))

@@ -1,0 +1,37 @@
+"""The generic 4-axis answer: the pseudo-inverse of the 4-joint Jacobian."""
+
+from wrist_singularity.core.geometry import Vector
+from wrist_singularity.core.policies.base import Policy
+from wrist_singularity.core.policies.settings import PolicyStep
+from wrist_singularity.core.policies.solution_line import solution_line
+
+
+class PseudoInversePolicy(Policy):
+    """
+    4-axis wrist, the minimum-norm pseudo-inverse of the 4-joint Jacobian.
+
+    ``q_dot = pinv(J) w`` with ``J`` the 3 x 4 Jacobian of all four joints
+    (:func:`solution_line`), then the common time scaling to the limits.
+    This is the generic answer (KDL's ``ChainIkSolverVel_pinv``, or
+    ``pinv(J4) w`` by hand), the baseline the other 4-axis policies are
+    measured against.  It needs no formula of the wrist's own: it runs on
+    every axis sequence.  ``theta = +-90 deg`` is singular only for the first
+    three joints, and the fourth turns the hand about the lost direction, so
+    it passes through; it can come close to the 4-axis wrist's own
+    singularity, where the fourth axis lines up with the second.
+    """
+
+    name = 'pinv'
+    needs_redundant_joint = True
+
+    def step(self, joints: Vector, hand_rates: Vector, dt: float) -> PolicyStep:
+        """
+        Return the minimum-norm joint rates, limited.
+
+        :param joints: measured ``(psi, theta, phi, alpha)`` (rad)
+        :param hand_rates: commanded ``(p, q, r)`` (rad/s)
+        :param dt: control period (s), for the limits
+        :returns: a :class:`PolicyStep`
+        """
+        line = solution_line(self.chain, joints, hand_rates)
+        return self.limited(line.particular, dt, self.position_bounds(joints, dt))

@@ -1,0 +1,24 @@
+"""Time scaling (the paper's case 2): the path is kept, time is lost."""
+
+from wrist_singularity.core.geometry import Vector
+from wrist_singularity.core.policies.base import Policy
+from wrist_singularity.core.policies.settings import PolicyStep
+
+
+class ScaledPolicy(Policy):
+    """3-axis wrist with time scaling: keeps the path, loses time."""
+
+    name = 'scaled'
+
+    def step(self, joints: Vector, hand_rates: Vector, dt: float) -> PolicyStep:
+        """
+        Return eq. 2's joint rates divided down to the actuator limit.
+
+        :param joints: measured ``(psi, theta, phi, alpha)`` (rad)
+        :param hand_rates: commanded ``(p, q, r)`` (rad/s)
+        :param dt: control period (s), for the acceleration limit
+        :returns: a :class:`~wrist_singularity.core.policies.settings.PolicyStep` whose
+            ``scale`` is the slow-down
+        """
+        return self.limited(self.chain.joint_rates(joints, hand_rates), dt,
+                            self.position_bounds(joints, dt))

@@ -1,0 +1,77 @@
+"""
+The policies' data: their settings and one step's result.
+
+Conventions (``docs/conventions.md``): a policy maps the measured joints
+(rad, in the chain's joint order) and the commanded task rates to joint
+rates (rad/s).  On a wrist the task rates are the hand's angular velocity
+``(p, q, r)`` in the hand frame (rad/s) and the joints ``(psi, theta, phi,
+alpha)``.  The robot's kinematics is :attr:`PolicySettings.chain`: anything with
+``joint_names`` and a task ``jacobian`` (a
+:class:`~wrist_singularity.core.wrist.Wrist` is one).
+"""
+
+from dataclasses import dataclass
+import math
+from typing import NamedTuple, Tuple
+
+from wrist_singularity.core import paper
+from wrist_singularity.core.position_limits import NO_LIMITS
+from wrist_singularity.core.wrist import PAPER_WRIST, Wrist
+
+DEFAULT_REDUNDANCY_RATE = math.pi / 8.0
+"""Theta of eq. 7; :class:`~wrist_singularity.core.policies.redundant.RedundantPolicy` says
+why this value."""
+
+DEFAULT_MAX_DAMPING = 0.25
+"""lambda_max of the damped least squares (:mod:`~wrist_singularity.core.policies.dls`)."""
+
+DEFAULT_DAMPING_MARGIN = 0.2
+"""``|cos(theta)|`` below which the damping starts (theta about 78.5 deg)."""
+
+NO_RATE_LIMITS = ()
+"""Per-joint rate limits that leave ``max_joint_rate`` alone."""
+
+
+@dataclass(frozen=True)
+class PolicySettings:
+    """
+    Tunables shared by the policies; each policy reads the ones it needs.
+
+    :param max_joint_rate: actuator limit on every joint rate (rad/s)
+    :param redundancy_rate: Theta of eq. 7, the fourth joint's rate (rad/s)
+    :param max_joint_accel: limit on every joint's rate change (rad/s^2); 0: none
+    :param joint_position_limits: lower and upper stop of each joint, flat (rad),
+        see :mod:`wrist_singularity.core.position_limits`
+    :param max_damping: lambda_max of the damped least squares
+    :param damping_margin: the ``|margin|`` below which its damping starts
+    :param joint_rate_limits: a limit per joint, first to last (rad/s); a joint's
+        limit is the smaller of its own and ``max_joint_rate``; joints beyond the
+        list have ``max_joint_rate`` alone
+    :param chain: the robot's kinematics (a :class:`~wrist_singularity.core.wrist.Wrist`)
+    """
+
+    max_joint_rate: float = paper.MAX_JOINT_RATE
+    redundancy_rate: float = DEFAULT_REDUNDANCY_RATE
+    max_joint_accel: float = 0.0
+    joint_position_limits: tuple = NO_LIMITS
+    max_damping: float = DEFAULT_MAX_DAMPING
+    damping_margin: float = DEFAULT_DAMPING_MARGIN
+    joint_rate_limits: tuple = NO_RATE_LIMITS
+    chain: Wrist = PAPER_WRIST
+
+
+class PolicyStep(NamedTuple):
+    """
+    One control step's result (a named tuple: cheap on the hot path).
+
+    :param joint_rates: one rate per joint (rad/s), a tuple of floats
+    :param scale: factor the task rates were multiplied by (1 = as commanded)
+    :param path_kept: False when the acceleration limit could not be met
+        along the commanded direction and the rates were clipped joint by joint
+    :param stopped_joint: the joint whose position limit slowed the step, or ''
+    """
+
+    joint_rates: Tuple[float, ...]
+    scale: float = 1.0
+    path_kept: bool = True
+    stopped_joint: str = ''

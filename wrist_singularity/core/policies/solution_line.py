@@ -1,0 +1,110 @@
+"""
+The line of exact solutions of a wrist with one joint more than it needs.
+
+Conventions as in :mod:`~wrist_singularity.core.policies.settings`.  The
+4-joint Jacobian ``J`` (3 x 4) of a 4-axis wrist has rank 3 except at the
+wrist's own singularity, so the joint rates that give the commanded hand
+rates exactly form a line ``particular + c null``: ``particular`` is the
+minimum-norm one, ``pinv(J) w``, and ``null`` spans ``J``'s null space.
+Moving along the line changes no hand rate, which is what the 4-axis
+policies use their fourth joint for.
+"""
+
+import math
+from typing import NamedTuple, Optional, Sequence, Tuple
+
+import numpy as np
+
+from wrist_singularity.core.geometry import Vector
+from wrist_singularity.core.wrist import Wrist
+
+SINGULAR_VALUE_FLOOR = 1e-9
+"""Singular values below this share of the largest count as zero in a pseudo-inverse."""
+
+NULL_FLOOR = 1e-12
+"""Components of a unit null direction below this count as zero."""
+
+
+class SolutionLine(NamedTuple):
+    """
+    Every joint-rate vector of the 4-axis wrist that gives the commanded hand rates.
+
+    :param particular: the minimum-norm solution (rad/s)
+    :param null: unit null-space direction of ``J``
+    :param smallest_singular_value: the 4-axis wrist's distance from its own
+        singularity (0 there), in hand rad/s per joint rad/s
+    """
+
+    particular: np.ndarray
+    null: np.ndarray
+    smallest_singular_value: float
+
+
+def solution_line(wrist: Wrist, joints: Vector, hand_rates: Vector) -> SolutionLine:
+    """
+    Return the line of exact solutions for the hand rates.
+
+    :param wrist: a 4-axis wrist
+    :param joints: joint angles (rad)
+    :param hand_rates: ``(p, q, r)`` in the hand frame (rad/s)
+    :returns: a :class:`SolutionLine`
+    """
+    u, sigma, vt = np.linalg.svd(wrist.jacobian(joints))
+    inverse = np.where(sigma > SINGULAR_VALUE_FLOOR * sigma[0], 1.0 / sigma, 0.0)
+    particular = vt[:3].T @ (inverse * (u.T @ np.asarray(hand_rates, dtype=float)))
+    return SolutionLine(particular, vt[3], float(sigma[2]))
+
+
+def band(line: SolutionLine, lowest: Sequence[float],
+         highest: Sequence[float]) -> Optional[Tuple[float, float]]:
+    """
+    Return the range of ``c`` for which every ``particular_i + c null_i`` is within bounds.
+
+    :param line: a :class:`SolutionLine`
+    :param lowest: each joint's lowest rate (rad/s)
+    :param highest: each joint's highest rate (rad/s)
+    :returns: ``(low, high)``, or None when no point of the line is within the bounds
+    """
+    low, high = -math.inf, math.inf
+    for start, along, bottom, top in zip(line.particular, line.null, lowest, highest):
+        if abs(along) < NULL_FLOOR:
+            if not bottom <= start <= top:
+                return None
+            continue
+        a, b = (bottom - start) / along, (top - start) / along
+        low, high = max(low, min(a, b)), min(high, max(a, b))
+    return (low, high) if low <= high else None
+
+
+def least_peak(line: SolutionLine, limits: Sequence[float]) -> float:
+    """
+    Return the ``c`` whose rates have the smallest largest ratio to their limits.
+
+    The largest ratio is convex and piecewise linear in ``c``; its minimum
+    lies where two joints' ratios meet, or where one is zero.
+
+    :param line: a :class:`SolutionLine`
+    :param limits: each joint's rate limit (rad/s)
+    :returns: ``c``
+    """
+    lines = [(start / limit, along / limit)
+             for start, along, limit in zip(line.particular, line.null, limits)]
+    candidates = [0.0] + [-start / along for start, along in lines if abs(along) > NULL_FLOOR]
+    for i, (a0, a1) in enumerate(lines):
+        for b0, b1 in lines[i + 1:]:
+            for sign in (1.0, -1.0):
+                slope = a1 - sign * b1
+                if abs(slope) > NULL_FLOOR:
+                    candidates.append((sign * b0 - a0) / slope)
+    return min(candidates, key=lambda c: max(abs(a0 + c * a1) for a0, a1 in lines))
+
+
+def on_line(line: SolutionLine, c: float) -> np.ndarray:
+    """
+    Return the point ``c`` of a solution line.
+
+    :param line: a :class:`SolutionLine`
+    :param c: the coordinate along ``null``
+    :returns: joint rates (rad/s)
+    """
+    return line.particular + c * line.null
