@@ -7,7 +7,8 @@ package_name = 'wrist_singularity'
 setup(
     name=package_name,
     version='0.1.0',
-    packages=find_packages(exclude=['test']),
+    packages=find_packages(exclude=['test', 'test.*', 'benchmarks', 'benchmarks.*']),
+    package_data={'wrist_singularity.nodes': ['fastdds_participant.xml']},
     data_files=[
         ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
         ('share/' + package_name, ['package.xml']),
@@ -34,11 +35,8 @@ setup(
             'report = wrist_singularity.tools.report:main',
             'sweep = wrist_singularity.tools.sweep:main',
             'replay = wrist_singularity.tools.replay:main',
-            'benchmark = wrist_singularity.tools.benchmark:main',
             'urdf = wrist_singularity.tools.urdf:main',
             'random_paths = wrist_singularity.tools.random_paths:main',
-            'fleet = wrist_singularity.tools.fleet:main',
-            'machine_speed = wrist_singularity.tools.machine_speed:main',
         ],
     },
 )

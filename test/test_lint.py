@@ -7,7 +7,8 @@ from ament_pep257.main import main as pep257_main
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
-SOURCES = [str(ROOT / name) for name in ('wrist_singularity', 'test', 'launch', 'setup.py')]
+SOURCES = [str(ROOT / name)
+           for name in ('wrist_singularity', 'benchmarks', 'test', 'launch', 'setup.py')]
 
 
 @pytest.mark.linter

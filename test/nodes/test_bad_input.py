@@ -1,4 +1,4 @@
-"""Bad messages are dropped with a throttled warning; nothing crashes or goes NaN."""
+"""Bad messages are dropped, with a warning or rmw's reason; nothing crashes or goes NaN."""
 
 import math
 
@@ -244,9 +244,10 @@ def malformed(message):
     return serialize_message(message)[:16]
 
 
-def test_malformed_bytes_on_every_input_are_refused_with_their_reason(loop, reliability):
+def test_malformed_bytes_on_every_input_are_dropped_and_the_next_good_message_is_used(
+        loop, reliability):
     plant = loop.add(PlantNode(context=loop.context, namespace='/plant'))
-    loop.add(ControllerNode(context=loop.context, namespace='/controller'))
+    controller = loop.add(ControllerNode(context=loop.context, namespace='/controller'))
     command = loop.add(CommandNode(context=loop.context, namespace='/command'))
     raw = loop.add(Node('raw', context=loop.context))
     inputs = (('/controller/joint_states', JointState(name=list(JOINT_NAMES))),
@@ -254,19 +255,21 @@ def test_malformed_bytes_on_every_input_are_refused_with_their_reason(loop, reli
               ('/plant/joint_rate_cmd', JointState(name=list(JOINT_NAMES), velocity=[1.0] * 4)),
               ('/command/tip_pose', PoseStamped()))
     publishers = [raw.create_publisher(type(message), topic, 10) for topic, message in inputs]
-    logs = []
-    raw.create_subscription(Log, '/rosout', logs.append, 100)
+    answers = []
+    raw.create_subscription(JointState, '/controller/joint_rate_cmd', answers.append, 10)
     loop.spin_until(lambda: all(p.get_subscription_count() for p in publishers), 5.0)
     for publisher, (_, message) in zip(publishers, inputs):
         publisher.publish(malformed(message))
         publisher.publish(b'\x00\x01\x00\x00' + b'\xff' * 40)
-    loop.spin_for(0.5)
-    refusals = [log.msg for log in logs if log.level == WARN and 'malformed' in log.msg]
-    assert sorted(refusal.split(':')[0] for refusal in refusals) == [
-        'ignoring hand_rates', 'ignoring joint_rate_cmd', 'ignoring joint_states',
-        'ignoring tip_pose']
+    # rmw drops bytes that do not deserialize, saying why on the console; the nodes run on
+    good = joint_state_msg(controller.get_clock().now().to_msg(), (1.5, 0.2, 0.1, 0.0))
+    publishers[0].publish(good)
+    assert loop.spin_until(lambda: answers, 5.0), 'the good state after the bad was not answered'
+    assert list(answers[-1].velocity) == [0.0] * 4
+    steps = plant.steps
+    assert loop.spin_until(lambda: plant.steps > steps, 5.0)
     assert all(math.isfinite(angle) for angle in plant.model.joints)
-    assert plant.steps > 0 and not command.running
+    assert not command.running
     reliability('CDR bytes cut short or garbled, on joint_states, hand_rates, joint_rate_cmd, '
-                'tip_pose', 8, 'refused with the reason, one warning per input; the nodes '
-                'kept running', 'nothing')
+                'tip_pose', 8, 'dropped by rmw, which says why on the console ("Fast CDR '
+                'exception deserializing message"); the next good message is used', 'nothing')

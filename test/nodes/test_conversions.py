@@ -3,24 +3,20 @@
 import math
 
 from builtin_interfaces.msg import Time
-from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
-from geometry_msgs.msg import PoseStamped, Twist, TwistStamped
+from diagnostic_msgs.msg import DiagnosticStatus
 import numpy as np
 import pytest
 from rclpy.node import Node
-from rclpy.serialization import deserialize_message
 from sensor_msgs.msg import JointState
 
 from wrist_singularity.core.joint_map import JointMap
 from wrist_singularity.core.kinematics import hand_quaternion
 from wrist_singularity.core.monitor import LEVEL_WARN, Report
-from wrist_singularity.nodes.conversions import (diagnostic_array, diagnostic_bytes,
-                                                 hand_rates_to_msg, HandRatesWriter, JointReader,
-                                                 MessageError, pose_from_msg, pose_msg,
-                                                 quaternion_from_msg, quaternion_to_msg,
-                                                 RateCommandWriter, report_text, stamp_ns,
-                                                 stamped_hand_rates_to_msg, StateWriter,
+from wrist_singularity.nodes.conversions import (JointReader, MessageError, PlantState,
+                                                 pose_from_msg, pose_msg, quaternion_from_msg,
+                                                 quaternion_to_msg, RateCommand, stamp_ns,
                                                  time_msg)
+from wrist_singularity.nodes.diagnostics import diagnostic_array, report_text
 
 
 def test_quaternion_order_changes_only_here():
@@ -54,10 +50,7 @@ def test_a_report_becomes_one_diagnostic_status_named_after_the_node(context):
                     {'policy': 'scaled', 'singularity_margin': 0.2, 'position_limited_joint': ''})
     node = Node('controller', namespace='/left', context=context)
     try:
-        array = diagnostic_array(time_msg(2_000_000_000), node, 'wrist singularity', report)
-        # what the nodes publish: the same message, as bytes
-        written = diagnostic_bytes(2_000_000_000, node, 'wrist singularity', report)
-        assert deserialize_message(written, DiagnosticArray) == array
+        array = diagnostic_array(2_000_000_000, node, 'wrist singularity', report)
     finally:
         node.destroy_node()
     assert array.header.stamp.sec == 2
@@ -71,48 +64,33 @@ def test_a_report_becomes_one_diagnostic_status_named_after_the_node(context):
         ('policy', 'scaled'), ('singularity_margin', '0.2'), ('position_limited_joint', '')]
 
 
-def test_the_rate_command_writer_writes_the_robots_convention():
-    writer = RateCommandWriter(JointMap(('a', 'b', 'c'), (0.5, 0.0, 0.0), (1, -1, 1)),
-                               ('elbow', 'c', 'a', 'b'))
-    first = deserialize_message(writer.joint_state(0, 5, (0.1, 0.2, 0.3, 0.0)), JointState)
+def test_the_rate_command_is_the_robots_convention_refilled_in_place():
+    command = RateCommand(JointMap(('a', 'b', 'c'), (0.5, 0.0, 0.0), (1, -1, 1)),
+                          ('elbow', 'c', 'a', 'b'))
+    first = command.joint_state(5, (0.1, 0.2, 0.3, 0.0))
     assert list(first.name) == ['a', 'b', 'c'] and list(first.velocity) == [0.1, -0.2, 0.3]
     assert list(first.position) == [] and first.header.stamp.nanosec == 5
-    second = deserialize_message(writer.joint_state(4, 7, (1.0, 2.0, 3.0, 0.0)), JointState)
-    assert list(second.velocity) == [1.0, -2.0, 3.0]
+    second = command.joint_state(4_000_000_007, (1.0, 2.0, 3.0, 0.0))
+    assert second is first and list(second.velocity) == [1.0, -2.0, 3.0]
     assert (second.header.stamp.sec, second.header.stamp.nanosec) == (4, 7)
-    assert list(writer.array((1.0, 2.0, 3.0, 0.0)).data) == [0.0, 3.0, 1.0, -2.0]
+    assert list(command.array((1.0, 2.0, 3.0, 0.0)).data) == [0.0, 3.0, 1.0, -2.0]
 
 
-def test_the_state_writer_writes_what_pose_msg_builds():
-    writer = StateWriter(JointMap(('a', 'b', 'c', 'd')))
-    state = deserialize_message(
-        writer.joint_state(time_msg(3), (0.1, 0.2, 0.3, 0.4), (1.0, 2.0, 3.0, 4.0)), JointState)
-    assert list(state.name) == ['a', 'b', 'c', 'd']
+def test_the_plant_state_is_what_the_message_functions_build():
+    messages = PlantState(JointMap(('a', 'b', 'c', 'd')))
+    state = messages.joint_state(3, (0.1, 0.2, 0.3, 0.4), (1.0, 2.0, 3.0, 4.0))
+    assert list(state.name) == ['a', 'b', 'c', 'd'] and state.header.stamp.nanosec == 3
     assert list(state.position) == [0.1, 0.2, 0.3, 0.4]
     assert list(state.velocity) == [1.0, 2.0, 3.0, 4.0] and list(state.effort) == []
-    turned = StateWriter(JointMap(('a', 'b', 'c'), (0.5, 0.0, 0.0), (1, -1, 1)))
-    state = deserialize_message(
-        turned.joint_state(time_msg(3), (0.1, 0.2, 0.3, 0.0), (1.0, 2.0, 3.0, 0.0)), JointState)
+    turned = PlantState(JointMap(('a', 'b', 'c'), (0.5, 0.0, 0.0), (1, -1, 1)))
+    state = turned.joint_state(3, (0.1, 0.2, 0.3, 0.0), (1.0, 2.0, 3.0, 0.0))
     assert list(state.name) == ['a', 'b', 'c']
     np.testing.assert_allclose(state.position, [0.6, -0.2, 0.3])
     assert list(state.velocity) == [1.0, -2.0, 3.0]
     e = (0.5, 0.5, -0.5, 0.5)
     for frame_id in ('forearm', 'tool0', 'forearm'):
-        assert deserialize_message(writer.pose(time_msg(5), frame_id, (1.0, 2.0, 3.0), e),
-                                   PoseStamped) == \
+        assert messages.pose(5, frame_id, (1.0, 2.0, 3.0), e) == \
             pose_msg(time_msg(5), frame_id, (1.0, 2.0, 3.0), e)
-
-
-@pytest.mark.parametrize('stamped', [False, True])
-def test_the_hand_rates_writer_writes_what_the_message_functions_build(stamped):
-    writer = HandRatesWriter(stamped)
-    rates = (0.1, -0.2, 0.3)
-    if stamped:
-        assert deserialize_message(writer.write(time_msg(9), 'hand', rates), TwistStamped) == \
-            stamped_hand_rates_to_msg(time_msg(9), 'hand', rates)
-    else:
-        assert deserialize_message(writer.write(None, '', rates), Twist) == \
-            hand_rates_to_msg(rates)
 
 
 def joint_state(names, values, field='position'):

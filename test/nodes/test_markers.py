@@ -10,8 +10,9 @@ from sensor_msgs.msg import JointState
 from visualization_msgs.msg import Marker, MarkerArray
 
 from wrist_singularity.core.kinematics import JOINT_NAMES, lost_direction, tip_position
-from wrist_singularity.nodes.conversions import LOST_DIRECTION, PROBE, time_msg, TRAIL
-from wrist_singularity.nodes.markers_node import MARKERS_TOPIC, MarkersNode
+from wrist_singularity.nodes.conversions import time_msg
+from wrist_singularity.nodes.markers_node import (LOST_DIRECTION, MARKERS_TOPIC, MarkersNode,
+                                                  PROBE, TRAIL)
 
 
 def points(marker):

@@ -58,6 +58,9 @@ class HandInput:
     :param wrist: the wrist's geometry, for a base-frame command
     """
 
+    none = NO_RATES
+    """The command of a robot held still."""
+
     def __init__(self, timeout: float, deadband: float = 0.0, units: str = SPEED_UNITS,
                  unitless_scale: float = 1.0, wrist: Wrist = PAPER_WRIST):
         self.wrist = wrist

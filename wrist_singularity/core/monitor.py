@@ -56,14 +56,18 @@ class Report(NamedTuple):
 
 class LogLine(NamedTuple):
     """
-    A line for the node's log: its severity (``'info'`` or ``'warning'``) and text.
+    A line for the node's log.
 
-    :param severity: ``'info'`` or ``'warning'``
+    :param severity: ``'info'``, ``'warning'`` or ``'error'``
     :param text: the line
+    :param kind: for a line of which many alike may come (bad inputs), a short name of its
+        kind: the node logs one of a kind at most every few seconds; '' for a line logged
+        each time
     """
 
     severity: str
     text: str
+    kind: str = ''
 
 
 RATE_TOLERANCE = 1e-9

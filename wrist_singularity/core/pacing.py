@@ -31,6 +31,11 @@ class Pacer:
         self._next_due = None
         self._last_time = None
 
+    @property
+    def rate(self) -> float:
+        """Return the highest rate of steps (Hz)."""
+        return 1.0 / self.period
+
     def set_rate(self, rate: float) -> None:
         """
         Change the rate from the next step on.

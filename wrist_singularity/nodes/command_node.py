@@ -35,6 +35,7 @@ import sys
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PoseStamped, TwistStamped
 from rclpy.duration import Duration
+from rclpy.event_handler import PublisherEventCallbacks
 from rclpy.node import Node
 from std_srvs.srv import Trigger
 
@@ -45,16 +46,16 @@ from wrist_singularity.core.monitor import PathMonitor
 from wrist_singularity.core.pacing import Pacer
 from wrist_singularity.core.path import DEFAULT_TOLERANCE, PathFollower, waypoints_from_flat
 from wrist_singularity.core.timing import RateWatch, step_length
-from wrist_singularity.nodes import wire
-from wrist_singularity.nodes.conversions import (diagnostic_bytes, HAND_RATES_MESSAGES,
-                                                 HandRatesWriter, MessageError, pose_from_msg,
-                                                 seconds, stamp_ns)
-from wrist_singularity.nodes.entry import CheapLogging, run, Throttled
+from wrist_singularity.nodes.conversions import (HAND_RATES_MESSAGES, hand_rates_to_msg,
+                                                 MessageError, pose_from_msg, seconds, stamp_ns,
+                                                 stamped_hand_rates_to_msg)
+from wrist_singularity.nodes.diagnostics import diagnostic_array
+from wrist_singularity.nodes.entry import run, Throttled
 from wrist_singularity.nodes.parameters import (declare, destroyed_on_failure, finite_array,
                                                 fix_after_start, hand_rates_specs, MAX_LOOP_RATE,
                                                 MIN_LOOP_RATE, positive, Spec,
                                                 type_clash_refused)
-from wrist_singularity.nodes.writers import watch_matches
+from wrist_singularity.nodes.publishers import NEWEST_ONLY
 
 LONGEST_STEP = 1.0
 """Longest step (s) the follower predicts over, however far apart the tip poses come."""
@@ -83,29 +84,29 @@ PARAMETERS = (
          'Tip path in the forearm frame, flat: x0, y0, z0, x1, y1, z1, ...',
          check=directions, constraints='3 finite numbers per waypoint, each with a direction'),
     Spec('hand_rate', paper.HAND_RATE, 'Angular speed of the hand along the path (rad/s).',
-         check=positive, lower=0.0, upper=100.0),
+         check=positive, lower=0.0, upper=100.0, unit='rad/s'),
     Spec('publish_rate', 30.0, 'Highest rate of hand-rate commands (Hz); one per tip pose.',
-         lower=MIN_LOOP_RATE, upper=MAX_LOOP_RATE),
+         lower=MIN_LOOP_RATE, upper=MAX_LOOP_RATE, unit='Hz'),
     Spec('waypoint_tolerance', DEFAULT_TOLERANCE,
          'Angle from a waypoint, seen from the wrist centre, that counts as reached (rad).',
-         check=positive, lower=0.0, upper=math.pi),
+         check=positive, lower=0.0, upper=math.pi, unit='rad'),
     Spec('hand_accel', 0.0,
          'Angular acceleration of the hand when starting and stopping at waypoints '
          "(rad/s^2); 0: full speed at once. Keep it about 5 times below the controller's "
-         'max_joint_accel.', lower=0.0, upper=1000.0),
+         'max_joint_accel.', lower=0.0, upper=1000.0, unit='rad/s^2'),
     Spec('corner_blend', 0.0,
          'Angle from an intermediate waypoint (rad) at which the tip turns for the next one, '
          'cutting the corner; 0: through every waypoint. Trades path error for time at a '
-         'corner on the singularity.', lower=0.0, upper=math.pi),
+         'corner on the singularity.', lower=0.0, upper=math.pi, unit='rad'),
     Spec('autostart', True, 'Start the path once a tip pose and a controller are there.'),
     Spec('max_path_error', 0.05,
          'Angle of the tip from the path (rad) above which /diagnostics warns.',
-         check=positive, lower=0.0, upper=math.pi),
+         check=positive, lower=0.0, upper=math.pi, unit='rad'),
     *hand_rates_specs('sends'),
 )
 
 
-class CommandNode(CheapLogging, Node):
+class CommandNode(Node):
     """
     Publish hand rates that follow the tip path from the measured pose.
 
@@ -129,16 +130,17 @@ class CommandNode(CheapLogging, Node):
 
             self.monitor = PathMonitor()
             message_type = HAND_RATES_MESSAGES[self._values['hand_rates_type']]
+            self._stamped = message_type is TwistStamped
+            self._message = message_type()
             with type_clash_refused(self, 'hand_rates_type', 'hand_rates', message_type):
-                self._publisher = self.create_publisher(message_type, 'hand_rates', 10)
-            self._publish = wire.publish_bytes(self._publisher)
-            # counted when the middleware says it changed, not on every pose
-            watch_matches(self, self._publisher, self._count_listeners)
+                # counted when the middleware says it changed, not on every pose
+                self._publisher = self.create_publisher(
+                    message_type, 'hand_rates', 10,
+                    event_callbacks=PublisherEventCallbacks(matched=self._count_listeners))
             self._count_listeners()
-            self._writer = HandRatesWriter(stamped=message_type is TwistStamped)
             self._diagnostics_publisher = self.create_publisher(DiagnosticArray, '/diagnostics',
                                                                 10)
-            wire.subscribe(self, PoseStamped, 'tip_pose', self._on_tip_pose, self._refuse_pose)
+            self.create_subscription(PoseStamped, 'tip_pose', self._on_tip_pose, NEWEST_ONLY)
             self.create_service(Trigger, '~/start', self._on_start)
             self.create_timer(1.0, self._publish_diagnostics)
             fix_after_start(self, ('use_sim_time',))
@@ -199,7 +201,12 @@ class CommandNode(CheapLogging, Node):
         self._listeners = self._publisher.get_subscription_count()
 
     def _send(self, stamp, hand_rates):
-        self._publish(self._writer.write(stamp, self._values['hand_frame'], hand_rates))
+        if self._stamped:
+            stamped_hand_rates_to_msg(stamp, self._values['hand_frame'], hand_rates,
+                                      self._message)
+        else:
+            hand_rates_to_msg(hand_rates, self._message)
+        self._publisher.publish(self._message)
 
     def _on_start(self, request, response):
         response.success, response.message = self.start()
@@ -261,7 +268,7 @@ class CommandNode(CheapLogging, Node):
                                    self._values['max_path_error'])
 
     def _publish_diagnostics(self):
-        self._diagnostics_publisher.publish(diagnostic_bytes(
+        self._diagnostics_publisher.publish(diagnostic_array(
             self.get_clock().now().nanoseconds, self, 'path', self.diagnostic_report()))
 
 

@@ -40,10 +40,11 @@ Nothing moves without fresh inputs from one writer each
   zero rates on every output.
 
 Every watchdog runs on the monotonic clock as well as the node's, so a
-frozen or jumping clock cannot switch one off.
+frozen or jumping clock cannot switch one off.  The decisions are the
+core's (:class:`~wrist_singularity.core.controller.Controller`); this node
+converts the messages, runs the timers and logs.
 """
 
-import dataclasses
 import sys
 import time
 
@@ -59,34 +60,27 @@ from std_msgs.msg import Float64MultiArray
 from std_srvs.srv import SetBool
 
 from wrist_singularity.core import paper
-from wrist_singularity.core.geometry import all_finite
-from wrist_singularity.core.hand_input import (BASE, HAND, HandInput, NO_RATES, SPEED_UNITS,
-                                               UNITLESS)
+from wrist_singularity.core.configuration import mapped_wrist
+from wrist_singularity.core.controller import Controller, SETTINGS, state_age
+from wrist_singularity.core.hand_input import BASE, HAND, HandInput, SPEED_UNITS, UNITLESS
 from wrist_singularity.core.kinematics import JOINT_NAMES
-from wrist_singularity.core.monitor import ControlMonitor
 from wrist_singularity.core.policies import (DEFAULT_DAMPING_MARGIN, DEFAULT_MAX_DAMPING,
-                                             DEFAULT_REDUNDANCY_RATE, make_policy, POLICIES,
-                                             PolicySettings, switch_policy)
+                                             DEFAULT_REDUNDANCY_RATE, POLICIES, PolicySettings)
 from wrist_singularity.core.position_limits import limits_problem, NO_LIMITS
-from wrist_singularity.core.timing import RateWatch, StateSteps
-from wrist_singularity.nodes import wire
-from wrist_singularity.nodes.conversions import (diagnostic_bytes, hand_rates_from_msg,
-                                                 HAND_RATES_MESSAGES,
-                                                 JointReader, MessageError, quote,
-                                                 RateCommandWriter, stamp_ns)
-from wrist_singularity.nodes.entry import CheapLogging, node_time_ns, run, Throttled
+from wrist_singularity.core.timing import StateSteps
+from wrist_singularity.nodes.conversions import (hand_rates_from_msg, HAND_RATES_MESSAGES,
+                                                 JointReader, MessageError, quote, RateCommand,
+                                                 stamp_ns)
+from wrist_singularity.nodes.diagnostics import diagnostic_array
+from wrist_singularity.nodes.entry import log_lines, node_time_ns, run, Throttled
 from wrist_singularity.nodes.parameters import (declare, destroyed_on_failure, distinct_names,
                                                 fix_after_start, hand_rates_specs,
-                                                joint_map_specs, mapped_wrist, MAX_LOOP_RATE,
-                                                MAX_TIMEOUT, MAX_WRIST_RATE, MIN_LOOP_RATE,
-                                                MIN_TIMEOUT, MIN_TIMEOUT_PERIODS, non_empty,
-                                                one_of, positive, Spec, STOP_WITHIN,
-                                                type_clash_refused, wrist_specs)
-from wrist_singularity.nodes.writers import WriterCheck
-
-SETTINGS = tuple(field.name for field in dataclasses.fields(PolicySettings)
-                 if field.name != 'chain')
-"""Parameters that are :class:`PolicySettings` fields, of the same names."""
+                                                joint_map_specs, MAX_LOOP_RATE, MAX_TIMEOUT,
+                                                MAX_WRIST_RATE, MIN_LOOP_RATE, MIN_TIMEOUT,
+                                                MIN_TIMEOUT_PERIODS, non_empty, one_of, positive,
+                                                Spec, STOP_WITHIN, type_clash_refused,
+                                                wrist_specs)
+from wrist_singularity.nodes.publishers import PublisherCheck
 
 DEFAULT_DEADBAND = 1e-3
 """Hand rates below this (rad/s, 0.06 deg/s) count as zero: joystick noise, float residue."""
@@ -135,19 +129,19 @@ PARAMETERS = (
          check=one_of(tuple(POLICIES)), constraints='one of: ' + ', '.join(POLICIES)),
     Spec('max_joint_rate', paper.MAX_JOINT_RATE,
          'Actuator limit on every joint rate for the limiting policies (rad/s).',
-         check=positive, lower=0.0, upper=MAX_WRIST_RATE),
+         check=positive, lower=0.0, upper=MAX_WRIST_RATE, unit='rad/s'),
     Spec('joint_rate_limits', [MAX_WRIST_RATE] * len(JOINT_NAMES),
          'Per joint name, first to last: its own rate limit (rad/s); a joint is held to the '
          'smaller of this and max_joint_rate. Four values fit three joint names too.',
          check=rate_limits_problem,
-         constraints=f'one per joint name, each in (0, {MAX_WRIST_RATE:.6g}]'),
+         constraints=f'one per joint name, each in (0, {MAX_WRIST_RATE:.6g}]', unit='rad/s'),
     Spec('redundancy_rate', DEFAULT_REDUNDANCY_RATE,
          "Theta of eq. 7: the fourth joint's rate under the redundant policy (rad/s).",
-         lower=0.0, upper=MAX_WRIST_RATE),
+         lower=0.0, upper=MAX_WRIST_RATE, unit='rad/s'),
     Spec('max_joint_accel', 0.0,
          'Limit on every joint rate change for the limiting policies (rad/s^2); 0: none. '
          f'Otherwise at least max_joint_rate / {STOP_WITHIN:g} s, so the wrist can stop '
-         'within a second.', lower=0.0, upper=1000.0),
+         'within a second.', lower=0.0, upper=1000.0, unit='rad/s^2'),
     Spec('max_damping', DEFAULT_MAX_DAMPING,
          'dls policy: the damping lambda at the singularity (dimensionless).',
          check=positive, lower=0.0, upper=10.0),
@@ -157,19 +151,21 @@ PARAMETERS = (
     Spec('joint_position_limits', list(NO_LIMITS),
          'Stops of psi, theta, phi, alpha as lower, upper pairs (rad); the limiting policies '
          'slow the wrist so that none is passed. A range of 2 pi or more: no stops.',
-         check=limits_problem, constraints='8 finite numbers, lower < upper for each joint'),
+         check=limits_problem, constraints='8 finite numbers, lower < upper for each joint',
+         unit='rad'),
     Spec('control_rate', 30.0, 'Highest rate of control steps (Hz); one step per joint state.',
-         lower=MIN_LOOP_RATE, upper=MAX_LOOP_RATE),
+         lower=MIN_LOOP_RATE, upper=MAX_LOOP_RATE, unit='Hz'),
     Spec('command_timeout', 0.5,
          'Hand rates older than this (s) count as zero, so a lost commander stops the wrist. '
          f'At least {MIN_TIMEOUT_PERIODS} control periods.',
-         lower=MIN_TIMEOUT, upper=MAX_TIMEOUT),
+         lower=MIN_TIMEOUT, upper=MAX_TIMEOUT, unit='s'),
     Spec('state_timeout', 0.5,
          'With no joint state taken for this long (s) the controller commands zero. At least '
-         f'{MIN_TIMEOUT_PERIODS} control periods.', lower=MIN_TIMEOUT, upper=MAX_TIMEOUT),
+         f'{MIN_TIMEOUT_PERIODS} control periods.', lower=MIN_TIMEOUT, upper=MAX_TIMEOUT,
+         unit='s'),
     Spec('hand_rate_deadband', DEFAULT_DEADBAND,
          'Hand rates whose magnitude is below this (rad/s) count as zero, under every policy.',
-         lower=0.0, upper=0.1),
+         lower=0.0, upper=0.1, unit='rad/s'),
     *hand_rates_specs('takes'),
     Spec('base_frame', 'forearm',
          "frame_id of a TwistStamped given in the base frame {F}, tip_pose's frame; turned "
@@ -182,7 +178,7 @@ PARAMETERS = (
          constraints=f'one of: {SPEED_UNITS}, {UNITLESS}', read_only=True),
     Spec('unitless_scale', paper.HAND_RATE,
          'Hand rate of a unitless component of 1 (rad/s).', check=positive, lower=0.0,
-         upper=MAX_WRIST_RATE),
+         upper=MAX_WRIST_RATE, unit='rad/s'),
     Spec('start_paused', False,
          'Start paused: zero rates until ~/pause is called with false. Fixed at start.',
          read_only=True),
@@ -208,15 +204,8 @@ FIXED_AFTER_START = ('use_sim_time',)
 DIAGNOSTICS_PERIOD = 1.0
 """Seconds between diagnostics, on the node's clock, and at most this on the monotonic one."""
 
-MONITOR_BATCH = 200
-"""Steps held for the monitor at most: a bound on memory at any control rate."""
-
 WATCHDOG_PERIOD = (0.05, 0.005)
 """Longest and shortest period (s) of the joint-state watchdog while the states are lost."""
-
-MONITOR_FLUSH_PERIOD_NS = 50_000_000
-"""Nanoseconds, on the monotonic clock, from one flush of the steps held for the monitor to the
-next."""
 
 
 def consistent(values):
@@ -256,21 +245,7 @@ def consistent(values):
     return None
 
 
-def state_age(values):
-    """
-    Return the oldest joint state the controller steps on.
-
-    A state older than a few control periods (one that waited in a queue
-    while the controller was stalled) would command the wrist from where it
-    no longer is.
-
-    :param values: parameter values with ``state_timeout`` and ``control_rate``
-    :returns: seconds
-    """
-    return min(values['state_timeout'], MIN_TIMEOUT_PERIODS / values['control_rate'])
-
-
-class ControllerNode(CheapLogging, Node):
+class ControllerNode(Node):
     """
     Turn commanded hand rates into joint-rate commands under a policy.
 
@@ -284,27 +259,21 @@ class ControllerNode(CheapLogging, Node):
             self._throttled = Throttled(self)
             values = declare(self, PARAMETERS, consistent=consistent)
             self._joint_map, wrist, _ = mapped_wrist(values)
-            self._settings = PolicySettings(chain=wrist,
-                                            **{name: values[name] for name in SETTINGS})
-            self._policy = make_policy(values['policy'], self._settings)
-            self._hand = HandInput(values['command_timeout'], values['hand_rate_deadband'],
-                                   values['command_in_type'], values['unitless_scale'], wrist)
+            command = HandInput(values['command_timeout'], values['hand_rate_deadband'],
+                                values['command_in_type'], values['unitless_scale'], wrist)
+            steps = StateSteps(state_age(values['state_timeout'], values['control_rate'],
+                                         MIN_TIMEOUT_PERIODS),
+                               values['state_timeout'], values['control_rate'], 'joint_states')
+            self.core = Controller(
+                PolicySettings(chain=wrist, **{name: values[name] for name in SETTINGS}),
+                values['policy'], command, steps, values['start_paused'])
             self._frames = {values['hand_frame']: HAND, values['base_frame']: BASE}
-            self._paused = values['start_paused']
-            self._steps = StateSteps(state_age(values), values['state_timeout'],
-                                     values['control_rate'], 'joint_states')
-            self._state_rate = RateWatch(values['control_rate'])
-            self._command_was_stale = True
-            self._state_lost = False
-            self.monitor = ControlMonitor(wrist=wrist)
-            self._unrecorded = []
             self._monotonic = Clock(clock_type=ClockType.STEADY_TIME)
             self.add_post_set_parameters_callback(self._apply_parameters)
 
             self._state_reader = JointReader(self._joint_map, 'position')
             self._command_publisher = self.create_publisher(JointState, 'joint_rate_cmd', 10)
-            self._publish_command = wire.publish_bytes(self._command_publisher)
-            self._writer = RateCommandWriter(self._joint_map, values['output_joints'])
+            self._messages = RateCommand(self._joint_map, values['output_joints'])
             self._output_publisher = None
             if values['output_topic']:
                 with type_clash_refused(self, 'output_topic', values['output_topic'],
@@ -314,16 +283,13 @@ class ControllerNode(CheapLogging, Node):
             self._diagnostics_publisher = self.create_publisher(DiagnosticArray, '/diagnostics',
                                                                 10)
             self._hand_rates_type = HAND_RATES_MESSAGES[values['hand_rates_type']]
-            self._writer_check = WriterCheck(self, self._writers_changed)
+            self._publisher_check = PublisherCheck(self, self._publishers_changed)
             with type_clash_refused(self, 'hand_rates_type', 'hand_rates',
                                     self._hand_rates_type):
-                hand_rates = self._writer_check.subscribe(
-                    self._hand_rates_type, 'hand_rates', self._on_hand_rates,
-                    self._refuse_hand_rates)
+                self._publisher_check.subscribe(self._hand_rates_type, 'hand_rates',
+                                                self._on_hand_rates)
             self.create_service(SetBool, '~/pause', self._on_pause)
-            self._inputs = (self._writer_check.subscribe(
-                JointState, 'joint_states', self._on_joint_state, self._refuse_state,
-                reader=self._state_reader.read_bytes), hand_rates)
+            self._publisher_check.subscribe(JointState, 'joint_states', self._on_joint_state)
             self._diagnostics_sent_ns = self._monotonic.now().nanoseconds
             self.create_timer(DIAGNOSTICS_PERIOD, self._publish_diagnostics)
             self.create_timer(DIAGNOSTICS_PERIOD, self._diagnostics_backstop,
@@ -331,7 +297,6 @@ class ControllerNode(CheapLogging, Node):
             self._sim_time = self.get_parameter('use_sim_time').value
             self._watchdog = None
             self._watching = False
-            self._flush_due_ns = time.monotonic_ns() + MONITOR_FLUSH_PERIOD_NS
             self._start_watchdog(values['state_timeout'])
             self._jump_handle = self.get_clock().create_jump_callback(
                 JumpThreshold(min_forward=None, min_backward=Duration(nanoseconds=-1),
@@ -346,11 +311,14 @@ class ControllerNode(CheapLogging, Node):
 
         :returns: a :class:`wrist_singularity.core.policies.Policy`
         """
-        return self._policy
+        return self.core.policy
 
     def _now(self):
         # time.monotonic_ns is the steady clock the watchdog timers run on, at a tenth of the cost
         return time.monotonic_ns(), self._node_ns()
+
+    def _log(self, lines):
+        log_lines(self, self._throttled, lines)
 
     def _start_watchdog(self, state_timeout):
         if self._watchdog is not None:
@@ -363,12 +331,12 @@ class ControllerNode(CheapLogging, Node):
     def _watch_states(self):
         # the watchdog wakes only when the states may have gone stale: at the deadline of the
         # latest one while they come, every tenth of the timeout while they are lost (the zero
-        # rates go out again each time), never before the first one; a wake-up costs tens of
-        # microseconds on a loaded machine, and it woke 20 times a second before
-        if self._state_lost:
+        # rates go out again each time), never before the first one
+        steps = self.core.steps
+        if self.core.states_lost:
             delay = self._watch_period
-        elif self._steps.ever:
-            delay = self._steps.remaining(*self._now())
+        elif steps.ever:
+            delay = steps.remaining(*self._now())
             if self._sim_time:
                 # simulated time may run faster than the monotonic clock the timer is on
                 delay = min(delay, self._watch_period)
@@ -381,47 +349,29 @@ class ControllerNode(CheapLogging, Node):
         self._watching = True
 
     def _on_watchdog(self):
-        self._check_states()
+        hold, lines = self.core.check_states(*self._now())
+        self._log(lines)
+        if hold:
+            self._publish_rates(self._node_ns(), self.core.still)
         self._watch_states()
 
     def _apply_parameters(self, parameters):
         changed = {parameter.name: parameter.value for parameter in parameters}
-        tunables = {name: changed[name] for name in SETTINGS if name in changed}
-        if tunables:
-            self._settings = dataclasses.replace(self._settings, **tunables)
-            self._policy.settings = self._settings
-        if 'policy' in changed and changed['policy'] != self._policy.name:
-            self._policy = switch_policy(self._policy, changed['policy'], self._settings)
-            self._flush_monitor()
-            self.monitor.restart()
-            self.get_logger().info(f"policy is now '{self._policy.name}'")
-        if 'control_rate' in changed:
-            self._steps.pacer.set_rate(changed['control_rate'])
-            self._state_rate = RateWatch(changed['control_rate'])
-        if 'command_timeout' in changed:
-            self._hand.timeout = changed['command_timeout']
-        if 'hand_rate_deadband' in changed:
-            self._hand.deadband = changed['hand_rate_deadband']
-        if 'unitless_scale' in changed:
-            self._hand.unitless_scale = changed['unitless_scale']
+        self._log(self.core.update(changed))
         if 'state_timeout' in changed or 'control_rate' in changed:
-            values = {name: self.get_parameter(name).value
+            values = {name: changed.get(name, self.get_parameter(name).value)
                       for name in ('state_timeout', 'control_rate')}
-            values.update({name: changed[name] for name in values if name in changed})
-            self._steps.timeout = values['state_timeout']
-            self._steps.stamps.max_age = state_age(values)
+            steps = self.core.steps
+            steps.timeout = values['state_timeout']
+            steps.stamps.max_age = state_age(values['state_timeout'], values['control_rate'],
+                                             MIN_TIMEOUT_PERIODS)
             self._start_watchdog(values['state_timeout'])
 
     def _on_clock_jump(self, jump):
-        self.get_logger().warning(
-            f'clock jumped by {jump.delta.nanoseconds * 1e-9:.3g} s: forgetting the inputs, '
-            'commanding zero until fresh ones arrive')
-        self._forget_inputs()
-
-    def _forget_inputs(self):
-        self._hand.forget()
-        self._steps.forget()
-        self._policy.reset()
+        self._throttled.warning(
+            'clock jump', f'clock jumped by {jump.delta.nanoseconds * 1e-9:.3g} s: forgetting '
+            'the inputs, commanding zero until fresh ones arrive')
+        self.core.forget_inputs()
 
     def _refuse_hand_rates(self, error):
         self._throttled.warning('bad hand rates', f'ignoring hand_rates: {error}')
@@ -442,131 +392,47 @@ class ControllerNode(CheapLogging, Node):
         except MessageError as error:
             self._refuse_hand_rates(error)
             return
-        taken = self._hand.take(rates, frame, *self._now(), stamp_ns=stamp)
-        if taken.problem:
-            self._throttled.warning('hand stamp', taken.problem)
-
-    def _hand_command_changed(self, stale):
-        if stale and any(self._hand.rates):
-            self.get_logger().warning(
-                f'no hand_rates for {self._hand.timeout} s: commanding zero')
-        elif not stale:
-            self.get_logger().info('hand_rates received: following them')
-        self._command_was_stale = stale
+        self._log(self.core.take_command(rates, frame, *self._now(), stamp_ns=stamp))
 
     def _on_pause(self, request, response):
-        if request.data == self._paused:
-            response.success = True
-            response.message = 'already paused' if self._paused else 'already running'
-            return response
-        self._paused = request.data
-        self._hand.forget()
-        if self._paused:
-            self._hold_still_now()
-            response.message = 'paused: commanding zero'
-        else:
-            response.message = 'running: following hand_rates sent from now on'
-        self.get_logger().info(response.message)
+        changed, response.message = self.core.pause(request.data)
         response.success = True
+        if changed:
+            if request.data:
+                self._publish_rates(self._node_ns(), self.core.still)
+            self.get_logger().info(response.message)
         return response
 
-    def _refuse_state(self, error):
-        self._throttled.warning('bad state', f'ignoring joint_states: {error}')
-
-    def _on_joint_state(self, state):
-        sec, nanosec, joints = state
-        monotonic_ns, node_ns = time.monotonic_ns(), self._node_ns()
-        stamped_ns = sec * 1_000_000_000 + nanosec
-        time_ns, dt, problem = self._steps.take(stamped_ns, monotonic_ns, node_ns)
-        if problem:
-            self._throttled.warning('state stamp', problem)
-        if time_ns is None:
+    def _on_joint_state(self, msg):
+        try:
+            joints = self._state_reader.read(msg)
+        except MessageError as error:
+            self._throttled.warning('bad state', f'ignoring joint_states: {error}')
             return
-        if time_ns != stamped_ns:
-            # a zero stamp: the command is stamped with the time the state arrived
-            sec, nanosec = divmod(time_ns, 1_000_000_000)
-        if self._state_lost or not self._watching:
-            if self._state_lost:
-                self._state_lost = False
-                self.get_logger().info('joint_states received again: controlling')
+        resumed = self.core.states_lost
+        stamp, rates, lines = self.core.take_state(joints, stamp_ns(msg.header.stamp),
+                                                   *self._now())
+        if rates is not None:
+            self._publish_rates(stamp, rates)
+        if lines:
+            self._log(lines)
+        if resumed or not self._watching:
             self._watch_states()
-        if self._writer_check.problem or self._paused:
-            self._hold_still(sec, nanosec)
-            return
-        if dt is None:
-            return
-        hand_rates = self._hand.current(joints, monotonic_ns, node_ns)
-        if (hand_rates is None) != self._command_was_stale:
-            self._hand_command_changed(hand_rates is None)
-        if hand_rates is None:
-            hand_rates = NO_RATES
-        step = self._policy.step(joints, hand_rates, dt)
-        rates = step.joint_rates
-        if not all_finite(rates):
-            self._throttled.error('non-finite', f'policy {self._policy.name} gave '
-                                  f'{quote(rates)}; commanding zero')
-            rates = self._policy.limits.still
-            self._policy.reset()
-        self._publish_rates(sec, nanosec, rates)
-        # what does not change the command waits for the next flush (a twentieth of a second)
-        self._unrecorded.append((joints, rates, step, hand_rates, dt, self._steps.interval_ns))
-        if (len(self._unrecorded) >= MONITOR_BATCH
-                or monotonic_ns >= self._flush_due_ns):
-            self._flush_monitor()
 
-    def _publish_rates(self, sec, nanosec, rates):
-        self._publish_command(self._writer.joint_state(sec, nanosec, rates))
+    def _publish_rates(self, stamp, rates):
+        self._command_publisher.publish(self._messages.joint_state(stamp, rates))
         if self._output_publisher is not None:
-            self._output_publisher.publish(self._writer.array(rates))
-
-    def _hold_still(self, sec, nanosec):
-        # the policy starts again from rest, so no limit ramps back to the old rates, and the
-        # next step is a first step: the time held still is no step length
-        self._policy.reset()
-        self._steps.restart()
-        self._publish_rates(sec, nanosec, self._policy.limits.still)
-
-    def _hold_still_now(self):
-        self._hold_still(*divmod(self._node_ns(), 1_000_000_000))
+            self._output_publisher.publish(self._messages.array(rates))
 
     def stop_motion(self):
         """Publish zero rates on every output and wait, briefly, for them to be received."""
-        self._hold_still_now()
+        self._publish_rates(self._node_ns(), self.core.hold_still())
         for publisher in (self._command_publisher, self._output_publisher):
             if publisher is not None:
                 publisher.wait_for_all_acked(Duration(seconds=STOP_ACK_TIMEOUT))
 
-    def _check_states(self):
-        if not self._steps.ever and not self._state_lost:
-            return
-        if self._steps.fresh(*self._now()):
-            return
-        if not self._state_lost:
-            self._state_lost = True
-            self._flush_monitor()
-            self.get_logger().warning(
-                f'no joint_states for {self._steps.timeout} s: commanding zero')
-        self._hold_still_now()
-
-    def _writers_changed(self, before, problem):
-        if problem:
-            self.get_logger().error(f'{problem}: commanding zero until one is left')
-        elif before:
-            # the hand rates in force may be the ones that left: only those sent from now on move
-            self._hand.forget()
-            self.get_logger().info('one publisher per input again: following hand_rates sent '
-                                   'from now on')
-
-    def _flush_monitor(self):
-        unrecorded, self._unrecorded = self._unrecorded, []
-        self._flush_due_ns = time.monotonic_ns() + MONITOR_FLUSH_PERIOD_NS
-        for joints, rates, step, hand_rates, dt, interval_ns in unrecorded:
-            if interval_ns is not None:
-                warning = self._state_rate.interval(interval_ns * 1e-9)
-                if warning:
-                    self._throttled.warning('state rate', f'joint_states: {warning}')
-            for line in self.monitor.record(joints, rates, step, hand_rates, dt):
-                getattr(self.get_logger(), line.severity)(line.text)
+    def _publishers_changed(self, before, problem):
+        self._log(self.core.publishers_changed(before, problem))
 
     def diagnostic_report(self):
         """
@@ -574,16 +440,10 @@ class ControllerNode(CheapLogging, Node):
 
         :returns: a :class:`~wrist_singularity.core.monitor.Report`
         """
-        self._flush_monitor()
-        self._writer_check.check(refresh=True)
-        lost = None
-        if self._writer_check.problem:
-            lost = f'{self._writer_check.problem}: commanding zero'
-        elif self._state_lost:
-            lost = f'no joint states for {self._steps.timeout} s: commanding zero'
-
-        return self.monitor.report(self._policy.name, self._policy.rate_limits, lost,
-                                   self._paused)
+        self._publisher_check.check(refresh=True)
+        report, lines = self.core.report()
+        self._log(lines)
+        return report
 
     def _diagnostics_backstop(self):
         # a frozen node clock (a dead simulated-time source) must not silence them
@@ -593,9 +453,9 @@ class ControllerNode(CheapLogging, Node):
 
     def _publish_diagnostics(self):
         self._diagnostics_sent_ns = self._monotonic.now().nanoseconds
-        self._diagnostics_publisher.publish(diagnostic_bytes(
+        self._diagnostics_publisher.publish(diagnostic_array(
             self._node_ns(), self, 'wrist singularity', self.diagnostic_report()))
-        self.monitor.start_period()
+        self.core.monitor.start_period()
 
 
 def main(args=None):

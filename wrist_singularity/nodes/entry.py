@@ -31,6 +31,8 @@ reason on the log).
 
 import argparse
 import faulthandler
+import os
+from pathlib import Path
 import signal
 import sys
 import time
@@ -38,8 +40,6 @@ import time
 import rclpy
 from rclpy.clock import ClockType
 from rclpy.executors import ExternalShutdownException
-from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
-from rclpy.logging import LoggingSeverity
 from rclpy.signals import SignalHandlerOptions
 from rclpy.utilities import remove_ros_args
 
@@ -58,6 +58,33 @@ TEARDOWN_TIMEOUT = 8.0
 
 A wrist alone tears down in well under a second; 40 ``wrist_loop`` processes ended together on
 2 cores took up to 4.1 s.  ``ros2 launch`` sends SIGKILL 10 s after its SIGINT."""
+
+
+PARTICIPANT_PROFILE = Path(__file__).with_name('fastdds_participant.xml')
+"""Fast DDS's default participant with a lease of one second (see :func:`short_lease`)."""
+
+PROFILE_VARIABLES = ('FASTRTPS_DEFAULT_PROFILES_FILE', 'FASTDDS_DEFAULT_PROFILES_FILE')
+"""The variables that name a Fast DDS profiles file (Fast DDS 2 reads the first, 3 the second)."""
+
+
+def short_lease(environment=os.environ):
+    """
+    Have this process's DDS participant announce a lease of one second, unless a profile is set.
+
+    A process that is killed cannot say it left; its publishers count on the
+    others' inputs until its participant's lease runs out, 20 s by Fast DDS's
+    default, and a restarted controller would be refused for that long
+    (:mod:`~wrist_singularity.nodes.publishers`).  A user's own Fast DDS
+    profile is left alone.  Call before ``rclpy.init``.
+
+    :param environment: the process's environment
+    :returns: True when the package's profile was set
+    """
+    if any(environment.get(name) for name in PROFILE_VARIABLES):
+        return False
+    for name in PROFILE_VARIABLES:
+        environment[name] = str(PARTICIPANT_PROFILE)
+    return True
 
 
 def parse_options(args, description):
@@ -134,6 +161,7 @@ def run(node_classes, args=None, description=''):
     options = parse_options(full_args, description)
     request = StopRequest()
     request.install()
+    short_lease()
     rclpy.init(args=full_args, signal_handler_options=SignalHandlerOptions.NO)
     logger = rclpy.logging.get_logger(node_classes[0].__name__)
     nodes, executor, status = [], None, 0
@@ -189,76 +217,27 @@ def node_time_ns(node):
     return lambda: clock.now().nanoseconds
 
 
-_RCUTILS_LOG = getattr(_rclpy, 'rclpy_logging_rcutils_log', None)
-
-
-class CheapLogger:
+def log_lines(node, throttled, lines):
     """
-    A node's logger whose lines cost microseconds instead of a millisecond.
+    Log the core's lines: each line of a kind through ``throttled``, the others at once.
 
-    rclpy's logger names the calling function, file and line with
-    ``inspect.getframeinfo``, which looks for the source file among every
-    loaded module: about 1 ms a line here, spent inside the callback that
-    logs.  A controller at 1 kHz that logs its singularity status misses that
-    cycle, and 40 wrists in one process passing the singularity together log
-    160 lines within two seconds.  This logger hands rcutils the same
-    severity, name, message and caller, read from the frame itself, so the
-    console, ``/rosout`` and the log files get the same line.  The logger's
-    level still applies.  It offers no filters (``once``,
-    ``throttle_duration_sec``): :class:`Throttled` is the package's.  Any
-    other attribute is the rclpy logger's.
-
-    :param logger: the node's ``rclpy`` logger
+    :param node: the ``rclpy.node.Node`` whose logger to use
+    :param throttled: the node's :class:`Throttled`
+    :param lines: :class:`~wrist_singularity.core.monitor.LogLine` values
     """
-
-    def __init__(self, logger):
-        self._logger = logger
-        self.name = logger.name
-
-    def __getattr__(self, attribute):
-        return getattr(self._logger, attribute)
-
-    def _log(self, severity, message):
-        if _RCUTILS_LOG is None:
-            # an rclpy without the call: its own logger, at its own cost
-            return self._logger.log(message, severity)
-        if not _rclpy.rclpy_logging_logger_is_enabled_for(self.name, severity):
-            return False
-        caller = sys._getframe(2)
-        _RCUTILS_LOG(severity, self.name, str(message), caller.f_code.co_name,
-                     caller.f_code.co_filename, caller.f_lineno)
-        return True
-
-    def _at(severity):
-        def log(self, message):
-            return self._log(severity, message)
-
-        log.__doc__ = (f'Log a message at {severity.name}; return whether it was logged '
-                       '(the level allows it).')
-        return log
-
-    debug = _at(LoggingSeverity.DEBUG)
-    info = _at(LoggingSeverity.INFO)
-    warning = _at(LoggingSeverity.WARN)
-    error = _at(LoggingSeverity.ERROR)
-    fatal = _at(LoggingSeverity.FATAL)
-    del _at
-
-
-class CheapLogging:
-    """A mixin before ``rclpy.node.Node``: its ``get_logger()`` gives a :class:`CheapLogger`."""
-
-    def get_logger(self):
-        """
-        Return the node's logger.
-
-        :returns: a :class:`CheapLogger` of rclpy's logger of the node
-        """
-        try:
-            return self._cheap_logger
-        except AttributeError:
-            self._cheap_logger = CheapLogger(super().get_logger())
-            return self._cheap_logger
+    logger = node.get_logger()
+    # one call site per severity: rclpy refuses a call site that changes its severity
+    for line in lines:
+        if line.kind and line.severity == 'error':
+            throttled.error(line.kind, line.text)
+        elif line.kind:
+            throttled.warning(line.kind, line.text)
+        elif line.severity == 'error':
+            logger.error(line.text)
+        elif line.severity == 'warning':
+            logger.warning(line.text)
+        else:
+            logger.info(line.text)
 
 
 class Throttled:

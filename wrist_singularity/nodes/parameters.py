@@ -26,9 +26,9 @@ from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor, SetParam
 from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException
 
 from wrist_singularity.core import paper
-from wrist_singularity.core.joint_map import joint_map_problem, JointMap
+from wrist_singularity.core.configuration import DEFAULT_DIRECTIONS, DEFAULT_OFFSETS
 from wrist_singularity.core.kinematics import JOINT_NAMES
-from wrist_singularity.core.wrist import PAPER_AXES, TOOL_AXES, Wrist, wrist_problem
+from wrist_singularity.core.wrist import PAPER_AXES, TOOL_AXES, wrist_problem
 from wrist_singularity.nodes.conversions import HAND_RATES_MESSAGES
 
 
@@ -51,11 +51,6 @@ STOP_WITHIN = 1.0
 """An acceleration limit must stop the wrist from its rate limit within this (s)."""
 
 
-DEFAULT_OFFSETS = (0.0, 0.0, 0.0, 0.0)
-DEFAULT_DIRECTIONS = (1, 1, 1, 1)
-"""The joint map's defaults: the package's own convention."""
-
-
 class ParameterError(RuntimeError):
     """A parameter given at start was refused; the text says which and why."""
 
@@ -73,6 +68,7 @@ class Spec:
     :param upper: upper end of a double parameter's range
     :param constraints: text for the descriptor's ``additional_constraints``
     :param read_only: the value is fixed at start
+    :param unit: the SI unit of the value (``rad``, ``rad/s``, ``s``, ...), for the docs
     """
 
     name: str
@@ -83,6 +79,7 @@ class Spec:
     upper: Optional[float] = None
     constraints: str = ''
     read_only: bool = False
+    unit: str = ''
 
     def descriptor(self):
         """
@@ -312,26 +309,6 @@ def distinct_names(value):
     return None
 
 
-def joint_map_of(values):
-    """
-    Return the robot's joint map from parameter values.
-
-    Offsets and directions left at their 4-joint defaults fit 3 joint names too.
-
-    :param values: parameter values with ``joint_names``, ``joint_offsets``, ``joint_directions``
-    :returns: ``(JointMap or None, reason or None)``
-    """
-    names = tuple(values['joint_names'])
-    offsets = tuple(float(x) for x in values['joint_offsets'])
-    directions = tuple(int(x) for x in values['joint_directions'])
-    if len(names) == 3 and offsets == DEFAULT_OFFSETS:
-        offsets = offsets[:3]
-    if len(names) == 3 and directions == DEFAULT_DIRECTIONS:
-        directions = directions[:3]
-    reason = joint_map_problem(names, offsets, directions)
-    return (None, reason) if reason else (JointMap(names, offsets, directions), None)
-
-
 def _axes_problem(value):
     # the Spec names the parameter itself
     reason = wrist_problem(value)
@@ -357,42 +334,6 @@ def wrist_specs(tool=True):
     return (axes, Spec('tool_axis', 'x', 'The hand axis the probe or tool lies along (x in '
                                          'the paper; most tools z). Fixed at start.',
                        check=one_of(TOOL_AXES), constraints='one of: x, y, z', read_only=True))
-
-
-def wrist_of(values):
-    """
-    Return the wrist's geometry from parameter values.
-
-    Four ``wrist_axes`` with three ``joint_names`` describe the 3-axis wrist
-    of the first three.
-
-    :param values: parameter values with ``wrist_axes``, ``joint_names`` and
-        optionally ``tool_axis``
-    :returns: ``(Wrist or None, reason or None)``
-    """
-    axes, names = values['wrist_axes'], values['joint_names']
-    if len(names) == 4 and len(axes) == 3:
-        return None, (f'joint_names names 4 joints and wrist_axes {axes!r} only 3: give the '
-                      'redundant joint its axis, e.g. zyxz')
-    reason = wrist_problem(axes, values.get('tool_axis', 'x'))
-    if reason:
-        return None, reason
-    return Wrist(axes[:len(names)] if len(names) in (3, 4) else axes,
-                 values.get('tool_axis', 'x')), None
-
-
-def mapped_wrist(values):
-    """
-    Return the joint map and the wrist's geometry from parameter values, checked together.
-
-    :param values: parameter values of :func:`joint_map_specs` and :func:`wrist_specs`
-    :returns: ``(JointMap or None, Wrist or None, reason or None)``
-    """
-    joint_map, reason = joint_map_of(values)
-    if reason:
-        return None, None, reason
-    wrist, reason = wrist_of(values)
-    return joint_map, wrist, reason
 
 
 def tip_pose_specs():
@@ -424,7 +365,7 @@ def joint_map_specs(what):
              'Fixed at start.', check=distinct_names, read_only=True),
         Spec('joint_offsets', list(DEFAULT_OFFSETS),
              "Per joint name: added to the package's angle (after the direction) to get the "
-             "robot's (rad). Fixed at start.", check=finite_array(), read_only=True),
+             "robot's (rad). Fixed at start.", check=finite_array(), read_only=True, unit='rad'),
         Spec('joint_directions', list(DEFAULT_DIRECTIONS),
              "Per joint name: +1 if the robot's joint turns as the package's, -1 if the other "
              'way. Fixed at start.', read_only=True),

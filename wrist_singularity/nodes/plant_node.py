@@ -19,8 +19,7 @@ at ``max_joint_rate`` per joint, as real drives are) over ``1 /
 integration_rate`` and publishes; a command older than ``command_timeout``
 is dropped and the joints stand still.  A step whose command was not computed
 from the state published just before (the command's stamp tells) counts as
-a missed command; before counting one, the step takes a command waiting in
-its subscription, as a drive reads its newest command at the start of a cycle.
+a missed command.
 
 Time: by default a wall-clock timer at ``integration_rate`` paces the steps,
 and each state is stamped with its step's nominal time on the node's clock
@@ -49,51 +48,53 @@ from sensor_msgs.msg import JointState
 from std_srvs.srv import Trigger
 
 from wrist_singularity.core import paper
+from wrist_singularity.core.configuration import mapped_wrist
 from wrist_singularity.core.kinematics import JOINT_NAMES
 from wrist_singularity.core.monitor import LEVEL_ERROR, LEVEL_OK, LEVEL_WARN, Report
 from wrist_singularity.core.position_limits import limits_problem, NO_LIMITS, PositionLimits
 from wrist_singularity.core.timing import Freshness, StepGrid
 from wrist_singularity.core.wrist_model import INTEGRATORS, WristModel
-from wrist_singularity.nodes import wire
-from wrist_singularity.nodes.conversions import (diagnostic_bytes, JointReader, StateWriter,
-                                                 time_msg)
-from wrist_singularity.nodes.entry import CheapLogging, node_time_ns, run, Throttled
+from wrist_singularity.nodes.conversions import (JointReader, MessageError, PlantState,
+                                                 stamp_ns, time_msg)
+from wrist_singularity.nodes.diagnostics import diagnostic_array
+from wrist_singularity.nodes.entry import node_time_ns, run, Throttled
 from wrist_singularity.nodes.parameters import (declare, destroyed_on_failure, finite_array,
-                                                fix_after_start, joint_map_specs, mapped_wrist,
-                                                MAX_LOOP_RATE, MAX_TIMEOUT,
-                                                MAX_WRIST_RATE, MIN_LOOP_RATE, MIN_TIMEOUT,
-                                                MIN_TIMEOUT_PERIODS, one_of, positive, Spec,
-                                                tip_pose_specs, wrist_specs)
-from wrist_singularity.nodes.writers import WriterCheck
+                                                fix_after_start, joint_map_specs, MAX_LOOP_RATE,
+                                                MAX_TIMEOUT, MAX_WRIST_RATE, MIN_LOOP_RATE,
+                                                MIN_TIMEOUT, MIN_TIMEOUT_PERIODS, one_of,
+                                                positive, Spec, tip_pose_specs, wrist_specs)
+from wrist_singularity.nodes.publishers import PublisherCheck
 
 PARAMETERS = (
     Spec('initial_positions', list(paper.START),
          'Joint angles psi, theta, phi, alpha at start and on ~/reset (rad).',
-         check=finite_array(length=4), constraints='4 finite numbers'),
+         check=finite_array(length=4), constraints='4 finite numbers', unit='rad'),
     Spec('joint_position_limits', list(NO_LIMITS),
          'Stops of psi, theta, phi, alpha as lower, upper pairs (rad); a joint stops there. '
          'A range of 2 pi or more: no stops, the angle wraps.',
-         check=limits_problem, constraints='8 finite numbers, lower < upper for each joint'),
+         check=limits_problem, constraints='8 finite numbers, lower < upper for each joint',
+         unit='rad'),
     *joint_map_specs('joint_rate_cmd and joint_states'),
     *wrist_specs(),
     *tip_pose_specs(),
     Spec('integration_rate', 30.0, 'Rate of integration steps and published states (Hz).',
-         lower=MIN_LOOP_RATE, upper=MAX_LOOP_RATE),
+         lower=MIN_LOOP_RATE, upper=MAX_LOOP_RATE, unit='Hz'),
     Spec('max_joint_rate', paper.MAX_JOINT_RATE,
          'Actuator saturation: the fastest each joint turns (rad/s).',
-         check=positive, lower=0.0, upper=MAX_WRIST_RATE),
+         check=positive, lower=0.0, upper=MAX_WRIST_RATE, unit='rad/s'),
     Spec('integrator', 'euler',
          "euler, or adams_bashforth2 (the paper's eq. 8 predictor).",
          check=one_of(INTEGRATORS), constraints='one of: ' + ', '.join(INTEGRATORS)),
     Spec('command_timeout', 0.5,
          'A rate command older than this (s) is dropped and the joints stand still. At least '
-         f'{MIN_TIMEOUT_PERIODS} integration periods.', lower=MIN_TIMEOUT, upper=MAX_TIMEOUT),
+         f'{MIN_TIMEOUT_PERIODS} integration periods.', lower=MIN_TIMEOUT, upper=MAX_TIMEOUT,
+         unit='s'),
     Spec('simulated_time', False,
          'Own the time: publish /clock and step in lock with the controller (fixed at start).',
          read_only=True),
     Spec('step_timeout', 0.1,
          'With simulated_time, wall seconds a step waits for its command before going on.',
-         lower=0.001, upper=MAX_TIMEOUT),
+         lower=0.001, upper=MAX_TIMEOUT, unit='s'),
 )
 
 
@@ -118,7 +119,7 @@ def consistent(values):
     return None
 
 
-class PlantNode(CheapLogging, Node):
+class PlantNode(Node):
     """
     A kinematic 4-joint wrist driven by joint-rate commands.
 
@@ -132,7 +133,7 @@ class PlantNode(CheapLogging, Node):
             self._throttled = Throttled(self)
             values = declare(self, PARAMETERS, consistent=consistent)
             self._joint_map, wrist, _ = mapped_wrist(values)
-            self._writer = StateWriter(self._joint_map)
+            self._messages = PlantState(self._joint_map)
             self._command_reader = JointReader(self._joint_map, 'velocity')
             self.model = WristModel(values['initial_positions'], values['probe_length'],
                                     values['max_joint_rate'], values['integrator'],
@@ -150,16 +151,12 @@ class PlantNode(CheapLogging, Node):
             self.missed_commands = 0
             self.add_post_set_parameters_callback(self._apply_parameters)
 
-            self._publish_state = wire.publish_bytes(
-                self.create_publisher(JointState, 'joint_states', 10))
-            self._publish_pose = wire.publish_bytes(
-                self.create_publisher(PoseStamped, 'tip_pose', 10))
+            self._state_publisher = self.create_publisher(JointState, 'joint_states', 10)
+            self._pose_publisher = self.create_publisher(PoseStamped, 'tip_pose', 10)
             self._diagnostics_publisher = self.create_publisher(DiagnosticArray, '/diagnostics',
                                                                 10)
-            self._writer_check = WriterCheck(self, self._writers_changed)
-            self._command_subscription = self._writer_check.subscribe(
-                JointState, 'joint_rate_cmd', self._on_command, self._refuse_command,
-                reader=self._command_reader.read_bytes)
+            self._publisher_check = PublisherCheck(self, self._publishers_changed)
+            self._publisher_check.subscribe(JointState, 'joint_rate_cmd', self._on_command)
             self.create_service(Trigger, '~/reset', self._on_reset)
             self._timer = None
             self._period = 1.0 / values['integration_rate']
@@ -226,13 +223,14 @@ class PlantNode(CheapLogging, Node):
             return self._sim_time_ns
         return self._grid.stamp(self._node_ns())
 
-    def _refuse_command(self, error):
-        self._throttled.warning('bad command', f'ignoring joint_rate_cmd: {error}')
-
-    def _on_command(self, command):
-        sec, nanosec, self._command = command
+    def _on_command(self, msg):
+        try:
+            self._command = self._command_reader.read(msg)
+        except MessageError as error:
+            self._throttled.warning('bad command', f'ignoring joint_rate_cmd: {error}')
+            return
         self._command_freshness.arrived(time.monotonic_ns(), self.now_ns())
-        self._command_stamp_ns = sec * 1_000_000_000 + nanosec
+        self._command_stamp_ns = stamp_ns(msg.header.stamp)
         if self.simulated and self._command_stamp_ns == self._state_stamp_ns:
             self._step()
 
@@ -242,7 +240,7 @@ class PlantNode(CheapLogging, Node):
             self._step()
 
     def _fresh_command(self):
-        if self._writer_check.problem:
+        if self._publisher_check.problem:
             return np.zeros(4)
         fresh = self._command_freshness.fresh(time.monotonic_ns(), self.now_ns())
         return self._command if fresh else np.zeros(4)
@@ -256,7 +254,7 @@ class PlantNode(CheapLogging, Node):
         self._forget_command()
         self.model.rates = np.zeros(4)
 
-    def _writers_changed(self, before, problem):
+    def _publishers_changed(self, before, problem):
         if problem:
             self.get_logger().error(f'{problem}: the joints stand still until one is left')
         elif before:
@@ -273,10 +271,6 @@ class PlantNode(CheapLogging, Node):
 
     def _step(self):
         answered = self._command_stamp_ns == self._state_stamp_ns
-        if not answered and not self.simulated:
-            # the answer to the last state may be in, its event queued behind this step's
-            wire.take_waiting(self._command_subscription)
-            answered = self._command_stamp_ns == self._state_stamp_ns
         if self._command_stamp_ns is not None and not answered:
             self.missed_commands += 1
         self.model.step(self._fresh_command(), self._period)
@@ -287,15 +281,14 @@ class PlantNode(CheapLogging, Node):
 
     def publish_state(self):
         """Publish the joints and the tip pose (and the clock when simulating)."""
-        self._state_stamp_ns = self._step_time_ns()
-        stamp = wire.Time(*divmod(self._state_stamp_ns, 1_000_000_000))
+        stamp = self._state_stamp_ns = self._step_time_ns()
         if self.simulated:
-            self._clock_publisher.publish(ClockMsg(clock=time_msg(self._state_stamp_ns)))
+            self._clock_publisher.publish(ClockMsg(clock=time_msg(stamp)))
             self._waiting_since = self._monotonic.now()
-        # the writer packs floats: the arrays' own items would cost it 6 us more
-        self._publish_state(self._writer.joint_state(stamp, self.model.joints.tolist(),
-                                                     self.model.rates.tolist()))
-        self._publish_pose(self._writer.pose(stamp, self._frame_id, *self.model.pose()))
+        self._state_publisher.publish(self._messages.joint_state(
+            stamp, self.model.joints.tolist(), self.model.rates.tolist()))
+        self._pose_publisher.publish(self._messages.pose(stamp, self._frame_id,
+                                                         *self.model.pose()))
 
     def diagnostic_report(self):
         """
@@ -303,10 +296,10 @@ class PlantNode(CheapLogging, Node):
 
         :returns: a :class:`~wrist_singularity.core.monitor.Report`
         """
-        self._writer_check.check(refresh=True)
+        self._publisher_check.check(refresh=True)
         level, message = LEVEL_OK, 'stepping'
-        if self._writer_check.problem:
-            level, message = LEVEL_ERROR, f'{self._writer_check.problem}: standing still'
+        if self._publisher_check.problem:
+            level, message = LEVEL_ERROR, f'{self._publisher_check.problem}: standing still'
         elif self.missed_commands:
             level, message = LEVEL_WARN, f'{self.missed_commands} steps without a fresh command'
         return Report(level, message, {
@@ -315,7 +308,7 @@ class PlantNode(CheapLogging, Node):
             'simulated_time': self.simulated})
 
     def _publish_diagnostics(self):
-        self._diagnostics_publisher.publish(diagnostic_bytes(
+        self._diagnostics_publisher.publish(diagnostic_array(
             self.now_ns(), self, 'wrist model', self.diagnostic_report()))
 
     def _on_reset(self, request, response):

@@ -24,11 +24,11 @@ from geometry_msgs.msg import PoseStamped
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
 
+from wrist_singularity.core.configuration import mapped_wrist
 from wrist_singularity.nodes.conversions import JointReader, MessageError, pose_msg
-from wrist_singularity.nodes.entry import CheapLogging, run, Throttled
+from wrist_singularity.nodes.entry import run, Throttled
 from wrist_singularity.nodes.parameters import (declare, destroyed_on_failure, fix_after_start,
-                                                joint_map_specs, mapped_wrist, tip_pose_specs,
-                                                wrist_specs)
+                                                joint_map_specs, tip_pose_specs, wrist_specs)
 
 PARAMETERS = (
     *joint_map_specs('joint_states'),
@@ -47,7 +47,7 @@ def consistent(values):
     return mapped_wrist(values)[2]
 
 
-class TipPoseNode(CheapLogging, Node):
+class TipPoseNode(Node):
     """
     Publish the tip pose of the robot's measured joints.
 

@@ -1,10 +1,10 @@
-"""One writer per input: the matched events decide, the graph names the writers."""
+"""One publisher per input: the matched count decides, the graph names the publishers."""
 
 from geometry_msgs.msg import Twist
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
 
-from wrist_singularity.nodes.writers import node_of, WriterCheck
+from wrist_singularity.nodes.publishers import node_of, PublisherCheck
 
 
 class Endpoint:
@@ -14,10 +14,10 @@ class Endpoint:
         self.node_namespace, self.node_name, self.topic_type = namespace, name, topic_type
 
 
-def test_a_writer_whose_node_is_not_yet_in_the_graph_is_said_so():
+def test_a_publisher_whose_node_is_not_yet_in_the_graph_is_said_so():
     assert node_of(Endpoint('/w3', 'plant')) == '/w3/plant'
     assert node_of(Endpoint('/', 'spoof')) == '/spoof'
-    # what rmw reports for a writer matched before its node's name arrived
+    # what rmw reports for a publisher matched before its node's name arrived
     assert node_of(Endpoint('_NODE_NAMESPACE_UNKNOWN_', '_NODE_NAME_UNKNOWN_')) == \
         'a node not yet named in the graph'
 
@@ -34,19 +34,19 @@ class GraphCounted(Node):
         return super().get_publishers_info_by_topic(topic, no_mangle)
 
 
-def test_the_matched_events_decide_and_the_graph_is_asked_only_when_a_count_changes(each_loop):
+def test_the_matched_count_decides_and_the_graph_is_asked_only_when_it_changes(each_loop):
     loop = each_loop
     node, changes = loop.add(GraphCounted(context=loop.context)), []
-    check = WriterCheck(node, lambda before, problem: changes.append((before, problem)))
-    states = check.subscribe(JointState, 'joint_states', lambda msg: None, None)
-    check.subscribe(Twist, 'hand_rates', lambda msg: None, None)
+    check = PublisherCheck(node, lambda before, problem: changes.append((before, problem)))
+    states = check.subscribe(JointState, 'joint_states', lambda msg: None)
+    check.subscribe(Twist, 'hand_rates', lambda msg: None)
     assert states.topic_name == '/joint_states' and len(list(node.subscriptions)) == 2
-    writers = [loop.add(Node(name, context=loop.context)) for name in ('plant', 'spoof')]
-    writers[0].create_publisher(JointState, 'joint_states', 10)
-    writers[1].create_publisher(Twist, 'hand_rates', 10)
+    publishers = [loop.add(Node(name, context=loop.context)) for name in ('plant', 'spoof')]
+    publishers[0].create_publisher(JointState, 'joint_states', 10)
+    publishers[1].create_publisher(Twist, 'hand_rates', 10)
     loop.spin_for(0.5)
     assert check.problem is None and changes == [] and node.queries == 0
-    writers[1].create_publisher(JointState, 'joint_states', 10)
+    publishers[1].create_publisher(JointState, 'joint_states', 10)
     assert loop.spin_until(lambda: check.problem is not None, 5.0)
     assert check.problem.startswith('2 publishers on /joint_states (')
     assert changes == [(None, check.problem)] and node.queries == 1
@@ -54,7 +54,7 @@ def test_the_matched_events_decide_and_the_graph_is_asked_only_when_a_count_chan
     assert node.queries == 1
     named = "2 publishers on /joint_states (['/plant', '/spoof'])"
     assert loop.spin_until(lambda: check.check(refresh=True) == named, 5.0)
-    loop.remove(writers[1])
+    loop.remove(publishers[1])
     assert loop.spin_until(lambda: check.problem is None, 5.0)
     assert changes[-1] == (named, None)
     queries = node.queries

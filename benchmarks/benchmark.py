@@ -1,0 +1,310 @@
+"""
+Benchmarks of the core and the loop, printed side by side as Markdown.
+
+``python -m benchmarks.benchmark [--output FILE] [--quick]``:
+
+1. core policy steps per second (pure Python, no rclpy) against the same
+   computation written naively with numpy matrix inversion
+   (:mod:`benchmarks.naive`), after checking that both give the same rates;
+2. controller latency, joint state in to rate command out, p50 / p99, against
+   a bare rclpy relay in the same executor (:func:`benchmarks.measure.latency`);
+3. the highest loop rate the three nodes hold with no missed cycle, in one
+   process and as three processes, with each executor;
+4. the comparison run in simulated time: wall time against simulated time;
+5. resident memory per node process.
+
+A missed cycle is a plant step whose command was not computed from the state
+the plant published just before (the plant counts them), or a step the
+plant's timer did not make.  Times are wall-clock; nothing here is a test.
+"""
+
+import argparse
+import math
+from pathlib import Path
+import sys
+import time
+
+from benchmarks.common import (diagnostics_listener, machine_line, plant_counters, resident_mib,
+                               spin_for, start_process)
+from benchmarks.machine_speed import work_time_us
+from benchmarks.measure import latency, loop_rate_one_process, rate_overrides
+from benchmarks.naive import NAIVE, naive_step
+import numpy as np
+import rclpy
+from rclpy.context import Context
+
+from wrist_singularity.core import paper
+from wrist_singularity.core.policies import make_policy, POLICIES, PolicySettings
+from wrist_singularity.nodes.executors import EXECUTORS, make_executor
+from wrist_singularity.tools.compare import run_policy
+from wrist_singularity.tools.in_process import InProcessLoop
+from wrist_singularity.tools.processes import stop_process_group
+
+LOOP_RATES = (250, 500, 750, 1000)
+"""Loop rates tried (Hz), up to the nodes' highest (``parameters.MAX_LOOP_RATE``): they refuse
+a faster one."""
+
+
+class BenchmarkError(RuntimeError):
+    """A measurement compared two things that are not the same; the text says which."""
+
+
+def core_steps(count):
+    """
+    Measure policy steps per second, ours and naive, on random inputs.
+
+    :param count: steps per measurement
+    :returns: list of dicts
+    """
+    rng = np.random.default_rng(6)
+    joints = [tuple(x) for x in rng.uniform(-1.3, 1.3, (count, 4))]
+    hand_rates = [tuple(x) for x in rng.uniform(-1.0, 1.0, (count, 3))]
+    settings = PolicySettings()
+    rows = []
+    # the check inputs keep the rates within the limits, where the guard on time stays off
+    check = list(zip([tuple(x) for x in rng.uniform(-1.0, 1.0, (20, 4))],
+                     [tuple(x) for x in rng.uniform(-0.2, 0.2, (20, 3))]))
+    for name in POLICIES:
+        policy = make_policy(name, settings)
+        ours = best_rate(lambda: [policy.step(q, w, paper.PERIOD)
+                                  for q, w in zip(joints, hand_rates)], count)
+        if name not in NAIVE:
+            rows.append({'policy': name, 'ours': ours, 'naive': None})
+            continue
+        memory = {}
+        naive = best_rate(lambda: [naive_step(name, q, w, settings, memory)
+                                   for q, w in zip(joints, hand_rates)], count)
+        policy.reset()
+        memory.clear()
+        for q, w in check:
+            ours_rates = policy.step(q, w, paper.PERIOD).joint_rates
+            naive_rates = naive_step(name, q, w, settings, memory)
+            if not np.allclose(ours_rates, naive_rates, rtol=1e-6, atol=1e-9):
+                raise BenchmarkError(f'{name}: the core gave {list(ours_rates)} and the naive '
+                                     f'version {list(naive_rates)} for joints {q}, hand '
+                                     f'rates {w}: they do not compute the same thing')
+        rows.append({'policy': name, 'ours': ours, 'naive': naive})
+    return rows
+
+
+def best_rate(work, count, repeats=3):
+    """
+    Return the best of several timings of ``work`` as items per second.
+
+    :param work: callable doing ``count`` items
+    :param count: items per call
+    :param repeats: timings taken
+    :returns: items per second
+    """
+    best = math.inf
+    for _ in range(repeats):
+        start = time.perf_counter()
+        work()
+        best = min(best, time.perf_counter() - start)
+    return count / best
+
+
+def loop_rate_three_processes(executor_name, rate, seconds):
+    """
+    Run the three executables as processes at a loop rate and count misses.
+
+    :param executor_name: executor name
+    :param rate: Hz
+    :param seconds: measured wall seconds (at least 2; the plant reports at 1 Hz)
+    :returns: ``(achieved steps per second, missed commands, {node: RSS MiB})``
+    """
+    overrides = rate_overrides(rate)
+    processes = {name: start_process(f'{name}_node', executor_name,
+                                     *[arg for p in overrides[name]
+                                       for arg in ('-p', f'{p.name}:={p.value}')])
+                 for name in ('plant', 'controller', 'command')}
+    context = Context()
+    rclpy.init(context=context, args=[])
+    listener, statuses = diagnostics_listener(context, 'benchmark_listener')
+    executor = make_executor('single', context)
+    executor.add_node(listener)
+    try:
+        spin_for(executor, 3.0)
+        first = len(plant_counters(statuses))
+        spin_for(executor, seconds + 1.0)
+        counters = [counter[1:] for counter in plant_counters(statuses)[first:]]
+        memory = {name: resident_mib(p.pid) for name, p in processes.items()}
+        if len(counters) < 2:
+            return 0.0, None, memory
+        (t0, steps0, missed0), (t1, steps1, missed1) = counters[0], counters[-1]
+        return (steps1 - steps0) / (t1 - t0), missed1 - missed0, memory
+    finally:
+        executor.shutdown()
+        listener.destroy_node()
+        rclpy.try_shutdown(context=context)
+        for process in processes.values():
+            stop_process_group(process)
+
+
+def one_process_memory(executor_name):
+    """
+    Return the resident memory of the single-process layout (``wrist_loop``).
+
+    :param executor_name: executor name
+    :returns: MiB
+    """
+    process = start_process('wrist_loop', executor_name)
+    try:
+        time.sleep(4.0)
+        return resident_mib(process.pid)
+    finally:
+        stop_process_group(process)
+
+
+def real_time_factor(executor_name):
+    """
+    Run the comparison (all policies) in simulated time and time it.
+
+    :param executor_name: executor name
+    :returns: ``(simulated seconds, wall seconds)``
+    """
+    context = Context()
+    rclpy.init(context=context, args=[])
+    loop = InProcessLoop(context, autostart=False, simulated_time=True, executor=executor_name)
+    try:
+        start = time.monotonic()
+        covered = 0.0
+        for policy in POLICIES:
+            messages = run_policy(loop, policy, 60.0, lambda line: None)
+            covered += (messages[-1].time_ns - messages[0].time_ns) * 1e-9
+        return covered, time.monotonic() - start
+    finally:
+        loop.close()
+        rclpy.try_shutdown(context=context)
+
+
+def highest_rate(measure, rates):
+    """
+    Try rising loop rates until two fail; return the rows and the highest held.
+
+    :param measure: callable(rate) returning ``(achieved, missed, ...)``
+    :param rates: rates to try, rising
+    :returns: ``(rows, highest rate held or None)``
+    """
+    rows, held, failures = [], None, 0
+    for rate in rates:
+        result = measure(rate)
+        achieved, missed = result[0], result[1]
+        ok = missed == 0 and achieved >= 0.98 * rate
+        rows.append((rate, achieved, missed, ok) + tuple(result[2:]))
+        if ok:
+            held, failures = rate, 0
+        else:
+            failures += 1
+            if failures == 2:
+                break
+    return rows, held
+
+
+def held_text(held):
+    """
+    Return the highest rate held, in words.
+
+    :param held: the rate (Hz), or None when no rate tried was held
+    :returns: text
+    """
+    return 'none of the rates tried' if held is None else f'{held} Hz'
+
+
+def hop_cells(hop):
+    """Return a hop's ``p50 / p99`` table cell (us)."""
+    return f'{hop[0]:.0f} / {hop[1]:.0f}'
+
+
+def main(args=None):
+    """
+    Run the benchmarks and print (and optionally write) the report.
+
+    :param args: command-line arguments (see ``--help``), or None
+    :returns: exit status
+    """
+    parser = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
+    parser.add_argument('--output', type=Path, help='also write the report to this file')
+    parser.add_argument('--quick', action='store_true',
+                        help='fewer samples and shorter loop runs (about a minute)')
+    options = parser.parse_args(args)
+    seconds = 2.0 if options.quick else 3.0
+    lines = [machine_line(work_time_us()), '']
+
+    def emit(line=''):
+        print(line, flush=True)
+        lines.append(line)
+
+    emit('### 1. Core policy steps (pure Python, no rclpy)')
+    emit()
+    emit('| policy | ours (steps/s) | naive numpy inv (steps/s) | ratio |')
+    emit('|---|---|---|---|')
+    for row in core_steps(5000 if options.quick else 20000):
+        if row['naive'] is None:
+            emit(f"| {row['policy']} | {row['ours']:,.0f} | no naive version | |")
+        else:
+            emit(f"| {row['policy']} | {row['ours']:,.0f} | {row['naive']:,.0f} | "
+                 f"{row['ours'] / row['naive']:.1f}x |")
+    emit()
+    emit('### 2. Controller latency, joint state in to rate command out (ping-pong)')
+    emit()
+    emit('| executor | controller p50 / p99 (us) | bare relay p50 / p99 (us) | ratio p50 / p99 |')
+    emit('|---|---|---|---|')
+    samples = 500 if options.quick else 2000
+    for executor_name in EXECUTORS:
+        measured = latency(executor_name, samples)
+        controller, relay = measured['controller'], measured['relay']
+        emit(f'| {executor_name} | {hop_cells(controller)} | {hop_cells(relay)} | '
+             f'{controller[0] / relay[0]:.2f} / {controller[1] / relay[1]:.2f} |')
+    emit()
+    emit('### 3. Loop rate held with no missed cycle (three nodes, wall clock)')
+    emit()
+    emit('| layout | executor | rate tried (Hz) | steps/s achieved | missed commands | held |')
+    emit('|---|---|---|---|---|---|')
+    memory = {}
+    summary = []
+    for executor_name in EXECUTORS:
+        rows, held = highest_rate(
+            lambda rate: loop_rate_one_process(executor_name, rate, seconds), LOOP_RATES)
+        for rate, achieved, missed, ok, *_ in rows:
+            emit(f'| one process | {executor_name} | {rate} | {achieved:.0f} | {missed} | '
+                 f"{'yes' if ok else 'no'} |")
+        summary.append(f'one process, {executor_name}: {held_text(held)}')
+    for executor_name in EXECUTORS:
+        rows, held = highest_rate(
+            lambda rate: loop_rate_three_processes(executor_name, rate, seconds), LOOP_RATES)
+        for rate, achieved, missed, ok, rss in rows:
+            emit(f'| three processes | {executor_name} | {rate} | {achieved:.0f} | {missed} | '
+                 f"{'yes' if ok else 'no'} |")
+            memory[executor_name] = rss
+        summary.append(f'three processes, {executor_name}: {held_text(held)}')
+    emit()
+    emit('Highest rate held: ' + '; '.join(summary) + '.')
+    emit()
+    emit('### 4. Comparison run (all policies) in simulated time')
+    emit()
+    emit('| executor | simulated (s) | wall (s) | real-time factor |')
+    emit('|---|---|---|---|')
+    for executor_name in EXECUTORS:
+        covered, wall = real_time_factor(executor_name)
+        emit(f'| {executor_name} | {covered:.1f} | {wall:.2f} | {covered / wall:.1f} |')
+    emit()
+    emit('### 5. Resident memory')
+    emit()
+    emit('| process | single (MiB) | events (MiB) |')
+    emit('|---|---|---|')
+    for name in ('plant', 'controller', 'command'):
+        values = [memory.get(e, {}).get(name) for e in EXECUTORS]
+        emit(f'| {name}_node | ' + ' | '.join('n/a' if v is None else f'{v:.0f}'
+                                              for v in values) + ' |')
+    emit('| wrist_loop (all three) | ' + ' | '.join(
+        f'{one_process_memory(e):.0f}' for e in EXECUTORS) + ' |')
+    emit()
+    emit(f'Limit used by the policies: {math.degrees(paper.MAX_JOINT_RATE):.0f} deg/s.')
+    if options.output:
+        options.output.write_text('\n'.join(lines) + '\n')
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())

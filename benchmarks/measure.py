@@ -1,0 +1,293 @@
+"""
+The loop's measurements, each one a function, on this package or on another tree of it.
+
+They use only the nodes' classes, their parameters and the in-process loop,
+which every version of the package has, so :mod:`benchmarks.side_by_side`
+can run the same measurement on an older checkout and on this one in one run.
+
+* :func:`latency`: joint state in, rate command out, ping-pong, against a
+  bare rclpy relay in the same executor;
+* :func:`loop_rate_one_process`: the three nodes in one process at a loop
+  rate on the wall clock, and the missed commands;
+* :func:`fleet_one_process` and :func:`fleet_processes`: N namespaced wrists
+  at 30 Hz in one process, or one ``wrist_loop`` process each.
+
+A missed command is a plant step whose command was not computed from the
+state the plant published just before (the plant counts them).  Times are
+wall-clock; nothing here is a test.
+"""
+
+import os
+import subprocess
+import sys
+import time
+
+from benchmarks.common import (cpu_seconds, diagnostics_listener, plant_counters, resident_mib,
+                               spin_for, stolen_seconds)
+import numpy as np
+import rclpy
+from rclpy.context import Context
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from sensor_msgs.msg import JointState
+
+from wrist_singularity.core import paper
+from wrist_singularity.core.kinematics import JOINT_NAMES
+from wrist_singularity.nodes.command_node import CommandNode
+from wrist_singularity.nodes.controller_node import ControllerNode
+from wrist_singularity.nodes.conversions import hand_rates_to_msg
+from wrist_singularity.nodes.executors import make_executor
+from wrist_singularity.nodes.plant_node import PlantNode
+from wrist_singularity.tools.in_process import InProcessLoop
+
+PING_GAP = 1.05e-3
+"""Seconds from one ping of the latency benchmark to the next; the targets take them in turn."""
+
+CONTROL_RATE = 600.0
+"""The controller's control rate in the latency benchmark (Hz): its states come every two
+pings, 450 to 476 a second, so it steps on each."""
+
+PING_HAND_RATES = (0.0, 0.5, 0.0)
+"""The hand rates (rad/s) the latency benchmark commands."""
+
+PING_COMMAND_TIMEOUT = 5.0
+"""The controller's ``command_timeout`` (s) in the latency benchmark."""
+
+WARM_UP = 3.0
+"""Wall seconds every wrist of a fleet runs before the measurement starts."""
+
+PACKAGE_WRIST = (PlantNode, ControllerNode, CommandNode)
+"""The three node classes of one of the package's wrists, the plant first."""
+
+
+class Relay(Node):
+    """The floor: copy each joint state from ``relay_in`` to ``relay_out``, as rclpy's messages."""
+
+    def __init__(self, **kwargs):
+        super().__init__('relay', **kwargs)
+        self._publisher = self.create_publisher(JointState, 'relay_out', 10)
+        self.create_subscription(JointState, 'relay_in', self._publisher.publish, 10)
+
+
+def latency(executor_name, samples):
+    """
+    Measure joint state in to rate command out for the controller and for a bare relay.
+
+    The two sit in one executor with the probe; the probe pings them in
+    turn, so both answer after the same idle wait.
+
+    :param executor_name: executor name
+    :param samples: round trips measured for each (after 100 for warm-up)
+    :returns: ``{'controller': (p50, p99), 'relay': (p50, p99)}`` in us
+    """
+    context = Context()
+    rclpy.init(context=context, args=[])
+    executor = make_executor(executor_name, context)
+    controller = ControllerNode(context=context, parameter_overrides=[
+        Parameter('control_rate', value=CONTROL_RATE),
+        Parameter('command_timeout', value=PING_COMMAND_TIMEOUT)])
+    relay = Relay(context=context)
+    probe = Node('probe', context=context)
+    replies = []
+    for topic in ('joint_rate_cmd', 'relay_out'):
+        probe.create_subscription(JointState, topic,
+                                  lambda msg: replies.append(time.perf_counter()), 10)
+    targets = {'controller': probe.create_publisher(JointState, 'joint_states', 10),
+               'relay': probe.create_publisher(JointState, 'relay_in', 10)}
+    names = list(targets)
+    twists = probe.create_publisher(type(hand_rates_to_msg((0, 0, 0))), 'hand_rates', 10)
+    nodes = (controller, relay, probe)
+    for node in nodes:
+        executor.add_node(node)
+    times = {name: [] for name in targets}
+    try:
+        spin_for(executor, 0.5)
+        last_ping = 0.0
+        for k in range(len(names) * (samples + 100)):
+            name = names[k % len(names)]
+            while time.perf_counter() - last_ping < PING_GAP:
+                executor.spin_once(timeout_sec=0.0002)
+            last_ping = time.perf_counter()
+            msg = JointState(name=list(JOINT_NAMES), position=[1.5, 0.3, 0.2, 0.0])
+            msg.header.stamp = probe.get_clock().now().to_msg()
+            if k % 200 == 0:
+                twists.publish(hand_rates_to_msg(PING_HAND_RATES))
+            count = len(replies)
+            sent = time.perf_counter()
+            targets[name].publish(msg)
+            deadline = sent + 1.0
+            while len(replies) == count and time.perf_counter() < deadline:
+                executor.spin_once(timeout_sec=0.001)
+            if len(replies) > count and k >= 100 * len(names):
+                times[name].append((replies[-1] - sent) * 1e6)
+        return {name: (float(np.percentile(values, 50)), float(np.percentile(values, 99)))
+                for name, values in times.items()}
+    finally:
+        executor.shutdown()
+        for node in nodes:
+            node.destroy_node()
+        rclpy.try_shutdown(context=context)
+
+
+def rate_overrides(rate, command_rate=None):
+    """
+    Return parameter overrides that run the three nodes at one loop rate.
+
+    :param rate: plant and controller rate (Hz)
+    :param command_rate: the command node's rate (Hz), default the same
+    :returns: dict of node name to Parameter list
+    """
+    return {'plant': [Parameter('integration_rate', value=float(rate))],
+            'controller': [Parameter('control_rate', value=float(rate)),
+                           Parameter('policy', value='redundant')],
+            'command': [Parameter('publish_rate', value=float(command_rate or rate))]}
+
+
+def loop_rate_one_process(executor_name, rate, seconds, command_rate=None):
+    """
+    Run the three nodes in this process at a loop rate and count misses.
+
+    :param executor_name: executor name
+    :param rate: Hz
+    :param seconds: measured wall seconds (after 0.5 s warm-up)
+    :param command_rate: the command node's rate (Hz), default the loop rate
+    :returns: ``(achieved steps per second, missed commands, steps, CPU per step (s) of
+        this thread)``
+    """
+    context = Context()
+    rclpy.init(context=context, args=[])
+    loop = InProcessLoop(context, rate_overrides(rate, command_rate), executor=executor_name,
+                         record=False)
+    try:
+        loop.spin_until(lambda: loop.command.running, 5.0)
+        spin_for(loop.executor, 0.5)
+        steps, missed, start = loop.plant.steps, loop.plant.missed_commands, time.monotonic()
+        thread = time.thread_time()
+        spin_for(loop.executor, seconds)
+        elapsed = time.monotonic() - start
+        thread = time.thread_time() - thread
+        taken = max(1, loop.plant.steps - steps)
+        return taken / elapsed, loop.plant.missed_commands - missed, taken, thread / taken
+    finally:
+        loop.close()
+        rclpy.try_shutdown(context=context)
+
+
+def fleet_one_process(wrists, seconds, executor_name='events', wrist=PACKAGE_WRIST):
+    """
+    Run ``wrists`` namespaced wrists in this process under one executor, at 30 Hz.
+
+    :param wrists: how many wrists
+    :param seconds: measured wall seconds
+    :param executor_name: executor name
+    :param wrist: the node classes of a wrist, the plant first
+    :returns: dict of the figures: steps, due, missed, cpu (cores), stolen (cores),
+        memory (MiB), per_extra_wrist (MiB)
+    """
+    context = Context()
+    rclpy.init(context=context, args=[])
+    executor = make_executor(executor_name, context)
+    nodes, plants, memory = [], [], []
+    try:
+        for index in range(wrists):
+            built = [node_class(context=context, namespace=f'/w{index}')
+                     for node_class in wrist]
+            for node in built:
+                executor.add_node(node)
+            nodes += built
+            plants.append(built[0])
+            memory.append(resident_mib(os.getpid()))
+        spin_for(executor, WARM_UP)
+        steps = sum(plant.steps for plant in plants)
+        missed = sum(plant.missed_commands for plant in plants)
+        cpu, stolen, start = time.process_time(), stolen_seconds(), time.monotonic()
+        spin_for(executor, seconds)
+        elapsed = time.monotonic() - start
+        return {
+            'steps': sum(plant.steps for plant in plants) - steps,
+            'due': wrists * elapsed / paper.PERIOD,
+            'missed': sum(plant.missed_commands for plant in plants) - missed,
+            'cpu': (time.process_time() - cpu) / elapsed,
+            'stolen': (stolen_seconds() - stolen) / elapsed,
+            'memory': resident_mib(os.getpid()),
+            'per_extra_wrist': (memory[-1] - memory[0]) / (wrists - 1) if wrists > 1 else None,
+        }
+    finally:
+        executor.shutdown()
+        for node in nodes:
+            node.destroy_node()
+        rclpy.try_shutdown(context=context)
+
+
+def last_counters(statuses):
+    """
+    Return each plant's last ``(steps, missed, time)`` from its diagnostics.
+
+    :param statuses: DiagnosticStatus messages from ``/diagnostics``
+    :returns: dict of namespace to ``(steps, missed, time)``, the time on the plant's clock (s)
+    """
+    return {namespace: (steps, missed, stamp)
+            for namespace, stamp, steps, missed in plant_counters(statuses)}
+
+
+def fleet_processes(wrists, seconds, executor_name='events', tree=None):
+    """
+    Run one ``wrist_loop`` process per wrist, at 30 Hz, and measure from their diagnostics.
+
+    :param wrists: how many wrists
+    :param seconds: measured wall seconds (the plants report once a second)
+    :param executor_name: each process's executor
+    :param tree: the folder to import the package from in the processes, or None
+    :returns: dict of the figures, as :func:`fleet_one_process`'s
+    """
+    environment = dict(os.environ)
+    if tree is not None:
+        environment['PYTHONPATH'] = str(tree)
+    started = [subprocess.Popen(
+        [sys.executable, '-m', 'wrist_singularity.nodes.wrist_loop', '--executor',
+         executor_name, '--ros-args', '-r', f'__ns:=/w{index}'],
+        stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True,
+        env=environment, cwd=None if tree is None else str(tree))
+        for index in range(wrists)]
+    context = Context()
+    rclpy.init(context=context, args=[])
+    listener, statuses = diagnostics_listener(context, 'fleet_listener', depth=100)
+    executor = make_executor('events', context)
+    executor.add_node(listener)
+    try:
+        deadline = time.monotonic() + 60.0 + wrists
+        while len(last_counters(statuses)) < wrists and time.monotonic() < deadline:
+            spin_for(executor, 0.5)
+        spin_for(executor, WARM_UP)
+        before = last_counters(statuses)
+        cpu = sum(cpu_seconds(process.pid) for process in started)
+        stolen, start = stolen_seconds(), time.monotonic()
+        spin_for(executor, seconds)
+        elapsed = time.monotonic() - start
+        used = sum(cpu_seconds(process.pid) for process in started) - cpu
+        after = last_counters(statuses)
+        reporting = [ns for ns in after if ns in before]
+        return {
+            'steps': sum(after[ns][0] - before[ns][0] for ns in reporting),
+            # each plant's steps lie between two of its reports, a second apart or more
+            'due': sum(after[ns][2] - before[ns][2] for ns in reporting) / paper.PERIOD,
+            'missed': sum(after[ns][1] - before[ns][1] for ns in reporting),
+            'cpu': used / elapsed,
+            'stolen': (stolen_seconds() - stolen) / elapsed,
+            'memory': sum(resident_mib(process.pid) or 0.0 for process in started),
+            'per_extra_wrist': None,
+            'reporting': len(reporting),
+        }
+    finally:
+        # the listener goes first: Fast DDS 2.14 can deadlock destroying a publisher while many
+        # peers leave at once (eProsima/Fast-DDS#6502)
+        executor.shutdown()
+        listener.destroy_node()
+        rclpy.try_shutdown(context=context)
+        for process in started:
+            process.terminate()
+        for process in started:
+            try:
+                process.wait(timeout=10.0)
+            except subprocess.TimeoutExpired:
+                process.kill()

@@ -1,0 +1,89 @@
+"""The benchmarks measure what they say: the same computations, answered steps, both trees."""
+
+import math
+
+from benchmarks import benchmark, machine_speed, measure, relays, side_by_side
+import pytest
+from wrist_singularity.core import paper
+from wrist_singularity.core.kinematics import JOINT_NAMES
+
+
+def test_the_naive_and_the_real_policies_compute_the_same_rates():
+    # core_steps raises BenchmarkError where a naive version and the core disagree
+    rows = benchmark.core_steps(200)
+    assert [row['policy'] for row in rows] == ['raw', 'scaled', 'redundant', 'gradient', 'pinv',
+                                               'nullspace', 'dls']
+    assert [row['policy'] for row in rows if row['naive'] is None] == ['nullspace']
+
+
+def test_a_naive_version_that_disagrees_is_caught(monkeypatch):
+    real = benchmark.naive_step
+    monkeypatch.setattr(benchmark, 'naive_step',
+                        lambda name, *args: real(name, *args) * (1.001 if name == 'dls' else 1))
+    with pytest.raises(benchmark.BenchmarkError, match='dls'):
+        benchmark.core_steps(20)
+
+
+def test_the_latency_ping_pong_answers_the_controller_and_the_relay():
+    measured = measure.latency('events', 20)
+    assert sorted(measured) == ['controller', 'relay']
+    assert all(0 < p50 <= p99 for p50, p99 in measured.values())
+
+
+def test_no_loop_rate_tried_is_one_the_nodes_refuse():
+    from wrist_singularity.nodes.parameters import MAX_LOOP_RATE
+    assert max(benchmark.LOOP_RATES) == MAX_LOOP_RATE
+
+
+def test_highest_rate_stops_after_two_failures():
+    results = {250: (250.0, 0), 500: (400.0, 3), 750: (500.0, 9), 1000: (1000.0, 0)}
+    rows, held = benchmark.highest_rate(lambda rate: results[rate], [250, 500, 750, 1000])
+    assert held == 250
+    assert [row[0] for row in rows] == [250, 500, 750]
+
+
+def test_a_relay_plant_counts_each_step_whose_state_was_not_answered(loop):
+    plant = loop.add(relays.RelayPlant(context=loop.context))
+    plant.destroy_timer(plant._timer)
+    states = []
+    plant._state_publisher.publish = states.append
+    plant._step()
+    plant._step()
+    assert [state.header.stamp.sec for state in states] == [2, 2]  # one message, refilled
+    assert list(states[0].name) == list(JOINT_NAMES)
+    assert all(math.isclose(a, b) for a, b in zip(states[0].position, paper.START))
+    assert plant.missed_commands == 1
+    answer = relays.RelayController(context=loop.context)
+    try:
+        answered = []
+        answer._publisher.publish = answered.append
+        answer._on_state(states[0])
+        plant._on_command(answered[0])
+        plant._step()
+        assert plant.missed_commands == 1
+        plant._step()
+        assert plant.missed_commands == 2
+    finally:
+        answer.destroy_node()
+
+
+def test_the_fleet_counts_the_plants_steps_and_misses():
+    figures = measure.fleet_one_process(2, 2.0, wrist=relays.RELAY_WRIST)
+    assert figures['steps'] > 0 and 0 <= figures['missed'] <= figures['steps']
+    assert figures['due'] > figures['steps'] / 2
+    assert figures['cpu'] > 0.0
+
+
+def test_a_measurement_runs_on_the_tree_it_is_given():
+    # the machinery of the before-and-after table: a process that imports the named tree
+    result = side_by_side.measure_in(side_by_side.ROOT, 'latency',
+                                     {'executor_name': 'events', 'samples': 5})
+    assert sorted(result) == ['controller', 'relay']
+    row, = (line for line in side_by_side.rows('latency', result, result)
+            if '| before |' in line)
+    assert 'of the relay at p50' in row
+
+
+def test_the_fixed_work_is_the_same_every_time():
+    assert machine_speed.fixed_work() == machine_speed.fixed_work() == 999500.0
+    assert machine_speed.work_time_us(0.05) > 0.0

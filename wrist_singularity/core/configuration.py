@@ -1,0 +1,75 @@
+"""
+The wrist a node drives, built from its parameter values: its joint map and its geometry.
+
+The nodes hold their parameters by name (``joint_names``, ``joint_offsets``,
+``joint_directions``, ``wrist_axes``, ``tool_axis``); this module turns
+those values into a :class:`~wrist_singularity.core.joint_map.JointMap` and a
+:class:`~wrist_singularity.core.wrist.Wrist`, checked together, so every node
+builds its wrist the same way and a library user can too.
+Conventions as in ``docs/conventions.md``.
+"""
+
+from typing import Mapping, Optional, Tuple
+
+from wrist_singularity.core.joint_map import joint_map_problem, JointMap
+from wrist_singularity.core.wrist import Wrist, wrist_problem
+
+DEFAULT_OFFSETS = (0.0, 0.0, 0.0, 0.0)
+DEFAULT_DIRECTIONS = (1, 1, 1, 1)
+"""The joint map's defaults: the package's own convention."""
+
+
+def joint_map_of(values: Mapping) -> Tuple[Optional[JointMap], Optional[str]]:
+    """
+    Return the robot's joint map from parameter values.
+
+    Offsets and directions left at their 4-joint defaults fit 3 joint names too.
+
+    :param values: parameter values with ``joint_names``, ``joint_offsets``, ``joint_directions``
+    :returns: ``(JointMap or None, reason or None)``
+    """
+    names = tuple(values['joint_names'])
+    offsets = tuple(float(x) for x in values['joint_offsets'])
+    directions = tuple(int(x) for x in values['joint_directions'])
+    if len(names) == 3 and offsets == DEFAULT_OFFSETS:
+        offsets = offsets[:3]
+    if len(names) == 3 and directions == DEFAULT_DIRECTIONS:
+        directions = directions[:3]
+    reason = joint_map_problem(names, offsets, directions)
+    return (None, reason) if reason else (JointMap(names, offsets, directions), None)
+
+
+def wrist_of(values: Mapping) -> Tuple[Optional[Wrist], Optional[str]]:
+    """
+    Return the wrist's geometry from parameter values.
+
+    Four ``wrist_axes`` with three ``joint_names`` describe the 3-axis wrist
+    of the first three.
+
+    :param values: parameter values with ``wrist_axes``, ``joint_names`` and
+        optionally ``tool_axis``
+    :returns: ``(Wrist or None, reason or None)``
+    """
+    axes, names = values['wrist_axes'], values['joint_names']
+    if len(names) == 4 and len(axes) == 3:
+        return None, (f'joint_names names 4 joints and wrist_axes {axes!r} only 3: give the '
+                      'redundant joint its axis, e.g. zyxz')
+    reason = wrist_problem(axes, values.get('tool_axis', 'x'))
+    if reason:
+        return None, reason
+    return Wrist(axes[:len(names)] if len(names) in (3, 4) else axes,
+                 values.get('tool_axis', 'x')), None
+
+
+def mapped_wrist(values: Mapping) -> Tuple[Optional[JointMap], Optional[Wrist], Optional[str]]:
+    """
+    Return the joint map and the wrist's geometry from parameter values, checked together.
+
+    :param values: parameter values of the joint map and the wrist's geometry
+    :returns: ``(JointMap or None, Wrist or None, reason or None)``
+    """
+    joint_map, reason = joint_map_of(values)
+    if reason:
+        return None, None, reason
+    wrist, reason = wrist_of(values)
+    return joint_map, wrist, reason

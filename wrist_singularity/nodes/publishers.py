@@ -1,0 +1,145 @@
+"""
+One publisher per input: who publishes on a node's inputs, known before every message is used.
+
+A second publisher on ``joint_states``, ``hand_rates`` or ``joint_rate_cmd``
+(a spoof, a forgotten test node, a second teleop) would have the wrist
+follow whichever message came last.  The nodes subscribe through
+:class:`PublisherCheck` and stand still while an input has more than one.
+
+The fact is the middleware's matched count: a publisher is counted from the
+moment it can deliver, so not even its first message is used.  The count is
+read on every message (``Subscription.get_publisher_count``, about a
+microsecond) and when the middleware says it changed (the subscription's
+*matched* event); the graph, which names the publishers for the log and
+``/diagnostics``, is asked only when a count changes or a refresh is asked for.
+
+A process that is killed cannot say it left: its publishers stay matched
+until its DDS participant's lease runs out.  Every executable of this
+package announces a participant lease of about a second
+(:mod:`~wrist_singularity.nodes.entry`), so a killed controller, plant or
+command node stops counting within about a second and a restarted one is
+followed at once.  Other publishers count for their own lease (Fast DDS's
+default is 20 s).
+"""
+
+from typing import Callable, Optional
+
+from rclpy.event_handler import SubscriptionEventCallbacks
+
+from wrist_singularity.nodes.conversions import quote
+
+UNNAMED_NODE = '_NODE_NAME_UNKNOWN_'
+"""The name rmw gives an endpoint whose node it has not yet heard of."""
+
+NEWEST_ONLY = 1
+"""Queue depth of the inputs of every step: a newer message replaces one not yet taken.
+
+A step acts on the newest state or command; one queued behind a newer one is stale, and taking
+it only delays the newer one.  ros2_controllers keep the newest command the same way (a realtime
+buffer).  Under load this sheds the stale messages instead of carrying a backlog that makes every
+later step late."""
+
+
+def node_of(endpoint):
+    """
+    Return the full name of the node behind a graph endpoint.
+
+    :param endpoint: a ``TopicEndpointInfo`` from ``get_publishers_info_by_topic``
+    :returns: e.g. ``/left/plant``
+    """
+    if endpoint.node_name == UNNAMED_NODE:
+        # the middleware matched the publisher before its node's name reached the graph
+        return 'a node not yet named in the graph'
+    return endpoint.node_namespace.rstrip('/') + '/' + endpoint.node_name
+
+
+def publishers_of(node, topic, msg_type):
+    """
+    Return the publishers on a topic that can deliver ``msg_type`` to the node.
+
+    A publisher of another type cannot: the middleware does not match it.
+
+    :param node: the ``rclpy.node.Node``
+    :param topic: topic name, relative or absolute
+    :param msg_type: the message class the node subscribes with
+    :returns: list of ``TopicEndpointInfo``
+    """
+    wanted = f"{msg_type.__module__.split('.')[0]}/msg/{msg_type.__name__}"
+    return [endpoint for endpoint in
+            node.get_publishers_info_by_topic(node.resolve_topic_name(topic))
+            if endpoint.topic_type == wanted]
+
+
+class PublisherCheck:
+    """
+    Which of a node's inputs have more than one publisher that can deliver to it.
+
+    :param node: the ``rclpy.node.Node``
+    :param on_change: called with the problem before and after each change
+        of :attr:`problem` (each a sentence or None), from the executor's
+        thread, before any message of a publisher it counts is handed on
+    """
+
+    def __init__(self, node, on_change: Callable[[Optional[str], Optional[str]], None]):
+        self._node = node
+        self._on_change = on_change
+        self._subscriptions = []
+        self._counts = []
+        self.problem: Optional[str] = None
+        """The sentence naming each crowded input and its publishers, or None."""
+
+    def subscribe(self, message_type, topic, callback, qos=NEWEST_ONLY):
+        """
+        Subscribe to a topic, counting its publishers before each message is handed on.
+
+        :param message_type: the message class
+        :param topic: the topic name
+        :param callback: called with each message
+        :param qos: the subscription's QoS profile or depth
+        :returns: the subscription
+        """
+        index = len(self._subscriptions)
+
+        def counted(msg):
+            if self._subscriptions[index].get_publisher_count() != self._counts[index]:
+                self.check()
+            callback(msg)
+
+        subscription = self._node.create_subscription(
+            message_type, topic, counted, qos,
+            event_callbacks=SubscriptionEventCallbacks(matched=self._on_matched))
+        self._subscriptions.append(subscription)
+        self._counts.append(0)
+        # publishers matched before the subscription's events were watched
+        self.check()
+        return subscription
+
+    def check(self, refresh: bool = False) -> Optional[str]:
+        """
+        Count the publishers of every input again.
+
+        :param refresh: name the publishers from the graph again even if no count changed
+        :returns: a sentence naming each crowded input and its publishers, or None
+        """
+        counts = [subscription.get_publisher_count() for subscription in self._subscriptions]
+        if counts != self._counts or (refresh and self.problem):
+            self._counts = counts
+            before = self.problem
+            self.problem = '; '.join(
+                self._crowded(subscription, count)
+                for subscription, count in zip(self._subscriptions, counts) if count > 1) or None
+            if self.problem != before:
+                self._on_change(before, self.problem)
+        return self.problem
+
+    def _on_matched(self, status):
+        # a publisher came or went on one input; the counts are read again rather than summed
+        # from the events, which the middleware may merge
+        self.check()
+
+    def _crowded(self, subscription, count):
+        topic = subscription.topic_name
+        names = sorted(map(node_of, publishers_of(self._node, topic, subscription.msg_type)))
+        # the graph may not have heard of a publisher the middleware has already matched
+        unnamed = f' and {count - len(names)} not yet in the graph' if len(names) < count else ''
+        return f'{count} publishers on {topic} ({quote(names)}{unnamed})'
