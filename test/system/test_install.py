@@ -25,8 +25,9 @@ PACKAGE_FILES = ('wrist_singularity', 'resource', 'config', 'launch', 'package.x
                  'setup.cfg')
 EXECUTABLES = ('command_node', 'controller_node', 'plant_node')
 HARDWARE = ('tip_pose_node',)
-TOOLS = ('wrist_loop', 'compare', 'report', 'sweep', 'replay', 'benchmark', 'fleet',
-         'machine_speed')
+TOOLS = ('wrist_loop', 'compare', 'report', 'sweep', 'replay', 'urdf', 'random_paths')
+MEASUREMENT = ('benchmark', 'fleet', 'machine_speed')
+"""Beside the package, in benchmarks/: neither installed nor executables."""
 
 
 @pytest.fixture(scope='module')
@@ -72,6 +73,12 @@ def test_layout_for_ros2_run(install):
     for executable in EXECUTABLES + HARDWARE + TOOLS:
         path = install / 'lib' / 'wrist_singularity' / executable
         assert path.is_file() and os.access(path, os.X_OK), path
+    for executable in MEASUREMENT:
+        assert not (install / 'lib' / 'wrist_singularity' / executable).exists(), executable
+    site_packages = next(install.glob('lib/python3*/site-packages'))
+    assert not (site_packages / 'benchmarks').exists()
+    # the participant lease every executable announces (nodes/entry.py)
+    assert (site_packages / 'wrist_singularity' / 'nodes' / 'fastdds_participant.xml').is_file()
     assert (install / 'share' / 'ament_index' / 'resource_index' / 'packages'
             / 'wrist_singularity').is_file()
     assert (install / 'share' / 'wrist_singularity' / 'package.xml').is_file()
@@ -215,7 +222,7 @@ def test_three_processes_in_simulated_time(install, loop):
 def test_the_shipped_params_file_applies_under_a_namespace(install, loop, tmp_path):
     shipped = install / 'share' / 'wrist_singularity' / 'config' / 'wrist_singularity.yaml'
     params = tmp_path / 'left.yaml'
-    params.write_text(shipped.read_text().replace('policy: scaled', 'policy: gradient'))
+    params.write_text(shipped.read_text().replace("policy: 'scaled'", "policy: 'gradient'"))
     process = start(install, 'controller_node', '--params-file', str(params),
                     '-r', '__ns:=/left')
     try:
