@@ -29,13 +29,6 @@ from wrist_singularity.core.monitor import ControlMonitor, LogLine, Report
 from wrist_singularity.core.policies import make_policy, PolicySettings, switch_policy
 from wrist_singularity.core.timing import RateWatch, StateSteps
 
-MONITOR_BATCH = 200
-"""Steps held for the monitor at most: a bound on memory at any control rate."""
-
-MONITOR_FLUSH_PERIOD_NS = 50_000_000
-"""Nanoseconds, on the monotonic clock, from one flush of the steps held for the monitor to the
-next."""
-
 SETTINGS = tuple(field.name for field in dataclasses.fields(PolicySettings)
                  if field.name != 'chain')
 """The tunables that are :class:`~wrist_singularity.core.policies.PolicySettings` fields."""
@@ -79,8 +72,6 @@ class Controller:
         self.monitor = ControlMonitor(wrist=settings.chain)
         self._state_rate = RateWatch(steps.pacer.rate)
         self._command_was_stale = True
-        self._unrecorded = []
-        self._flush_due_ns = None
 
     @property
     def still(self) -> Tuple[float, ...]:
@@ -137,13 +128,18 @@ class Controller:
                                           'commanding zero', 'non-finite'))
             rates = self.still
             self.policy.reset()
-        # what does not change the command waits for the next flush (a twentieth of a second)
-        self._unrecorded.append((joints, rates, step, task_rates, dt, self.steps.interval_ns))
-        if self._flush_due_ns is None:
-            self._flush_due_ns = monotonic_ns + MONITOR_FLUSH_PERIOD_NS
-        if len(self._unrecorded) >= MONITOR_BATCH or monotonic_ns >= self._flush_due_ns:
-            lines += self.flush(monotonic_ns)
+        # recorded step by step: a batch of them in one step made that step late at 1 kHz
+        lines += self._record(joints, rates, step, task_rates, dt)
         return Answer(time_ns, rates, lines)
+
+    def _record(self, joints, rates, step, task_rates, dt):
+        interval_ns = self.steps.interval_ns
+        lines = []
+        if interval_ns is not None:
+            warning = self._state_rate.interval(interval_ns * 1e-9)
+            if warning:
+                lines.append(LogLine('warning', f'joint_states: {warning}', 'state rate'))
+        return lines + self.monitor.record(joints, rates, step, task_rates, dt)
 
     def _command_changed(self, stale):
         self._command_was_stale = stale
@@ -181,7 +177,6 @@ class Controller:
         lines = []
         if not self.states_lost:
             self.states_lost = True
-            lines += self.flush(monotonic_ns)
             lines.append(LogLine('warning', f'no joint_states for {self.steps.timeout} s: '
                                             'commanding zero'))
         self.hold_still()
@@ -242,7 +237,6 @@ class Controller:
             self.policy.settings = self.settings
         if 'policy' in changed and changed['policy'] != self.policy.name:
             self.policy = switch_policy(self.policy, changed['policy'], self.settings)
-            lines += self.flush()
             self.monitor.restart()
             lines.append(LogLine('info', f"policy is now '{self.policy.name}'"))
         if 'control_rate' in changed:
@@ -256,39 +250,18 @@ class Controller:
             self.command.unitless_scale = changed['unitless_scale']
         return lines
 
-    def flush(self, monotonic_ns: Optional[int] = None) -> List[LogLine]:
-        """
-        Record the steps held for the monitor, and the states' rate.
-
-        :param monotonic_ns: the monotonic clock now, for the next flush's due time
-        :returns: what to log
-        """
-        unrecorded, self._unrecorded = self._unrecorded, []
-        self._flush_due_ns = (None if monotonic_ns is None
-                              else monotonic_ns + MONITOR_FLUSH_PERIOD_NS)
-        lines = []
-        for joints, rates, step, task_rates, dt, interval_ns in unrecorded:
-            if interval_ns is not None:
-                warning = self._state_rate.interval(interval_ns * 1e-9)
-                if warning:
-                    lines.append(LogLine('warning', f'joint_states: {warning}', 'state rate'))
-            lines += self.monitor.record(joints, rates, step, task_rates, dt)
-        return lines
-
-    def report(self) -> Tuple[Report, List[LogLine]]:
+    def report(self) -> Report:
         """
         Return the report since the last period began (``monitor.start_period`` begins one).
 
-        :returns: ``(report, what to log)``
+        :returns: the :class:`~wrist_singularity.core.monitor.Report`
         """
-        lines = self.flush()
         lost = None
         if self.blocked:
             lost = f'{self.blocked}: commanding zero'
         elif self.states_lost:
             lost = f'no joint states for {self.steps.timeout} s: commanding zero'
-        return (self.monitor.report(self.policy.name, self.policy.rate_limits, lost, self.paused),
-                lines)
+        return self.monitor.report(self.policy.name, self.policy.rate_limits, lost, self.paused)
 
 
 def state_age(state_timeout: float, control_rate: float, periods: int) -> float:

@@ -32,7 +32,6 @@ effect at the next start, a change of ``hand_rate`` at once.
 import math
 import sys
 
-from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PoseStamped, TwistStamped
 from rclpy.duration import Duration
 from rclpy.event_handler import PublisherEventCallbacks
@@ -49,7 +48,7 @@ from wrist_singularity.core.timing import RateWatch, step_length
 from wrist_singularity.nodes.conversions import (HAND_RATES_MESSAGES, hand_rates_to_msg,
                                                  MessageError, pose_from_msg, seconds, stamp_ns,
                                                  stamped_hand_rates_to_msg)
-from wrist_singularity.nodes.diagnostics import diagnostic_array
+from wrist_singularity.nodes.diagnostics import Diagnostics
 from wrist_singularity.nodes.entry import run, Throttled
 from wrist_singularity.nodes.parameters import (declare, destroyed_on_failure, finite_array,
                                                 fix_after_start, hand_rates_specs, MAX_LOOP_RATE,
@@ -138,12 +137,15 @@ class CommandNode(Node):
                     message_type, 'hand_rates', 10,
                     event_callbacks=PublisherEventCallbacks(matched=self._count_listeners))
             self._count_listeners()
-            self._diagnostics_publisher = self.create_publisher(DiagnosticArray, '/diagnostics',
-                                                                10)
             self.create_subscription(PoseStamped, 'tip_pose', self._on_tip_pose, NEWEST_ONLY)
             self.create_service(Trigger, '~/start', self._on_start)
-            self.create_timer(1.0, self._publish_diagnostics)
+            self._diagnostics = Diagnostics(self, 'path', self.diagnostic_report,
+                                            lambda: self.get_clock().now().nanoseconds)
             fix_after_start(self, ('use_sim_time',))
+            self.get_logger().info(
+                f'{len(self.follower.directions)} waypoints at '
+                f"{math.degrees(self._values['hand_rate']):.3g} deg/s, "
+                f"{'starting by itself' if self._values['autostart'] else 'on ~/start'}")
 
     def _new_follower(self):
         return PathFollower(waypoints_from_flat(self._values['waypoints']),
@@ -268,8 +270,7 @@ class CommandNode(Node):
                                    self._values['max_path_error'])
 
     def _publish_diagnostics(self):
-        self._diagnostics_publisher.publish(diagnostic_array(
-            self.get_clock().now().nanoseconds, self, 'path', self.diagnostic_report()))
+        self._diagnostics.publish()
 
 
 def main(args=None):

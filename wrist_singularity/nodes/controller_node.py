@@ -48,7 +48,6 @@ converts the messages, runs the timers and logs.
 import sys
 import time
 
-from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import TwistStamped
 from rclpy.clock import Clock, ClockType, JumpThreshold
 from rclpy.duration import Duration
@@ -71,7 +70,7 @@ from wrist_singularity.core.timing import StateSteps
 from wrist_singularity.nodes.conversions import (hand_rates_from_msg, HAND_RATES_MESSAGES,
                                                  JointReader, MessageError, quote, RateCommand,
                                                  stamp_ns)
-from wrist_singularity.nodes.diagnostics import diagnostic_array
+from wrist_singularity.nodes.diagnostics import Diagnostics
 from wrist_singularity.nodes.entry import log_lines, node_time_ns, run, Throttled
 from wrist_singularity.nodes.parameters import (declare, destroyed_on_failure, distinct_names,
                                                 fix_after_start, hand_rates_specs,
@@ -201,9 +200,6 @@ PARAMETERS = (
 FIXED_AFTER_START = ('use_sim_time',)
 """Parameters rclpy declares that this node holds fixed once it runs."""
 
-DIAGNOSTICS_PERIOD = 1.0
-"""Seconds between diagnostics, on the node's clock, and at most this on the monotonic one."""
-
 WATCHDOG_PERIOD = (0.05, 0.005)
 """Longest and shortest period (s) of the joint-state watchdog while the states are lost."""
 
@@ -280,8 +276,6 @@ class ControllerNode(Node):
                                         Float64MultiArray):
                     self._output_publisher = self.create_publisher(
                         Float64MultiArray, values['output_topic'], 10)
-            self._diagnostics_publisher = self.create_publisher(DiagnosticArray, '/diagnostics',
-                                                                10)
             self._hand_rates_type = HAND_RATES_MESSAGES[values['hand_rates_type']]
             self._publisher_check = PublisherCheck(self, self._publishers_changed)
             with type_clash_refused(self, 'hand_rates_type', 'hand_rates',
@@ -290,10 +284,9 @@ class ControllerNode(Node):
                                                 self._on_hand_rates)
             self.create_service(SetBool, '~/pause', self._on_pause)
             self._publisher_check.subscribe(JointState, 'joint_states', self._on_joint_state)
-            self._diagnostics_sent_ns = self._monotonic.now().nanoseconds
-            self.create_timer(DIAGNOSTICS_PERIOD, self._publish_diagnostics)
-            self.create_timer(DIAGNOSTICS_PERIOD, self._diagnostics_backstop,
-                              clock=self._monotonic)
+            # a frozen node clock (a dead simulated-time source) must not silence the reports
+            self._diagnostics = Diagnostics(self, 'wrist singularity', self._period_report,
+                                            lambda: self._node_ns(), backstop=self._monotonic)
             self._sim_time = self.get_parameter('use_sim_time').value
             self._watchdog = None
             self._watching = False
@@ -303,6 +296,12 @@ class ControllerNode(Node):
                               on_clock_change=True), post_callback=self._on_clock_jump)
             fix_after_start(self, FIXED_AFTER_START)
             self._node_ns = node_time_ns(self)
+            # the first line rclpy logs looks up every loaded module (about 25 ms here): at start,
+            # not in a control step
+            self.get_logger().info(
+                f"policy {values['policy']} on a {wrist.axes} wrist, at most "
+                f"{values['control_rate']:g} Hz; commands stale after "
+                f"{values['command_timeout']:g} s")
 
     @property
     def policy(self):
@@ -441,21 +440,15 @@ class ControllerNode(Node):
         :returns: a :class:`~wrist_singularity.core.monitor.Report`
         """
         self._publisher_check.check(refresh=True)
-        report, lines = self.core.report()
-        self._log(lines)
+        return self.core.report()
+
+    def _period_report(self):
+        report = self.diagnostic_report()
+        self.core.monitor.start_period()
         return report
 
-    def _diagnostics_backstop(self):
-        # a frozen node clock (a dead simulated-time source) must not silence them
-        waited = (self._monotonic.now().nanoseconds - self._diagnostics_sent_ns) * 1e-9
-        if waited >= DIAGNOSTICS_PERIOD:
-            self._publish_diagnostics()
-
     def _publish_diagnostics(self):
-        self._diagnostics_sent_ns = self._monotonic.now().nanoseconds
-        self._diagnostics_publisher.publish(diagnostic_array(
-            self._node_ns(), self, 'wrist singularity', self.diagnostic_report()))
-        self.core.monitor.start_period()
+        self._diagnostics.publish()
 
 
 def main(args=None):

@@ -353,7 +353,11 @@ class PlantState:
             velocities = self._joint_map.robot_rates(rates)
         else:
             positions, velocities = joints[:self._count], rates[:self._count]
-        return joint_state_msg(time_msg(stamp_ns), positions, velocities, msg=self._state)
+        state = self._state
+        state.header.stamp.sec, state.header.stamp.nanosec = divmod(stamp_ns, 1_000_000_000)
+        state.position = array.array('d', positions)
+        state.velocity = array.array('d', velocities)
+        return state
 
     def pose(self, stamp_ns, frame_id, position, e):
         """
@@ -365,7 +369,12 @@ class PlantState:
         :param e: Euler parameters ``(w, x, y, z)``
         :returns: the refilled message
         """
-        return pose_msg(time_msg(stamp_ns), frame_id, position, e, self._pose)
+        pose = self._pose
+        pose.header.stamp.sec, pose.header.stamp.nanosec = divmod(stamp_ns, 1_000_000_000)
+        pose.header.frame_id = frame_id
+        pose.pose.position.x, pose.pose.position.y, pose.pose.position.z = position
+        quaternion_to_msg(e, pose.pose.orientation)
+        return pose
 
 
 def pose_msg(stamp, frame_id, position, e, msg=None):

@@ -36,7 +36,6 @@ import math
 import sys
 import time
 
-from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PoseStamped
 import numpy as np
 from rclpy.clock import Clock, ClockType, JumpThreshold
@@ -56,7 +55,7 @@ from wrist_singularity.core.timing import Freshness, StepGrid
 from wrist_singularity.core.wrist_model import INTEGRATORS, WristModel
 from wrist_singularity.nodes.conversions import (JointReader, MessageError, PlantState,
                                                  stamp_ns, time_msg)
-from wrist_singularity.nodes.diagnostics import diagnostic_array
+from wrist_singularity.nodes.diagnostics import Diagnostics
 from wrist_singularity.nodes.entry import node_time_ns, run, Throttled
 from wrist_singularity.nodes.parameters import (declare, destroyed_on_failure, finite_array,
                                                 fix_after_start, joint_map_specs, MAX_LOOP_RATE,
@@ -153,8 +152,6 @@ class PlantNode(Node):
 
             self._state_publisher = self.create_publisher(JointState, 'joint_states', 10)
             self._pose_publisher = self.create_publisher(PoseStamped, 'tip_pose', 10)
-            self._diagnostics_publisher = self.create_publisher(DiagnosticArray, '/diagnostics',
-                                                                10)
             self._publisher_check = PublisherCheck(self, self._publishers_changed)
             self._publisher_check.subscribe(JointState, 'joint_rate_cmd', self._on_command)
             self.create_service(Trigger, '~/reset', self._on_reset)
@@ -167,16 +164,22 @@ class PlantNode(Node):
                 self._waiting_since = self._monotonic.now()
                 self.create_timer(self._step_timeout / 4.0, self._check_step_timeout,
                                   clock=self._monotonic)
-                self.create_timer(1.0, self._publish_diagnostics, clock=self._monotonic)
                 self.publish_state()
             else:
                 self._start_timer(values['integration_rate'])
-                self.create_timer(1.0, self._publish_diagnostics)
+            # simulated time may stand still while the plant waits: its reports run on the
+            # monotonic clock then
+            self._diagnostics = Diagnostics(self, 'wrist model', self.diagnostic_report,
+                                            self.now_ns,
+                                            self._monotonic if self.simulated else None)
             self._jump_handle = self.get_clock().create_jump_callback(
                 JumpThreshold(min_forward=None, min_backward=Duration(nanoseconds=-1)),
                 post_callback=self._on_clock_jump)
             fix_after_start(self, ('use_sim_time',))
             self._node_ns = node_time_ns(self)
+            self.get_logger().info(
+                f"a {wrist.axes} wrist at {values['integration_rate']:g} Hz"
+                + (', owning simulated time' if self.simulated else ''))
 
     def _start_timer(self, rate):
         self._period = 1.0 / rate
@@ -308,8 +311,7 @@ class PlantNode(Node):
             'simulated_time': self.simulated})
 
     def _publish_diagnostics(self):
-        self._diagnostics_publisher.publish(diagnostic_array(
-            self.now_ns(), self, 'wrist model', self.diagnostic_report()))
+        self._diagnostics.publish()
 
     def _on_reset(self, request, response):
         self.model.reset()
