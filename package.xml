@@ -4,11 +4,11 @@
   <name>wrist_singularity</name>
   <version>0.1.0</version>
   <description>
-    Controlled passage of a 3- and 4-axis Z-Y-X robot wrist through its singularity
-    (theta = +-90 deg), after Jeon, Park, Oh and Yeom: the raw inverse Jacobian, time
-    scaling, the paper's redundant fourth joint, a gradient policy that climbs the
-    singularity margin, and damped least squares, as command, controller and kinematic
-    plant nodes.
+    Controlled passage of any spherical robot wrist, with three or four joints, through its
+    singularity, after Jeon, Park, Oh and Yeom: seven policies (raw inverse Jacobian, time
+    scaling, the paper's redundant fourth joint, a gradient policy on the singularity
+    margin, the 4-joint pseudo-inverse, its null-space variant and damped least squares),
+    as command, controller and kinematic plant nodes.
   </description>
   <maintainer email="wrist-singularity@example.com">wrist_singularity maintainers</maintainer>
   <license>Apache-2.0</license>

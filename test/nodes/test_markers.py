@@ -69,8 +69,9 @@ def test_markers_come_at_most_at_the_marker_rate_and_bad_states_give_none(rig):
     for k in range(30):  # 30 states, stamps 1/30 s apart
         states.publish(state((0.0, 0.2, 0.0, 0.0), start + k * 33_333_333))
         loop.spin_for(0.005)
-    loop.spin_for(0.2)
     # at 10 Hz: the first, then every third (the Pacer takes a state up to half a period early)
+    assert loop.spin_until(lambda: len(arrays) >= 11, 5.0)
+    loop.spin_for(0.2)
     assert len(arrays) == 11
     states.publish(state((0.0, math.nan, 0.0, 0.0), start + 2_000_000_000))
     loop.spin_for(0.2)

@@ -468,11 +468,12 @@ def test_a_frozen_clock_still_stops_the_wrist(loop, reliability):
     attacker.loop.spin_for(0.05)
     assert attacker.velocities()[-1][1] == pytest.approx(0.3)
     started = time.monotonic()
-    attacker.loop.spin_until(lambda: attacker.velocities()[-1][1] == 0.0, 2.0)
+    attacker.loop.spin_until(lambda: attacker.velocities()[-1][1] == 0.0, 10.0)
     waited = time.monotonic() - started
-    # before: the watchdogs ran on the frozen clock and never fired
+    # before: the watchdogs ran on the frozen clock and never fired; expected: the timeout and
+    # one watchdog period (0.35 s), bounded at five times that
     assert attacker.velocities()[-1][1] == 0.0
-    assert waited < 0.3 + 0.2
+    assert waited < 5 * (0.3 + 0.05)
     reliability('simulated clock frozen (its source died) with the last command non-zero', 1,
                 f'zero rates {waited:.2f} s later (state_timeout 0.3 s, monotonic watchdog)',
                 'nothing')

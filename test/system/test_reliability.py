@@ -26,6 +26,7 @@ from rclpy.node import Node
 from rclpy.parameter import Parameter
 from sensor_msgs.msg import JointState
 
+from wrist_singularity.core import paper
 from wrist_singularity.core.kinematics import JOINT_NAMES
 from wrist_singularity.nodes.command_node import CommandNode
 from wrist_singularity.nodes.controller_node import ControllerNode
@@ -161,9 +162,11 @@ def test_twenty_percent_message_loss(loop, reliability):
     relay = loop.add(LossyRelay(0.2, context=loop.context))
     recorder = loop.add(RecorderNode(context=loop.context))
     assert loop.spin_until(lambda: command.running, 10)
-    started = time.monotonic()
-    assert loop.spin_until(lambda: not command.running, 30), 'the path did not finish'
-    duration = time.monotonic() - started
+    started = plant.steps
+    assert loop.spin_until(lambda: not command.running, 60), 'the path did not finish'
+    # the path's length in plant steps of 1/30 s: a loaded machine takes longer in wall time,
+    # not in steps
+    duration = (plant.steps - started) * paper.PERIOD
     error = float(np.linalg.norm(plant.model.tip() - END))
     checked, peak = all_finite(recorder)
     dropped = relay.counts['dropped'] / (relay.counts['dropped'] + relay.counts['forwarded'])
@@ -230,7 +233,7 @@ def test_lost_joint_states_command_zero_once_said(loop, reliability):
         msg.header.stamp = driver.get_clock().now().to_msg()
         states.publish(msg)
         loop.spin_for(1 / 30)
-    assert commands and commands[-1].velocity[1] == 0.5
+    assert loop.spin_until(lambda: commands and commands[-1].velocity[1] == 0.5, 5.0)
     count = len(commands)
     loop.spin_for(1.5)
     zeros = commands[count:]
@@ -242,9 +245,8 @@ def test_lost_joint_states_command_zero_once_said(loop, reliability):
     msg = JointState(name=list(JOINT_NAMES), position=[1.5, 0.2, 0.0, 0.0])
     msg.header.stamp = driver.get_clock().now().to_msg()
     states.publish(msg)
-    loop.spin_for(0.2)
-    assert commands[-1].velocity[1] == 0.5
-    assert any('joint_states received again' in log.msg for log in logs)
+    assert loop.spin_until(lambda: commands[-1].velocity[1] == 0.5 and any(
+        'joint_states received again' in log.msg for log in logs), 5.0)
     reliability('joint_states stop for 1.5 s (state_timeout 0.3 s), then return', 1,
                 f'{len(zeros)} zero rate commands, one warning; control resumed on the '
                 'next state', 'nothing: no extrapolation from the last state')

@@ -52,7 +52,7 @@ STUCK = """
 import ctypes
 import sys
 from rclpy.node import Node
-from wrist_singularity.nodes.entry import run
+from wrist_singularity.nodes import entry
 
 
 class StuckInTeardown(Node):
@@ -66,7 +66,9 @@ class StuckInTeardown(Node):
         ctypes.PyDLL(None).sleep(60)
 
 
-sys.exit(run(StuckInTeardown, sys.argv))
+# a short watchdog, so that the test's bound is five times it
+entry.TEARDOWN_TIMEOUT = 1.0
+sys.exit(entry.run(StuckInTeardown, sys.argv))
 """
 
 
@@ -168,8 +170,9 @@ def test_a_fault_in_a_callback_ends_with_zero_and_a_reason(loop, reliability):
 
 
 def test_a_teardown_that_hangs_in_the_middleware_still_ends_the_process(reliability):
-    # before ros2 launch's SIGKILL, 10 s after its SIGINT
-    bound = 10.0
+    # five times the teardown watchdog (1 s here), and before ros2 launch's SIGKILL 10 s after
+    # its SIGINT
+    bound = 5.0
     process = subprocess.Popen([sys.executable, '-c', STUCK], cwd=ROOT, stdout=subprocess.PIPE,
                                stderr=subprocess.PIPE, text=True, start_new_session=True)
     try:
