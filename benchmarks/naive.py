@@ -13,6 +13,7 @@ import numpy as np
 from wrist_singularity.core import paper
 from wrist_singularity.core.kinematics import rot_z
 from wrist_singularity.core.policies import GradientPolicy
+from wrist_singularity.core.policies.redundant import SIGN_HYSTERESIS
 
 
 def naive_jacobian(theta, phi):
@@ -93,15 +94,20 @@ def naive_step(policy, joints, hand_rates, settings, memory):
     :param joints: ``(psi, theta, phi, alpha)``
     :param hand_rates: ``(p, q, r)``
     :param settings: PolicySettings
-    :param memory: a dict the gradient policy keeps its last ``alpha_dot`` in
+    :param memory: a dict the stateful policies keep their state in: eq. 7's sign, the
+        gradient policy's last ``alpha_dot``, change and gain
     :returns: joint rates (4,)
     """
     moving = np.any(np.asarray(hand_rates) != 0.0)
     alpha_rate = 0.0
     if policy == 'redundant' and moving:
-        alpha_rate = -settings.redundancy_rate * (1.0 if np.sin(joints[2]) >= 0.0 else -1.0)
+        sign = memory.get('sign', 1.0 if np.sin(joints[2]) >= 0.0 else -1.0)
+        if np.sin(joints[2]) * sign < -np.sin(SIGN_HYSTERESIS):
+            sign = -sign
+        memory['sign'] = sign
+        alpha_rate = -settings.redundancy_rate * sign
     if policy == 'gradient' and moving:
-        alpha_rate = naive_ascent(joints, hand_rates, settings, memory.get('alpha_rate', 0.0))
+        alpha_rate = naive_ascent(joints, hand_rates, settings, memory)
     memory['alpha_rate'] = alpha_rate
     if policy == 'dls':
         return naive_scaled(naive_damped(joints, hand_rates, settings), settings.max_joint_rate)
@@ -133,23 +139,31 @@ def naive_damped(joints, hand_rates, settings):
     return np.append(inverse @ (rot_z(alpha) @ np.asarray(hand_rates)), 0.0)
 
 
-def naive_ascent(joints, hand_rates, settings, alpha_rate):
+def naive_ascent(joints, hand_rates, settings, memory):
     """
     Return the gradient policy's next ``alpha_dot``, numpy style.
 
     :param joints: ``(psi, theta, phi, alpha)``
     :param hand_rates: ``(p, q, r)``
     :param settings: PolicySettings
-    :param alpha_rate: the last ``alpha_dot``
+    :param memory: the last ``alpha_dot``, the last change and the ascent's gain
     :returns: the next ``alpha_dot``
     """
     policy = GradientPolicy
+    alpha_rate = memory.get('alpha_rate', 0.0)
     ahead = naive_margin(joints, hand_rates, alpha_rate + policy.PROBE, settings)
     back = naive_margin(joints, hand_rates, alpha_rate - policy.PROBE, settings)
     gradient = (ahead - back) / (2 * policy.PROBE)
     if (abs(ahead - back) < policy.SADDLE
             and ahead > naive_margin(joints, hand_rates, alpha_rate, settings) + policy.SADDLE):
         gradient = -np.sign(np.sin(joints[2])) or -1.0
-    most = policy.MAX_ALPHA_ACCEL * paper.PERIOD
+    jacobian = np.column_stack([rot_z(joints[3]).T @ naive_jacobian(joints[1], joints[2]),
+                                (0.0, 0.0, 1.0)])
+    null = np.linalg.svd(jacobian)[2][-1]
+    most = policy.MAX_ALPHA_ACCEL * paper.PERIOD * min(1.0, abs(null[3]) / np.max(np.abs(null)))
     change = np.clip(policy.ETA * gradient * paper.PERIOD, -most, most)
-    return float(np.clip(alpha_rate + change, -policy.MAX_ALPHA_RATE, policy.MAX_ALPHA_RATE))
+    last, gain = memory.get('change', 0.0), memory.get('gain', 1.0)
+    gain = max(policy.LEAST_GAIN, gain / 2) if change * last < 0 else min(1.0, 2 * gain)
+    memory['change'], memory['gain'] = change * gain, gain
+    return float(np.clip(alpha_rate + change * gain, -policy.MAX_ALPHA_RATE,
+                         policy.MAX_ALPHA_RATE))

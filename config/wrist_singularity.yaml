@@ -54,6 +54,10 @@
     max_damping: 0.25
     # dls policy: |cos(theta)| below which the damping starts.
     damping_margin: 0.2
+    # Singular values of the wrist Jacobian below this are filtered to zero at the singular set,
+    # where the inverse has no value, and the wrist turns off the set for what they lose (hand
+    # rad/s per joint rad/s; 0.01 is about 0.6 deg of theta).
+    singular_band: 0.01
     # Stops of psi, theta, phi, alpha as lower, upper pairs (rad); the limiting policies slow
     # the wrist so that none is passed. A range of 2 pi or more: no stops.
     joint_position_limits: [-3.141592653589793, 3.141592653589793, -3.141592653589793, 3.141592653589793, -3.141592653589793, 3.141592653589793, -3.141592653589793, 3.141592653589793]
@@ -87,8 +91,8 @@
     # controller), e.g. /wrist_velocity_controller/commands; empty: off. Fixed at start.
     output_topic: ''
     # The robot's names of the wrist joints in joint_states and joint_rate_cmd, first to last:
-    # three (a 3-axis wrist) or four (with the redundant joint). Other joints are ignored. Fixed
-    # at start.
+    # three (a 3-axis wrist) or four (with the redundant joint); left at the default with three
+    # wrist_axes, the first three. Other joints are ignored. Fixed at start.
     joint_names: ['psi', 'theta', 'phi', 'alpha']
     # Per joint name: added to the package's angle (after the direction) to get the robot's
     # (rad). Fixed at start.
@@ -102,7 +106,8 @@
     # Fixed at start.
     wrist_axes: 'zyxz'
     # Joint order of the Float64MultiArray output, as the velocity controller takes it: robot
-    # joint names, every wrist joint among them; the others get 0. Fixed at start.
+    # joint names, every wrist joint among them; the others get 0. Left at its default:
+    # joint_names. Fixed at start.
     output_joints: ['psi', 'theta', 'phi', 'alpha']
     # Accept the raw policy while output_topic is set (its rates are unbounded near the
     # singularity). Fixed at start.
@@ -115,8 +120,8 @@
     # of 2 pi or more: no stops, the angle wraps.
     joint_position_limits: [-3.141592653589793, 3.141592653589793, -3.141592653589793, 3.141592653589793, -3.141592653589793, 3.141592653589793, -3.141592653589793, 3.141592653589793]
     # The robot's names of the wrist joints in joint_rate_cmd and joint_states, first to last:
-    # three (a 3-axis wrist) or four (with the redundant joint). Other joints are ignored. Fixed
-    # at start.
+    # three (a 3-axis wrist) or four (with the redundant joint); left at the default with three
+    # wrist_axes, the first three. Other joints are ignored. Fixed at start.
     joint_names: ['psi', 'theta', 'phi', 'alpha']
     # Per joint name: added to the package's angle (after the direction) to get the robot's
     # (rad). Fixed at start.
@@ -151,7 +156,8 @@
 /**/tip_pose:
   ros__parameters:
     # The robot's names of the wrist joints in joint_states, first to last: three (a 3-axis
-    # wrist) or four (with the redundant joint). Other joints are ignored. Fixed at start.
+    # wrist) or four (with the redundant joint); left at the default with three wrist_axes, the
+    # first three. Other joints are ignored. Fixed at start.
     joint_names: ['psi', 'theta', 'phi', 'alpha']
     # Per joint name: added to the package's angle (after the direction) to get the robot's
     # (rad). Fixed at start.
@@ -173,7 +179,8 @@
 /**/markers:
   ros__parameters:
     # The robot's names of the wrist joints in joint_states, first to last: three (a 3-axis
-    # wrist) or four (with the redundant joint). Other joints are ignored. Fixed at start.
+    # wrist) or four (with the redundant joint); left at the default with three wrist_axes, the
+    # first three. Other joints are ignored. Fixed at start.
     joint_names: ['psi', 'theta', 'phi', 'alpha']
     # Per joint name: added to the package's angle (after the direction) to get the robot's
     # (rad). Fixed at start.

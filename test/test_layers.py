@@ -125,9 +125,12 @@ def test_a_core_module_does_not_load_rclpy(module):
 
 
 def test_the_core_tests_pass_without_ros():
+    # the singular-start matrix (90 s) is collected, so its imports are checked, not run twice
+    matrix = 'test/core/test_singular_starts.py::test_it_leaves_the_singular_start'
     code = BLOCK_ROS + (
         'import pytest\n'
-        "sys.exit(pytest.main(['-q', '-p', 'no:cacheprovider', 'test/core']))\n")
+        f"sys.exit(pytest.main(['-q', '-p', 'no:cacheprovider', 'test/core', '--deselect', "
+        f"'{matrix}']))\n")
     result = subprocess.run([sys.executable, '-c', code], cwd=ROOT, capture_output=True,
                             text=True, timeout=600)
     assert result.returncode == 0, result.stdout[-3000:] + result.stderr[-3000:]

@@ -20,6 +20,7 @@ from wrist_singularity.core.kinematics import hand_rates_from_joint_rates, joint
 from wrist_singularity.core.path import PathFollower
 from wrist_singularity.core.policies import DampedLeastSquaresPolicy, make_policy, PolicySettings
 from wrist_singularity.core.simulation import simulate
+from wrist_singularity.core.singular import MIN_TASK_RATE
 
 LIMIT = math.radians(60)
 MIRROR = paper.MIRRORED_WAYPOINTS
@@ -40,39 +41,41 @@ def test_damping_rises_smoothly_from_zero_to_its_maximum():
 @given(joints=st.tuples(st.floats(-3.0, 3.0), st.floats(-1.5, 1.5), st.floats(-3.0, 3.0),
                         st.floats(-3.0, 3.0)),
        hand_rates=st.tuples(st.floats(-2.0, 2.0), st.floats(-2.0, 2.0), st.floats(-2.0, 2.0)))
-def test_eq2_away_from_the_singularity_and_bounded_near_it(joints, hand_rates):
-    policy = make_policy('dls', UNLIMITED)
+def test_eq2_away_from_the_singularity_and_damped_no_more_than_the_limits_need(joints,
+                                                                               hand_rates):
+    policy = make_policy('dls', PolicySettings())
     rates = policy.step(joints, hand_rates, 1 / 30).joint_rates
     assert rates[3] == 0.0
     margin = abs(math.cos(joints[1]))
-    if margin >= UNLIMITED.damping_margin:
-        np.testing.assert_allclose(rates, joint_rate_tuple(joints, hand_rates, 0.0),
-                                   rtol=1e-9, atol=1e-12)
+    exact = joint_rate_tuple(joints, hand_rates, 0.0)
+    if np.linalg.norm(hand_rates) < MIN_TASK_RATE:
+        assert rates == (0.0, 0.0, 0.0, 0.0)  # a command below the threshold is none
+    elif margin >= policy.settings.damping_margin or max(map(abs, exact)) <= LIMIT:
+        # eq. 2 exactly, time-scaled to the limit, wherever it needs no damping
+        ratio = max(1.0, max(map(abs, exact)) / LIMIT)
+        np.testing.assert_allclose(rates, np.array(exact) / ratio, rtol=1e-9, atol=1e-12)
     else:
-        # the damped inverse amplifies by at most 1 / (2 lambda); the turn off the singularity
-        # adds to theta's rate at most the dropped rate, itself at most |w|
-        # (hypothesis found theta = 1.3984375 rad, w = (0, 0, 1) rad/s: 3.903 rad/s against the
-        # damped inverse's bound alone, 3.888)
-        damped_bound = np.linalg.norm(hand_rates) / (2.0 * policy.damping(margin))
-        assert math.hypot(rates[0], rates[2]) <= damped_bound * (1 + 1e-9) + 1e-12
-        bound = damped_bound + np.linalg.norm(hand_rates)
-        assert np.linalg.norm(rates[:3]) <= bound * (1 + 1e-9) + 1e-12
+        # damped: never beyond the limit, and the damped inverse, at most lambda_m, amplifies
+        # the command by at least 1 / (2 lambda_m) less than... its bound
+        assert max(map(abs, rates)) <= LIMIT * (1 + 1e-9)
+        lambda_m = policy.damping(margin)
+        assert math.hypot(rates[0], rates[2]) <= max(
+            LIMIT * math.sqrt(2.0), np.linalg.norm(hand_rates) / (2.0 * lambda_m)) * (1 + 1e-9)
 
 
-def test_the_lost_direction_is_dropped_at_the_singularity():
+def test_the_lost_direction_is_dropped_at_the_singularity_and_turns_the_wrist_away():
     joints, lost = (0.3, math.pi / 2, 0.0, 0.0), (0.0, 0.0, 0.5)
-    policy = make_policy('dls', UNLIMITED)
+    policy = make_policy('dls', PolicySettings())
     rates = policy.step(joints, lost, 1 / 30).joint_rates
     produced = hand_rates_from_joint_rates(joints, rates)
     assert abs(produced @ np.array(lost)) < 1e-12  # nothing of the lost direction
-    # what was dropped turns theta back from 90 deg, at the dropped rate
-    assert rates[1] == pytest.approx(-0.5)
+    # all of it was dropped: theta turns back from 90 deg at its rate limit, nothing else moves
+    assert rates[1] == pytest.approx(-LIMIT)
     np.testing.assert_allclose((rates[0], rates[2]), 0.0, atol=1e-12)
-    # a direction the wrist still has (singular value 1) is damped by 1 / (1 + lambda^2)
+    # a direction the wrist still has (singular value 1) needs no damping within the limits
     kept = policy.step(joints, (0.0, 0.5, 0.0), 1 / 30).joint_rates
-    shrink = 1.0 / (1.0 + policy.damping(0.0) ** 2)
-    np.testing.assert_allclose(hand_rates_from_joint_rates(joints, kept),
-                               (0.0, 0.5 * shrink, 0.0), atol=1e-12)
+    np.testing.assert_allclose(hand_rates_from_joint_rates(joints, kept), (0.0, 0.5, 0.0),
+                               atol=1e-12)
 
 
 def stall(waypoints):

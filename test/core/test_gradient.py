@@ -80,7 +80,9 @@ def test_gradient_passes_the_mirrored_path_where_eq7_fails():
     # eq. 7 chatters into the singularity; only the guard on time gets it through, at the limit
     assert r.min_cos_theta < 0.01
     assert r.peak_joint_rate_deg == pytest.approx(60.0)
-    assert sign_changes(redundant.joint_rate_cmd[:, 3]) > 50  # 71 of 180 steps measured
+    # eq. 7's sign, held until phi is 5 deg past 0 (redundant.SIGN_HYSTERESIS), changes 9 times
+    # on the way in; read afresh each step it changed 71 times in 180 steps
+    assert 0 < sign_changes(redundant.joint_rate_cmd[:, 3]) < 20
 
 
 def test_gradient_with_a_roll_rate():

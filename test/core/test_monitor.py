@@ -71,9 +71,10 @@ def test_a_damped_step_reports_the_hand_rate_it_drops():
     joints, hand = (1.0, math.pi / 2, 0.0, 0.0), (0.0, 0.0, -0.5)
     step = policy.step(joints, hand, DT)
     monitor.record(joints, step.joint_rates, step, hand, DT)
-    # the lost 0.5 rad/s is dropped, and theta's escape at 0.5 rad/s turns the hand across it
+    # the lost 0.5 rad/s is dropped, and theta's turn away at its rate limit turns the hand
+    # across it
     assert monitor.report('dls', paper.MAX_JOINT_RATE).values['hand_rate_error'] == \
-        pytest.approx(0.5 * math.sqrt(2.0), rel=1e-9)
+        pytest.approx(math.hypot(0.5, paper.MAX_JOINT_RATE), rel=1e-9)
 
 
 def test_a_stop_is_logged_once_as_it_comes_and_goes():

@@ -12,6 +12,7 @@ from wrist_singularity.core.geometry import arc_angle
 from wrist_singularity.core.kinematics import hand_rotation, rot_z, tip_position
 from wrist_singularity.core.path import PathFollower, rotate, waypoints_from_flat
 from wrist_singularity.core.simulation import simulate
+from wrist_singularity.core.singular import DEFAULT_BAND
 
 DEG = math.radians(1)
 LIMIT = math.radians(60)
@@ -104,7 +105,8 @@ def test_simulated_raw_blows_up_at_three_seconds():
     rates = np.max(np.abs(trajectory.joint_rate_cmd), axis=1)
     first_over = trajectory.time[np.argmax(rates > LIMIT)]
     assert 2.9 <= first_over <= 3.2
-    assert np.max(rates) > 1000 * LIMIT
+    # eq. 2, filtered only within singular_band (0.01) of the set: 35 times the limit
+    assert np.max(rates) > 0.5 * 0.5 / DEFAULT_BAND
     assert np.all(np.isfinite(trajectory.joint_rate_cmd))
 
 

@@ -12,7 +12,7 @@ from wrist_singularity.core.policies import (acceleration_scale, make_policy, PO
 
 LIMIT = math.radians(60)
 SETTINGS = PolicySettings(max_joint_rate=LIMIT, redundancy_rate=math.radians(20))
-NEAR_SINGULAR = (math.pi / 2, math.radians(89.5), 0.3, 0.0)
+NEAR_SINGULAR = (math.pi / 2, math.radians(89.0), 0.3, 0.0)
 HAND_RATES = (0.1, 0.2, -math.radians(30))
 
 
@@ -68,7 +68,7 @@ def test_redundant_eq7_sign_law(phi, sign):
 
 def test_redundant_guard_keeps_the_time_with_another_exact_solution_when_eq7_would_scale():
     eq7 = joint_rates(NEAR_SINGULAR, HAND_RATES, -math.radians(20))
-    assert np.max(np.abs(eq7)) > 10 * LIMIT
+    assert np.max(np.abs(eq7)) > 5 * LIMIT
     step = RedundantPolicy(SETTINGS).step(NEAR_SINGULAR, HAND_RATES, 1 / 30)
     assert np.max(np.abs(step.joint_rates)) <= LIMIT + 1e-12
     assert step.scale == 1.0

@@ -14,7 +14,7 @@ import pytest
 
 from wrist_singularity.core import paper
 from wrist_singularity.core.analysis import summarize
-from wrist_singularity.core.policies import PolicySettings
+from wrist_singularity.core.policies import make_policy, PolicySettings
 from wrist_singularity.core.position_limits import (limits_in_degrees, limits_problem,
                                                     NO_LIMITS, PositionLimits)
 from wrist_singularity.core.simulation import simulate
@@ -128,3 +128,30 @@ def test_limits_in_degrees_name_the_joints():
     assert flat[2:] == NO_LIMITS[2:]
     with pytest.raises(ValueError, match='no joints named'):
         limits_in_degrees(elbow=(0, 1))
+
+
+BEYOND = (1.0, 0.3, 0.0, 0.0)
+"""psi at 57 deg, beyond a stop of 30 deg set while it stood there."""
+
+
+@pytest.mark.parametrize('policy', ['scaled', 'dls', 'redundant', 'gradient', 'pinv',
+                                    'nullspace'])
+def test_a_joint_already_beyond_its_stop_is_only_moved_back_inside(policy):
+    settings = PolicySettings(joint_position_limits=limits_in_degrees(psi=(-30, 30)))
+    rng = np.random.default_rng(33)
+    inward = 0
+    for hand_rates in rng.uniform(-0.5, 0.5, (40, 3)):
+        rates = make_policy(policy, settings).step(BEYOND, hand_rates, 1 / 30).joint_rates
+        assert rates[0] <= 0.0, (hand_rates, rates)
+        inward += rates[0] < 0.0
+    assert inward > 0  # back inside is allowed, not only standing still
+
+
+def test_the_plant_leaves_a_joint_beyond_a_new_stop_where_it_is_and_lets_it_back():
+    model = WristModel(initial_joints=BEYOND)
+    model.limits = PositionLimits(limits_in_degrees(psi=(-30, 30)))
+    model.step((0.5, 0.0, 0.0, 0.0), 1 / 30)
+    # before: clamped onto the stop in one step, a jump of 27 deg
+    assert model.joints[0] == pytest.approx(1.0) and model.rates[0] == 0.0
+    model.step((-0.5, 0.0, 0.0, 0.0), 1 / 30)
+    assert model.joints[0] == pytest.approx(1.0 - 0.5 / 30)

@@ -11,6 +11,8 @@ from wrist_singularity.core.geometry import all_finite
 from wrist_singularity.core.kinematics import hand_rates_from_joint_rates, joint_rates
 from wrist_singularity.core.policies import (make_policy, POLICIES, PolicySettings,
                                              scale_to_limit)
+from wrist_singularity.core.singular import EXACT, MIN_TASK_RATE
+from wrist_singularity.core.wrist import PAPER_WRIST
 
 ANGLE = st.floats(-4 * math.pi, 4 * math.pi, allow_nan=False)
 RATE = st.floats(-100.0, 100.0, allow_nan=False)
@@ -46,13 +48,17 @@ def test_every_policy_returns_finite_rates_within_its_limit(joints, hand_rates, 
 
 @settings(**SETTINGS)
 @given(joints=st.one_of(JOINTS, NEAR_SINGULAR), hand_rates=HAND_RATES, limit=LIMITS)
-def test_scaled_keeps_the_raw_direction(joints, hand_rates, limit):
+def test_scaled_keeps_the_direction_of_eq_2(joints, hand_rates, limit):
     joints = (*joints[:3], 0.0)
-    raw = make_policy('raw', PolicySettings(max_joint_rate=limit)).step(joints, hand_rates, 0)
+    if PAPER_WRIST.least_singular_value(joints) <= EXACT:
+        return  # on the singular set each turns off it its own way (test_singular_starts.py)
+    if np.linalg.norm(hand_rates) < MIN_TASK_RATE:
+        return  # below the threshold the core commands nothing (test_checks.py)
+    exact = PAPER_WRIST.joint_rates(joints, hand_rates, 0.0)
     scaled = make_policy('scaled', PolicySettings(max_joint_rate=limit)).step(
-        joints, hand_rates, 0)
-    np.testing.assert_allclose(scaled.joint_rates, np.array(raw.joint_rates) * scaled.scale,
-                               rtol=1e-12, atol=1e-300)
+        joints, hand_rates, 1 / 30)
+    np.testing.assert_allclose(scaled.joint_rates, np.array(exact) * scaled.scale,
+                               rtol=1e-9, atol=1e-12 * limit)  # an SVD there: 1e-18 for 0
     CASES['direction checks'] += 1
 
 
@@ -83,7 +89,7 @@ def test_record_the_property_cases(reliability):
     reliability('property tests: random joints (some within 1e-6 rad of theta = +-90 deg), '
                 'hand rates up to 100 rad/s, limits, Theta', sum(CASES.values()),
                 ', '.join(f'{count} {name}' for name, count in CASES.items())
-                + ': all finite, limits kept, scaled along the raw direction, '
+                + ': all finite, limits kept, scaled along the direction of eq. 2, '
                 '|e| = 1 to 1e-12 after up to 5,000 steps', 'nothing')
 
 

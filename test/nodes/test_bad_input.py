@@ -12,6 +12,7 @@ from rclpy.serialization import serialize_message
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
 
+from wrist_singularity.core import paper
 from wrist_singularity.core.kinematics import JOINT_NAMES
 from wrist_singularity.nodes.command_node import CommandNode
 from wrist_singularity.nodes.controller_node import ControllerNode
@@ -141,7 +142,8 @@ def test_raw_exactly_at_the_singularity_publishes_finite_rates(loop, reliability
     driver.settle()
     velocity = np.array(driver.received['joint_rate_cmd'][-1].velocity)
     assert np.all(np.isfinite(velocity))
-    assert np.max(np.abs(velocity)) > 1e6
+    # the command is wholly lost there: the wrist turns off the set at its rate limit
+    assert np.max(np.abs(velocity)) == pytest.approx(paper.MAX_JOINT_RATE)
     reliability('raw policy exactly at theta = 90 deg with r = -30 deg/s', 1,
                 f'finite command, peak {np.max(np.abs(velocity)):.2g} rad/s', 'nothing')
 

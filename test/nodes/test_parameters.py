@@ -164,7 +164,8 @@ def test_a_node_that_refuses_its_parameters_leaves_nothing_behind(loop):
 @pytest.mark.parametrize('node_class, overrides, words', [
     (ControllerNode, [Parameter('wrist_axes', value='zzy')], 'twice in a row'),
     (ControllerNode, [Parameter('wrist_axes', value='zyzy')], "paper's sign law"),
-    (ControllerNode, [Parameter('wrist_axes', value='zyz')], 'only 3'),
+    (ControllerNode, [Parameter('wrist_axes', value='zyz'),
+                      Parameter('joint_names', value=['a1', 'a2', 'a3', 'a4'])], 'only 3'),
     (PlantNode, [Parameter('tool_axis', value='w')], 'one of: x, y, z'),
     (PlantNode, [Parameter('wrist_axes', value='zyxx')], 'adds nothing'),
 ])

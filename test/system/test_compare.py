@@ -5,7 +5,9 @@ import csv
 import pytest
 
 from wrist_singularity.core.policies import POLICIES
+from wrist_singularity.core.wrist import Wrist
 from wrist_singularity.tools import compare
+from wrist_singularity.tools.singular_starts import GEOMETRIES
 
 
 @pytest.fixture(scope='module')
@@ -25,7 +27,8 @@ def comparison(tmp_path_factory):
 def test_raw_row_blows_up(comparison):
     _, rows = comparison
     raw = rows['raw']
-    assert float(raw['peak_joint_rate_deg']) > 100 * 60
+    # eq. 2, filtered within singular_band of the set only: about 35 times the limit
+    assert float(raw['peak_joint_rate_deg']) > 20 * 60
     assert raw['limit_exceeded'] == 'True'
     assert float(raw['max_abs_theta_deg']) == pytest.approx(90.0, abs=0.5)
 
@@ -58,3 +61,50 @@ def test_outputs_are_written(comparison):
         assert (output / 'bags' / policy / 'metadata.yaml').is_file()
     table = (output / 'comparison.md').read_text()
     assert table.count('\n') == 2 + len(POLICIES) and '| gradient |' in table
+
+
+@pytest.mark.parametrize('axes', ['zyz', 'yzy', 'zyzy'])
+def test_a_roll_pitch_roll_wrist_leaves_the_default_start_under_every_policy(axes, tmp_path):
+    # the plant's default start (pi/2, 0, 0, 0) is exactly the pole of every proper-Euler wrist
+    assert compare.main(['--wrist-axes', axes, '--output', str(tmp_path), '--no-sweep']) == 0
+    with open(tmp_path / 'comparison.csv') as stream:
+        rows = {row['policy']: row for row in csv.DictReader(stream)}
+    wrist = Wrist(axes)
+    assert set(rows) == {name for name, policy in POLICIES.items()
+                         if policy.unsupported(wrist) is None}
+    for policy, row in rows.items():
+        assert row['limit_exceeded'] == 'False', policy
+        assert float(row['max_path_error']) < 0.02, policy
+
+
+def test_refused_parameters_are_a_reason_and_status_2(tmp_path, capfd):
+    status = compare.main(['--wrist-axes', 'zyz', '--initial-positions', '0', '3', '0', '0',
+                           '--joint-position-limits', '-1', '1', '-1', '1', '-1', '1', '-1',
+                           '1', '--output', str(tmp_path), '--no-sweep'])
+    assert status == 2
+    error = capfd.readouterr().err
+    assert 'initial_positions puts theta outside joint_position_limits' in error
+    assert 'Traceback' not in error
+
+
+@pytest.mark.parametrize('axes', GEOMETRIES)
+def test_every_geometry_is_taken_by_the_nodes_compare_starts(axes, context):
+    from rclpy.parameter import Parameter
+
+    from wrist_singularity.tools.in_process import InProcessLoop
+
+    geometry = [Parameter('wrist_axes', value=axes)]
+    loop = InProcessLoop(context, {'controller': geometry, 'plant': geometry},
+                         autostart=False, simulated_time=True, executor='events')
+    try:
+        expected = 4 if len(axes) == 4 else 3
+        assert len(loop.controller.get_parameter('joint_names').value) == 4  # the default
+
+        def states():
+            return [record.message() for record in loop.recorder.messages
+                    if record.topic == 'joint_states']
+
+        assert loop.spin_until(states, 5.0)
+        assert len(states()[0].name) == expected
+    finally:
+        loop.close()

@@ -83,13 +83,14 @@ def test_raw_blows_up_near_three_seconds_and_stays_finite(context):
     rates = np.max(np.abs(trajectory.joint_rate_cmd), axis=1)
     start = trajectory.time[np.argmax(np.any(trajectory.hand_rate_cmd != 0, axis=1))]
     first_over = trajectory.time[np.argmax(rates > LIMIT)] - start
-    assert 2.8 <= first_over <= 3.3
-    assert summary.peak_joint_rate_deg > 100 * 60
+    assert 2.8 <= first_over <= 3.4  # at the corner: eq. 2 filtered within singular_band
+    # inside singular_band the filter bounds eq. 2 by |w| / band: 35x the limit measured
+    assert summary.peak_joint_rate_deg > 10 * 60
     assert summary.limit_exceeded
     errors = [s for s in statuses
               if s.level == DiagnosticStatus.ERROR and 'beyond its limit' in s.message]
     assert errors
-    assert float(diagnostic_values(errors[0])['peak_joint_rate']) > 100 * LIMIT
+    assert float(diagnostic_values(errors[0])['peak_joint_rate']) > 10 * LIMIT
 
 
 def test_scaled_keeps_the_limit_and_arrives_about_1_4_s_late(context):

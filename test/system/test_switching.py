@@ -49,7 +49,9 @@ def test_switch_from_scaled_to_raw_in_the_singular_passage(context):
         before = [peak for stamp, peak in commands if stamp < switched_at]
         after = [peak for stamp, peak in commands if stamp > switched_at]
         assert max(before) <= LIMIT + 1e-9
-        assert after[0] > 10 * LIMIT
+        # raw from the next step: within singular_band its singular values are filtered (the
+        # first step, 1 rad/s), and one step out its rates are 16 times the limit
+        assert after[0] > 0.5 * LIMIT and after[1] > 10 * LIMIT
         assert all(math.isfinite(peak) for _, peak in commands)
     finally:
         loop.close()

@@ -12,11 +12,27 @@ Conventions as in ``docs/conventions.md``.
 from typing import Mapping, Optional, Tuple
 
 from wrist_singularity.core.joint_map import joint_map_problem, JointMap
+from wrist_singularity.core.kinematics import JOINT_NAMES
 from wrist_singularity.core.wrist import Wrist, wrist_problem
 
 DEFAULT_OFFSETS = (0.0, 0.0, 0.0, 0.0)
 DEFAULT_DIRECTIONS = (1, 1, 1, 1)
 """The joint map's defaults: the package's own convention."""
+
+
+def joint_names_of(values: Mapping) -> Tuple[str, ...]:
+    """
+    Return the robot's wrist joint names: ``joint_names``, whose default follows ``wrist_axes``.
+
+    Left at the package's four names, with three ``wrist_axes``, they are the first three.
+
+    :param values: parameter values with ``joint_names`` and optionally ``wrist_axes``
+    :returns: the names
+    """
+    names = tuple(values['joint_names'])
+    if names == JOINT_NAMES and len(values.get('wrist_axes', 'zyxz')) == 3:
+        return names[:3]
+    return names
 
 
 def joint_map_of(values: Mapping) -> Tuple[Optional[JointMap], Optional[str]]:
@@ -26,9 +42,10 @@ def joint_map_of(values: Mapping) -> Tuple[Optional[JointMap], Optional[str]]:
     Offsets and directions left at their 4-joint defaults fit 3 joint names too.
 
     :param values: parameter values with ``joint_names``, ``joint_offsets``, ``joint_directions``
+        and optionally ``wrist_axes``
     :returns: ``(JointMap or None, reason or None)``
     """
-    names = tuple(values['joint_names'])
+    names = joint_names_of(values)
     offsets = tuple(float(x) for x in values['joint_offsets'])
     directions = tuple(int(x) for x in values['joint_directions'])
     if len(names) == 3 and offsets == DEFAULT_OFFSETS:
@@ -50,7 +67,7 @@ def wrist_of(values: Mapping) -> Tuple[Optional[Wrist], Optional[str]]:
         optionally ``tool_axis``
     :returns: ``(Wrist or None, reason or None)``
     """
-    axes, names = values['wrist_axes'], values['joint_names']
+    axes, names = values['wrist_axes'], joint_names_of(values)
     if len(names) == 4 and len(axes) == 3:
         return None, (f'joint_names names 4 joints and wrist_axes {axes!r} only 3: give the '
                       'redundant joint its axis, e.g. zyxz')

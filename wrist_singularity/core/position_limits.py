@@ -108,15 +108,25 @@ class PositionLimits:
                 return i
         return None
 
-    def clamp(self, joints: Vector) -> Tuple[np.ndarray, np.ndarray]:
+    def clamp(self, joints: Vector, before: Optional[Vector] = None
+              ) -> Tuple[np.ndarray, np.ndarray]:
         """
         Return the joints stopped at their limits, and which were stopped.
 
+        A joint that was already beyond a stop before the step (limits set
+        while it stood there) is not moved to the stop; it may move back
+        inside, never farther out.
+
         :param joints: joint angles after a step (rad)
+        :param before: the joint angles before the step, or None
         :returns: ``(joints, at_stop)``: numpy arrays, ``at_stop`` boolean
         """
         joints = np.asarray(joints, dtype=float)
-        clamped = np.where(self.continuous, joints, np.clip(joints, self.lower, self.upper))
+        lower, upper = self.lower, self.upper
+        if before is not None:
+            before = np.asarray(before, dtype=float)
+            lower, upper = np.minimum(lower, before), np.maximum(upper, before)
+        clamped = np.where(self.continuous, joints, np.clip(joints, lower, upper))
         return clamped, clamped != joints
 
     def rate_bounds(self, joints: Vector, dt: float,

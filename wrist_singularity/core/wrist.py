@@ -21,9 +21,12 @@ is :data:`PAPER_WRIST` here and keeps its own fast formulas:
   :meth:`Wrist.margin` returns ``cos(q2)`` or ``sin(q2)`` (``cos(theta)``
   for the paper's wrist).  At zero the first and third axes line up and the
   hand cannot turn about their common normal with the second (the lost
-  direction, :meth:`Wrist.lost_direction`); joint rates divide by the
-  margin, bounded below by
-  :data:`~wrist_singularity.core.kinematics.MIN_COS_THETA`.
+  direction, :meth:`Wrist.lost_direction`).  :meth:`Wrist.joint_rates`
+  divides by the margin in closed form; within
+  :data:`~wrist_singularity.core.singular.EXACT` of the singular set, where
+  the division has no limit, it takes the pseudo-inverse's limit
+  (:mod:`~wrist_singularity.core.singular`), which gives every direction the
+  wrist can still turn in and none it cannot.
 """
 
 import math
@@ -35,8 +38,9 @@ from wrist_singularity.core.euler_parameters import from_matrix, rotate
 from wrist_singularity.core.geometry import Vector
 from wrist_singularity.core.kinematics import (hand_quaternion, hand_rates_from_joint_rates,
                                                hand_rotation, jacobian, JOINT_NAMES,
-                                               joint_rate_tuple, lost_direction, MIN_COS_THETA,
-                                               rot_x, rot_y, rot_z)
+                                               joint_rate_tuple, lost_direction, rot_x, rot_y,
+                                               rot_z)
+from wrist_singularity.core.singular import EXACT, inverse_factors
 
 AXIS_INDEX = {'x': 0, 'y': 1, 'z': 2}
 """Index of each axis letter."""
@@ -112,6 +116,9 @@ class Wrist:
     joint_names = JOINT_NAMES
     """The joints, in the order of every joint vector: four, ``alpha`` still on a 3-axis wrist."""
 
+    primary_joints = (0, 1, 2)
+    """The joints a policy without the redundant joint turns: the first three."""
+
     def __init__(self, axes: str = PAPER_AXES, tool_axis: str = 'x'):
         problem = wrist_problem(axes, tool_axis)
         if problem:
@@ -128,9 +135,7 @@ class Wrist:
         """The margin in words, ``theta`` being ``q2``."""
         self.margin_of_q2 = math.sin if self.proper_euler else math.cos
         """The margin as a function of ``q2`` alone, for loops that integrate the joints."""
-        if self.paper and self.redundant:
-            # the hot path of every policy: the paper's closed form, with no call in between
-            self.joint_rates = joint_rate_tuple
+        self._zero_column = np.zeros((3, 1))
 
     def __repr__(self):
         """Return the wrist as its constructor call."""
@@ -231,21 +236,6 @@ class Wrist:
         """
         return self.margin_of_q2(joints[1])
 
-    def away_from_singularity(self, joints: Vector) -> float:
-        """
-        Return the sign of ``q2``'s rate that raises ``|margin|``.
-
-        :param joints: joint angles (rad)
-        :returns: +1 or -1; at the singularity itself, the way back towards ``q2 = 0``
-            (Tait-Bryan) or ``q2 = 90 deg`` (proper Euler)
-        """
-        q2 = float(joints[1])
-        if self.proper_euler:
-            slope = math.copysign(1.0, math.sin(q2)) * math.cos(q2)
-        else:
-            slope = -math.copysign(1.0, math.cos(q2)) * math.sin(q2)
-        return 1.0 if slope >= 0.0 else -1.0
-
     def _columns(self, joints):
         # the first three joints' axes in the frame after the third: hand rates before q4
         i, j, k = self._index[:3]
@@ -311,15 +301,23 @@ class Wrist:
 
         Eq. 2 (and eq. 6 with the redundant joint) for any sequence: the
         hand rates are turned into the frame before the fourth joint, its
-        share taken off, and the 3-axis Jacobian inverted in closed form
-        (its adjugate over its determinant, the determinant bounded below
-        by :data:`~wrist_singularity.core.kinematics.MIN_COS_THETA`).
+        share taken off, and the 3-axis Jacobian inverted in closed form (its
+        adjugate over its determinant).  Within
+        :data:`~wrist_singularity.core.singular.EXACT` of the singular set
+        the pseudo-inverse's limit is taken instead: every hand rate the
+        wrist can still make is made, and the lost one gives nothing.
 
         :param joints: joint angles (rad)
         :param hand_rates: ``(p, q, r)`` in the hand frame (rad/s)
         :param last_rate: the fourth joint's rate (rad/s); 0 on a 3-axis wrist
         :returns: tuple of four rates (rad/s)
         """
+        last = float(last_rate) if self.redundant else 0.0
+        if abs(self.margin_of_q2(joints[1])) < SINGULAR_SET:
+            w = np.array(self.before_last(joints, hand_rates, last_rate))
+            u, sigma, vt = np.linalg.svd(self.jacobian3(joints))
+            rates = vt.T @ (inverse_factors(sigma, EXACT, 0.0) * (u.T @ w))
+            return (float(rates[0]), float(rates[1]), float(rates[2]), last)
         if self.paper:
             return joint_rate_tuple(joints if self.redundant else joints[:3], hand_rates,
                                     last_rate)
@@ -327,11 +325,49 @@ class Wrist:
         w = self.before_last(joints, hand_rates, last_rate)
         across = _cross(second, third)
         determinant = _dot(first, across)
-        if abs(determinant) < MIN_COS_THETA:
-            determinant = math.copysign(MIN_COS_THETA, determinant)
         return (_dot(across, w) / determinant, _dot(_cross(third, first), w) / determinant,
-                _dot(_cross(first, second), w) / determinant,
-                float(last_rate) if self.redundant else 0.0)
+                _dot(_cross(first, second), w) / determinant, last)
+
+    def least_singular_value(self, joints: Vector) -> float:
+        """
+        Return a lower bound of the smallest singular value of the 3-axis Jacobian.
+
+        With the three axes unit vectors the two larger singular values
+        multiply to at most 1.5 (their squares sum to at most 3), and the three
+        to ``|det| = |margin|``; so the smallest is at least ``|margin| / 1.5``.
+        The 4-axis Jacobian's, with a column more, is at least as large.
+
+        :param joints: joint angles (rad)
+        :returns: the bound, ``|margin| / 1.5``
+        """
+        return abs(self.margin_of_q2(joints[1])) / 1.5
+
+    def exact_inverse(self, joints: Vector, hand_rates: Vector,
+                      band: float) -> Optional[Tuple[float, float, float, float]]:
+        """
+        Return eq. 2's joint rates where they are what a filtered inverse gives, else None.
+
+        Where :meth:`least_singular_value` is at least ``band`` no singular
+        value is filtered, and the closed form is exact.
+
+        :param joints: joint angles (rad)
+        :param hand_rates: ``(p, q, r)`` (rad/s)
+        :param band: the filter's band (:func:`~wrist_singularity.core.singular.solve`)
+        :returns: four rates, ``alpha`` still, or None inside the band
+        """
+        if self.least_singular_value(joints) < band:
+            return None
+        return self.joint_rates(joints, hand_rates, 0.0)
+
+    def task_jacobian(self, joints: Vector) -> np.ndarray:
+        """
+        Return the hand rates' Jacobian over all four joints, ``alpha``'s column zero on 3 axes.
+
+        :param joints: joint angles (rad)
+        :returns: 3 x 4 numpy array
+        """
+        matrix = self.jacobian(joints)
+        return matrix if self.redundant else np.hstack([matrix, self._zero_column])
 
     def hand_rates(self, joints: Vector, rates: Vector) -> Tuple[float, float, float]:
         """
@@ -365,6 +401,10 @@ class Wrist:
         second = _turn(self._index[0], math.cos(angle), math.sin(angle), self._units[1], False)
         return np.array(_cross(first, second))
 
+
+SINGULAR_SET = 1.5 * EXACT
+"""The 3-axis margin below which :meth:`Wrist.joint_rates` takes the pseudo-inverse's limit: the
+smallest singular value may then be :data:`~wrist_singularity.core.singular.EXACT` or less."""
 
 PAPER_WRIST = Wrist()
 """The paper's 4-axis Z-Y-X wrist, tool on the hand's x axis."""

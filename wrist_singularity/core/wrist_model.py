@@ -21,6 +21,7 @@ from typing import List, Sequence, Tuple
 import numpy as np
 
 from wrist_singularity.core import paper
+from wrist_singularity.core.checks import finite_values, positive_number
 from wrist_singularity.core.geometry import Vector
 from wrist_singularity.core.kinematics import wrap_angle
 from wrist_singularity.core.position_limits import NO_LIMITS, PositionLimits
@@ -51,6 +52,9 @@ class WristModel:
         if integrator not in INTEGRATORS:
             raise ValueError(f"unknown integrator '{integrator}'; choose one of: "
                              + ', '.join(INTEGRATORS))
+        finite_values('initial_joints', initial_joints)
+        positive_number('probe_length', probe_length)
+        positive_number('max_joint_rate', max_joint_rate)
         self.limits = PositionLimits(position_limits)
         if self.limits.outside(initial_joints) is not None:
             raise ValueError('initial joints outside the position limits')
@@ -75,7 +79,12 @@ class WristModel:
         :param rates: commanded joint rates (rad/s)
         :returns: rates within ``+-max_joint_rate``, a list of floats (numpy's calls on
             four numbers cost more than the arithmetic: the plant steps at its rate)
+        :raises ValueError: for a non-finite rate (a NaN would pass ``min`` and ``max``)
         """
+        finite_values('rates', rates)
+        return self._clipped(rates)
+
+    def _clipped(self, rates: Vector) -> List[float]:
         limit = self.max_joint_rate
         return [min(max(float(rate), -limit), limit) for rate in rates]
 
@@ -85,8 +94,11 @@ class WristModel:
 
         :param commanded_rates: ``(psi_dot, theta_dot, phi_dot, alpha_dot)`` (rad/s)
         :param dt: step length (s)
+        :raises ValueError: for a non-finite rate or a ``dt`` not above 0, naming it
         """
-        rates = self.saturate(commanded_rates)
+        finite_values('commanded_rates', commanded_rates)
+        positive_number('dt', dt)
+        rates = self._clipped(commanded_rates)
         previous = self._previous_rates
         if self.integrator == 'adams_bashforth2' and previous is not None:
             half = 0.5 * dt
@@ -96,7 +108,7 @@ class WristModel:
         self._previous_rates = rates
         moved = [angle + change for angle, change in zip(self.joints.tolist(), increment)]
         if self.limits.any:
-            clamped, at_stop = self.limits.clamp(np.array(moved))
+            clamped, at_stop = self.limits.clamp(np.array(moved), self.joints)
             if np.any(at_stop):
                 self.stops += 1
                 rates = np.where(at_stop, (clamped - self.joints) / dt, rates).tolist()

@@ -66,6 +66,7 @@ from wrist_singularity.core.kinematics import JOINT_NAMES
 from wrist_singularity.core.policies import (DEFAULT_DAMPING_MARGIN, DEFAULT_MAX_DAMPING,
                                              DEFAULT_REDUNDANCY_RATE, POLICIES, PolicySettings)
 from wrist_singularity.core.position_limits import limits_problem, NO_LIMITS
+from wrist_singularity.core.singular import DEFAULT_BAND
 from wrist_singularity.core.timing import StateSteps
 from wrist_singularity.nodes.conversions import (hand_rates_from_msg, HAND_RATES_MESSAGES,
                                                  JointReader, MessageError, quote, RateCommand,
@@ -76,9 +77,9 @@ from wrist_singularity.nodes.parameters import (declare, destroyed_on_failure, d
                                                 fix_after_start, hand_rates_specs,
                                                 joint_map_specs, MAX_LOOP_RATE, MAX_TIMEOUT,
                                                 MAX_WRIST_RATE, MIN_LOOP_RATE, MIN_TIMEOUT,
-                                                MIN_TIMEOUT_PERIODS, non_empty, one_of, positive,
-                                                Spec, STOP_WITHIN, type_clash_refused,
-                                                wrist_specs)
+                                                MIN_TIMEOUT_PERIODS, non_empty, one_of,
+                                                ParameterError, positive, Spec, STOP_WITHIN,
+                                                type_clash_refused, wrist_specs)
 from wrist_singularity.nodes.publishers import PublisherCheck
 
 DEFAULT_DEADBAND = 1e-3
@@ -147,6 +148,11 @@ PARAMETERS = (
     Spec('damping_margin', DEFAULT_DAMPING_MARGIN,
          'dls policy: |cos(theta)| below which the damping starts.',
          check=positive, lower=0.0, upper=1.0),
+    Spec('singular_band', DEFAULT_BAND,
+         'Singular values of the wrist Jacobian below this are filtered to zero at the '
+         'singular set, where the inverse has no value, and the wrist turns off the set for '
+         'what they lose (hand rad/s per joint rad/s; 0.01 is about 0.6 deg of theta).',
+         check=positive, lower=0.0, upper=0.1),
     Spec('joint_position_limits', list(NO_LIMITS),
          'Stops of psi, theta, phi, alpha as lower, upper pairs (rad); the limiting policies '
          'slow the wrist so that none is passed. A range of 2 pi or more: no stops.',
@@ -189,7 +195,8 @@ PARAMETERS = (
     *wrist_specs(tool=False),
     Spec('output_joints', list(JOINT_NAMES),
          'Joint order of the Float64MultiArray output, as the velocity controller takes it: '
-         'robot joint names, every wrist joint among them; the others get 0. Fixed at start.',
+         'robot joint names, every wrist joint among them; the others get 0. Left at its '
+         'default: joint_names. Fixed at start.',
          check=distinct_names, constraints='distinct names, every joint_names among them',
          read_only=True),
     Spec('allow_raw_output', False,
@@ -202,6 +209,18 @@ FIXED_AFTER_START = ('use_sim_time',)
 
 WATCHDOG_PERIOD = (0.05, 0.005)
 """Longest and shortest period (s) of the joint-state watchdog while the states are lost."""
+
+
+def output_joints_of(values, joint_map):
+    """
+    Return the joints of the output array: ``output_joints``, whose default is ``joint_names``.
+
+    :param values: every parameter's value, by name
+    :param joint_map: the robot's joint map
+    :returns: the names, in the array's order
+    """
+    names = tuple(values['output_joints'])
+    return joint_map.names if names == JOINT_NAMES else names
 
 
 def consistent(values):
@@ -232,13 +251,37 @@ def consistent(values):
     reason = POLICIES[values['policy']].unsupported(wrist)
     if reason:
         return reason
-    missing = [name for name in joint_map.names if name not in values['output_joints']]
+    outputs = output_joints_of(values, joint_map)
+    missing = [name for name in joint_map.names if name not in outputs]
     if values['output_topic'] and missing:
         return f'output_joints lacks the wrist joints {missing}: their rates would be lost'
     if values['policy'] == 'raw' and values['output_topic'] and not values['allow_raw_output']:
         return ('policy raw is refused while output_topic is set: its rates are unbounded near '
                 'the singularity (start with allow_raw_output:=true to accept it)')
     return None
+
+
+OWN_TOPICS = ('joint_states', 'hand_rates', 'joint_rate_cmd')
+"""The controller's inputs and its JointState output, which ``output_topic`` must not name."""
+
+
+def refuse_own_topic(node, output_topic):
+    """
+    Refuse an ``output_topic`` that resolves to one of the controller's own topics.
+
+    rclpy would fail later with "invalid allocator"; a foreign topic of another
+    type is refused by :func:`type_clash_refused`.
+
+    :param node: the controller
+    :param output_topic: the parameter's value
+    :raises ParameterError: naming the clash
+    """
+    resolved = node.resolve_topic_name(output_topic)
+    for name in OWN_TOPICS:
+        if node.resolve_topic_name(name) == resolved:
+            raise ParameterError(f'{node.get_name()}: output_topic {output_topic!r} is the '
+                                 f"controller's own {resolved}: name the velocity interface's "
+                                 'topic, e.g. /forward_velocity_controller/commands')
 
 
 class ControllerNode(Node):
@@ -269,9 +312,11 @@ class ControllerNode(Node):
 
             self._state_reader = JointReader(self._joint_map, 'position')
             self._command_publisher = self.create_publisher(JointState, 'joint_rate_cmd', 10)
-            self._messages = RateCommand(self._joint_map, values['output_joints'])
+            self._messages = RateCommand(self._joint_map,
+                                         output_joints_of(values, self._joint_map))
             self._output_publisher = None
             if values['output_topic']:
+                refuse_own_topic(self, values['output_topic'])
                 with type_clash_refused(self, 'output_topic', values['output_topic'],
                                         Float64MultiArray):
                     self._output_publisher = self.create_publisher(

@@ -361,8 +361,9 @@ def joint_map_specs(what):
     return (
         Spec('joint_names', list(JOINT_NAMES),
              f"The robot's names of the wrist joints in {what}, first to last: three (a "
-             '3-axis wrist) or four (with the redundant joint). Other joints are ignored. '
-             'Fixed at start.', check=distinct_names, read_only=True),
+             '3-axis wrist) or four (with the redundant joint); left at the default with three '
+             'wrist_axes, the first three. Other joints are ignored. Fixed at start.',
+             check=distinct_names, read_only=True),
         Spec('joint_offsets', list(DEFAULT_OFFSETS),
              "Per joint name: added to the package's angle (after the direction) to get the "
              "robot's (rad). Fixed at start.", check=finite_array(), read_only=True, unit='rad'),

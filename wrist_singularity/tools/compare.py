@@ -29,6 +29,7 @@ from wrist_singularity.core.path import waypoints_from_flat
 from wrist_singularity.core.policies import POLICIES
 from wrist_singularity.core.wrist import PAPER_WRIST, Wrist, wrist_problem
 from wrist_singularity.nodes.executors import EXECUTORS
+from wrist_singularity.nodes.parameters import ParameterError
 from wrist_singularity.tools.bags import write_bag
 from wrist_singularity.tools.in_process import InProcessLoop
 from wrist_singularity.tools.report import build_report
@@ -88,7 +89,8 @@ def main(args=None):
     Run the comparison and write the table.
 
     :param args: command-line arguments (see ``--help``), or None
-    :returns: exit status
+    :returns: exit status: 0 every run reached its last waypoint (raw aside), 1 one did
+        not, 2 the arguments or the nodes' parameters were refused (with the reason)
     """
     parser = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
     parser.add_argument('--policies', nargs='+', default=list(POLICIES),
@@ -155,8 +157,13 @@ def main(args=None):
     if options.waypoints:
         overrides['command'].append(Parameter('waypoints',
                                               value=[float(x) for x in options.waypoints]))
-    loop = InProcessLoop(context, overrides, autostart=False,
-                         simulated_time=not options.real_time, executor=options.executor)
+    try:
+        loop = InProcessLoop(context, overrides, autostart=False,
+                             simulated_time=not options.real_time, executor=options.executor)
+    except ParameterError as error:
+        rclpy.try_shutdown(context=context)
+        print(f'compare: {error}', file=sys.stderr)
+        return 2
     bags = []
     covered = wall = 0.0
     try:

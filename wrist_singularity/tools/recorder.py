@@ -19,6 +19,8 @@ from rclpy.serialization import deserialize_message
 from sensor_msgs.msg import JointState
 
 from wrist_singularity.core.analysis import first_commanded
+from wrist_singularity.core.joint_map import JointMap
+from wrist_singularity.core.kinematics import JOINT_NAMES
 from wrist_singularity.core.simulation import Trajectory
 from wrist_singularity.core.wrist import PAPER_WRIST
 from wrist_singularity.nodes.conversions import (hand_rates_from_msg, joint_positions_from_msg,
@@ -133,18 +135,20 @@ def trajectory_from_recording(policy, messages, wrist=PAPER_WRIST, from_path_sta
     """
     states, tips, commands, hand_rates = {}, {}, {}, {}
     latest_hand_rates = np.zeros(3)
+    # the nodes' own names, as many as the wrist has joints
+    joint_map = JointMap(JOINT_NAMES if wrist.redundant else JOINT_NAMES[:3])
     for record in messages:
         msg = record.message()
         if record.topic == 'hand_rates':
             latest_hand_rates = hand_rates_from_msg(msg)
         elif record.topic == 'joint_states':
             stamp = stamp_ns(msg.header.stamp)
-            states[stamp] = joint_positions_from_msg(msg)
+            states[stamp] = joint_positions_from_msg(msg, joint_map)
             hand_rates[stamp] = latest_hand_rates
         elif record.topic == 'tip_pose':
             tips[stamp_ns(msg.header.stamp)] = vector_from_msg(msg.pose.position)
         elif record.topic == 'joint_rate_cmd':
-            commands[stamp_ns(msg.header.stamp)] = joint_rates_from_msg(msg)
+            commands[stamp_ns(msg.header.stamp)] = joint_rates_from_msg(msg, joint_map)
     times = sorted(t for t in states if t in tips)
     if from_path_start and times:
         commanded = first_commanded([hand_rates[t] for t in times])

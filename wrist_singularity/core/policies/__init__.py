@@ -48,13 +48,18 @@ def make_policy(name: str, settings: PolicySettings) -> Policy:
     :param name: one of :data:`POLICIES`
     :param settings: a :class:`~wrist_singularity.core.policies.settings.PolicySettings`
     :returns: a :class:`~wrist_singularity.core.policies.base.Policy`
-    :raises ValueError: for an unknown name, listing the known ones
+    :raises ValueError: for an unknown name, listing the known ones, or a policy the
+        settings' chain cannot run, with the reason
     """
     try:
-        return POLICIES[name](settings)
+        policy_class = POLICIES[name]
     except KeyError:
         raise ValueError(f"unknown policy '{name}'; choose one of: "
                          + ', '.join(POLICIES)) from None
+    reason = policy_class.unsupported(settings.chain)
+    if reason:
+        raise ValueError(reason)
+    return policy_class(settings)
 
 
 def switch_policy(current: Policy, name: str, settings: PolicySettings) -> Policy:
@@ -68,7 +73,7 @@ def switch_policy(current: Policy, name: str, settings: PolicySettings) -> Polic
     :param name: one of :data:`POLICIES`
     :param settings: a :class:`~wrist_singularity.core.policies.settings.PolicySettings`
     :returns: the new policy
-    :raises ValueError: for an unknown name, listing the known ones
+    :raises ValueError: for an unknown name, listing the known ones, or an unsupported one
     """
     policy = make_policy(name, settings)
     policy.previous_rates = current.previous_rates

@@ -6,9 +6,11 @@ Conventions as in :mod:`~wrist_singularity.core.policies.settings`.
 
 from typing import Optional, Tuple
 
+from wrist_singularity.core.checks import finite_values, positive_number
 from wrist_singularity.core.geometry import Vector
 from wrist_singularity.core.policies.limits import Limits
 from wrist_singularity.core.policies.settings import PolicySettings, PolicyStep
+from wrist_singularity.core.singular import Solver
 from wrist_singularity.core.wrist import Wrist
 
 
@@ -44,6 +46,14 @@ class Policy:
                     'three: choose raw, scaled or dls for a 3-axis wrist')
         return None
 
+    escapes = True
+    """Whether the policy turns off the singular set for what its inverse loses there
+    (:class:`~wrist_singularity.core.singular.Escape`); a policy with its own way out says no."""
+
+    keeps_path = False
+    """Whether the policy slows down near its singular set rather than leave the path (time
+    scaling: ``scaled``, ``pinv``, ``nullspace``)."""
+
     def __init__(self, settings: PolicySettings):
         self.limits = None
         self.settings = settings
@@ -58,9 +68,16 @@ class Policy:
         self._settings = settings
         self.chain = settings.chain
         previous = None if self.limits is None else self.limits.previous
-        self.limits = Limits(settings, self.chain.joint_names)
+        driven = (tuple(range(len(self.chain.joint_names))) if self.needs_redundant_joint
+                  else self.chain.primary_joints)
+        self.limits = Limits(settings, self.chain.joint_names, driven)
         if previous is not None:
             self.limits.previous = previous
+        position = self.limits.stops.limits
+        centre = [0.0 if free else 0.5 * (low + high)
+                  for free, low, high in zip(position.continuous, position.lower, position.upper)]
+        self.solver = Solver(self.chain, driven, settings.singular_band, self.limits.caps,
+                             centre, self.escapes, self.keeps_path)
 
     @property
     def rate_limits(self):
@@ -78,10 +95,34 @@ class Policy:
 
     def step(self, joints: Vector, task_rates: Vector, dt: float) -> PolicyStep:
         """
-        Return the joint rates for one control step.
+        Return the joint rates for one control step, the arguments checked first.
+
+        :param joints: measured joints (rad), one per joint
+        :param task_rates: commanded task rates (on a wrist ``(p, q, r)``, rad/s)
+        :param dt: control period (s), above 0
+        :returns: a :class:`PolicyStep`
+        :raises ValueError: naming the argument, for a non-finite value, a wrong length
+            or a ``dt`` that is not above 0
+        """
+        if len(joints) != len(self.chain.joint_names):
+            raise ValueError(f'joints needs {len(self.chain.joint_names)} angles, got '
+                             f'{len(joints)}')
+        finite_values('joints', joints)
+        finite_values('task_rates', task_rates)
+        positive_number('dt', dt)
+        self.solver.scale = 1.0
+        step = self.rates_for(joints, task_rates, dt)
+        if self.solver.scale != 1.0:
+            # the solve slowed the rates down near the singular set: that is time lost too
+            step = step._replace(scale=step.scale * self.solver.scale)
+        return step
+
+    def rates_for(self, joints: Vector, task_rates: Vector, dt: float) -> PolicyStep:
+        """
+        Return the joint rates for one control step: the policy's own rule, on checked arguments.
 
         :param joints: measured joints (rad)
-        :param task_rates: commanded task rates (on a wrist ``(p, q, r)``, rad/s)
+        :param task_rates: commanded task rates
         :param dt: control period (s)
         :returns: a :class:`PolicyStep`
         """
@@ -90,17 +131,21 @@ class Policy:
     def reset(self) -> None:
         """Start again from rest: the last rates commanded count as zero."""
         self.limits.reset()
+        self.solver.reset()
 
-    def limited(self, rates: Vector, dt: float, bounds=None) -> PolicyStep:
+    def limited(self, rates: Vector, dt: float, bounds=None, joints: Vector = None,
+                task_rates: Vector = None) -> PolicyStep:
         """
-        Return a step's rates within the rate, position and acceleration limits.
+        Return a step's rates within the rate, singular-set, position and acceleration limits.
 
         :param rates: the wanted joint rates (rad/s)
         :param dt: the control period (s)
         :param bounds: the stops' rate range, from :meth:`position_bounds`
+        :param joints: the measured joints (rad), for the singular stop
+        :param task_rates: the command, for the singular stop
         :returns: a :class:`PolicyStep`
         """
-        return self.limits.apply(rates, dt, bounds)
+        return self.limits.apply(rates, dt, bounds, joints, task_rates)
 
     def position_bounds(self, joints: Vector, dt: float):
         """

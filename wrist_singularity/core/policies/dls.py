@@ -7,66 +7,105 @@ import numpy as np
 from wrist_singularity.core.geometry import Vector
 from wrist_singularity.core.policies.base import Policy
 from wrist_singularity.core.policies.settings import PolicyStep
+from wrist_singularity.core.singular import (away_from_the_set, escape_rates, least_damping,
+                                             magnitude, still)
+
+
+TURN_GAIN = 1.0
+"""The turn away from the singular set goes at the joints' rate limits once 1 / TURN_GAIN of the
+command is dropped, in proportion below: a weaker turn let the command hold the wrist in the
+damping zone with up to 13 % of it dropped."""
 
 
 class DampedLeastSquaresPolicy(Policy):
     """
-    3-axis wrist, damped least squares with damping that rises as the margin falls.
+    3-axis wrist, damped least squares, damped no more than the rate limits need.
 
-    ``q_dot = J^T (J J^T + lambda^2 I)^-1 w``, with ``J`` the 3-axis
-    Jacobian (hand rates before ``alpha`` from ``psi_dot, theta_dot,
-    phi_dot``) and ``w`` the hand rates turned into that frame.  The damping
-    is zero while the margin ``m = |cos(theta)|`` is at least
-    ``damping_margin`` (eq. 2 exactly) and rises smoothly below it,
-    ``lambda^2 = lambda_max^2 (1 - (m / damping_margin)^2)``, to
-    ``max_damping`` at the singularity.  A damped inverse amplifies no hand
-    rate by more than ``1 / (2 lambda)``, so with the default 0.25 the
-    paper's 30 deg/s hand rate cannot ask it for more than 60 deg/s at the
-    singularity.  The turn off the singularity (below) adds to the second
-    joint at most the rate the damping dropped, itself at most ``|w|``: a
-    step asks for at most ``|w| (1 / (2 lambda) + 1)``.  The guard still
-    scales every step to ``max_joint_rate``.
+    ``q_dot = J^T (J J^T + lambda^2 I)^-1 w``, with ``J`` the Jacobian of the
+    first three joints and ``w`` the hand rates.  No damping while the
+    margin ``m = |margin|`` (``|cos(theta)|`` on the paper's wrist) is at
+    least ``damping_margin`` (eq. 2 exactly).  Below it the damping is the
+    least that keeps every joint within its rate limit
+    (:func:`~wrist_singularity.core.singular.least_damping`), and never more
+    than ``lambda_m``, with ``lambda_m^2 = lambda_max^2 (1 - (m /
+    damping_margin)^2)`` rising smoothly to ``max_damping`` at the
+    singularity.  A damped inverse amplifies no hand rate by more than ``1 /
+    (2 lambda)``, so with the default 0.25 the paper's 30 deg/s hand rate
+    cannot ask it for more than 60 deg/s at the singularity.  The time
+    scaling still brings every step within the limits.
 
     The price is that the hand does not turn as commanded near the
-    singularity: the part of ``w`` along the lost direction (normal to the
-    ``psi`` and ``phi`` axes, which align) is dropped, in full at
-    ``theta = +-90 deg``.  A follower working from the measured tip then
-    waits for the tip, so the price is paid in time as well as in path
-    error.  At a waypoint on the singularity itself, as the paper's corner
-    or a wrist parked there, the commanded rate lies wholly in the lost
-    direction and a damped inverse alone gives nothing: the wrist would stay
-    frozen.  So the rate the damping drops along the lost direction (the
-    normal to the first two joints' axes) also turns the second joint away
-    from the singularity, which makes the
-    lost direction reachable again after a few steps; the price is path
-    error and time, both reported.  ``alpha`` stays fixed.
+    singularity: the part of ``w`` along the lost direction is dropped, in
+    full at the singular set, and the controller's ``hand_rate_error``
+    reports it.  A damped inverse alone stalls there: the lost direction it
+    drops is the one that would take the wrist away.  So the rate it drops
+    also turns the joints straight away from the singular set, along the
+    gradient of the Jacobian's smallest singular value
+    (:func:`~wrist_singularity.core.singular.away_from_the_set`), in
+    proportion to the share of the command dropped, at the joints' rate
+    limits for all of it (:data:`TURN_GAIN`): the hand leaves the path for a
+    moment, and the lost direction becomes reachable.  ``alpha`` stays fixed.
     """
 
     name = 'dls'
+    escapes = False
 
-    def step(self, joints: Vector, hand_rates: Vector, dt: float) -> PolicyStep:
+    def __init__(self, settings):
+        self._away = None
+        super().__init__(settings)
+
+    def rates_for(self, joints: Vector, hand_rates: Vector, dt: float) -> PolicyStep:
         """
-        Return the damped least-squares joint rates.
+        Return the damped least-squares joint rates, and the turn away from the singular set.
 
         :param joints: measured ``(psi, theta, phi, alpha)`` (rad)
         :param hand_rates: commanded ``(p, q, r)`` (rad/s)
         :param dt: control period (s), for the limits
-        :returns: a :class:`PolicyStep`
+        :returns: a :class:`~wrist_singularity.core.policies.settings.PolicyStep`
         """
-        wrist = self.chain
-        before_alpha = np.array(wrist.before_last(joints, hand_rates))
-        matrix = wrist.jacobian3(joints)
-        damping = self.damping(abs(wrist.margin(joints)))
-        rates = matrix.T @ np.linalg.solve(
-            matrix @ matrix.T + damping * damping * np.eye(3), before_alpha)
-        if damping > 0.0:
-            # what the damping drops turns the second joint off the singularity, so a
-            # command wholly in the lost direction does not leave the wrist frozen there
-            lost = np.cross(matrix[:, 0], matrix[:, 1])  # normal to the first two axes
-            dropped = abs(float(lost @ (before_alpha - matrix @ rates)))
-            rates[1] += wrist.away_from_singularity(joints) * dropped
-        return self.limited((rates[0], rates[1], rates[2], 0.0), dt,
-                            self.position_bounds(joints, dt))
+        most = self.damping(abs(self.chain.margin(joints)))
+        if most == 0.0 or still(hand_rates):
+            self._away = None
+            return self.limited(self.solver.rates(joints, hand_rates), dt,
+                                self.position_bounds(joints, dt), joints, hand_rates)
+        driven = list(self.solver.driven)
+        damping = least_damping(self.chain.task_jacobian(joints)[:, driven], hand_rates,
+                                [self.limits.caps[i] for i in driven], most)
+        rates = self._turned_away(joints, hand_rates,
+                                  self.solver.rates(joints, hand_rates, damping))
+        return self.limited(rates, dt, self.position_bounds(joints, dt), joints, hand_rates)
+
+    def _turned_away(self, joints, hand_rates, rates):
+        driven = list(self.solver.driven)
+        here = [float(joint) for joint in joints]
+
+        def jacobian(driven_joints):
+            moved = list(here)
+            for index, angle in zip(driven, driven_joints):
+                moved[index] = float(angle)
+            return self.chain.task_jacobian(moved)[:, driven]
+
+        matrix = jacobian([here[i] for i in driven])
+        command = np.asarray(hand_rates, dtype=float)
+        dropped = command - matrix @ np.array([rates[i] for i in driven])
+        u, _, _ = np.linalg.svd(matrix)
+        share = abs(float(u[:, -1] @ dropped)) / float(np.linalg.norm(command))
+        if share < 1e-9:
+            return rates
+        _, self._away = away_from_the_set(jacobian, [here[i] for i in driven], self._away)
+        if self._away is None:
+            return rates
+        turn = escape_rates(self._away, min(1.0, TURN_GAIN * share), magnitude(hand_rates),
+                            [self.limits.caps[i] for i in driven])
+        turned = list(rates)
+        for index, component in zip(driven, turn):
+            turned[index] += float(component)
+        return tuple(turned)
+
+    def reset(self) -> None:
+        """Start again from rest; the next turn away chooses its sense afresh."""
+        super().reset()
+        self._away = None
 
     def damping(self, margin: float) -> float:
         """

@@ -8,10 +8,14 @@ exact solutions (:mod:`~wrist_singularity.core.policies.solution_line`).
 When that point breaks a rate limit, the guard on time
 (:meth:`FourthJointPolicy.kept_on_time`) takes the nearest point of the line
 within the limits instead, so the wrist keeps the path and the time; only
-when no point is within the limits does time scaling follow.
+when no point is within the limits does time scaling follow.  Within the
+band of the 3-axis singular set, where eq. 6 is ill-conditioned and on the
+set cannot give the lost direction at all, the line's point nearest the
+policy's choice is taken always.
 """
 
 from typing import Optional
+
 
 from wrist_singularity.core.geometry import Vector
 from wrist_singularity.core.policies.base import Policy
@@ -19,15 +23,21 @@ from wrist_singularity.core.policies.limits import Bounds, peak_ratio
 from wrist_singularity.core.policies.settings import PolicyStep
 from wrist_singularity.core.policies.solution_line import (band, least_peak, on_line,
                                                            solution_line)
+from wrist_singularity.core.singular import still
 
 ALPHA = 3
 """Index of the fourth joint, ``alpha``."""
+
+ALPHA_DAMPING = 0.005
+"""Where the solution line's ``alpha`` component is much smaller than this, the guard on time
+takes the line's point nearest the minimum-norm one rather than the policy's ``alpha_dot``."""
 
 
 class FourthJointPolicy(Policy):
     """A 4-axis policy of eq. 6 with a fourth-joint rate of its choosing, and the guard on time."""
 
     needs_redundant_joint = True
+    keeps_path = True
 
     def alpha_rate(self, joints: Vector, hand_rates: Vector, dt: float,
                    bounds: Bounds) -> float:
@@ -49,7 +59,7 @@ class FourthJointPolicy(Policy):
         :param rates: the rates after the guard (rad/s)
         """
 
-    def step(self, joints: Vector, hand_rates: Vector, dt: float) -> PolicyStep:
+    def rates_for(self, joints: Vector, hand_rates: Vector, dt: float) -> PolicyStep:
         """
         Return eq. 6's joint rates with the policy's fourth-joint rate, guarded and limited.
 
@@ -62,10 +72,11 @@ class FourthJointPolicy(Policy):
         alpha_rate = self.alpha_within_limits(self.alpha_rate(joints, hand_rates, dt, bounds),
                                               bounds)
         rates = self.chain.joint_rates(joints, hand_rates, alpha_rate)
-        if self.may_break_limits(rates, bounds):
-            rates = self.kept_on_time(joints, hand_rates, rates, alpha_rate)
+        near = self.chain.least_singular_value(joints) < self.settings.singular_band
+        if near or self.may_break_limits(rates, bounds):
+            rates = self.kept_on_time(joints, hand_rates, rates, alpha_rate, near)
             self.guarded(rates)
-        return self.limited(rates, dt, bounds)
+        return self.limited(rates, dt, bounds, joints, hand_rates)
 
     def may_break_limits(self, rates: Vector, bounds: Bounds) -> bool:
         """
@@ -84,7 +95,7 @@ class FourthJointPolicy(Policy):
                                    or max(map(abs, rates)) > limit)
 
     def kept_on_time(self, joints: Vector, hand_rates: Vector, rates: Vector,
-                     alpha_rate: float) -> Vector:
+                     alpha_rate: float, near: bool = False) -> Vector:
         """
         Return rates that need no time scaling, when the policy's own do: the guard on time.
 
@@ -98,18 +109,27 @@ class FourthJointPolicy(Policy):
         :param hand_rates: commanded hand rates (rad/s)
         :param rates: the policy's rates, eq. 6 with its ``alpha_rate``
         :param alpha_rate: the fourth joint's rate the policy chose (rad/s)
+        :param near: the wrist is within the band of its 3-axis singular set: the line's
+            point is taken even when the policy's own rates are within the limits
         :returns: the rates to limit
         """
-        if peak_ratio(rates, self.rate_limits) <= 1.0:
+        if not near and peak_ratio(rates, self.rate_limits) <= 1.0:
             return rates  # per-joint limits, which the cheap check leaves to this one
         caps = self.limits.caps
-        line = solution_line(self.chain, joints, hand_rates)
+        line = solution_line(self.solver, joints, hand_rates)
         allowed = band(line, [-cap for cap in caps], list(caps))
         if allowed is None:
             return on_line(line, least_peak(line, caps))
+        if self.solver.last is not None and self.solver.last.escape is not None:
+            # the solve turns the joints off a singular set: alpha's rate is the escape's
+            return on_line(line, min(allowed[1], max(allowed[0], 0.0)))
         along = float(line.null[ALPHA])
-        wanted = ((alpha_rate - float(line.particular[ALPHA])) / along if abs(along) > 1e-9
-                  else 0.0)
+        # damped: where the line hardly moves alpha (on a proper-Euler wrist's 3-axis singular
+        # set it does not at all) the choice of alpha cannot be had, and the point nearest the
+        # minimum-norm one is taken, continuously, instead of an end of the band that flips
+        # with the sign of a tiny component
+        wanted = ((alpha_rate - float(line.particular[ALPHA])) * along
+                  / (along * along + ALPHA_DAMPING ** 2))
         return on_line(line, min(allowed[1], max(allowed[0], wanted)))
 
     @staticmethod
@@ -135,6 +155,7 @@ def stopped(hand_rates: Vector) -> bool:
     Say whether no hand rate is commanded, so the fourth joint rests as well.
 
     :param hand_rates: commanded ``(p, q, r)`` (rad/s)
-    :returns: True when all three are zero
+    :returns: True when they count as no command (below
+        :data:`~wrist_singularity.core.singular.MIN_TASK_RATE`)
     """
-    return hand_rates[0] == 0.0 and hand_rates[1] == 0.0 and hand_rates[2] == 0.0
+    return still(hand_rates)

@@ -3,6 +3,8 @@
 import math
 from typing import Tuple
 
+import numpy as np
+
 from wrist_singularity.core.geometry import Vector
 from wrist_singularity.core.policies.fourth_joint import FourthJointPolicy, stopped
 from wrist_singularity.core.policies.limits import Bounds, peak_ratio, RateLimit
@@ -74,7 +76,12 @@ class GradientPolicy(FourthJointPolicy):
     kept within ``+-MAX_ALPHA_RATE``, the derivative taken by central
     differences of :attr:`PROBE` either side.  So ``alpha_dot`` changes
     by a bounded amount per second instead of switching sign as eq. 7 does,
-    and works for either sign of theta.  Where the index has a saddle
+    and works for either sign of theta.  The bound holds for every joint's
+    rate (a change of ``alpha_dot`` moves the others by it over the null
+    direction's ``alpha`` component, many times over near the 3-axis
+    singular set), and a step that reverses the last is halved, down to
+    :attr:`LEAST_GAIN` of itself, so the ascent does not zigzag across the
+    kinks of its index.  Where the index has a saddle
     (both directions better, as at the paper's start), eq. 7's sign breaks
     the tie.  With no hand rate commanded ``alpha_dot`` is zero.  The guard
     scales all rates to ``max_joint_rate``.
@@ -99,18 +106,25 @@ class GradientPolicy(FourthJointPolicy):
     MAX_ALPHA_RATE = math.radians(30.0)
     """A: the largest fourth-joint rate (rad/s)."""
     MAX_ALPHA_ACCEL = math.radians(180.0)
-    """The fastest change of ``alpha_dot`` the ascent makes (rad/s^2)."""
+    """The fastest change of any joint's rate the ascent makes (rad/s^2)."""
     SADDLE = 1e-9
     """Index differences below this count as no gradient."""
 
+    LEAST_GAIN = 1.0 / 16.0
+    """The smallest share of its step the ascent takes after reversing step after step."""
+
     def __init__(self, settings: PolicySettings):
         self.last_alpha_rate = 0.0
+        self._last_change = 0.0
+        self._gain = 1.0
         super().__init__(settings)
 
     def reset(self) -> None:
         """Start again from rest, the fourth joint included."""
         super().reset()
         self.last_alpha_rate = 0.0
+        self._last_change = 0.0
+        self._gain = 1.0
 
     def alpha_rate(self, joints: Vector, hand_rates: Vector, dt: float,
                    bounds: Bounds) -> float:
@@ -153,6 +167,19 @@ class GradientPolicy(FourthJointPolicy):
         gradient = (ahead - back) / (2.0 * self.PROBE)
         if abs(ahead - back) < self.SADDLE and ahead > index(here) + self.SADDLE:
             gradient = -1.0 if math.sin(joints[2]) >= 0.0 else 1.0
-        most = self.MAX_ALPHA_ACCEL * dt
+        # a change of alpha_dot moves the other joints' rates by it over the null direction's
+        # alpha component: near the 3-axis singular set, many times over; so the change is
+        # bounded for every joint's rate, not only alpha's
+        null = np.linalg.svd(self.chain.task_jacobian(joints))[2][-1]
+        most = self.MAX_ALPHA_ACCEL * dt * min(1.0, abs(float(null[3]))
+                                               / float(np.max(np.abs(null))))
         change = min(most, max(-most, self.ETA * gradient * dt))
+        # the index is a minimum over a rollout, with kinks where the ascent zigzags: a step
+        # that reverses the last is halved, and the gain grows back while the sense holds
+        if change * self._last_change < 0.0:
+            self._gain = max(self.LEAST_GAIN, 0.5 * self._gain)
+        else:
+            self._gain = min(1.0, 2.0 * self._gain)
+        change *= self._gain
+        self._last_change = change
         return min(self.MAX_ALPHA_RATE, max(-self.MAX_ALPHA_RATE, here + change))

@@ -7,15 +7,17 @@ common factor it scaled them by; one common factor keeps the rates'
 direction, and with it the commanded path:
 
 1. :class:`RateScaling`: the paper's time scaling to each joint's rate limit;
-2. :class:`PositionStops`: a further common factor so that every joint can
+2. :class:`~wrist_singularity.core.singular.SingularStop`: a further common
+   factor so that a step near a singular set does not jump across it and back;
+3. :class:`PositionStops`: a further common factor so that every joint can
    still stop before its stop (the wrist halts on the path instead of
    leaving it);
-3. :class:`AccelerationLimit`: with ``max_joint_accel``, a further common
+4. :class:`AccelerationLimit`: with ``max_joint_accel``, a further common
    factor so that no rate changes by more than ``max_joint_accel * dt``;
    where none can (the direction itself must turn faster, as at a corner or
    when stopping), the last rates are braked along their own direction.
 
-:class:`Limits` is the three in that order, as every limiting policy uses them.
+:class:`Limits` is the four in that order, as every limiting policy uses them.
 """
 
 import math
@@ -23,9 +25,11 @@ from typing import Optional, Sequence, Tuple, Union
 
 import numpy as np
 
+from wrist_singularity.core.checks import finite_values, positive_number
 from wrist_singularity.core.geometry import Vector
 from wrist_singularity.core.policies.settings import PolicySettings, PolicyStep
 from wrist_singularity.core.position_limits import position_scale, PositionLimits
+from wrist_singularity.core.singular import SingularStop
 
 RateLimit = Union[float, Sequence[float]]
 """A rate limit (rad/s): one for every joint, or one per joint."""
@@ -45,8 +49,12 @@ def scale_to_limit(rates: Vector, max_rate: RateLimit) -> Tuple[Tuple[float, ...
     :param max_rate: the largest allowed magnitude (rad/s), positive: one
         for every joint, or a sequence of one per joint
     :returns: ``(scaled_rates, scale)``: a tuple of floats, and ``scale`` in ``(0, 1]``
+    :raises ValueError: for a non-finite rate or a limit that is not above 0
     """
     floats = [float(rate) for rate in rates]
+    finite_values('rates', floats)
+    for limit in ([max_rate] if isinstance(max_rate, (int, float)) else max_rate):
+        positive_number('max_rate', limit)
     if not isinstance(max_rate, (int, float)):
         scale = min([limit / abs(rate) for rate, limit in zip(floats, max_rate)
                      if abs(rate) > limit], default=1.0)
@@ -222,12 +230,14 @@ class Limits:
     It keeps the rates it commanded last, which the acceleration limit
     changes from; :meth:`reset` sets them to zero.
 
-    :param settings: the :class:`PolicySettings` (rates, stops, acceleration)
+    :param settings: the :class:`PolicySettings` (rates, stops, acceleration, the chain)
     :param names: the joints' names, in order
+    :param driven: the joints the policy turns, by index, for the singular stop
     """
 
-    def __init__(self, settings: PolicySettings, names: Sequence[str]):
+    def __init__(self, settings: PolicySettings, names: Sequence[str], driven: Sequence[int]):
         self.names = tuple(names)
+        self.singular = SingularStop(settings.chain, driven, settings.singular_band)
         self.rate = RateScaling(rate_caps(settings, len(self.names)))
         self.stops = PositionStops(PositionLimits(settings.joint_position_limits, self.names),
                                    settings.max_joint_accel)
@@ -259,16 +269,23 @@ class Limits:
         """
         return self.stops.bounds(joints, dt)
 
-    def apply(self, rates: Vector, dt: float, bounds: Bounds = None) -> PolicyStep:
+    def apply(self, rates: Vector, dt: float, bounds: Bounds = None, joints: Vector = None,
+              task_rates: Vector = None) -> PolicyStep:
         """
-        Return the rates through the three limits, as this step's result.
+        Return the rates through the four limits, as this step's result.
 
         :param rates: the wanted joint rates (rad/s)
         :param dt: the control period (s)
         :param bounds: the stops' range, from :meth:`bounds`
+        :param joints: the measured joints (rad), for the singular stop; None: no stop
+        :param task_rates: the command, for the singular stop
         :returns: a :class:`~wrist_singularity.core.policies.settings.PolicyStep`
         """
         rates, scale = self.rate.apply(rates)
+        if joints is not None:
+            rates, singular_scale = self.singular.apply(rates, joints, task_rates, dt,
+                                                        scale < 1.0)
+            scale *= singular_scale
         rates, stop_scale, index = self.stops.apply(rates, bounds)
         rates, accel_scale, kept = self.acceleration.apply(rates, self.previous, dt, bounds)
         self.previous = rates

@@ -40,11 +40,12 @@ class NullSpacePolicy(Policy):
     """
 
     name = 'nullspace'
+    keeps_path = True
     needs_redundant_joint = True
     PROBE = 1e-4
     """Central-difference step of the joints along the null direction (rad)."""
 
-    def step(self, joints: Vector, hand_rates: Vector, dt: float) -> PolicyStep:
+    def rates_for(self, joints: Vector, hand_rates: Vector, dt: float) -> PolicyStep:
         """
         Return the minimum-norm rates moved along the null space, limited.
 
@@ -55,7 +56,7 @@ class NullSpacePolicy(Policy):
         """
         wrist = self.chain
         bounds = self.position_bounds(joints, dt)
-        line = solution_line(wrist, joints, hand_rates)
+        line = solution_line(self.solver, joints, hand_rates)
         caps = self.limits.caps
         reach = max(float(np.linalg.norm(hand_rates)), float(np.max(np.abs(line.particular))))
         highest = [min(cap, reach) for cap in caps]
@@ -73,13 +74,14 @@ class NullSpacePolicy(Policy):
                 allowed = band(line, [-cap * excess for cap in caps],
                                [cap * excess for cap in caps])
             if allowed is None:
-                return self.limited(least, dt, bounds)
+                return self.limited(least, dt, bounds, joints, hand_rates)
         joints = np.asarray(joints, dtype=float)
         step = self.PROBE * line.null
         slope = (manipulability(wrist, joints + step)
                  - manipulability(wrist, joints - step)) / (2.0 * self.PROBE)
         wanted = max(caps) * slope
-        return self.limited(on_line(line, min(allowed[1], max(allowed[0], wanted))), dt, bounds)
+        return self.limited(on_line(line, min(allowed[1], max(allowed[0], wanted))), dt, bounds,
+                            joints, hand_rates)
 
 
 def manipulability(wrist: Wrist, joints: Vector) -> float:

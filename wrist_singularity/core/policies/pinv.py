@@ -22,9 +22,10 @@ class PseudoInversePolicy(Policy):
     """
 
     name = 'pinv'
+    keeps_path = True
     needs_redundant_joint = True
 
-    def step(self, joints: Vector, hand_rates: Vector, dt: float) -> PolicyStep:
+    def rates_for(self, joints: Vector, hand_rates: Vector, dt: float) -> PolicyStep:
         """
         Return the minimum-norm joint rates, limited.
 
@@ -33,5 +34,6 @@ class PseudoInversePolicy(Policy):
         :param dt: control period (s), for the limits
         :returns: a :class:`PolicyStep`
         """
-        line = solution_line(self.chain, joints, hand_rates)
-        return self.limited(line.particular, dt, self.position_bounds(joints, dt))
+        line = solution_line(self.solver, joints, hand_rates)
+        return self.limited(line.particular, dt, self.position_bounds(joints, dt), joints,
+                            hand_rates)

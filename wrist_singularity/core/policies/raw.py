@@ -6,11 +6,21 @@ from wrist_singularity.core.policies.settings import PolicyStep
 
 
 class RawPolicy(Policy):
-    """3-axis wrist, inverse Jacobian (eq. 2): blows up near the singularity."""
+    """
+    3-axis wrist, inverse Jacobian (eq. 2): blows up near the singularity.
+
+    Its rates grow as the inverse of the distance to the singular set, far
+    beyond any limit (that is what it is for: the paper's case 1).  Within
+    ``singular_band`` of the set, where eq. 2 grows without bound and on the
+    set has no value, its singular values are filtered, so its rates peak at
+    about the command over the band (about 35 times the rate limit on the
+    paper's path), and the wrist turns off the set for what it cannot make
+    (:mod:`~wrist_singularity.core.singular`).
+    """
 
     name = 'raw'
 
-    def step(self, joints: Vector, hand_rates: Vector, dt: float) -> PolicyStep:
+    def rates_for(self, joints: Vector, hand_rates: Vector, dt: float) -> PolicyStep:
         """
         Return eq. 2's joint rates, unlimited.
 
@@ -20,4 +30,4 @@ class RawPolicy(Policy):
         :returns: a :class:`~wrist_singularity.core.policies.settings.PolicyStep` with
             ``scale = 1``
         """
-        return PolicyStep(tuple(map(float, self.chain.joint_rates(joints, hand_rates))))
+        return PolicyStep(self.solver.rates(joints, hand_rates))

@@ -9,6 +9,11 @@ from wrist_singularity.core.policies.limits import Bounds
 from wrist_singularity.core.wrist import Wrist
 
 
+SIGN_HYSTERESIS = math.radians(5.0)
+"""Eq. 7's sign changes only once ``phi`` is this far on the other side of 0: near the 3-axis
+singular set ``phi`` moves fast, and a sign read afresh each step switched back and forth."""
+
+
 class RedundantPolicy(FourthJointPolicy):
     """
     4-axis wrist, eq. 7: ``alpha_dot = -Theta sgn(sin(phi))``.
@@ -21,10 +26,15 @@ class RedundantPolicy(FourthJointPolicy):
     under 60 deg/s and no delay.  Time scaling stays on as a guard, so the
     limit also holds on other paths; on the paper's path it never engages.
     With no hand rate commanded the fourth joint rests too, so an idle wrist
-    does not drift (eq. 7 read literally would keep turning it).
+    does not drift (eq. 7 read literally would keep turning it).  The sign
+    has a hysteresis of :data:`SIGN_HYSTERESIS` in ``phi``.
     """
 
     name = 'redundant'
+
+    def __init__(self, settings):
+        self._sign = None
+        super().__init__(settings)
 
     @classmethod
     def unsupported(cls: type, chain: Wrist) -> Optional[str]:
@@ -51,6 +61,16 @@ class RedundantPolicy(FourthJointPolicy):
         :returns: ``alpha_dot`` (rad/s)
         """
         if stopped(hand_rates):
+            self._sign = None
             return 0.0
-        sign = 1.0 if math.sin(joints[2]) >= 0.0 else -1.0
-        return -self.settings.redundancy_rate * sign
+        roll = math.sin(joints[2])
+        if self._sign is None:
+            self._sign = 1.0 if roll >= 0.0 else -1.0
+        elif roll * self._sign < -math.sin(SIGN_HYSTERESIS):
+            self._sign = -self._sign
+        return -self.settings.redundancy_rate * self._sign
+
+    def reset(self) -> None:
+        """Start again from rest: eq. 7's sign is chosen afresh."""
+        super().reset()
+        self._sign = None

@@ -6,11 +6,21 @@ from wrist_singularity.core.policies.settings import PolicyStep
 
 
 class ScaledPolicy(Policy):
-    """3-axis wrist with time scaling: keeps the path, loses time."""
+    """
+    3-axis wrist with time scaling: keeps the path, loses time.
+
+    Eq. 2's rates, all divided by one ratio so that none exceeds its limit
+    (:mod:`~wrist_singularity.core.policies.limits`).  Within
+    ``singular_band`` of the singular set eq. 2 is filtered, and the wrist
+    turns off the set along the direction the time-scaled inverse takes
+    there: the hand waits on its path while the joints turn, as at the
+    paper's corner (:mod:`~wrist_singularity.core.singular`).
+    """
 
     name = 'scaled'
+    keeps_path = True
 
-    def step(self, joints: Vector, hand_rates: Vector, dt: float) -> PolicyStep:
+    def rates_for(self, joints: Vector, hand_rates: Vector, dt: float) -> PolicyStep:
         """
         Return eq. 2's joint rates divided down to the actuator limit.
 
@@ -20,5 +30,5 @@ class ScaledPolicy(Policy):
         :returns: a :class:`~wrist_singularity.core.policies.settings.PolicyStep` whose
             ``scale`` is the slow-down
         """
-        return self.limited(self.chain.joint_rates(joints, hand_rates), dt,
-                            self.position_bounds(joints, dt))
+        return self.limited(self.solver.rates(joints, hand_rates), dt,
+                            self.position_bounds(joints, dt), joints, hand_rates)

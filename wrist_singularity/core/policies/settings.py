@@ -15,7 +15,9 @@ import math
 from typing import NamedTuple, Tuple
 
 from wrist_singularity.core import paper
-from wrist_singularity.core.position_limits import NO_LIMITS
+from wrist_singularity.core.checks import non_negative_number, positive_number
+from wrist_singularity.core.position_limits import limits_problem, NO_LIMITS
+from wrist_singularity.core.singular import DEFAULT_BAND
 from wrist_singularity.core.wrist import PAPER_WRIST, Wrist
 
 DEFAULT_REDUNDANCY_RATE = math.pi / 8.0
@@ -47,6 +49,9 @@ class PolicySettings:
     :param joint_rate_limits: a limit per joint, first to last (rad/s); a joint's
         limit is the smaller of its own and ``max_joint_rate``; joints beyond the
         list have ``max_joint_rate`` alone
+    :param singular_band: singular values of the task Jacobian below this are filtered to
+        zero at the singular set, and what they lose is regained by turning off it
+        (:mod:`~wrist_singularity.core.singular`)
     :param chain: the robot's kinematics (a :class:`~wrist_singularity.core.wrist.Wrist`)
     """
 
@@ -57,7 +62,22 @@ class PolicySettings:
     max_damping: float = DEFAULT_MAX_DAMPING
     damping_margin: float = DEFAULT_DAMPING_MARGIN
     joint_rate_limits: tuple = NO_RATE_LIMITS
+    singular_band: float = DEFAULT_BAND
     chain: Wrist = PAPER_WRIST
+
+    def __post_init__(self):
+        """Refuse settings the nodes would refuse, with the setting's name."""
+        positive_number('max_joint_rate', self.max_joint_rate)
+        non_negative_number('redundancy_rate', self.redundancy_rate)
+        non_negative_number('max_joint_accel', self.max_joint_accel)
+        positive_number('max_damping', self.max_damping)
+        positive_number('damping_margin', self.damping_margin)
+        positive_number('singular_band', self.singular_band)
+        for limit in self.joint_rate_limits:
+            positive_number('joint_rate_limits', limit)
+        reason = limits_problem(self.joint_position_limits, self.chain.joint_names)
+        if reason:
+            raise ValueError(f'joint_position_limits {reason}')
 
 
 class PolicyStep(NamedTuple):

@@ -7,7 +7,10 @@ wrist's own singularity, so the joint rates that give the commanded hand
 rates exactly form a line ``particular + c null``: ``particular`` is the
 minimum-norm one, ``pinv(J) w``, and ``null`` spans ``J``'s null space.
 Moving along the line changes no hand rate, which is what the 4-axis
-policies use their fourth joint for.
+policies use their fourth joint for.  The particular solution is the
+policy's :class:`~wrist_singularity.core.singular.Solver`'s: the filtered
+pseudo-inverse, with the escape from the wrist's own singularity where the
+line loses a direction (:mod:`~wrist_singularity.core.singular`).
 """
 
 import math
@@ -16,10 +19,7 @@ from typing import NamedTuple, Optional, Sequence, Tuple
 import numpy as np
 
 from wrist_singularity.core.geometry import Vector
-from wrist_singularity.core.wrist import Wrist
-
-SINGULAR_VALUE_FLOOR = 1e-9
-"""Singular values below this share of the largest count as zero in a pseudo-inverse."""
+from wrist_singularity.core.singular import Solver
 
 NULL_FLOOR = 1e-12
 """Components of a unit null direction below this count as zero."""
@@ -40,19 +40,21 @@ class SolutionLine(NamedTuple):
     smallest_singular_value: float
 
 
-def solution_line(wrist: Wrist, joints: Vector, hand_rates: Vector) -> SolutionLine:
+def solution_line(solver: Solver, joints: Vector, hand_rates: Vector) -> SolutionLine:
     """
     Return the line of exact solutions for the hand rates.
 
-    :param wrist: a 4-axis wrist
+    :param solver: the policy's solver over all four joints
     :param joints: joint angles (rad)
     :param hand_rates: ``(p, q, r)`` in the hand frame (rad/s)
     :returns: a :class:`SolutionLine`
     """
-    u, sigma, vt = np.linalg.svd(wrist.jacobian(joints))
-    inverse = np.where(sigma > SINGULAR_VALUE_FLOOR * sigma[0], 1.0 / sigma, 0.0)
-    particular = vt[:3].T @ (inverse * (u.T @ np.asarray(hand_rates, dtype=float)))
-    return SolutionLine(particular, vt[3], float(sigma[2]))
+    particular = np.array(solver.rates(joints, hand_rates))
+    solved = solver.last
+    if solved is None:  # no command: the line through zero
+        _, sigma, vt = np.linalg.svd(solver.chain.task_jacobian(joints))
+        return SolutionLine(particular, vt[3], float(sigma[2]))
+    return SolutionLine(particular, solved.null[0], solved.smallest)
 
 
 def band(line: SolutionLine, lowest: Sequence[float],

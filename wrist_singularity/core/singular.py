@@ -1,0 +1,616 @@
+"""
+Joint rates for task rates, up to a singular configuration, at it, and out of it.
+
+Conventions as in ``docs/conventions.md``.  ``J``
+(m x k) gives the task rates of the driven joints' rates; with the singular
+value decomposition ``J = sum_i s_i u_i v_i^T`` and ``c_i = u_i . w`` the
+commanded task rates' part along ``u_i``:
+
+* **The filtered inverse** ``sum_i c_i f(s_i) v_i``, with ``f(s) = 1/s`` for
+  ``s >= band`` (the exact inverse: away from the singular set nothing
+  changes) and ``f(s) = s / band^2`` below, so that it is continuous, and
+  zero at ``s = 0``, where ``1/s`` has no limit.  Damped least squares is
+  ``f(s) = s / (s^2 + lambda^2)``.
+* **What is lost**: the part of ``w`` that ``f`` leaves out,
+  ``c_i (1 - s_i f(s_i))`` along each ``u_i`` with ``s_i < band``.  A
+  first-order rule cannot produce it: it lies outside the Jacobian's range.
+* **The escape** (:class:`Escape`): a joint motion that makes the lost part
+  producible.  Near the singular set (``s_i`` above :data:`EXACT`) it is
+  ``sign(c_i) v_i``, the direction the time-scaled inverse takes as ``s_i``
+  falls to zero; the hand hardly moves (``J v_i = s_i u_i``), the way the
+  paper's time scaling turns the wrist at its corner.  On the singular set
+  itself that direction has no sign, and the escape is the null-space motion
+  along which the lost part becomes producible fastest (a finite difference
+  of ``J^T w``), its sign kept from step to step.  It moves the joints at up
+  to their rate limits, in proportion to the share of the command lost, and
+  more slowly for commands smaller than :data:`ESCAPE_RAMP`.
+
+Commands smaller than :data:`MIN_TASK_RATE` count as zero: at a singular
+configuration float residue would otherwise become joint motion.
+"""
+
+import math
+from typing import Callable, NamedTuple, Optional, Protocol, Sequence, Tuple
+
+import numpy as np
+
+from wrist_singularity.core.geometry import Vector
+
+EXACT = 1e-6
+"""Singular values at or below this count as exactly zero: their vectors' pairing, and so the
+escape's sign, is arbitrary there."""
+
+DEFAULT_BAND = 0.01
+"""Singular values below this are filtered (hand rad/s per joint rad/s on a wrist): 0.57 deg of
+a wrist's singularity."""
+
+MIN_TASK_RATE = 1e-6
+"""Task rates smaller than this in magnitude (rad/s on a wrist) count as zero in every policy."""
+
+ESCAPE_RAMP = 0.01
+"""A lost command smaller than this (rad/s on a wrist) turns the joints off the singular
+configuration in proportion, so a tiny command moves them slowly."""
+
+AHEAD = 1e-3
+"""How far along the rest of the motion (rad) the escape looks for the sense the time-scaled
+inverse will take once off the singular set."""
+
+DIFFERENCE = 1e-6
+"""Joint step (rad) of the finite differences that find the escape on the singular set."""
+
+NEGLIGIBLE = 1e-9
+"""A command's part along a singular direction below this share of its largest part is float
+residue, not a part of the command."""
+
+LEAVING_SCALE = 0.02
+"""The time scale of what a path-keeping solve can still make on the singular set itself, with
+a part of the command lost: enough to leave the set along the path in a step, after which the
+exact inverse's time scaling takes over."""
+
+
+class Chain(Protocol):
+    """
+    What the solver needs of a robot's kinematics: a wrist, or an arm.
+
+    Optionally also ``exact_inverse(joints, task_rates, band)`` (a closed
+    form where nothing is filtered, else None) and
+    ``least_singular_value(joints)`` (a cheap lower bound of the smallest
+    singular value of ``task_jacobian``'s primary columns).
+    """
+
+    joint_names: Sequence[str]
+    """One name per joint, first to last."""
+
+    primary_joints: Sequence[int]
+    """The joints a non-redundant policy drives, by index."""
+
+    def task_jacobian(self, joints: Vector) -> np.ndarray:
+        """Return the task rates' Jacobian over every joint (rows: task rates)."""
+
+
+class Solved(NamedTuple):
+    """
+    The driven joints' rates for a command, and what is lost at a singular configuration.
+
+    :param rates: the driven joints' rates (rad/s): the filtered (or damped) inverse
+    :param escape: the joint rates of the escape (rad/s), driven joints only, or None
+    :param smallest: the smallest singular value of the driven joints' Jacobian
+    :param lost: the share of the command the inverse leaves out near the singular set, 0 to 1
+    :param null: the right singular vectors beyond the Jacobian's rows (rows): its null space
+        where it has more columns than rows
+    :param scale: the time scale a path-keeping solve put on ``rates`` on the singular set
+    """
+
+    rates: np.ndarray
+    escape: Optional[np.ndarray]
+    smallest: float
+    lost: float
+    null: np.ndarray
+    scale: float = 1.0
+
+
+def magnitude(task_rates: Vector) -> float:
+    """
+    Return the size of a command.
+
+    :param task_rates: the task rates
+    :returns: their Euclidean norm
+    """
+    return math.sqrt(sum(float(rate) * float(rate) for rate in task_rates))
+
+
+def still(task_rates: Vector) -> bool:
+    """
+    Say whether a command counts as no command: smaller than :data:`MIN_TASK_RATE`.
+
+    :param task_rates: the task rates
+    :returns: True when it is
+    """
+    return magnitude(task_rates) < MIN_TASK_RATE
+
+
+def inverse_factors(singular_values: np.ndarray, band: float, damping: float) -> np.ndarray:
+    """
+    Return ``f(s)`` for each singular value: the exact, filtered or damped inverse's gain.
+
+    :param singular_values: ``s_i >= 0``
+    :param band: below this the exact inverse is filtered to zero at ``s = 0``
+    :param damping: lambda of damped least squares; 0: none
+    :returns: numpy array of ``f(s_i)``, finite for every ``s_i``
+    """
+    s = np.asarray(singular_values, dtype=float)
+    if damping > 0.0:
+        return s / (s * s + damping * damping)
+    gain = np.empty_like(s)
+    outside = s >= band
+    gain[outside] = 1.0 / s[outside]
+    gain[~outside] = s[~outside] / (band * band)
+    return gain
+
+
+class Escape:
+    """
+    The joint motion that turns a chain off a singular configuration, the sign kept step to step.
+
+    :param jacobian: callable of the joints returning the driven joints' Jacobian (m x k)
+    :param centre: each driven joint's preferred angle (the middle of its range), for the
+        sign of the first escape on the singular set
+    """
+
+    def __init__(self, jacobian: Callable[[np.ndarray], np.ndarray], centre: Sequence[float]):
+        self._jacobian = jacobian
+        self._centre = np.asarray(centre, dtype=float)
+        self.previous: Optional[np.ndarray] = None
+
+    def reset(self) -> None:
+        """Forget the last escape: the next one chooses its sign afresh."""
+        self.previous = None
+
+    def direction(self, joints: np.ndarray, lost_task: np.ndarray, u: np.ndarray,
+                  s: np.ndarray, vt: np.ndarray, coefficients: np.ndarray,
+                  lost: np.ndarray, kept_rates: np.ndarray,
+                  task_rates: np.ndarray) -> Optional[np.ndarray]:
+        """
+        Return the unit joint direction that regains the lost part, or None when none does.
+
+        :param joints: the driven joints (rad)
+        :param lost_task: the task rates lost, as a task vector
+        :param u: left singular vectors (columns)
+        :param s: singular values
+        :param vt: right singular vectors (rows)
+        :param coefficients: the command's part along each ``u_i``
+        :param lost: which singular values lie below the band
+        :param kept_rates: the joint rates that make the rest of the command (rad/s)
+        :param task_rates: the whole command
+        :returns: unit vector over the driven joints
+        """
+        paired = lost & (s > EXACT)
+        if np.any(paired):
+            # near the singular set: the direction the time-scaled inverse takes as s falls to 0
+            direction = vt[:len(s)][paired].T @ (coefficients[paired] / s[paired])
+        else:
+            direction = self._on_the_singular_set(joints, lost_task, s, vt)
+            if direction is None:
+                return None
+            ahead = self._ahead(joints, kept_rates, task_rates)
+            if ahead is not None:
+                # the sign the inverse takes once the rest of the motion has left the set
+                if float(direction @ ahead) < 0.0:
+                    direction = -direction
+            elif self.previous is not None:
+                if float(direction @ self.previous) < 0.0:
+                    direction = -direction
+            else:
+                dominant = int(np.argmax(np.abs(direction)))
+                toward = self._centre[dominant] - joints[dominant]
+                if (toward < 0.0) != (direction[dominant] < 0.0) and toward != 0.0:
+                    direction = -direction
+                elif toward == 0.0 and direction[dominant] < 0.0:
+                    direction = -direction
+        length = float(np.linalg.norm(direction))
+        if length < 1e-12:
+            return None
+        self.previous = direction / length
+        return self.previous
+
+    def _ahead(self, joints, kept_rates, task_rates):
+        # the time-scaled inverse's direction a little way along the rest of the motion
+        size = float(np.linalg.norm(kept_rates))
+        if size < 1e-12:
+            return None
+        return natural_direction(self._jacobian(joints + AHEAD * kept_rates / size), task_rates)
+
+    def _on_the_singular_set(self, joints, lost_task, s, vt):
+        # the null space: right singular vectors of zero singular values, and those the matrix
+        # has no singular value for (more joints than task rates)
+        null = np.vstack([vt[:len(s)][s <= EXACT], vt[len(s):]])
+        if not len(null):
+            return None
+        base = self._jacobian(joints)
+        slopes = [(self._jacobian(joints + DIFFERENCE * n) - base) / DIFFERENCE for n in null]
+        lost = lost_task / float(np.linalg.norm(lost_task))
+        # moving by t along x in the null space makes y ~ M^T x the near-null direction,
+        # M_ab = lost . (dJ/dn_a) n_b.  Along an eigenvector of M^T (eigenvalue l) the
+        # near-null direction stays x, with J x ~ t l lost, so the time-scaled inverse's
+        # direction there is sign(t l) x: with l > 0 it carries on away from the set in
+        # either sense; with l < 0 it turns back to the set in both
+        bilinear = np.array([[float(lost @ slope @ n) for n in null] for slope in slopes])
+        values, vectors = np.linalg.eig(bilinear.T)
+        leaving = (np.abs(values.imag) < 1e-9) & (values.real > 1e-6)
+        if np.any(leaving):
+            best = int(np.argmax(np.where(leaving, values.real, -1.0)))
+            return null.T @ np.real(vectors[:, best])
+        # no such direction (a single null direction that keeps the chain on the set): the one
+        # along which the lost part becomes producible fastest, J^T (lost part) growing
+        growth = np.column_stack([slope.T @ lost_task for slope in slopes])
+        if float(np.max(np.abs(growth))) < 1e-9:
+            return None
+        _, _, combination = np.linalg.svd(growth)
+        return null.T @ combination[0]
+
+
+def solve(matrix: np.ndarray, task_rates: Vector, band: float, escape: Escape,
+          joints: np.ndarray, damping: float = 0.0,
+          caps: Optional[Sequence[float]] = None) -> Solved:
+    """
+    Return the driven joints' rates for a command, and the escape where a part of it is lost.
+
+    With ``caps`` the solve keeps the path: it is the exact inverse wherever
+    that exists (the rate limit then slows it down, the paper's time
+    scaling), and on the singular set itself, with a part of the command
+    lost, the part the wrist can make goes on at :data:`LEAVING_SCALE` and
+    the escape turns the joints; one step later the exact inverse exists
+    again.
+
+    :param matrix: the driven joints' Jacobian (m x k)
+    :param task_rates: the command (m)
+    :param band: singular values below this are filtered to zero at 0
+    :param escape: the chain's :class:`Escape`, which keeps its sign from step to step
+    :param joints: the driven joints (rad), for the escape
+    :param damping: lambda of damped least squares; 0: none
+    :param caps: the driven joints' rate limits, to keep the path inside the band; None: not
+    :returns: a :class:`Solved`
+    """
+    w = np.asarray(task_rates, dtype=float)
+    u, s, vt = np.linalg.svd(matrix)
+    coefficients = u.T[:len(s)] @ w
+    lost = s < band
+    size = float(np.linalg.norm(w))
+    smallest = float(s[-1]) if len(s) == matrix.shape[1] or len(s) == matrix.shape[0] else 0.0
+    if caps is not None and np.any(lost) and size >= MIN_TASK_RATE:
+        if exact_scale(s, vt, coefficients, caps) > 0.0:
+            # the exact inverse, which the rate limit then slows down: the path is kept
+            gain = np.where(s > EXACT, 1.0 / np.maximum(s, EXACT), 0.0)
+            return Solved(vt[:len(s)].T @ (gain * coefficients), None, smallest, 0.0,
+                          vt[len(s):])
+    gain = inverse_factors(s, band, damping)
+    rates = vt[:len(s)].T @ (gain * coefficients)
+    kept = np.where(lost, s * gain, 1.0)
+    unproduced = np.where(lost, coefficients * (1.0 - kept), 0.0)
+    share = float(np.linalg.norm(unproduced)) / size if size > 0.0 else 0.0
+    direction = None
+    if share > 1e-9 and size >= MIN_TASK_RATE:
+        direction = escape.direction(np.asarray(joints, dtype=float), u[:, :len(s)] @ unproduced,
+                                     u, s, vt, coefficients, lost, rates, w)
+    else:
+        escape.reset()
+    scale = 1.0
+    if caps is not None and np.any(lost) and size >= MIN_TASK_RATE:
+        # on the singular set with a part of the command lost: the rest goes on slowly, which
+        # takes the wrist off the set along its path, while the escape turns the joints
+        scale = LEAVING_SCALE
+        rates = rates * scale
+    return Solved(rates, direction, smallest, share, vt[len(s):], scale)
+
+
+def exact_scale(s: np.ndarray, vt: np.ndarray, coefficients: np.ndarray,
+                caps: Sequence[float]) -> float:
+    """
+    Return the time scale the exact inverse needs to stay within the rate limits.
+
+    :param s: singular values
+    :param vt: right singular vectors (rows)
+    :param coefficients: the command's part along each left singular vector
+    :param caps: the rate limits (rad/s)
+    :returns: in ``[0, 1]``: 0 where the exact inverse does not exist
+    """
+    # a part of the command below float noise is no part of it
+    present = np.abs(coefficients) > NEGLIGIBLE * float(np.max(np.abs(coefficients)))
+    if np.any((s <= EXACT) & present):
+        return 0.0
+    exact = vt[:len(s)].T @ np.where((s > EXACT) & present,
+                                     coefficients / np.maximum(s, EXACT), 0.0)
+    peak = float(np.max(np.abs(exact) / np.asarray(caps, dtype=float)))
+    return 1.0 if peak <= 1.0 else 1.0 / peak
+
+
+def escape_rates(direction: np.ndarray, share: float, size: float,
+                 caps: Sequence[float]) -> np.ndarray:
+    """
+    Return the escape's joint rates: at the driven joints' rate limits for a command wholly lost.
+
+    :param direction: the unit escape direction over the driven joints
+    :param share: the share of the command lost, 0 to 1
+    :param size: the command's magnitude
+    :param caps: the driven joints' rate limits (rad/s)
+    :returns: joint rates (rad/s)
+    """
+    reach = min(cap / abs(component) for cap, component in zip(caps, direction)
+                if abs(component) > 1e-12)
+    return direction * (reach * share * min(1.0, size / ESCAPE_RAMP))
+
+
+def combined(solved: Solved, size: float, caps: Sequence[float]) -> Tuple[float, ...]:
+    """
+    Return the inverse's rates with the escape added, as floats.
+
+    :param solved: a :class:`Solved`
+    :param size: the command's magnitude
+    :param caps: the driven joints' rate limits (rad/s)
+    :returns: the driven joints' rates (rad/s)
+    """
+    rates = solved.rates
+    if solved.escape is not None:
+        rates = rates + escape_rates(solved.escape, solved.lost, size, caps)
+    return tuple(rates.tolist())
+
+
+class Solver:
+    """
+    One policy's joint rates for task rates through its chain's singular set.
+
+    Where the chain says its exact inverse is as good (``exact_inverse``,
+    away from the band of the singular set) that is used as it is: on a
+    wrist, eq. 2 in closed form; elsewhere :func:`solve`.
+
+    :param chain: the robot's kinematics: ``joint_names``, ``task_jacobian``, and
+        optionally ``exact_inverse(joints, task_rates, band)``
+    :param driven: the joints the policy turns, by index; the others stand still
+    :param band: singular values below this are filtered (see :func:`solve`)
+    :param caps: every joint's rate limit (rad/s), for the escape's speed
+    :param centre: every joint's preferred angle, for the first escape's sign
+    :param escapes: turn off the singular set for what the inverse loses (the escape); False
+        leaves the lost part out, for a policy with a way out of its own
+    :param keep_path: inside the band, slow down rather than leave the path (see :func:`solve`)
+    """
+
+    def __init__(self, chain: Chain, driven: Sequence[int], band: float, caps: Sequence[float],
+                 centre: Sequence[float], escapes: bool = True, keep_path: bool = False):
+        self.chain = chain
+        self.escapes = escapes
+        self.keep_path = keep_path
+        self.scale = 1.0
+        """The time scale the last solve put on its rates (1 outside the band)."""
+        self.driven = tuple(driven)
+        self.band = band
+        self._caps = [caps[i] for i in self.driven]
+        self._count = len(chain.joint_names)
+        self._joints = None
+        self.escape = Escape(self._driven_jacobian, [centre[i] for i in self.driven])
+        self.last: Optional[Solved] = None
+        """The last step's :class:`Solved`, or None after the exact inverse."""
+
+    def _driven_jacobian(self, driven_joints):
+        joints = list(self._joints)
+        for index, angle in zip(self.driven, driven_joints):
+            joints[index] = float(angle)
+        return self.chain.task_jacobian(joints)[:, self.driven]
+
+    def reset(self) -> None:
+        """Forget the escape's sign."""
+        self.escape.reset()
+
+    def rates(self, joints: Vector, task_rates: Vector, damping: float = 0.0) -> Tuple[float, ...]:
+        """
+        Return every joint's rate for the command: the driven ones solved, the others zero.
+
+        :param joints: the measured joints (rad)
+        :param task_rates: the command
+        :param damping: lambda of damped least squares; 0: none
+        :returns: one rate per joint (rad/s)
+        """
+        self.scale = 1.0
+        if still(task_rates):
+            self.escape.reset()
+            self.last = None
+            return (0.0,) * self._count
+        exact = (getattr(self.chain, 'exact_inverse', None)
+                 if self.driven == tuple(self.chain.primary_joints) else None)
+        if damping == 0.0 and exact is not None:
+            rates = exact(joints, task_rates, self.band)
+            if rates is not None:
+                self.escape.reset()
+                self.last = None
+                return rates
+        self._joints = [float(joint) for joint in joints]
+        driven_joints = np.array([self._joints[i] for i in self.driven])
+        matrix = self.chain.task_jacobian(self._joints)[:, self.driven]
+        self.last = solve(matrix, task_rates, self.band, self.escape, driven_joints, damping,
+                          self._caps if self.keep_path else None)
+        self.scale = self.last.scale
+        if not self.escapes:
+            self.last = self.last._replace(escape=None)
+        solved = combined(self.last, magnitude(task_rates), self._caps)
+        if len(self.driven) == self._count:
+            return solved
+        rates = [0.0] * self._count
+        for index, rate in zip(self.driven, solved):
+            rates[index] = rate
+        return tuple(rates)
+
+
+STOP_REACH = 0.1
+"""Singular values below this are watched by :class:`SingularStop`."""
+
+TURNING = 0.5
+"""A step counts as the turn along the near-null direction when at least this share of it lies
+along that direction (or the rate limit slowed it)."""
+
+STOP_SHARE = 0.5
+"""Share of the way to the singular set a stopped step goes."""
+
+
+def natural_direction(matrix: np.ndarray, task_rates: np.ndarray) -> Optional[np.ndarray]:
+    """
+    Return the direction the time-scaled inverse takes as its smallest singular value falls.
+
+    :param matrix: the driven joints' Jacobian
+    :param task_rates: the command
+    :returns: ``sign(c) v`` of the smallest singular value, or None on the set itself
+    """
+    u, s, vt = np.linalg.svd(matrix)
+    k = len(s) - 1
+    if s[k] <= EXACT:
+        return None
+    return vt[k] * float(u[:, k] @ task_rates)
+
+
+class SingularStop:
+    """
+    A step near the singular set does not overshoot to come straight back.
+
+    Near its singular set a chain's time-scaled inverse moves along the
+    near-null direction ``v`` at the joints' rate limits, in the sense of the
+    command's part ``c`` along the nearly lost direction.  A whole step at
+    the limits can overshoot in two ways, and the next step comes straight
+    back, a joint reversing at its limit step after step:
+
+    * it crosses the set where the motion on the far side turns back (the
+      set is a fold of the map from joints to task, and the command points
+      out of it): the step is cut to :data:`STOP_SHARE` of the way to the set;
+    * it carries ``c`` through zero (the turn that makes the command
+      producible again is done within the step): the step is cut to where
+      ``c`` is zero, by linear interpolation.
+
+    The cut is one common factor, so the path is kept.  A step whose motion
+    carries on past the set (an exact passage through a singularity) is left
+    alone, and so is a step the rate limit did not slow down.
+
+    :param chain: the robot's kinematics, with ``task_jacobian``, and optionally
+        ``least_singular_value(joints)``, a cheap lower bound that skips the check far
+        from the set
+    :param driven: the joints the policy turns, by index
+    :param band: the policy's filter band
+    """
+
+    def __init__(self, chain: Chain, driven: Sequence[int], band: float = DEFAULT_BAND):
+        self.chain = chain
+        self.driven = list(driven)
+        self.band = band
+
+    def apply(self, rates: Vector, joints: Vector, task_rates: Vector, dt: float,
+              saturated: bool = True) -> Tuple[Tuple[float, ...], float]:
+        """
+        Return the rates scaled so that the step does not overshoot, and the factor.
+
+        :param rates: the step's joint rates (rad/s)
+        :param joints: the measured joints (rad)
+        :param task_rates: the command
+        :param dt: the step's length (s)
+        :param saturated: whether the rate limit slowed this step down
+        :returns: ``(rates, scale)``
+        """
+        rates = tuple(rates)
+        w = np.asarray(task_rates, dtype=float)
+        if not np.any(w):
+            return rates, 1.0
+        bound = getattr(self.chain, 'least_singular_value', None)
+        if bound is not None and bound(joints) >= STOP_REACH:
+            return rates, 1.0  # cheaply known to be far from the set
+        here = np.asarray(joints, dtype=float)
+        matrix = self.chain.task_jacobian(here)[:, self.driven]
+        u, s, vt = np.linalg.svd(matrix)
+        k = len(s) - 1
+        if not EXACT < s[k] < STOP_REACH:
+            return rates, 1.0
+        step = dt * np.asarray(rates, dtype=float)
+        after = here + step
+        moved = self.chain.task_jacobian(after)[:, self.driven]
+        driven_step = step[self.driven]
+        beyond = natural_direction(moved, w)
+        if beyond is None or float(beyond @ driven_step) >= 0.0:
+            return rates, 1.0  # the step lands on the set, or carries on past it
+        # the smallest singular value after the step, signed by this step's pairing
+        crossed = float(u[:, k] @ moved @ vt[k])
+        if crossed <= 0.0:
+            share = STOP_SHARE * s[k] / (s[k] - crossed)
+        else:
+            ahead = float(vt[k] * float(u[:, k] @ w) @ driven_step)
+            along = abs(float(vt[k] @ driven_step)) / float(np.linalg.norm(driven_step))
+            if ahead <= 0.0 or not (saturated or along >= TURNING):
+                return rates, 1.0
+            share = ahead / (ahead - float(beyond @ driven_step))
+        return tuple(rate * share for rate in rates), share
+
+
+def away_from_the_set(jacobian: Callable[[np.ndarray], np.ndarray], joints: Vector,
+                      previous: Optional[np.ndarray] = None) -> Tuple[float, Optional[np.ndarray]]:
+    """
+    Return the smallest singular value and the unit joint direction that raises it fastest.
+
+    The gradient of the smallest singular value, signed by its present pairing
+    (``u^T J(q) v``, which is smooth where the value itself has a kink at the
+    set), by central differences.  On the set both senses raise it: the one
+    closer to ``previous`` is taken.
+
+    :param jacobian: callable of the joints returning the Jacobian
+    :param joints: the joints (rad)
+    :param previous: the last direction taken, or None
+    :returns: ``(smallest singular value, direction or None)``
+    """
+    here = np.asarray(joints, dtype=float)
+    u, s, vt = np.linalg.svd(jacobian(here))
+    k = len(s) - 1
+    first, last = u[:, k], vt[k]
+    gradient = np.empty(len(here))
+    for j in range(len(here)):
+        step = np.zeros(len(here))
+        step[j] = DIFFERENCE
+        gradient[j] = (first @ jacobian(here + step) @ last
+                       - first @ jacobian(here - step) @ last) / (2.0 * DIFFERENCE)
+    length = float(np.linalg.norm(gradient))
+    if length < 1e-9:
+        return float(s[k]), None
+    direction = gradient / length
+    if s[k] <= EXACT and previous is not None and float(direction @ previous) < 0.0:
+        direction = -direction
+    return float(s[k]), direction
+
+
+def least_damping(matrix: np.ndarray, task_rates: Vector, caps: Sequence[float],
+                  most: float) -> float:
+    """
+    Return the least damping that keeps the damped inverse within the rate limits.
+
+    ``q_dot(lambda) = sum_i v_i c_i s_i / (s_i^2 + lambda^2)`` shrinks as
+    ``lambda`` grows; the least ``lambda`` in ``[0, most]`` with every
+    ``|q_dot_j| <= caps_j`` is found by bisection.
+
+    :param matrix: the driven joints' Jacobian
+    :param task_rates: the command
+    :param caps: the driven joints' rate limits (rad/s)
+    :param most: the largest damping allowed
+    :returns: lambda, 0 when the exact inverse is within the limits
+    """
+    u, s, vt = np.linalg.svd(matrix)
+    c = u.T[:len(s)] @ np.asarray(task_rates, dtype=float)
+    limits = np.asarray(caps, dtype=float)
+    rows = vt[:len(s)].T
+
+    def within(damping):
+        gain = inverse_factors(s, EXACT, damping) if damping > 0.0 else np.where(
+            s > EXACT, 1.0 / np.maximum(s, EXACT), 0.0)
+        return bool(np.all(np.abs(rows @ (gain * c)) <= limits))
+
+    if within(0.0):
+        return 0.0
+    if not within(most):
+        return most
+    low, high = 0.0, most
+    for _ in range(30):
+        middle = 0.5 * (low + high)
+        if within(middle):
+            high = middle
+        else:
+            low = middle
+    return high
