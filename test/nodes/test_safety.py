@@ -455,6 +455,30 @@ def test_a_simulated_clock_that_jumps_back_forgets_the_dead_commander(loop, reli
                 'the jump forgot every input: zero rates until fresh hand rates', 'nothing')
 
 
+@pytest.mark.parametrize('node_class', [ControllerNode, PlantNode])
+def test_two_clock_sources_20_s_apart_give_one_warning_not_thirty_a_second(loop, reliability,
+                                                                           node_class):
+    loop.add(node_class(context=loop.context,
+                        parameter_overrides=[Parameter('use_sim_time', value=True)]))
+    attacker = Attacker(loop)
+    attacker.settle()
+    name = loop.nodes[0].get_name()
+    start = time.monotonic()
+    ticks = 0
+    while time.monotonic() - start < 2.0:
+        for offset in (0.0, 20.0):
+            attacker.clock.publish(ClockMsg(clock=time_msg(int((100.0 + offset + ticks / 30)
+                                                               * 1e9))))
+            attacker.loop.spin_for(1 / 60)
+        ticks += 1
+    attacker.loop.spin_for(0.3)
+    jumps = [w for w in attacker.warnings(name) if 'clock jumped' in w]
+    # before: the plant warned of every jump, about 30 a second
+    assert len(jumps) == 1, jumps
+    reliability(f'{name} under two /clock sources 20 s apart, {2 * ticks} messages in 2 s',
+                2 * ticks, 'one clock-jump warning (each kind at most once in 5 s)', 'nothing')
+
+
 def test_a_frozen_clock_still_stops_the_wrist(loop, reliability):
     controller(loop, ('use_sim_time', True), ('state_timeout', 0.3))
     attacker = Attacker(loop)

@@ -10,6 +10,7 @@ import math
 from geometry_msgs.msg import Twist, TwistStamped
 import numpy as np
 import pytest
+from rcl_interfaces.msg import Log
 from rclpy.duration import Duration
 from rclpy.node import Node
 from rclpy.parameter import Parameter
@@ -150,6 +151,34 @@ def test_a_stamped_command_expires_by_its_stamp_not_its_arrival(loop):
     loop.spin_for(0.3)
     # before: a command counted from its arrival would still be followed here
     assert np.all(rig.step() == 0.0)
+
+
+def test_a_command_stamped_slightly_ahead_is_followed_while_it_streams_and_not_after(
+        loop, reliability):
+    # a teleop computer 0.3 s ahead of the controller's clock, no NTP
+    rig = Rig(loop, TwistStamped, STAMPED, Parameter('command_timeout', value=0.5))
+    logs = []
+    rig.node.create_subscription(Log, '/rosout', logs.append, 100)
+    rig.loop.spin_for(0.5)
+    followed = []
+    for _ in range(30):
+        rig.commands.publish(stamped(rig, BASE_RATES, 'forearm',
+                                     (rig.node.get_clock().now() + seconds(0.3)).to_msg()))
+        followed.append(bool(np.any(rig.step() != 0.0)))
+    last = rig.node.get_clock().now()
+    after = []
+    while (rig.node.get_clock().now() - last).nanoseconds < 1.2e9:
+        after.append(((rig.node.get_clock().now() - last).nanoseconds * 1e-9,
+                      bool(np.any(rig.step() != 0.0))))
+    moving_late = [age for age, moving in after if moving and age > 0.5 + 0.1]
+    # before: 0 of 60 followed while they came, then motion from 0.3 to 0.74 s after the last
+    assert sum(followed) >= 27, followed
+    assert moving_late == [], moving_late
+    assert any(not moving for _, moving in after)
+    assert any('ahead of' in log.msg and log.name == 'controller' for log in logs)
+    reliability('TwistStamped stamped 0.3 s ahead of the controller, 30 at 30 Hz', 30,
+                f'{sum(followed)} followed while they came; none moved the wrist later than '
+                'command_timeout after the last arrival; a warning of the lead', 'nothing')
 
 
 def test_unitless_commands_are_scaled_and_beyond_one_refused(loop, reliability):

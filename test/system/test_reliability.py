@@ -25,6 +25,7 @@ from rclpy.context import Context
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from sensor_msgs.msg import JointState
+from std_srvs.srv import Trigger
 
 from wrist_singularity.core import paper
 from wrist_singularity.core.kinematics import JOINT_NAMES
@@ -93,6 +94,19 @@ def node_process(name, *ros_args):
                             text=True, start_new_session=True)
 
 
+def start_path_when_stopped(loop, node):
+    """
+    Call the command node's ``~/start`` once a controller listens, if the path stopped.
+
+    :param loop: the test Loop
+    :param node: a node of the test to call from
+    """
+    client = node.create_client(Trigger, '/command/start')
+    assert client.wait_for_service(timeout_sec=10.0)
+    assert loop.spin_until(lambda: node.count_subscribers('hand_rates') > 0, 30)
+    loop.wait_for(client.call_async(Trigger.Request()))
+
+
 ARGS = {'plant': (), 'controller': ('-p', 'policy:=redundant'), 'command': ()}
 
 
@@ -107,8 +121,10 @@ def test_restart_of_one_node_mid_path(loop, reliability, victim):
         loop.spin_for(0.5)
         processes[victim] = node_process(victim, *ARGS[victim])
         restarted = time.monotonic()
-        # the killed node stays in the DDS graph for its lease (20 s measured), during which
-        # the wrist holds still (two writers); then the rest of the path
+        if victim == 'controller':
+            # the killed controller leaves the graph within its 1 s lease; if the new one is
+            # not up by then the command node stops the path, as it says, until ~/start
+            start_path_when_stopped(loop, recorder)
         finished = loop.spin_until(lambda: np.linalg.norm(tip(recorder) - END) < 0.02, 60)
         finished_after = time.monotonic() - restarted
         checked, peak = all_finite(recorder)
@@ -124,6 +140,45 @@ def test_restart_of_one_node_mid_path(loop, reliability, victim):
                 f'path finished {finished_after:.1f} s after the restart',
                 f'nothing: {checked} messages finite, peak joint rate '
                 f'{math.degrees(peak):.1f} deg/s <= 60')
+
+
+def test_a_killed_controller_restarted_is_followed_within_a_second(loop, reliability):
+    loop.add(PlantNode(context=loop.context))
+    driver = loop.add(Node('driver', context=loop.context))
+    twists = driver.create_publisher(Twist, 'hand_rates', 10)
+    states, commands = [], []
+    driver.create_subscription(JointState, 'joint_states', states.append, 100)
+    driver.create_subscription(JointState, 'joint_rate_cmd', commands.append, 100)
+    driver.create_timer(1 / 30, lambda: twists.publish(hand_rates_to_msg((0.0, 0.05, 0.0))))
+
+    def moving():
+        return bool(states) and any(states[-1].velocity)
+
+    processes = [node_process('controller')]
+    try:
+        assert loop.spin_until(moving, 30), 'the first controller never moved the plant'
+        stop_process_group(processes[0], signal.SIGKILL)
+        assert loop.spin_until(lambda: not moving(), 5), 'the plant went on without commands'
+        commands.clear()
+        processes.append(node_process('controller'))
+        assert loop.spin_until(lambda: bool(commands), 30), 'the new controller never spoke'
+        answered = time.monotonic()
+        followed = loop.spin_until(moving, 5)
+        followed_after = time.monotonic() - answered
+        processes.append(node_process('controller'))  # a live second writer
+        refused = loop.spin_until(lambda: driver.count_publishers('joint_rate_cmd') == 2
+                                  and not moving(), 30)
+        loop.spin_for(1.0)
+        still = not moving()
+    finally:
+        statuses = [stop_process_group(process) for process in processes]
+    # before: the plant refused the new controller for 17-18 s ("2 publishers on
+    # /joint_rate_cmd"), until the dead writer's 20 s DDS lease ran out
+    assert followed and followed_after < 1.0, (followed_after, statuses[1][1][-2000:])
+    assert refused and still, 'two live controllers, and the plant moved'
+    reliability('controller killed (SIGKILL) and started again; then a second live one', 1,
+                f'the plant followed the new one {followed_after:.2f} s after its first '
+                'command; with two live ones it stood still', 'nothing')
 
 
 class LossyRelay(Node):

@@ -24,6 +24,7 @@ from std_msgs.msg import Float64MultiArray
 
 from wrist_singularity.core.kinematics import JOINT_NAMES
 from wrist_singularity.nodes.conversions import hand_rates_to_msg
+from wrist_singularity.nodes.entry import STOP_SIGNALS
 from wrist_singularity.tools.processes import stop_process_group
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -129,26 +130,71 @@ def last_outputs(commands, arrays):
     return list(commands[-1].velocity), list(arrays[-1].data)
 
 
-@pytest.mark.parametrize('sig', [signal.SIGINT, signal.SIGTERM], ids=['SIGINT', 'SIGTERM'])
-def test_a_signal_mid_motion_ends_with_zero_on_every_output(loop, reliability, sig):
-    process = start_controller()
+SIGNALS = [signal.Signals(sig) for sig in STOP_SIGNALS]
+
+
+def end_by_signal(loop, process, sig):
+    """
+    Send a signal and wait for the process to end, spinning so the last messages arrive.
+
+    :param loop: the test Loop
+    :param process: the Popen
+    :param sig: the signal
+    :returns: ``(status, stderr)``
+    """
     try:
-        commands, arrays, feed = drive_until_moving(loop, process)
-        moving = max(abs(v) for v in arrays[-1].data)
         process.send_signal(sig)
         loop.spin_until(lambda: process.poll() is not None, 10.0)
         loop.spin_for(0.3)
     finally:
         status, stderr = stop_process_group(process)
+    return status, stderr
+
+
+@pytest.mark.parametrize('sig', SIGNALS, ids=[sig.name for sig in SIGNALS])
+def test_a_signal_mid_motion_ends_with_zero_on_every_output(loop, reliability, sig):
+    process = start_controller()
+    try:
+        commands, arrays, feed = drive_until_moving(loop, process)
+    except BaseException:
+        stop_process_group(process)
+        raise
+    moving = max(abs(v) for v in arrays[-1].data)
+    status, stderr = end_by_signal(loop, process, sig)
     velocities, data = last_outputs(commands, arrays)
-    # before: the last command stayed non-zero ([0.021, 0.199, 0.006, 0] rad/s measured)
+    # before: SIGHUP, SIGQUIT, SIGUSR1, SIGUSR2 and SIGABRT left the last command on
+    # ([0.021, 0.199, 0.006, 0] rad/s measured), with no log line
     assert velocities == [0.0] * 4 and data == [0.0] * 4
     assert status == 0, stderr
+    assert f'stopping the wrist on {sig.name}' in stderr
     assert 'Traceback' not in stderr
-    reliability(f'controller stopped with {signal.Signals(sig).name} mid-motion', 1,
+    reliability(f'controller stopped with {sig.name} mid-motion', 1,
                 f'zero rates on joint_rate_cmd and on the Float64MultiArray output before it '
-                f'left (it was moving at {math.degrees(moving):.0f} deg/s); exit status 0',
-                'nothing')
+                f'left (it was moving at {math.degrees(moving):.0f} deg/s), a log line naming '
+                'the signal; exit status 0', 'nothing')
+
+
+@pytest.mark.parametrize('sig', SIGNALS, ids=[sig.name for sig in SIGNALS])
+def test_a_signal_to_the_one_process_loop_mid_path_ends_with_zero(loop, reliability, sig):
+    process = subprocess.Popen(
+        [sys.executable, '-m', 'wrist_singularity.nodes.wrist_loop', '--ros-args',
+         '-p', f'output_topic:={OUTPUT}'], cwd=ROOT, stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE, text=True, start_new_session=True)
+    listener = loop.add(Node('listener', context=loop.context))
+    commands, arrays = [], []
+    listener.create_subscription(JointState, 'joint_rate_cmd', commands.append, 100)
+    listener.create_subscription(Float64MultiArray, OUTPUT, arrays.append, 100)
+    moving = loop.spin_until(lambda: len(arrays) > 10 and any(arrays[-1].data), 30.0)
+    status, stderr = end_by_signal(loop, process, sig)
+    assert moving, f'the loop never moved: {stderr[-2000:]}'
+    velocities, data = last_outputs(commands, arrays)
+    assert velocities == [0.0] * 4 and data == [0.0] * 4
+    assert status == 0, stderr
+    assert f'stopping the wrist on {sig.name}' in stderr
+    assert 'Traceback' not in stderr
+    reliability(f'wrist_loop stopped with {sig.name} mid-path', 1,
+                'zero rates on joint_rate_cmd and on the Float64MultiArray output, a log line '
+                'naming the signal; exit status 0', 'nothing')
 
 
 def test_a_fault_in_a_callback_ends_with_zero_and_a_reason(loop, reliability):
@@ -195,3 +241,34 @@ def test_a_teardown_that_hangs_in_the_middleware_still_ends_the_process(reliabil
     reliability('a node process whose teardown hangs in the middleware after the stop', 1,
                 f'ended {took:.1f} s after SIGTERM, exit status 1, the stack of every thread on '
                 'the log', 'nothing: the stop ran before the teardown')
+
+
+START_ERRORS = {
+    'params file missing': (['--params-file', '/nonexistent/wrist.yaml'],
+                            'Error opening YAML file'),
+    'params file not YAML': (['--params-file', '{bad}'], "Couldn't parse params file"),
+    'output on an input topic': (['-p', 'output_topic:=joint_states'],
+                                 "output_topic 'joint_states' is the controller's own"),
+    'output on its own output': (['-p', 'output_topic:=/joint_rate_cmd'],
+                                 "is the controller's own /joint_rate_cmd"),
+    'a value of the wrong type': (['-p', 'use_sim_time:=notabool'],
+                                  "'use_sim_time' to 'notabool' of type 'STRING'"),
+}
+
+
+@pytest.mark.parametrize('case', sorted(START_ERRORS))
+def test_a_start_up_error_exits_2_with_its_reason_and_no_traceback(tmp_path, reliability,
+                                                                   case):
+    arguments, reason = START_ERRORS[case]
+    bad = tmp_path / 'bad.yaml'
+    bad.write_text('controller:\n  ros__parameters: [\n')
+    arguments = [str(bad) if argument == '{bad}' else argument for argument in arguments]
+    result = subprocess.run(
+        [sys.executable, '-m', 'wrist_singularity.nodes.controller_node', '--ros-args',
+         *arguments], cwd=ROOT, capture_output=True, text=True, timeout=60)
+    # before: a traceback and status 1 for all but the last ('invalid allocator' for the topics)
+    assert result.returncode == 2, result.stderr
+    assert reason in result.stderr
+    assert 'Traceback' not in result.stderr and 'invalid allocator' not in result.stderr
+    reliability(f'controller started with {case}', 1,
+                'exit status 2, the reason in one line, no traceback', 'nothing')

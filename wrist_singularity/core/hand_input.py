@@ -13,7 +13,9 @@ units (``docs/conventions.md``):
   a scale (rad/s at full deflection), as a joystick gives them.
 
 A command is fresh for ``timeout`` seconds from its stamp (or from its
-arrival, for an unstamped command or a stamp of zero); a stale command,
+arrival, for an unstamped command, a stamp of zero, or a stamp ahead of the
+node's clock within the tolerance: a command never outlives the stream by
+more than ``timeout``); a stale command,
 and a command smaller than the deadband, count as zero.  Stamps are judged
 by :class:`~wrist_singularity.core.timing.StampCheck`.  Times are integer
 nanoseconds.
@@ -30,6 +32,10 @@ HAND, BASE = 'hand', 'base'
 
 SPEED_UNITS, UNITLESS = 'speed_units', 'unitless'
 """The units a command may be given in: rad/s, or a fraction of a scale."""
+
+LEAD_WARNING_NS = 50_000_000
+"""A command stamped further ahead of the node's clock than this (50 ms) is warned of: the
+clocks of its writer and of the controller disagree."""
 
 NO_RATES = (0.0, 0.0, 0.0)
 """Hand rates of zero: what a stale command, or one within the deadband, becomes."""
@@ -124,6 +130,11 @@ class HandInput:
             if time_ns is None:
                 return Taken(False, problem)
             age_ns = node_ns - time_ns
+            if age_ns < 0:  # ahead within the tolerance: fresh from its arrival, not its stamp
+                if -age_ns > LEAD_WARNING_NS and problem is None:
+                    problem = (f'hand_rates stamped {-age_ns * 1e-9:.3g} s ahead of this '
+                               "node's clock: taken as arriving now (are the clocks in step?)")
+                age_ns = 0
         self.rates, self.frame = rates, frame
         # a turn keeps the magnitude, so a base-frame command is judged here once, not each step
         self._within_deadband = norm(rates) < self._deadband

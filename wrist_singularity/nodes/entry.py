@@ -8,8 +8,11 @@ Either runs in batches (:func:`~wrist_singularity.nodes.executors.spin_batches`)
 
 Ways out, and what each does before the process ends:
 
-* SIGINT or SIGTERM: the handlers note the signal and end the running batch
-  after its callback; an idle executor notices within :data:`SPIN_STEP`;
+* a terminating signal (:data:`STOP_SIGNALS`: SIGINT, SIGTERM, a closed
+  terminal's SIGHUP, the quit key's SIGQUIT, SIGUSR1, SIGUSR2, SIGABRT, SIGALRM,
+  SIGXCPU): the handlers note it and end the running batch after its
+  callback; an idle executor notices within :data:`SPIN_STEP`; one log line
+  names the signal;
 * an exception in a callback: logged as one line with its reason;
 * an external shutdown of the context.
 
@@ -25,14 +28,16 @@ needs no Python (``faulthandler``) then prints every thread's stack and ends
 the process with status 1.
 
 Exit status: 0 after a signal or shutdown, 1 after a fault in a callback or
-a teardown that hung, 2 when a node refuses its start parameters (the
-reason on the log).
+a teardown that hung, 2 when the process cannot start (ROS arguments rcl
+refuses, a params file missing or not YAML, a parameter of the wrong type, a
+node refusing its start parameters): the reason in one line, no traceback.
 """
 
 import argparse
 import faulthandler
 import os
 from pathlib import Path
+import re
 import signal
 import sys
 import time
@@ -59,6 +64,12 @@ TEARDOWN_TIMEOUT = 8.0
 A wrist alone tears down in well under a second; 40 ``wrist_loop`` processes ended together on
 2 cores took up to 4.1 s.  ``ros2 launch`` sends SIGKILL 10 s after its SIGINT."""
 
+
+STOP_SIGNALS = tuple(getattr(signal, name) for name in (
+    'SIGINT', 'SIGTERM', 'SIGHUP', 'SIGQUIT', 'SIGUSR1', 'SIGUSR2', 'SIGABRT', 'SIGALRM',
+    'SIGXCPU') if hasattr(signal, name))
+"""The signals whose default action ends the process and that a handler can catch: each one
+stops the wrist first.  SIGKILL and SIGSTOP cannot be caught; SIGPIPE Python ignores."""
 
 PARTICIPANT_PROFILE = Path(__file__).with_name('fastdds_participant.xml')
 """Fast DDS's default participant with a lease of one second (see :func:`short_lease`)."""
@@ -114,8 +125,8 @@ class StopRequest:
         self._previous = {}
 
     def install(self):
-        """Handle SIGINT and SIGTERM by noting them."""
-        for sig in (signal.SIGINT, signal.SIGTERM):
+        """Handle every one of :data:`STOP_SIGNALS` by noting it."""
+        for sig in STOP_SIGNALS:
             self._previous[sig] = signal.signal(sig, self._note)
 
     def restore(self):
@@ -145,6 +156,17 @@ def stop_motion(nodes, logger):
             logger.error(f'{node.get_name()}: could not command a stop: {error}')
 
 
+def reason_of(error):
+    """
+    Return an exception's type and message without rcl's source locations.
+
+    :param error: the exception
+    :returns: one line, e.g. ``RCLInvalidROSArgsError: Failed to parse ROS arguments: ...``
+    """
+    text = re.sub(r',? at /\S+\.c:\d+', '', str(error))
+    return f'{type(error).__name__}: ' + ' '.join(text.split())
+
+
 def run(node_classes, args=None, description=''):
     """
     Create nodes of ``node_classes`` and spin them in one executor until told to stop.
@@ -158,22 +180,34 @@ def run(node_classes, args=None, description=''):
     if not isinstance(node_classes, (list, tuple)):
         node_classes = [node_classes]
     full_args = list(sys.argv if args is None else args)
-    options = parse_options(full_args, description)
+    try:  # rcl parses the ROS arguments here: a params file missing or not YAML is refused
+        options = parse_options(full_args, description)
+        short_lease()
+        rclpy.init(args=full_args, signal_handler_options=SignalHandlerOptions.NO)
+    except Exception as error:
+        print(f'{Path(full_args[0]).name if full_args else "wrist_singularity"}: cannot start: '
+              f'{reason_of(error)}', file=sys.stderr)
+        return 2
     request = StopRequest()
     request.install()
-    short_lease()
-    rclpy.init(args=full_args, signal_handler_options=SignalHandlerOptions.NO)
     logger = rclpy.logging.get_logger(node_classes[0].__name__)
     nodes, executor, status = [], None, 0
     try:
         for node_class in node_classes:
             logger = rclpy.logging.get_logger(node_class.__name__)
-            nodes.append(node_class())
+            try:
+                nodes.append(node_class())
+            except ParameterError:
+                raise
+            except Exception as error:  # rclpy refuses a value of the wrong type, a bad name
+                raise ParameterError(f'cannot start: {reason_of(error)}') from None
         executor = make_executor(options.executor, None)
         for node in nodes:
             executor.add_node(node)
         spin_batches(executor, lambda: request.signal is None and rclpy.ok(),
                      request.stopped, SPIN_STEP)
+        if request.signal is not None:
+            logger.info(f'stopping the wrist on {signal.Signals(request.signal).name}')
     except ParameterError as error:
         logger.fatal(str(error))
         status = 2

@@ -267,9 +267,9 @@ class PlantNode(Node):
                                    'sent from now on')
 
     def _on_clock_jump(self, jump):
-        self.get_logger().warning(
-            f'clock jumped by {jump.delta.nanoseconds * 1e-9:.3g} s: the joints stand still '
-            'until a fresh command arrives')
+        self._throttled.warning(
+            'clock jump', f'clock jumped by {jump.delta.nanoseconds * 1e-9:.3g} s: the joints '
+            'stand still until a fresh command arrives')
         self._command_freshness.forget()
 
     def _step(self):
