@@ -91,3 +91,27 @@ def test_on_the_papers_path_and_a_parked_start_it_is_no_worse(case, rate):
     assert ours.on_time and theirs.on_time
     assert ours.peak_rate_deg <= theirs.peak_rate_deg + 1e-9
     assert ours.min_singular_value >= theirs.min_singular_value - 1e-9
+
+
+FRESH_SEED = 6
+"""A seed no policy was tuned on, and not in the docs' table of fresh seeds (1 to 5)."""
+
+
+@pytest.fixture(scope='module')
+def fresh_results():
+    """Return the runs of pinv and nullspace on a fresh seed's set, by policy and hand rate."""
+    paths = random_paths(FRESH_SEED, COUNT)
+    return {(policy, rate): [run_path(policy, path, math.radians(rate)) for path in paths]
+            for policy in ('pinv', 'nullspace') for rate in (30.0, 45.0)}
+
+
+@pytest.mark.parametrize('rate', [30.0, 45.0])
+def test_the_recommendation_holds_on_a_seed_nobody_tuned_for(fresh_results, rate):
+    ours, theirs = fresh_results['nullspace', rate], fresh_results['pinv', rate]
+    # seeds 1-5 measured: 400 against 384 of 400 on time at 30 deg/s, 385 against 332 at 45
+    # seed 6: 80 against 72 at 30 deg/s, 77 against 65 at 45, though its worst delay is the
+    # longer one there (0.42 s against 0.33 s), so the worst delay is not claimed
+    assert sum(r.on_time for r in ours) >= sum(r.on_time for r in theirs)
+    assert all(r.delay is not None for r in ours)
+    assert (min(r.min_singular_value for r in ours)
+            >= min(r.min_singular_value for r in theirs))

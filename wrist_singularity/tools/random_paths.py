@@ -23,6 +23,7 @@ second, at theta = +-90 deg and phi = +-90 deg).
 Usage::
 
     python -m wrist_singularity.tools.random_paths --output docs/results
+    python -m wrist_singularity.tools.random_paths --seed 1 2 3 4 5 --name fresh_seeds
 """
 
 import argparse
@@ -165,23 +166,28 @@ def run_path(policy: str, path: RandomPath, hand_rate: float,
                   float(np.min(singular_values)))
 
 
-def compare(paths: List[RandomPath], policies=POLICIES, hand_rates_deg=HAND_RATES_DEG):
+def compare(paths: List[RandomPath], policies=POLICIES, hand_rates_deg=HAND_RATES_DEG,
+            seeds=None):
     """
     Run every policy on every path at each hand rate and summarise.
 
-    :param paths: the set
+    :param paths: the set, or the sets of several seeds one after the other
     :param policies: policy names
     :param hand_rates_deg: hand rates (deg/s)
+    :param seeds: for paths from several seeds, the seed of each path: the rows
+        then also count the paths on time seed by seed
     :returns: list of dict rows, one per policy and hand rate
     """
     rows = []
     for rate in hand_rates_deg:
         for policy in policies:
             results = [run_path(policy, path, math.radians(rate)) for path in paths]
-            rows.append({
+            delays = [r.delay for r in results]
+            row = {
                 'hand rate (deg/s)': rate,
                 'policy': policy,
                 'on time': f'{sum(r.on_time for r in results)} of {len(results)}',
+                'worst delay (s)': ('never arrives' if None in delays else max(delays)),
                 'median peak joint rate (deg/s)': statistics.median(
                     r.peak_rate_deg for r in results),
                 'largest peak joint rate (deg/s)': max(r.peak_rate_deg for r in results),
@@ -190,7 +196,12 @@ def compare(paths: List[RandomPath], policies=POLICIES, hand_rates_deg=HAND_RATE
                 'median smallest singular value of J4': statistics.median(
                     r.min_singular_value for r in results),
                 'worst min \\|cos(theta)\\|': min(r.min_cos_theta for r in results),
-            })
+            }
+            if seeds is not None:
+                row['on time per seed'] = ', '.join(
+                    str(sum(r.on_time for r, s in zip(results, seeds) if s == seed))
+                    for seed in dict.fromkeys(seeds))
+            rows.append(row)
     return rows
 
 
@@ -217,18 +228,24 @@ def main(args=None):
     :returns: exit status
     """
     parser = argparse.ArgumentParser(description=__doc__.split('\n\n')[0].strip())
-    parser.add_argument('--seed', type=int, default=SEED)
-    parser.add_argument('--count', type=int, default=COUNT)
+    parser.add_argument('--seed', type=int, nargs='+', default=[SEED],
+                        help=f'one seed, or several: their sets together (default {SEED})')
+    parser.add_argument('--count', type=int, default=COUNT, help='paths per seed')
     parser.add_argument('--output', type=Path, default=Path('output'),
-                        help='folder for random_paths.md and .csv')
+                        help='folder for the .md and .csv tables')
+    parser.add_argument('--name', default='random_paths', help="the tables' file name")
     options = parser.parse_args(args)
     if options.count < 1:
         parser.error('--count must be at least 1')
-    rows = compare(random_paths(options.seed, options.count))
+    paths, seeds = [], []
+    for seed in options.seed:
+        paths += random_paths(seed, options.count)
+        seeds += [seed] * options.count
+    rows = compare(paths, seeds=seeds if len(options.seed) > 1 else None)
     options.output.mkdir(parents=True, exist_ok=True)
     text = markdown(rows)
-    (options.output / 'random_paths.md').write_text(text)
-    write_csv(rows, options.output / 'random_paths.csv')
+    (options.output / f'{options.name}.md').write_text(text)
+    write_csv(rows, options.output / f'{options.name}.csv')
     print(text)
     return 0
 
