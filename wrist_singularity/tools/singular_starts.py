@@ -37,6 +37,7 @@ A run is judged by what issue-free motion looks like (:func:`judge`):
 Usage::
 
     python -m wrist_singularity.tools.singular_starts [--axes zyz zyzy] [--policies scaled]
+        [--seed 34]
 """
 
 import argparse
@@ -138,21 +139,21 @@ def singular_joints(wrist: Wrist, four_axis: bool) -> Optional[Tuple[float, ...]
     return (0.0, q2, snapped if smallest(snapped) < 1e-12 else best, 0.0)
 
 
-def commands(axes: str, start: str, joints) -> List[Tuple[str, np.ndarray]]:
+def commands(axes: str, start: str, joints, seed: int = SEED) -> List[Tuple[str, np.ndarray]]:
     """
     Return the commands of one start: the lost direction, a kept one, random ones.
 
     :param axes: the wrist's axes
     :param start: ``3-axis`` or ``4-axis``
     :param joints: the singular configuration
-    :returns: ``(kind, hand rates)`` pairs at :data:`HAND_RATE`, the random ones seeded by
-        :data:`SEED`, the wrist and the start
+    :param seed: the random directions' seed, with the wrist and the start
+    :returns: ``(kind, hand rates)`` pairs at :data:`HAND_RATE`
     """
     wrist = Wrist(axes)
     u, _, _ = np.linalg.svd(wrist.jacobian(joints))
     lost, kept = u[:, -1], u[:, 0]
     found = [('lost', HAND_RATE * lost), ('kept', HAND_RATE * kept)]
-    rng = np.random.default_rng([SEED, GEOMETRIES.index(axes), 0 if start == '3-axis' else 1])
+    rng = np.random.default_rng([seed, GEOMETRIES.index(axes), 0 if start == '3-axis' else 1])
     for _ in range(RANDOM_COMMANDS):
         direction = rng.normal(size=3)
         found.append(('random', HAND_RATE * direction / np.linalg.norm(direction)))
@@ -179,7 +180,8 @@ def cases(geometries=GEOMETRIES, policies=None) -> List[Tuple[str, str, str, flo
     return found
 
 
-def runs(axes: str, policy_name: str, start: str, offset: float) -> List['Run']:
+def runs(axes: str, policy_name: str, start: str, offset: float,
+         seed: int = SEED) -> List['Run']:
     """
     Run one policy from one start, under each of the start's commands.
 
@@ -187,11 +189,12 @@ def runs(axes: str, policy_name: str, start: str, offset: float) -> List['Run']:
     :param policy_name: the policy
     :param start: ``3-axis`` or ``4-axis``
     :param offset: added to the second joint (rad)
+    :param seed: the random directions' seed (:func:`commands`)
     :returns: one :class:`Run` per command
     """
     joints = singular_joints(Wrist(axes), start == '4-axis')
     return [run(axes, policy_name, start, offset, kind, hand_rates, joints)
-            for kind, hand_rates in commands(axes, start, joints)]
+            for kind, hand_rates in commands(axes, start, joints, seed)]
 
 
 def run(axes: str, policy_name: str, start: str, offset: float, direction: str,
@@ -305,15 +308,16 @@ def judge(result: Run) -> List[str]:
     return faults
 
 
-def audit(geometries=GEOMETRIES, policies=None) -> List[Run]:
+def audit(geometries=GEOMETRIES, policies=None, seed: int = SEED) -> List[Run]:
     """
     Run every start, policy and command.
 
     :param geometries: the wrists' axes
     :param policies: policy names, or None for every one a wrist supports
+    :param seed: the random directions' seed (:func:`commands`)
     :returns: the runs
     """
-    return [result for case in cases(geometries, policies) for result in runs(*case)]
+    return [result for case in cases(geometries, policies) for result in runs(*case, seed)]
 
 
 def main(args=None):
@@ -326,8 +330,10 @@ def main(args=None):
     parser = argparse.ArgumentParser(description=__doc__.split('\n\n')[0].strip())
     parser.add_argument('--axes', nargs='+', default=list(GEOMETRIES))
     parser.add_argument('--policies', nargs='+', choices=list(POLICIES))
+    parser.add_argument('--seed', type=int, default=SEED,
+                        help=f'seed of the random directions (default {SEED})')
     options = parser.parse_args(args)
-    results = audit(options.axes, options.policies)
+    results = audit(options.axes, options.policies, options.seed)
     bad = [(result, judge(result)) for result in results if judge(result)]
     for result, faults in bad:
         print(f'{result.axes} {result.policy} {result.start} {result.offset:g} '

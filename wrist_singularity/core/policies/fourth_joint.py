@@ -130,6 +130,10 @@ class FourthJointPolicy(Policy):
         # with the sign of a tiny component
         wanted = ((alpha_rate - float(line.particular[ALPHA])) * along
                   / (along * along + ALPHA_DAMPING ** 2))
+        if near:
+            # the line's point for a fixed alpha swings psi and phi through 1/margin as the
+            # wrist crosses the set; the minimum-norm point does not: blend into it
+            wanted *= (self.chain.least_singular_value(joints) / self.settings.singular_band) ** 2
         return on_line(line, min(allowed[1], max(allowed[0], wanted)))
 
     @staticmethod
