@@ -151,6 +151,23 @@ def end_by_signal(loop, process, sig):
     return status, stderr
 
 
+def assert_stopped_by(sig, commands, arrays, status, stderr):
+    """
+    Assert that a process ended by a signal left zero on both outputs and said why.
+
+    :param sig: the signal
+    :param commands: the joint_rate_cmd messages
+    :param arrays: the Float64MultiArray messages
+    :param status: the exit status
+    :param stderr: what it logged
+    """
+    velocities, data = last_outputs(commands, arrays)
+    assert velocities == [0.0] * 4 and data == [0.0] * 4
+    assert status == 0, stderr
+    assert f'stopping the wrist on {sig.name}' in stderr
+    assert 'Traceback' not in stderr
+
+
 @pytest.mark.parametrize('sig', SIGNALS, ids=[sig.name for sig in SIGNALS])
 def test_a_signal_mid_motion_ends_with_zero_on_every_output(loop, reliability, sig):
     process = start_controller()
@@ -161,13 +178,9 @@ def test_a_signal_mid_motion_ends_with_zero_on_every_output(loop, reliability, s
         raise
     moving = max(abs(v) for v in arrays[-1].data)
     status, stderr = end_by_signal(loop, process, sig)
-    velocities, data = last_outputs(commands, arrays)
     # before: SIGHUP, SIGQUIT, SIGUSR1, SIGUSR2 and SIGABRT left the last command on
     # ([0.021, 0.199, 0.006, 0] rad/s measured), with no log line
-    assert velocities == [0.0] * 4 and data == [0.0] * 4
-    assert status == 0, stderr
-    assert f'stopping the wrist on {sig.name}' in stderr
-    assert 'Traceback' not in stderr
+    assert_stopped_by(sig, commands, arrays, status, stderr)
     reliability(f'controller stopped with {sig.name} mid-motion', 1,
                 f'zero rates on joint_rate_cmd and on the Float64MultiArray output before it '
                 f'left (it was moving at {math.degrees(moving):.0f} deg/s), a log line naming '
@@ -187,11 +200,7 @@ def test_a_signal_to_the_one_process_loop_mid_path_ends_with_zero(loop, reliabil
     moving = loop.spin_until(lambda: len(arrays) > 10 and any(arrays[-1].data), 30.0)
     status, stderr = end_by_signal(loop, process, sig)
     assert moving, f'the loop never moved: {stderr[-2000:]}'
-    velocities, data = last_outputs(commands, arrays)
-    assert velocities == [0.0] * 4 and data == [0.0] * 4
-    assert status == 0, stderr
-    assert f'stopping the wrist on {sig.name}' in stderr
-    assert 'Traceback' not in stderr
+    assert_stopped_by(sig, commands, arrays, status, stderr)
     reliability(f'wrist_loop stopped with {sig.name} mid-path', 1,
                 'zero rates on joint_rate_cmd and on the Float64MultiArray output, a log line '
                 'naming the signal; exit status 0', 'nothing')

@@ -44,11 +44,21 @@ def test_the_set_is_seeded_and_covers_every_kind_on_both_sides():
         assert arc_angle(tip, start) < 1e-9
 
 
+def runs_of(paths):
+    """
+    Return every run of pinv and nullspace on paths, by policy and hand rate.
+
+    :param paths: the set
+    :returns: dict of lists of results
+    """
+    return {(policy, rate): [run_path(policy, path, math.radians(rate)) for path in paths]
+            for policy in ('pinv', 'nullspace') for rate in (30.0, 45.0)}
+
+
 @pytest.fixture(scope='module')
 def results():
     """Return every run of pinv and nullspace on the set, by policy and hand rate."""
-    return {(policy, rate): [run_path(policy, path, math.radians(rate)) for path in PATHS]
-            for policy in ('pinv', 'nullspace') for rate in (30.0, 45.0)}
+    return runs_of(PATHS)
 
 
 @pytest.mark.parametrize('rate', [30.0, 45.0])
@@ -100,9 +110,7 @@ FRESH_SEED = 6
 @pytest.fixture(scope='module')
 def fresh_results():
     """Return the runs of pinv and nullspace on a fresh seed's set, by policy and hand rate."""
-    paths = random_paths(FRESH_SEED, COUNT)
-    return {(policy, rate): [run_path(policy, path, math.radians(rate)) for path in paths]
-            for policy in ('pinv', 'nullspace') for rate in (30.0, 45.0)}
+    return runs_of(random_paths(FRESH_SEED, COUNT))
 
 
 @pytest.mark.parametrize('rate', [30.0, 45.0])
