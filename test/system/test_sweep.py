@@ -24,10 +24,12 @@ def rows():
 
 def test_theta_zero_is_carried_through_by_the_guard_on_time(rows):
     # eq. 7 with Theta = 0 is the 3-axis wrist, which loses 1.5 s; the guard takes another
-    # exact solution instead, at the rate limit, and the wrist flips through theta = 90 deg
-    assert rows[0.0]['max_abs_theta_deg'] > 90.0
+    # exact solution instead, and within singular_band the one nearest the minimum-norm point:
+    # the fourth joint turns the hand about the lost direction at the hand's 30 deg/s (before
+    # the band's blend it took the rate limit, 60 deg/s, and flipped theta through 90 deg)
+    assert rows[0.0]['max_abs_theta_deg'] == pytest.approx(90.0, abs=0.1)
     assert abs(rows[0.0]['delay']) <= paper.PERIOD + 1e-9
-    assert rows[0.0]['peak_joint_rate_deg'] == pytest.approx(60.0)
+    assert rows[0.0]['peak_joint_rate_deg'] == pytest.approx(30.0)
 
 
 def test_default_reproduces_the_paper(rows):
