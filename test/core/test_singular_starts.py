@@ -59,3 +59,14 @@ def test_the_judge_finds_a_frozen_a_spinning_and_a_chattering_run():
     assert not judge(replace(clean, reversals=singular_starts.CHATTER - 1))
     assert judge(replace(clean, moving=0.05))
     assert judge(replace(clean, warned=True))
+
+
+@pytest.mark.parametrize('axes, policy, seed', [('yzyz', 'gradient', 35), ('xyzx', 'gradient', 34),
+                                                ('yzxy', 'gradient', 39)])
+def test_other_seeds_leave_without_a_flip_through_the_pole(axes, policy, seed):
+    # before: psi and phi reversed three steps in a row (-45, +47, -2 deg/s) as the wrist left
+    # or crossed its 3-axis pole, where the line's point swings them through 1/margin
+    faults = {f'{result.direction} {index}': judge(result)
+              for index, result in enumerate(runs(axes, policy, '3-axis', 0.0, seed))
+              if judge(result)}
+    assert not faults

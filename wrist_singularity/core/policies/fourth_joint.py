@@ -8,8 +8,8 @@ exact solutions (:mod:`~wrist_singularity.core.policies.solution_line`).
 When that point breaks a rate limit, the guard on time
 (:meth:`FourthJointPolicy.kept_on_time`) takes the nearest point of the line
 within the limits instead, so the wrist keeps the path and the time; only
-when no point is within the limits does time scaling follow.  Within the
-band of the 3-axis singular set, where eq. 6 is ill-conditioned and on the
+when no point is within the limits does time scaling follow.  Within a few
+bands of the 3-axis singular set, where eq. 6 is ill-conditioned and on the
 set cannot give the lost direction at all, the line's point nearest the
 policy's choice is taken always.
 """
@@ -27,6 +27,12 @@ from wrist_singularity.core.singular import still
 
 ALPHA = 3
 """Index of the fourth joint, ``alpha``."""
+
+BLEND_REACH = 4.0
+"""Within this many ``singular_band`` of the 3-axis singular set (with no joint stops set) the
+line's point is blended into the minimum-norm one.  Wider than the band: at the rate limit and
+30 Hz a joint crosses the band (0.86 deg of a proper-Euler pole) in one step, which the blend
+could not smooth."""
 
 ALPHA_DAMPING = 0.005
 """Where the solution line's ``alpha`` component is much smaller than this, the guard on time
@@ -72,7 +78,9 @@ class FourthJointPolicy(Policy):
         alpha_rate = self.alpha_within_limits(self.alpha_rate(joints, hand_rates, dt, bounds),
                                               bounds)
         rates = self.chain.joint_rates(joints, hand_rates, alpha_rate)
-        near = self.chain.least_singular_value(joints) < self.settings.singular_band
+        margin, band = self.chain.least_singular_value(joints), self.settings.singular_band
+        # with stops set the line's point would ignore them: only the band itself, there
+        near = margin < band or (bounds is None and margin < BLEND_REACH * band)
         if near or self.may_break_limits(rates, bounds):
             rates = self.kept_on_time(joints, hand_rates, rates, alpha_rate, near)
             self.guarded(rates)
@@ -109,8 +117,9 @@ class FourthJointPolicy(Policy):
         :param hand_rates: commanded hand rates (rad/s)
         :param rates: the policy's rates, eq. 6 with its ``alpha_rate``
         :param alpha_rate: the fourth joint's rate the policy chose (rad/s)
-        :param near: the wrist is within the band of its 3-axis singular set: the line's
-            point is taken even when the policy's own rates are within the limits
+        :param near: the wrist is within :data:`BLEND_REACH` bands of its 3-axis singular
+            set: the line's point is taken even when the policy's own rates are within the
+            limits
         :returns: the rates to limit
         """
         if not near and peak_ratio(rates, self.rate_limits) <= 1.0:
@@ -133,7 +142,8 @@ class FourthJointPolicy(Policy):
         if near:
             # the line's point for a fixed alpha swings psi and phi through 1/margin as the
             # wrist crosses the set; the minimum-norm point does not: blend into it
-            wanted *= (self.chain.least_singular_value(joints) / self.settings.singular_band) ** 2
+            reach = BLEND_REACH * self.settings.singular_band
+            wanted *= min(1.0, self.chain.least_singular_value(joints) / reach) ** 2
         return on_line(line, min(allowed[1], max(allowed[0], wanted)))
 
     @staticmethod
