@@ -16,7 +16,6 @@ policy's choice is taken always.
 
 from typing import Optional
 
-
 from wrist_singularity.core.geometry import Vector
 from wrist_singularity.core.policies.base import Policy
 from wrist_singularity.core.policies.limits import Bounds, peak_ratio
@@ -81,8 +80,9 @@ class FourthJointPolicy(Policy):
         margin, band = self.chain.least_singular_value(joints), self.settings.singular_band
         # with stops set the line's point would ignore them: only the band itself, there
         near = margin < band or (bounds is None and margin < BLEND_REACH * band)
+        blend = min(1.0, margin / (BLEND_REACH * band)) ** 2 if near else None
         if near or self.may_break_limits(rates, bounds):
-            rates = self.kept_on_time(joints, hand_rates, rates, alpha_rate, near)
+            rates = self.kept_on_time(joints, hand_rates, rates, alpha_rate, blend)
             self.guarded(rates)
         return self.limited(rates, dt, bounds, joints, hand_rates)
 
@@ -103,7 +103,7 @@ class FourthJointPolicy(Policy):
                                    or max(map(abs, rates)) > limit)
 
     def kept_on_time(self, joints: Vector, hand_rates: Vector, rates: Vector,
-                     alpha_rate: float, near: bool = False) -> Vector:
+                     alpha_rate: float, blend: Optional[float] = None) -> Vector:
         """
         Return rates that need no time scaling, when the policy's own do: the guard on time.
 
@@ -117,12 +117,13 @@ class FourthJointPolicy(Policy):
         :param hand_rates: commanded hand rates (rad/s)
         :param rates: the policy's rates, eq. 6 with its ``alpha_rate``
         :param alpha_rate: the fourth joint's rate the policy chose (rad/s)
-        :param near: the wrist is within :data:`BLEND_REACH` bands of its 3-axis singular
-            set: the line's point is taken even when the policy's own rates are within the
-            limits
+        :param blend: within :data:`BLEND_REACH` bands of the 3-axis singular set, the share
+            of the policy's own point kept against the minimum-norm one, ``(sigma / reach)^2``:
+            the line's point is then taken even when the policy's own rates are within the
+            limits; None farther out
         :returns: the rates to limit
         """
-        if not near and peak_ratio(rates, self.rate_limits) <= 1.0:
+        if blend is None and peak_ratio(rates, self.rate_limits) <= 1.0:
             return rates  # per-joint limits, which the cheap check leaves to this one
         caps = self.limits.caps
         line = solution_line(self.solver, joints, hand_rates)
@@ -139,11 +140,10 @@ class FourthJointPolicy(Policy):
         # with the sign of a tiny component
         wanted = ((alpha_rate - float(line.particular[ALPHA])) * along
                   / (along * along + ALPHA_DAMPING ** 2))
-        if near:
+        if blend is not None:
             # the line's point for a fixed alpha swings psi and phi through 1/margin as the
             # wrist crosses the set; the minimum-norm point does not: blend into it
-            reach = BLEND_REACH * self.settings.singular_band
-            wanted *= min(1.0, self.chain.least_singular_value(joints) / reach) ** 2
+            wanted *= blend
         return on_line(line, min(allowed[1], max(allowed[0], wanted)))
 
     @staticmethod
