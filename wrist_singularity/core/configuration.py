@@ -35,6 +35,18 @@ def joint_names_of(values: Mapping) -> Tuple[str, ...]:
     return names
 
 
+def output_joints_of(values: Mapping, joint_map: JointMap) -> Tuple[str, ...]:
+    """
+    Return the joints of the controller's output array: ``output_joints``, default ``joint_names``.
+
+    :param values: parameter values with ``output_joints``
+    :param joint_map: the robot's joint map
+    :returns: the names, in the array's order
+    """
+    names = tuple(values['output_joints'])
+    return joint_map.names if names == JOINT_NAMES else names
+
+
 def joint_map_of(values: Mapping) -> Tuple[Optional[JointMap], Optional[str]]:
     """
     Return the robot's joint map from parameter values.

@@ -59,7 +59,7 @@ from std_msgs.msg import Float64MultiArray
 from std_srvs.srv import SetBool
 
 from wrist_singularity.core import paper
-from wrist_singularity.core.configuration import mapped_wrist
+from wrist_singularity.core.configuration import mapped_wrist, output_joints_of
 from wrist_singularity.core.controller import Controller, SETTINGS, state_age
 from wrist_singularity.core.hand_input import BASE, HAND, HandInput, SPEED_UNITS, UNITLESS
 from wrist_singularity.core.kinematics import JOINT_NAMES
@@ -209,18 +209,6 @@ FIXED_AFTER_START = ('use_sim_time',)
 
 WATCHDOG_PERIOD = (0.05, 0.005)
 """Longest and shortest period (s) of the joint-state watchdog while the states are lost."""
-
-
-def output_joints_of(values, joint_map):
-    """
-    Return the joints of the output array: ``output_joints``, whose default is ``joint_names``.
-
-    :param values: every parameter's value, by name
-    :param joint_map: the robot's joint map
-    :returns: the names, in the array's order
-    """
-    names = tuple(values['output_joints'])
-    return joint_map.names if names == JOINT_NAMES else names
 
 
 def consistent(values):
