@@ -135,21 +135,25 @@ def start_with(install, executable, options, *ros_args):
 def test_installed_nodes_run_the_path_across_processes(install, loop):
     config = install / 'share' / 'wrist_singularity' / 'config' / 'wrist_singularity.yaml'
     processes = [start(install, name, '--params-file', str(config)) for name in EXECUTABLES]
+    states, poses = [], []
     try:
         listener = loop.add(Node('listener', context=loop.context))
-        states, poses = [], []
         listener.create_subscription(JointState, 'joint_states', states.append, 10)
         listener.create_subscription(PoseStamped, 'tip_pose', poses.append, 10)
-        deadline = time.monotonic() + 20
-        assert loop.spin_until(lambda: len(states) > 30 and poses
-                               and poses[-1].pose.position.z < -1.0
-                               or time.monotonic() > deadline, 25)
-        assert len(states) > 30, 'the installed plant did not publish'
-        assert list(states[-1].name) == ['psi', 'theta', 'phi', 'alpha']
-        assert poses[-1].header.frame_id == 'forearm'
-        assert poses[-1].pose.position.z < -1.0, 'the tip did not move along the path'
+        # generous: three interpreters start and discover each other on a loaded host
+        # (in a full CI run 20 s was once not enough); met, it returns at once
+        deadline = time.monotonic() + 60
+        loop.spin_until(lambda: len(states) > 30 and poses
+                        and poses[-1].pose.position.z < -1.0
+                        or time.monotonic() > deadline, 65)
     finally:
         results = [stop_process_group(process) for process in processes]
+    logs = '\n'.join(f'--- {name}: exit {status}\n{stderr}'
+                     for name, (status, stderr) in zip(EXECUTABLES, results))
+    assert len(states) > 30, 'the installed plant did not publish\n' + logs
+    assert list(states[-1].name) == ['psi', 'theta', 'phi', 'alpha']
+    assert poses[-1].header.frame_id == 'forearm'
+    assert poses[-1].pose.position.z < -1.0, 'the tip did not move along the path\n' + logs
     for status, stderr in results:
         assert status == 0, stderr
 
