@@ -24,6 +24,8 @@
   <exec_depend>rosgraph_msgs</exec_depend>
   <exec_depend>visualization_msgs</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
+  <!-- the whole arm only: kinematics from its URDF (PyPI pin) -->
+  <exec_depend>pinocchio</exec_depend>
   <!-- comparison run and report only; rosbags (bag writing) comes from pip: pip install rosbags -->
   <exec_depend>python3-matplotlib</exec_depend>
 

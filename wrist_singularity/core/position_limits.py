@@ -4,8 +4,10 @@ Joint position limits: the stops a real joint has.
 Conventions (``docs/conventions.md``): joints in rad, rates in rad/s.  The
 limits are given flat, as a ROS parameter holds them: ``lower_0, upper_0,
 lower_1, upper_1, ...`` in joint order (on the wrist ``psi, theta, phi,
-alpha``).  A range of a full turn (2 pi) or more has no stops: the joint is
-continuous, as URDF calls it, and its angle is wrapped into ``[-pi, pi)``; a
+alpha``).  A range of exactly a full turn (2 pi, the wrist's default ``-pi, pi``)
+has no stops: the joint is continuous, as URDF calls it, and its angle is
+wrapped into ``[-pi, pi)``.  Any other range has stops at both ends, a wider
+one too (a UR's +-2 pi: its cables allow two turns, not endless ones); a
 joint with stops is never wrapped.
 
 The plant stops a joint at its limit (:meth:`PositionLimits.clamp`); the
@@ -93,7 +95,7 @@ class PositionLimits:
         self.names = tuple(names)
         self.lower = np.array(flat[0::2], dtype=float)
         self.upper = np.array(flat[1::2], dtype=float)
-        self.continuous = self.upper - self.lower >= FULL_TURN
+        self.continuous = np.isclose(self.upper - self.lower, FULL_TURN, rtol=0.0, atol=1e-9)
         self.any = not bool(np.all(self.continuous))
 
     def outside(self, joints: Vector) -> Optional[int]:

@@ -155,7 +155,7 @@ PARAMETERS = (
          check=positive, lower=0.0, upper=0.1),
     Spec('joint_position_limits', list(NO_LIMITS),
          'Stops of psi, theta, phi, alpha as lower, upper pairs (rad); the limiting policies '
-         'slow the wrist so that none is passed. A range of 2 pi or more: no stops.',
+         'slow the wrist so that none is passed. A range of exactly 2 pi: no stops.',
          check=limits_problem, constraints='8 finite numbers, lower < upper for each joint',
          unit='rad'),
     Spec('control_rate', 30.0, 'Highest rate of control steps (Hz); one step per joint state.',

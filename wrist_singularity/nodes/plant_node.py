@@ -70,7 +70,7 @@ PARAMETERS = (
          check=finite_array(length=4), constraints='4 finite numbers', unit='rad'),
     Spec('joint_position_limits', list(NO_LIMITS),
          'Stops of psi, theta, phi, alpha as lower, upper pairs (rad); a joint stops there. '
-         'A range of 2 pi or more: no stops, the angle wraps.',
+         'A range of exactly 2 pi: no stops, the angle wraps.',
          check=limits_problem, constraints='8 finite numbers, lower < upper for each joint',
          unit='rad'),
     *joint_map_specs('joint_rate_cmd and joint_states'),

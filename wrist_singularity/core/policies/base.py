@@ -33,6 +33,10 @@ class Policy:
     needs_redundant_joint = False
     """Whether the policy turns the wrist's fourth joint, so a 3-axis wrist cannot run it."""
 
+    runs_on_arm = False
+    """Whether the policy runs on a whole arm (:class:`~wrist_singularity.core.arm.Arm`): only
+    those that need nothing of a wrist's geometry."""
+
     @classmethod
     def unsupported(cls: type, chain: Wrist) -> Optional[str]:
         """
@@ -41,6 +45,11 @@ class Policy:
         :param chain: the robot's kinematics
         :returns: the reason, or None
         """
+        if getattr(chain, 'kind', 'wrist') == 'arm' and not cls.runs_on_arm:
+            from wrist_singularity.core.policies import POLICIES
+            usable = ', '.join(name for name, policy in POLICIES.items() if policy.runs_on_arm)
+            return (f'policy {cls.name} runs on a wrist only; on an arm choose one of: '
+                    f'{usable}')
         if cls.needs_redundant_joint and not chain.redundant:
             return (f'policy {cls.name} turns the redundant fourth joint, and the wrist has '
                     'three: choose raw, scaled or dls for a 3-axis wrist')

@@ -7,8 +7,8 @@ import numpy as np
 from wrist_singularity.core.geometry import Vector
 from wrist_singularity.core.policies.base import Policy
 from wrist_singularity.core.policies.settings import PolicyStep
-from wrist_singularity.core.singular import (away_from_the_set, escape_rates, least_damping,
-                                             magnitude, still)
+from wrist_singularity.core.singular import (away_from_the_set, beyond_reach, escape_rates,
+                                             least_damping, magnitude, still)
 
 
 TURN_GAIN = 1.0
@@ -48,6 +48,7 @@ class DampedLeastSquaresPolicy(Policy):
     """
 
     name = 'dls'
+    runs_on_arm = True
     escapes = False
 
     def __init__(self, settings):
@@ -88,10 +89,16 @@ class DampedLeastSquaresPolicy(Policy):
         matrix = jacobian([here[i] for i in driven])
         command = np.asarray(hand_rates, dtype=float)
         dropped = command - matrix @ np.array([rates[i] for i in driven])
-        u, _, _ = np.linalg.svd(matrix)
+        u, values, vt = np.linalg.svd(matrix)
         share = abs(float(u[:, -1] @ dropped)) / float(np.linalg.norm(command))
         if share < 1e-9:
             return rates
+        if getattr(self.chain, 'bounded_task', False):
+            near = vt[:len(values)][values < self.settings.damping_margin]
+            if beyond_reach(jacobian, np.array([here[i] for i in driven]), near, dropped):
+                # the dropped part points out of the workspace: turning away cannot make it
+                self._away = None
+                return rates
         _, self._away = away_from_the_set(jacobian, [here[i] for i in driven], self._away)
         if self._away is None:
             return rates

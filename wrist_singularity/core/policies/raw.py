@@ -19,6 +19,7 @@ class RawPolicy(Policy):
     """
 
     name = 'raw'
+    runs_on_arm = True
 
     def rates_for(self, joints: Vector, hand_rates: Vector, dt: float) -> PolicyStep:
         """

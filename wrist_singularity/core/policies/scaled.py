@@ -18,6 +18,7 @@ class ScaledPolicy(Policy):
     """
 
     name = 'scaled'
+    runs_on_arm = True
     keeps_path = True
 
     def rates_for(self, joints: Vector, hand_rates: Vector, dt: float) -> PolicyStep:

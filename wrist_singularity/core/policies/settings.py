@@ -95,3 +95,22 @@ class PolicyStep(NamedTuple):
     scale: float = 1.0
     path_kept: bool = True
     stopped_joint: str = ''
+
+
+def arm_settings(arm, joint_rate_limits=NO_RATE_LIMITS, **settings) -> PolicySettings:
+    """
+    Return the settings for an arm: its URDF's rate and position limits.
+
+    :param arm: an :class:`~wrist_singularity.core.arm.Arm`
+    :param joint_rate_limits: a limit per joint (rad/s); a joint's limit is the smaller of
+        this and its URDF velocity limit, so it may only lower it
+    :param settings: the other :class:`PolicySettings` fields
+    :returns: the settings, with ``chain`` the arm
+    """
+    caps = [float(limit) for limit in arm.velocity_limits]
+    for index, limit in enumerate(joint_rate_limits[:len(caps)]):
+        positive_number('joint_rate_limits', limit)
+        caps[index] = min(caps[index], float(limit))
+    settings.setdefault('joint_position_limits', arm.position_limits)
+    return PolicySettings(max_joint_rate=max(caps), joint_rate_limits=tuple(caps), chain=arm,
+                          **settings)

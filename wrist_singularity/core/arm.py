@@ -1,0 +1,412 @@
+"""
+A serial arm from its URDF: the chain between two links, its limits and its kinematics.
+
+Conventions (``docs/conventions.md``, "The arm"):
+
+* The chain is every movable joint from ``base_link`` down to ``tip_link``,
+  base first: revolute, continuous and prismatic joints; fixed joints are
+  folded into the links; a joint with ``<mimic>`` follows its master
+  (``q = multiplier * q_master + offset``) and is not a coordinate of its own.
+* Joints in rad (prismatic: m), rates in rad/s (m/s), in chain order, under
+  the URDF's names.
+* The task is the twist of the tip link's origin, ``(vx, vy, vz, wx, wy,
+  wz)``: linear m/s, then angular rad/s, both in the base link's frame
+  (REP 103).  :meth:`Arm.task_jacobian` is its 6 x n Jacobian.
+* The tip pose is the tip link's origin and rotation in the base link's frame.
+* Singular where the Jacobian loses rank; :meth:`Arm.margin` is its smallest
+  singular value (m/s or rad/s per joint unit, the units mixed as the twist's).
+
+The URDF is read twice: with the standard library, for the chain's structure
+and every reason to refuse it, in words a user can act on; then by pinocchio
+(PyPI ``pin``, rosdep ``pinocchio``) for the kinematics.  Pinocchio is
+imported here only, when an arm is built: the wrist never needs it.
+"""
+
+from dataclasses import dataclass
+import math
+from typing import List, Optional, Sequence, Tuple
+import xml.etree.ElementTree as ElementTree
+
+import numpy as np
+
+from wrist_singularity.core.geometry import Vector
+
+MOVABLE = ('revolute', 'continuous', 'prismatic')
+REFUSED = ('floating', 'planar')
+"""Joint types a chain may not hold: six or three degrees of freedom no motor drives."""
+
+DEFAULT_BASE_LINK = 'base_link'
+DEFAULT_TIP_LINK = 'tool0'
+"""The links a chain runs between by default, as ROS-Industrial names them."""
+
+
+class DescriptionError(ValueError):
+    """A robot description the package refuses, with the reason."""
+
+
+@dataclass(frozen=True)
+class ChainJoint:
+    """
+    One movable joint of the chain, as the URDF gives it.
+
+    :param name: the joint's name
+    :param kind: ``revolute``, ``continuous`` or ``prismatic``
+    :param lower: lower position limit (rad or m); -inf for a continuous joint
+    :param upper: upper position limit; +inf for a continuous joint
+    :param velocity: velocity limit (rad/s or m/s), above 0
+    :param mimic: the master joint's name for a mimic joint, else ''
+    :param multiplier: the mimic's factor
+    :param offset: the mimic's offset
+    """
+
+    name: str
+    kind: str
+    lower: float
+    upper: float
+    velocity: float
+    mimic: str = ''
+    multiplier: float = 1.0
+    offset: float = 0.0
+
+
+def _number(element, attribute, default=None):
+    text = None if element is None else element.get(attribute)
+    if text is None:
+        return default
+    try:
+        return float(text)
+    except ValueError:
+        raise DescriptionError(f"'{text}' is not a number ({element.tag} {attribute})") from None
+
+
+def _parse(description: str):
+    if not isinstance(description, str) or not description.strip():
+        raise DescriptionError('the robot description is empty')
+    try:
+        root = ElementTree.fromstring(description)
+    except ElementTree.ParseError as error:
+        raise DescriptionError(f'the robot description is not XML: {error}') from None
+    if root.tag != 'robot':
+        raise DescriptionError(f"the robot description's root is <{root.tag}>, not <robot>")
+    return root
+
+
+def _joint_of(element) -> Tuple[str, str, str, str]:
+    name = element.get('name', '')
+    parent, child = element.find('parent'), element.find('child')
+    if not name or parent is None or child is None:
+        raise DescriptionError(f"joint '{name}' lacks a name, a parent or a child")
+    return name, element.get('type', ''), parent.get('link', ''), child.get('link', '')
+
+
+def chain_joints(description: str, base_link: str = DEFAULT_BASE_LINK,
+                 tip_link: str = DEFAULT_TIP_LINK) -> Tuple[ChainJoint, ...]:
+    """
+    Return the movable joints from the base link down to the tip link, base first.
+
+    :param description: the URDF's XML
+    :param base_link: the link the chain starts from
+    :param tip_link: the link it ends at
+    :returns: the joints, mimic joints included
+    :raises DescriptionError: with the reason: not XML, an unknown link, a tip not
+        below the base, a floating or planar joint, no movable joint, a missing or
+        non-positive velocity limit, a revolute or prismatic joint without position
+        limits, a mimic joint whose master is off the chain
+    """
+    root = _parse(description)
+    links = {element.get('name') for element in root.findall('link')}
+    for role, link in (('base', base_link), ('tip', tip_link)):
+        if link not in links:
+            known = ', '.join(sorted(name for name in links if name)) or 'none'
+            raise DescriptionError(f"{role} link '{link}' is not in the robot description "
+                                   f'(its links: {known})')
+    by_child = {}
+    for element in root.findall('joint'):
+        by_child[_joint_of(element)[3]] = element
+    path = []
+    link = tip_link
+    while link != base_link:
+        element = by_child.get(link)
+        if element is None or len(path) > len(by_child):
+            raise DescriptionError(f"tip link '{tip_link}' is not below base link "
+                                   f"'{base_link}'")
+        path.append(element)
+        link = _joint_of(element)[2]
+    path.reverse()
+    joints = []
+    for element in path:
+        name, kind, _, _ = _joint_of(element)
+        if kind in REFUSED:
+            raise DescriptionError(f"joint '{name}' is {kind}: a chain holds only revolute, "
+                                   'continuous, prismatic and fixed joints')
+        if kind == 'fixed':
+            continue
+        if kind not in MOVABLE:
+            raise DescriptionError(f"joint '{name}' has the unknown type '{kind}'")
+        joints.append(_movable(element, name, kind))
+    if not joints:
+        raise DescriptionError(f"no movable joint between '{base_link}' and '{tip_link}'")
+    names = [joint.name for joint in joints if not joint.mimic]
+    for joint in joints:
+        if joint.mimic and joint.mimic not in names:
+            raise DescriptionError(f"joint '{joint.name}' mimics '{joint.mimic}', which is "
+                                   'not a joint of the chain')
+    return tuple(joints)
+
+
+def _movable(element, name, kind) -> ChainJoint:
+    limit = element.find('limit')
+    velocity = _number(limit, 'velocity')
+    mimic = element.find('mimic')
+    if mimic is not None:
+        return ChainJoint(name, kind, -math.inf, math.inf, math.inf, mimic.get('joint', ''),
+                          _number(mimic, 'multiplier', 1.0), _number(mimic, 'offset', 0.0))
+    if velocity is None or not velocity > 0.0 or not math.isfinite(velocity):
+        given = 'none' if velocity is None else f'{velocity:g}'
+        raise DescriptionError(f"joint '{name}' needs a velocity limit above 0 in its <limit> "
+                               f'(it has {given}): the rate limit comes from it')
+    if kind == 'continuous':
+        return ChainJoint(name, kind, -math.inf, math.inf, velocity)
+    lower, upper = _number(limit, 'lower', 0.0), _number(limit, 'upper', 0.0)
+    if not (math.isfinite(lower) and math.isfinite(upper) and lower < upper):
+        raise DescriptionError(f"joint '{name}' needs a lower position limit below its upper "
+                               f'one (it has {lower:g} and {upper:g})')
+    return ChainJoint(name, kind, lower, upper, velocity)
+
+
+class Arm:
+    """
+    The chain of a URDF between two links, with its Jacobian and its tip pose.
+
+    Implements the solver's chain
+    (:class:`~wrist_singularity.core.singular.Chain`): the policies run on it as
+    on a wrist, the task being the tip's 6-D twist.
+
+    :param description: the URDF's XML
+    :param base_link: the link the chain starts from
+    :param tip_link: the link it ends at
+    :raises DescriptionError: for a description :func:`chain_joints` refuses or
+        pinocchio cannot build
+    """
+
+    kind = 'arm'
+    redundant = False
+    """Whether a 4-axis wrist policy could run: never on an arm."""
+
+    bounded_task = True
+    """The tip's position has a reach: a command beyond it, as from a straight elbow outward,
+    is refused rather than escaped for (:func:`~wrist_singularity.core.singular.beyond_reach`)."""
+
+    def __init__(self, description: str, base_link: str = DEFAULT_BASE_LINK,
+                 tip_link: str = DEFAULT_TIP_LINK):
+        joints = chain_joints(description, base_link, tip_link)
+        import pinocchio
+        self._pin = pinocchio
+        try:
+            self.model = pinocchio.buildModelFromXML(description)
+        except (RuntimeError, ValueError) as error:
+            first = str(error).strip().splitlines()[0] if str(error).strip() else 'no reason'
+            raise DescriptionError(f'pinocchio cannot build the robot: {first}') from None
+        self.data = self.model.createData()
+        self.base_link, self.tip_link = base_link, tip_link
+        self.description = description
+        self.chain = joints
+        self.actuated = tuple(joint for joint in joints if not joint.mimic)
+        self.joint_names = tuple(joint.name for joint in self.actuated)
+        self.primary_joints = tuple(range(len(self.joint_names)))
+        self.velocity_limits = tuple(joint.velocity for joint in self.actuated)
+        self.continuous = tuple(joint.kind == 'continuous' for joint in self.actuated)
+        self._base = self.model.getFrameId(base_link, pinocchio.BODY)
+        self._tip = self.model.getFrameId(tip_link, pinocchio.BODY)
+        index = {name: i for i, name in enumerate(self.joint_names)}
+        self._coordinates = []
+        for joint in joints:
+            pin_joint = self.model.joints[self.model.getJointId(joint.name)]
+            master = index[joint.mimic or joint.name]
+            factor, offset = ((joint.multiplier, joint.offset) if joint.mimic else (1.0, 0.0))
+            self._coordinates.append((pin_joint.idx_q, pin_joint.nq, pin_joint.idx_v, master,
+                                      factor, offset))
+        self._neutral = pinocchio.neutral(self.model)
+        # the chain's joints all lie below the base: its placement is that of the neutral pose
+        self._placements(self._neutral_joints())
+        rotation = np.array(self.data.oMf[self._base].rotation).T
+        self._to_base = np.kron(np.eye(2), rotation)
+        self._last_key, self._last_jacobian = None, None
+
+    def _neutral_joints(self):
+        return [0.0] * len(self.joint_names)
+
+    def __repr__(self):
+        return (f'Arm({len(self.joint_names)} joints, {self.base_link!r} to '
+                f'{self.tip_link!r})')
+
+    @property
+    def position_limits(self) -> Tuple[float, ...]:
+        """Return the flat ``lower_0, upper_0, ...`` limits; a continuous joint has ``-pi, pi``."""
+        flat: List[float] = []
+        for joint in self.actuated:
+            flat += ([-math.pi, math.pi] if joint.kind == 'continuous'
+                     else [joint.lower, joint.upper])
+        return tuple(flat)
+
+    def configuration(self, joints: Vector) -> np.ndarray:
+        """
+        Return pinocchio's configuration vector for the chain's joints.
+
+        :param joints: one value per chain joint (rad or m), chain order
+        :returns: numpy array of ``model.nq``; joints off the chain at their neutral value
+        """
+        q = self._neutral.copy()
+        for idx_q, nq, _, master, factor, offset in self._coordinates:
+            value = factor * float(joints[master]) + offset
+            if nq == 2:
+                q[idx_q], q[idx_q + 1] = math.cos(value), math.sin(value)
+            else:
+                q[idx_q] = value
+        return q
+
+    def _placements(self, joints):
+        q = self.configuration(joints)
+        self._pin.framesForwardKinematics(self.model, self.data, q)
+        return q, self.data.oMf[self._base], self.data.oMf[self._tip]
+
+    def pose(self, joints: Vector) -> Tuple[np.ndarray, np.ndarray]:
+        """
+        Return the tip link's position (m) and rotation matrix in the base link's frame.
+
+        :param joints: chain joints
+        :returns: ``(position (3,), rotation (3, 3))``
+        """
+        _, base, tip = self._placements(joints)
+        relative = base.actInv(tip)
+        return np.array(relative.translation), np.array(relative.rotation)
+
+    def pose_of_joint(self, joints: Vector, index: int) -> np.ndarray:
+        """
+        Return the origin of one chain joint in the base link's frame (m).
+
+        :param joints: chain joints
+        :param index: the joint, by chain index (mimic joints not counted)
+        :returns: position (3,)
+        """
+        _, base, _ = self._placements(joints)
+        placement = self.data.oMi[self.model.getJointId(self.joint_names[index])]
+        return np.array(base.actInv(placement).translation)
+
+    def task_jacobian(self, joints: Vector) -> np.ndarray:
+        """
+        Return the 6 x n Jacobian of the tip's twist in the base frame over the chain's joints.
+
+        :param joints: chain joints
+        :returns: numpy array, rows ``(vx, vy, vz, wx, wy, wz)``, one column per joint
+        """
+        key = tuple(float(joint) for joint in joints)
+        if key == self._last_key:
+            # a control step asks for it several times (solve, stops, margin): one computation
+            return self._last_jacobian
+        full = self._pin.computeFrameJacobian(self.model, self.data, self.configuration(key),
+                                              self._tip, self._pin.LOCAL_WORLD_ALIGNED)
+        full = self._to_base @ full
+        jacobian = np.zeros((6, len(self.joint_names)))
+        for _, _, idx_v, master, factor, _ in self._coordinates:
+            jacobian[:, master] += factor * full[:, idx_v]
+        jacobian.flags.writeable = False
+        self._last_key, self._last_jacobian = key, jacobian
+        return jacobian
+
+    def singular_values(self, joints: Vector) -> np.ndarray:
+        """
+        Return the task Jacobian's singular values, largest first.
+
+        :param joints: chain joints
+        :returns: numpy array of ``min(6, n)`` values
+        """
+        return np.linalg.svd(self.task_jacobian(joints), compute_uv=False)
+
+    def margin(self, joints: Vector) -> float:
+        """
+        Return the distance to the singular set: the smallest singular value.
+
+        :param joints: chain joints
+        :returns: ``sigma_min`` (0 on the singular set)
+        """
+        values = self.singular_values(joints)
+        return float(values[-1]) if len(values) >= 6 else 0.0
+
+    least_singular_value = margin
+
+    def twist(self, joints: Vector, rates: Vector) -> np.ndarray:
+        """
+        Return the tip's twist for joint rates.
+
+        :param joints: chain joints
+        :param rates: chain joint rates
+        :returns: ``(vx, vy, vz, wx, wy, wz)`` in the base frame
+        """
+        return self.task_jacobian(joints) @ np.asarray(rates, dtype=float)
+
+    def condition_number(self, joints: Vector) -> float:
+        """
+        Return ``sigma_max / sigma_min`` of the task Jacobian, inf on the singular set.
+
+        :param joints: chain joints
+        :returns: the condition number MoveIt Servo's singularity rule reads
+        """
+        values = self.singular_values(joints)
+        if len(values) < 6 or values[-1] <= 0.0:
+            return math.inf
+        return float(values[0] / values[-1])
+
+
+def arm_problem(description: str, base_link: str, tip_link: str) -> Optional[str]:
+    """
+    Return why an arm cannot be built from a description and two links, or None.
+
+    :param description: the URDF's XML
+    :param base_link: the chain's first link
+    :param tip_link: its last link
+    :returns: the reason, or None
+    """
+    try:
+        Arm(description, base_link, tip_link)
+    except DescriptionError as error:
+        return str(error)
+    return None
+
+
+def rotation_error(target: np.ndarray, actual: np.ndarray) -> np.ndarray:
+    """
+    Return the rotation vector that turns ``actual`` into ``target``, in the base frame.
+
+    :param target: rotation matrix wanted
+    :param actual: rotation matrix measured
+    :returns: axis times angle (rad), ``log(target actual^T)``
+    """
+    relative = np.asarray(target) @ np.asarray(actual).T
+    cosine = max(-1.0, min(1.0, 0.5 * (float(np.trace(relative)) - 1.0)))
+    angle = math.acos(cosine)
+    axis = np.array([relative[2, 1] - relative[1, 2], relative[0, 2] - relative[2, 0],
+                     relative[1, 0] - relative[0, 1]])
+    if angle < 1e-9:
+        return 0.5 * axis
+    if math.pi - angle < 1e-6:
+        # near a half turn the antisymmetric part vanishes: the axis from the symmetric part
+        column = int(np.argmax(np.diag(relative)))
+        axis = relative[:, column] + np.eye(3)[column]
+        return angle * axis / np.linalg.norm(axis)
+    return angle * axis / (2.0 * math.sin(angle))
+
+
+def joints_of_chain(arm: Arm, positions: Sequence[float]) -> Tuple[float, ...]:
+    """
+    Return the chain's joints as floats, checked for length.
+
+    :param arm: the arm
+    :param positions: one value per chain joint
+    :returns: tuple of floats
+    :raises ValueError: for a wrong length
+    """
+    if len(positions) != len(arm.joint_names):
+        raise ValueError(f'the chain has {len(arm.joint_names)} joints '
+                         f'({", ".join(arm.joint_names)}), got {len(positions)} values')
+    return tuple(float(value) for value in positions)
