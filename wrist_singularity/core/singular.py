@@ -157,10 +157,16 @@ class Escape:
         sign of the first escape on the singular set
     """
 
-    def __init__(self, jacobian: Callable[[np.ndarray], np.ndarray], centre: Sequence[float]):
+    def __init__(self, jacobian: Callable[[np.ndarray], np.ndarray], centre: Sequence[float],
+                 bounded: bool = False):
         self._jacobian = jacobian
         self._centre = np.asarray(centre, dtype=float)
+        self.bounded = bounded
+        """Whether the task has a reach (an arm's tip position): a lost part beyond it is
+        refused, not escaped for."""
         self.previous: Optional[np.ndarray] = None
+        self.beyond_reach = False
+        """Whether the last direction asked for lay beyond the task's reach."""
 
     def reset(self) -> None:
         """Forget the last escape: the next one chooses its sign afresh."""
@@ -184,7 +190,12 @@ class Escape:
         :param task_rates: the whole command
         :returns: unit vector over the driven joints
         """
+        self.beyond_reach = False
         paired = lost & (s > EXACT)
+        if self.bounded and beyond_reach(self._jacobian, joints, vt[:len(s)][lost], lost_task):
+            self.beyond_reach = True
+            self.previous = None
+            return None
         if np.any(paired):
             # near the singular set: the direction the time-scaled inverse takes as s falls to 0
             direction = vt[:len(s)][paired].T @ (coefficients[paired] / s[paired])
@@ -249,6 +260,38 @@ class Escape:
         return null.T @ combination[0]
 
 
+def beyond_reach(jacobian: Callable[[np.ndarray], np.ndarray], joints: np.ndarray,
+                 near_null: np.ndarray, lost_task: np.ndarray) -> bool:
+    """
+    Say whether a lost part of a command points out of the task's reach, as at a straight elbow.
+
+    Moving by ``t x`` along the (near-)null directions ``x`` moves the task to
+    second order by ``t^2 / 2 H[x, x]``, whichever the sign of ``t``; with
+    ``lost . H[x, x] < 0`` for every ``x`` (the form negative definite), every
+    way off the set takes the task away from the lost part: it lies beyond the
+    edge of the workspace and no escape can make it.
+
+    :param jacobian: callable of the driven joints returning their Jacobian
+    :param joints: the driven joints
+    :param near_null: right singular vectors (rows) of the singular values in the band
+    :param lost_task: the lost part of the command, a task vector
+    :returns: True when it lies beyond the reach
+    """
+    size = float(np.linalg.norm(lost_task))
+    if not len(near_null) or size == 0.0:
+        return False
+    base = jacobian(joints)
+    lost = lost_task / size
+    form = np.array([[float(lost @ ((jacobian(joints + DIFFERENCE * a) - base) / DIFFERENCE) @ b)
+                      for b in near_null] for a in near_null])
+    values = np.linalg.eigvalsh(0.5 * (form + form.T))
+    return bool(np.max(values) < -CURVATURE)
+
+
+CURVATURE = 1e-3
+"""A second-order task motion (task unit per joint unit squared) below this counts as none."""
+
+
 def solve(matrix: np.ndarray, task_rates: Vector, band: float, escape: Escape,
           joints: np.ndarray, damping: float = 0.0,
           caps: Optional[Sequence[float]] = None) -> Solved:
@@ -294,13 +337,22 @@ def solve(matrix: np.ndarray, task_rates: Vector, band: float, escape: Escape,
                                      u, s, vt, coefficients, lost, rates, w)
     else:
         escape.reset()
+        escape.beyond_reach = False
     scale = 1.0
-    if caps is not None and np.any(lost) and size >= MIN_TASK_RATE:
-        # on the singular set with a part of the command lost: the rest goes on slowly, which
+    if (caps is not None and np.any(lost) and size >= MIN_TASK_RATE and share >= SLIGHT_LOSS
+            and not escape.beyond_reach):
+        # a lost part beyond the task's reach is dropped: the rest goes on at its speed.
+        # On the singular set with a part of the command lost: the rest goes on slowly, which
         # takes the wrist off the set along its path, while the escape turns the joints
         scale = LEAVING_SCALE
         rates = rates * scale
     return Solved(rates, direction, smallest, share, vt[len(s):], scale)
+
+
+SLIGHT_LOSS = 1e-4
+"""A path-keeping solve on the singular set slows down only for a lost share at least this: a
+feasible jog moving along the set (an arm's all-zero pose) loses a few millionths by the
+turning of the lost direction, and slowing it all to :data:`LEAVING_SCALE` for that froze it."""
 
 
 def exact_scale(s: np.ndarray, vt: np.ndarray, coefficients: np.ndarray,
@@ -386,7 +438,8 @@ class Solver:
         self._caps = [caps[i] for i in self.driven]
         self._count = len(chain.joint_names)
         self._joints = None
-        self.escape = Escape(self._driven_jacobian, [centre[i] for i in self.driven])
+        self.escape = Escape(self._driven_jacobian, [centre[i] for i in self.driven],
+                             bool(getattr(chain, 'bounded_task', False)))
         self.last: Optional[Solved] = None
         """The last step's :class:`Solved`, or None after the exact inverse."""
 
