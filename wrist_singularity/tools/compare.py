@@ -92,7 +92,14 @@ def main(args=None):
     :returns: exit status: 0 every run reached its last waypoint (raw aside), 1 one did
         not, 2 the arguments or the nodes' parameters were refused (with the reason)
     """
-    parser = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
+    arguments = sys.argv[1:] if args is None else list(args)
+    if any(argument.split('=')[0] in ('--urdf', '--robot') for argument in arguments):
+        # a whole arm: its own scenarios (wrist_singularity.tools.arm_compare)
+        from wrist_singularity.tools import arm_compare
+        return arm_compare.main(arguments)
+    parser = argparse.ArgumentParser(description=__doc__.split('\n\n')[0],
+                                     epilog='With --urdf FILE or --robot NAME: the arm '
+                                            'comparison (compare --robot ur5e --help)')
     parser.add_argument('--policies', nargs='+', default=list(POLICIES),
                         choices=list(POLICIES), help='policies to run, in order')
     parser.add_argument('--output', type=Path, default=Path('output'),
@@ -124,7 +131,7 @@ def main(args=None):
                         help='run on the wall clock instead of simulated time')
     parser.add_argument('--executor', choices=EXECUTORS, default='events',
                         help='rclpy executor (default: events, driven by spin_once)')
-    options = parser.parse_args(args)
+    options = parser.parse_args(arguments)
     if options.waypoints and len(options.waypoints) % 3:
         parser.error('--waypoints needs 3 numbers per waypoint')
     problem = wrist_problem(options.wrist_axes, options.tool_axis)

@@ -1,0 +1,253 @@
+"""The arm from its URDF: the shipped robots against their sources, refusals, the policies."""
+
+import math
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+from wrist_singularity.core.arm import Arm, DescriptionError, rotation_error
+from wrist_singularity.core.arm_motion import ConstantTwist, Line, rotation_about, run, walk_to
+from wrist_singularity.core.policies import make_policy
+from wrist_singularity.core.policies.settings import arm_settings
+from wrist_singularity.core.position_limits import PositionLimits
+from wrist_singularity.core.robots import robot_description, ROBOTS
+
+UR5E_A = (0.0, -0.425, -0.3922, 0.0, 0.0, 0.0)
+UR5E_D = (0.1625, 0.0, 0.0, 0.1333, 0.0997, 0.0996)
+UR5E_ALPHA = (math.pi / 2, 0.0, 0.0, math.pi / 2, -math.pi / 2, 0.0)
+"""Universal Robots' published DH parameters of the UR5e."""
+
+
+@pytest.fixture(scope='module')
+def arms():
+    return {name: Arm(robot_description(name)) for name in ROBOTS}
+
+
+def dh_pose(joints):
+    transform = np.eye(4)
+    for theta, a, d, alpha in zip(joints, UR5E_A, UR5E_D, UR5E_ALPHA):
+        ct, st, ca, sa = math.cos(theta), math.sin(theta), math.cos(alpha), math.sin(alpha)
+        transform = transform @ np.array([[ct, -st * ca, st * sa, a * ct],
+                                          [st, ct * ca, -ct * sa, a * st],
+                                          [0.0, sa, ca, d], [0.0, 0.0, 0.0, 1.0]])
+    return transform[:3, 3], transform[:3, :3]
+
+
+def test_ur5e_class_is_the_published_dh_chain(arms):
+    arm = arms['ur5e']
+    assert arm.joint_names == ('shoulder_pan_joint', 'shoulder_lift_joint', 'elbow_joint',
+                               'wrist_1_joint', 'wrist_2_joint', 'wrist_3_joint')
+    assert arm.velocity_limits == pytest.approx([math.pi] * 6)
+    for joints in np.random.default_rng(7).uniform(-math.pi, math.pi, (20, 6)):
+        position, rotation = arm.pose(joints)
+        expected_position, expected_rotation = dh_pose(joints)
+        assert position == pytest.approx(expected_position, abs=1e-12)
+        assert rotation == pytest.approx(expected_rotation, abs=1e-12)
+
+
+def test_kr6_and_iiwa_classes_at_zero_are_their_published_lengths(arms):
+    # KR 6 R900: A2 0.025 out, A3 0.455, A5 0.420, flange 0.080; 0.400 + 0.035 up
+    assert arms['kr6'].pose(np.zeros(6))[0] == pytest.approx([0.98, 0.0, 0.435], abs=1e-12)
+    assert arms['kr6'].velocity_limits == pytest.approx(
+        [math.radians(rate) for rate in (360, 300, 360, 381, 388, 615)])
+    # iiwa 14 R820: 0.36 + 0.42 + 0.40 + 0.126 straight up
+    assert arms['iiwa14'].pose(np.zeros(7))[0] == pytest.approx([0.0, 0.0, 1.306], abs=1e-12)
+    assert len(arms['iiwa14'].joint_names) == 7
+
+
+@pytest.mark.parametrize('name', list(ROBOTS))
+def test_jacobian_is_the_derivative_of_the_pose(arms, name):
+    arm = arms[name]
+    joints = np.random.default_rng(3).uniform(-1.0, 1.0, len(arm.joint_names))
+    jacobian = arm.task_jacobian(joints)
+    position, rotation = arm.pose(joints)
+    step = 1e-7
+    for index in range(len(joints)):
+        moved = joints.copy()
+        moved[index] += step
+        new_position, new_rotation = arm.pose(moved)
+        assert (new_position - position) / step == pytest.approx(jacobian[:3, index], abs=1e-5)
+        assert rotation_error(new_rotation, rotation) / step == pytest.approx(
+            jacobian[3:, index], abs=1e-5)
+
+
+def test_the_singular_poses_the_robots_are_known_for(arms):
+    # every shipped robot's all-zero pose is singular; a UR5e's wrist at wrist 2 = 0 too
+    for arm in arms.values():
+        assert arm.margin(np.zeros(len(arm.joint_names))) < 1e-9
+    assert arms['ur5e'].margin([0.3, -1.3, 1.6, -1.9, 0.0, 0.4]) < 1e-9
+    assert arms['ur5e'].margin([0.3, -1.3, 1.6, -1.9, 0.5, 0.4]) > 0.1
+
+
+def chain(joints, links=('base_link', 'a', 'tool0')):
+    text = '<robot name="test">' + ''.join(f'<link name="{link}"/>' for link in links)
+    return text + joints + '</robot>'
+
+
+def joint(name, parent, child, kind='revolute', limit='lower="-1" upper="1" velocity="2"',
+          extra=''):
+    limit_element = f'<limit {limit} effort="1"/>' if limit is not None else ''
+    return (f'<joint name="{name}" type="{kind}"><parent link="{parent}"/>'
+            f'<child link="{child}"/><axis xyz="0 0 1"/>{limit_element}{extra}</joint>')
+
+
+TWO = joint('j1', 'base_link', 'a') + joint('j2', 'a', 'tool0')
+
+REFUSED = {
+    'not xml': ('<robot><link', 'base_link', 'tool0', 'not XML'),
+    'not a robot': ('<model/>', 'base_link', 'tool0', 'not <robot>'),
+    'no base': (chain(TWO), 'world', 'tool0', "base link 'world' is not in"),
+    'no tip': (chain(TWO), 'base_link', 'flange', "tip link 'flange' is not in"),
+    'tip above base': (chain(TWO), 'tool0', 'base_link', 'is not below base link'),
+    'floating': (chain(joint('j1', 'base_link', 'a', 'floating', None)
+                       + joint('j2', 'a', 'tool0')), 'base_link', 'tool0', 'is floating'),
+    'planar': (chain(joint('j1', 'base_link', 'a', 'planar', None)
+                     + joint('j2', 'a', 'tool0')), 'base_link', 'tool0', 'is planar'),
+    'no movable joint': (chain(joint('j1', 'base_link', 'a', 'fixed', None)
+                               + joint('j2', 'a', 'tool0', 'fixed', None)),
+                         'base_link', 'tool0', 'no movable joint'),
+    'velocity 0': (chain(joint('j1', 'base_link', 'a', limit='lower="-1" upper="1" velocity="0"')
+                         + joint('j2', 'a', 'tool0')), 'base_link', 'tool0',
+                   "'j1' needs a velocity limit above 0"),
+    'velocity missing': (chain(joint('j1', 'base_link', 'a', limit='lower="-1" upper="1"')
+                               + joint('j2', 'a', 'tool0')), 'base_link', 'tool0',
+                         'it has none'),
+    'no position limits': (chain(joint('j1', 'base_link', 'a', limit='velocity="1"')
+                                 + joint('j2', 'a', 'tool0')), 'base_link', 'tool0',
+                           'needs a lower position limit below its upper'),
+}
+
+
+@pytest.mark.parametrize('case', list(REFUSED))
+def test_bad_descriptions_are_refused_with_the_reason(case):
+    description, base, tip, reason = REFUSED[case]
+    with pytest.raises(DescriptionError, match=reason.replace('(', r'\(')):
+        Arm(description, base, tip)
+
+
+def test_fixed_joints_fold_in_and_mimic_joints_follow():
+    description = chain(joint('j1', 'base_link', 'a')
+                        + joint('j2', 'a', 'b', extra='<mimic joint="j1" multiplier="2"/>')
+                        + joint('flange', 'b', 'tool0', 'fixed', None),
+                        ('base_link', 'a', 'b', 'tool0'))
+    arm = Arm(description)
+    assert arm.joint_names == ('j1',)
+    # both joints turn about z at the origin: the tip turns at 3 times j1's rate
+    assert arm.task_jacobian([0.2])[:, 0] == pytest.approx([0, 0, 0, 0, 0, 3.0])
+    assert rotation_error(arm.pose([0.2])[1], np.eye(3)) == pytest.approx([0, 0, 0.6])
+
+
+def test_a_continuous_joint_has_no_stops():
+    description = chain(joint('j1', 'base_link', 'a', 'continuous', 'velocity="1"')
+                        + joint('j2', 'a', 'tool0'))
+    arm = Arm(description)
+    assert arm.position_limits == pytest.approx((-math.pi, math.pi, -1.0, 1.0))
+    assert rotation_error(arm.pose([3.0, 0.0])[1], np.eye(3)) == pytest.approx([0, 0, 3.0])
+
+
+def test_a_range_wider_than_a_turn_has_stops():
+    # a UR's +-2 pi: stops at both ends; exactly one turn: continuous, as before
+    limits = PositionLimits((-2 * math.pi, 2 * math.pi, -math.pi, math.pi), ('a', 'b'))
+    assert limits.continuous.tolist() == [False, True]
+    assert limits.outside([6.5, 0.0]) == 0
+
+
+def test_the_wrist_never_imports_pinocchio():
+    code = ('import sys\n'
+            'from wrist_singularity.core.policies import make_policy, PolicySettings\n'
+            "policy = make_policy('scaled', PolicySettings())\n"
+            'policy.step([0.1, 0.2, 0.3, 0.0], [0.1, 0, 0], 0.01)\n'
+            "print('pinocchio' in sys.modules)\n")
+    result = subprocess.run([sys.executable, '-c', code], capture_output=True, text=True,
+                            timeout=60)
+    assert result.stdout.strip() == 'False', result.stderr
+
+
+def test_wrist_policies_are_refused_on_an_arm_with_the_choice(arms):
+    with pytest.raises(ValueError, match='on an arm choose one of: raw, scaled, dls'):
+        make_policy('pinv', arm_settings(arms['ur5e']))
+
+
+def test_joint_rate_limits_only_lower_the_urdf_ones(arms):
+    settings = arm_settings(arms['ur5e'], joint_rate_limits=(1.0, 10.0))
+    assert settings.joint_rate_limits == pytest.approx((1.0,) + (math.pi,) * 5)
+
+
+WRIST_SINGULAR = np.array([0.3, -1.3, 1.6, -1.9, 0.0, 0.4])
+
+
+def near_miss(arm, tilt_degrees=1.0):
+    """Return a UR5e line 0.2 m at 0.1 m/s past its wrist singularity, the tool tilted."""
+    position, rotation = arm.pose(WRIST_SINGULAR)
+    bent = WRIST_SINGULAR.copy()
+    bent[4] = math.radians(3.0)
+    direction = np.linalg.pinv(arm.task_jacobian(bent))[4, :3]
+    direction /= np.linalg.norm(direction)
+    axis = np.cross(direction, [0.0, 0.0, 1.0])
+    turned = rotation_about(axis / np.linalg.norm(axis), math.radians(tilt_degrees)) @ rotation
+    start = walk_to(arm, WRIST_SINGULAR, position - 0.1 * direction, turned)
+    return start, Line(position - 0.1 * direction, position + 0.1 * direction, turned, 0.1)
+
+
+def test_scaled_keeps_the_path_past_a_near_miss_and_pays_only_the_time_it_must(arms):
+    arm = arms['ur5e']
+    start, line = near_miss(arm)
+    raw = run(arm, make_policy('raw', arm_settings(arm)), start, line)
+    ratios = np.max(np.abs(raw.rates) / np.array(arm.velocity_limits), axis=1)
+    assert ratios.max() > 1.5, 'the near miss should ask more than the limits give'
+    least = np.sum(np.maximum(ratios, 1.0)) / 200.0 - line.duration
+    scaled = run(arm, make_policy('scaled', arm_settings(arm)), start, line)
+    assert scaled.arrival is not None
+    assert scaled.arrival - line.duration <= 1.1 * least + 1.0 / 200.0
+    assert scaled.arrival - line.duration >= 0.9 * least
+    assert np.max(scaled.position_error) < 1e-3
+    assert math.degrees(np.max(scaled.orientation_error)) < 0.1
+    peak = np.max(np.abs(scaled.rates) / np.array(arm.velocity_limits))
+    assert peak <= 1.0 + 1e-9
+
+
+def elbow_straight(arm):
+    joints = np.array([0.3, -1.0, 0.0, -1.2, 0.8, 0.4])
+    assert arm.margin(joints) < 1e-9
+    outward = arm.pose(joints)[0] - arm.pose_of_joint(joints, 1)
+    return joints, 0.1 * outward / np.linalg.norm(outward)
+
+
+@pytest.mark.parametrize('policy', ['raw', 'scaled', 'dls'])
+def test_reaching_further_from_a_straight_elbow_stops_and_never_spins(arms, policy):
+    arm = arms['ur5e']
+    joints, outward = elbow_straight(arm)
+    result = run(arm, make_policy(policy, arm_settings(arm)), joints,
+                 ConstantTwist(np.concatenate((outward, np.zeros(3))), 1.0))
+    # before the reach was judged, the escape bent the elbow and the policies turned the
+    # joints at up to 2.5 times their limits, pulling the tip back in
+    peak = np.max(np.abs(result.rates) / np.array(arm.velocity_limits))
+    assert peak < 0.02
+    moved = arm.pose(result.joints[-1])[0] - arm.pose(joints)[0]
+    assert abs(float(moved @ outward)) / 0.1 < 1e-3
+
+
+@pytest.mark.parametrize('policy', ['raw', 'scaled', 'dls'])
+def test_retracting_from_a_straight_elbow_follows_at_once(arms, policy):
+    arm = arms['ur5e']
+    joints, outward = elbow_straight(arm)
+    twist = np.concatenate((-outward, np.zeros(3)))
+    result = run(arm, make_policy(policy, arm_settings(arm)), joints, ConstantTwist(twist, 0.5))
+    made = result.twist_out @ twist / float(twist @ twist)
+    assert np.all(made[int(0.1 * 200):] >= 0.9)
+
+
+@pytest.mark.parametrize('policy', ['raw', 'scaled', 'dls'])
+def test_a_feasible_jog_from_the_all_zero_pose_is_followed_at_once(arms, policy):
+    arm = arms['ur5e']
+    zero = np.zeros(6)
+    u, values, _ = np.linalg.svd(arm.task_jacobian(zero))
+    # the first left singular vector: in the range, whatever the pose lost
+    twist = 0.1 * u[:, 0]
+    result = run(arm, make_policy(policy, arm_settings(arm)), zero, ConstantTwist(twist, 0.2))
+    made = result.twist_out @ twist / float(twist @ twist)
+    # before SLIGHT_LOSS, scaled went at LEAVING_SCALE (2 %) from the second step: moving, the
+    # constant command gains a few millionths along the turning lost direction.  (Later, off
+    # the set, it slows for that part as time scaling must: docs/arm.md.)
+    assert np.all(made >= 0.9)

@@ -1,0 +1,567 @@
+"""
+The arm's scenarios under every arm policy: through, near and out of its singularities.
+
+``compare --urdf FILE`` (or ``--robot NAME`` for a shipped one) runs, for the
+chain from ``--base-link`` to ``--tip-link``, in the core's loop at 200 Hz in
+lock step (:func:`~wrist_singularity.core.arm_motion.run`; no ROS):
+
+* ``line``: a straight line of the tip, orientation fixed, 0.2 m at 0.1 m/s,
+  through a wrist singularity (``line exact``) and with the tool tilted so
+  that the wrist misses it by about a degree (``line near``);
+* ``rotation``: a turn of the tool about its point, 0.4 rad at 0.2 rad/s,
+  through the same singularity and its near miss;
+* ``start``: a jog from the all-zero pose, in the direction it has lost
+  (``start lost``) and in a direction it can make (``start feasible``);
+* ``elbow``: a jog from the elbow exactly straight, reaching further
+  (``elbow reach``) and retracting (``elbow retract``).
+
+The wrist singularity is found by turning the second-last joint of a
+reference pose (``--reference``) to where the Jacobian's smallest singular
+value is least; the straight elbow by turning the elbow joint (the third of a
+6-joint arm, the fourth of a 7-joint one) to where the tip is farthest from
+the shoulder.  With the package's source tree at hand, MoveIt Servo's
+singularity rule (``benchmarks/servo_rule.py``) runs the same scenarios as
+``servo``.  Writes ``arm_comparison.csv``, ``arm_comparison.md`` and
+``arm_comparison.png`` into ``--output``.
+"""
+
+import csv
+import math
+from pathlib import Path
+from typing import Dict, List, NamedTuple, Optional, Sequence
+
+import numpy as np
+
+from wrist_singularity.core.arm import Arm
+from wrist_singularity.core.arm_motion import (ConstantTwist, Line, rotation_about, run,
+                                               ToolRotation, walk_to)
+from wrist_singularity.core.policies import make_policy, POLICIES
+from wrist_singularity.core.policies.settings import arm_settings
+
+RATE = 200.0
+LINE_SPEED = 0.1
+LINE_HALF_LENGTH = 0.1
+TURN_RATE = 0.2
+TURN_HALF_ANGLE = 0.2
+JOG_DURATION = 1.0
+NEAR_MISS_TILT = math.radians(1.0)
+"""How far the tool is tilted for a near miss (rad)."""
+
+SINGULAR = 1e-6
+"""A smallest singular value at or below this: the start is exactly singular."""
+
+FOLLOWED = 0.9
+"""A jog is followed once the tip makes this share of the command."""
+
+ARM_POLICIES = tuple(name for name, policy in POLICIES.items() if policy.runs_on_arm)
+
+REFERENCES: Dict[str, Sequence[float]] = {
+    'ur5e': (0.3, -1.3, 1.6, -1.9, 0.5, 0.4),
+    'kr6': (0.2, -1.2, 1.1, 0.3, 0.5, 0.2),
+    'iiwa14': (0.3, 0.6, 0.2, -1.0, 0.3, 0.9, 0.2),
+}
+"""A pose away from every singularity for each shipped robot, to find the others from."""
+
+
+class Row(NamedTuple):
+    """
+    One scenario under one rule.
+
+    :param case: the scenario's name
+    :param policy: the rule's name
+    :param duration: the commanded duration (s)
+    :param time_lost: arrival minus the commanded duration (s), None if it did not arrive
+    :param least_lost: the time the velocity limits force along the raw path (s), or None
+    :param position_error: the worst distance of the tip from the motion (mm)
+    :param orientation_error: the worst angle of the tool from it (deg)
+    :param peak_rate: the largest joint rate over its limit
+    :param smallest: the smallest singular value met
+    :param outcome: what happened, in words
+    """
+
+    case: str
+    policy: str
+    duration: float
+    time_lost: Optional[float]
+    least_lost: Optional[float]
+    position_error: float
+    orientation_error: float
+    peak_rate: float
+    smallest: float
+    outcome: str
+
+
+def smallest_singular_value(arm: Arm, joints) -> float:
+    """
+    Return the task Jacobian's smallest singular value.
+
+    :param arm: the arm
+    :param joints: its joints
+    :returns: sigma_min
+    """
+    return float(arm.singular_values(joints)[-1]) if len(arm.joint_names) >= 6 else 0.0
+
+
+def turned_to_least(arm: Arm, reference: np.ndarray, joint: int, lower: float = -math.pi,
+                    upper: float = math.pi) -> np.ndarray:
+    """
+    Return the reference with one joint turned to where the smallest singular value is least.
+
+    :param arm: the arm
+    :param reference: a pose
+    :param joint: the joint to turn, by index
+    :param lower: the least angle to try (rad), within the joint's limits
+    :param upper: the largest
+    :returns: the pose found (a grid, then golden-section refinement)
+    """
+    lower = max(arm.actuated[joint].lower, lower)
+    upper = min(arm.actuated[joint].upper, upper)
+
+    def value(angle):
+        pose = reference.copy()
+        pose[joint] = angle
+        return smallest_singular_value(arm, pose)
+
+    grid = np.linspace(lower, upper, 181)
+    best = int(np.argmin([value(angle) for angle in grid]))
+    low, high = grid[max(best - 1, 0)], grid[min(best + 1, len(grid) - 1)]
+    ratio = (math.sqrt(5.0) - 1.0) / 2.0
+    for _ in range(80):
+        a, b = high - ratio * (high - low), low + ratio * (high - low)
+        if value(a) < value(b):
+            high = b
+        else:
+            low = a
+    pose = reference.copy()
+    pose[joint] = 0.5 * (low + high)
+    return pose
+
+
+def stretched(arm: Arm, reference: np.ndarray, joint: int) -> np.ndarray:
+    """
+    Return the reference with the elbow exactly straight.
+
+    The elbow is turned to where the joint after it is farthest from the
+    shoulder, then, within 10 deg of there, to where the smallest singular
+    value is least.
+
+    :param arm: the arm
+    :param reference: a pose
+    :param joint: the elbow joint, by index
+    :returns: the pose
+    """
+    shoulder = arm.pose_of_joint(reference, joint - 1)
+    lower = max(arm.actuated[joint].lower, -math.pi)
+    upper = min(arm.actuated[joint].upper, math.pi)
+    grid = np.linspace(lower, upper, 361)
+    found = []
+    # the wrist centre is the origin of the joint after the elbow, or of the one after that
+    # (a KR 6's forearm roll sits between)
+    for far in range(joint + 1, min(joint + 3, len(arm.joint_names))):
+        def reach(angle):
+            pose = reference.copy()
+            pose[joint] = angle
+            return float(np.linalg.norm(arm.pose_of_joint(pose, far) - shoulder))
+
+        best = grid[int(np.argmax([reach(angle) for angle in grid]))]
+        found.append(turned_to_least(arm, reference, joint,
+                                     max(lower, best - math.radians(10.0)),
+                                     min(upper, best + math.radians(10.0))))
+    return min(found, key=lambda pose: smallest_singular_value(arm, pose))
+
+
+class Scenario(NamedTuple):
+    """
+    A start and a motion.
+
+    :param case: its name
+    :param start: the first joints
+    :param motion: a Line, ToolRotation or ConstantTwist
+    """
+
+    case: str
+    start: np.ndarray
+    motion: object
+
+
+def _wrist_direction(arm, singular, joint, rows):
+    bent = singular.copy()
+    bent[joint] += math.radians(3.0)
+    direction = np.linalg.pinv(arm.task_jacobian(bent))[joint, rows]
+    return direction / np.linalg.norm(direction)
+
+
+def wrist_miss(angles: np.ndarray, singular_angle: float) -> float:
+    """
+    Return how near a wrist joint came to its singular angle, or to that angle plus a half turn.
+
+    :param angles: the joint's angles over a run (rad)
+    :param singular_angle: where the wrist is singular (rad)
+    :returns: the least distance (rad)
+    """
+    offsets = np.mod(np.asarray(angles) - singular_angle + 0.5 * math.pi, math.pi) - 0.5 * math.pi
+    return float(np.min(np.abs(offsets), initial=math.pi))
+
+
+def _least_wrist_angle(arm, scenario, joint, singular_angle):
+    result = run(arm, make_policy('raw', arm_settings(arm)), scenario.start, scenario.motion,
+                 RATE)
+    return wrist_miss(result.joints[:, joint], singular_angle) if len(result.joints) else 0.0
+
+
+def _near_miss(arm, singular, joint, build):
+    """Tilt the tool 1 deg about the axis, of five, that keeps the wrist farthest away."""
+    direction = _wrist_direction(arm, singular, joint, slice(0, 3))
+    candidates = list(np.eye(3)) + [direction, np.cross(direction, [0.0, 0.0, 1.0])]
+    best, best_angle = None, -1.0
+    for axis in candidates:
+        if np.linalg.norm(axis) < 1e-9:
+            continue
+        tilt = rotation_about(axis / np.linalg.norm(axis), NEAR_MISS_TILT)
+        scenario = build(tilt)
+        if scenario is None:
+            continue
+        angle = _least_wrist_angle(arm, scenario, joint, singular[joint])
+        if angle > best_angle:
+            best, best_angle = scenario, angle
+    return best
+
+
+def scenarios(arm: Arm, reference: Sequence[float]) -> List[Scenario]:
+    """
+    Return the four scenarios' runs for an arm, each exact and its counterpart.
+
+    :param arm: the arm
+    :param reference: a pose away from its singularities
+    :returns: the scenarios that could be built (one the arm cannot reach is left out)
+    """
+    count = len(arm.joint_names)
+    reference = np.array(reference, dtype=float)
+    wrist_joint = count - 2
+    singular = turned_to_least(arm, reference, wrist_joint,
+                               reference[wrist_joint] - 0.5 * math.pi,
+                               reference[wrist_joint] + 0.5 * math.pi)
+    position, rotation = arm.pose(singular)
+    found: List[Scenario] = []
+
+    line_direction = _wrist_direction(arm, singular, wrist_joint, slice(0, 3))
+
+    def line(tilt):
+        turned = tilt @ rotation
+        start = walk_to(arm, singular, position - LINE_HALF_LENGTH * line_direction, turned)
+        if start is None:
+            return None
+        return Scenario('line', start, Line(position - LINE_HALF_LENGTH * line_direction,
+                                            position + LINE_HALF_LENGTH * line_direction,
+                                            turned, LINE_SPEED))
+
+    turn_axis = _wrist_direction(arm, singular, wrist_joint, slice(3, 6))
+
+    def rotation_case(tilt):
+        first = rotation_about(turn_axis, -TURN_HALF_ANGLE) @ tilt @ rotation
+        start = walk_to(arm, singular, position, first)
+        if start is None:
+            return None
+        return Scenario('rotation', start, ToolRotation(position, first, turn_axis,
+                                                        2.0 * TURN_HALF_ANGLE, TURN_RATE))
+
+    for build, name in ((line, 'line'), (rotation_case, 'rotation')):
+        exact = build(np.eye(3))
+        if exact is not None:
+            found.append(exact._replace(case=f'{name} exact'))
+        near = _near_miss(arm, singular, wrist_joint, build)
+        if near is not None:
+            found.append(near._replace(case=f'{name} near'))
+
+    zero = np.zeros(count)
+    found += [Scenario(f'start {kind}', zero, ConstantTwist(twist, JOG_DURATION))
+              for kind, twist in jogs(arm, zero)]
+    elbow_joint = 2 if count <= 6 else 3
+    elbow = stretched(arm, reference, elbow_joint)
+    outward = arm.pose(elbow)[0] - arm.pose_of_joint(elbow, elbow_joint - 1)
+    outward = LINE_SPEED * outward / np.linalg.norm(outward)
+    found += [Scenario('elbow reach', elbow,
+                       ConstantTwist(np.concatenate((outward, np.zeros(3))), JOG_DURATION)),
+              Scenario('elbow retract', elbow,
+                       ConstantTwist(np.concatenate((-outward, np.zeros(3))), JOG_DURATION))]
+    return found
+
+
+def jogs(arm: Arm, joints: np.ndarray):
+    """
+    Return a jog in a lost direction of a pose and one it can make.
+
+    :param arm: the arm
+    :param joints: the pose
+    :returns: ``[('lost', twist), ('feasible', twist)]``; linear parts 0.1 m/s, angular
+        parts 0.2 rad/s
+    """
+    u, values, _ = np.linalg.svd(arm.task_jacobian(joints))
+    lost = u[:, -1]
+    units = np.array([LINE_SPEED] * 3 + [TURN_RATE] * 3)
+    lost_twist = lost * units / np.linalg.norm(lost * units) * LINE_SPEED
+    lost_space = u[:, [i for i in range(6) if i >= len(values) or values[i] <= SINGULAR]]
+    shares = [float(np.linalg.norm(lost_space.T @ np.eye(6)[k])) for k in range(6)]
+    chosen = np.eye(6)[int(np.argmin(shares))]
+    # what is left of it once its lost part is taken out: a command the pose can make exactly
+    feasible = chosen - lost_space @ (lost_space.T @ chosen)
+    feasible = feasible * units / np.linalg.norm(feasible * units) * float(units @ chosen)
+    return [('lost', lost_twist), ('feasible', feasible)]
+
+
+def measure(arm: Arm, scenario: Scenario, rule, name: str, least_lost=None) -> Row:
+    """
+    Run one scenario under one rule and sum it up.
+
+    :param arm: the arm
+    :param scenario: the scenario
+    :param rule: a policy or the Servo reference
+    :param name: the rule's name
+    :param least_lost: the time the limits force on this motion, if known
+    :returns: a :class:`Row`
+    """
+    result = run(arm, rule, scenario.start, scenario.motion, RATE)
+    caps = np.array(arm.velocity_limits)
+    ratios = (np.max(np.abs(result.rates) / caps, axis=1) if len(result.rates)
+              else np.zeros(1))
+    motion = scenario.motion
+    lost = None if result.arrival is None else result.arrival - motion.duration
+    if isinstance(motion, ConstantTwist):
+        outcome = jog_outcome(result, motion, getattr(rule, 'status', ''))
+        lost = None
+    elif result.arrival is None:
+        outcome = 'halted: ' + (getattr(rule, 'status', '') or (
+            f'{result.stopped_joint} at its limit' if result.stopped_joint
+            else 'did not arrive'))
+    else:
+        outcome = 'arrived'
+    return Row(scenario.case, name, motion.duration, lost, least_lost,
+               1e3 * float(np.max(result.position_error, initial=0.0)),
+               math.degrees(float(np.max(result.orientation_error, initial=0.0))),
+               float(np.max(ratios)), float(np.min(result.smallest, initial=math.inf)),
+               outcome)
+
+
+def jog_outcome(result, motion: ConstantTwist, status: str) -> str:
+    """
+    Return how a jog went: followed (when, at what share), or stopped and how.
+
+    :param result: the run
+    :param motion: the jog
+    :param status: the rule's status, if it has one
+    :returns: words
+    """
+    command = motion.twist
+    made = result.twist_out @ command / float(command @ command)
+    short = np.nonzero(made < FOLLOWED)[0]
+    tail = result.rates[len(result.rates) // 2:]
+    still_at_end = float(np.max(np.abs(tail), initial=0.0)) < 1e-3
+    if not len(short) or short[-1] < len(made) - 1:
+        since = 0 if not len(short) else short[-1] + 1
+        return f'followed after {since / RATE:.3f} s, {100 * np.median(made[since:]):.0f} %'
+    if result.stopped_joint and not status:
+        status = f'{result.stopped_joint} at its limit'
+    if still_at_end:
+        return 'stopped' + (f' ({status})' if status else '') + (
+            f', {100 * float(np.max(made)):.0f} % at most')
+    return f'moving, {100 * float(np.median(made)):.0f} % of the command'
+
+
+def least_time_lost(arm: Arm, scenario: Scenario) -> Optional[float]:
+    """
+    Return the time the rate limits force on a motion: the raw run slowed just enough.
+
+    :param arm: the arm
+    :param scenario: a path scenario
+    :returns: ``sum dt max(1, peak ratio) - duration`` over the raw run (s), or None
+    """
+    if isinstance(scenario.motion, ConstantTwist):
+        return None
+    result = run(arm, make_policy('raw', arm_settings(arm)), scenario.start, scenario.motion,
+                 RATE)
+    if result.arrival is None:
+        return None
+    ratios = np.max(np.abs(result.rates) / np.array(arm.velocity_limits), axis=1)
+    return float(np.sum(np.maximum(ratios, 1.0)) / RATE) - scenario.motion.duration
+
+
+def compare_arm(arm: Arm, reference: Sequence[float], policies: Sequence[str] = ARM_POLICIES,
+                references: Sequence = ()) -> List[Row]:
+    """
+    Run every scenario under every policy, and under each reference rule.
+
+    :param arm: the arm
+    :param reference: a pose away from its singularities
+    :param policies: arm policy names
+    :param references: ``(name, factory(arm))`` pairs of reference rules (Servo's)
+    :returns: the rows, scenario by scenario
+    """
+    rows = []
+    for scenario in scenarios(arm, reference):
+        least = least_time_lost(arm, scenario)
+        for name in policies:
+            rows.append(measure(arm, scenario, make_policy(name, arm_settings(arm)), name,
+                                least))
+        for name, factory in references:
+            rows.append(measure(arm, scenario, factory(arm), name, least))
+    return rows
+
+
+def _cell(value, digits):
+    return '—' if value is None else f'{value:.{digits}f}'
+
+
+def table(rows: Sequence[Row]) -> str:
+    """
+    Return the rows as a Markdown table.
+
+    :param rows: from :func:`compare_arm`
+    :returns: Markdown
+    """
+    lines = ['| case | policy | commanded (s) | time lost (s) | least the limits force (s) | '
+             'worst tip error (mm) | worst tool error (deg) | peak joint rate / limit | '
+             'smallest singular value | outcome |',
+             '|---|---|---|---|---|---|---|---|---|---|']
+    for row in rows:
+        lines.append(f'| {row.case} | {row.policy} | {row.duration:.2f} | '
+                     f'{_cell(row.time_lost, 3)} | {_cell(row.least_lost, 3)} | '
+                     f'{row.position_error:.3f} | {row.orientation_error:.3f} | '
+                     f'{row.peak_rate:.2f} | {row.smallest:.2g} | {row.outcome} |')
+    return '\n'.join(lines) + '\n'
+
+
+def write(rows: Sequence[Row], output: Path, title: str) -> None:
+    """
+    Write ``arm_comparison.csv`` and ``arm_comparison.md`` into a folder.
+
+    :param rows: from :func:`compare_arm`
+    :param output: the folder (made if missing)
+    :param title: the Markdown's heading
+    """
+    output.mkdir(parents=True, exist_ok=True)
+    with open(output / 'arm_comparison.csv', 'w', newline='') as stream:
+        writer = csv.writer(stream)
+        writer.writerow(Row._fields)
+        for row in rows:
+            writer.writerow(['' if value is None else value for value in row])
+    (output / 'arm_comparison.md').write_text(f'# {title}\n\n' + table(rows))
+
+
+def servo_reference():
+    """
+    Return MoveIt Servo's rule as a ``(name, factory)`` pair, or None outside the source tree.
+
+    :returns: the pair, or None when ``benchmarks/servo_rule.py`` cannot be imported
+    """
+    try:
+        from benchmarks.servo_rule import ServoRule
+    except ImportError:
+        return None
+    return ('servo', lambda arm: ServoRule(arm, arm.velocity_limits))
+
+
+def figure(rows: Sequence[Row], path: Path) -> None:
+    """
+    Draw each policy's time lost and peak joint rate on the path scenarios.
+
+    :param rows: from :func:`compare_arm`
+    :param path: the PNG to write
+    """
+    import matplotlib
+    matplotlib.use('Agg')
+    from matplotlib import pyplot
+    cases = [case for case in dict.fromkeys(row.case for row in rows)
+             if not case.startswith(('start', 'elbow'))]
+    policies = list(dict.fromkeys(row.policy for row in rows))
+    figure_, (lost_axes, rate_axes) = pyplot.subplots(1, 2, figsize=(11, 4))
+    width = 0.8 / max(len(policies), 1)
+    for index, policy in enumerate(policies):
+        chosen = {row.case: row for row in rows if row.policy == policy}
+        xs = [k + index * width for k in range(len(cases))]
+        lost = [chosen[case].time_lost if chosen[case].time_lost is not None else 0.0
+                for case in cases]
+        bars = lost_axes.bar(xs, lost, width, label=policy)
+        for x, case in zip(xs, cases):
+            if chosen[case].time_lost is None:
+                lost_axes.text(x, 0.02, 'halted', rotation=90, ha='center', va='bottom',
+                               fontsize=7, color=bars.patches[0].get_facecolor())
+        rate_axes.bar(xs, [chosen[case].peak_rate for case in cases], width, label=policy)
+    for axes, label in ((lost_axes, 'time lost (s)'), (rate_axes, 'peak joint rate / limit')):
+        axes.set_xticks([k + 0.4 - width / 2 for k in range(len(cases))], cases)
+        axes.set_ylabel(label)
+    rate_axes.axhline(1.0, color='black', linewidth=0.8)
+    lost_axes.legend()
+    figure_.tight_layout()
+    figure_.savefig(path, dpi=90)
+    pyplot.close(figure_)
+
+
+def main(args=None) -> int:
+    """
+    Run the arm comparison from the command line.
+
+    :param args: arguments (see ``--help``), or None
+    :returns: 0 when written, 2 when the robot or the arguments are refused (with the reason)
+    """
+    import argparse
+    import sys
+    from wrist_singularity.core.arm import (DEFAULT_BASE_LINK, DEFAULT_TIP_LINK,
+                                            DescriptionError)
+    from wrist_singularity.core.robots import robot_description, ROBOTS
+    parser = argparse.ArgumentParser(prog='compare', description=__doc__.split('\n\n')[0])
+    source = parser.add_mutually_exclusive_group(required=True)
+    source.add_argument('--urdf', type=Path, help='the robot URDF file')
+    source.add_argument('--robot', choices=list(ROBOTS), help='a shipped robot')
+    parser.add_argument('--base-link', default=None,
+                        help=f"the chain's first link (default: {DEFAULT_BASE_LINK})")
+    parser.add_argument('--tip-link', default=None,
+                        help=f'its last link (default: {DEFAULT_TIP_LINK})')
+    parser.add_argument('--reference', type=float, nargs='+',
+                        help='a pose away from singularities, rad (default: 0.4 on every '
+                             'joint, within its limits; a shipped robot has its own)')
+    parser.add_argument('--policies', nargs='+', default=list(ARM_POLICIES),
+                        choices=list(ARM_POLICIES), help='arm policies to run, in order')
+    parser.add_argument('--no-servo', dest='servo', action='store_false',
+                        help="leave out MoveIt Servo's rule")
+    parser.add_argument('--output', type=Path, default=Path('output'),
+                        help='folder for the table and figure (default: ./output)')
+    options = parser.parse_args(args)
+    try:
+        if options.robot:
+            shipped = ROBOTS[options.robot]
+            description = robot_description(options.robot)
+            base = options.base_link or shipped.base_link
+            tip = options.tip_link or shipped.tip_link
+            name = f'{options.robot} ({shipped.summary})'
+        else:
+            description = options.urdf.read_text()
+            base = options.base_link or DEFAULT_BASE_LINK
+            tip = options.tip_link or DEFAULT_TIP_LINK
+            name = options.urdf.name
+        arm = Arm(description, base, tip)
+    except (OSError, UnicodeDecodeError, DescriptionError) as error:
+        print(f'compare: the robot is refused: {error}', file=sys.stderr)
+        return 2
+    reference = options.reference or REFERENCES.get(options.robot) or [
+        min(max(0.4, joint.lower), joint.upper) for joint in arm.actuated]
+    if len(reference) != len(arm.joint_names):
+        print(f'compare: --reference needs {len(arm.joint_names)} angles '
+              f'({", ".join(arm.joint_names)})', file=sys.stderr)
+        return 2
+    references = []
+    if options.servo:
+        servo = servo_reference()
+        if servo is None:
+            print("MoveIt Servo's rule lives in the source tree's benchmarks/: run from there "
+                  'for it', flush=True)
+        else:
+            references.append(servo)
+    print(f'{name}: {len(arm.joint_names)} joints, {base} to {tip}', flush=True)
+    rows = compare_arm(arm, reference, options.policies, references)
+    title = f'{name}: the arm scenarios at {RATE:g} Hz'
+    write(rows, options.output, title)
+    figure(rows, options.output / 'arm_comparison.png')
+    print(table(rows))
+    print(f'written to {options.output}/: arm_comparison.md, arm_comparison.csv, '
+          'arm_comparison.png')
+    return 0
