@@ -59,7 +59,7 @@
     # rad/s per joint rad/s; 0.01 is about 0.6 deg of theta).
     singular_band: 0.01
     # Stops of psi, theta, phi, alpha as lower, upper pairs (rad); the limiting policies slow
-    # the wrist so that none is passed. A range of 2 pi or more: no stops.
+    # the wrist so that none is passed. A range of exactly 2 pi: no stops.
     joint_position_limits: [-3.141592653589793, 3.141592653589793, -3.141592653589793, 3.141592653589793, -3.141592653589793, 3.141592653589793, -3.141592653589793, 3.141592653589793]
     # Highest rate of control steps (Hz); one step per joint state.
     control_rate: 30.0
@@ -117,7 +117,7 @@
     # Joint angles psi, theta, phi, alpha at start and on ~/reset (rad).
     initial_positions: [1.5707963267948966, 0.0, 0.0, 0.0]
     # Stops of psi, theta, phi, alpha as lower, upper pairs (rad); a joint stops there. A range
-    # of 2 pi or more: no stops, the angle wraps.
+    # of exactly 2 pi: no stops, the angle wraps.
     joint_position_limits: [-3.141592653589793, 3.141592653589793, -3.141592653589793, 3.141592653589793, -3.141592653589793, 3.141592653589793, -3.141592653589793, 3.141592653589793]
     # The robot's names of the wrist joints in joint_rate_cmd and joint_states, first to last:
     # three (a 3-axis wrist) or four (with the redundant joint); left at the default with three

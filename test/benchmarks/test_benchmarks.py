@@ -87,3 +87,24 @@ def test_a_measurement_runs_on_the_tree_it_is_given():
 def test_the_fixed_work_is_the_same_every_time():
     assert machine_speed.fixed_work() == machine_speed.fixed_work() == 999500.0
     assert machine_speed.work_time_us(0.05) > 0.0
+
+
+def test_servo_rule_halts_before_a_ur5e_wrist_singularity_and_at_a_singular_start():
+    import math
+
+    import numpy as np
+    from benchmarks.servo_rule import HALT_FOR_SINGULARITY, ServoRule
+    from wrist_singularity.core.arm import Arm
+    from wrist_singularity.core.robots import robot_description
+    arm = Arm(robot_description('ur5e'))
+    rule = ServoRule(arm, arm.velocity_limits)
+    toward = np.array([0.3, -1.3, 1.6, -1.9, math.radians(5.0), 0.4])
+    twist = arm.task_jacobian(toward) @ np.array([0, 0, 0, 0, -0.1, 0])
+    # condition number 76 at 5 deg of wrist 2: past the hard stop of 30
+    assert rule.step(toward, twist, 0.005).joint_rates == (0.0,) * 6
+    assert rule.status == HALT_FOR_SINGULARITY
+    free = ServoRule(arm, arm.velocity_limits)
+    far = np.array([0.3, -1.3, 1.6, -1.9, math.radians(40.0), 0.4])
+    step = free.step(far, arm.task_jacobian(far) @ np.full(6, 0.1), 0.005)
+    assert step.scale == 1.0 and free.status == ''
+    assert ServoRule(arm, arm.velocity_limits).step(np.zeros(6), twist, 0.005).scale == 0.0

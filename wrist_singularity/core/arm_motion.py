@@ -16,7 +16,7 @@ its limits.
 
 from dataclasses import dataclass, field
 import math
-from typing import List, Optional, Tuple
+from typing import Any, List, Optional, Tuple, Union
 
 import numpy as np
 
@@ -162,6 +162,10 @@ class ConstantTwist:
         return Command(self.twist, False, 0.0, 0.0)
 
 
+Motion = Union[Line, ToolRotation, ConstantTwist]
+"""What :func:`run` follows."""
+
+
 @dataclass
 class ArmRun:
     """
@@ -210,7 +214,7 @@ def step_plant(arm: Arm, joints: np.ndarray, rates: Vector, dt: float) -> np.nda
     return np.clip(moved, lower, upper)
 
 
-def run(arm: Arm, policy, start: Vector, motion, rate: float = 200.0,
+def run(arm: Arm, policy: Any, start: Vector, motion: Motion, rate: float = 200.0,
         timeout: Optional[float] = None) -> ArmRun:
     """
     Run the loop in lock step: state, command from the measured pose, policy, plant.

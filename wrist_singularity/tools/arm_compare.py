@@ -436,15 +436,16 @@ def write(rows: Sequence[Row], output: Path, title: str) -> None:
 
     :param rows: from :func:`compare_arm`
     :param output: the folder (made if missing)
-    :param title: the Markdown's heading
+    :param title: the CSV's first comment line
     """
     output.mkdir(parents=True, exist_ok=True)
     with open(output / 'arm_comparison.csv', 'w', newline='') as stream:
+        stream.write(f'# {title}\n')
         writer = csv.writer(stream)
         writer.writerow(Row._fields)
         for row in rows:
             writer.writerow(['' if value is None else value for value in row])
-    (output / 'arm_comparison.md').write_text(f'# {title}\n\n' + table(rows))
+    (output / 'arm_comparison.md').write_text(table(rows))
 
 
 def servo_reference():
