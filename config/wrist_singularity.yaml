@@ -109,12 +109,30 @@
     # joint names, every wrist joint among them; the others get 0. Left at its default:
     # joint_names. Fixed at start.
     output_joints: ['psi', 'theta', 'phi', 'alpha']
+    # Arm: tip speed of a unitless linear component of 1 (m/s), as MoveIt Servo's scale.linear.
+    unitless_linear_scale: 0.4
+    # The robot URDF (its XML, as MoveIt and robot_state_publisher take it): the node drives the
+    # chain from base_link to tip_link, every movable joint, under the URDF's names, rate and
+    # position limits. Empty: the wrist (the other parameters). May change while running: the
+    # robot stops, then follows the new one; a description that does not fit is refused with the
+    # reason.
+    robot_description: ''
+    # Take the URDF from this std_msgs/String topic instead (reliable, transient local, as
+    # robot_state_publisher publishes /robot_description); nothing moves before it arrives.
+    # Empty: the robot_description parameter. Fixed at start.
+    robot_description_topic: ''
+    # The arm chain's first link; twists and tip_pose are in its frame. Fixed at start.
+    base_link: 'base_link'
+    # The arm chain's last link: the tool point the twist moves. Fixed at start.
+    tip_link: 'tool0'
     # Accept the raw policy while output_topic is set (its rates are unbounded near the
     # singularity). Fixed at start.
     allow_raw_output: false
 /**/plant:
   ros__parameters:
-    # Joint angles psi, theta, phi, alpha at start and on ~/reset (rad).
+    # Joint angles psi, theta, phi, alpha at start and on ~/reset (rad). On an arm: one per
+    # chain joint, in chain order; left at the default, every joint at 0 (or at its nearer
+    # limit).
     initial_positions: [1.5707963267948966, 0.0, 0.0, 0.0]
     # Stops of psi, theta, phi, alpha as lower, upper pairs (rad); a joint stops there. A range
     # of exactly 2 pi: no stops, the angle wraps.
@@ -151,6 +169,20 @@
     command_timeout: 0.5
     # Own the time: publish /clock and step in lock with the controller (fixed at start).
     simulated_time: false
+    # The robot URDF (its XML, as MoveIt and robot_state_publisher take it): the node integrates
+    # the chain from base_link to tip_link, every movable joint, under the URDF's names, rate
+    # and position limits. Empty: the wrist (the other parameters). May change while running:
+    # the robot stops, then follows the new one; a description that does not fit is refused with
+    # the reason.
+    robot_description: ''
+    # Take the URDF from this std_msgs/String topic instead (reliable, transient local, as
+    # robot_state_publisher publishes /robot_description); nothing moves before it arrives.
+    # Empty: the robot_description parameter. Fixed at start.
+    robot_description_topic: ''
+    # The arm chain's first link; twists and tip_pose are in its frame. Fixed at start.
+    base_link: 'base_link'
+    # The arm chain's last link: the tool point the twist moves. Fixed at start.
+    tip_link: 'tool0'
     # With simulated_time, wall seconds a step waits for its command before going on.
     step_timeout: 0.1
 /**/tip_pose:

@@ -30,6 +30,7 @@ import xml.etree.ElementTree as ElementTree
 import numpy as np
 
 from wrist_singularity.core.geometry import Vector
+from wrist_singularity.core.position_limits import FULL_TURN
 
 MOVABLE = ('revolute', 'continuous', 'prismatic')
 REFUSED = ('floating', 'planar')
@@ -154,6 +155,25 @@ def chain_joints(description: str, base_link: str = DEFAULT_BASE_LINK,
     return tuple(joints)
 
 
+def chain_links(description: str, base_link: str, tip_link: str) -> Tuple[str, ...]:
+    """
+    Return the links from the base link down to the tip link, both included.
+
+    :param description: a URDF :func:`chain_joints` accepts
+    :param base_link: the first link
+    :param tip_link: the last
+    :returns: link names, base first
+    """
+    by_child = {}
+    for element in _parse(description).findall('joint'):
+        _, _, parent, child = _joint_of(element)
+        by_child[child] = parent
+    links = [tip_link]
+    while links[-1] != base_link:
+        links.append(by_child[links[-1]])
+    return tuple(reversed(links))
+
+
 def _movable(element, name, kind) -> ChainJoint:
     limit = element.find('limit')
     velocity = _number(limit, 'velocity')
@@ -193,6 +213,12 @@ class Arm:
     redundant = False
     """Whether a 4-axis wrist policy could run: never on an arm."""
 
+    margin_name = 'smallest singular value'
+
+    status_thresholds = {'approaching': (0.05, 0.06), 'at singularity': (0.01, 0.015)}
+    """The controller's singularity levels on an arm: entered below, left above the smallest
+    singular value (the filtering band, 0.01, is where the policies start to act)."""
+
     bounded_task = True
     """The tip's position has a reach: a command beyond it, as from a straight elbow outward,
     is refused rather than escaped for (:func:`~wrist_singularity.core.singular.beyond_reach`)."""
@@ -211,6 +237,7 @@ class Arm:
         self.base_link, self.tip_link = base_link, tip_link
         self.description = description
         self.chain = joints
+        self._links = chain_links(description, base_link, tip_link)
         self.actuated = tuple(joint for joint in joints if not joint.mimic)
         self.joint_names = tuple(joint.name for joint in self.actuated)
         self.primary_joints = tuple(range(len(self.joint_names)))
@@ -236,17 +263,49 @@ class Arm:
     def _neutral_joints(self):
         return [0.0] * len(self.joint_names)
 
+    @property
+    def links(self) -> Tuple[str, ...]:
+        """Return the links from the base to the tip: the frames a command may name."""
+        return self._links
+
+    def report_values(self) -> dict:
+        """Return what the controller's diagnostics say of the robot."""
+        return {'base_link': self.base_link, 'tip_link': self.tip_link,
+                'chain_joints': len(self.joint_names)}
+
+    def link_rotation(self, joints: Vector, link: str) -> np.ndarray:
+        """
+        Return a chain link's rotation in the base link's frame.
+
+        :param joints: chain joints
+        :param link: one of :attr:`links`
+        :returns: 3 x 3 rotation matrix
+        """
+        _, base, _ = self._placements(joints)
+        frame = self.model.getFrameId(link, self._pin.BODY)
+        return np.array(base.rotation.T @ self.data.oMf[frame].rotation)
+
     def __repr__(self):
         return (f'Arm({len(self.joint_names)} joints, {self.base_link!r} to '
                 f'{self.tip_link!r})')
 
     @property
     def position_limits(self) -> Tuple[float, ...]:
-        """Return the flat ``lower_0, upper_0, ...`` limits; a continuous joint has ``-pi, pi``."""
+        """
+        Return the flat ``lower_0, upper_0, ...`` limits; a continuous joint has ``-pi, pi``.
+
+        :returns: two numbers per chain joint (rad or m)
+        """
         flat: List[float] = []
         for joint in self.actuated:
-            flat += ([-math.pi, math.pi] if joint.kind == 'continuous'
-                     else [joint.lower, joint.upper])
+            if joint.kind == 'continuous':
+                flat += [-math.pi, math.pi]
+            elif math.isclose(joint.upper - joint.lower, FULL_TURN, rel_tol=0.0, abs_tol=1e-9):
+                # a revolute joint exactly a turn between stops (a UR's elbow, +-pi) keeps them:
+                # taken a nanoradian inside, it is not read as continuous
+                flat += [joint.lower, joint.upper - 2e-9]
+            else:
+                flat += [joint.lower, joint.upper]
         return tuple(flat)
 
     def configuration(self, joints: Vector) -> np.ndarray:
@@ -334,6 +393,16 @@ class Arm:
         return float(values[-1]) if len(values) >= 6 else 0.0
 
     least_singular_value = margin
+
+    def hand_rates(self, joints: Vector, rates: Vector) -> np.ndarray:
+        """
+        Return the tip's twist for joint rates (the controller's name for the task rates made).
+
+        :param joints: chain joints
+        :param rates: chain joint rates
+        :returns: ``(vx, vy, vz, wx, wy, wz)`` in the base frame
+        """
+        return self.twist(joints, rates)
 
     def twist(self, joints: Vector, rates: Vector) -> np.ndarray:
         """

@@ -9,8 +9,10 @@ builds its wrist the same way and a library user can too.
 Conventions as in ``docs/conventions.md``.
 """
 
-from typing import Mapping, Optional, Tuple
+import functools
+from typing import Mapping, Optional, Sequence, Tuple
 
+from wrist_singularity.core.arm import Arm
 from wrist_singularity.core.joint_map import joint_map_problem, JointMap
 from wrist_singularity.core.kinematics import JOINT_NAMES
 from wrist_singularity.core.wrist import Wrist, wrist_problem
@@ -102,3 +104,79 @@ def mapped_wrist(values: Mapping) -> Tuple[Optional[JointMap], Optional[Wrist], 
         return None, None, reason
     wrist, reason = wrist_of(values)
     return joint_map, wrist, reason
+
+
+def arm_mode(values: Mapping) -> bool:
+    """
+    Say whether the parameters describe a whole arm: a robot description, or its topic.
+
+    :param values: parameter values with ``robot_description`` and ``robot_description_topic``
+    :returns: True for an arm, False for the wrist
+    """
+    return bool(values.get('robot_description') or values.get('robot_description_topic'))
+
+
+@functools.lru_cache(maxsize=4)
+def arm_of(description: str, base_link: str, tip_link: str) -> Arm:
+    """
+    Return the arm of a description between two links, built once for the same three.
+
+    Pinocchio is imported here, when an arm is asked for, never for the wrist.
+
+    :param description: the URDF's XML
+    :param base_link: the chain's first link
+    :param tip_link: its last link
+    :returns: an :class:`~wrist_singularity.core.arm.Arm`
+    :raises DescriptionError: with the reason
+    """
+    return Arm(description, base_link, tip_link)
+
+
+def chain_map(arm: Arm) -> JointMap:
+    """
+    Return the joint map of an arm: its URDF names, in chain order, as they are.
+
+    :param arm: an :class:`~wrist_singularity.core.arm.Arm`
+    :returns: the map (no offsets, no sense turned)
+    """
+    count = len(arm.joint_names)
+    return JointMap(tuple(arm.joint_names), (0.0,) * count, (1,) * count)
+
+
+def arm_problem(values: Mapping, arm: Arm, default_rate_limits: Sequence[float] = ()
+                ) -> Optional[str]:
+    """
+    Return why the parameters do not fit an arm, or None.
+
+    :param values: the node's parameter values
+    :param arm: the arm
+    :param default_rate_limits: ``joint_rate_limits``' default: left so, the URDF's rule
+    :returns: the reason, or None
+    """
+    count = len(arm.joint_names)
+    limits = list(values.get('joint_rate_limits', ()))
+    if limits != list(default_rate_limits) and len(limits) != count:
+        return (f'joint_rate_limits has {len(limits)} values for the {count} joints of the '
+                f"chain ({', '.join(arm.joint_names)})")
+    positions = list(values.get('initial_positions', ()))
+    if 'initial_positions' in values and positions and len(positions) != count:
+        return (f'initial_positions has {len(positions)} values for the {count} joints of the '
+                f"chain ({', '.join(arm.joint_names)})")
+    outputs = tuple(values.get('output_joints', ()))
+    if values.get('output_topic') and outputs != JOINT_NAMES:
+        missing = [name for name in arm.joint_names if name not in outputs]
+        if missing:
+            return f'output_joints lacks the chain joints {missing}: their rates would be lost'
+    return None
+
+
+def arm_rate_limits(values: Mapping, default_rate_limits: Sequence[float]) -> Tuple[float, ...]:
+    """
+    Return the per-joint rate limits a user gave for an arm, or none when left at the default.
+
+    :param values: parameter values with ``joint_rate_limits``
+    :param default_rate_limits: its default
+    :returns: the limits (rad/s), which may only lower the URDF's
+    """
+    limits = tuple(float(limit) for limit in values.get('joint_rate_limits', ()))
+    return () if list(limits) == list(default_rate_limits) else limits

@@ -21,8 +21,9 @@ by :class:`~wrist_singularity.core.timing.StampCheck`.  Times are integer
 nanoseconds.
 """
 
-from typing import NamedTuple, Optional
+from typing import NamedTuple, Optional, Tuple
 
+from wrist_singularity.core.arm import Arm
 from wrist_singularity.core.geometry import norm, Vector
 from wrist_singularity.core.timing import Freshness, StampCheck
 from wrist_singularity.core.wrist import PAPER_WRIST, Wrist
@@ -100,7 +101,7 @@ class HandInput:
 
     def forget(self) -> None:
         """Drop the command in force (a clock jump, a pause): the wrist waits for a new one."""
-        self.rates = NO_RATES
+        self.rates = self.none
         self._within_deadband = True
         self.frame = HAND
         self.freshness.forget()
@@ -123,7 +124,7 @@ class HandInput:
             if max(map(abs, rates)) > 1.0:
                 return Taken(False, f'unitless hand rates {[round(rate, 6) for rate in rates]} '
                                     'lie outside [-1, 1]: ignored')
-            rates = tuple(rate * self.unitless_scale for rate in rates)
+            rates = self.from_unitless(rates)
         problem, age_ns = None, 0
         if stamp_ns is not None:
             time_ns, problem = self.stamps.judge(stamp_ns, node_ns)
@@ -140,6 +141,15 @@ class HandInput:
         self._within_deadband = norm(rates) < self._deadband
         self.freshness.arrived(monotonic_ns - age_ns, node_ns - age_ns)
         return Taken(True, problem)
+
+    def from_unitless(self, rates: Vector) -> Tuple[float, ...]:
+        """
+        Return a unitless command in rad/s.
+
+        :param rates: components in ``[-1, 1]``
+        :returns: each times :attr:`unitless_scale`
+        """
+        return tuple(rate * self.unitless_scale for rate in rates)
 
     def current(self, joints: Vector, monotonic_ns: int, node_ns: int) -> Optional[Vector]:
         """
@@ -158,3 +168,61 @@ class HandInput:
         if self.frame == BASE:
             return self.wrist.rotation(joints).T @ self.rates
         return self.rates
+
+
+class TwistInput(HandInput):
+    """
+    The latest twist of an arm's tip: ``(vx, vy, vz, wx, wy, wz)``, m/s then rad/s.
+
+    A command names its frame: :data:`BASE` (the base link's; an unstamped
+    ``Twist``), or any link of the chain (a ``TwistStamped``'s ``frame_id``), whose
+    components are turned into the base frame with the pose measured at each
+    step, as MoveIt Servo does.  Unitless, the linear components are times
+    ``unitless_linear_scale`` (m/s) and the angular ones times ``unitless_scale``
+    (rad/s), as Servo's ``scale.linear`` and ``scale.rotational``.
+
+    :param timeout: seconds a command stays fresh
+    :param deadband: commands smaller than this (the twist's norm) count as zero
+    :param units: :data:`SPEED_UNITS` or :data:`UNITLESS`
+    :param unitless_scale: rad/s of a unitless angular component of 1
+    :param arm: the :class:`~wrist_singularity.core.arm.Arm`
+    :param unitless_linear_scale: m/s of a unitless linear component of 1
+    """
+
+    none = (0.0,) * 6
+
+    def __init__(self, timeout: float, deadband: float = 0.0, units: str = SPEED_UNITS,
+                 unitless_scale: float = 1.0, arm: Optional[Arm] = None,
+                 unitless_linear_scale: float = 1.0):
+        self.unitless_linear_scale = unitless_linear_scale
+        super().__init__(timeout, deadband, units, unitless_scale)
+        self.wrist = arm
+
+    def from_unitless(self, rates: Vector) -> Tuple[float, ...]:
+        """
+        Return a unitless twist in m/s and rad/s.
+
+        :param rates: six components in ``[-1, 1]``
+        :returns: the linear ones times ``unitless_linear_scale``, the angular ones times
+            ``unitless_scale``
+        """
+        return (tuple(rate * self.unitless_linear_scale for rate in rates[:3])
+                + tuple(rate * self.unitless_scale for rate in rates[3:]))
+
+    def current(self, joints: Vector, monotonic_ns: int, node_ns: int) -> Optional[Vector]:
+        """
+        Return the command in force in the base frame, or None when it is stale.
+
+        :param joints: the measured chain joints, for a command in another link's frame
+        :param monotonic_ns: the monotonic clock now
+        :param node_ns: the node's clock now
+        :returns: the twist (6,), zero within the deadband; None when no command is fresh
+        """
+        if not self.freshness.fresh(monotonic_ns, node_ns):
+            return None
+        if self._within_deadband:
+            return self.none
+        if self.frame == BASE or self.frame == self.wrist.base_link:
+            return self.rates
+        rotation = self.wrist.link_rotation(joints, self.frame)
+        return tuple((rotation @ self.rates[:3]).tolist() + (rotation @ self.rates[3:]).tolist())

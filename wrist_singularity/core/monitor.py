@@ -24,9 +24,9 @@ import numpy as np
 
 from wrist_singularity.core.analysis import nominal_duration
 from wrist_singularity.core.geometry import ArcChain, normalize, Vector
-from wrist_singularity.core.kinematics import JOINT_NAMES
 from wrist_singularity.core.policies import PolicyStep, RateLimit
-from wrist_singularity.core.status import APPROACHING, AT_SINGULARITY, OK, SingularityStatus
+from wrist_singularity.core.status import (APPROACHING, AT_SINGULARITY, OK, SingularityStatus,
+                                           THRESHOLDS)
 from wrist_singularity.core.wrist import PAPER_WRIST, Wrist
 
 LEVEL_OK, LEVEL_WARN, LEVEL_ERROR, LEVEL_STALE = 0, 1, 2, 3
@@ -89,14 +89,16 @@ class ControlMonitor:
 
     def __post_init__(self):
         self.joint_at_stop = ''
+        self.names = tuple(self.wrist.joint_names)
+        self.status.thresholds = getattr(self.wrist, 'status_thresholds', THRESHOLDS)
         self.start_period()
 
     def start_period(self) -> None:
         """Forget the period's peaks and start a new one."""
         self.peak_rate = 0.0
-        self.peak_joint = JOINT_NAMES[0]
+        self.peak_joint = self.names[0]
         # floats, not an array: record updates them on every control step
-        self.peak_rates = [0.0] * len(JOINT_NAMES)
+        self.peak_rates = [0.0] * len(self.names)
         self.min_scale = 1.0
         self.min_margin: Optional[float] = None
         self.worst_level = self.status.level
@@ -105,7 +107,7 @@ class ControlMonitor:
 
     def restart(self) -> None:
         """Start the singularity status again, as for a new policy."""
-        self.status = SingularityStatus()
+        self.status = SingularityStatus(thresholds=self.status.thresholds)
 
     def record(self, joints: Vector, rates: Vector, step: PolicyStep, hand_rates: Vector,
                dt: float) -> List[LogLine]:
@@ -143,10 +145,10 @@ class ControlMonitor:
         peak_index = magnitudes.index(max(magnitudes))
         if magnitudes[peak_index] >= self.peak_rate:
             self.peak_rate = magnitudes[peak_index]
-            self.peak_joint = JOINT_NAMES[peak_index]
+            self.peak_joint = self.names[peak_index]
         self.min_scale = min(self.min_scale, step.scale)
         self.min_margin = margin if self.min_margin is None else min(self.min_margin, margin)
-        change = self.status.update(abs(margin), step.scale, dt, JOINT_NAMES[peak_index])
+        change = self.status.update(abs(margin), step.scale, dt, self.names[peak_index])
         if LEVEL_ORDER.index(self.status.level) > LEVEL_ORDER.index(self.worst_level):
             self.worst_level = self.status.level
         if change:
@@ -184,7 +186,7 @@ class ControlMonitor:
         elif np.any(peaks > limits * (1.0 + RATE_TOLERANCE)):
             beyond = int(np.argmax(peaks / limits))
             level = LEVEL_ERROR
-            message = (f'{JOINT_NAMES[beyond]} commanded at '
+            message = (f'{self.names[beyond]} commanded at '
                        f'{math.degrees(peaks[beyond]):.0f} deg/s, beyond its limit '
                        f'of {math.degrees(limits[beyond]):.0f} deg/s')
         else:
@@ -209,8 +211,9 @@ class ControlMonitor:
             'peak_joint_rate': self.peak_rate,
             'peak_joint': self.peak_joint,
             'max_joint_rate': float(np.max(limits)),
-            'wrist_axes': self.wrist.axes,
         }
+        values.update(self.wrist.report_values() if hasattr(self.wrist, 'report_values')
+                      else {'wrist_axes': self.wrist.axes})
         return Report(level, message, values)
 
 

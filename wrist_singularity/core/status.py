@@ -13,7 +13,7 @@ It also keeps the time lost to time scaling (the integral of ``1 - scale``,
 the delay against the nominal path) and the joint that last set the scale.
 """
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Optional
 
 OK, APPROACHING, AT_SINGULARITY = 'ok', 'approaching', 'at singularity'
@@ -31,11 +31,15 @@ class SingularityStatus:
     :param level: the current level
     :param delay: time lost to scaling so far (s)
     :param limiting_joint: the joint whose rate set the last scale < 1, or ''
+    :param thresholds: the margins each level is entered below and left above
     """
 
     level: str = OK
     delay: float = 0.0
     limiting_joint: str = ''
+    thresholds: dict = field(default_factory=lambda: dict(THRESHOLDS))
+    """Level to ``(enter below, leave above)`` margins: :data:`THRESHOLDS` on a wrist, the
+    chain's own on an arm (whose margin is a singular value)."""
 
     def update(self, margin: float, scale: float, dt: float,
                peak_joint: str) -> Optional[str]:
@@ -53,14 +57,14 @@ class SingularityStatus:
             self.limiting_joint = peak_joint
         previous = self.level
         if self.level == AT_SINGULARITY:
-            if margin > THRESHOLDS[AT_SINGULARITY][1]:
+            if margin > self.thresholds[AT_SINGULARITY][1]:
                 self.level = APPROACHING
         if self.level == APPROACHING:
-            if margin < THRESHOLDS[AT_SINGULARITY][0]:
+            if margin < self.thresholds[AT_SINGULARITY][0]:
                 self.level = AT_SINGULARITY
-            elif margin > THRESHOLDS[APPROACHING][1]:
+            elif margin > self.thresholds[APPROACHING][1]:
                 self.level = OK
-        if self.level == OK and margin < THRESHOLDS[APPROACHING][0]:
-            self.level = AT_SINGULARITY if margin < THRESHOLDS[AT_SINGULARITY][0] \
+        if self.level == OK and margin < self.thresholds[APPROACHING][0]:
+            self.level = AT_SINGULARITY if margin < self.thresholds[AT_SINGULARITY][0] \
                 else APPROACHING
         return self.level if self.level != previous else None

@@ -53,28 +53,34 @@ from rclpy.clock import Clock, ClockType, JumpThreshold
 from rclpy.duration import Duration
 from rclpy.exceptions import InvalidTopicNameException
 from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.validate_topic_name import validate_topic_name
 from sensor_msgs.msg import JointState
-from std_msgs.msg import Float64MultiArray
+from std_msgs.msg import Float64MultiArray, String
 from std_srvs.srv import SetBool
 
 from wrist_singularity.core import paper
-from wrist_singularity.core.configuration import mapped_wrist, output_joints_of
+from wrist_singularity.core.arm import DescriptionError
+from wrist_singularity.core.configuration import (arm_mode, arm_of, arm_problem, arm_rate_limits,
+                                                  chain_map, mapped_wrist, output_joints_of)
 from wrist_singularity.core.controller import Controller, SETTINGS, state_age
-from wrist_singularity.core.hand_input import BASE, HAND, HandInput, SPEED_UNITS, UNITLESS
+from wrist_singularity.core.hand_input import (BASE, HAND, HandInput, SPEED_UNITS, TwistInput,
+                                               UNITLESS)
 from wrist_singularity.core.kinematics import JOINT_NAMES
+from wrist_singularity.core.monitor import LEVEL_ERROR, LEVEL_STALE, Report
 from wrist_singularity.core.policies import (DEFAULT_DAMPING_MARGIN, DEFAULT_MAX_DAMPING,
                                              DEFAULT_REDUNDANCY_RATE, POLICIES, PolicySettings)
+from wrist_singularity.core.policies.settings import arm_settings
 from wrist_singularity.core.position_limits import limits_problem, NO_LIMITS
 from wrist_singularity.core.singular import DEFAULT_BAND
 from wrist_singularity.core.timing import StateSteps
 from wrist_singularity.nodes.conversions import (hand_rates_from_msg, HAND_RATES_MESSAGES,
                                                  JointReader, MessageError, quote, RateCommand,
-                                                 stamp_ns)
+                                                 stamp_ns, twist_from_msg)
 from wrist_singularity.nodes.diagnostics import Diagnostics
 from wrist_singularity.nodes.entry import log_lines, node_time_ns, run, Throttled
-from wrist_singularity.nodes.parameters import (declare, destroyed_on_failure, distinct_names,
-                                                fix_after_start, hand_rates_specs,
+from wrist_singularity.nodes.parameters import (arm_specs, declare, destroyed_on_failure,
+                                                distinct_names, fix_after_start, hand_rates_specs,
                                                 joint_map_specs, MAX_LOOP_RATE, MAX_TIMEOUT,
                                                 MAX_WRIST_RATE, MIN_LOOP_RATE, MIN_TIMEOUT,
                                                 MIN_TIMEOUT_PERIODS, non_empty, one_of,
@@ -112,8 +118,9 @@ def rate_limits_problem(value):
     :param value: list of limits (rad/s)
     :returns: the reason, or None
     """
-    if len(value) not in (3, 4):
-        return 'needs one limit per joint name (3 or 4)'
+    if not 1 <= len(value) <= MAX_CHAIN_JOINTS:
+        return ('needs one limit per joint name (3 or 4 on a wrist, one per chain joint on an '
+                'arm)')
     if not all(0.0 < limit <= MAX_WRIST_RATE for limit in value):
         return f'needs limits above 0 and at most {MAX_WRIST_RATE:.6g} rad/s'
     return None
@@ -130,7 +137,7 @@ PARAMETERS = (
     Spec('max_joint_rate', paper.MAX_JOINT_RATE,
          'Actuator limit on every joint rate for the limiting policies (rad/s).',
          check=positive, lower=0.0, upper=MAX_WRIST_RATE, unit='rad/s'),
-    Spec('joint_rate_limits', [MAX_WRIST_RATE] * len(JOINT_NAMES),
+    Spec('joint_rate_limits', [MAX_WRIST_RATE] * 4,
          'Per joint name, first to last: its own rate limit (rad/s); a joint is held to the '
          'smaller of this and max_joint_rate. Four values fit three joint names too.',
          check=rate_limits_problem,
@@ -199,10 +206,28 @@ PARAMETERS = (
          'default: joint_names. Fixed at start.',
          check=distinct_names, constraints='distinct names, every joint_names among them',
          read_only=True),
+    Spec('unitless_linear_scale', 0.4,
+         "Arm: tip speed of a unitless linear component of 1 (m/s), as MoveIt Servo's "
+         'scale.linear.', check=positive, lower=0.0, upper=10.0, unit='m/s'),
+    *arm_specs('drives'),
     Spec('allow_raw_output', False,
          'Accept the raw policy while output_topic is set (its rates are unbounded near the '
          'singularity). Fixed at start.', read_only=True),
 )
+
+DEFAULT_RATE_LIMITS = [MAX_WRIST_RATE] * len(JOINT_NAMES)
+"""``joint_rate_limits``' default: on an arm, left so, the URDF's limits alone."""
+
+WRIST_LIMITS = ('max_joint_rate', 'joint_position_limits')
+"""The wrist's limits, which an arm takes from its URDF instead."""
+
+MAX_CHAIN_JOINTS = 16
+"""Most joints a chain's per-joint parameters may list."""
+
+DESCRIPTION_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
+                             durability=DurabilityPolicy.TRANSIENT_LOCAL)
+"""How robot_state_publisher publishes /robot_description: the last one kept for late
+joiners."""
 
 FIXED_AFTER_START = ('use_sim_time',)
 """Parameters rclpy declares that this node holds fixed once it runs."""
@@ -230,9 +255,16 @@ def consistent(values):
                 f'{rate / STOP_WITHIN:.3g}')
     if values['hand_frame'] == values['base_frame']:
         return f"hand_frame and base_frame are both {values['hand_frame']!r}: name two frames"
+    if values['policy'] == 'raw' and values['output_topic'] and not values['allow_raw_output']:
+        return ('policy raw is refused while output_topic is set: its rates are unbounded near '
+                'the singularity (start with allow_raw_output:=true to accept it)')
+    if arm_mode(values):
+        return arm_consistent(values)
     joint_map, wrist, reason = mapped_wrist(values)
     if reason:
         return reason
+    if len(values['joint_rate_limits']) not in (3, 4):
+        return 'joint_rate_limits needs one limit per joint name (3 or 4 on a wrist)'
     if len(values['joint_rate_limits']) < len(joint_map.names):
         return (f"joint_rate_limits has {len(values['joint_rate_limits'])} values for "
                 f'{len(joint_map.names)} joint names')
@@ -243,10 +275,26 @@ def consistent(values):
     missing = [name for name in joint_map.names if name not in outputs]
     if values['output_topic'] and missing:
         return f'output_joints lacks the wrist joints {missing}: their rates would be lost'
-    if values['policy'] == 'raw' and values['output_topic'] and not values['allow_raw_output']:
-        return ('policy raw is refused while output_topic is set: its rates are unbounded near '
-                'the singularity (start with allow_raw_output:=true to accept it)')
     return None
+
+
+def arm_consistent(values):
+    """
+    Check the controller's parameters for an arm.
+
+    :param values: every parameter's value, by name
+    :returns: the reason they do not fit the arm, or None
+    """
+    if not POLICIES[values['policy']].runs_on_arm:
+        usable = ', '.join(name for name, policy in POLICIES.items() if policy.runs_on_arm)
+        return f"policy {values['policy']} runs on a wrist only; on an arm choose one of: {usable}"
+    if not values['robot_description']:
+        return None
+    try:
+        arm = arm_of(values['robot_description'], values['base_link'], values['tip_link'])
+    except DescriptionError as error:
+        return f'robot_description refused: {error}'
+    return arm_problem(values, arm, DEFAULT_RATE_LIMITS)
 
 
 OWN_TOPICS = ('joint_states', 'hand_rates', 'joint_rate_cmd')
@@ -285,23 +333,16 @@ class ControllerNode(Node):
         with destroyed_on_failure(self):
             self._throttled = Throttled(self)
             values = declare(self, PARAMETERS, consistent=consistent)
-            self._joint_map, wrist, _ = mapped_wrist(values)
-            command = HandInput(values['command_timeout'], values['hand_rate_deadband'],
-                                values['command_in_type'], values['unitless_scale'], wrist)
-            steps = StateSteps(state_age(values['state_timeout'], values['control_rate'],
-                                         MIN_TIMEOUT_PERIODS),
-                               values['state_timeout'], values['control_rate'], 'joint_states')
-            self.core = Controller(
-                PolicySettings(chain=wrist, **{name: values[name] for name in SETTINGS}),
-                values['policy'], command, steps, values['start_paused'])
-            self._frames = {values['hand_frame']: HAND, values['base_frame']: BASE}
+            self.core = None
+            """The decisions (:class:`~wrist_singularity.core.controller.Controller`); None
+            while an arm's description has not arrived on its topic."""
+            self.arm = None
+            self._description = ''
+            self._description_problem = None
+            self._blocked = None
             self._monotonic = Clock(clock_type=ClockType.STEADY_TIME)
             self.add_post_set_parameters_callback(self._apply_parameters)
-
-            self._state_reader = JointReader(self._joint_map, 'position')
             self._command_publisher = self.create_publisher(JointState, 'joint_rate_cmd', 10)
-            self._messages = RateCommand(self._joint_map,
-                                         output_joints_of(values, self._joint_map))
             self._output_publisher = None
             if values['output_topic']:
                 refuse_own_topic(self, values['output_topic'])
@@ -309,6 +350,20 @@ class ControllerNode(Node):
                                         Float64MultiArray):
                     self._output_publisher = self.create_publisher(
                         Float64MultiArray, values['output_topic'], 10)
+            if not arm_mode(values):
+                joint_map, wrist, _ = mapped_wrist(values)
+                self._install(wrist, joint_map, HandInput(
+                    values['command_timeout'], values['hand_rate_deadband'],
+                    values['command_in_type'], values['unitless_scale'], wrist),
+                    PolicySettings(chain=wrist, **{name: values[name] for name in SETTINGS}),
+                    output_joints_of(values, joint_map),
+                    {values['hand_frame']: HAND, values['base_frame']: BASE},
+                    values['start_paused'])
+            elif values['robot_description']:
+                self._install_arm(arm_of(values['robot_description'], values['base_link'],
+                                         values['tip_link']), values['start_paused'])
+                self._description = values['robot_description']
+            self._start_paused = values['start_paused']
             self._hand_rates_type = HAND_RATES_MESSAGES[values['hand_rates_type']]
             self._publisher_check = PublisherCheck(self, self._publishers_changed)
             with type_clash_refused(self, 'hand_rates_type', 'hand_rates',
@@ -317,6 +372,11 @@ class ControllerNode(Node):
                                                 self._on_hand_rates)
             self.create_service(SetBool, '~/pause', self._on_pause)
             self._publisher_check.subscribe(JointState, 'joint_states', self._on_joint_state)
+            if values['robot_description_topic']:
+                with type_clash_refused(self, 'robot_description_topic',
+                                        values['robot_description_topic'], String):
+                    self.create_subscription(String, values['robot_description_topic'],
+                                             self._on_description, DESCRIPTION_QOS)
             # a frozen node clock (a dead simulated-time source) must not silence the reports
             self._diagnostics = Diagnostics(self, 'wrist singularity', self._period_report,
                                             lambda: self._node_ns(), backstop=self._monotonic)
@@ -331,19 +391,85 @@ class ControllerNode(Node):
             self._node_ns = node_time_ns(self)
             # the first line rclpy logs looks up every loaded module (about 25 ms here): at start,
             # not in a control step
+            if self.arm is not None:
+                robot = (f'an arm of {len(self.arm.joint_names)} joints from '
+                         f'{self.arm.base_link} to {self.arm.tip_link}')
+            elif arm_mode(values):
+                robot = f"an arm whose description comes on {values['robot_description_topic']}"
+            else:
+                robot = f'a {self.core.settings.chain.axes} wrist'
             self.get_logger().info(
-                f"policy {values['policy']} on a {wrist.axes} wrist, at most "
+                f"policy {values['policy']} on {robot}, at most "
                 f"{values['control_rate']:g} Hz; commands stale after "
                 f"{values['command_timeout']:g} s")
+
+    def _install(self, chain, joint_map, command, settings, output_joints, frames, paused):
+        values = {name: self.get_parameter(name).value
+                  for name in ('state_timeout', 'control_rate', 'policy')}
+        steps = StateSteps(state_age(values['state_timeout'], values['control_rate'],
+                                     MIN_TIMEOUT_PERIODS),
+                           values['state_timeout'], values['control_rate'], 'joint_states')
+        self.core = Controller(settings, values['policy'], command, steps, paused)
+        self.core.blocked = self._blocked
+        self._joint_map = joint_map
+        self._frames = frames
+        self._state_reader = JointReader(joint_map, 'position')
+        self._messages = RateCommand(joint_map, output_joints)
+
+    def _install_arm(self, arm, paused):
+        values = {spec.name: self.get_parameter(spec.name).value for spec in PARAMETERS}
+        tunables = {name: values[name] for name in SETTINGS
+                    if name not in WRIST_LIMITS + ('joint_rate_limits',)}
+        settings = arm_settings(arm, arm_rate_limits(values, DEFAULT_RATE_LIMITS), **tunables)
+        command = TwistInput(values['command_timeout'], values['hand_rate_deadband'],
+                             values['command_in_type'], values['unitless_scale'], arm,
+                             values['unitless_linear_scale'])
+        outputs = tuple(values['output_joints'])
+        frames = {link: link for link in arm.links}
+        frames[arm.base_link] = BASE
+        self.arm = arm
+        self._install(arm, chain_map(arm), command, settings,
+                      arm.joint_names if outputs == JOINT_NAMES else outputs, frames, paused)
+
+    def _on_description(self, msg):
+        self._take_description(msg.data, self.get_parameter('robot_description_topic').value)
+
+    def _take_description(self, text, source):
+        if text == self._description and self._description_problem is None:
+            return
+        values = {spec.name: self.get_parameter(spec.name).value for spec in PARAMETERS}
+        try:
+            arm = arm_of(text, values['base_link'], values['tip_link'])
+            problem = arm_problem(values, arm, DEFAULT_RATE_LIMITS) or (
+                POLICIES[values['policy']].unsupported(arm))
+        except DescriptionError as error:
+            problem = str(error)
+        paused = self.core.paused if self.core is not None else self._start_paused
+        if self.core is not None:
+            # stop on the description in force before anything changes
+            self._publish_rates(self._node_ns(), self.core.hold_still())
+        if problem:
+            self._description_problem = f'robot description from {source} refused: {problem}'
+            self.get_logger().error(f'{self._description_problem}; commanding zero until a '
+                                    'description that fits arrives')
+            return
+        changed = self.core is not None
+        self._description_problem = None
+        self._description = text
+        self._install_arm(arm, paused)
+        self.get_logger().info(
+            f"{'new ' if changed else ''}robot description from {source}: "
+            f'{len(arm.joint_names)} joints from {arm.base_link} to {arm.tip_link} '
+            f"({', '.join(arm.joint_names)}){'; following it from rest' if changed else ''}")
 
     @property
     def policy(self):
         """
-        Return the active policy.
+        Return the active policy, or None while there is no robot yet.
 
         :returns: a :class:`wrist_singularity.core.policies.Policy`
         """
-        return self.core.policy
+        return None if self.core is None else self.core.policy
 
     def _now(self):
         # time.monotonic_ns is the steady clock the watchdog timers run on, at a tenth of the cost
@@ -364,6 +490,10 @@ class ControllerNode(Node):
         # the watchdog wakes only when the states may have gone stale: at the deadline of the
         # latest one while they come, every tenth of the timeout while they are lost (the zero
         # rates go out again each time), never before the first one
+        if self.core is None:
+            self._watchdog.cancel()
+            self._watching = False
+            return
         steps = self.core.steps
         if self.core.states_lost:
             delay = self._watch_period
@@ -381,6 +511,8 @@ class ControllerNode(Node):
         self._watching = True
 
     def _on_watchdog(self):
+        if self.core is None:
+            return
         hold, lines = self.core.check_states(*self._now())
         self._log(lines)
         if hold:
@@ -389,6 +521,17 @@ class ControllerNode(Node):
 
     def _apply_parameters(self, parameters):
         changed = {parameter.name: parameter.value for parameter in parameters}
+        if 'robot_description' in changed:
+            self._take_description(changed.pop('robot_description'), 'robot_description')
+        if self.core is None:
+            return
+        if self.arm is not None:
+            # an arm's limits are its URDF's: joint_rate_limits may only lower them
+            for name in WRIST_LIMITS:
+                changed.pop(name, None)
+            if 'joint_rate_limits' in changed:
+                changed['joint_rate_limits'] = arm_settings(
+                    self.arm, arm_rate_limits(changed, DEFAULT_RATE_LIMITS)).joint_rate_limits
         self._log(self.core.update(changed))
         if 'state_timeout' in changed or 'control_rate' in changed:
             values = {name: changed.get(name, self.get_parameter(name).value)
@@ -403,13 +546,16 @@ class ControllerNode(Node):
         self._throttled.warning(
             'clock jump', f'clock jumped by {jump.delta.nanoseconds * 1e-9:.3g} s: forgetting '
             'the inputs, commanding zero until fresh ones arrive')
-        self.core.forget_inputs()
+        if self.core is not None:
+            self.core.forget_inputs()
 
     def _refuse_hand_rates(self, error):
         self._throttled.warning('bad hand rates', f'ignoring hand_rates: {error}')
 
     def _on_hand_rates(self, msg):
-        stamp, frame = None, HAND
+        if self.core is None:
+            return
+        stamp, frame = None, (HAND if self.arm is None else BASE)
         if self._hand_rates_type is TwistStamped:
             frame = self._frames.get(msg.header.frame_id)
             if frame is None:
@@ -420,13 +566,19 @@ class ControllerNode(Node):
                 return
             stamp, msg = stamp_ns(msg.header.stamp), msg.twist
         try:
-            rates = hand_rates_from_msg(msg)
+            rates = hand_rates_from_msg(msg) if self.arm is None else twist_from_msg(msg)
         except MessageError as error:
             self._refuse_hand_rates(error)
             return
         self._log(self.core.take_command(rates, frame, *self._now(), stamp_ns=stamp))
 
     def _on_pause(self, request, response):
+        if self.core is None:
+            self._start_paused = request.data
+            response.success = True
+            response.message = (f"{'paused' if request.data else 'running'}: no robot "
+                                'description yet')
+            return response
         changed, response.message = self.core.pause(request.data)
         response.success = True
         if changed:
@@ -436,6 +588,15 @@ class ControllerNode(Node):
         return response
 
     def _on_joint_state(self, msg):
+        if self.core is None:
+            self._throttled.warning('no description', 'ignoring joint_states: no robot '
+                                    'description yet on '
+                                    f"{self.get_parameter('robot_description_topic').value}")
+            return
+        if self._description_problem:
+            self._publish_rates(stamp_ns(msg.header.stamp) or self._node_ns(),
+                                self.core.hold_still())
+            return
         try:
             joints = self._state_reader.read(msg)
         except MessageError as error:
@@ -458,13 +619,17 @@ class ControllerNode(Node):
 
     def stop_motion(self):
         """Publish zero rates on every output and wait, briefly, for them to be received."""
+        if self.core is None:
+            return
         self._publish_rates(self._node_ns(), self.core.hold_still())
         for publisher in (self._command_publisher, self._output_publisher):
             if publisher is not None:
                 publisher.wait_for_all_acked(Duration(seconds=STOP_ACK_TIMEOUT))
 
     def _publishers_changed(self, before, problem):
-        self._log(self.core.publishers_changed(before, problem))
+        self._blocked = problem
+        if self.core is not None:
+            self._log(self.core.publishers_changed(before, problem))
 
     def diagnostic_report(self):
         """
@@ -473,11 +638,19 @@ class ControllerNode(Node):
         :returns: a :class:`~wrist_singularity.core.monitor.Report`
         """
         self._publisher_check.check(refresh=True)
-        return self.core.report()
+        if self.core is None:
+            return Report(LEVEL_STALE, 'waiting for the robot description on '
+                          f"{self.get_parameter('robot_description_topic').value}", {})
+        report = self.core.report()
+        if self._description_problem:
+            return Report(LEVEL_ERROR, f'{self._description_problem}: commanding zero',
+                          report.values)
+        return report
 
     def _period_report(self):
         report = self.diagnostic_report()
-        self.core.monitor.start_period()
+        if self.core is not None:
+            self.core.monitor.start_period()
         return report
 
     def _publish_diagnostics(self):

@@ -155,6 +155,23 @@ def hand_rates_from_msg(msg):
     return rates
 
 
+def twist_from_msg(msg):
+    """
+    Return an arm's twist from a ``Twist``, checked.
+
+    :param msg: the message
+    :returns: ``(vx, vy, vz, wx, wy, wz)`` (m/s, rad/s), a tuple of floats
+    :raises MessageError: for a non-finite or implausibly large component
+    """
+    linear, angular = msg.linear, msg.angular
+    twist = (linear.x, linear.y, linear.z, angular.x, angular.y, angular.z)
+    if not all_finite(twist):
+        raise MessageError(f'twist {quote(twist)} is not finite')
+    if max(map(abs, twist)) > MAX_HAND_RATE:
+        raise MessageError(f'twist {quote(twist)} exceeds {MAX_HAND_RATE} m/s or rad/s')
+    return twist
+
+
 class JointReader:
     """
     Read the wrist's joints from a stream of ``JointState`` messages, checked.

@@ -371,3 +371,64 @@ def joint_map_specs(what):
              "Per joint name: +1 if the robot's joint turns as the package's, -1 if the other "
              'way. Fixed at start.', read_only=True),
     )
+
+
+def description_problem(value):
+    """
+    Check a URDF given as ``robot_description``: empty (the wrist), or XML with a robot.
+
+    The chain itself is checked with ``base_link`` and ``tip_link`` (the node's
+    cross-check), where the reason can name the links.
+
+    :param value: the XML, or ''
+    :returns: the reason, or None
+    """
+    if not value:
+        return None
+    if len(value) > MAX_DESCRIPTION:
+        return f'is longer than {MAX_DESCRIPTION} characters'
+    return None
+
+
+MAX_DESCRIPTION = 10_000_000
+"""Longest robot description taken (characters): a large arm's URDF with its meshes named is
+well under a megabyte."""
+
+
+def arm_specs(what):
+    """
+    Return the parameters that give a node a whole arm: its description and its chain.
+
+    :param what: what the node does with the arm, for the descriptions
+    :returns: tuple of :class:`Spec`
+    """
+    return (
+        Spec('robot_description', '',
+             f'The robot URDF (its XML, as MoveIt and robot_state_publisher take it): the node '
+             f'{what} the chain from base_link to tip_link, every movable joint, under the '
+             "URDF's names, rate and position limits. Empty: the wrist (the other parameters). "
+             'May change while running: the robot stops, then follows the new one; a '
+             'description that does not fit is refused with the reason.',
+             check=description_problem),
+        Spec('robot_description_topic', '',
+             'Take the URDF from this std_msgs/String topic instead (reliable, transient '
+             'local, as robot_state_publisher publishes /robot_description); nothing moves '
+             'before it arrives. Empty: the robot_description parameter. Fixed at start.',
+             check=_topic_problem, read_only=True),
+        Spec('base_link', 'base_link', "The arm chain's first link; twists and tip_pose are in "
+             'its frame. Fixed at start.', check=non_empty, read_only=True),
+        Spec('tip_link', 'tool0', "The arm chain's last link: the tool point the twist moves. "
+             'Fixed at start.', check=non_empty, read_only=True),
+    )
+
+
+def _topic_problem(value):
+    if not value:
+        return None
+    from rclpy.exceptions import InvalidTopicNameException
+    from rclpy.validate_topic_name import validate_topic_name
+    try:
+        validate_topic_name(value)
+    except InvalidTopicNameException as error:
+        return f'is not a valid topic name ({error})'
+    return None

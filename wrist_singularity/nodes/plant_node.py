@@ -42,14 +42,19 @@ from rclpy.clock import Clock, ClockType, JumpThreshold
 from rclpy.duration import Duration
 from rclpy.node import Node
 from rclpy.parameter import Parameter
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock as ClockMsg
 from sensor_msgs.msg import JointState
+from std_msgs.msg import String
 from std_srvs.srv import Trigger
 
 from wrist_singularity.core import paper
-from wrist_singularity.core.configuration import mapped_wrist
+from wrist_singularity.core.arm import DescriptionError
+from wrist_singularity.core.arm_model import ArmModel
+from wrist_singularity.core.configuration import (arm_mode, arm_of, arm_problem, chain_map,
+                                                  mapped_wrist)
 from wrist_singularity.core.kinematics import JOINT_NAMES
-from wrist_singularity.core.monitor import LEVEL_ERROR, LEVEL_OK, LEVEL_WARN, Report
+from wrist_singularity.core.monitor import LEVEL_ERROR, LEVEL_OK, LEVEL_STALE, LEVEL_WARN, Report
 from wrist_singularity.core.position_limits import limits_problem, NO_LIMITS, PositionLimits
 from wrist_singularity.core.timing import Freshness, StepGrid
 from wrist_singularity.core.wrist_model import INTEGRATORS, WristModel
@@ -57,17 +62,21 @@ from wrist_singularity.nodes.conversions import (JointReader, MessageError, Plan
                                                  stamp_ns, time_msg)
 from wrist_singularity.nodes.diagnostics import Diagnostics
 from wrist_singularity.nodes.entry import node_time_ns, run, Throttled
-from wrist_singularity.nodes.parameters import (declare, destroyed_on_failure, finite_array,
-                                                fix_after_start, joint_map_specs, MAX_LOOP_RATE,
-                                                MAX_TIMEOUT, MAX_WRIST_RATE, MIN_LOOP_RATE,
-                                                MIN_TIMEOUT, MIN_TIMEOUT_PERIODS, one_of,
-                                                positive, Spec, tip_pose_specs, wrist_specs)
+from wrist_singularity.nodes.parameters import (arm_specs, declare, destroyed_on_failure,
+                                                finite_array, fix_after_start, joint_map_specs,
+                                                MAX_LOOP_RATE, MAX_TIMEOUT, MAX_WRIST_RATE,
+                                                MIN_LOOP_RATE, MIN_TIMEOUT, MIN_TIMEOUT_PERIODS,
+                                                one_of, positive, Spec, tip_pose_specs,
+                                                wrist_specs)
 from wrist_singularity.nodes.publishers import PublisherCheck
 
 PARAMETERS = (
     Spec('initial_positions', list(paper.START),
-         'Joint angles psi, theta, phi, alpha at start and on ~/reset (rad).',
-         check=finite_array(length=4), constraints='4 finite numbers', unit='rad'),
+         'Joint angles psi, theta, phi, alpha at start and on ~/reset (rad). On an arm: one '
+         'per chain joint, in chain order; left at the default, every joint at 0 (or at its '
+         'nearer limit).',
+         check=finite_array(), constraints='4 finite numbers; on an arm one per chain joint',
+         unit='rad'),
     Spec('joint_position_limits', list(NO_LIMITS),
          'Stops of psi, theta, phi, alpha as lower, upper pairs (rad); a joint stops there. '
          'A range of exactly 2 pi: no stops, the angle wraps.',
@@ -91,10 +100,46 @@ PARAMETERS = (
     Spec('simulated_time', False,
          'Own the time: publish /clock and step in lock with the controller (fixed at start).',
          read_only=True),
+    *arm_specs('integrates'),
     Spec('step_timeout', 0.1,
          'With simulated_time, wall seconds a step waits for its command before going on.',
          lower=0.001, upper=MAX_TIMEOUT, unit='s'),
 )
+
+
+def arm_consistent(values):
+    """
+    Check the plant's parameters for an arm.
+
+    :param values: the plant's parameter values by name
+    :returns: the reason, or None
+    """
+    periods = MIN_TIMEOUT_PERIODS / values['integration_rate']
+    if values['command_timeout'] < periods:
+        return (f"command_timeout {values['command_timeout']} s is shorter than "
+                f'{MIN_TIMEOUT_PERIODS} periods of integration_rate '
+                f"{values['integration_rate']} Hz ({periods:.3g} s)")
+    if not values['robot_description']:
+        return None
+    try:
+        arm = arm_of(values['robot_description'], values['base_link'], values['tip_link'])
+    except DescriptionError as error:
+        return f'robot_description refused: {error}'
+    positions = values['initial_positions']
+    if list(positions) != list(paper.START):
+        if len(positions) != len(arm.joint_names):
+            return (f'initial_positions has {len(positions)} values for the '
+                    f"{len(arm.joint_names)} joints of the chain ({', '.join(arm.joint_names)})")
+        outside = PositionLimits(arm.position_limits, arm.joint_names).outside(positions)
+        if outside is not None:
+            return (f'initial_positions puts {arm.joint_names[outside]} outside its URDF '
+                    'position limits')
+    return None
+
+
+DESCRIPTION_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
+                             durability=DurabilityPolicy.TRANSIENT_LOCAL)
+"""How robot_state_publisher publishes /robot_description."""
 
 
 def consistent(values):
@@ -104,6 +149,11 @@ def consistent(values):
     :param values: the plant's parameter values by name
     :returns: the reason, or None
     """
+    if arm_mode(values):
+        return arm_consistent(values)
+    if len(values['initial_positions']) != len(JOINT_NAMES):
+        return (f'initial_positions needs exactly {len(JOINT_NAMES)} numbers on a wrist, got '
+                f"{list(values['initial_positions'])}")
     reason = mapped_wrist(values)[2]
     if reason:
         return reason
@@ -131,18 +181,22 @@ class PlantNode(Node):
         with destroyed_on_failure(self):
             self._throttled = Throttled(self)
             values = declare(self, PARAMETERS, consistent=consistent)
-            self._joint_map, wrist, _ = mapped_wrist(values)
-            self._messages = PlantState(self._joint_map)
-            self._command_reader = JointReader(self._joint_map, 'velocity')
-            self.model = WristModel(values['initial_positions'], values['probe_length'],
-                                    values['max_joint_rate'], values['integrator'],
-                                    values['joint_position_limits'], wrist)
-            self._frame_id = values['frame_id']
+            self.model = None
+            """The joints it integrates; None while an arm's description has not arrived."""
+            self._description = ''
+            if not arm_mode(values):
+                self._joint_map, wrist, _ = mapped_wrist(values)
+                self._install(self._joint_map, WristModel(
+                    values['initial_positions'], values['probe_length'],
+                    values['max_joint_rate'], values['integrator'],
+                    values['joint_position_limits'], wrist))
+                self._frame_id = values['frame_id']
+            elif values['robot_description']:
+                self._install_arm(values['robot_description'], values)
             self._command_freshness = Freshness(values['command_timeout'])
             self._monotonic = Clock(clock_type=ClockType.STEADY_TIME)
             self._step_timeout = values['step_timeout']
             self.simulated = values['simulated_time']
-            self._command = np.zeros(4)
             self._command_stamp_ns = None
             self._state_stamp_ns = None
             self._sim_time_ns = 0
@@ -154,6 +208,9 @@ class PlantNode(Node):
             self._pose_publisher = self.create_publisher(PoseStamped, 'tip_pose', 10)
             self._publisher_check = PublisherCheck(self, self._publishers_changed)
             self._publisher_check.subscribe(JointState, 'joint_rate_cmd', self._on_command)
+            if values['robot_description_topic']:
+                self.create_subscription(String, values['robot_description_topic'],
+                                         self._on_description, DESCRIPTION_QOS)
             self.create_service(Trigger, '~/reset', self._on_reset)
             self._timer = None
             self._period = 1.0 / values['integration_rate']
@@ -164,7 +221,8 @@ class PlantNode(Node):
                 self._waiting_since = self._monotonic.now()
                 self.create_timer(self._step_timeout / 4.0, self._check_step_timeout,
                                   clock=self._monotonic)
-                self.publish_state()
+                if self.model is not None:
+                    self.publish_state()
             else:
                 self._start_timer(values['integration_rate'])
             # simulated time may stand still while the plant waits: its reports run on the
@@ -177,9 +235,53 @@ class PlantNode(Node):
                 post_callback=self._on_clock_jump)
             fix_after_start(self, ('use_sim_time',))
             self._node_ns = node_time_ns(self)
+            if self.model is None:
+                robot = f"an arm whose description comes on {values['robot_description_topic']}"
+            elif arm_mode(values):
+                robot = (f'an arm of {len(self.model.joints)} joints from '
+                         f"{values['base_link']} to {values['tip_link']}")
+            else:
+                robot = f'a {wrist.axes} wrist'
             self.get_logger().info(
-                f"a {wrist.axes} wrist at {values['integration_rate']:g} Hz"
+                f"{robot} at {values['integration_rate']:g} Hz"
                 + (', owning simulated time' if self.simulated else ''))
+
+    def _install(self, joint_map, model):
+        self._joint_map = joint_map
+        self._messages = PlantState(joint_map)
+        self._command_reader = JointReader(joint_map, 'velocity')
+        self.model = model
+        self._command = np.zeros(len(model.joints))
+
+    def _install_arm(self, description, values):
+        arm = arm_of(description, values['base_link'], values['tip_link'])
+        positions = values['initial_positions']
+        start = None if list(positions) == list(paper.START) else positions
+        self._install(chain_map(arm), ArmModel(arm, start, values['integrator']))
+        self._frame_id = arm.base_link
+        self._description = description
+
+    def _on_description(self, msg):
+        if msg.data == self._description:
+            return
+        values = {spec.name: self.get_parameter(spec.name).value for spec in PARAMETERS}
+        try:
+            arm = arm_of(msg.data, values['base_link'], values['tip_link'])
+            problem = arm_problem(values, arm)
+            if not problem:
+                self._install_arm(msg.data, values)
+        except (DescriptionError, ValueError) as error:
+            problem = str(error)
+        if problem:
+            self.get_logger().error(f'robot description refused: {problem}; the joints stand '
+                                    'still')
+            if self.model is not None:
+                self.stop_motion()
+            return
+        self.get_logger().info(f'robot description: {len(arm.joint_names)} joints from '
+                               f'{arm.base_link} to {arm.tip_link}, at the initial positions')
+        if self.simulated:
+            self.publish_state()
 
     def _start_timer(self, rate):
         self._period = 1.0 / rate
@@ -191,6 +293,13 @@ class PlantNode(Node):
         self._timer = self.create_timer(self._period, self._step)
 
     def _apply_parameters(self, parameters):
+        if self.model is None or isinstance(self.model, ArmModel):
+            for parameter in parameters:
+                if parameter.name == 'robot_description':
+                    self._on_description(String(data=parameter.value))
+                elif parameter.name in ('command_timeout', 'step_timeout', 'integration_rate'):
+                    self._apply_timing(parameter.name, parameter.value)
+            return
         for parameter in parameters:
             name, value = parameter.name, parameter.value
             if name == 'initial_positions':
@@ -205,12 +314,16 @@ class PlantNode(Node):
                 self.model.integrator = value
             elif name == 'frame_id':
                 self._frame_id = value
-            elif name == 'command_timeout':
-                self._command_freshness.timeout = value
-            elif name == 'step_timeout':
-                self._step_timeout = value
-            elif name == 'integration_rate':
-                self._start_timer(value)
+            else:
+                self._apply_timing(name, value)
+
+    def _apply_timing(self, name, value):
+        if name == 'command_timeout':
+            self._command_freshness.timeout = value
+        elif name == 'step_timeout':
+            self._step_timeout = value
+        elif name == 'integration_rate':
+            self._start_timer(value)
 
     def now_ns(self):
         """
@@ -227,6 +340,8 @@ class PlantNode(Node):
         return self._grid.stamp(self._node_ns())
 
     def _on_command(self, msg):
+        if self.model is None:
+            return
         try:
             self._command = self._command_reader.read(msg)
         except MessageError as error:
@@ -243,19 +358,22 @@ class PlantNode(Node):
             self._step()
 
     def _fresh_command(self):
+        still = np.zeros(len(self.model.joints))
         if self._publisher_check.problem:
-            return np.zeros(4)
+            return still
         fresh = self._command_freshness.fresh(time.monotonic_ns(), self.now_ns())
-        return self._command if fresh else np.zeros(4)
+        return self._command if fresh else still
 
     def _forget_command(self):
-        self._command = np.zeros(4)
+        if self.model is not None:
+            self._command = np.zeros(len(self.model.joints))
         self._command_freshness.forget()
 
     def stop_motion(self):
         """Stand the joints still: forget the command, as a drive's watchdog would."""
         self._forget_command()
-        self.model.rates = np.zeros(4)
+        if self.model is not None:
+            self.model.rates = np.zeros(len(self.model.joints))
 
     def _publishers_changed(self, before, problem):
         if problem:
@@ -273,6 +391,10 @@ class PlantNode(Node):
         self._command_freshness.forget()
 
     def _step(self):
+        if self.model is None:
+            if self.simulated:
+                self._waiting_since = self._monotonic.now()
+            return
         answered = self._command_stamp_ns == self._state_stamp_ns
         if self._command_stamp_ns is not None and not answered:
             self.missed_commands += 1
@@ -300,6 +422,9 @@ class PlantNode(Node):
         :returns: a :class:`~wrist_singularity.core.monitor.Report`
         """
         self._publisher_check.check(refresh=True)
+        if self.model is None:
+            return Report(LEVEL_STALE, 'waiting for the robot description on '
+                          f"{self.get_parameter('robot_description_topic').value}", {})
         level, message = LEVEL_OK, 'stepping'
         if self._publisher_check.problem:
             level, message = LEVEL_ERROR, f'{self._publisher_check.problem}: standing still'
@@ -314,12 +439,17 @@ class PlantNode(Node):
         self._diagnostics.publish()
 
     def _on_reset(self, request, response):
+        if self.model is None:
+            response.success = False
+            response.message = 'no robot description yet'
+            return response
         self.model.reset()
         self._forget_command()
         response.success = True
+        names = self._joint_map.names if isinstance(self.model, ArmModel) else JOINT_NAMES
         response.message = 'joints reset to ' + ', '.join(
             f'{name}={math.degrees(angle):.1f} deg'
-            for name, angle in zip(JOINT_NAMES, self.model.joints))
+            for name, angle in zip(names, self.model.joints))
         self.get_logger().info(response.message)
         return response
 

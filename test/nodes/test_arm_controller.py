@@ -1,0 +1,213 @@
+"""
+The controller on a whole arm: a URDF in, a 6-D twist in, every chain joint out.
+
+The robot comes as the ``robot_description`` parameter or on a transient-local
+``std_msgs/String`` topic, as ``robot_state_publisher`` sends it.
+"""
+
+from geometry_msgs.msg import Twist, TwistStamped
+import numpy as np
+import pytest
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Float64MultiArray, String
+
+from wrist_singularity.core.arm import Arm
+from wrist_singularity.core.robots import robot_description
+from wrist_singularity.nodes.controller_node import ControllerNode
+from wrist_singularity.nodes.conversions import vector_to_msg
+from wrist_singularity.nodes.parameters import ParameterError
+
+UR5E = robot_description('ur5e')
+KR6 = robot_description('kr6')
+POSE = [0.3, -1.3, 1.6, -1.9, 0.5, 0.4]
+TWIST = np.array([0.05, -0.02, 0.03, 0.0, 0.1, 0.0])
+LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
+                     durability=DurabilityPolicy.TRANSIENT_LOCAL)
+
+
+class ArmRig:
+    """A controller on an arm, and a node that sends it joint states and twists."""
+
+    def __init__(self, loop, *overrides, message_type=Twist):
+        self.loop = loop
+        self.node = loop.add(Node('arm_teleop', context=loop.context))
+        self.description = self.node.create_publisher(String, 'robot_description', LATCHED)
+        self.controller = loop.add(ControllerNode(context=loop.context, parameter_overrides=[
+            Parameter('command_timeout', value=1.0), *overrides]))
+        self.states = self.node.create_publisher(JointState, 'joint_states', 10)
+        self.commands = self.node.create_publisher(message_type, 'hand_rates', 10)
+        self.received, self.arrays = [], []
+        self.node.create_subscription(JointState, 'joint_rate_cmd', self.received.append, 100)
+        self.node.create_subscription(Float64MultiArray, '/velocity_controller/commands',
+                                      self.arrays.append, 100)
+        loop.spin_for(0.5)
+
+    def send(self, twist, frame=None):
+        """Send a twist (in a TwistStamped's frame when given) and let it arrive."""
+        msg = Twist(linear=vector_to_msg(twist[:3]), angular=vector_to_msg(twist[3:]))
+        if frame is not None:
+            stamped = TwistStamped(twist=msg)
+            stamped.header.frame_id = frame
+            stamped.header.stamp = self.node.get_clock().now().to_msg()
+            msg = stamped
+        self.commands.publish(msg)
+        self.loop.spin_for(0.1)
+
+    def step(self, names, joints=POSE):
+        """Send one joint state; return the answer, or None when none came."""
+        self.loop.spin_for(1 / 30)
+        count = len(self.received)
+        msg = JointState(name=list(names), position=[float(j) for j in joints])
+        msg.header.stamp = self.node.get_clock().now().to_msg()
+        self.states.publish(msg)
+        if not self.loop.spin_until(lambda: len(self.received) > count, 1.0):
+            return None
+        return self.received[-1]
+
+
+def test_a_urdf_parameter_drives_every_chain_joint_with_the_twist_it_was_sent(loop):
+    arm = Arm(UR5E)
+    rig = ArmRig(loop, Parameter('robot_description', value=UR5E))
+    rig.send(TWIST)
+    answer = rig.step(arm.joint_names)
+    assert list(answer.name) == list(arm.joint_names)
+    made = arm.twist(POSE, answer.velocity)
+    assert made == pytest.approx(TWIST, abs=1e-9)
+
+
+def test_a_twist_in_the_tip_frame_is_turned_into_the_base_frame(loop):
+    arm = Arm(UR5E)
+    rig = ArmRig(loop, Parameter('robot_description', value=UR5E),
+                 Parameter('hand_rates_type', value='twist_stamped'), message_type=TwistStamped)
+    rig.send(TWIST, 'tool0')
+    answer = rig.step(arm.joint_names)
+    rotation = arm.pose(POSE)[1]
+    expected = np.concatenate((rotation @ TWIST[:3], rotation @ TWIST[3:]))
+    assert arm.twist(POSE, answer.velocity) == pytest.approx(expected, abs=1e-9)
+
+
+def test_a_twist_in_a_frame_off_the_chain_is_ignored(loop):
+    arm = Arm(UR5E)
+    rig = ArmRig(loop, Parameter('robot_description', value=UR5E),
+                 Parameter('hand_rates_type', value='twist_stamped'), message_type=TwistStamped)
+    rig.send(TWIST, 'camera')
+    assert list(rig.step(arm.joint_names).velocity) == [0.0] * 6
+
+
+def test_the_velocity_controller_array_follows_output_joints(loop):
+    arm = Arm(UR5E)
+    order = list(reversed(arm.joint_names)) + ['gripper']
+    rig = ArmRig(loop, Parameter('robot_description', value=UR5E),
+                 Parameter('output_topic', value='/velocity_controller/commands'),
+                 Parameter('output_joints', value=order))
+    rig.send(TWIST)
+    answer = rig.step(arm.joint_names)
+    assert loop.spin_until(lambda: rig.arrays, 1.0)
+    by_name = dict(zip(answer.name, answer.velocity))
+    assert list(rig.arrays[-1].data) == pytest.approx([by_name.get(name, 0.0) for name in order])
+
+
+def test_the_description_from_its_topic_and_nothing_before_it(loop):
+    arm = Arm(KR6)
+    rig = ArmRig(loop, Parameter('robot_description_topic', value='robot_description'))
+    rig.send(TWIST)
+    assert rig.step(arm.joint_names) is None, 'it answered with no robot description'
+    rig.description.publish(String(data=KR6))
+    loop.spin_for(0.3)
+    rig.send(TWIST)
+    answer = rig.step(arm.joint_names, [0.2, -1.2, 1.1, 0.3, 0.5, 0.2])
+    assert list(answer.name) == list(arm.joint_names)
+    assert arm.twist([0.2, -1.2, 1.1, 0.3, 0.5, 0.2], answer.velocity) == pytest.approx(
+        TWIST, abs=1e-9)
+
+
+def test_a_changed_description_stops_then_follows_the_new_robot(loop):
+    rig = ArmRig(loop, Parameter('robot_description_topic', value='robot_description'))
+    rig.description.publish(String(data=UR5E))
+    loop.spin_for(0.3)
+    rig.send(TWIST)
+    assert any(rig.step(Arm(UR5E).joint_names).velocity)
+    count = len(rig.received)
+    rig.description.publish(String(data=KR6))
+    assert loop.spin_until(lambda: len(rig.received) > count, 1.0)
+    stop = rig.received[count]
+    assert list(stop.name) == list(Arm(UR5E).joint_names) and not any(stop.velocity)
+    rig.send(TWIST)
+    answer = rig.step(Arm(KR6).joint_names, [0.2, -1.2, 1.1, 0.3, 0.5, 0.2])
+    assert list(answer.name) == list(Arm(KR6).joint_names) and any(answer.velocity)
+
+
+def test_a_bad_description_on_the_topic_stops_the_robot_with_the_reason(loop):
+    arm = Arm(UR5E)
+    rig = ArmRig(loop, Parameter('robot_description_topic', value='robot_description'))
+    rig.description.publish(String(data=UR5E))
+    loop.spin_for(0.3)
+    rig.send(TWIST)
+    assert any(rig.step(arm.joint_names).velocity)
+    rig.description.publish(String(data=UR5E.replace('name="tool0"', 'name="flange"')))
+    loop.spin_for(0.3)
+    rig.send(TWIST)
+    assert list(rig.step(arm.joint_names).velocity) == [0.0] * 6
+    report = rig.controller.diagnostic_report()
+    assert "tip link 'tool0' is not in the robot description" in report.message
+    assert report.level == 2
+
+
+def test_joint_states_that_lack_a_chain_joint_are_refused(loop):
+    rig = ArmRig(loop, Parameter('robot_description', value=UR5E))
+    rig.send(TWIST)
+    assert rig.step(Arm(UR5E).joint_names[:5], POSE[:5]) is None
+
+
+@pytest.mark.parametrize('overrides, reason', [
+    ([Parameter('robot_description', value='<robot><link')], 'not XML'),
+    ([Parameter('robot_description', value=UR5E), Parameter('tip_link', value='flange')],
+     "tip link 'flange' is not in the robot description"),
+    ([Parameter('robot_description', value=UR5E), Parameter('policy', value='nullspace')],
+     'runs on a wrist only'),
+    ([Parameter('robot_description', value=UR5E),
+      Parameter('joint_rate_limits', value=[1.0, 1.0, 1.0])], '3 values for the 6 joints'),
+])
+def test_a_description_that_does_not_fit_refuses_the_start(loop, overrides, reason):
+    with pytest.raises(ParameterError, match=reason):
+        ControllerNode(context=loop.context, parameter_overrides=overrides)
+
+
+def test_a_bad_description_set_while_running_is_refused_and_the_robot_kept(loop):
+    rig = ArmRig(loop, Parameter('robot_description', value=UR5E))
+    stopped = UR5E.replace('velocity="3.141592653589793"', 'velocity="0"')
+    result = rig.controller.set_parameters([Parameter('robot_description', value=stopped)])[0]
+    assert not result.successful
+    assert 'needs a velocity limit above 0' in result.reason
+    rig.send(TWIST)
+    assert any(rig.step(Arm(UR5E).joint_names).velocity)
+
+
+def test_joint_rate_limits_lower_the_urdf_ones_only(loop):
+    arm = Arm(UR5E)
+    rig = ArmRig(loop, Parameter('robot_description', value=UR5E),
+                 Parameter('joint_rate_limits', value=[0.01, 10.0, 10.0, 10.0, 10.0, 10.0]))
+    assert rig.controller.policy.limits.caps == pytest.approx([0.01] + [np.pi] * 5)
+    rig.send(TWIST * 10)
+    answer = rig.step(arm.joint_names)
+    assert max(abs(np.array(answer.velocity)) / rig.controller.policy.limits.caps) <= 1 + 1e-9
+
+
+def test_a_stale_twist_and_the_way_out_command_zero_on_every_chain_joint(loop):
+    arm = Arm(UR5E)
+    rig = ArmRig(loop, Parameter('robot_description', value=UR5E),
+                 Parameter('command_timeout', value=0.2))
+    rig.send(TWIST)
+    assert any(rig.step(arm.joint_names).velocity)
+    loop.spin_for(0.3)
+    assert list(rig.step(arm.joint_names).velocity) == [0.0] * 6
+    rig.send(TWIST)
+    assert any(rig.step(arm.joint_names).velocity)
+    count = len(rig.received)
+    rig.controller.stop_motion()
+    assert loop.spin_until(lambda: len(rig.received) > count, 1.0)
+    assert list(rig.received[-1].name) == list(arm.joint_names)
+    assert list(rig.received[-1].velocity) == [0.0] * 6

@@ -1,0 +1,72 @@
+"""The plant on a whole arm: chain joints integrated in chain order, the tip in the base frame."""
+
+import math
+
+from geometry_msgs.msg import PoseStamped
+import numpy as np
+import pytest
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from sensor_msgs.msg import JointState
+
+from wrist_singularity.core.arm import Arm
+from wrist_singularity.core.robots import robot_description
+from wrist_singularity.nodes.parameters import ParameterError
+from wrist_singularity.nodes.plant_node import PlantNode
+
+UR5E = robot_description('ur5e')
+START = [0.3, -1.3, 1.6, -1.9, 0.5, 0.4]
+
+
+def listen(loop):
+    node = loop.add(Node('listener', context=loop.context))
+    states, poses = [], []
+    node.create_subscription(JointState, 'joint_states', states.append, 100)
+    node.create_subscription(PoseStamped, 'tip_pose', poses.append, 100)
+    return node, states, poses
+
+
+def test_the_arm_plant_publishes_its_chain_and_the_tip_in_the_base_frame(loop):
+    arm = Arm(UR5E)
+    loop.add(PlantNode(context=loop.context, parameter_overrides=[
+        Parameter('robot_description', value=UR5E),
+        Parameter('initial_positions', value=START)]))
+    _, states, poses = listen(loop)
+    assert loop.spin_until(lambda: states and poses, 3.0)
+    assert list(states[-1].name) == list(arm.joint_names)
+    assert list(states[-1].position) == pytest.approx(START)
+    pose = poses[-1]
+    assert pose.header.frame_id == 'base_link'
+    position, _ = arm.pose(START)
+    assert [pose.pose.position.x, pose.pose.position.y, pose.pose.position.z] == pytest.approx(
+        position.tolist())
+
+
+def test_the_arm_plant_turns_each_joint_at_most_at_its_urdf_limit(loop):
+    arm = Arm(UR5E)
+    plant = loop.add(PlantNode(context=loop.context, parameter_overrides=[
+        Parameter('robot_description', value=UR5E),
+        Parameter('initial_positions', value=START), Parameter('integration_rate', value=100.0)]))
+    node, states, _ = listen(loop)
+    commands = node.create_publisher(JointState, 'joint_rate_cmd', 10)
+    assert loop.spin_until(lambda: states, 3.0)
+    for _ in range(20):
+        commands.publish(JointState(name=list(arm.joint_names),
+                                    velocity=[10.0, 0.0, 0.0, 0.0, 0.0, -0.1]))
+        loop.spin_for(0.01)
+    assert np.max(np.abs(plant.model.rates)) <= math.pi + 1e-12
+    assert plant.model.rates[0] == pytest.approx(math.pi)
+    assert plant.model.rates[5] == pytest.approx(-0.1)
+
+
+@pytest.mark.parametrize('overrides, reason', [
+    ([Parameter('robot_description', value=UR5E), Parameter('initial_positions', value=[0.0])],
+     '1 values for the 6 joints'),
+    ([Parameter('robot_description', value=UR5E),
+      Parameter('initial_positions', value=[0.0, 0.0, 4.0, 0.0, 0.0, 0.0])],
+     'puts elbow_joint outside its URDF position limits'),
+    ([Parameter('robot_description', value='<robot name="x"/>')], "base link 'base_link'"),
+])
+def test_the_arm_plant_refuses_a_start_that_does_not_fit(loop, overrides, reason):
+    with pytest.raises(ParameterError, match=reason):
+        PlantNode(context=loop.context, parameter_overrides=overrides)
