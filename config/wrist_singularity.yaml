@@ -32,6 +32,23 @@
     hand_rates_type: 'twist'
     # frame_id of a TwistStamped in the hand frame {H}. Fixed at start.
     hand_frame: 'hand'
+    # An arm's motion instead of the wrist's waypoints, in the base link's frame, from the tip's
+    # pose at the start: line (the tip along line_offset, the orientation held) or tool_rotation
+    # (the tool turns about its point); '': the waypoints. A change takes effect at the next
+    # start.
+    arm_motion: ''
+    # Arm line: where it ends, from the tip's start (m).
+    line_offset: [0.1, 0.0, 0.0]
+    # Arm line: the tip speed (m/s).
+    line_speed: 0.1
+    # Arm tool rotation: its axis, in the base link's frame.
+    rotation_axis: [0.0, 0.0, 1.0]
+    # Arm tool rotation: how far the tool turns (rad).
+    rotation_angle: 0.4
+    # Arm tool rotation: its angular speed (rad/s).
+    rotation_rate: 0.2
+    # frame_id of a TwistStamped sent for an arm's motion: the base link. Fixed at start.
+    arm_frame: 'base_link'
 /**/controller:
   ros__parameters:
     # How hand rates become joint rates: raw (inverse Jacobian), scaled (time scaling to the

@@ -312,3 +312,38 @@ def walk_to(arm: Arm, joints: Vector, position: Vector, rotation: np.ndarray,
         if current is None:
             return None
     return current
+
+
+MOTIONS = ('line', 'tool_rotation')
+"""The arm motions the command node runs from the tip's pose at the start."""
+
+
+def motion_from(kind: str, position: Vector, rotation: np.ndarray, line_offset: Vector,
+                line_speed: float, rotation_axis: Vector, rotation_angle: float,
+                rotation_rate: float) -> Motion:
+    """
+    Return an arm motion that starts at the tip's pose: a line, or a turn about the tool point.
+
+    :param kind: one of :data:`MOTIONS`
+    :param position: the tip at the start (m, base frame)
+    :param rotation: the tool's orientation at the start
+    :param line_offset: where the line ends, from the start (m, base frame)
+    :param line_speed: m/s
+    :param rotation_axis: the turn's axis (base frame), any length above 0
+    :param rotation_angle: how far it turns (rad)
+    :param rotation_rate: rad/s
+    :returns: a :class:`Line` or a :class:`ToolRotation`
+    :raises ValueError: for an unknown kind, a zero offset or a zero axis
+    """
+    if kind == 'line':
+        offset = np.asarray(line_offset, dtype=float)
+        if not float(np.linalg.norm(offset)) > 0.0:
+            raise ValueError('line_offset needs a length above 0')
+        return Line(position, np.asarray(position) + offset, rotation, line_speed)
+    if kind == 'tool_rotation':
+        axis = np.asarray(rotation_axis, dtype=float)
+        if not float(np.linalg.norm(axis)) > 0.0:
+            raise ValueError('rotation_axis needs a length above 0')
+        return ToolRotation(position, rotation, axis / np.linalg.norm(axis), rotation_angle,
+                            rotation_rate)
+    raise ValueError(f"unknown arm motion '{kind}'; choose one of: " + ', '.join(MOTIONS))

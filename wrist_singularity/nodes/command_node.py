@@ -40,20 +40,21 @@ from std_srvs.srv import Trigger
 
 from wrist_singularity.core import euler_parameters as ep
 from wrist_singularity.core import paper
+from wrist_singularity.core.arm_motion import motion_from, MOTIONS
 from wrist_singularity.core.geometry import normalize
-from wrist_singularity.core.monitor import PathMonitor
+from wrist_singularity.core.monitor import LEVEL_OK, PathMonitor, Report
 from wrist_singularity.core.pacing import Pacer
 from wrist_singularity.core.path import DEFAULT_TOLERANCE, PathFollower, waypoints_from_flat
 from wrist_singularity.core.timing import RateWatch, step_length
 from wrist_singularity.nodes.conversions import (HAND_RATES_MESSAGES, hand_rates_to_msg,
                                                  MessageError, pose_from_msg, seconds, stamp_ns,
-                                                 stamped_hand_rates_to_msg)
+                                                 stamped_hand_rates_to_msg, twist_to_msg)
 from wrist_singularity.nodes.diagnostics import Diagnostics
 from wrist_singularity.nodes.entry import run, Throttled
 from wrist_singularity.nodes.parameters import (declare, destroyed_on_failure, finite_array,
                                                 fix_after_start, hand_rates_specs, MAX_LOOP_RATE,
-                                                MIN_LOOP_RATE, positive, Spec,
-                                                type_clash_refused)
+                                                MIN_LOOP_RATE, non_empty, one_of, positive,
+                                                Spec, type_clash_refused)
 from wrist_singularity.nodes.publishers import NEWEST_ONLY
 
 LONGEST_STEP = 1.0
@@ -102,6 +103,24 @@ PARAMETERS = (
          'Angle of the tip from the path (rad) above which /diagnostics warns.',
          check=positive, lower=0.0, upper=math.pi, unit='rad'),
     *hand_rates_specs('sends'),
+    Spec('arm_motion', '',
+         "An arm's motion instead of the wrist's waypoints, in the base link's frame, from "
+         "the tip's pose at the start: line (the tip along line_offset, the orientation held) "
+         "or tool_rotation (the tool turns about its point); '': the waypoints. A change takes "
+         'effect at the next start.', check=one_of(('',) + MOTIONS),
+         constraints="one of: '', " + ', '.join(MOTIONS)),
+    Spec('line_offset', [0.1, 0.0, 0.0], "Arm line: where it ends, from the tip's start (m).",
+         check=finite_array(length=3), constraints='3 finite numbers, not all 0', unit='m'),
+    Spec('line_speed', 0.1, 'Arm line: the tip speed (m/s).', check=positive, lower=0.0,
+         upper=10.0, unit='m/s'),
+    Spec('rotation_axis', [0.0, 0.0, 1.0], "Arm tool rotation: its axis, in the base link's "
+         'frame.', check=finite_array(length=3), constraints='3 finite numbers, not all 0'),
+    Spec('rotation_angle', 0.4, 'Arm tool rotation: how far the tool turns (rad).',
+         check=positive, lower=0.0, upper=4.0 * math.pi, unit='rad'),
+    Spec('rotation_rate', 0.2, 'Arm tool rotation: its angular speed (rad/s).', check=positive,
+         lower=0.0, upper=100.0, unit='rad/s'),
+    Spec('arm_frame', 'base_link', "frame_id of a TwistStamped sent for an arm's motion: "
+         'the base link. Fixed at start.', check=non_empty, read_only=True),
 )
 
 
@@ -124,6 +143,9 @@ class CommandNode(Node):
             self.running = False
             self._last_pose = None
             self._last_step_ns = None
+            self.motion = None
+            """The arm motion running or last run (``arm_motion``), or None."""
+            self._arm_errors, self._arm_elapsed, self._arm_started_ns = [0.0, 0.0], 0.0, None
             self._pose_rate = RateWatch(self._values['publish_rate'])
             self.add_post_set_parameters_callback(self._apply_parameters)
 
@@ -178,6 +200,8 @@ class CommandNode(Node):
             return False, 'no tip pose received yet on tip_pose'
         if self._publisher.get_subscription_count() == 0:
             return False, 'nothing listens on hand_rates: start the controller first'
+        if self._values['arm_motion']:
+            return self._start_arm_motion()
         self.follower = self._new_follower()
         if resume:
             self.follower.resume(self._last_pose[0])
@@ -192,11 +216,32 @@ class CommandNode(Node):
         self.get_logger().info(message)
         return True, message
 
+    def _start_arm_motion(self):
+        tip, orientation = self._last_pose
+        values = self._values
+        try:
+            self.motion = motion_from(values['arm_motion'], tip, ep.to_matrix(orientation),
+                                      values['line_offset'], values['line_speed'],
+                                      values['rotation_axis'], values['rotation_angle'],
+                                      values['rotation_rate'])
+        except ValueError as error:
+            self._start_pending = False
+            return False, f'arm motion refused: {error}'
+        self.running = True
+        self._start_pending = False
+        self._arm_errors = [0.0, 0.0]
+        self._arm_started_ns = None
+        message = (f"{values['arm_motion']} from tip ({', '.join(f'{c:.3g}' for c in tip)}), "
+                   f'{self.motion.duration:.3g} s at the commanded speed')
+        self.get_logger().info(message)
+        return True, message
+
     def stop_motion(self):
         """Stop the path and command the hand still."""
         self.running = False
         self._start_pending = False
-        self._send(self.get_clock().now().to_msg(), (0.0, 0.0, 0.0))
+        self._send(self.get_clock().now().to_msg(),
+                   (0.0,) * (6 if self._values['arm_motion'] else 3))
         self._publisher.wait_for_all_acked(Duration(seconds=0.5))
 
     def _count_listeners(self, status=None):
@@ -204,8 +249,10 @@ class CommandNode(Node):
 
     def _send(self, stamp, hand_rates):
         if self._stamped:
-            stamped_hand_rates_to_msg(stamp, self._values['hand_frame'], hand_rates,
-                                      self._message)
+            frame = self._values['arm_frame' if len(hand_rates) == 6 else 'hand_frame']
+            stamped_hand_rates_to_msg(stamp, frame, hand_rates, self._message)
+        elif len(hand_rates) == 6:
+            twist_to_msg(hand_rates, self._message)
         else:
             hand_rates_to_msg(hand_rates, self._message)
         self._publisher.publish(self._message)
@@ -233,6 +280,9 @@ class CommandNode(Node):
                                       'call ~/start to run it again')
             return
         tip, orientation = self._last_pose
+        if self.motion is not None and self._values['arm_motion']:
+            self._step_arm_motion(msg, tip, orientation)
+            return
         now_ns = stamp_ns(msg.header.stamp)
         dt = step_length(now_ns, self._last_step_ns, self._pacer.period, LONGEST_STEP)
         if self._last_step_ns is not None and now_ns > self._last_step_ns:
@@ -246,6 +296,23 @@ class CommandNode(Node):
         if command.done:
             self.running = False
             self.get_logger().info(f'path complete at t = {seconds(msg.header.stamp):.3f} s')
+
+    def _step_arm_motion(self, msg, tip, orientation):
+        now_ns = stamp_ns(msg.header.stamp)
+        if self._arm_started_ns is None:
+            self._arm_started_ns = now_ns
+        command = self.motion.command(tip, ep.to_matrix(orientation))
+        self._arm_errors = [max(self._arm_errors[0], command.position_error),
+                            max(self._arm_errors[1], command.orientation_error)]
+        self._arm_elapsed = (now_ns - self._arm_started_ns) * 1e-9
+        self._send(msg.header.stamp, (0.0,) * 6 if command.done else command.twist)
+        if command.done:
+            self.running = False
+            self.get_logger().info(
+                f'{self._values["arm_motion"]} complete after {self._arm_elapsed:.3f} s '
+                f'({self.motion.duration:.3f} s commanded); worst tip error '
+                f'{1e3 * self._arm_errors[0]:.3g} mm, tool '
+                f'{math.degrees(self._arm_errors[1]):.3g} deg')
 
     @property
     def run_path_error(self):
@@ -262,6 +329,13 @@ class CommandNode(Node):
 
         :returns: a :class:`~wrist_singularity.core.monitor.Report`
         """
+        if self.motion is not None and self._values['arm_motion']:
+            state = (f"{self._values['arm_motion']} running" if self.running
+                     else f"{self._values['arm_motion']} complete")
+            return Report(LEVEL_OK, state, {
+                'position_error': self._arm_errors[0], 'orientation_error': self._arm_errors[1],
+                'elapsed': self._arm_elapsed, 'nominal_duration': self.motion.duration,
+                'running': self.running})
         if self.running:
             state = f'heading for waypoint {self.follower.target}'
         else:

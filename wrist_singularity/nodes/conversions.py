@@ -119,18 +119,35 @@ def hand_rates_to_msg(hand_rates, msg=None):
     return msg
 
 
+def twist_to_msg(twist, msg=None):
+    """
+    Return a ``geometry_msgs/Twist`` carrying an arm's twist.
+
+    :param twist: ``(vx, vy, vz, wx, wy, wz)`` (m/s, rad/s)
+    :param msg: a message to fill instead of a new one
+    :returns: the message
+    """
+    msg = Twist() if msg is None else msg
+    msg.linear.x, msg.linear.y, msg.linear.z = (float(c) for c in twist[:3])
+    msg.angular.x, msg.angular.y, msg.angular.z = (float(c) for c in twist[3:])
+    return msg
+
+
 def stamped_hand_rates_to_msg(stamp, frame_id, hand_rates, msg=None):
     """
     Return a ``geometry_msgs/TwistStamped`` carrying hand rates in ``twist.angular``.
 
     :param stamp: ``builtin_interfaces/Time`` of the command
     :param frame_id: the frame the rates are expressed in
-    :param hand_rates: the angular velocity (rad/s)
+    :param hand_rates: the angular velocity (rad/s), or an arm's whole twist (6 values)
     :param msg: a message to fill instead of a new one
-    :returns: the message; ``twist.linear`` is zero
+    :returns: the message; ``twist.linear`` zero for a wrist
     """
     msg = TwistStamped() if msg is None else msg
-    hand_rates_to_msg(hand_rates, msg.twist)
+    if len(hand_rates) == 6:
+        twist_to_msg(hand_rates, msg.twist)
+    else:
+        hand_rates_to_msg(hand_rates, msg.twist)
     copy_stamp(stamp, msg.header)
     msg.header.frame_id = frame_id
     return msg
