@@ -70,3 +70,26 @@ def test_the_arm_plant_turns_each_joint_at_most_at_its_urdf_limit(loop):
 def test_the_arm_plant_refuses_a_start_that_does_not_fit(loop, overrides, reason):
     with pytest.raises(ParameterError, match=reason):
         PlantNode(context=loop.context, parameter_overrides=overrides)
+
+
+def test_tip_pose_computes_an_arms_tip_from_its_joint_states(loop):
+    from wrist_singularity.nodes.tip_pose_node import TipPoseNode
+    arm = Arm(UR5E)
+    loop.add(TipPoseNode(context=loop.context, parameter_overrides=[
+        Parameter('robot_description', value=UR5E)]))
+    node, _, poses = listen(loop)
+    states = node.create_publisher(JointState, 'joint_states', 10)
+    loop.spin_for(0.3)
+    # a driver's order and an extra joint: matched by name
+    names = list(reversed(arm.joint_names)) + ['finger']
+    states.publish(JointState(name=names, position=list(reversed(START)) + [0.01]))
+    assert loop.spin_until(lambda: poses, 2.0)
+    position, rotation = arm.pose(START)
+    got = poses[-1].pose
+    assert poses[-1].header.frame_id == 'base_link'
+    assert [got.position.x, got.position.y, got.position.z] == pytest.approx(position.tolist())
+    w, x, y, z = (got.orientation.w, got.orientation.x, got.orientation.y, got.orientation.z)
+    matrix = np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
+                       [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
+                       [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)]])
+    assert matrix == pytest.approx(rotation, abs=1e-12)

@@ -38,8 +38,8 @@ def near_miss_line(arm):
 
 
 @pytest.mark.parametrize('policy', ['scaled', 'dls'])
-def test_the_nodes_take_an_arm_past_its_wrist_singularity_as_the_core_loop_does(context,
-                                                                               policy):
+def test_the_nodes_take_an_arm_past_its_wrist_singularity_as_the_core_loop_does(
+        context, policy):
     arm = Arm(UR5E)
     start, line = near_miss_line(arm)
     robot = [Parameter('robot_description', value=UR5E)]

@@ -53,7 +53,6 @@ from rclpy.clock import Clock, ClockType, JumpThreshold
 from rclpy.duration import Duration
 from rclpy.exceptions import InvalidTopicNameException
 from rclpy.node import Node
-from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.validate_topic_name import validate_topic_name
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray, String
@@ -79,13 +78,13 @@ from wrist_singularity.nodes.conversions import (hand_rates_from_msg, HAND_RATES
                                                  stamp_ns, twist_from_msg)
 from wrist_singularity.nodes.diagnostics import Diagnostics
 from wrist_singularity.nodes.entry import log_lines, node_time_ns, run, Throttled
-from wrist_singularity.nodes.parameters import (arm_specs, declare, destroyed_on_failure,
-                                                distinct_names, fix_after_start, hand_rates_specs,
-                                                joint_map_specs, MAX_LOOP_RATE, MAX_TIMEOUT,
-                                                MAX_WRIST_RATE, MIN_LOOP_RATE, MIN_TIMEOUT,
-                                                MIN_TIMEOUT_PERIODS, non_empty, one_of,
-                                                ParameterError, positive, Spec, STOP_WITHIN,
-                                                type_clash_refused, wrist_specs)
+from wrist_singularity.nodes.parameters import (arm_specs, declare, DESCRIPTION_QOS,
+                                                destroyed_on_failure, distinct_names,
+                                                fix_after_start, hand_rates_specs, joint_map_specs,
+                                                MAX_LOOP_RATE, MAX_TIMEOUT, MAX_WRIST_RATE,
+                                                MIN_LOOP_RATE, MIN_TIMEOUT, MIN_TIMEOUT_PERIODS,
+                                                non_empty, one_of, ParameterError, positive, Spec,
+                                                STOP_WITHIN, type_clash_refused, wrist_specs)
 from wrist_singularity.nodes.publishers import PublisherCheck
 
 DEFAULT_DEADBAND = 1e-3
@@ -223,11 +222,6 @@ WRIST_LIMITS = ('max_joint_rate', 'joint_position_limits')
 
 MAX_CHAIN_JOINTS = 16
 """Most joints a chain's per-joint parameters may list."""
-
-DESCRIPTION_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
-                             durability=DurabilityPolicy.TRANSIENT_LOCAL)
-"""How robot_state_publisher publishes /robot_description: the last one kept for late
-joiners."""
 
 FIXED_AFTER_START = ('use_sim_time',)
 """Parameters rclpy declares that this node holds fixed once it runs."""

@@ -24,6 +24,7 @@ from typing import Callable, Optional
 
 from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor, SetParametersResult
 from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 
 from wrist_singularity.core import paper
 from wrist_singularity.core.configuration import DEFAULT_DIRECTIONS, DEFAULT_OFFSETS
@@ -393,6 +394,12 @@ def description_problem(value):
 MAX_DESCRIPTION = 10_000_000
 """Longest robot description taken (characters): a large arm's URDF with its meshes named is
 well under a megabyte."""
+
+
+DESCRIPTION_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
+                             durability=DurabilityPolicy.TRANSIENT_LOCAL)
+"""How robot_state_publisher publishes /robot_description: the last one kept for late
+joiners, as every node that takes ``robot_description_topic`` subscribes."""
 
 
 def arm_specs(what):

@@ -42,7 +42,6 @@ from rclpy.clock import Clock, ClockType, JumpThreshold
 from rclpy.duration import Duration
 from rclpy.node import Node
 from rclpy.parameter import Parameter
-from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock as ClockMsg
 from sensor_msgs.msg import JointState
 from std_msgs.msg import String
@@ -62,12 +61,12 @@ from wrist_singularity.nodes.conversions import (JointReader, MessageError, Plan
                                                  stamp_ns, time_msg)
 from wrist_singularity.nodes.diagnostics import Diagnostics
 from wrist_singularity.nodes.entry import node_time_ns, run, Throttled
-from wrist_singularity.nodes.parameters import (arm_specs, declare, destroyed_on_failure,
-                                                finite_array, fix_after_start, joint_map_specs,
-                                                MAX_LOOP_RATE, MAX_TIMEOUT, MAX_WRIST_RATE,
-                                                MIN_LOOP_RATE, MIN_TIMEOUT, MIN_TIMEOUT_PERIODS,
-                                                one_of, positive, Spec, tip_pose_specs,
-                                                wrist_specs)
+from wrist_singularity.nodes.parameters import (arm_specs, declare, DESCRIPTION_QOS,
+                                                destroyed_on_failure, finite_array,
+                                                fix_after_start, joint_map_specs, MAX_LOOP_RATE,
+                                                MAX_TIMEOUT, MAX_WRIST_RATE, MIN_LOOP_RATE,
+                                                MIN_TIMEOUT, MIN_TIMEOUT_PERIODS, one_of, positive,
+                                                Spec, tip_pose_specs, wrist_specs)
 from wrist_singularity.nodes.publishers import PublisherCheck
 
 PARAMETERS = (
@@ -135,11 +134,6 @@ def arm_consistent(values):
             return (f'initial_positions puts {arm.joint_names[outside]} outside its URDF '
                     'position limits')
     return None
-
-
-DESCRIPTION_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
-                             durability=DurabilityPolicy.TRANSIENT_LOCAL)
-"""How robot_state_publisher publishes /robot_description."""
 
 
 def consistent(values):

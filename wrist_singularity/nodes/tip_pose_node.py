@@ -16,6 +16,11 @@ Topics (relative):
 A joint state that lacks a wrist joint, or has a non-finite one, is dropped
 with a throttled warning: the pose is only ever computed from a whole wrist.
 Run it instead of the plant (the launch file's ``use_plant:=false``).
+
+With ``robot_description`` (or ``robot_description_topic``) it computes the
+tip link's pose of a whole arm in the base link's frame, from every chain
+joint (:mod:`~wrist_singularity.core.arm`); before a description arrives it
+publishes nothing.
 """
 
 import sys
@@ -23,14 +28,19 @@ import sys
 from geometry_msgs.msg import PoseStamped
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
+from std_msgs.msg import String
 
-from wrist_singularity.core.configuration import mapped_wrist
+from wrist_singularity.core import euler_parameters as ep
+from wrist_singularity.core.arm import DescriptionError
+from wrist_singularity.core.configuration import arm_mode, arm_of, chain_map, mapped_wrist
 from wrist_singularity.nodes.conversions import JointReader, MessageError, pose_msg
 from wrist_singularity.nodes.entry import run, Throttled
-from wrist_singularity.nodes.parameters import (declare, destroyed_on_failure, fix_after_start,
+from wrist_singularity.nodes.parameters import (arm_specs, declare, DESCRIPTION_QOS,
+                                                destroyed_on_failure, fix_after_start,
                                                 joint_map_specs, tip_pose_specs, wrist_specs)
 
 PARAMETERS = (
+    *arm_specs('follows'),
     *joint_map_specs('joint_states'),
     *wrist_specs(),
     *tip_pose_specs(),
@@ -44,6 +54,14 @@ def consistent(values):
     :param values: every parameter's value, by name
     :returns: the reason, or None
     """
+    if arm_mode(values):
+        if not values['robot_description']:
+            return None
+        try:
+            arm_of(values['robot_description'], values['base_link'], values['tip_link'])
+        except DescriptionError as error:
+            return f'robot_description refused: {error}'
+        return None
     return mapped_wrist(values)[2]
 
 
@@ -60,8 +78,17 @@ class TipPoseNode(Node):
         with destroyed_on_failure(self):
             self._throttled = Throttled(self)
             values = declare(self, PARAMETERS, consistent=consistent)
-            self._joint_map, self._wrist, _ = mapped_wrist(values)
-            self._state_reader = JointReader(self._joint_map)
+            self._values = values
+            self._arm = None
+            self._state_reader = None
+            if not arm_mode(values):
+                self._joint_map, self._wrist, _ = mapped_wrist(values)
+                self._state_reader = JointReader(self._joint_map)
+            elif values['robot_description']:
+                self._take_description(values['robot_description'])
+            if values['robot_description_topic']:
+                self.create_subscription(String, values['robot_description_topic'],
+                                         self._on_description, DESCRIPTION_QOS)
             self._probe_length = values['probe_length']
             self._frame_id = values['frame_id']
             self.add_post_set_parameters_callback(self._apply_parameters)
@@ -69,18 +96,41 @@ class TipPoseNode(Node):
             self.create_subscription(JointState, 'joint_states', self._on_joint_state, 10)
             fix_after_start(self, ('use_sim_time',))
 
+    def _take_description(self, text):
+        try:
+            arm = arm_of(text, self._values['base_link'], self._values['tip_link'])
+        except DescriptionError as error:
+            self.get_logger().error(f'robot description refused: {error}; no tip pose until '
+                                    'one that fits arrives')
+            self._arm, self._state_reader = None, None
+            return
+        self._arm = arm
+        self._state_reader = JointReader(chain_map(arm))
+
+    def _on_description(self, msg):
+        self._take_description(msg.data)
+
     def _apply_parameters(self, parameters):
         for parameter in parameters:
-            if parameter.name == 'probe_length':
+            if parameter.name == 'robot_description':
+                self._take_description(parameter.value)
+            elif parameter.name == 'probe_length':
                 self._probe_length = parameter.value
             elif parameter.name == 'frame_id':
                 self._frame_id = parameter.value
 
     def _on_joint_state(self, msg):
+        if self._state_reader is None:
+            return
         try:
             joints = self._state_reader.read(msg)
         except MessageError as error:
             self._throttled.warning('bad state', f'ignoring joint_states: {error}')
+            return
+        if self._arm is not None:
+            position, rotation = self._arm.pose(joints)
+            self._publisher.publish(pose_msg(msg.header.stamp, self._arm.base_link, position,
+                                             ep.from_matrix(rotation)))
             return
         self._publisher.publish(pose_msg(msg.header.stamp, self._frame_id,
                                          self._wrist.tip(joints, self._probe_length),
