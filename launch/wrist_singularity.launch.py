@@ -13,12 +13,23 @@ its own ``robot_state_publisher``) and ``tip_pose_node`` computes
 and the controller an ``output_topic``.  With the plant, a
 ``robot_state_publisher`` publishes the package's URDF of the wrist;
 ``use_rviz:=true`` starts RViz on it with the markers of ``markers_node``.
+
+A whole arm: ``urdf:=/path/to/robot.urdf`` (and ``base_link:=``,
+``tip_link:=``, defaults ``base_link`` and ``tool0``).  Every node then takes
+the robot from the ``robot_description`` topic, which the plant's
+``robot_state_publisher`` publishes from that file (on a real robot, with
+``use_plant:=false``, the driver's own), and ``markers_node``, which draws a
+wrist, is not started::
+
+    ros2 launch wrist_singularity wrist_singularity.launch.py \
+        urdf:=$(ros2 pkg prefix wrist_singularity)/share/wrist_singularity/urdf/ur5e_class.urdf
 """
 
 from launch import LaunchDescription
 from launch.actions import DeclareLaunchArgument
 from launch.conditions import IfCondition, UnlessCondition
-from launch.substitutions import Command, LaunchConfiguration, PathJoinSubstitution
+from launch.substitutions import (Command, LaunchConfiguration, PathJoinSubstitution,
+                                  PythonExpression)
 from launch_ros.actions import Node
 from launch_ros.parameter_descriptions import ParameterValue
 from launch_ros.substitutions import FindPackageShare
@@ -52,17 +63,32 @@ def generate_launch_description():
                               description='rclpy executor of each node: events or single'),
         DeclareLaunchArgument('use_rviz', default_value='false',
                               description='Start RViz with config/wrist_singularity.rviz'),
+        DeclareLaunchArgument('urdf', default_value='',
+                              description='A whole arm: its URDF file; empty: the wrist'),
+        DeclareLaunchArgument('base_link', default_value='base_link',
+                              description="The arm chain's first link"),
+        DeclareLaunchArgument('tip_link', default_value='tool0',
+                              description="The arm chain's last link"),
     ]
+    urdf_given = ["'", LaunchConfiguration('urdf'), "' != ''"]
+    arm = {'robot_description_topic': PythonExpression(
+               ["'robot_description' if "] + urdf_given + [" else ''"]),
+           'base_link': LaunchConfiguration('base_link'),
+           'tip_link': LaunchConfiguration('tip_link')}
     nodes = [
         Node(package=PACKAGE, executable=executable, name=name,
              namespace=LaunchConfiguration('namespace'),
-             parameters=[LaunchConfiguration('params_file')],
+             parameters=[LaunchConfiguration('params_file')]
+             + ([] if name == 'markers' else [arm]),
              arguments=['--executor', LaunchConfiguration('executor')], output='screen',
-             condition=CONDITIONS.get(name, lambda use: None)(LaunchConfiguration('use_plant')))
+             condition=(UnlessCondition(PythonExpression(urdf_given)) if name == 'markers' else
+                        CONDITIONS.get(name, lambda use: None)(LaunchConfiguration('use_plant'))))
         for executable, name in NODES
     ]
     share = FindPackageShare(PACKAGE)
-    urdf = PathJoinSubstitution([share, 'urdf', 'wrist_singularity.urdf'])
+    wrist_urdf = PathJoinSubstitution([share, 'urdf', 'wrist_singularity.urdf'])
+    urdf = PythonExpression(['r"""', LaunchConfiguration('urdf'), '""" or r"""', wrist_urdf,
+                             '"""'])
     others = [
         Node(package='robot_state_publisher', executable='robot_state_publisher',
              namespace=LaunchConfiguration('namespace'), output='screen',

@@ -46,7 +46,8 @@ def test_it_declares_namespace_params_file_and_an_optional_plant():
     declared = [call.args[0].value for call in ast.walk(TREE)
                 if isinstance(call, ast.Call) and getattr(call.func, 'id', '') ==
                 'DeclareLaunchArgument']
-    assert declared == ['namespace', 'params_file', 'use_plant', 'executor', 'use_rviz']
+    assert declared == ['namespace', 'params_file', 'use_plant', 'executor', 'use_rviz',
+                        'urdf', 'base_link', 'tip_link']
     source = LAUNCH.read_text()
     assert "'plant': IfCondition, 'tip_pose': UnlessCondition" in source
 
@@ -56,6 +57,9 @@ def test_the_files_it_names_are_installed():
     assert re.search(r"'config',\s+'wrist_singularity.yaml'", source)
     assert (ROOT / 'config' / 'wrist_singularity.yaml').is_file()
     assert re.search(r"\[share, 'urdf', 'wrist_singularity.urdf'\]", source)
+    for robot in ('ur5e_class', 'kr6_class', 'iiwa14_class'):
+        assert (ROOT / 'wrist_singularity' / 'robots' / f'{robot}.urdf').is_file()
+    assert "glob('wrist_singularity/robots/*.urdf')" in (ROOT / 'setup.py').read_text()
     assert (ROOT / 'urdf' / 'wrist_singularity.urdf').is_file()
     assert re.search(r"\[share, 'config', 'wrist_singularity.rviz'\]", source)
     assert (ROOT / 'config' / 'wrist_singularity.rviz').is_file()
