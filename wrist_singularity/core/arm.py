@@ -257,8 +257,15 @@ class Arm:
         # the chain's joints all lie below the base: its placement is that of the neutral pose
         self._placements(self._neutral_joints())
         rotation = np.array(self.data.oMf[self._base].rotation).T
-        self._to_base = np.kron(np.eye(2), rotation)
+        self._to_base = (None if np.array_equal(rotation, np.eye(3))
+                         else np.kron(np.eye(2), rotation))
+        plain = len(self._coordinates) == len(self.joint_names) and all(
+            nq == 1 for _, nq, _, _, _, _ in self._coordinates)
+        # without mimic or continuous joints, the Jacobian's columns are pinocchio's, picked
+        self._columns = [idx_v for _, _, idx_v, _, _, _ in self._coordinates] if plain else None
+        self._direct = [idx_q for idx_q, _, _, _, _, _ in self._coordinates] if plain else None
         self._last_key, self._last_jacobian = None, None
+        self._values_of, self._values = None, None
 
     def _neutral_joints(self):
         return [0.0] * len(self.joint_names)
@@ -359,16 +366,27 @@ class Arm:
         :param joints: chain joints
         :returns: numpy array, rows ``(vx, vy, vz, wx, wy, wz)``, one column per joint
         """
-        key = tuple(float(joint) for joint in joints)
+        values = np.asarray(joints, dtype=float)
+        key = values.tobytes()
         if key == self._last_key:
             # a control step asks for it several times (solve, stops, margin): one computation
             return self._last_jacobian
-        full = self._pin.computeFrameJacobian(self.model, self.data, self.configuration(key),
-                                              self._tip, self._pin.LOCAL_WORLD_ALIGNED)
-        full = self._to_base @ full
-        jacobian = np.zeros((6, len(self.joint_names)))
-        for _, _, idx_v, master, factor, _ in self._coordinates:
-            jacobian[:, master] += factor * full[:, idx_v]
+        if self._direct is not None:
+            # one revolute or prismatic coordinate per joint: pinocchio's q is the joints
+            q = self._neutral.copy()
+            q[self._direct] = values
+        else:
+            q = self.configuration(values)
+        full = self._pin.computeFrameJacobian(self.model, self.data, q, self._tip,
+                                              self._pin.LOCAL_WORLD_ALIGNED)
+        if self._to_base is not None:
+            full = self._to_base @ full
+        if self._columns is not None:
+            jacobian = full[:, self._columns]
+        else:
+            jacobian = np.zeros((6, len(self.joint_names)))
+            for _, _, idx_v, master, factor, _ in self._coordinates:
+                jacobian[:, master] += factor * full[:, idx_v]
         jacobian.flags.writeable = False
         self._last_key, self._last_jacobian = key, jacobian
         return jacobian
@@ -380,7 +398,12 @@ class Arm:
         :param joints: chain joints
         :returns: numpy array of ``min(6, n)`` values
         """
-        return np.linalg.svd(self.task_jacobian(joints), compute_uv=False)
+        jacobian = self.task_jacobian(joints)
+        if self._values_of is not jacobian:
+            # one decomposition per pose: the margin, the stop and the monitor all ask for it
+            self._values_of = jacobian
+            self._values = np.linalg.svd(jacobian, compute_uv=False)
+        return self._values
 
     def margin(self, joints: Vector) -> float:
         """
@@ -393,6 +416,19 @@ class Arm:
         return float(values[-1]) if len(values) >= 6 else 0.0
 
     least_singular_value = margin
+
+    def stop_reach(self, dt: float) -> float:
+        """
+        Return the smallest singular value within which one step can reach the singular set.
+
+        A joint step moves a singular value by about its length times the arm's
+        reach (m per rad), taken as 1 m here: three steps at the fastest joint's
+        limit, and no less than twice the filter band.
+
+        :param dt: the step's length (s)
+        :returns: the reach of the singular stop's check
+        """
+        return max(0.02, 3.0 * dt * max(self.velocity_limits))
 
     def hand_rates(self, joints: Vector, rates: Vector) -> np.ndarray:
         """

@@ -541,7 +541,8 @@ class SingularStop:
 
     :param chain: the robot's kinematics, with ``task_jacobian``, and optionally
         ``least_singular_value(joints)``, a cheap lower bound that skips the check far
-        from the set
+        from the set, and ``stop_reach(dt)``, how near the set a step can reach it (default
+        :data:`STOP_REACH`)
     :param driven: the joints the policy turns, by index
     :param band: the policy's filter band
     """
@@ -567,14 +568,17 @@ class SingularStop:
         w = np.asarray(task_rates, dtype=float)
         if not np.any(w):
             return rates, 1.0
+        reach = STOP_REACH
+        if hasattr(self.chain, 'stop_reach'):
+            reach = self.chain.stop_reach(dt)
         bound = getattr(self.chain, 'least_singular_value', None)
-        if bound is not None and bound(joints) >= STOP_REACH:
+        if bound is not None and bound(joints) >= reach:
             return rates, 1.0  # cheaply known to be far from the set
         here = np.asarray(joints, dtype=float)
         matrix = self.chain.task_jacobian(here)[:, self.driven]
         u, s, vt = np.linalg.svd(matrix)
         k = len(s) - 1
-        if not EXACT < s[k] < STOP_REACH:
+        if not EXACT < s[k] < reach:
             return rates, 1.0
         step = dt * np.asarray(rates, dtype=float)
         after = here + step
