@@ -7,7 +7,8 @@ import sys
 import numpy as np
 import pytest
 from wrist_singularity.core.arm import Arm, DescriptionError, rotation_error
-from wrist_singularity.core.arm_motion import ConstantTwist, Line, rotation_about, run, walk_to
+from wrist_singularity.core.arm_motion import (ConstantTwist, least_time, Line, rotation_about,
+                                               run, walk_to)
 from wrist_singularity.core.policies import make_policy
 from wrist_singularity.core.policies.settings import arm_settings
 from wrist_singularity.core.position_limits import PositionLimits
@@ -196,7 +197,9 @@ def test_scaled_keeps_the_path_past_a_near_miss_and_pays_only_the_time_it_must(a
     raw = run(arm, make_policy('raw', arm_settings(arm)), start, line)
     ratios = np.max(np.abs(raw.rates) / np.array(arm.velocity_limits), axis=1)
     assert ratios.max() > 1.5, 'the near miss should ask more than the limits give'
-    least = np.sum(np.maximum(ratios, 1.0)) / 200.0 - line.duration
+    # the pointwise slow-down of the exact path: the least time the limits allow
+    least = least_time(arm, start, line) - line.duration
+    assert 0.4 < least < 0.5
     scaled = run(arm, make_policy('scaled', arm_settings(arm)), start, line)
     assert scaled.arrival is not None
     assert scaled.arrival - line.duration <= 1.1 * least + 1.0 / 200.0

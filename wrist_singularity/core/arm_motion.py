@@ -80,6 +80,16 @@ class Line:
         self.speed = speed
         self.duration = self.length / speed
 
+    def pose_at(self, time: float) -> Tuple[np.ndarray, np.ndarray]:
+        """
+        Return the commanded pose at a time from the start, at the commanded speed.
+
+        :param time: s, within ``[0, duration]``
+        :returns: ``(position, rotation)``
+        """
+        along = min(max(time * self.speed, 0.0), self.length)
+        return self.start + along * self.direction, self.rotation
+
     def command(self, position: np.ndarray, rotation: np.ndarray) -> Command:
         """
         Return the twist that follows the line from the measured pose.
@@ -118,6 +128,16 @@ class ToolRotation:
         self.angle = angle
         self.speed = rate
         self.duration = angle / rate
+
+    def pose_at(self, time: float) -> Tuple[np.ndarray, np.ndarray]:
+        """
+        Return the commanded pose at a time from the start, at the commanded rate.
+
+        :param time: s, within ``[0, duration]``
+        :returns: ``(position, rotation)``
+        """
+        turned = min(max(time * self.speed, 0.0), self.angle)
+        return self.position, rotation_about(self.axis, turned) @ self.start
 
     def command(self, position: np.ndarray, rotation: np.ndarray) -> Command:
         """
@@ -347,3 +367,36 @@ def motion_from(kind: str, position: Vector, rotation: np.ndarray, line_offset: 
         return ToolRotation(position, rotation, axis / np.linalg.norm(axis), rotation_angle,
                             rotation_rate)
     raise ValueError(f"unknown arm motion '{kind}'; choose one of: " + ', '.join(MOTIONS))
+
+
+def least_time(arm: Arm, start: Vector, motion: Motion, rate: float = 200.0
+               ) -> Optional[float]:
+    """
+    Return the time the joints' velocity limits force on a motion kept exactly.
+
+    The motion's poses at the commanded speed are solved for the joints, one
+    period apart, each from the last (the branch of the start); each period is
+    stretched by the largest ratio of a joint's rate to its limit, where it is
+    above 1: the time-optimal slow-down along the path, pointwise.
+
+    :param arm: the arm
+    :param start: the joints at the motion's start
+    :param motion: a :class:`Line` or :class:`ToolRotation`
+    :param rate: samples per second of the motion
+    :returns: the least duration (s), or None when a pose does not solve
+    """
+    dt = 1.0 / rate
+    caps = np.array(arm.velocity_limits)
+    joints = np.array(start, dtype=float)
+    total = 0.0
+    steps = int(math.ceil(motion.duration * rate))
+    for k in range(1, steps + 1):
+        position, rotation = motion.pose_at(min(k * dt, motion.duration))
+        following = solve_pose(arm, position, rotation, joints)
+        if following is None:
+            return None
+        span = min(k * dt, motion.duration) - (k - 1) * dt
+        ratio = float(np.max(np.abs(following - joints) / span / caps))
+        total += span * max(1.0, ratio)
+        joints = following
+    return total

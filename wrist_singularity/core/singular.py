@@ -590,6 +590,12 @@ class SingularStop:
         # the smallest singular value after the step, signed by this step's pairing
         crossed = float(u[:, k] @ moved @ vt[k])
         if crossed <= 0.0:
+            if (not saturated and getattr(self.chain, 'bounded_task', False)
+                    and abs(float(u[:, k] @ w)) < SLIGHT_LOSS * float(np.linalg.norm(w))):
+                # an arm's command with no part along the lost direction, within the limits:
+                # an exact passage, not a fold to turn back at (an exact line through a KR 6's
+                # wrist singularity lost six steps to halving here)
+                return rates, 1.0
             share = STOP_SHARE * s[k] / (s[k] - crossed)
         else:
             ahead = float(vt[k] * float(u[:, k] @ w) @ driven_step)

@@ -33,8 +33,8 @@ from typing import Dict, List, NamedTuple, Optional, Sequence
 import numpy as np
 
 from wrist_singularity.core.arm import Arm
-from wrist_singularity.core.arm_motion import (ConstantTwist, Line, rotation_about, run,
-                                               ToolRotation, walk_to)
+from wrist_singularity.core.arm_motion import (ConstantTwist, least_time, Line, rotation_about,
+                                               run, ToolRotation, walk_to)
 from wrist_singularity.core.policies import make_policy, POLICIES
 from wrist_singularity.core.policies.settings import arm_settings
 
@@ -51,7 +51,8 @@ SINGULAR = 1e-6
 """A smallest singular value at or below this: the start is exactly singular."""
 
 FOLLOWED = 0.9
-"""A jog is followed once the tip makes this share of the command."""
+HELD = 0.1
+"""A jog is followed once the tip makes this share of the command for this long (s)."""
 
 ARM_POLICIES = tuple(name for name, policy in POLICIES.items() if policy.runs_on_arm)
 
@@ -71,7 +72,8 @@ class Row(NamedTuple):
     :param policy: the rule's name
     :param duration: the commanded duration (s)
     :param time_lost: arrival minus the commanded duration (s), None if it did not arrive
-    :param least_lost: the time the velocity limits force along the raw path (s), or None
+    :param least_lost: the time the velocity limits force on the motion kept exactly (s), or
+        None
     :param position_error: the worst distance of the tip from the motion (mm)
     :param orientation_error: the worst angle of the tool from it (deg)
     :param peak_rate: the largest joint rate over its limit
@@ -353,12 +355,15 @@ def jog_outcome(result, motion: ConstantTwist, status: str) -> str:
     """
     command = motion.twist
     made = result.twist_out @ command / float(command @ command)
-    short = np.nonzero(made < FOLLOWED)[0]
     tail = result.rates[len(result.rates) // 2:]
     still_at_end = float(np.max(np.abs(tail), initial=0.0)) < 1e-3
-    if not len(short) or short[-1] < len(made) - 1:
-        since = 0 if not len(short) else short[-1] + 1
-        return f'followed after {since / RATE:.3f} s, {100 * np.median(made[since:]):.0f} %'
+    held = int(round(HELD * RATE))
+    followed = [k for k in range(len(made) - held + 1) if np.all(made[k:k + held] >= FOLLOWED)]
+    if followed:
+        words = f'followed after {followed[0] / RATE:.3f} s'
+        if made[-1] < FOLLOWED:
+            words += f', {100 * float(made[-1]):.0f} % at the end'
+        return words
     if result.stopped_joint and not status:
         status = f'{result.stopped_joint} at its limit'
     if still_at_end:
@@ -369,20 +374,17 @@ def jog_outcome(result, motion: ConstantTwist, status: str) -> str:
 
 def least_time_lost(arm: Arm, scenario: Scenario) -> Optional[float]:
     """
-    Return the time the rate limits force on a motion: the raw run slowed just enough.
+    Return the time the rate limits force on a motion kept exactly, beyond its duration.
 
     :param arm: the arm
     :param scenario: a path scenario
-    :returns: ``sum dt max(1, peak ratio) - duration`` over the raw run (s), or None
+    :returns: s (:func:`~wrist_singularity.core.arm_motion.least_time` less the commanded
+        duration), or None for a jog or a motion whose poses do not solve
     """
     if isinstance(scenario.motion, ConstantTwist):
         return None
-    result = run(arm, make_policy('raw', arm_settings(arm)), scenario.start, scenario.motion,
-                 RATE)
-    if result.arrival is None:
-        return None
-    ratios = np.max(np.abs(result.rates) / np.array(arm.velocity_limits), axis=1)
-    return float(np.sum(np.maximum(ratios, 1.0)) / RATE) - scenario.motion.duration
+    least = least_time(arm, scenario.start, scenario.motion, RATE)
+    return None if least is None else least - scenario.motion.duration
 
 
 def compare_arm(arm: Arm, reference: Sequence[float], policies: Sequence[str] = ARM_POLICIES,
