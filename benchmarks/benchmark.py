@@ -11,7 +11,10 @@ Benchmarks of the core and the loop, printed side by side as Markdown.
 3. the highest loop rate the three nodes hold with no missed cycle, in one
    process and as three processes, with each executor;
 4. the comparison run in simulated time: wall time against simulated time;
-5. resident memory per node process.
+5. resident memory per node process;
+6. the whole arm: a control step of each arm policy on the 6- and 7-joint test
+   robots (Jacobian, policy and limits), beside the wrist's, and the loop rate
+   the three nodes hold on the UR5e-class arm in one process.
 
 A missed cycle is a plant step whose command was not computed from the state
 the plant published just before (the plant counts them), or a step the
@@ -27,7 +30,7 @@ import time
 from benchmarks.common import (diagnostics_listener, machine_line, plant_counters, resident_mib,
                                spin_for, start_process)
 from benchmarks.machine_speed import work_time_us
-from benchmarks.measure import latency, loop_rate_one_process, rate_overrides
+from benchmarks.measure import arm_overrides, latency, loop_rate_one_process, rate_overrides
 from benchmarks.naive import NAIVE, naive_step
 import numpy as np
 import rclpy
@@ -84,6 +87,34 @@ def core_steps(count):
                                      f'version {list(naive_rates)} for joints {q}, hand '
                                      f'rates {w}: they do not compute the same thing')
         rows.append({'policy': name, 'ours': ours, 'naive': naive})
+    return rows
+
+
+def arm_steps(count):
+    """
+    Measure the arm policies' control steps on random poses and twists.
+
+    :param count: steps per measurement
+    :returns: list of dicts: robot, joints, policy, step (us), jacobian (us)
+    """
+    from wrist_singularity.core.arm import Arm
+    from wrist_singularity.core.policies.settings import arm_settings
+    from wrist_singularity.core.robots import robot_description
+    rows = []
+    for robot in ('ur5e', 'iiwa14'):
+        arm = Arm(robot_description(robot))
+        rng = np.random.default_rng(8)
+        poses = rng.uniform(-1.0, 1.0, (count, len(arm.joint_names)))
+        twists = rng.uniform(-0.1, 0.1, (count, 6))
+        jacobian = 1e6 / best_rate(lambda: [arm.task_jacobian(q) for q in poses], count)
+        for name, policy in POLICIES.items():
+            if not policy.runs_on_arm:
+                continue
+            stepping = make_policy(name, arm_settings(arm))
+            step = 1e6 / best_rate(lambda: [stepping.step(q, w, 0.005)
+                                            for q, w in zip(poses, twists)], count)
+            rows.append({'robot': robot, 'joints': len(arm.joint_names), 'policy': name,
+                         'step': step, 'jacobian': jacobian})
     return rows
 
 
@@ -227,6 +258,7 @@ def main(args=None):
     parser.add_argument('--output', type=Path, help='also write the report to this file')
     parser.add_argument('--quick', action='store_true',
                         help='fewer samples and shorter loop runs (about a minute)')
+    parser.add_argument('--arm', action='store_true', help='the arm section (6) alone')
     options = parser.parse_args(args)
     seconds = 2.0 if options.quick else 3.0
     lines = [machine_line(work_time_us()), '']
@@ -235,6 +267,9 @@ def main(args=None):
         print(line, flush=True)
         lines.append(line)
 
+    if options.arm:
+        arm_section(options, seconds, emit)
+        return finish(options, lines)
     emit('### 1. Core policy steps (pure Python, no rclpy)')
     emit()
     emit('| policy | ours (steps/s) | naive numpy inv (steps/s) | ratio |')
@@ -301,9 +336,53 @@ def main(args=None):
         f'{one_process_memory(e):.0f}' for e in EXECUTORS) + ' |')
     emit()
     emit(f'Limit used by the policies: {math.degrees(paper.MAX_JOINT_RATE):.0f} deg/s.')
+    arm_section(options, seconds, emit)
+    return finish(options, lines)
+
+
+def finish(options, lines):
+    """
+    Write the report where asked.
+
+    :param options: the parsed arguments
+    :param lines: the report's lines
+    :returns: exit status 0
+    """
     if options.output:
         options.output.write_text('\n'.join(lines) + '\n')
     return 0
+
+
+def arm_section(options, seconds, emit):
+    """
+    Emit section 6: the arm's control steps beside the wrist's, and its loop rate.
+
+    :param options: the parsed arguments
+    :param seconds: measured seconds per loop rate
+    :param emit: callable taking a line
+    """
+    emit()
+    emit('### 6. The whole arm')
+    emit()
+    wrist = {row['policy']: 1e6 / row['ours']
+             for row in core_steps(2000 if options.quick else 5000)}
+    emit('| robot | joints | policy | control step (us) | of it the Jacobian (us) | '
+         "the wrist's step (us) |")
+    emit('|---|---|---|---|---|---|')
+    for row in arm_steps(1000 if options.quick else 3000):
+        emit(f"| {row['robot']} | {row['joints']} | {row['policy']} | {row['step']:.0f} | "
+             f"{row['jacobian']:.0f} | {wrist[row['policy']]:.0f} |")
+    emit()
+    emit('| layout | executor | rate tried (Hz) | steps/s achieved | missed commands | held |')
+    emit('|---|---|---|---|---|---|')
+    rows, held = highest_rate(
+        lambda rate: loop_rate_one_process('events', rate, seconds,
+                                           overrides=arm_overrides(rate)), LOOP_RATES)
+    for rate, achieved, missed, ok, *_ in rows:
+        emit(f'| UR5e-class arm, one process | events | {rate} | {achieved:.0f} | {missed} | '
+             f"{'yes' if ok else 'no'} |")
+    emit()
+    emit(f'Highest rate held on the arm: {held_text(held)}.')
 
 
 if __name__ == '__main__':

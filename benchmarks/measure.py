@@ -143,7 +143,31 @@ def rate_overrides(rate, command_rate=None):
             'command': [Parameter('publish_rate', value=float(command_rate or rate))]}
 
 
-def loop_rate_one_process(executor_name, rate, seconds, command_rate=None):
+def arm_overrides(rate):
+    """
+    Return parameter overrides that run the three nodes on the UR5e-class arm at a loop rate.
+
+    The command node jogs the tip 0.1 m at 0.01 m/s, long enough for any measurement.
+
+    :param rate: plant, controller and command rate (Hz)
+    :returns: dict of node name to Parameter list
+    """
+    from wrist_singularity.core.robots import robot_description
+    robot = Parameter('robot_description', value=robot_description('ur5e'))
+    return {'plant': [robot, Parameter('integration_rate', value=float(rate)),
+                      Parameter('initial_positions', value=list(ARM_START))],
+            'controller': [robot, Parameter('control_rate', value=float(rate))],
+            'command': [Parameter('publish_rate', value=float(rate)),
+                        Parameter('arm_motion', value='line'),
+                        Parameter('line_offset', value=[0.0, 0.0, -0.1]),
+                        Parameter('line_speed', value=0.01)]}
+
+
+ARM_START = (0.3, -1.3, 1.6, -1.9, 0.5, 0.4)
+"""The UR5e-class arm's pose for the loop measurements, clear of its singularities."""
+
+
+def loop_rate_one_process(executor_name, rate, seconds, command_rate=None, overrides=None):
     """
     Run the three nodes in this process at a loop rate and count misses.
 
@@ -151,13 +175,14 @@ def loop_rate_one_process(executor_name, rate, seconds, command_rate=None):
     :param rate: Hz
     :param seconds: measured wall seconds (after 0.5 s warm-up)
     :param command_rate: the command node's rate (Hz), default the loop rate
+    :param overrides: the nodes' parameters instead of :func:`rate_overrides`' (an arm's)
     :returns: ``(achieved steps per second, missed commands, steps, CPU per step (s) of
         this thread)``
     """
     context = Context()
     rclpy.init(context=context, args=[])
-    loop = InProcessLoop(context, rate_overrides(rate, command_rate), executor=executor_name,
-                         record=False)
+    loop = InProcessLoop(context, overrides or rate_overrides(rate, command_rate),
+                         executor=executor_name, record=False)
     try:
         loop.spin_until(lambda: loop.command.running, 5.0)
         spin_for(loop.executor, 0.5)

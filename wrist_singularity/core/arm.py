@@ -417,6 +417,28 @@ class Arm:
 
     least_singular_value = margin
 
+    def exact_inverse(self, joints: Vector, task_rates: Vector,
+                      band: float) -> Optional[Tuple[float, ...]]:
+        """
+        Return the minimum-norm joint rates where nothing is filtered, else None.
+
+        Outside the filter's band the solver's inverse is the exact one; a
+        linear solve gives it without the full decomposition.
+
+        :param joints: chain joints
+        :param task_rates: the twist (6,)
+        :param band: the filter's band (:func:`~wrist_singularity.core.singular.solve`)
+        :returns: one rate per joint, or None when a singular value lies inside the band
+        """
+        values = self.singular_values(joints)
+        if len(values) < 6 or values[-1] < band:
+            return None
+        jacobian = self.task_jacobian(joints)
+        twist = np.asarray(task_rates, dtype=float)
+        if jacobian.shape[1] == 6:
+            return tuple(np.linalg.solve(jacobian, twist).tolist())
+        return tuple((jacobian.T @ np.linalg.solve(jacobian @ jacobian.T, twist)).tolist())
+
     def stop_reach(self, dt: float) -> float:
         """
         Return the smallest singular value within which one step can reach the singular set.

@@ -164,10 +164,11 @@ class CommandNode(Node):
             self._diagnostics = Diagnostics(self, 'path', self.diagnostic_report,
                                             lambda: self.get_clock().now().nanoseconds)
             fix_after_start(self, ('use_sim_time',))
+            motion = (f"an arm's {self._values['arm_motion']}" if self._values['arm_motion']
+                      else f'{len(self.follower.directions)} waypoints at '
+                           f"{math.degrees(self._values['hand_rate']):.3g} deg/s")
             self.get_logger().info(
-                f'{len(self.follower.directions)} waypoints at '
-                f"{math.degrees(self._values['hand_rate']):.3g} deg/s, "
-                f"{'starting by itself' if self._values['autostart'] else 'on ~/start'}")
+                f"{motion}, {'starting by itself' if self._values['autostart'] else 'on ~/start'}")
 
     def _new_follower(self):
         return PathFollower(waypoints_from_flat(self._values['waypoints']),
