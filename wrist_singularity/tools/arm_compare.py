@@ -37,6 +37,7 @@ from wrist_singularity.core.arm_motion import (ConstantTwist, least_time, Line, 
                                                run, ToolRotation, walk_to)
 from wrist_singularity.core.policies import make_policy, POLICIES
 from wrist_singularity.core.policies.settings import arm_settings
+from wrist_singularity.core.position_limits import PositionLimits
 
 RATE = 200.0
 LINE_SPEED = 0.1
@@ -229,13 +230,17 @@ def _near_miss(arm, singular, joint, build):
     return best
 
 
-def scenarios(arm: Arm, reference: Sequence[float]) -> List[Scenario]:
+def scenarios(arm: Arm, reference: Sequence[float],
+              notes: Optional[List[str]] = None) -> List[Scenario]:
     """
     Return the four scenarios' runs for an arm, each exact and its counterpart.
 
     :param arm: the arm
     :param reference: a pose away from its singularities
-    :returns: the scenarios that could be built (one the arm cannot reach is left out)
+    :param notes: a list to append the reason each left-out scenario was left out to
+    :returns: the scenarios that could be built: one the arm cannot reach is left out, and
+        so are the starts where the all-zero pose is outside the limits or not singular, and
+        the elbow's where it cannot be straight within its limits
     """
     count = len(arm.joint_names)
     reference = np.array(reference, dtype=float)
@@ -245,13 +250,14 @@ def scenarios(arm: Arm, reference: Sequence[float]) -> List[Scenario]:
                                reference[wrist_joint] + 0.5 * math.pi)
     position, rotation = arm.pose(singular)
     found: List[Scenario] = []
+    limits = PositionLimits(arm.position_limits, arm.joint_names)
 
     line_direction = _wrist_direction(arm, singular, wrist_joint, slice(0, 3))
 
     def line(tilt):
         turned = tilt @ rotation
         start = walk_to(arm, singular, position - LINE_HALF_LENGTH * line_direction, turned)
-        if start is None:
+        if start is None or limits.outside(start) is not None:
             return None
         return Scenario('line', start, Line(position - LINE_HALF_LENGTH * line_direction,
                                             position + LINE_HALF_LENGTH * line_direction,
@@ -262,24 +268,43 @@ def scenarios(arm: Arm, reference: Sequence[float]) -> List[Scenario]:
     def rotation_case(tilt):
         first = rotation_about(turn_axis, -TURN_HALF_ANGLE) @ tilt @ rotation
         start = walk_to(arm, singular, position, first)
-        if start is None:
+        if start is None or limits.outside(start) is not None:
             return None
         return Scenario('rotation', start, ToolRotation(position, first, turn_axis,
                                                         2.0 * TURN_HALF_ANGLE, TURN_RATE))
 
+    notes = [] if notes is None else notes
+    if smallest_singular_value(arm, singular) > SINGULAR:
+        notes.append(f'line, rotation: turning {arm.joint_names[wrist_joint]} alone finds no '
+                     'singular pose (smallest singular value '
+                     f'{smallest_singular_value(arm, singular):.2g}): they pass near it')
     for build, name in ((line, 'line'), (rotation_case, 'rotation')):
         exact = build(np.eye(3))
         if exact is not None:
             found.append(exact._replace(case=f'{name} exact'))
+        else:
+            notes.append(f'{name} exact: its start is out of reach or beyond a joint limit')
         near = _near_miss(arm, singular, wrist_joint, build)
         if near is not None:
             found.append(near._replace(case=f'{name} near'))
+        else:
+            notes.append(f'{name} near: its start is out of reach or beyond a joint limit')
 
     zero = np.zeros(count)
-    found += [Scenario(f'start {kind}', zero, ConstantTwist(twist, JOG_DURATION))
-              for kind, twist in jogs(arm, zero)]
+    if limits.outside(zero) is not None:
+        notes.append('start: the all-zero pose is beyond the limits of '
+                     f'{arm.joint_names[limits.outside(zero)]}')
+    elif smallest_singular_value(arm, zero) > SINGULAR:
+        notes.append('start: the all-zero pose is not singular')
+    else:
+        found += [Scenario(f'start {kind}', zero, ConstantTwist(twist, JOG_DURATION))
+                  for kind, twist in jogs(arm, zero)]
     elbow_joint = 2 if count <= 6 else 3
     elbow = stretched(arm, reference, elbow_joint)
+    if smallest_singular_value(arm, elbow) > SINGULAR:
+        notes.append(f'elbow: {arm.joint_names[elbow_joint]} cannot straighten the arm within '
+                     'its limits')
+        return found
     outward = arm.pose(elbow)[0] - arm.pose_of_joint(elbow, elbow_joint - 1)
     outward = LINE_SPEED * outward / np.linalg.norm(outward)
     found += [Scenario('elbow reach', elbow,
@@ -287,6 +312,26 @@ def scenarios(arm: Arm, reference: Sequence[float]) -> List[Scenario]:
               Scenario('elbow retract', elbow,
                        ConstantTwist(np.concatenate((-outward, np.zeros(3))), JOG_DURATION))]
     return found
+
+
+def default_reference(arm: Arm) -> np.ndarray:
+    """
+    Return a pose away from an arm's singularities, near the middle of its limits.
+
+    Of a few poses 0.4-0.8 rad from the middle, the one whose smallest singular
+    value is largest.
+
+    :param arm: the arm
+    :returns: the pose
+    """
+    limits = PositionLimits(arm.position_limits, arm.joint_names)
+    lower = np.maximum(limits.lower, -math.pi)
+    upper = np.minimum(limits.upper, math.pi)
+    middle = 0.5 * (lower + upper)
+    signs = np.array([(-1.0) ** index for index in range(len(middle))])
+    candidates = [np.clip(middle + offset, lower, upper)
+                  for offset in (0.4, -0.4, 0.4 * signs, -0.4 * signs, 0.8 * signs)]
+    return max(candidates, key=lambda pose: smallest_singular_value(arm, pose))
 
 
 def jogs(arm: Arm, joints: np.ndarray):
@@ -388,7 +433,7 @@ def least_time_lost(arm: Arm, scenario: Scenario) -> Optional[float]:
 
 
 def compare_arm(arm: Arm, reference: Sequence[float], policies: Sequence[str] = ARM_POLICIES,
-                references: Sequence = ()) -> List[Row]:
+                references: Sequence = (), notes: Optional[List[str]] = None) -> List[Row]:
     """
     Run every scenario under every policy, and under each reference rule.
 
@@ -396,10 +441,11 @@ def compare_arm(arm: Arm, reference: Sequence[float], policies: Sequence[str] = 
     :param reference: a pose away from its singularities
     :param policies: arm policy names
     :param references: ``(name, factory(arm))`` pairs of reference rules (Servo's)
+    :param notes: a list for the reasons scenarios were left out
     :returns: the rows, scenario by scenario
     """
     rows = []
-    for scenario in scenarios(arm, reference):
+    for scenario in scenarios(arm, reference, notes):
         least = least_time_lost(arm, scenario)
         for name in policies:
             rows.append(measure(arm, scenario, make_policy(name, arm_settings(arm)), name,
@@ -432,17 +478,20 @@ def table(rows: Sequence[Row]) -> str:
     return '\n'.join(lines) + '\n'
 
 
-def write(rows: Sequence[Row], output: Path, title: str) -> None:
+def write(rows: Sequence[Row], output: Path, title: str, notes: Sequence[str] = ()) -> None:
     """
     Write ``arm_comparison.csv`` and ``arm_comparison.md`` into a folder.
 
     :param rows: from :func:`compare_arm`
     :param output: the folder (made if missing)
     :param title: the CSV's first comment line
+    :param notes: why scenarios were left out, as further comment lines
     """
     output.mkdir(parents=True, exist_ok=True)
     with open(output / 'arm_comparison.csv', 'w', newline='') as stream:
         stream.write(f'# {title}\n')
+        for note in notes:
+            stream.write(f'# left out: {note}\n')
         writer = csv.writer(stream)
         writer.writerow(Row._fields)
         for row in rows:
@@ -520,8 +569,8 @@ def main(args=None) -> int:
     parser.add_argument('--tip-link', default=None,
                         help=f'its last link (default: {DEFAULT_TIP_LINK})')
     parser.add_argument('--reference', type=float, nargs='+',
-                        help='a pose away from singularities, rad (default: 0.4 on every '
-                             'joint, within its limits; a shipped robot has its own)')
+                        help='a pose away from singularities, rad (default: near the middle of '
+                             'the limits; a shipped robot has its own)')
     parser.add_argument('--policies', nargs='+', default=list(ARM_POLICIES),
                         choices=list(ARM_POLICIES), help='arm policies to run, in order')
     parser.add_argument('--no-servo', dest='servo', action='store_false',
@@ -545,8 +594,7 @@ def main(args=None) -> int:
     except (OSError, UnicodeDecodeError, DescriptionError) as error:
         print(f'compare: the robot is refused: {error}', file=sys.stderr)
         return 2
-    reference = options.reference or REFERENCES.get(options.robot) or [
-        min(max(0.4, joint.lower), joint.upper) for joint in arm.actuated]
+    reference = options.reference or REFERENCES.get(options.robot) or default_reference(arm)
     if len(reference) != len(arm.joint_names):
         print(f'compare: --reference needs {len(arm.joint_names)} angles '
               f'({", ".join(arm.joint_names)})', file=sys.stderr)
@@ -560,11 +608,15 @@ def main(args=None) -> int:
         else:
             references.append(servo)
     print(f'{name}: {len(arm.joint_names)} joints, {base} to {tip}', flush=True)
-    rows = compare_arm(arm, reference, options.policies, references)
+    notes: List[str] = []
+    rows = compare_arm(arm, reference, options.policies, references, notes)
     title = f'{name}: the arm scenarios at {RATE:g} Hz'
-    write(rows, options.output, title)
-    figure(rows, options.output / 'arm_comparison.png')
+    write(rows, options.output, title, notes)
+    if rows:
+        figure(rows, options.output / 'arm_comparison.png')
     print(table(rows))
+    for note in notes:
+        print(f'left out: {note}')
     print(f'written to {options.output}/: arm_comparison.md, arm_comparison.csv, '
           'arm_comparison.png')
     return 0

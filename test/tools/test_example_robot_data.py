@@ -1,0 +1,66 @@
+"""
+compare on manufacturers' URDFs a user brings: the UR5 and the Panda of example-robot-data.
+
+Optional: skipped where ``example-robot-data`` (PyPI, about 400 MB) is not
+installed; CI does not install it.  ``pip install example-robot-data`` runs it.
+"""
+
+import csv
+import importlib.metadata
+from pathlib import Path
+
+import pytest
+
+from wrist_singularity.tools.compare import main
+
+UR5E_REFERENCE = ['0.3', '-1.3', '1.6', '-1.9', '0.5', '0.4']
+PANDA_READY = ['0', '-0.785', '0', '-2.356', '0', '1.571', '0.785']
+"""Franka's ready pose: the Panda's all-zero pose is outside joint 4's limits."""
+
+
+def robots_folder():
+    try:
+        distribution = importlib.metadata.distribution('example-robot-data')
+    except importlib.metadata.PackageNotFoundError:
+        pytest.skip('example-robot-data is not installed (pip install example-robot-data)')
+    return Path(distribution.locate_file('cmeel.prefix/share/example-robot-data/robots'))
+
+
+def rows_of(folder):
+    with open(folder / 'arm_comparison.csv') as stream:
+        return list(csv.DictReader(line for line in stream if not line.startswith('#')))
+
+
+def test_the_ur5_urdf_under_every_policy_and_servos_rule(tmp_path):
+    urdf = robots_folder() / 'ur_description' / 'urdf' / 'ur5_robot.urdf'
+    assert main(['--urdf', str(urdf), '--reference', *UR5E_REFERENCE,
+                 '--output', str(tmp_path)]) == 0
+    rows = rows_of(tmp_path)
+    cases = {row['case'] for row in rows}
+    assert cases == {'line exact', 'line near', 'rotation exact', 'rotation near',
+                     'start lost', 'start feasible', 'elbow reach', 'elbow retract'}
+    scaled = {row['case']: row for row in rows if row['policy'] == 'scaled'}
+    servo = {row['case']: row for row in rows if row['policy'] == 'servo'}
+    for case in ('line exact', 'line near', 'rotation exact', 'rotation near'):
+        assert scaled[case]['outcome'] == 'arrived', case
+        assert float(scaled[case]['position_error']) < 1.0, case
+        assert not servo[case]['outcome'].startswith('arrived'), case
+    assert scaled['start feasible']['outcome'].startswith('followed after 0.0')
+
+
+def test_the_panda_urdf_runs_from_its_ready_pose_and_says_what_it_leaves_out(tmp_path, capsys):
+    urdf = robots_folder() / 'panda_description' / 'urdf' / 'panda.urdf'
+    assert main(['--urdf', str(urdf), '--base-link', 'panda_link0', '--tip-link',
+                 'panda_hand_tcp', '--reference', *PANDA_READY,
+                 '--output', str(tmp_path)]) == 0
+    printed = capsys.readouterr().out
+    assert 'panda.urdf: 7 joints, panda_link0 to panda_hand_tcp' in printed
+    # the all-zero pose is outside joint 4's range (-176 to -4 deg), the elbow cannot be
+    # straight within it, and turning joint 6 alone finds no singular pose of a 7-joint arm
+    assert 'left out: start: the all-zero pose is beyond the limits of panda_joint4' in printed
+    assert 'left out: elbow: panda_joint4 cannot straighten the arm' in printed
+    assert 'finds no singular pose' in printed
+    rows = rows_of(tmp_path)
+    for row in rows:
+        if row['policy'] == 'scaled':
+            assert float(row['peak_rate']) <= 1.0 + 1e-9
