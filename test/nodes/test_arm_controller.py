@@ -211,3 +211,27 @@ def test_a_stale_twist_and_the_way_out_command_zero_on_every_chain_joint(loop):
     assert loop.spin_until(lambda: len(rig.received) > count, 1.0)
     assert list(rig.received[-1].name) == list(arm.joint_names)
     assert list(rig.received[-1].velocity) == [0.0] * 6
+
+
+def test_diagnostics_say_what_the_policy_costs_on_the_arm(loop):
+    arm = Arm(UR5E)
+    rig = ArmRig(loop, Parameter('robot_description', value=UR5E),
+                 Parameter('policy', value='dls'))
+    near = [0.3, -1.3, 1.6, -1.9, 0.004, 0.4]   # wrist 2 at 0.2 deg: inside the damping
+    rig.send(np.array([0.0, 0.0, 0.0, 0.3, 0.0, 0.3]))
+    for _ in range(3):
+        answer = rig.step(arm.joint_names, near)
+    report = rig.controller.diagnostic_report()
+    values = report.values
+    assert values['base_link'] == 'base_link' and values['tip_link'] == 'tool0'
+    assert values['chain_joints'] == 6
+    assert values['singularity_margin'] == pytest.approx(arm.margin(near), rel=1e-6)
+    assert values['singularity_status'] == 'at singularity'
+    # dls drops a part of the twist near the singularity, and says how much (rad/s, m/s)
+    made = arm.twist(near, answer.velocity)
+    twist = np.array([0, 0, 0, 0.3, 0, 0.3])
+    assert np.linalg.norm(twist - made) > 0.01
+    # at least what the last step dropped (the turn away from the set moves the tip too)
+    # |s w - made| >= |w - made| - (1 - s) |w|, with s no less than the period's least scale
+    slack = (1.0 - values['scale_factor']) * np.linalg.norm(twist)
+    assert values['hand_rate_error'] >= np.linalg.norm(twist - made) - slack - 1e-9

@@ -164,7 +164,7 @@ def assert_stopped_by(sig, commands, arrays, status, stderr):
     velocities, data = last_outputs(commands, arrays)
     assert velocities == [0.0] * 4 and data == [0.0] * 4
     assert status == 0, stderr
-    assert f'stopping the wrist on {sig.name}' in stderr
+    assert f'stopping the robot on {sig.name}' in stderr
     assert 'Traceback' not in stderr
 
 

@@ -207,7 +207,7 @@ def run(node_classes, args=None, description=''):
         spin_batches(executor, lambda: request.signal is None and rclpy.ok(),
                      request.stopped, SPIN_STEP)
         if request.signal is not None:
-            logger.info(f'stopping the wrist on {signal.Signals(request.signal).name}')
+            logger.info(f'stopping the robot on {signal.Signals(request.signal).name}')
     except ParameterError as error:
         logger.fatal(str(error))
         status = 2
