@@ -241,6 +241,20 @@
     frame_id: 'forearm'
 /**/markers:
   ros__parameters:
+    # The robot URDF (its XML, as MoveIt and robot_state_publisher take it): the node draws the
+    # chain from base_link to tip_link, every movable joint, under the URDF's names, rate and
+    # position limits. Empty: the wrist (the other parameters). May change while running: the
+    # robot stops, then follows the new one; a description that does not fit is refused with the
+    # reason.
+    robot_description: ''
+    # Take the URDF from this std_msgs/String topic instead (reliable, transient local, as
+    # robot_state_publisher publishes /robot_description); nothing moves before it arrives.
+    # Empty: the robot_description parameter. Fixed at start.
+    robot_description_topic: ''
+    # The arm chain's first link; twists and tip_pose are in its frame. Fixed at start.
+    base_link: 'base_link'
+    # The arm chain's last link: the tool point the twist moves. Fixed at start.
+    tip_link: 'tool0'
     # The robot's names of the wrist joints in joint_states, first to last: three (a 3-axis
     # wrist) or four (with the redundant joint); left at the default with three wrist_axes, the
     # first three. Other joints are ignored. Fixed at start.

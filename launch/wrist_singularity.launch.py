@@ -18,8 +18,8 @@ A whole arm: ``urdf:=/path/to/robot.urdf`` (and ``base_link:=``,
 ``tip_link:=``, defaults ``base_link`` and ``tool0``).  Every node then takes
 the robot from the ``robot_description`` topic, which the plant's
 ``robot_state_publisher`` publishes from that file (on a real robot, with
-``use_plant:=false``, the driver's own), and ``markers_node``, which draws a
-wrist, is not started::
+``use_plant:=false``, the driver's own); ``markers_node`` draws the arm's tool,
+trail and lost direction in ``base_link`` (RViz's fixed frame to choose)::
 
     ros2 launch wrist_singularity wrist_singularity.launch.py \
         urdf:=$(ros2 pkg prefix wrist_singularity)/share/wrist_singularity/urdf/ur5e_class.urdf
@@ -78,11 +78,9 @@ def generate_launch_description():
     nodes = [
         Node(package=PACKAGE, executable=executable, name=name,
              namespace=LaunchConfiguration('namespace'),
-             parameters=[LaunchConfiguration('params_file')]
-             + ([] if name == 'markers' else [arm]),
+             parameters=[LaunchConfiguration('params_file'), arm],
              arguments=['--executor', LaunchConfiguration('executor')], output='screen',
-             condition=(UnlessCondition(PythonExpression(urdf_given)) if name == 'markers' else
-                        CONDITIONS.get(name, lambda use: None)(LaunchConfiguration('use_plant'))))
+             condition=CONDITIONS.get(name, lambda use: None)(LaunchConfiguration('use_plant')))
         for executable, name in NODES
     ]
     share = FindPackageShare(PACKAGE)

@@ -93,3 +93,30 @@ def test_tip_pose_computes_an_arms_tip_from_its_joint_states(loop):
                        [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
                        [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)]])
     assert matrix == pytest.approx(rotation, abs=1e-12)
+
+
+def test_markers_draw_an_arms_tool_trail_and_lost_direction_in_its_base_frame(loop):
+    from visualization_msgs.msg import MarkerArray
+    from wrist_singularity.nodes.markers_node import MARKERS_TOPIC, MarkersNode
+    arm = Arm(UR5E)
+    loop.add(MarkersNode(context=loop.context, parameter_overrides=[
+        Parameter('robot_description', value=UR5E), Parameter('probe_length', value=0.1)]))
+    node = loop.add(Node('viewer', context=loop.context))
+    arrays = []
+    node.create_subscription(MarkerArray, MARKERS_TOPIC, arrays.append, 10)
+    states = node.create_publisher(JointState, 'joint_states', 10)
+    loop.spin_for(0.3)
+    singular = [0.3, -1.3, 1.6, -1.9, 0.0, 0.4]   # wrist 2 at 0: the wrist singularity
+    states.publish(JointState(name=list(arm.joint_names), position=singular))
+    assert loop.spin_until(lambda: arrays, 2.0)
+    tool, trail, lost = arrays[-1].markers
+    position, rotation = arm.pose(singular)
+    assert tool.header.frame_id == 'base_link'
+    start, end = (np.array([p.x, p.y, p.z]) for p in tool.points)
+    assert start == pytest.approx(position)
+    assert end == pytest.approx(position + 0.1 * rotation[:, 2])
+    assert lost.color.a == pytest.approx(1.0)   # opaque on the singular set
+    direction = np.array([lost.points[1].x, lost.points[1].y, lost.points[1].z]) - position
+    u, _, _ = np.linalg.svd(arm.task_jacobian(singular))
+    expected = u[:3, -1] / np.linalg.norm(u[:3, -1])
+    assert abs(float(direction @ expected)) / np.linalg.norm(direction) == pytest.approx(1.0)

@@ -15,6 +15,12 @@ Topics (relative):
 With ``robot_state_publisher`` fed the URDF of
 ``wrist_singularity.tools.urdf`` and RViz with ``config/wrist_singularity.rviz``
 the wrist's links are drawn under the markers.
+
+With ``robot_description`` (or ``robot_description_topic``), the markers of
+a whole arm in its base link's frame: the tool (the tip link's z axis,
+``probe_length`` long), the tip's trail, and the linear part of the twist
+the arm loses (the Jacobian's last left singular vector) at the tip, opaque
+on the singular set and fading as its smallest singular value rises to 0.05.
 """
 
 from collections import deque
@@ -24,14 +30,16 @@ from geometry_msgs.msg import Point, Vector3
 import numpy as np
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
-from std_msgs.msg import ColorRGBA
+from std_msgs.msg import ColorRGBA, String
 from visualization_msgs.msg import Marker, MarkerArray
 
-from wrist_singularity.core.configuration import mapped_wrist
+from wrist_singularity.core.arm import DescriptionError
+from wrist_singularity.core.configuration import arm_mode, arm_of, chain_map, mapped_wrist
 from wrist_singularity.core.pacing import Pacer
 from wrist_singularity.nodes.conversions import JointReader, MessageError, stamp_ns
 from wrist_singularity.nodes.entry import run, Throttled
-from wrist_singularity.nodes.parameters import (declare, destroyed_on_failure, fix_after_start,
+from wrist_singularity.nodes.parameters import (arm_specs, declare, DESCRIPTION_QOS,
+                                                destroyed_on_failure, fix_after_start,
                                                 joint_map_specs, Spec, tip_pose_specs,
                                                 wrist_specs)
 
@@ -62,7 +70,8 @@ def _marker(stamp, frame_id, marker_id, kind, points, width, alpha=1.0):
     return marker
 
 
-def markers_msg(stamp, frame_id, tip, trail, lost_direction, margin):
+def markers_msg(stamp, frame_id, tip, trail, lost_direction, margin, origin=(0.0, 0.0, 0.0),
+                lost_origin=(0.0, 0.0, 0.0)):
     """
     Return a ``visualization_msgs/MarkerArray`` of the wrist, for RViz.
 
@@ -78,22 +87,30 @@ def markers_msg(stamp, frame_id, tip, trail, lost_direction, margin):
     :param trail: earlier tips, oldest first (sequence of 3-vectors)
     :param lost_direction: unit 3-vector
     :param margin: the singularity margin, in ``[-1, 1]``
+    :param origin: where the probe starts (the wrist centre; an arm's tip)
+    :param lost_origin: where the lost direction starts
     :returns: the message
     """
     tip = np.asarray(tip, dtype=float)
-    length = float(np.linalg.norm(tip))
+    origin = np.asarray(origin, dtype=float)
+    lost_origin = np.asarray(lost_origin, dtype=float)
+    length = float(np.linalg.norm(tip - origin))
     width = 0.02 * length
-    origin = np.zeros(3)
     return MarkerArray(markers=[
         _marker(stamp, frame_id, PROBE, Marker.ARROW, [origin, tip], width),
         _marker(stamp, frame_id, TRAIL, Marker.LINE_STRIP, trail, 0.5 * width),
         _marker(stamp, frame_id, LOST_DIRECTION, Marker.ARROW,
-                [origin, length * np.asarray(lost_direction, dtype=float)], width,
-                alpha=1.0 - 0.8 * min(1.0, abs(float(margin)))),
+                [lost_origin, lost_origin + length * np.asarray(lost_direction, dtype=float)],
+                width, alpha=1.0 - 0.8 * min(1.0, abs(float(margin)))),
     ])
 
 
+ARM_FADE = 0.05
+"""An arm's smallest singular value at which its lost direction has faded to a fifth."""
+
+
 PARAMETERS = (
+    *arm_specs('draws'),
     *joint_map_specs('joint_states'),
     *wrist_specs(),
     *tip_pose_specs(),
@@ -117,26 +134,49 @@ class MarkersNode(Node):
         super().__init__('markers', **kwargs)
         with destroyed_on_failure(self):
             self._throttled = Throttled(self)
-            values = declare(self, PARAMETERS, consistent=lambda v: mapped_wrist(v)[2])
-            self._joint_map, self._wrist, _ = mapped_wrist(values)
-            self._state_reader = JointReader(self._joint_map)
+            values = declare(self, PARAMETERS, consistent=consistent)
             self._values = values
-            self._pacer = Pacer(values['marker_rate'])
             self._trail = deque(maxlen=values['trail_length'])
+            self._arm, self._state_reader = None, None
+            if not arm_mode(values):
+                self._joint_map, self._wrist, _ = mapped_wrist(values)
+                self._state_reader = JointReader(self._joint_map)
+            elif values['robot_description']:
+                self._take_description(values['robot_description'])
+            if values['robot_description_topic']:
+                self.create_subscription(String, values['robot_description_topic'],
+                                         lambda msg: self._take_description(msg.data),
+                                         DESCRIPTION_QOS)
+            self._pacer = Pacer(values['marker_rate'])
             self.add_post_set_parameters_callback(self._apply_parameters)
             self._publisher = self.create_publisher(MarkerArray, MARKERS_TOPIC, 10)
             self.create_subscription(JointState, 'joint_states', self._on_joint_state, 10)
             fix_after_start(self, ('use_sim_time',))
 
+    def _take_description(self, text):
+        try:
+            self._arm = arm_of(text, self._values['base_link'], self._values['tip_link'])
+        except DescriptionError as error:
+            self.get_logger().error(f'robot description refused: {error}; no markers until '
+                                    'one that fits arrives')
+            self._arm, self._state_reader = None, None
+            return
+        self._state_reader = JointReader(chain_map(self._arm))
+        self._trail.clear()
+
     def _apply_parameters(self, parameters):
         for parameter in parameters:
             self._values[parameter.name] = parameter.value
+            if parameter.name == 'robot_description':
+                self._take_description(parameter.value)
             if parameter.name == 'marker_rate':
                 self._pacer.set_rate(parameter.value)
             elif parameter.name == 'trail_length':
                 self._trail = deque(self._trail, maxlen=parameter.value)
 
     def _on_joint_state(self, msg):
+        if self._state_reader is None:
+            return
         try:
             joints = self._state_reader.read(msg)
         except MessageError as error:
@@ -145,11 +185,44 @@ class MarkersNode(Node):
         stamp = stamp_ns(msg.header.stamp) or self.get_clock().now().nanoseconds
         if not self._pacer.due(stamp * 1e-9):
             return
+        if self._arm is not None:
+            self._publish_arm(msg.header.stamp, joints)
+            return
         tip = self._wrist.tip(joints, self._values['probe_length'])
         self._trail.append(tip)
         self._publisher.publish(markers_msg(msg.header.stamp, self._values['frame_id'], tip,
                                             self._trail, self._wrist.lost_direction(joints),
                                             self._wrist.margin(joints)))
+
+    def _publish_arm(self, stamp, joints):
+        position, rotation = self._arm.pose(joints)
+        self._trail.append(position)
+        u, values, _ = np.linalg.svd(self._arm.task_jacobian(joints))
+        linear = u[:3, -1]
+        size = float(np.linalg.norm(linear))
+        lost = linear / size if size > 1e-9 else np.zeros(3)
+        tool = position + self._values['probe_length'] * rotation[:, 2]
+        margin = float(values[-1]) / ARM_FADE if len(values) >= 6 else 0.0
+        self._publisher.publish(markers_msg(stamp, self._arm.base_link, tool, self._trail, lost,
+                                            margin, origin=position, lost_origin=position))
+
+
+def consistent(values):
+    """
+    Check the wrist's mapping, or an arm's description.
+
+    :param values: every parameter's value, by name
+    :returns: the reason, or None
+    """
+    if arm_mode(values):
+        if not values['robot_description']:
+            return None
+        try:
+            arm_of(values['robot_description'], values['base_link'], values['tip_link'])
+        except DescriptionError as error:
+            return f'robot_description refused: {error}'
+        return None
+    return mapped_wrist(values)[2]
 
 
 def main(args=None):
