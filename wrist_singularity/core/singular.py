@@ -345,9 +345,17 @@ def solve(matrix: np.ndarray, task_rates: Vector, band: float, escape: Escape,
         # On the singular set with a part of the command lost: the rest goes on slowly, which
         # takes the wrist off the set along its path, while the escape turns the joints
         scale = LEAVING_SCALE
+        if escape.bounded:
+            # an arm: slowed in proportion to the share lost, so a few thousandths lost as it
+            # moves along the set (an iiwa's straight-up pose) cost as little; at 2 % it crept
+            scale = 1.0 - (1.0 - LEAVING_SCALE) * min(1.0, share / ARM_LEAVING_SHARE)
         rates = rates * scale
     return Solved(rates, direction, smallest, share, vt[len(s):], scale)
 
+
+ARM_LEAVING_SHARE = 0.05
+"""On an arm, the share of the command lost on the singular set at which the rest goes on at
+:data:`LEAVING_SCALE`; less lost, less slowed (its path error grows with the share dropped)."""
 
 SLIGHT_LOSS = 1e-4
 """A path-keeping solve on the singular set slows down only for a lost share at least this: a
@@ -591,10 +599,11 @@ class SingularStop:
         crossed = float(u[:, k] @ moved @ vt[k])
         if crossed <= 0.0:
             if (not saturated and getattr(self.chain, 'bounded_task', False)
-                    and abs(float(u[:, k] @ w)) < SLIGHT_LOSS * float(np.linalg.norm(w))):
-                # an arm's command with no part along the lost direction, within the limits:
-                # an exact passage, not a fold to turn back at (an exact line through a KR 6's
-                # wrist singularity lost six steps to halving here)
+                    and abs(float(u[:, k] @ w)) < ARM_LEAVING_SHARE * float(np.linalg.norm(w))):
+                # an arm's command with hardly a part along the lost direction, within the
+                # limits: a passage, not a fold to turn back at (an exact line through a KR 6's
+                # wrist singularity lost six steps to halving here, and a jog from an iiwa's
+                # straight-up pose two steps in three)
                 return rates, 1.0
             share = STOP_SHARE * s[k] / (s[k] - crossed)
         else:
