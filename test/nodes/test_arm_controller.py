@@ -235,3 +235,26 @@ def test_diagnostics_say_what_the_policy_costs_on_the_arm(loop):
     # |s w - made| >= |w - made| - (1 - s) |w|, with s no less than the period's least scale
     slack = (1.0 - values['scale_factor']) * np.linalg.norm(twist)
     assert values['hand_rate_error'] >= np.linalg.norm(twist - made) - slack - 1e-9
+
+
+def test_a_second_twist_writer_and_a_pause_command_zero_on_the_arm(loop):
+    from std_srvs.srv import SetBool
+    arm = Arm(UR5E)
+    rig = ArmRig(loop, Parameter('robot_description', value=UR5E))
+    rig.send(TWIST)
+    assert any(rig.step(arm.joint_names).velocity)
+    intruder = loop.add(Node('intruder', context=loop.context))
+    intruder.create_publisher(Twist, 'hand_rates', 10)
+    assert loop.spin_until(lambda: rig.controller.core.blocked, 3.0)
+    rig.send(TWIST)
+    assert list(rig.step(arm.joint_names).velocity) == [0.0] * 6
+    assert rig.controller.diagnostic_report().level == 2
+    loop.remove(intruder)
+    assert loop.spin_until(lambda: not rig.controller.core.blocked, 5.0)
+    rig.send(TWIST)
+    assert any(rig.step(arm.joint_names).velocity)
+    client = rig.node.create_client(SetBool, '/controller/pause')
+    assert client.wait_for_service(timeout_sec=5.0)
+    assert loop.wait_for(client.call_async(SetBool.Request(data=True))).success
+    rig.send(TWIST)
+    assert list(rig.step(arm.joint_names).velocity) == [0.0] * 6
