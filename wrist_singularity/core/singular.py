@@ -321,8 +321,11 @@ def solve(matrix: np.ndarray, task_rates: Vector, band: float, escape: Escape,
     size = float(np.linalg.norm(w))
     smallest = float(s[-1]) if len(s) == matrix.shape[1] or len(s) == matrix.shape[0] else 0.0
     if caps is not None and np.any(lost) and size >= MIN_TASK_RATE:
-        if exact_scale(s, vt, coefficients, caps) > 0.0:
-            # the exact inverse, which the rate limit then slows down: the path is kept
+        exact = exact_scale(s, vt, coefficients, caps)
+        if exact > 0.0 and not (escape.bounded and exact < LEAVING_SCALE and _filtered_share(
+                s, coefficients, lost, band, damping, size) < ARM_LEAVING_SHARE):
+            # the exact inverse, which the rate limit then slows down: the path is kept (on an
+            # arm, unless it would crawl for a sliver the filter drops: an iiwa straight up)
             gain = np.where(s > EXACT, 1.0 / np.maximum(s, EXACT), 0.0)
             return Solved(vt[:len(s)].T @ (gain * coefficients), None, smallest, 0.0,
                           vt[len(s):])
@@ -361,6 +364,11 @@ SLIGHT_LOSS = 1e-4
 """A path-keeping solve on the singular set slows down only for a lost share at least this: a
 feasible jog moving along the set (an arm's all-zero pose) loses a few millionths by the
 turning of the lost direction, and slowing it all to :data:`LEAVING_SCALE` for that froze it."""
+
+
+def _filtered_share(s, coefficients, lost, band, damping, size):
+    kept = np.where(lost, s * inverse_factors(s, band, damping), 1.0)
+    return float(np.linalg.norm(np.where(lost, coefficients * (1.0 - kept), 0.0))) / size
 
 
 def exact_scale(s: np.ndarray, vt: np.ndarray, coefficients: np.ndarray,
