@@ -166,8 +166,9 @@ def test_the_wrist_never_imports_pinocchio():
 
 
 def test_wrist_policies_are_refused_on_an_arm_with_the_choice(arms):
-    with pytest.raises(ValueError, match='on an arm choose one of: raw, scaled, dls'):
-        make_policy('pinv', arm_settings(arms['ur5e']))
+    with pytest.raises(ValueError,
+                       match='on an arm choose one of: raw, scaled, pinv, nullspace, dls'):
+        make_policy('gradient', arm_settings(arms['ur5e']))
 
 
 def test_joint_rate_limits_only_lower_the_urdf_ones(arms):
@@ -254,3 +255,23 @@ def test_a_feasible_jog_from_the_all_zero_pose_is_followed_at_once(arms, policy)
     # constant command gains a few millionths along the turning lost direction.  (Later, off
     # the set, it slows for that part as time scaling must: docs/arm.md.)
     assert np.all(made >= 0.9)
+
+
+def test_the_null_space_policies_run_on_a_seven_joint_arm_only(arms):
+    with pytest.raises(ValueError, match='this arm has 6 joints: it needs exactly 7'):
+        make_policy('nullspace', arm_settings(arms['ur5e']))
+    arm = arms['iiwa14']
+    joints = np.array([0.3, 0.6, 0.2, -1.0, 0.3, 0.9, 0.2])
+    twist = np.array([0.05, -0.02, 0.03, 0.0, 0.1, 0.0])
+    pinv = make_policy('pinv', arm_settings(arm)).step(joints, twist, 0.005).joint_rates
+    steered = make_policy('nullspace', arm_settings(arm)).step(joints, twist, 0.005).joint_rates
+    # both make the twist exactly; the null-space one differs from the minimum-norm one by
+    # a motion in the Jacobian's null space that raises det(J J^T)
+    assert arm.twist(joints, pinv) == pytest.approx(twist, abs=1e-9)
+    assert arm.twist(joints, steered) == pytest.approx(twist, abs=1e-9)
+    difference = np.array(steered) - np.array(pinv)
+    assert np.linalg.norm(difference) > 1e-3
+    jacobian = arm.task_jacobian(joints)
+    gram = np.linalg.det(jacobian @ jacobian.T)
+    moved = arm.task_jacobian(joints + 1e-4 * difference / np.linalg.norm(difference))
+    assert np.linalg.det(moved @ moved.T) > gram

@@ -166,8 +166,10 @@ def test_joint_states_that_lack_a_chain_joint_are_refused(loop):
     ([Parameter('robot_description', value='<robot><link')], 'not XML'),
     ([Parameter('robot_description', value=UR5E), Parameter('tip_link', value='flange')],
      "tip link 'flange' is not in the robot description"),
-    ([Parameter('robot_description', value=UR5E), Parameter('policy', value='nullspace')],
+    ([Parameter('robot_description', value=UR5E), Parameter('policy', value='gradient')],
      'runs on a wrist only'),
+    ([Parameter('robot_description', value=UR5E), Parameter('policy', value='nullspace')],
+     'this arm has 6 joints: it needs exactly 7'),
     ([Parameter('robot_description', value=UR5E),
       Parameter('joint_rate_limits', value=[1.0, 1.0, 1.0])], '3 values for the 6 joints'),
 ])

@@ -210,8 +210,6 @@ class Arm:
     """
 
     kind = 'arm'
-    redundant = False
-    """Whether a 4-axis wrist policy could run: never on an arm."""
 
     margin_name = 'smallest singular value'
 
@@ -241,6 +239,9 @@ class Arm:
         self.actuated = tuple(joint for joint in joints if not joint.mimic)
         self.joint_names = tuple(joint.name for joint in self.actuated)
         self.primary_joints = tuple(range(len(self.joint_names)))
+        self.redundant = len(self.joint_names) == 7
+        """One joint more than the 6-D task needs: the null-space policies (pinv, nullspace)
+        run, on a one-dimensional null space."""
         self.velocity_limits = tuple(joint.velocity for joint in self.actuated)
         self.continuous = tuple(joint.kind == 'continuous' for joint in self.actuated)
         self._base = self.model.getFrameId(base_link, pinocchio.BODY)

@@ -288,7 +288,8 @@ def arm_consistent(values):
         arm = arm_of(values['robot_description'], values['base_link'], values['tip_link'])
     except DescriptionError as error:
         return f'robot_description refused: {error}'
-    return arm_problem(values, arm, DEFAULT_RATE_LIMITS)
+    return (arm_problem(values, arm, DEFAULT_RATE_LIMITS)
+            or POLICIES[values['policy']].unsupported(arm))
 
 
 OWN_TOPICS = ('joint_states', 'hand_rates', 'joint_rate_cmd')

@@ -445,9 +445,17 @@ def compare_arm(arm: Arm, reference: Sequence[float], policies: Sequence[str] = 
     :returns: the rows, scenario by scenario
     """
     rows = []
+    notes = [] if notes is None else notes
+    usable = []
+    for name in policies:
+        reason = POLICIES[name].unsupported(arm)
+        if reason:
+            notes.append(f'{name}: {reason}')
+        else:
+            usable.append(name)
     for scenario in scenarios(arm, reference, notes):
         least = least_time_lost(arm, scenario)
-        for name in policies:
+        for name in usable:
             rows.append(measure(arm, scenario, make_policy(name, arm_settings(arm)), name,
                                 least))
         for name, factory in references:

@@ -51,6 +51,10 @@ class Policy:
             return (f'policy {cls.name} runs on a wrist only; on an arm choose one of: '
                     f'{usable}')
         if cls.needs_redundant_joint and not chain.redundant:
+            if getattr(chain, 'kind', 'wrist') == 'arm':
+                return (f'policy {cls.name} moves in the null space of the 6-D task, and this '
+                        f'arm has {len(chain.joint_names)} joints: it needs exactly 7; choose '
+                        'raw, scaled or dls')
             return (f'policy {cls.name} turns the redundant fourth joint, and the wrist has '
                     'three: choose raw, scaled or dls for a 3-axis wrist')
         return None

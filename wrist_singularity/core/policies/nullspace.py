@@ -40,6 +40,7 @@ class NullSpacePolicy(Policy):
     """
 
     name = 'nullspace'
+    runs_on_arm = True
     keeps_path = True
     needs_redundant_joint = True
     PROBE = 1e-4
@@ -86,11 +87,11 @@ class NullSpacePolicy(Policy):
 
 def manipulability(wrist: Wrist, joints: Vector) -> float:
     """
-    Return ``det(J J^T)`` of the wrist's whole Jacobian, its squared singular values' product.
+    Return ``det(J J^T)`` of the chain's task Jacobian, its squared singular values' product.
 
-    :param wrist: the wrist's geometry
+    :param wrist: the chain: a 4-axis wrist, or a 7-joint arm
     :param joints: joint angles (rad)
-    :returns: 0 at the wrist's own singularity, smooth in the joints
+    :returns: 0 at the chain's own singularity, smooth in the joints
     """
-    matrix = wrist.jacobian(joints)
+    matrix = wrist.task_jacobian(joints)
     return float(np.linalg.det(matrix @ matrix.T))

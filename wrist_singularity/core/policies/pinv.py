@@ -22,6 +22,7 @@ class PseudoInversePolicy(Policy):
     """
 
     name = 'pinv'
+    runs_on_arm = True
     keeps_path = True
     needs_redundant_joint = True
 

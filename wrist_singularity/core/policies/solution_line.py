@@ -52,8 +52,10 @@ def solution_line(solver: Solver, joints: Vector, hand_rates: Vector) -> Solutio
     particular = np.array(solver.rates(joints, hand_rates))
     solved = solver.last
     if solved is None:  # no command: the line through zero
-        _, sigma, vt = np.linalg.svd(solver.chain.task_jacobian(joints))
-        return SolutionLine(particular, vt[3], float(sigma[2]))
+        matrix = solver.chain.task_jacobian(joints)
+        _, sigma, vt = np.linalg.svd(matrix)
+        rows = matrix.shape[0]
+        return SolutionLine(particular, vt[rows], float(sigma[rows - 1]))
     return SolutionLine(particular, solved.null[0], solved.smallest)
 
 
