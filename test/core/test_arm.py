@@ -166,9 +166,11 @@ def test_the_wrist_never_imports_pinocchio():
 
 
 def test_wrist_policies_are_refused_on_an_arm_with_the_choice(arms):
-    with pytest.raises(ValueError,
-                       match='on an arm choose one of: raw, scaled, pinv, nullspace, dls'):
+    with pytest.raises(ValueError, match='on an arm choose one of: raw, scaled, dls$'):
         make_policy('gradient', arm_settings(arms['ur5e']))
+    with pytest.raises(ValueError,
+                       match='on an arm choose one of: raw, scaled, pinv, nullspace, dls$'):
+        make_policy('redundant', arm_settings(arms['iiwa14']))
 
 
 def test_joint_rate_limits_only_lower_the_urdf_ones(arms):

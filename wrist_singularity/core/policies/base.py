@@ -47,7 +47,8 @@ class Policy:
         """
         if getattr(chain, 'kind', 'wrist') == 'arm' and not cls.runs_on_arm:
             from wrist_singularity.core.policies import POLICIES
-            usable = ', '.join(name for name, policy in POLICIES.items() if policy.runs_on_arm)
+            usable = ', '.join(name for name, policy in POLICIES.items() if policy.runs_on_arm
+                               and (chain.redundant or not policy.needs_redundant_joint))
             return (f'policy {cls.name} runs on a wrist only; on an arm choose one of: '
                     f'{usable}')
         if cls.needs_redundant_joint and not chain.redundant:

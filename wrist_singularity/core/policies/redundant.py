@@ -44,10 +44,11 @@ class RedundantPolicy(FourthJointPolicy):
         :param chain: the robot's kinematics
         :returns: the reason, or None
         """
-        if chain.redundant and not chain.paper:
+        reason = super().unsupported(chain)
+        if reason is None and chain.redundant and not chain.paper:
             return (f"policy redundant is eq. 7, the paper's sign law for the zyxz wrist, and "
                     f'the wrist is {chain.axes}: choose gradient or pinv')
-        return super().unsupported(chain)
+        return reason
 
     def alpha_rate(self, joints: Vector, hand_rates: Vector, dt: float,
                    bounds: Bounds) -> float:
