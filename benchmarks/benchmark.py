@@ -108,7 +108,7 @@ def arm_steps(count):
         twists = rng.uniform(-0.1, 0.1, (count, 6))
         jacobian = 1e6 / best_rate(lambda: [arm.task_jacobian(q) for q in poses], count)
         for name, policy in POLICIES.items():
-            if not policy.runs_on_arm:
+            if policy.unsupported(arm):
                 continue
             stepping = make_policy(name, arm_settings(arm))
             step = 1e6 / best_rate(lambda: [stepping.step(q, w, 0.005)

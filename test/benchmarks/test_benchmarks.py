@@ -108,3 +108,13 @@ def test_servo_rule_halts_before_a_ur5e_wrist_singularity_and_at_a_singular_star
     step = free.step(far, arm.task_jacobian(far) @ np.full(6, 0.1), 0.005)
     assert step.scale == 1.0 and free.status == ''
     assert ServoRule(arm, arm.velocity_limits).step(np.zeros(6), twist, 0.005).scale == 0.0
+
+
+def test_the_arm_steps_run_every_policy_each_arm_can_run():
+    from benchmarks.benchmark import arm_steps
+    rows = arm_steps(20)
+    ran = {(row['robot'], row['policy']) for row in rows}
+    assert ran == {('ur5e', 'raw'), ('ur5e', 'scaled'), ('ur5e', 'dls'), ('iiwa14', 'raw'),
+                   ('iiwa14', 'scaled'), ('iiwa14', 'pinv'), ('iiwa14', 'nullspace'),
+                   ('iiwa14', 'dls')}
+    assert all(row['step'] > row['jacobian'] > 0.0 for row in rows)
