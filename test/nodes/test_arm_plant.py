@@ -120,3 +120,20 @@ def test_markers_draw_an_arms_tool_trail_and_lost_direction_in_its_base_frame(lo
     u, _, _ = np.linalg.svd(arm.task_jacobian(singular))
     expected = u[:3, -1] / np.linalg.norm(u[:3, -1])
     assert abs(float(direction @ expected)) / np.linalg.norm(direction) == pytest.approx(1.0)
+
+
+def test_the_arm_plant_takes_its_description_from_the_topic_at_its_default_start(loop):
+    # the plant's default initial_positions are the wrist's four: on the topic they were read
+    # as four values for six joints, and every description was refused
+    from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+    from std_msgs.msg import String
+    arm = Arm(UR5E)
+    plant = loop.add(PlantNode(context=loop.context, parameter_overrides=[
+        Parameter('robot_description_topic', value='robot_description')]))
+    node, states, _ = listen(loop)
+    latched = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
+                         durability=DurabilityPolicy.TRANSIENT_LOCAL)
+    node.create_publisher(String, 'robot_description', latched).publish(String(data=UR5E))
+    assert loop.spin_until(lambda: states, 3.0), 'the plant took no description'
+    assert list(states[-1].name) == list(arm.joint_names)
+    assert list(plant.model.joints) == [0.0] * 6

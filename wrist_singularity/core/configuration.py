@@ -146,9 +146,9 @@ def chain_map(arm: Arm) -> JointMap:
 def arm_problem(values: Mapping, arm: Arm, default_rate_limits: Sequence[float] = ()
                 ) -> Optional[str]:
     """
-    Return why the parameters do not fit an arm, or None.
+    Return why the controller's parameters do not fit an arm, or None.
 
-    :param values: the node's parameter values
+    :param values: the controller's parameter values
     :param arm: the arm
     :param default_rate_limits: ``joint_rate_limits``' default: left so, the URDF's rule
     :returns: the reason, or None
@@ -157,10 +157,6 @@ def arm_problem(values: Mapping, arm: Arm, default_rate_limits: Sequence[float] 
     limits = list(values.get('joint_rate_limits', ()))
     if limits != list(default_rate_limits) and len(limits) != count:
         return (f'joint_rate_limits has {len(limits)} values for the {count} joints of the '
-                f"chain ({', '.join(arm.joint_names)})")
-    positions = list(values.get('initial_positions', ()))
-    if 'initial_positions' in values and positions and len(positions) != count:
-        return (f'initial_positions has {len(positions)} values for the {count} joints of the '
                 f"chain ({', '.join(arm.joint_names)})")
     outputs = tuple(values.get('output_joints', ()))
     if values.get('output_topic') and outputs != JOINT_NAMES:

@@ -50,8 +50,7 @@ from std_srvs.srv import Trigger
 from wrist_singularity.core import paper
 from wrist_singularity.core.arm import DescriptionError
 from wrist_singularity.core.arm_model import ArmModel
-from wrist_singularity.core.configuration import (arm_mode, arm_of, arm_problem, chain_map,
-                                                  mapped_wrist)
+from wrist_singularity.core.configuration import arm_mode, arm_of, chain_map, mapped_wrist
 from wrist_singularity.core.kinematics import JOINT_NAMES
 from wrist_singularity.core.monitor import LEVEL_ERROR, LEVEL_OK, LEVEL_STALE, LEVEL_WARN, Report
 from wrist_singularity.core.position_limits import limits_problem, NO_LIMITS, PositionLimits
@@ -106,9 +105,9 @@ PARAMETERS = (
 )
 
 
-def arm_consistent(values):
+def timing_problem(values):
     """
-    Check the plant's parameters for an arm.
+    Check that the command timeout spans enough integration periods.
 
     :param values: the plant's parameter values by name
     :returns: the reason, or None
@@ -118,22 +117,47 @@ def arm_consistent(values):
         return (f"command_timeout {values['command_timeout']} s is shorter than "
                 f'{MIN_TIMEOUT_PERIODS} periods of integration_rate '
                 f"{values['integration_rate']} Hz ({periods:.3g} s)")
-    if not values['robot_description']:
-        return None
+    return None
+
+
+def arm_start_problem(values, arm):
+    """
+    Check the plant's start against an arm: ``initial_positions``, unless left at the default.
+
+    The one check for a description given at start and one arriving on the topic.
+
+    :param values: the plant's parameter values by name
+    :param arm: the arm
+    :returns: the reason, or None
+    """
+    positions = values['initial_positions']
+    if list(positions) == list(paper.START):
+        return None  # the default: every joint at 0, or at its nearer limit
+    if len(positions) != len(arm.joint_names):
+        return (f'initial_positions has {len(positions)} values for the '
+                f"{len(arm.joint_names)} joints of the chain ({', '.join(arm.joint_names)})")
+    outside = PositionLimits(arm.position_limits, arm.joint_names).outside(positions)
+    if outside is not None:
+        return (f'initial_positions puts {arm.joint_names[outside]} outside its URDF '
+                'position limits')
+    return None
+
+
+def arm_consistent(values):
+    """
+    Check the plant's parameters for an arm.
+
+    :param values: the plant's parameter values by name
+    :returns: the reason, or None
+    """
+    reason = timing_problem(values)
+    if reason or not values['robot_description']:
+        return reason
     try:
         arm = arm_of(values['robot_description'], values['base_link'], values['tip_link'])
     except DescriptionError as error:
         return f'robot_description refused: {error}'
-    positions = values['initial_positions']
-    if list(positions) != list(paper.START):
-        if len(positions) != len(arm.joint_names):
-            return (f'initial_positions has {len(positions)} values for the '
-                    f"{len(arm.joint_names)} joints of the chain ({', '.join(arm.joint_names)})")
-        outside = PositionLimits(arm.position_limits, arm.joint_names).outside(positions)
-        if outside is not None:
-            return (f'initial_positions puts {arm.joint_names[outside]} outside its URDF '
-                    'position limits')
-    return None
+    return arm_start_problem(values, arm)
 
 
 def consistent(values):
@@ -154,12 +178,7 @@ def consistent(values):
     index = PositionLimits(values['joint_position_limits']).outside(values['initial_positions'])
     if index is not None:
         return f'initial_positions puts {JOINT_NAMES[index]} outside joint_position_limits'
-    periods = MIN_TIMEOUT_PERIODS / values['integration_rate']
-    if values['command_timeout'] < periods:
-        return (f"command_timeout {values['command_timeout']} s is shorter than "
-                f'{MIN_TIMEOUT_PERIODS} periods of integration_rate '
-                f"{values['integration_rate']} Hz ({periods:.3g} s)")
-    return None
+    return timing_problem(values)
 
 
 class PlantNode(Node):
@@ -261,7 +280,7 @@ class PlantNode(Node):
         values = {spec.name: self.get_parameter(spec.name).value for spec in PARAMETERS}
         try:
             arm = arm_of(msg.data, values['base_link'], values['tip_link'])
-            problem = arm_problem(values, arm)
+            problem = arm_start_problem(values, arm)
             if not problem:
                 self._install_arm(msg.data, values)
         except (DescriptionError, ValueError) as error:
