@@ -12,7 +12,7 @@ Conventions as in ``docs/conventions.md``.
 import functools
 from typing import Mapping, Optional, Sequence, Tuple
 
-from wrist_singularity.core.arm import Arm
+from wrist_singularity.core.arm import Arm, DescriptionError
 from wrist_singularity.core.joint_map import joint_map_problem, JointMap
 from wrist_singularity.core.kinematics import JOINT_NAMES
 from wrist_singularity.core.wrist import Wrist, wrist_problem
@@ -130,6 +130,35 @@ def arm_of(description: str, base_link: str, tip_link: str) -> Arm:
     :raises DescriptionError: with the reason
     """
     return Arm(description, base_link, tip_link)
+
+
+def configured_arm(values: Mapping) -> Tuple[Optional[Arm], Optional[str]]:
+    """
+    Return the arm ``robot_description`` describes from ``base_link`` to ``tip_link``, or why not.
+
+    :param values: parameter values with ``robot_description``, ``base_link``, ``tip_link``
+    :returns: ``(arm, None)``; ``(None, reason)`` for a description refused; ``(None, None)``
+        without one (it comes on its topic later)
+    """
+    if not values.get('robot_description'):
+        return None, None
+    try:
+        return arm_of(values['robot_description'], values['base_link'],
+                      values['tip_link']), None
+    except DescriptionError as error:
+        return None, f'robot_description refused: {error}'
+
+
+def robot_problem(values: Mapping) -> Optional[str]:
+    """
+    Return why the parameters describe no robot: an arm's description refused, or a wrist's.
+
+    :param values: parameter values of an arm's description or a wrist's geometry and joints
+    :returns: the reason, or None
+    """
+    if arm_mode(values):
+        return configured_arm(values)[1]
+    return mapped_wrist(values)[2]
 
 
 def chain_map(arm: Arm) -> JointMap:

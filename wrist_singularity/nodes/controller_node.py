@@ -51,9 +51,7 @@ import time
 from geometry_msgs.msg import TwistStamped
 from rclpy.clock import Clock, ClockType, JumpThreshold
 from rclpy.duration import Duration
-from rclpy.exceptions import InvalidTopicNameException
 from rclpy.node import Node
-from rclpy.validate_topic_name import validate_topic_name
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray, String
 from std_srvs.srv import SetBool
@@ -61,7 +59,8 @@ from std_srvs.srv import SetBool
 from wrist_singularity.core import paper
 from wrist_singularity.core.arm import DescriptionError
 from wrist_singularity.core.configuration import (arm_mode, arm_of, arm_problem, arm_rate_limits,
-                                                  chain_map, mapped_wrist, output_joints_of)
+                                                  chain_map, configured_arm, mapped_wrist,
+                                                  output_joints_of)
 from wrist_singularity.core.controller import Controller, SETTINGS, state_age
 from wrist_singularity.core.hand_input import (BASE, HAND, HandInput, SPEED_UNITS, TwistInput,
                                                UNITLESS)
@@ -84,7 +83,8 @@ from wrist_singularity.nodes.parameters import (arm_specs, declare, DESCRIPTION_
                                                 MAX_LOOP_RATE, MAX_TIMEOUT, MAX_WRIST_RATE,
                                                 MIN_LOOP_RATE, MIN_TIMEOUT, MIN_TIMEOUT_PERIODS,
                                                 non_empty, one_of, ParameterError, positive, Spec,
-                                                STOP_WITHIN, type_clash_refused, wrist_specs)
+                                                STOP_WITHIN, type_clash_refused, valid_topic,
+                                                wrist_specs)
 from wrist_singularity.nodes.publishers import PublisherCheck
 
 DEFAULT_DEADBAND = 1e-3
@@ -92,22 +92,6 @@ DEFAULT_DEADBAND = 1e-3
 
 STOP_ACK_TIMEOUT = 0.5
 """Seconds the stop on the way out waits for its zero rates to be acknowledged."""
-
-
-def valid_topic(value):
-    """
-    Check a topic name, allowing the empty string (output off).
-
-    :param value: topic name
-    :returns: the reason, or None
-    """
-    if not value:
-        return None
-    try:
-        validate_topic_name(value)
-    except InvalidTopicNameException as error:
-        return f'is not a valid topic name ({error})'
-    return None
 
 
 def rate_limits_problem(value):
@@ -282,12 +266,9 @@ def arm_consistent(values):
     if not POLICIES[values['policy']].runs_on_arm:
         usable = ', '.join(name for name, policy in POLICIES.items() if policy.runs_on_arm)
         return f"policy {values['policy']} runs on a wrist only; on an arm choose one of: {usable}"
-    if not values['robot_description']:
-        return None
-    try:
-        arm = arm_of(values['robot_description'], values['base_link'], values['tip_link'])
-    except DescriptionError as error:
-        return f'robot_description refused: {error}'
+    arm, reason = configured_arm(values)
+    if arm is None:
+        return reason
     return (arm_problem(values, arm, DEFAULT_RATE_LIMITS)
             or POLICIES[values['policy']].unsupported(arm))
 

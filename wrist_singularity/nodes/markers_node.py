@@ -34,7 +34,8 @@ from std_msgs.msg import ColorRGBA, String
 from visualization_msgs.msg import Marker, MarkerArray
 
 from wrist_singularity.core.arm import DescriptionError
-from wrist_singularity.core.configuration import arm_mode, arm_of, chain_map, mapped_wrist
+from wrist_singularity.core.configuration import (arm_mode, arm_of, chain_map, mapped_wrist,
+                                                  robot_problem)
 from wrist_singularity.core.pacing import Pacer
 from wrist_singularity.nodes.conversions import JointReader, MessageError, stamp_ns
 from wrist_singularity.nodes.entry import run, Throttled
@@ -134,7 +135,7 @@ class MarkersNode(Node):
         super().__init__('markers', **kwargs)
         with destroyed_on_failure(self):
             self._throttled = Throttled(self)
-            values = declare(self, PARAMETERS, consistent=consistent)
+            values = declare(self, PARAMETERS, consistent=robot_problem)
             self._values = values
             self._trail = deque(maxlen=values['trail_length'])
             self._arm, self._state_reader = None, None
@@ -205,24 +206,6 @@ class MarkersNode(Node):
         margin = float(values[-1]) / ARM_FADE if len(values) >= 6 else 0.0
         self._publisher.publish(markers_msg(stamp, self._arm.base_link, tool, self._trail, lost,
                                             margin, origin=position, lost_origin=position))
-
-
-def consistent(values):
-    """
-    Check the wrist's mapping, or an arm's description.
-
-    :param values: every parameter's value, by name
-    :returns: the reason, or None
-    """
-    if arm_mode(values):
-        if not values['robot_description']:
-            return None
-        try:
-            arm_of(values['robot_description'], values['base_link'], values['tip_link'])
-        except DescriptionError as error:
-            return f'robot_description refused: {error}'
-        return None
-    return mapped_wrist(values)[2]
 
 
 def main(args=None):

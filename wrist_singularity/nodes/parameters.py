@@ -23,8 +23,10 @@ import math
 from typing import Callable, Optional
 
 from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor, SetParametersResult
-from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException
+from rclpy.exceptions import (InvalidParameterTypeException, InvalidParameterValueException,
+                              InvalidTopicNameException)
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.validate_topic_name import validate_topic_name
 
 from wrist_singularity.core import paper
 from wrist_singularity.core.configuration import DEFAULT_DIRECTIONS, DEFAULT_OFFSETS
@@ -421,7 +423,7 @@ def arm_specs(what):
              'Take the URDF from this std_msgs/String topic instead (reliable, transient '
              'local, as robot_state_publisher publishes /robot_description); nothing moves '
              'before it arrives. Empty: the robot_description parameter. Fixed at start.',
-             check=_topic_problem, read_only=True),
+             check=valid_topic, read_only=True),
         Spec('base_link', 'base_link', "The arm chain's first link; twists and tip_pose are in "
              'its frame. Fixed at start.', check=non_empty, read_only=True),
         Spec('tip_link', 'tool0', "The arm chain's last link: the tool point the twist moves. "
@@ -429,11 +431,15 @@ def arm_specs(what):
     )
 
 
-def _topic_problem(value):
+def valid_topic(value):
+    """
+    Check a topic name, allowing the empty string (off).
+
+    :param value: topic name
+    :returns: the reason, or None
+    """
     if not value:
         return None
-    from rclpy.exceptions import InvalidTopicNameException
-    from rclpy.validate_topic_name import validate_topic_name
     try:
         validate_topic_name(value)
     except InvalidTopicNameException as error:

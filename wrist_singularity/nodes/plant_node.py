@@ -50,7 +50,8 @@ from std_srvs.srv import Trigger
 from wrist_singularity.core import paper
 from wrist_singularity.core.arm import DescriptionError
 from wrist_singularity.core.arm_model import ArmModel
-from wrist_singularity.core.configuration import arm_mode, arm_of, chain_map, mapped_wrist
+from wrist_singularity.core.configuration import (arm_mode, arm_of, chain_map, configured_arm,
+                                                  mapped_wrist)
 from wrist_singularity.core.kinematics import JOINT_NAMES
 from wrist_singularity.core.monitor import LEVEL_ERROR, LEVEL_OK, LEVEL_STALE, LEVEL_WARN, Report
 from wrist_singularity.core.position_limits import limits_problem, NO_LIMITS, PositionLimits
@@ -151,13 +152,10 @@ def arm_consistent(values):
     :returns: the reason, or None
     """
     reason = timing_problem(values)
-    if reason or not values['robot_description']:
+    if reason:
         return reason
-    try:
-        arm = arm_of(values['robot_description'], values['base_link'], values['tip_link'])
-    except DescriptionError as error:
-        return f'robot_description refused: {error}'
-    return arm_start_problem(values, arm)
+    arm, reason = configured_arm(values)
+    return reason if arm is None else arm_start_problem(values, arm)
 
 
 def consistent(values):

@@ -32,7 +32,8 @@ from std_msgs.msg import String
 
 from wrist_singularity.core import euler_parameters as ep
 from wrist_singularity.core.arm import DescriptionError
-from wrist_singularity.core.configuration import arm_mode, arm_of, chain_map, mapped_wrist
+from wrist_singularity.core.configuration import (arm_mode, arm_of, chain_map, mapped_wrist,
+                                                  robot_problem)
 from wrist_singularity.nodes.conversions import JointReader, MessageError, pose_msg
 from wrist_singularity.nodes.entry import run, Throttled
 from wrist_singularity.nodes.parameters import (arm_specs, declare, DESCRIPTION_QOS,
@@ -47,24 +48,6 @@ PARAMETERS = (
 )
 
 
-def consistent(values):
-    """
-    Check the joint mapping.
-
-    :param values: every parameter's value, by name
-    :returns: the reason, or None
-    """
-    if arm_mode(values):
-        if not values['robot_description']:
-            return None
-        try:
-            arm_of(values['robot_description'], values['base_link'], values['tip_link'])
-        except DescriptionError as error:
-            return f'robot_description refused: {error}'
-        return None
-    return mapped_wrist(values)[2]
-
-
 class TipPoseNode(Node):
     """
     Publish the tip pose of the robot's measured joints.
@@ -77,7 +60,7 @@ class TipPoseNode(Node):
         super().__init__('tip_pose', **kwargs)
         with destroyed_on_failure(self):
             self._throttled = Throttled(self)
-            values = declare(self, PARAMETERS, consistent=consistent)
+            values = declare(self, PARAMETERS, consistent=robot_problem)
             self._values = values
             self._arm = None
             self._state_reader = None
