@@ -4,11 +4,11 @@ import math
 import subprocess
 import sys
 
+from arm_cases import near_miss
 import numpy as np
 import pytest
 from wrist_singularity.core.arm import Arm, DescriptionError, rotation_error
-from wrist_singularity.core.arm_motion import (ConstantTwist, least_time, Line, rotation_about,
-                                               run, walk_to)
+from wrist_singularity.core.arm_motion import ConstantTwist, least_time, run
 from wrist_singularity.core.policies import make_policy
 from wrist_singularity.core.policies.settings import arm_settings
 from wrist_singularity.core.position_limits import PositionLimits
@@ -176,22 +176,6 @@ def test_wrist_policies_are_refused_on_an_arm_with_the_choice(arms):
 def test_joint_rate_limits_only_lower_the_urdf_ones(arms):
     settings = arm_settings(arms['ur5e'], joint_rate_limits=(1.0, 10.0))
     assert settings.joint_rate_limits == pytest.approx((1.0,) + (math.pi,) * 5)
-
-
-WRIST_SINGULAR = np.array([0.3, -1.3, 1.6, -1.9, 0.0, 0.4])
-
-
-def near_miss(arm, tilt_degrees=1.0):
-    """Return a UR5e line 0.2 m at 0.1 m/s past its wrist singularity, the tool tilted."""
-    position, rotation = arm.pose(WRIST_SINGULAR)
-    bent = WRIST_SINGULAR.copy()
-    bent[4] = math.radians(3.0)
-    direction = np.linalg.pinv(arm.task_jacobian(bent))[4, :3]
-    direction /= np.linalg.norm(direction)
-    axis = np.cross(direction, [0.0, 0.0, 1.0])
-    turned = rotation_about(axis / np.linalg.norm(axis), math.radians(tilt_degrees)) @ rotation
-    start = walk_to(arm, WRIST_SINGULAR, position - 0.1 * direction, turned)
-    return start, Line(position - 0.1 * direction, position + 0.1 * direction, turned, 0.1)
 
 
 def test_scaled_keeps_the_path_past_a_near_miss_and_pays_only_the_time_it_must(arms):

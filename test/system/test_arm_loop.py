@@ -9,39 +9,25 @@ in simulated time.
 
 import math
 
-import numpy as np
+from arm_cases import near_miss
 import pytest
 from rclpy.parameter import Parameter
 
 from wrist_singularity.core.arm import Arm
-from wrist_singularity.core.arm_motion import Line, rotation_about, run, walk_to
+from wrist_singularity.core.arm_motion import run
 from wrist_singularity.core.policies import make_policy
 from wrist_singularity.core.policies.settings import arm_settings
 from wrist_singularity.core.robots import robot_description
 from wrist_singularity.tools.in_process import InProcessLoop
 
 UR5E = robot_description('ur5e')
-WRIST_SINGULAR = np.array([0.3, -1.3, 1.6, -1.9, 0.0, 0.4])
-
-
-def near_miss_line(arm):
-    """Return the start and the line 0.2 m at 0.1 m/s, the tool tilted 1 deg off the crossing."""
-    position, rotation = arm.pose(WRIST_SINGULAR)
-    bent = WRIST_SINGULAR.copy()
-    bent[4] = math.radians(3.0)
-    direction = np.linalg.pinv(arm.task_jacobian(bent))[4, :3]
-    direction /= np.linalg.norm(direction)
-    axis = np.cross(direction, [0.0, 0.0, 1.0])
-    turned = rotation_about(axis / np.linalg.norm(axis), math.radians(1.0)) @ rotation
-    start = walk_to(arm, WRIST_SINGULAR, position - 0.1 * direction, turned)
-    return start, Line(position - 0.1 * direction, position + 0.1 * direction, turned, 0.1)
 
 
 @pytest.mark.parametrize('policy', ['scaled', 'dls'])
 def test_the_nodes_take_an_arm_past_its_wrist_singularity_as_the_core_loop_does(
         context, policy):
     arm = Arm(UR5E)
-    start, line = near_miss_line(arm)
+    start, line = near_miss(arm)
     robot = [Parameter('robot_description', value=UR5E)]
     loop = InProcessLoop(context, {
         'plant': robot + [Parameter('initial_positions', value=start.tolist()),
