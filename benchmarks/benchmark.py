@@ -37,7 +37,8 @@ import rclpy
 from rclpy.context import Context
 
 from wrist_singularity.core import paper
-from wrist_singularity.core.policies import make_policy, POLICIES, PolicySettings
+from wrist_singularity.core.policies import (make_policy, POLICIES, PolicySettings,
+                                             WRIST_POLICIES)
 from wrist_singularity.nodes.executors import EXECUTORS, make_executor
 from wrist_singularity.tools.compare import run_policy
 from wrist_singularity.tools.in_process import InProcessLoop
@@ -67,7 +68,7 @@ def core_steps(count):
     # the check inputs keep the rates within the limits, where the guard on time stays off
     check = list(zip([tuple(x) for x in rng.uniform(-1.0, 1.0, (20, 4))],
                      [tuple(x) for x in rng.uniform(-0.2, 0.2, (20, 3))]))
-    for name in POLICIES:
+    for name in WRIST_POLICIES:
         policy = make_policy(name, settings)
         ours = best_rate(lambda: [policy.step(q, w, paper.PERIOD)
                                   for q, w in zip(joints, hand_rates)], count)
@@ -108,14 +109,61 @@ def arm_steps(count):
         twists = rng.uniform(-0.1, 0.1, (count, 6))
         jacobian = 1e6 / best_rate(lambda: [arm.task_jacobian(q) for q in poses], count)
         for name, policy in POLICIES.items():
-            if policy.unsupported(arm):
+            if policy.unsupported(arm) or name == 'tolerance':
+                # tolerance keeps the commanded orientation: a random pose is a jump of the tool
+                # away from it, no step it takes; it is measured along the near miss instead
                 continue
             stepping = make_policy(name, arm_settings(arm))
             step = 1e6 / best_rate(lambda: [stepping.step(q, w, 0.005)
                                             for q, w in zip(poses, twists)], count)
             rows.append({'robot': robot, 'joints': len(arm.joint_names), 'policy': name,
                          'step': step, 'jacobian': jacobian})
+        if robot == 'ur5e':
+            rows += tolerance_steps(arm, jacobian)
     return rows
+
+
+def tolerance_steps(arm, jacobian):
+    """
+    Measure the tolerance policy's steps along the UR5e-class near miss, and its QP steps.
+
+    The states of one run of the scenario are replayed into a fresh policy, which
+    takes the same steps again: the time per step over the passage, and per
+    step that solves a QP (the others take the exact inverse).
+
+    :param arm: the UR5e-class arm
+    :param jacobian: the Jacobian's cost (us)
+    :returns: two rows as :func:`arm_steps`'
+    """
+    from wrist_singularity.core.arm_motion import run
+    from wrist_singularity.core.policies.settings import arm_settings
+    from wrist_singularity.tools.arm_compare import ORIENTATION_TOLERANCE, REFERENCES, scenarios
+    scenario = next(found for found in scenarios(arm, REFERENCES['ur5e'])
+                    if found.case == 'line near')
+    settings = arm_settings(arm, orientation_tolerance=ORIENTATION_TOLERANCE)
+    result = run(arm, make_policy('tolerance', settings), scenario.start, scenario.motion)
+    states = list(zip(result.joints, result.twist_cmd))
+    solves = []
+
+    def replay():
+        policy = make_policy('tolerance', settings)
+        solve = policy._solve
+
+        def timed(*arguments):
+            start = time.perf_counter()
+            answer = solve(*arguments)
+            solves.append(time.perf_counter() - start)
+            return answer
+        policy._solve = timed
+        for joints, twist in states:
+            policy.step(joints, twist, 0.005)
+    step = 1e6 / best_rate(replay, len(states))
+    per_run = len(solves) // 3
+    solve = 1e6 * min(sum(solves[k * per_run:(k + 1) * per_run]) / per_run for k in range(3))
+    common = {'robot': 'ur5e', 'joints': len(arm.joint_names), 'jacobian': jacobian}
+    return [dict(common, policy='tolerance, along the near miss', step=step),
+            dict(common, policy=f'tolerance, its QP alone ({per_run} of {len(states)} steps)',
+                 step=solve)]
 
 
 def best_rate(work, count, repeats=3):
@@ -200,7 +248,7 @@ def real_time_factor(executor_name):
     try:
         start = time.monotonic()
         covered = 0.0
-        for policy in POLICIES:
+        for policy in WRIST_POLICIES:
             messages = run_policy(loop, policy, 60.0, lambda line: None)
             covered += (messages[-1].time_ns - messages[0].time_ns) * 1e-9
         return covered, time.monotonic() - start
@@ -370,8 +418,9 @@ def arm_section(options, seconds, emit):
          "the wrist's step (us) |")
     emit('|---|---|---|---|---|---|')
     for row in arm_steps(1000 if options.quick else 3000):
+        same = wrist.get(row['policy'])
         emit(f"| {row['robot']} | {row['joints']} | {row['policy']} | {row['step']:.0f} | "
-             f"{row['jacobian']:.0f} | {wrist[row['policy']]:.0f} |")
+             f"{row['jacobian']:.0f} | {'—' if same is None else f'{same:.0f}'} |")
     emit()
     emit('| layout | executor | rate tried (Hz) | steps/s achieved | missed commands | held |')
     emit('|---|---|---|---|---|---|')

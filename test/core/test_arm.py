@@ -166,10 +166,10 @@ def test_the_wrist_never_imports_pinocchio():
 
 
 def test_wrist_policies_are_refused_on_an_arm_with_the_choice(arms):
-    with pytest.raises(ValueError, match='on an arm choose one of: raw, scaled, dls$'):
+    with pytest.raises(ValueError, match='on an arm choose one of: raw, scaled, dls, tolerance$'):
         make_policy('gradient', arm_settings(arms['ur5e']))
     with pytest.raises(ValueError,
-                       match='on an arm choose one of: raw, scaled, pinv, nullspace, dls$'):
+                       match='choose one of: raw, scaled, pinv, nullspace, dls, tolerance$'):
         make_policy('redundant', arm_settings(arms['iiwa14']))
 
 
@@ -244,7 +244,7 @@ def test_a_feasible_jog_from_the_all_zero_pose_is_followed_at_once(arms, policy)
 
 
 def test_the_null_space_policies_run_on_a_seven_joint_arm_only(arms):
-    with pytest.raises(ValueError, match='this arm has 6 joints: it needs exactly 7'):
+    with pytest.raises(ValueError, match='6 joints for 6 task components: it needs exactly 7'):
         make_policy('nullspace', arm_settings(arms['ur5e']))
     arm = arms['iiwa14']
     joints = np.array([0.3, 0.6, 0.2, -1.0, 0.3, 0.9, 0.2])

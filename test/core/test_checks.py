@@ -5,7 +5,8 @@ import math
 import numpy as np
 import pytest
 
-from wrist_singularity.core.policies import make_policy, POLICIES, PolicySettings, scale_to_limit
+from wrist_singularity.core.policies import (make_policy, PolicySettings, scale_to_limit,
+                                             WRIST_POLICIES as POLICIES)
 from wrist_singularity.core.singular import MIN_TASK_RATE
 from wrist_singularity.core.wrist import Wrist
 from wrist_singularity.core.wrist_model import WristModel

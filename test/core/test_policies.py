@@ -6,9 +6,9 @@ import numpy as np
 import pytest
 
 from wrist_singularity.core.kinematics import hand_rates_from_joint_rates, joint_rates
-from wrist_singularity.core.policies import (acceleration_scale, make_policy, POLICIES,
-                                             PolicySettings, RawPolicy, RedundantPolicy,
-                                             scale_to_limit, ScaledPolicy)
+from wrist_singularity.core.policies import (acceleration_scale, make_policy, PolicySettings,
+                                             RawPolicy, RedundantPolicy, scale_to_limit,
+                                             ScaledPolicy, WRIST_POLICIES as POLICIES)
 
 LIMIT = math.radians(60)
 SETTINGS = PolicySettings(max_joint_rate=LIMIT, redundancy_rate=math.radians(20))

@@ -9,8 +9,8 @@ import numpy as np
 from wrist_singularity.core import euler_parameters as ep
 from wrist_singularity.core.geometry import all_finite
 from wrist_singularity.core.kinematics import hand_rates_from_joint_rates, joint_rates
-from wrist_singularity.core.policies import (make_policy, POLICIES, PolicySettings,
-                                             scale_to_limit)
+from wrist_singularity.core.policies import (make_policy, PolicySettings, scale_to_limit,
+                                             WRIST_POLICIES as POLICIES)
 from wrist_singularity.core.singular import EXACT, MIN_TASK_RATE
 from wrist_singularity.core.wrist import PAPER_WRIST
 

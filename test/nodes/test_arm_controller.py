@@ -22,6 +22,7 @@ from wrist_singularity.nodes.parameters import ParameterError
 
 UR5E = robot_description('ur5e')
 KR6 = robot_description('kr6')
+TORCH = robot_description('ur5e_torch')
 POSE = [0.3, -1.3, 1.6, -1.9, 0.5, 0.4]
 TWIST = np.array([0.05, -0.02, 0.03, 0.0, 0.1, 0.0])
 LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
@@ -169,13 +170,36 @@ def test_joint_states_that_lack_a_chain_joint_are_refused(loop):
     ([Parameter('robot_description', value=UR5E), Parameter('policy', value='gradient')],
      'runs on a wrist only'),
     ([Parameter('robot_description', value=UR5E), Parameter('policy', value='nullspace')],
-     'this arm has 6 joints: it needs exactly 7'),
+     'this arm has 6 joints for 6 task components: it needs exactly 7'),
     ([Parameter('robot_description', value=UR5E),
       Parameter('joint_rate_limits', value=[1.0, 1.0, 1.0])], '3 values for the 6 joints'),
+    ([Parameter('robot_description', value=UR5E), Parameter('free_axes', value='rz, yaw')],
+     r"free_axes names \['yaw'\]: each must be one of rx, ry, rz"),
 ])
 def test_a_description_that_does_not_fit_refuses_the_start(loop, overrides, reason):
     with pytest.raises(ParameterError, match=reason):
         ControllerNode(context=loop.context, parameter_overrides=overrides)
+
+
+def test_a_free_tool_axis_lets_pinv_drive_six_joints_and_ignores_a_spin_about_it(loop):
+    torch = Arm(TORCH, tip_link='torch_tip')
+    rig = ArmRig(loop, Parameter('robot_description', value=TORCH),
+                 Parameter('tip_link', value='torch_tip'), Parameter('free_axes', value='rz'),
+                 Parameter('policy', value='pinv'))
+    rotation = torch.pose(POSE)[1]
+    rig.send(np.concatenate((TWIST[:3], 0.2 * rotation[:, 2])))
+    made = torch.twist(POSE, rig.step(torch.joint_names).velocity)
+    # the tip's velocity as sent, the torch's axis held; the turn about that axis left free
+    assert made[:3] == pytest.approx(TWIST[:3], abs=1e-9)
+    assert (rotation.T @ made[3:])[:2] == pytest.approx([0.0, 0.0], abs=1e-9)
+    rig.send(np.concatenate((np.zeros(3), 0.2 * rotation[:, 2])))
+    assert rig.step(torch.joint_names).velocity == pytest.approx([0.0] * 6, abs=1e-12)
+
+
+def test_freeing_the_last_joints_axis_is_warned_with_the_reason(loop, capfd):
+    ControllerNode(context=loop.context, parameter_overrides=[
+        Parameter('robot_description', value=UR5E), Parameter('free_axes', value='rz')])
+    assert 'is the axis of the last joint wrist_3_joint' in capfd.readouterr().err
 
 
 def test_a_bad_description_set_while_running_is_refused_and_the_robot_kept(loop):

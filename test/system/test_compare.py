@@ -4,7 +4,7 @@ import csv
 
 import pytest
 
-from wrist_singularity.core.policies import POLICIES
+from wrist_singularity.core.policies import WRIST_POLICIES as POLICIES
 from wrist_singularity.core.wrist import Wrist
 from wrist_singularity.tools import compare
 from wrist_singularity.tools.singular_starts import GEOMETRIES

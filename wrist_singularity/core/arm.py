@@ -11,10 +11,16 @@ Conventions (``docs/conventions.md``, "The arm"):
   the URDF's names.
 * The task is the twist of the tip link's origin, ``(vx, vy, vz, wx, wy,
   wz)``: linear m/s, then angular rad/s, both in the base link's frame
-  (REP 103).  :meth:`Arm.task_jacobian` is its 6 x n Jacobian.
+  (REP 103).  :meth:`Arm.jacobian` is its 6 x n Jacobian.
 * The tip pose is the tip link's origin and rotation in the base link's frame.
 * Singular where the Jacobian loses rank; :meth:`Arm.margin` is its smallest
   singular value (m/s or rad/s per joint unit, the units mixed as the twist's).
+* Free axes (``free_axes``, any of ``rx``, ``ry``, ``rz``): rotations of the
+  tool about those axes of the tip link's frame are left free.  The task is
+  then the linear twist in the base frame and the angular components about
+  the tip link's other axes: :meth:`Arm.task_rates` maps a twist to it,
+  :meth:`Arm.task_jacobian` is its Jacobian, :meth:`Arm.jacobian` the full
+  6 x n one.
 
 The URDF is read twice: with the standard library, for the chain's structure
 and every reason to refuse it, in words a user can act on; then by pinocchio
@@ -41,8 +47,43 @@ DEFAULT_TIP_LINK = 'tool0'
 """The links a chain runs between by default, as ROS-Industrial names them."""
 
 
+FREE_AXES = ('rx', 'ry', 'rz')
+"""The rotations of the tool a task may leave free: about the tip link's x, y, z axes."""
+
+LAST_AXIS_ALIGNED = math.cos(math.radians(1.0))
+"""A freed axis within 1 deg of the last joint's axis gains no freedom: the last joint alone
+turns the tool about it."""
+
+
 class DescriptionError(ValueError):
     """A robot description the package refuses, with the reason."""
+
+
+def parse_free_axes(text: str) -> Tuple[str, ...]:
+    """
+    Return the free axes a parameter names: ``'rz'``, ``'rx rz'``, ``'rx, rz'`` or ``''``.
+
+    :param text: names separated by spaces or commas
+    :returns: the names, as given
+    """
+    return tuple(text.replace(',', ' ').split())
+
+
+def free_axes_problem(free_axes: Sequence[str]) -> Optional[str]:
+    """
+    Return why a list of free axes is refused, or None.
+
+    :param free_axes: names among :data:`FREE_AXES`
+    :returns: the reason, after the words "free_axes", or None
+    """
+    unknown = [axis for axis in free_axes if axis not in FREE_AXES]
+    if unknown:
+        return f'names {unknown}: each must be one of {", ".join(FREE_AXES)}'
+    if len(set(free_axes)) != len(free_axes):
+        return f'names an axis twice: {list(free_axes)}'
+    if len(free_axes) == len(FREE_AXES):
+        return 'frees all three rotations: keep at least one, or the tool is a point'
+    return None
 
 
 @dataclass(frozen=True)
@@ -205,8 +246,9 @@ class Arm:
     :param description: the URDF's XML
     :param base_link: the link the chain starts from
     :param tip_link: the link it ends at
+    :param free_axes: rotations of the tool left free, among :data:`FREE_AXES`
     :raises DescriptionError: for a description :func:`chain_joints` refuses or
-        pinocchio cannot build
+        pinocchio cannot build, or free axes :func:`free_axes_problem` refuses
     """
 
     kind = 'arm'
@@ -222,7 +264,10 @@ class Arm:
     is refused rather than escaped for (:func:`~wrist_singularity.core.singular.beyond_reach`)."""
 
     def __init__(self, description: str, base_link: str = DEFAULT_BASE_LINK,
-                 tip_link: str = DEFAULT_TIP_LINK):
+                 tip_link: str = DEFAULT_TIP_LINK, free_axes: Sequence[str] = ()):
+        reason = free_axes_problem(free_axes)
+        if reason:
+            raise DescriptionError(f'free_axes {reason}')
         joints = chain_joints(description, base_link, tip_link)
         import pinocchio
         self._pin = pinocchio
@@ -239,9 +284,14 @@ class Arm:
         self.actuated = tuple(joint for joint in joints if not joint.mimic)
         self.joint_names = tuple(joint.name for joint in self.actuated)
         self.primary_joints = tuple(range(len(self.joint_names)))
-        self.redundant = len(self.joint_names) == 7
-        """One joint more than the 6-D task needs: the null-space policies (pinv, nullspace)
-        run, on a one-dimensional null space."""
+        self.free_axes = tuple(axis for axis in FREE_AXES if axis in free_axes)
+        self._kept_axes = [index for index, axis in enumerate(FREE_AXES)
+                           if axis not in self.free_axes]
+        self.task_size = 6 - len(self.free_axes)
+        """Components of the task: 6, less one per free axis."""
+        self.redundant = len(self.joint_names) == self.task_size + 1
+        """One joint more than the task needs (a 7-joint arm, or 6 joints and a free axis): the
+        null-space policies (pinv, nullspace) run, on a one-dimensional null space."""
         self.velocity_limits = tuple(joint.velocity for joint in self.actuated)
         self.continuous = tuple(joint.kind == 'continuous' for joint in self.actuated)
         self._base = self.model.getFrameId(base_link, pinocchio.BODY)
@@ -294,8 +344,9 @@ class Arm:
         return np.array(base.rotation.T @ self.data.oMf[frame].rotation)
 
     def __repr__(self):
+        free = f', free {list(self.free_axes)}' if self.free_axes else ''
         return (f'Arm({len(self.joint_names)} joints, {self.base_link!r} to '
-                f'{self.tip_link!r})')
+                f'{self.tip_link!r}{free})')
 
     @property
     def position_limits(self) -> Tuple[float, ...]:
@@ -360,7 +411,7 @@ class Arm:
         placement = self.data.oMi[self.model.getJointId(self.joint_names[index])]
         return np.array(base.actInv(placement).translation)
 
-    def task_jacobian(self, joints: Vector) -> np.ndarray:
+    def jacobian(self, joints: Vector) -> np.ndarray:
         """
         Return the 6 x n Jacobian of the tip's twist in the base frame over the chain's joints.
 
@@ -390,7 +441,83 @@ class Arm:
                 jacobian[:, master] += factor * full[:, idx_v]
         jacobian.flags.writeable = False
         self._last_key, self._last_jacobian = key, jacobian
+        if self.free_axes:
+            self._task = self._kept_rows(values, jacobian)
         return jacobian
+
+    def _kept_rows(self, joints, jacobian):
+        rotation = self.pose(joints)[1]
+        kept = np.vstack((jacobian[:3], (rotation.T @ jacobian[3:])[self._kept_axes]))
+        kept.flags.writeable = False
+        return kept
+
+    def task_jacobian(self, joints: Vector) -> np.ndarray:
+        """
+        Return the task's Jacobian: :meth:`jacobian`, less the rows of the free axes.
+
+        :param joints: chain joints
+        :returns: numpy array of :attr:`task_size` rows: ``(vx, vy, vz)`` in the base
+            frame, then the kept angular components about the tip link's axes; one column
+            per joint
+        """
+        jacobian = self.jacobian(joints)
+        return self._task if self.free_axes else jacobian
+
+    def task_rates(self, joints: Vector, twist: Vector) -> Tuple[float, ...]:
+        """
+        Return the task's components of a twist: the twist itself without free axes.
+
+        :param joints: chain joints, for the tip link's orientation
+        :param twist: ``(vx, vy, vz, wx, wy, wz)`` in the base frame
+        :returns: :attr:`task_size` components, as :meth:`task_jacobian`'s rows
+        """
+        if not self.free_axes:
+            return tuple(float(value) for value in twist)
+        rotation = self.pose(joints)[1]
+        angular = rotation.T @ np.asarray(twist[3:], dtype=float)
+        return tuple(float(value) for value in twist[:3]) + tuple(
+            float(angular[index]) for index in self._kept_axes)
+
+    def free_axis_problem(self) -> Optional[str]:
+        """
+        Return why a free axis gains nothing, or None: it is the last joint's axis.
+
+        The last joint's axis is fixed in the tip link's frame, so this holds at every pose.
+
+        :returns: a warning with the reason, or None
+        """
+        joints = self._neutral_joints()
+        rotation = self.pose(joints)[1]
+        last = self.jacobian(joints)[3:, -1]
+        if not self.free_axes or np.linalg.norm(last) < 1e-9:
+            return None
+        last = rotation.T @ (last / np.linalg.norm(last))
+        for axis in self.free_axes:
+            if abs(last[FREE_AXES.index(axis)]) >= LAST_AXIS_ALIGNED:
+                return (f'free axis {axis} of {self.tip_link} is the axis of the last joint '
+                        f'{self.joint_names[-1]}: that joint alone turns the tool about it, so '
+                        'freeing it gains no freedom and the task loses rank where the full '
+                        'one does (free an axis of a bent tool, or none)')
+        return None
+
+    def orientation_deviation(self, target: np.ndarray, actual: np.ndarray) -> float:
+        """
+        Return how far the tool's orientation is from a target, the free axes left out.
+
+        :param target: rotation matrix wanted
+        :param actual: rotation matrix measured
+        :returns: the angle (rad): of the whole rotation without free axes; with one free
+            axis, between the target's and the actual axis; otherwise of the rotation's
+            components about the kept axes
+        """
+        if not self.free_axes:
+            return float(np.linalg.norm(rotation_error(target, actual)))
+        if len(self.free_axes) == 1:
+            column = FREE_AXES.index(self.free_axes[0])
+            cosine = float(np.asarray(target)[:, column] @ np.asarray(actual)[:, column])
+            return math.acos(max(-1.0, min(1.0, cosine)))
+        error = np.asarray(actual).T @ rotation_error(target, actual)
+        return float(np.linalg.norm(error[self._kept_axes]))
 
     def singular_values(self, joints: Vector) -> np.ndarray:
         """
@@ -414,7 +541,7 @@ class Arm:
         :returns: ``sigma_min`` (0 on the singular set)
         """
         values = self.singular_values(joints)
-        return float(values[-1]) if len(values) >= 6 else 0.0
+        return float(values[-1]) if len(values) >= self.task_size else 0.0
 
     least_singular_value = margin
 
@@ -432,11 +559,11 @@ class Arm:
         :returns: one rate per joint, or None when a singular value lies inside the band
         """
         values = self.singular_values(joints)
-        if len(values) < 6 or values[-1] < band:
+        if len(values) < self.task_size or values[-1] < band:
             return None
         jacobian = self.task_jacobian(joints)
         twist = np.asarray(task_rates, dtype=float)
-        if jacobian.shape[1] == 6:
+        if jacobian.shape[1] == self.task_size:
             return tuple(np.linalg.solve(jacobian, twist).tolist())
         return tuple((jacobian.T @ np.linalg.solve(jacobian @ jacobian.T, twist)).tolist())
 
@@ -459,9 +586,9 @@ class Arm:
 
         :param joints: chain joints
         :param rates: chain joint rates
-        :returns: ``(vx, vy, vz, wx, wy, wz)`` in the base frame
+        :returns: the task's components (:meth:`task_rates`): the twist without free axes
         """
-        return self.twist(joints, rates)
+        return self.task_jacobian(joints) @ np.asarray(rates, dtype=float)
 
     def twist(self, joints: Vector, rates: Vector) -> np.ndarray:
         """
@@ -471,7 +598,7 @@ class Arm:
         :param rates: chain joint rates
         :returns: ``(vx, vy, vz, wx, wy, wz)`` in the base frame
         """
-        return self.task_jacobian(joints) @ np.asarray(rates, dtype=float)
+        return self.jacobian(joints) @ np.asarray(rates, dtype=float)
 
     def condition_number(self, joints: Vector) -> float:
         """
@@ -481,7 +608,7 @@ class Arm:
         :returns: the condition number MoveIt Servo's singularity rule reads
         """
         values = self.singular_values(joints)
-        if len(values) < 6 or values[-1] <= 0.0:
+        if len(values) < self.task_size or values[-1] <= 0.0:
             return math.inf
         return float(values[0] / values[-1])
 

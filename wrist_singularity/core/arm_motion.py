@@ -7,8 +7,12 @@ tip link's origin in the base frame.
 
 A motion is followed on the measured pose, as the wrist's command node follows
 its path: a feed-forward twist along the motion from the point nearest the
-measured pose, plus a correction toward the motion (:data:`CORRECTION_GAIN`).
-A policy that slows down therefore arrives late instead of leaving the motion.
+measured pose, plus a correction of the tip toward the motion
+(:data:`CORRECTION_GAIN`).  A policy that slows down therefore arrives late
+instead of leaving the motion.  The tool's orientation is fed forward only, as a
+teleoperator's twist is: the policies that keep it exactly keep it within a
+tenth of a degree without a correction, and the ``tolerance`` policy keeps the
+commanded orientation itself, which a correction added here would count twice.
 :func:`run` is the loop at one rate in lock step: the policy answers each
 state, the plant integrates the rates over one period and stops each joint at
 its limits.
@@ -53,12 +57,14 @@ class Command:
     :param done: the motion's end is reached
     :param position_error: distance of the tip from the motion (m)
     :param orientation_error: angle of the tool from the motion's orientation (rad)
+    :param rotation: the motion's orientation nearest the tool's, or None (a jog)
     """
 
     twist: np.ndarray
     done: bool
     position_error: float
     orientation_error: float
+    rotation: Optional[np.ndarray] = None
 
 
 class Line:
@@ -103,10 +109,9 @@ class Line:
         done = along >= self.length - ARRIVAL_TOLERANCE
         feed = np.zeros(3) if done else self.speed * self.direction
         turn = rotation_error(self.rotation, rotation)
-        twist = np.concatenate((feed + CORRECTION_GAIN * (nearest - position),
-                                CORRECTION_GAIN * turn))
+        twist = np.concatenate((feed + CORRECTION_GAIN * (nearest - position), np.zeros(3)))
         return Command(twist, done, float(np.linalg.norm(nearest - position)),
-                       float(np.linalg.norm(turn)))
+                       float(np.linalg.norm(turn)), self.rotation)
 
 
 class ToolRotation:
@@ -118,16 +123,19 @@ class ToolRotation:
     :param axis: unit axis in the base frame
     :param angle: how far it turns (rad), above 0
     :param rate: rad/s, above 0
+    :param tool_axis: for a tool free to turn about one of its axes (0, 1, 2 for x, y, z),
+        square to ``axis``: the turn is measured by that axis alone
     """
 
     def __init__(self, position: Vector, start: np.ndarray, axis: Vector, angle: float,
-                 rate: float):
+                 rate: float, tool_axis: Optional[int] = None):
         self.position = np.asarray(position, dtype=float)
         self.start = np.asarray(start, dtype=float)
         self.axis = np.asarray(axis, dtype=float) / np.linalg.norm(axis)
         self.angle = angle
         self.speed = rate
         self.duration = angle / rate
+        self.tool_axis = tool_axis
 
     def pose_at(self, time: float) -> Tuple[np.ndarray, np.ndarray]:
         """
@@ -147,15 +155,19 @@ class ToolRotation:
         :param rotation: measured tool orientation
         :returns: a :class:`Command`
         """
-        turned = float(self.axis @ rotation_error(rotation, self.start))
+        if self.tool_axis is None:
+            turned = float(self.axis @ rotation_error(rotation, self.start))
+        else:
+            first, now = self.start[:, self.tool_axis], rotation[:, self.tool_axis]
+            turned = math.atan2(float(self.axis @ np.cross(first, now)), float(first @ now))
         nearest = rotation_about(self.axis, min(max(turned, 0.0), self.angle)) @ self.start
         done = turned >= self.angle - ARRIVAL_TOLERANCE
         feed = np.zeros(3) if done else self.speed * self.axis
         turn = rotation_error(nearest, rotation)
         twist = np.concatenate((CORRECTION_GAIN * (self.position - position),
-                                feed + CORRECTION_GAIN * turn))
+                                feed))
         return Command(twist, done, float(np.linalg.norm(self.position - position)),
-                       float(np.linalg.norm(turn)))
+                       float(np.linalg.norm(turn)), nearest)
 
 
 class ConstantTwist:
@@ -262,15 +274,15 @@ def run(arm: Arm, policy: Any, start: Vector, motion: Motion, rate: float = 200.
         if command.done:
             arrival = k * dt
             break
-        result = policy.step(joints, command.twist, dt)
+        result = policy.step(joints, arm.task_rates(joints, command.twist), dt)
         stopped = stopped or result.stopped_joint
         rates = np.asarray(result.joint_rates, dtype=float)
-        jacobian = arm.task_jacobian(joints)
+        orientation_error = command.orientation_error
+        if arm.free_axes and command.rotation is not None:
+            orientation_error = arm.orientation_deviation(command.rotation, rotation)
         for row, value in zip(rows, (k * dt, joints.copy(), rates, command.twist,
-                                     jacobian @ rates, command.position_error,
-                                     command.orientation_error,
-                                     float(np.linalg.svd(jacobian, compute_uv=False)[-1]),
-                                     result.scale)):
+                                     arm.twist(joints, rates), command.position_error,
+                                     orientation_error, arm.margin(joints), result.scale)):
             row.append(value)
         joints = step_plant(arm, joints, rates, dt)
     arrays = [np.array(row) for row in rows]
@@ -297,7 +309,7 @@ def solve_pose(arm: Arm, position: Vector, rotation: np.ndarray, guess: Vector,
         error = np.concatenate((target - here, rotation_error(rotation, turned)))
         if float(np.linalg.norm(error)) < tolerance:
             return joints
-        jacobian = arm.task_jacobian(joints)
+        jacobian = arm.jacobian(joints)
         step = jacobian.T @ np.linalg.solve(jacobian @ jacobian.T + 1e-9 * np.eye(6), error)
         longest = float(np.max(np.abs(step)))
         joints = joints + (step * (0.2 / longest) if longest > 0.2 else step)

@@ -12,7 +12,7 @@ Conventions as in ``docs/conventions.md``.
 import functools
 from typing import Mapping, Optional, Sequence, Tuple
 
-from wrist_singularity.core.arm import Arm, DescriptionError
+from wrist_singularity.core.arm import Arm, DescriptionError, parse_free_axes
 from wrist_singularity.core.joint_map import joint_map_problem, JointMap
 from wrist_singularity.core.kinematics import JOINT_NAMES
 from wrist_singularity.core.wrist import Wrist, wrist_problem
@@ -117,19 +117,21 @@ def arm_mode(values: Mapping) -> bool:
 
 
 @functools.lru_cache(maxsize=4)
-def arm_of(description: str, base_link: str, tip_link: str) -> Arm:
+def arm_of(description: str, base_link: str, tip_link: str,
+           free_axes: Tuple[str, ...] = ()) -> Arm:
     """
-    Return the arm of a description between two links, built once for the same three.
+    Return the arm of a description between two links, built once for the same arguments.
 
     Pinocchio is imported here, when an arm is asked for, never for the wrist.
 
     :param description: the URDF's XML
     :param base_link: the chain's first link
     :param tip_link: its last link
+    :param free_axes: rotations of the tool left free (``rx``, ``ry``, ``rz``)
     :returns: an :class:`~wrist_singularity.core.arm.Arm`
     :raises DescriptionError: with the reason
     """
-    return Arm(description, base_link, tip_link)
+    return Arm(description, base_link, tip_link, free_axes)
 
 
 def configured_arm(values: Mapping) -> Tuple[Optional[Arm], Optional[str]]:
@@ -143,8 +145,8 @@ def configured_arm(values: Mapping) -> Tuple[Optional[Arm], Optional[str]]:
     if not values.get('robot_description'):
         return None, None
     try:
-        return arm_of(values['robot_description'], values['base_link'],
-                      values['tip_link']), None
+        return arm_of(values['robot_description'], values['base_link'], values['tip_link'],
+                      parse_free_axes(values.get('free_axes', ''))), None
     except DescriptionError as error:
         return None, f'robot_description refused: {error}'
 

@@ -189,12 +189,12 @@ class TwistInput(HandInput):
     :param unitless_linear_scale: m/s of a unitless linear component of 1
     """
 
-    none = (0.0,) * 6
-
     def __init__(self, timeout: float, deadband: float = 0.0, units: str = SPEED_UNITS,
                  unitless_scale: float = 1.0, arm: Optional[Arm] = None,
                  unitless_linear_scale: float = 1.0):
         self.unitless_linear_scale = unitless_linear_scale
+        self.none = (0.0,) * (6 if arm is None else arm.task_size)
+        """No command: the task's components at zero."""
         super().__init__(timeout, deadband, units, unitless_scale)
         self.wrist = arm
 
@@ -216,13 +216,16 @@ class TwistInput(HandInput):
         :param joints: the measured chain joints, for a command in another link's frame
         :param monotonic_ns: the monotonic clock now
         :param node_ns: the node's clock now
-        :returns: the twist (6,), zero within the deadband; None when no command is fresh
+        :returns: the task's components of the twist (the twist itself, less the rotations
+            about the arm's free axes: :meth:`~wrist_singularity.core.arm.Arm.task_rates`),
+            zero within the deadband; None when no command is fresh
         """
         if not self.freshness.fresh(monotonic_ns, node_ns):
             return None
         if self._within_deadband:
             return self.none
-        if self.frame == BASE or self.frame == self.wrist.base_link:
-            return self.rates
-        rotation = self.wrist.link_rotation(joints, self.frame)
-        return tuple((rotation @ self.rates[:3]).tolist() + (rotation @ self.rates[3:]).tolist())
+        twist = self.rates
+        if self.frame != BASE and self.frame != self.wrist.base_link:
+            rotation = self.wrist.link_rotation(joints, self.frame)
+            twist = (rotation @ self.rates[:3]).tolist() + (rotation @ self.rates[3:]).tolist()
+        return self.wrist.task_rates(joints, twist) if self.wrist.free_axes else twist

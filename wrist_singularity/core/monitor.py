@@ -9,7 +9,9 @@ The levels are the numbers that message uses.
   hysteresis (:mod:`~wrist_singularity.core.status`), the slow-down, the
   peak joint rate against the limit, a joint at its position stop, and
   ``hand_rate_error``, the largest ``|s w - J q_dot|`` (rad/s): how far the
-  hand's turn leaves the commanded direction.
+  hand's turn leaves the commanded direction; and ``orientation_deviation``, the
+  largest angle of an arm's tool from the commanded orientation (rad) under the
+  ``tolerance`` policy.
 * :class:`PathMonitor`: the command node's side: the tip's angle from the
   path, the time since the start against the nominal time.
 
@@ -104,6 +106,7 @@ class ControlMonitor:
         self.worst_level = self.status.level
         self.stopped_joint = ''
         self.hand_rate_error = 0.0
+        self.peak_deviation = 0.0
 
     def restart(self) -> None:
         """Start the singularity status again, as for a new policy."""
@@ -128,6 +131,8 @@ class ControlMonitor:
         error = math.sqrt(sum((scale * float(w) - float(p)) ** 2
                               for w, p in zip(hand_rates, produced)))
         self.hand_rate_error = max(self.hand_rate_error, error)
+        if step.deviation > self.peak_deviation:
+            self.peak_deviation = step.deviation
         if step.stopped_joint != self.joint_at_stop:
             if step.stopped_joint:
                 lines.append(LogLine('warning',
@@ -208,6 +213,7 @@ class ControlMonitor:
             'limiting_joint': self.status.limiting_joint,
             'position_limited_joint': self.stopped_joint,
             'hand_rate_error': self.hand_rate_error,
+            'orientation_deviation': self.peak_deviation,
             'peak_joint_rate': self.peak_rate,
             'peak_joint': self.peak_joint,
             'max_joint_rate': float(np.max(limits)),

@@ -57,7 +57,7 @@ from std_msgs.msg import Float64MultiArray, String
 from std_srvs.srv import SetBool
 
 from wrist_singularity.core import paper
-from wrist_singularity.core.arm import DescriptionError
+from wrist_singularity.core.arm import DescriptionError, free_axes_problem, parse_free_axes
 from wrist_singularity.core.configuration import (arm_mode, arm_of, arm_problem, arm_rate_limits,
                                                   chain_map, configured_arm, mapped_wrist,
                                                   output_joints_of)
@@ -92,6 +92,16 @@ DEFAULT_DEADBAND = 1e-3
 
 STOP_ACK_TIMEOUT = 0.5
 """Seconds the stop on the way out waits for its zero rates to be acknowledged."""
+
+
+def free_axes_check(value):
+    """
+    Check ``free_axes``: rotations among rx, ry, rz, each once, not all three.
+
+    :param value: the names, separated by spaces or commas
+    :returns: the reason, or None
+    """
+    return free_axes_problem(parse_free_axes(value))
 
 
 def rate_limits_problem(value):
@@ -193,6 +203,16 @@ PARAMETERS = (
          "Arm: tip speed of a unitless linear component of 1 (m/s), as MoveIt Servo's "
          'scale.linear.', check=positive, lower=0.0, upper=10.0, unit='m/s'),
     *arm_specs('drives'),
+    Spec('orientation_tolerance', 0.0,
+         "Arm, policy tolerance: how far the tool's orientation may deviate from the commanded "
+         'one (rad) while the tip keeps its path; the deviation is fed back and reported as '
+         'orientation_deviation. 0: none, the tip slows instead (time scaling).',
+         lower=0.0, upper=0.2, unit='rad'),
+    Spec('free_axes', '',
+         "Arm: rotations of the tool left free, about the tip link's axes: any of rx, ry, rz, "
+         "separated by spaces or commas (a torch or a drill: 'rz'); their twist components are "
+         'ignored, and the spare degree of freedom serves pinv and nullspace. Empty: none. '
+         'Fixed at start.', check=free_axes_check, read_only=True),
     Spec('allow_raw_output', False,
          'Accept the raw policy while output_topic is set (its rates are unbounded near the '
          'singularity). Fixed at start.', read_only=True),
@@ -336,8 +356,7 @@ class ControllerNode(Node):
                     {values['hand_frame']: HAND, values['base_frame']: BASE},
                     values['start_paused'])
             elif values['robot_description']:
-                self._install_arm(arm_of(values['robot_description'], values['base_link'],
-                                         values['tip_link']), values['start_paused'])
+                self._install_arm(configured_arm(values)[0], values['start_paused'])
                 self._description = values['robot_description']
             self._start_paused = values['start_paused']
             self._hand_rates_type = HAND_RATES_MESSAGES[values['hand_rates_type']]
@@ -404,6 +423,9 @@ class ControllerNode(Node):
         frames = {link: link for link in arm.links}
         frames[arm.base_link] = BASE
         self.arm = arm
+        warning = arm.free_axis_problem()
+        if warning:
+            self.get_logger().warning(warning)
         self._install(arm, chain_map(arm), command, settings,
                       arm.joint_names if outputs == JOINT_NAMES else outputs, frames, paused)
 
@@ -415,7 +437,8 @@ class ControllerNode(Node):
             return
         values = {spec.name: self.get_parameter(spec.name).value for spec in PARAMETERS}
         try:
-            arm = arm_of(text, values['base_link'], values['tip_link'])
+            arm = arm_of(text, values['base_link'], values['tip_link'],
+                         parse_free_axes(values['free_axes']))
             problem = arm_problem(values, arm, DEFAULT_RATE_LIMITS) or (
                 POLICIES[values['policy']].unsupported(arm))
         except DescriptionError as error:

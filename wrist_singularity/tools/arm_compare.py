@@ -32,7 +32,7 @@ from typing import Dict, List, NamedTuple, Optional, Sequence
 
 import numpy as np
 
-from wrist_singularity.core.arm import Arm
+from wrist_singularity.core.arm import Arm, FREE_AXES
 from wrist_singularity.core.arm_motion import (ConstantTwist, least_time, Line, rotation_about,
                                                run, ToolRotation, walk_to)
 from wrist_singularity.core.policies import make_policy, POLICIES
@@ -45,6 +45,8 @@ LINE_HALF_LENGTH = 0.1
 TURN_RATE = 0.2
 TURN_HALF_ANGLE = 0.2
 JOG_DURATION = 1.0
+ORIENTATION_TOLERANCE = math.radians(3.0)
+"""The ``tolerance`` policy's tolerance in the scenarios (rad), the arm issue's goal's."""
 NEAR_MISS_TILT = math.radians(1.0)
 """How far the tool is tilted for a near miss (rad)."""
 
@@ -59,6 +61,7 @@ ARM_POLICIES = tuple(name for name, policy in POLICIES.items() if policy.runs_on
 
 REFERENCES: Dict[str, Sequence[float]] = {
     'ur5e': (0.3, -1.3, 1.6, -1.9, 0.5, 0.4),
+    'ur5e_torch': (0.3, -1.3, 1.6, -1.9, 0.5, 0.4),
     'kr6': (0.2, -1.2, 1.1, 0.3, 0.5, 0.2),
     'iiwa14': (0.3, 0.6, 0.2, -1.0, 0.3, 0.9, 0.2),
 }
@@ -77,6 +80,7 @@ class Row(NamedTuple):
         None
     :param position_error: the worst distance of the tip from the motion (mm)
     :param orientation_error: the worst angle of the tool from it (deg)
+    :param final_orientation_error: the tool's angle from it at the end (deg)
     :param peak_rate: the largest joint rate over its limit
     :param smallest: the smallest singular value met
     :param outcome: what happened, in words
@@ -89,6 +93,7 @@ class Row(NamedTuple):
     least_lost: Optional[float]
     position_error: float
     orientation_error: float
+    final_orientation_error: float
     peak_rate: float
     smallest: float
     outcome: str
@@ -230,14 +235,16 @@ def _near_miss(arm, singular, joint, build):
     return best
 
 
-def scenarios(arm: Arm, reference: Sequence[float],
-              notes: Optional[List[str]] = None) -> List[Scenario]:
+def scenarios(arm: Arm, reference: Sequence[float], notes: Optional[List[str]] = None,
+              free_axis: Optional[int] = None) -> List[Scenario]:
     """
     Return the four scenarios' runs for an arm, each exact and its counterpart.
 
     :param arm: the arm
     :param reference: a pose away from its singularities
     :param notes: a list to append the reason each left-out scenario was left out to
+    :param free_axis: for a tool free about one of its axes (0, 1, 2: x, y, z), the wrist
+        cases alone, the rotation's axis made square to the tool's free one
     :returns: the scenarios that could be built: one the arm cannot reach is left out, and
         so are the starts where the all-zero pose is outside the limits or not singular, and
         the elbow's where it cannot be straight within its limits
@@ -264,6 +271,11 @@ def scenarios(arm: Arm, reference: Sequence[float],
                                             turned, LINE_SPEED))
 
     turn_axis = _wrist_direction(arm, singular, wrist_joint, slice(3, 6))
+    if free_axis is not None:
+        # a turn about the free axis would be no command: the part square to it
+        free = rotation[:, free_axis]
+        turn_axis = turn_axis - (turn_axis @ free) * free
+        turn_axis = turn_axis / np.linalg.norm(turn_axis)
 
     def rotation_case(tilt):
         first = rotation_about(turn_axis, -TURN_HALF_ANGLE) @ tilt @ rotation
@@ -271,7 +283,8 @@ def scenarios(arm: Arm, reference: Sequence[float],
         if start is None or limits.outside(start) is not None:
             return None
         return Scenario('rotation', start, ToolRotation(position, first, turn_axis,
-                                                        2.0 * TURN_HALF_ANGLE, TURN_RATE))
+                                                        2.0 * TURN_HALF_ANGLE, TURN_RATE,
+                                                        free_axis))
 
     notes = [] if notes is None else notes
     if smallest_singular_value(arm, singular) > SINGULAR:
@@ -289,6 +302,9 @@ def scenarios(arm: Arm, reference: Sequence[float],
             found.append(near._replace(case=f'{name} near'))
         else:
             notes.append(f'{name} near: its start is out of reach or beyond a joint limit')
+    if free_axis is not None:
+        notes.append('start, elbow: run on the whole twist (compare without --free-axes)')
+        return found
 
     zero = np.zeros(count)
     if limits.outside(zero) is not None:
@@ -385,6 +401,7 @@ def measure(arm: Arm, scenario: Scenario, rule, name: str, least_lost=None) -> R
     return Row(scenario.case, name, motion.duration, lost, least_lost,
                1e3 * float(np.max(result.position_error, initial=0.0)),
                math.degrees(float(np.max(result.orientation_error, initial=0.0))),
+               math.degrees(float(result.orientation_error[-1]) if len(result.rates) else 0.0),
                float(np.max(ratios)), float(np.min(result.smallest, initial=math.inf)),
                outcome)
 
@@ -433,31 +450,42 @@ def least_time_lost(arm: Arm, scenario: Scenario) -> Optional[float]:
 
 
 def compare_arm(arm: Arm, reference: Sequence[float], policies: Sequence[str] = ARM_POLICIES,
-                references: Sequence = (), notes: Optional[List[str]] = None) -> List[Row]:
+                references: Sequence = (), notes: Optional[List[str]] = None,
+                task_arm: Optional[Arm] = None,
+                orientation_tolerance: float = ORIENTATION_TOLERANCE) -> List[Row]:
     """
     Run every scenario under every policy, and under each reference rule.
 
-    :param arm: the arm
+    :param arm: the arm, its whole twist the task: the scenarios and the references' chain
     :param reference: a pose away from its singularities
     :param policies: arm policy names
     :param references: ``(name, factory(arm))`` pairs of reference rules (Servo's)
     :param notes: a list for the reasons scenarios were left out
+    :param task_arm: the same arm with free axes, which the policies run on; None: ``arm``
+    :param orientation_tolerance: the ``tolerance`` policy's (rad)
     :returns: the rows, scenario by scenario
     """
     rows = []
     notes = [] if notes is None else notes
     usable = []
+    task_arm = arm if task_arm is None else task_arm
     for name in policies:
-        reason = POLICIES[name].unsupported(arm)
+        reason = POLICIES[name].unsupported(task_arm)
         if reason:
             notes.append(f'{name}: {reason}')
         else:
             usable.append(name)
-    for scenario in scenarios(arm, reference, notes):
+    free = task_arm.free_axes
+    free_axis = FREE_AXES.index(free[0]) if len(free) == 1 else None
+    if len(free) > 1:
+        notes.append(f'free axes {list(free)}: the rotations are not measured for two free axes')
+    for scenario in scenarios(arm, reference, notes, free_axis):
+        if len(free) > 1 and isinstance(scenario.motion, ToolRotation):
+            continue
         least = least_time_lost(arm, scenario)
         for name in usable:
-            rows.append(measure(arm, scenario, make_policy(name, arm_settings(arm)), name,
-                                least))
+            settings = arm_settings(task_arm, orientation_tolerance=orientation_tolerance)
+            rows.append(measure(task_arm, scenario, make_policy(name, settings), name, least))
         for name, factory in references:
             rows.append(measure(arm, scenario, factory(arm), name, least))
     return rows
@@ -475,14 +503,15 @@ def table(rows: Sequence[Row]) -> str:
     :returns: Markdown
     """
     lines = ['| case | policy | commanded (s) | time lost (s) | least the limits force (s) | '
-             'worst tip error (mm) | worst tool error (deg) | peak joint rate / limit | '
-             'smallest singular value | outcome |',
-             '|---|---|---|---|---|---|---|---|---|---|']
+             'worst tip error (mm) | worst tool error (deg) | tool error at the end (deg) | '
+             'peak joint rate / limit | smallest singular value | outcome |',
+             '|---|---|---|---|---|---|---|---|---|---|---|']
     for row in rows:
         lines.append(f'| {row.case} | {row.policy} | {row.duration:.2f} | '
                      f'{_cell(row.time_lost, 3)} | {_cell(row.least_lost, 3)} | '
                      f'{row.position_error:.3f} | {row.orientation_error:.3f} | '
-                     f'{row.peak_rate:.2f} | {row.smallest:.2g} | {row.outcome} |')
+                     f'{row.final_orientation_error:.3f} | {row.peak_rate:.2f} | '
+                     f'{row.smallest:.2g} | {row.outcome} |')
     return '\n'.join(lines) + '\n'
 
 
@@ -566,7 +595,7 @@ def main(args=None) -> int:
     import argparse
     import sys
     from wrist_singularity.core.arm import (DEFAULT_BASE_LINK, DEFAULT_TIP_LINK,
-                                            DescriptionError)
+                                            DescriptionError, parse_free_axes)
     from wrist_singularity.core.robots import robot_description, ROBOTS
     parser = argparse.ArgumentParser(prog='compare', description=__doc__.split('\n\n')[0])
     source = parser.add_mutually_exclusive_group(required=True)
@@ -576,6 +605,13 @@ def main(args=None) -> int:
                         help=f"the chain's first link (default: {DEFAULT_BASE_LINK})")
     parser.add_argument('--tip-link', default=None,
                         help=f'its last link (default: {DEFAULT_TIP_LINK})')
+    parser.add_argument('--free-axes', default='',
+                        help='rotations of the tool left free for the policies, as the '
+                             "controller's free_axes (e.g. rz); the scenarios and Servo's "
+                             'rule keep the whole twist')
+    parser.add_argument('--orientation-tolerance', type=float, default=ORIENTATION_TOLERANCE,
+                        help="the tolerance policy's orientation_tolerance, rad (default: "
+                             f'{ORIENTATION_TOLERANCE:.4f}, 3 deg)')
     parser.add_argument('--reference', type=float, nargs='+',
                         help='a pose away from singularities, rad (default: near the middle of '
                              'the limits; a shipped robot has its own)')
@@ -599,6 +635,7 @@ def main(args=None) -> int:
             tip = options.tip_link or DEFAULT_TIP_LINK
             name = options.urdf.name
         arm = Arm(description, base, tip)
+        task_arm = Arm(description, base, tip, parse_free_axes(options.free_axes))
     except (OSError, UnicodeDecodeError, DescriptionError) as error:
         print(f'compare: the robot is refused: {error}', file=sys.stderr)
         return 2
@@ -615,9 +652,15 @@ def main(args=None) -> int:
                   'for it', flush=True)
         else:
             references.append(servo)
+    if task_arm.free_axes:
+        name += f", free {', '.join(task_arm.free_axes)}"
     print(f'{name}: {len(arm.joint_names)} joints, {base} to {tip}', flush=True)
     notes: List[str] = []
-    rows = compare_arm(arm, reference, options.policies, references, notes)
+    warning = task_arm.free_axis_problem()
+    if warning:
+        notes.append(warning)
+    rows = compare_arm(arm, reference, options.policies, references, notes, task_arm,
+                       options.orientation_tolerance)
     title = f'{name}: the arm scenarios at {RATE:g} Hz'
     write(rows, options.output, title, notes)
     if rows:

@@ -26,7 +26,7 @@ from rclpy.context import Context
 from rclpy.parameter import Parameter
 
 from wrist_singularity.core.path import waypoints_from_flat
-from wrist_singularity.core.policies import POLICIES
+from wrist_singularity.core.policies import WRIST_POLICIES
 from wrist_singularity.core.wrist import PAPER_WRIST, Wrist, wrist_problem
 from wrist_singularity.nodes.executors import EXECUTORS
 from wrist_singularity.nodes.parameters import ParameterError
@@ -100,8 +100,8 @@ def main(args=None):
     parser = argparse.ArgumentParser(description=__doc__.split('\n\n')[0],
                                      epilog='With --urdf FILE or --robot NAME: the arm '
                                             'comparison (compare --robot ur5e --help)')
-    parser.add_argument('--policies', nargs='+', default=list(POLICIES),
-                        choices=list(POLICIES), help='policies to run, in order')
+    parser.add_argument('--policies', nargs='+', default=list(WRIST_POLICIES),
+                        choices=list(WRIST_POLICIES), help='policies to run, in order')
     parser.add_argument('--output', type=Path, default=Path('output'),
                         help='folder for the table (default: ./output)')
     parser.add_argument('--timeout', type=float, default=30.0,
@@ -139,7 +139,7 @@ def main(args=None):
         parser.error(problem)
     wrist = Wrist(options.wrist_axes, options.tool_axis)
     for policy in list(options.policies):
-        reason = POLICIES[policy].unsupported(wrist)
+        reason = WRIST_POLICIES[policy].unsupported(wrist)
         if reason:
             print(f'skipping {policy}: {reason}', flush=True)
             options.policies.remove(policy)

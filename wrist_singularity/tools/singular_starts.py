@@ -50,7 +50,7 @@ import warnings
 import numpy as np
 
 from wrist_singularity.core import paper
-from wrist_singularity.core.policies import make_policy, POLICIES, PolicySettings
+from wrist_singularity.core.policies import make_policy, PolicySettings, WRIST_POLICIES
 from wrist_singularity.core.wrist import SEQUENCES, Wrist
 from wrist_singularity.core.wrist_model import WristModel
 
@@ -171,8 +171,8 @@ def cases(geometries=GEOMETRIES, policies=None) -> List[Tuple[str, str, str, flo
     found = []
     for axes in geometries:
         wrist = Wrist(axes)
-        names = [name for name in (policies or POLICIES)
-                 if POLICIES[name].unsupported(wrist) is None]
+        names = [name for name in (policies or WRIST_POLICIES)
+                 if WRIST_POLICIES[name].unsupported(wrist) is None]
         for start, four_axis in (('3-axis', False), ('4-axis', True)):
             if singular_joints(wrist, four_axis) is None:
                 continue
@@ -329,7 +329,7 @@ def main(args=None):
     """
     parser = argparse.ArgumentParser(description=__doc__.split('\n\n')[0].strip())
     parser.add_argument('--axes', nargs='+', default=list(GEOMETRIES))
-    parser.add_argument('--policies', nargs='+', choices=list(POLICIES))
+    parser.add_argument('--policies', nargs='+', choices=list(WRIST_POLICIES))
     parser.add_argument('--seed', type=int, default=SEED,
                         help=f'seed of the random directions (default {SEED})')
     options = parser.parse_args(args)

@@ -12,7 +12,8 @@ a non-finite number for finite inputs.  The limiting policies (all but
 
 * 3-axis: ``raw`` (:mod:`.raw`), ``scaled`` (:mod:`.scaled`), ``dls`` (:mod:`.dls`);
 * 4-axis: ``redundant`` (:mod:`.redundant`), ``gradient`` (:mod:`.gradient`),
-  ``pinv`` (:mod:`.pinv`), ``nullspace`` (:mod:`.nullspace`).
+  ``pinv`` (:mod:`.pinv`), ``nullspace`` (:mod:`.nullspace`);
+* arm only: ``tolerance`` (:mod:`.tolerance`), the orientation tolerance.
 """
 
 from wrist_singularity.core.policies.base import Policy
@@ -28,17 +29,22 @@ from wrist_singularity.core.policies.scaled import ScaledPolicy
 from wrist_singularity.core.policies.settings import (DEFAULT_DAMPING_MARGIN, DEFAULT_MAX_DAMPING,
                                                       DEFAULT_REDUNDANCY_RATE, PolicySettings,
                                                       PolicyStep)
+from wrist_singularity.core.policies.tolerance import TolerancePolicy
 
 __all__ = ['acceleration_scale', 'DampedLeastSquaresPolicy', 'DEFAULT_DAMPING_MARGIN',
            'DEFAULT_MAX_DAMPING', 'DEFAULT_REDUNDANCY_RATE', 'GradientPolicy', 'make_policy',
            'NullSpacePolicy', 'peak_ratio', 'POLICIES', 'Policy', 'PolicySettings', 'PolicyStep',
            'PseudoInversePolicy', 'RateLimit', 'RawPolicy', 'RedundantPolicy', 'scale_to_limit',
-           'ScaledPolicy', 'switch_policy']
+           'ScaledPolicy', 'switch_policy', 'TolerancePolicy', 'WRIST_POLICIES']
 
 POLICIES = {policy.name: policy
             for policy in (RawPolicy, ScaledPolicy, RedundantPolicy, GradientPolicy,
-                           PseudoInversePolicy, NullSpacePolicy, DampedLeastSquaresPolicy)}
+                           PseudoInversePolicy, NullSpacePolicy, DampedLeastSquaresPolicy,
+                           TolerancePolicy)}
 """The ``policy`` parameter's values and their classes."""
+
+WRIST_POLICIES = {name: policy for name, policy in POLICIES.items() if policy.runs_on_wrist}
+"""The policies that run on a wrist: all but the arm's own."""
 
 
 def make_policy(name: str, settings: PolicySettings) -> Policy:

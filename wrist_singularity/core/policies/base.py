@@ -37,6 +37,9 @@ class Policy:
     """Whether the policy runs on a whole arm (:class:`~wrist_singularity.core.arm.Arm`): only
     those that need nothing of a wrist's geometry."""
 
+    runs_on_wrist = True
+    """Whether the policy runs on a wrist: all but those that need an arm's tip and tool."""
+
     @classmethod
     def unsupported(cls: type, chain: Wrist) -> Optional[str]:
         """
@@ -51,11 +54,15 @@ class Policy:
                                and (chain.redundant or not policy.needs_redundant_joint))
             return (f'policy {cls.name} runs on a wrist only; on an arm choose one of: '
                     f'{usable}')
+        if getattr(chain, 'kind', 'wrist') != 'arm' and not cls.runs_on_wrist:
+            return (f'policy {cls.name} runs on an arm only (robot_description): on a wrist '
+                    'choose raw, scaled or dls, or a 4-axis policy')
         if cls.needs_redundant_joint and not chain.redundant:
             if getattr(chain, 'kind', 'wrist') == 'arm':
-                return (f'policy {cls.name} moves in the null space of the 6-D task, and this '
-                        f'arm has {len(chain.joint_names)} joints: it needs exactly 7; choose '
-                        'raw, scaled or dls')
+                return (f'policy {cls.name} moves in the null space of the task, and this arm '
+                        f'has {len(chain.joint_names)} joints for {chain.task_size} task '
+                        f'components: it needs exactly {chain.task_size + 1} (7 joints, or '
+                        'free_axes on 6); choose raw, scaled, dls or tolerance')
             return (f'policy {cls.name} turns the redundant fourth joint, and the wrist has '
                     'three: choose raw, scaled or dls for a 3-axis wrist')
         return None

@@ -52,6 +52,8 @@ class PolicySettings:
     :param singular_band: singular values of the task Jacobian below this are filtered to
         zero at the singular set, and what they lose is regained by turning off it
         (:mod:`~wrist_singularity.core.singular`)
+    :param orientation_tolerance: on an arm, how far the tool's orientation may deviate
+        from the commanded one while the tip keeps its path (rad; ``tolerance`` policy)
     :param chain: the robot's kinematics (a :class:`~wrist_singularity.core.wrist.Wrist`)
     """
 
@@ -63,6 +65,7 @@ class PolicySettings:
     damping_margin: float = DEFAULT_DAMPING_MARGIN
     joint_rate_limits: tuple = NO_RATE_LIMITS
     singular_band: float = DEFAULT_BAND
+    orientation_tolerance: float = 0.0
     chain: Wrist = PAPER_WRIST
 
     def __post_init__(self):
@@ -73,6 +76,7 @@ class PolicySettings:
         positive_number('max_damping', self.max_damping)
         positive_number('damping_margin', self.damping_margin)
         positive_number('singular_band', self.singular_band)
+        non_negative_number('orientation_tolerance', self.orientation_tolerance)
         for limit in self.joint_rate_limits:
             positive_number('joint_rate_limits', limit)
         reason = limits_problem(self.joint_position_limits, self.chain.joint_names)
@@ -89,12 +93,15 @@ class PolicyStep(NamedTuple):
     :param path_kept: False when the acceleration limit could not be met
         along the commanded direction and the rates were clipped joint by joint
     :param stopped_joint: the joint whose position limit slowed the step, or ''
+    :param deviation: the tool's angle from the commanded orientation (rad; the
+        ``tolerance`` policy's, 0 for the others)
     """
 
     joint_rates: Tuple[float, ...]
     scale: float = 1.0
     path_kept: bool = True
     stopped_joint: str = ''
+    deviation: float = 0.0
 
 
 def arm_settings(arm, joint_rate_limits=NO_RATE_LIMITS, **settings) -> PolicySettings:

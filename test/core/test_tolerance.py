@@ -1,0 +1,86 @@
+"""The orientation tolerance: the tip on its path and on time, the tool within the tolerance."""
+
+import math
+
+from arm_cases import near_miss
+import numpy as np
+import pytest
+from wrist_singularity.core.arm import Arm
+from wrist_singularity.core.arm_motion import run
+from wrist_singularity.core.monitor import ControlMonitor
+from wrist_singularity.core.policies import make_policy, PolicySettings
+from wrist_singularity.core.policies.settings import arm_settings
+from wrist_singularity.core.robots import robot_description
+
+TOLERANCE = math.radians(3.0)
+POSE = np.array([0.3, -1.3, 1.6, -1.9, 0.5, 0.4])
+
+
+@pytest.fixture(scope='module')
+def ur5e():
+    return Arm(robot_description('ur5e'))
+
+
+def tolerance(arm, angle=TOLERANCE):
+    return make_policy('tolerance', arm_settings(arm, orientation_tolerance=angle))
+
+
+def test_a_near_miss_is_on_time_with_the_tool_within_the_tolerance_and_back(ur5e):
+    start, line = near_miss(ur5e)
+    scaled = run(ur5e, make_policy('scaled', arm_settings(ur5e)), start, line)
+    assert scaled.arrival - line.duration > 0.4, 'keeping the orientation costs the time'
+    result = run(ur5e, tolerance(ur5e), start, line)
+    assert result.arrival - line.duration <= 0.05
+    assert np.max(result.position_error) < 1e-3
+    deviation = np.max(result.orientation_error)
+    # it uses the tolerance (the wrist could not turn in time) and keeps within it
+    assert math.radians(1.0) < deviation <= TOLERANCE
+    assert math.degrees(result.orientation_error[-1]) < 0.1
+    assert np.max(np.abs(result.rates) / np.array(ur5e.velocity_limits)) <= 1.0 + 1e-9
+
+
+def test_no_tolerance_is_time_scaling(ur5e):
+    start, line = near_miss(ur5e)
+    result = run(ur5e, tolerance(ur5e, 0.0), start, line)
+    assert result.arrival - line.duration > 0.4
+    assert math.degrees(np.max(result.orientation_error)) < 0.1
+
+
+def test_it_runs_on_an_arm_with_its_whole_twist_only(ur5e):
+    with pytest.raises(ValueError, match='runs on an arm only'):
+        make_policy('tolerance', PolicySettings())
+    free = Arm(robot_description('ur5e'), free_axes=('rz',))
+    with pytest.raises(ValueError, match='free_axes leaves part of it free'):
+        tolerance(free)
+
+
+def test_no_command_moves_nothing_and_a_reset_forgets_the_deviation(ur5e):
+    policy = tolerance(ur5e)
+    step = policy.step(POSE, (0.0,) * 6, 0.005)
+    assert step.joint_rates == pytest.approx([0.0] * 6, abs=0.0)
+    # a commanded turn the tool does not make (the plant stood still): a deviation
+    for _ in range(3):
+        policy.step(POSE, (0.0, 0.0, 0.0, 0.0, 0.0, 0.5), 0.005)
+    assert policy.step(POSE, (0.0,) * 6, 0.005).deviation == pytest.approx(0.0075, rel=1e-6)
+    policy.reset()
+    assert policy.step(POSE, (0.0,) * 6, 0.005).deviation == 0.0
+
+
+def test_a_failed_solve_takes_the_time_scaled_answer(ur5e, monkeypatch):
+    start, line = near_miss(ur5e)
+    policy = tolerance(ur5e)
+    monkeypatch.setattr(policy, '_solve', lambda *arguments: (None, None))
+    result = run(ur5e, policy, start, line)
+    assert policy.failures > 0
+    assert result.arrival is not None
+    assert np.max(np.abs(result.rates) / np.array(ur5e.velocity_limits)) <= 1.0 + 1e-9
+
+
+def test_the_deviation_is_reported(ur5e):
+    monitor = ControlMonitor(wrist=ur5e)
+    policy = tolerance(ur5e)
+    for _ in range(4):
+        step = policy.step(POSE, (0.0, 0.0, 0.0, 0.0, 0.0, 0.5), 0.005)
+        monitor.record(POSE, step.joint_rates, step, (0.0, 0.0, 0.0, 0.0, 0.0, 0.5), 0.005)
+    values = monitor.report('tolerance', ur5e.velocity_limits).values
+    assert values['orientation_deviation'] == pytest.approx(0.0075, rel=1e-6)

@@ -1,0 +1,276 @@
+"""
+An arm's bounded orientation tolerance: the tip keeps its path, the tool may lag a little.
+
+Industrial controllers sell this as their wrist-singularity handling (ABB's
+``SingArea`` with ``Wrist``): near the singularity the tool's orientation may deviate
+from the commanded one by a bounded angle while the tool point stays on its
+path, and it is brought back after.  Conventions as in
+:mod:`~wrist_singularity.core.arm`; the task is the whole twist.
+"""
+
+from typing import Optional
+
+import numpy as np
+
+from wrist_singularity.core.arm import rotation_error
+from wrist_singularity.core.arm_motion import rotation_about
+from wrist_singularity.core.geometry import Vector
+from wrist_singularity.core.policies.base import Policy
+from wrist_singularity.core.policies.settings import PolicyStep
+
+RETURN_TIME = 0.1
+"""Time constant (s) with which the tool's orientation is brought back to the commanded one."""
+
+SLOWING_WEIGHT = 1e6
+"""Weight of a slow-down against a shortfall of the angular rate (rad/s) squared: the tool lags
+within the tolerance before the tip slows, and the tip slows only once the tool cannot lag
+further."""
+
+RATE_WEIGHT = 1e-6
+"""Weight of the joint rates' squares: the least motion among equal answers."""
+
+EXACT = 1e-4
+"""A deviation (rad) below this is none: the exact inverse is taken when it is within limits."""
+
+CROSSING_BAND = 0.02
+"""Smallest singular value below which a 6-joint arm passes through its singular set at the
+rate it entered with, rather than turn back (the band a 1-2 deg near miss enters)."""
+
+CROSSING_WEIGHT = 1e3
+"""Weight of the crossing's rate kept (rad/s of the joints along the determinant's slope,
+squared): above the tool's tracking, below the tip's speed."""
+
+SOLVER_ACCURACY = 1e-8
+"""proxsuite's absolute accuracy (rad/s, m/s)."""
+
+UNBOUNDED = 1e20
+NO_OFFSET = np.zeros(3)
+
+PROBE = 1e-6
+"""Step of the joints (rad) for the slope of the Jacobian's determinant."""
+
+
+class TolerancePolicy(Policy):
+    """
+    Arm, a small QP per step: the tip exact, the tool within ``orientation_tolerance``.
+
+    With ``q_dot`` the joint rates, ``s`` the share of the command made (1: on
+    time), ``(v, w)`` the commanded twist, ``J_v`` and ``J_w`` the linear and
+    angular rows of the Jacobian, and ``e`` the tool's deviation from the commanded
+    orientation (a rotation vector in the base frame)::
+
+        minimise   1e6 (1 - s)^2 + |J_w q_dot - s w - e / 0.1 s|^2 + 1e-6 |q_dot|^2
+        such that  J_v q_dot = s v                       (the tip on its path)
+                   |e + dt (s w - J_w q_dot)|_i <= max(tol, |e_i|), each axis and along e
+                   low <= q_dot <= high                  (rate limits and joint stops)
+                   0 <= s <= 1
+
+    The tool lags in the direction the wrist cannot turn near its singularity,
+    within the tolerance, while the tip keeps its speed; the deviation is fed
+    back so that it returns after the passage; only when the tool cannot lag
+    further does the tip slow down, as under ``scaled``.  With a tolerance of 0
+    it is time scaling.  The commanded orientation is the integral of the
+    commanded angular rate, from the tool's orientation at the first step after a
+    start or a stop: a stop (a stale command, a pause) forgets the deviation.
+    A zero command moves nothing and keeps it.  Where the deviation is none and
+    the exact inverse is within the limits, that is the answer, with no QP.
+    Solved by proxsuite's dense solver (PyPI ``proxsuite``, rosdep
+    ``proxsuite``).
+    """
+
+    name = 'tolerance'
+    runs_on_arm = True
+    runs_on_wrist = False
+    keeps_path = True
+
+    @classmethod
+    def unsupported(cls: type, chain) -> Optional[str]:
+        """
+        Return why the policy cannot run on a chain: it needs an arm, and its whole twist.
+
+        :param chain: the robot's kinematics
+        :returns: the reason, or None
+        """
+        if getattr(chain, 'free_axes', ()):
+            return ('policy tolerance bounds the whole orientation and free_axes leaves part '
+                    'of it free: use one or the other')
+        return super().unsupported(chain)
+
+    def __init__(self, settings):
+        self._commanded = None
+        self._deviation_angle = 0.0
+        self._qp = None
+        self._crossing = None
+        self.failures = 0
+        """Steps whose QP the solver did not solve (the time-scaled answer was taken)."""
+        super().__init__(settings)
+
+    @property
+    def deviation(self) -> float:
+        """Return the tool's angle from the commanded orientation at the last step (rad)."""
+        return self._deviation_angle
+
+    def reset(self) -> None:
+        """Start again from rest: the commanded orientation is the tool's, at the next step."""
+        super().reset()
+        self._commanded = None
+        self._deviation_angle = 0.0
+        self._crossing = None
+
+    def rates_for(self, joints: Vector, twist: Vector, dt: float) -> PolicyStep:
+        """
+        Return the rates that keep the tip exact and the tool within the tolerance, limited.
+
+        :param joints: measured chain joints (rad)
+        :param twist: commanded ``(vx, vy, vz, wx, wy, wz)`` in the base frame
+        :param dt: control period (s)
+        :returns: a :class:`PolicyStep` whose ``scale`` is the share of the command made
+        """
+        arm = self.chain
+        rotation = arm.pose(joints)[1]
+        if self._commanded is None:
+            self._commanded = rotation
+        deviation = rotation_error(self._commanded, rotation)
+        self._deviation_angle = float(np.linalg.norm(deviation))
+        twist = np.asarray(twist, dtype=float)
+        bounds = self.position_bounds(joints, dt)
+        if not np.any(twist):
+            step = self.limited(self.still_rates, dt, bounds, joints, twist)
+            return step._replace(deviation=self._deviation_angle)
+        share, rates, stop_at = 1.0, None, joints
+        if self._deviation_angle < EXACT:
+            exact = arm.exact_inverse(joints, twist, self.settings.singular_band)
+            if exact is not None and self._within(exact, bounds):
+                rates = np.asarray(exact)
+        if rates is None:
+            share, rates = self._solve(arm.task_jacobian(joints), twist, deviation, dt, bounds,
+                                       self._crossing_row(joints))
+            # the QP's answer is within the limits, and its passage through the singular set
+            # is the crossing's: no singular stop after it
+            stop_at = None
+            if share is None:
+                # the solver failed: the time-scaled exact answer, as scaled gives it
+                self.failures += 1
+                share, rates, stop_at = 1.0, np.asarray(self.solver.rates(joints, twist)), joints
+        step = self.limited(rates, dt, bounds, stop_at, twist * share)
+        # the commanded orientation moves on by the share of the command made this step
+        turn = step.scale * share * twist[3:] * dt
+        self._commanded = rotation_about_vector(turn) @ self._commanded
+        return step._replace(scale=step.scale * share, deviation=self._deviation_angle)
+
+    @property
+    def still_rates(self):
+        """Return zero rates, one per joint."""
+        return np.zeros(len(self.chain.joint_names))
+
+    def _within(self, rates, bounds):
+        caps = np.asarray(self.limits.caps)
+        if np.any(np.abs(rates) > caps):
+            return False
+        return bounds is None or bool(np.all(rates >= bounds[0]) and np.all(rates <= bounds[1]))
+
+    def _crossing_row(self, joints):
+        """
+        Return ``(g, rate)``: the passage through the singular set goes on at ``g . q_dot = rate``.
+
+        Near its singular set a square Jacobian's determinant ``det J`` goes through
+        zero on a passage and turns back on a fold.  Entering the band, the rate of
+        ``det J`` is kept (in sign and size) until the arm has left the band: the
+        wrist goes through, at the rate it entered with, and the tool's deviation
+        (within the tolerance) pays for what the wrist cannot turn meanwhile.
+        """
+        jacobian = self.chain.task_jacobian(joints)
+        if (self.settings.orientation_tolerance <= 0.0
+                or jacobian.shape[0] != jacobian.shape[1]):
+            return None
+        if self.chain.margin(joints) >= CROSSING_BAND:
+            self._crossing = None
+            return None
+        determinant = float(np.linalg.det(jacobian))
+        joints = np.asarray(joints, dtype=float)
+        slope = np.array([(np.linalg.det(self.chain.task_jacobian(joints + PROBE * step))
+                           - determinant) / PROBE for step in np.eye(len(joints))])
+        # the probes moved the Jacobian's cache: back to this pose for the steps that follow
+        self.chain.task_jacobian(joints)
+        if self._crossing is None:
+            entering = float(slope @ np.asarray(self.previous_rates))
+            if entering * determinant >= 0.0:
+                return None  # moving away from the set, or not moving: nothing to keep
+            self._crossing = (determinant, entering)
+        size = float(np.linalg.norm(slope))
+        return (slope / size, self._crossing[1] / size) if size > 0.0 else None
+
+    def _solve(self, jacobian, twist, deviation, dt, bounds, crossing):
+        from proxsuite import proxqp
+        count = jacobian.shape[1]
+        size = count + 1  # x = (q_dot, s)
+        tracking = np.empty((3, size))
+        tracking[:, :count] = jacobian[3:]
+        tracking[:, count] = -twist[3:]
+        hessian = tracking.T @ tracking
+        hessian[np.diag_indices(size)] += RATE_WEIGHT
+        hessian[count, count] += SLOWING_WEIGHT - RATE_WEIGHT
+        gradient = tracking.T @ (deviation / -RETURN_TIME)
+        gradient[count] -= SLOWING_WEIGHT
+        if crossing is not None:
+            # a soft row: the crossing's rate kept, above the tool's tracking, below its speed
+            row = np.append(crossing[0], 0.0)
+            hessian += CROSSING_WEIGHT * np.outer(row, row)
+            gradient -= CROSSING_WEIGHT * crossing[1] * row
+        equality = np.empty((3, size))
+        equality[:, :count] = jacobian[:3]
+        equality[:, count] = -twist[:3]
+        # the deviation after the step, e + dt (s w - J_w q_dot): each axis, and along e
+        inequality = np.empty((4, size))
+        inequality[:3] = -dt * tracking
+        tolerance = self.settings.orientation_tolerance
+        allowed = np.maximum(tolerance, np.abs(deviation))
+        upper, lower = np.empty(4), np.empty(4)
+        upper[:3], lower[:3] = allowed - deviation, -allowed - deviation
+        length = self._deviation_angle
+        if length > EXACT:
+            inequality[3] = (deviation / length) @ inequality[:3]
+            upper[3], lower[3] = max(tolerance, length) - length, -UNBOUNDED
+        else:
+            inequality[3] = 0.0
+            upper[3], lower[3] = UNBOUNDED, -UNBOUNDED
+        caps = np.asarray(self.limits.caps)
+        low, high = np.zeros(size), np.ones(size)
+        low[:count], high[:count] = -caps, caps
+        if bounds is not None:
+            low[:count] = np.maximum(low[:count], bounds[0])
+            high[:count] = np.minimum(high[:count], bounds[1])
+        # a stop's bounds may exclude 0 by a rounding: the QP must stay feasible at rest
+        np.minimum(low, 0.0, out=low)
+        np.maximum(high, 0.0, out=high)
+        if self._qp is None or self._qp.model.dim != size:
+            self._qp = proxqp.dense.QP(size, 3, 4, True)
+            self._qp.settings.eps_abs = SOLVER_ACCURACY
+            self._qp.settings.verbose = False
+            self._qp.settings.initial_guess = (
+                proxqp.InitialGuess.WARM_START_WITH_PREVIOUS_RESULT)
+            self._qp.init(hessian, gradient, equality, NO_OFFSET, inequality, lower, upper, low,
+                          high)
+        else:
+            self._qp.update(hessian, gradient, equality, NO_OFFSET, inequality, lower, upper, low,
+                            high, update_preconditioner=False)
+        self._qp.solve()
+        solution = self._qp.results.x
+        if (self._qp.results.info.status != proxqp.QPSolverOutput.PROXQP_SOLVED
+                or not np.all(np.isfinite(solution))):
+            self._qp = None
+            return None, None
+        return float(min(1.0, max(0.0, solution[count]))), np.array(solution[:count])
+
+
+def rotation_about_vector(vector: np.ndarray) -> np.ndarray:
+    """
+    Return the rotation by a rotation vector (axis times angle).
+
+    :param vector: (3,) rad
+    :returns: 3 x 3 rotation matrix
+    """
+    angle = float(np.linalg.norm(vector))
+    if angle < 1e-15:
+        return np.eye(3)
+    return rotation_about(vector / angle, angle)
