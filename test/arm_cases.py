@@ -26,3 +26,16 @@ def near_miss(arm, tilt_degrees=1.0):
     turned = rotation_about(axis / np.linalg.norm(axis), math.radians(tilt_degrees)) @ rotation
     start = walk_to(arm, WRIST_SINGULAR, position - 0.1 * direction, turned)
     return start, Line(position - 0.1 * direction, position + 0.1 * direction, turned, 0.1)
+
+
+def elbow_straight(arm):
+    """
+    Return a UR5e-class pose with the elbow exactly straight, and the tip's outward jog.
+
+    :param arm: the UR5e-class :class:`~wrist_singularity.core.arm.Arm`
+    :returns: ``(joints, linear velocity outward at 0.1 m/s)``
+    """
+    joints = np.array([0.3, -1.0, 0.0, -1.2, 0.8, 0.4])
+    assert arm.margin(joints) < 1e-9
+    outward = arm.pose(joints)[0] - arm.pose_of_joint(joints, 1)
+    return joints, 0.1 * outward / np.linalg.norm(outward)

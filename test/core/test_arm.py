@@ -4,7 +4,7 @@ import math
 import subprocess
 import sys
 
-from arm_cases import near_miss
+from arm_cases import elbow_straight, near_miss
 import numpy as np
 import pytest
 from wrist_singularity.core.arm import Arm, DescriptionError, rotation_error
@@ -195,13 +195,6 @@ def test_scaled_keeps_the_path_past_a_near_miss_and_pays_only_the_time_it_must(a
     assert math.degrees(np.max(scaled.orientation_error)) < 0.1
     peak = np.max(np.abs(scaled.rates) / np.array(arm.velocity_limits))
     assert peak <= 1.0 + 1e-9
-
-
-def elbow_straight(arm):
-    joints = np.array([0.3, -1.0, 0.0, -1.2, 0.8, 0.4])
-    assert arm.margin(joints) < 1e-9
-    outward = arm.pose(joints)[0] - arm.pose_of_joint(joints, 1)
-    return joints, 0.1 * outward / np.linalg.norm(outward)
 
 
 @pytest.mark.parametrize('policy', ['raw', 'scaled', 'dls'])

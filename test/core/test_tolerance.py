@@ -2,11 +2,11 @@
 
 import math
 
-from arm_cases import near_miss
+from arm_cases import elbow_straight, near_miss
 import numpy as np
 import pytest
 from wrist_singularity.core.arm import Arm
-from wrist_singularity.core.arm_motion import run
+from wrist_singularity.core.arm_motion import ConstantTwist, run
 from wrist_singularity.core.monitor import ControlMonitor
 from wrist_singularity.core.policies import make_policy, PolicySettings
 from wrist_singularity.core.policies.settings import arm_settings
@@ -84,3 +84,16 @@ def test_the_deviation_is_reported(ur5e):
         monitor.record(POSE, step.joint_rates, step, (0.0, 0.0, 0.0, 0.0, 0.0, 0.5), 0.005)
     values = monitor.report('tolerance', ur5e.velocity_limits).values
     assert values['orientation_deviation'] == pytest.approx(0.0075, rel=1e-6)
+
+
+def test_a_straight_elbow_is_no_wrist_singularity_reaching_out_stops(ur5e):
+    joints, outward = elbow_straight(ur5e)
+    result = run(ur5e, tolerance(ur5e), joints,
+                 ConstantTwist(np.concatenate((outward, np.zeros(3))), 1.0))
+    # before the wrist's share of the lost motion was judged, the QP tilted the tool to its
+    # tolerance and then flexed the elbow back and forth at its full rate
+    assert np.max(np.abs(result.rates) / np.array(ur5e.velocity_limits)) < 0.02
+    retract = run(ur5e, tolerance(ur5e), joints,
+                  ConstantTwist(np.concatenate((-outward, np.zeros(3))), 0.5))
+    made = retract.twist_out @ np.concatenate((-outward, np.zeros(3))) / 0.01
+    assert np.all(made[int(0.1 * 200):] >= 0.9)

@@ -36,6 +36,10 @@ CROSSING_BAND = 0.02
 """Smallest singular value below which a 6-joint arm passes through its singular set at the
 rate it entered with, rather than turn back (the band a 1-2 deg near miss enters)."""
 
+WRIST_SHARE = 0.9
+"""Share of the lost joint motion in the last three joints above which a singularity is the
+wrist's."""
+
 CROSSING_WEIGHT = 1e3
 """Weight of the crossing's rate kept (rad/s of the joints along the determinant's slope,
 squared): above the tool's tracking, below the tip's speed."""
@@ -142,8 +146,14 @@ class TolerancePolicy(Policy):
             exact = arm.exact_inverse(joints, twist, self.settings.singular_band)
             if exact is not None and self._within(exact, bounds):
                 rates = np.asarray(exact)
+        jacobian = arm.task_jacobian(joints)
+        if rates is None and not self._wrist_near(jacobian, joints):
+            # the arm itself is near a singularity (a straight elbow, the shoulder): the
+            # tool's orientation buys no reach, and the singular set's own answer is time
+            # scaling's, its escape and its stop beyond the reach included
+            rates = np.asarray(self.solver.rates(joints, twist))
         if rates is None:
-            share, rates = self._solve(arm.task_jacobian(joints), twist, deviation, dt, bounds,
+            share, rates = self._solve(jacobian, twist, deviation, dt, bounds,
                                        self._crossing_row(joints))
             # the QP's answer is within the limits, and its passage through the singular set
             # is the crossing's: no singular stop after it
@@ -168,6 +178,21 @@ class TolerancePolicy(Policy):
         if np.any(np.abs(rates) > caps):
             return False
         return bounds is None or bool(np.all(rates >= bounds[0]) and np.all(rates <= bounds[1]))
+
+    def _wrist_near(self, jacobian, joints):
+        """
+        Say whether the singularity near, if any, is the wrist's: what the tolerance is for.
+
+        Within :data:`CROSSING_BAND` of the singular set, the joint motion the arm
+        loses (the right singular vector of the smallest singular value) lies in the
+        last three joints at a wrist singularity, and in the shoulder and elbow at
+        the others (a UR5e-class arm: 0.99 of it in the wrist against 0.43 at a
+        straight elbow).
+        """
+        if self.chain.margin(joints) >= CROSSING_BAND:
+            return True
+        lost = np.linalg.svd(jacobian)[2][-1]
+        return float(np.linalg.norm(lost[-3:])) >= WRIST_SHARE
 
     def _crossing_row(self, joints):
         """
