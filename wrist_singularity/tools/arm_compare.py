@@ -10,10 +10,15 @@ lock step (:func:`~wrist_singularity.core.arm_motion.run`; no ROS):
   that the wrist misses it by about a degree (``line near``);
 * ``rotation``: a turn of the tool about its point, 0.4 rad at 0.2 rad/s,
   through the same singularity and its near miss;
+* ``wrist lost``: a jog from the wrist singularity in the direction it has
+  lost (0.1 m/s and 0.2 rad/s in its parts);
 * ``start``: a jog from the all-zero pose, in the direction it has lost
   (``start lost``) and in a direction it can make (``start feasible``);
 * ``elbow``: a jog from the elbow exactly straight, reaching further
   (``elbow reach``) and retracting (``elbow retract``).
+
+A jog's tip and tool errors are from the jog's own pose: its start moved on by
+the commanded twist.
 
 The wrist singularity is found by turning the second-last joint of a
 reference pose (``--reference``) to where the Jacobian's smallest singular
@@ -305,6 +310,9 @@ def scenarios(arm: Arm, reference: Sequence[float], notes: Optional[List[str]] =
     if free_axis is not None:
         notes.append('start, elbow: run on the whole twist (compare without --free-axes)')
         return found
+    if smallest_singular_value(arm, singular) <= SINGULAR:
+        lost = jogs(arm, singular)[0][1]
+        found.append(Scenario('wrist lost', singular, ConstantTwist(lost, JOG_DURATION)))
 
     zero = np.zeros(count)
     if limits.outside(zero) is not None:
@@ -389,9 +397,11 @@ def measure(arm: Arm, scenario: Scenario, rule, name: str, least_lost=None) -> R
               else np.zeros(1))
     motion = scenario.motion
     lost = None if result.arrival is None else result.arrival - motion.duration
+    position_error, orientation_error = result.position_error, result.orientation_error
     if isinstance(motion, ConstantTwist):
         outcome = jog_outcome(result, motion, getattr(rule, 'status', ''))
         lost = None
+        position_error, orientation_error = jog_errors(arm, result, motion)
     elif result.arrival is None:
         outcome = 'halted: ' + (getattr(rule, 'status', '') or (
             f'{result.stopped_joint} at its limit' if result.stopped_joint
@@ -399,11 +409,38 @@ def measure(arm: Arm, scenario: Scenario, rule, name: str, least_lost=None) -> R
     else:
         outcome = 'arrived'
     return Row(scenario.case, name, motion.duration, lost, least_lost,
-               1e3 * float(np.max(result.position_error, initial=0.0)),
-               math.degrees(float(np.max(result.orientation_error, initial=0.0))),
-               math.degrees(float(result.orientation_error[-1]) if len(result.rates) else 0.0),
+               1e3 * float(np.max(position_error, initial=0.0)),
+               math.degrees(float(np.max(orientation_error, initial=0.0))),
+               math.degrees(float(orientation_error[-1]) if len(result.rates) else 0.0),
                float(np.max(ratios)), float(np.min(result.smallest, initial=math.inf)),
                outcome)
+
+
+def jog_errors(arm: Arm, result, motion: ConstantTwist):
+    """
+    Return how far a jog's tip and tool were from the jog's own pose at each step.
+
+    The jog's pose is its start moved on by the commanded twist: the tip along
+    the linear part, the tool turned by the angular part.
+
+    :param arm: the arm
+    :param result: the run
+    :param motion: the jog
+    :returns: ``(tip distance (m), tool angle (rad))``, one per step
+    """
+    if not len(result.joints):
+        return np.zeros(0), np.zeros(0)
+    position, rotation = arm.pose(result.joints[0])
+    linear, angular = motion.twist[:3], motion.twist[3:]
+    rate = float(np.linalg.norm(angular))
+    axis = angular / rate if rate > 0.0 else np.array([0.0, 0.0, 1.0])
+    tips, tools = [], []
+    for time, joints in zip(result.time, result.joints):
+        here, turned = arm.pose(joints)
+        tips.append(float(np.linalg.norm(here - position - time * linear)))
+        tools.append(arm.orientation_deviation(rotation_about(axis, rate * time) @ rotation,
+                                               turned))
+    return np.array(tips), np.array(tools)
 
 
 def jog_outcome(result, motion: ConstantTwist, status: str) -> str:

@@ -47,6 +47,9 @@ squared): above the tool's tracking, below the tip's speed."""
 SOLVER_ACCURACY = 1e-8
 """proxsuite's absolute accuracy (rad/s, m/s)."""
 
+CUTS = 2
+"""Planes the norm's bound may add to a step's QP: each solved again with one more."""
+
 UNBOUNDED = 1e20
 NO_OFFSET = np.zeros(3)
 
@@ -65,21 +68,37 @@ class TolerancePolicy(Policy):
 
         minimise   1e6 (1 - s)^2 + |J_w q_dot - s w - e / 0.1 s|^2 + 1e-6 |q_dot|^2
         such that  J_v q_dot = s v                       (the tip on its path)
-                   |e + dt (s w - J_w q_dot)|_i <= max(tol, |e_i|), each axis and along e
+                   |e + dt (s w - J_w q_dot)| <= max(tol, |e|)    (the tool within the
+                                                                    tolerance)
                    low <= q_dot <= high                  (rate limits and joint stops)
                    0 <= s <= 1
 
     The tool lags in the direction the wrist cannot turn near its singularity,
     within the tolerance, while the tip keeps its speed; the deviation is fed
-    back so that it returns after the passage; only when the tool cannot lag
+    back, so it returns after the passage; only when the tool cannot lag
     further does the tip slow down, as under ``scaled``.  With a tolerance of 0
-    it is time scaling.  The commanded orientation is the integral of the
-    commanded angular rate, from the tool's orientation at the first step after a
-    start or a stop: a stop (a stale command, a pause) forgets the deviation.
-    A zero command moves nothing and keeps it.  Where the deviation is none and
-    the exact inverse is within the limits, that is the answer, with no QP.
-    Solved by proxsuite's dense solver (PyPI ``proxsuite``, rosdep
-    ``proxsuite``).
+    it is time scaling.
+
+    * The norm's bound is kept by planes: the box of each axis and the plane
+      square to ``e``; where the answer still leaves the ball, a plane square to
+      its deviation, and the QP solved again (twice at most).
+    * Near a 6-joint arm's singular set (smallest singular value below
+      :data:`CROSSING_BAND`) the rate of ``det J`` the arm entered with is kept, a
+      soft row, until it has left the band: the wrist passes through, as
+      ``SingArea`` does, rather than turn back.
+    * Near a singularity that is not the wrist's (:meth:`_wrist_near`: a straight
+      elbow, the shoulder) the tool's orientation buys no reach: the answer is
+      time scaling's, its escape and its stop beyond the reach included.
+    * The commanded orientation is the integral of the commanded angular rate
+      times the share made, from the tool's orientation at the first step after
+      a start or a stop: a stop (a stale command, a pause) forgets the
+      deviation, a zero command moves nothing and keeps it.
+    * Where the deviation is under :data:`EXACT` and the exact inverse is within
+      the limits, that is the answer, with no QP.  Where the solver fails, the
+      answer is time scaling's (:attr:`failures` counts them).
+
+    Solved by proxsuite's dense solver (PyPI ``proxsuite``, rosdep ``proxsuite``),
+    warm-started from the last step.
     """
 
     name = 'tolerance'
@@ -226,7 +245,6 @@ class TolerancePolicy(Policy):
         return (slope / size, self._crossing[1] / size) if size > 0.0 else None
 
     def _solve(self, jacobian, twist, deviation, dt, bounds, crossing):
-        from proxsuite import proxqp
         count = jacobian.shape[1]
         size = count + 1  # x = (q_dot, s)
         tracking = np.empty((3, size))
@@ -245,20 +263,21 @@ class TolerancePolicy(Policy):
         equality = np.empty((3, size))
         equality[:, :count] = jacobian[:3]
         equality[:, count] = -twist[:3]
-        # the deviation after the step, e + dt (s w - J_w q_dot): each axis, and along e
-        inequality = np.empty((4, size))
-        inequality[:3] = -dt * tracking
+        # the deviation after the step, e + dt (s w - J_w q_dot): each axis, along e, and
+        # the cuts that the norm's bound adds where the step's answer leaves it
+        rows = 4 + CUTS
+        inequality = np.zeros((rows, size))
+        step = inequality[:3]
+        step[:] = -dt * tracking
         tolerance = self.settings.orientation_tolerance
         allowed = np.maximum(tolerance, np.abs(deviation))
-        upper, lower = np.empty(4), np.empty(4)
+        upper, lower = np.full(rows, UNBOUNDED), np.full(rows, -UNBOUNDED)
         upper[:3], lower[:3] = allowed - deviation, -allowed - deviation
         length = self._deviation_angle
+        limit = max(tolerance, length)
         if length > EXACT:
-            inequality[3] = (deviation / length) @ inequality[:3]
-            upper[3], lower[3] = max(tolerance, length) - length, -UNBOUNDED
-        else:
-            inequality[3] = 0.0
-            upper[3], lower[3] = UNBOUNDED, -UNBOUNDED
+            inequality[3] = (deviation / length) @ step
+            upper[3] = limit - length
         caps = np.asarray(self.limits.caps)
         low, high = np.zeros(size), np.ones(size)
         low[:count], high[:count] = -caps, caps
@@ -268,8 +287,25 @@ class TolerancePolicy(Policy):
         # a stop's bounds may exclude 0 by a rounding: the QP must stay feasible at rest
         np.minimum(low, 0.0, out=low)
         np.maximum(high, 0.0, out=high)
+        for cut in range(CUTS + 1):
+            solution = self._solved(size, hessian, gradient, equality, inequality, lower, upper,
+                                    low, high)
+            if solution is None:
+                return None, None
+            after = deviation + step @ solution
+            reach = float(np.linalg.norm(after))
+            if reach <= limit * (1.0 + 1e-6) or cut == CUTS:
+                break
+            # a plane of the ball's at the answer's deviation: the norm's bound, linearly
+            direction = after / reach
+            inequality[4 + cut] = direction @ step
+            upper[4 + cut] = limit - float(direction @ deviation)
+        return float(min(1.0, max(0.0, solution[count]))), np.array(solution[:count])
+
+    def _solved(self, size, hessian, gradient, equality, inequality, lower, upper, low, high):
+        from proxsuite import proxqp
         if self._qp is None or self._qp.model.dim != size:
-            self._qp = proxqp.dense.QP(size, 3, 4, True)
+            self._qp = proxqp.dense.QP(size, 3, inequality.shape[0], True)
             self._qp.settings.eps_abs = SOLVER_ACCURACY
             self._qp.settings.verbose = False
             self._qp.settings.initial_guess = (
@@ -284,8 +320,8 @@ class TolerancePolicy(Policy):
         if (self._qp.results.info.status != proxqp.QPSolverOutput.PROXQP_SOLVED
                 or not np.all(np.isfinite(solution))):
             self._qp = None
-            return None, None
-        return float(min(1.0, max(0.0, solution[count]))), np.array(solution[:count])
+            return None
+        return np.array(solution)
 
 
 def rotation_about_vector(vector: np.ndarray) -> np.ndarray:
