@@ -17,14 +17,19 @@ def test_a_missing_tip_link_is_refused_with_the_links_it_has(tmp_path, capsys):
     assert "tip link 'flange' is not in the robot description" in capsys.readouterr().err
 
 
+def rows_of(folder):
+    with open(folder / 'arm_comparison.csv') as stream:
+        return list(csv.DictReader(line for line in stream if not line.startswith('#')))
+
+
 def test_compare_writes_the_arm_table_for_a_shipped_robot(tmp_path):
-    assert main(['--robot', 'ur5e', '--policies', 'scaled', '--no-servo',
+    assert main(['--robot', 'ur5e', '--policies', 'scaled', 'tolerance', '--no-servo',
                  '--output', str(tmp_path)]) == 0
-    with open(tmp_path / 'arm_comparison.csv') as stream:
-        rows = list(csv.DictReader(line for line in stream if not line.startswith('#')))
-    cases = {row['case']: row for row in rows}
+    rows = rows_of(tmp_path)
+    cases = {row['case']: row for row in rows if row['policy'] == 'scaled'}
     assert set(cases) == {'line exact', 'line near', 'rotation exact', 'rotation near',
-                          'start lost', 'start feasible', 'elbow reach', 'elbow retract'}
+                          'wrist lost', 'start lost', 'start feasible', 'elbow reach',
+                          'elbow retract'}
     near = cases['line near']
     assert near['outcome'] == 'arrived'
     # the time lost is what the rate limits force on the near miss, within 10 % and a period
@@ -33,3 +38,34 @@ def test_compare_writes_the_arm_table_for_a_shipped_robot(tmp_path):
     assert float(near['peak_rate']) <= 1.0 + 1e-9
     assert (tmp_path / 'arm_comparison.md').read_text().startswith('| case | policy |')
     assert (tmp_path / 'arm_comparison.png').stat().st_size > 10_000
+
+    tolerance = {row['case']: row for row in rows if row['policy'] == 'tolerance'}
+    # the arm issue's goals at its default 3 deg: the wrist cases on time, the tip within
+    # 1 mm, the tool within the tolerance and back within 0.1 deg by the end
+    for case in ('line exact', 'line near', 'rotation exact', 'rotation near'):
+        row = tolerance[case]
+        assert float(row['time_lost']) <= 0.05, case
+        assert float(row['position_error']) < 1.0, case
+        assert float(row['orientation_error']) <= 3.0 + 1e-6, case
+        assert float(row['final_orientation_error']) < 0.1, case
+        assert float(row['peak_rate']) <= 1.0 + 1e-9, case
+    assert float(tolerance['line near']['orientation_error']) > 1.0, 'the tolerance is used'
+    # out of the wrist singularity in its lost direction, and back from a straight elbow
+    for case in ('wrist lost', 'elbow retract'):
+        assert tolerance[case]['outcome'].startswith('followed after 0.')
+        assert float(tolerance[case]['position_error']) <= 5.0
+
+
+def test_a_bent_tool_free_about_its_axis_passes_the_wrist_cases_on_time(tmp_path):
+    assert main(['--robot', 'ur5e_torch', '--free-axes', 'rz', '--policies', 'pinv',
+                 '--output', str(tmp_path)]) == 0
+    rows = rows_of(tmp_path)
+    pinv = {row['case']: row for row in rows if row['policy'] == 'pinv'}
+    assert set(pinv) == {'line exact', 'line near', 'rotation exact', 'rotation near'}
+    for row in pinv.values():
+        assert float(row['time_lost']) <= 0.05
+        assert float(row['position_error']) < 1.0
+        # the torch's axis, its turn about itself free
+        assert float(row['orientation_error']) < 0.1
+    servo = [row for row in rows if row['policy'] == 'servo']
+    assert servo and not any(row['time_lost'] for row in servo), 'Servo halts on the whole twist'

@@ -597,7 +597,7 @@ def figure(rows: Sequence[Row], path: Path) -> None:
     matplotlib.use('Agg')
     from matplotlib import pyplot
     cases = [case for case in dict.fromkeys(row.case for row in rows)
-             if not case.startswith(('start', 'elbow'))]
+             if case.startswith(('line', 'rotation'))]
     policies = list(dict.fromkeys(row.policy for row in rows))
     figure_, (lost_axes, rate_axes) = pyplot.subplots(1, 2, figsize=(11, 4))
     width = 0.8 / max(len(policies), 1)
@@ -616,6 +616,8 @@ def figure(rows: Sequence[Row], path: Path) -> None:
         axes.set_xticks([k + 0.4 - width / 2 for k in range(len(cases))], cases)
         axes.set_ylabel(label)
     rate_axes.axhline(1.0, color='black', linewidth=0.8)
+    longest = max((row.time_lost or 0.0 for row in rows if row.case in cases), default=0.0)
+    lost_axes.set_ylim(0.0, max(0.1, 1.1 * longest))
     lost_axes.legend()
     figure_.tight_layout()
     figure_.savefig(path, dpi=90)
