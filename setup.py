@@ -39,6 +39,7 @@ setup(
             'replay = wrist_singularity.tools.replay:main',
             'urdf = wrist_singularity.tools.urdf:main',
             'random_paths = wrist_singularity.tools.random_paths:main',
+            'arm_random_paths = wrist_singularity.tools.arm_random_paths:main',
         ],
     },
 )

@@ -69,11 +69,22 @@ def test_no_command_moves_nothing_and_a_reset_forgets_the_deviation(ur5e):
 def test_a_failed_solve_takes_the_time_scaled_answer(ur5e, monkeypatch):
     start, line = near_miss(ur5e)
     policy = tolerance(ur5e)
-    monkeypatch.setattr(policy, '_solve', lambda *arguments: (None, None))
+    monkeypatch.setattr(policy, '_solved', lambda *arguments: None)
     result = run(ur5e, policy, start, line)
-    assert policy.failures > 0
-    assert result.arrival is not None
+    # time scaling's: late, the tool kept, the limits kept
+    assert result.arrival - line.duration > 0.4
+    assert math.degrees(np.max(result.orientation_error)) < 0.1
     assert np.max(np.abs(result.rates) / np.array(ur5e.velocity_limits)) <= 1.0 + 1e-9
+
+
+def test_the_tool_stays_within_the_tolerance_where_the_planes_miss_the_ball(ur5e):
+    # a random path (arm_random_paths, seed 1, path 7) on which the tool went 0.54 deg past
+    # a 3 deg tolerance while an answer the planes left outside the ball was taken
+    from wrist_singularity.tools.arm_random_paths import random_paths, REFERENCES
+    path = random_paths(ur5e, REFERENCES['ur5e'], 1)[6]
+    result = run(ur5e, tolerance(ur5e), path.start, path.motion)
+    assert result.arrival - path.motion.duration <= 0.15
+    assert np.max(result.orientation_error) <= TOLERANCE * (1.0 + 1e-4)
 
 
 def test_the_deviation_is_reported(ur5e):

@@ -25,7 +25,8 @@ PACKAGE_FILES = ('wrist_singularity', 'resource', 'config', 'launch', 'package.x
                  'setup.cfg')
 EXECUTABLES = ('command_node', 'controller_node', 'plant_node')
 HARDWARE = ('tip_pose_node',)
-TOOLS = ('wrist_loop', 'compare', 'report', 'sweep', 'replay', 'urdf', 'random_paths')
+TOOLS = ('wrist_loop', 'compare', 'report', 'sweep', 'replay', 'urdf', 'random_paths',
+         'arm_random_paths')
 MEASUREMENT = ('benchmark', 'fleet', 'machine_speed')
 """Beside the package, in benchmarks/: neither installed nor executables."""
 

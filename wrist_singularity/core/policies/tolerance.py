@@ -50,6 +50,10 @@ SOLVER_ACCURACY = 1e-8
 CUTS = 2
 """Planes the norm's bound may add to a step's QP: each solved again with one more."""
 
+SLACK = 1e-4
+"""Rate (rad/s) the deviation's planes are widened by: a bound exactly at the answer at rest
+made the solver's test of feasibility fail (a feasible set of one point)."""
+
 UNBOUNDED = 1e20
 NO_OFFSET = np.zeros(3)
 
@@ -81,7 +85,8 @@ class TolerancePolicy(Policy):
 
     * The norm's bound is kept by planes: the box of each axis and the plane
       square to ``e``; where the answer still leaves the ball, a plane square to
-      its deviation, and the QP solved again (twice at most).
+      its deviation, and the QP solved again (twice at most); still outside, the
+      answer is time scaling's, which keeps the deviation as it is.
     * Near a 6-joint arm's singular set (smallest singular value below
       :data:`CROSSING_BAND`) the rate of ``det J`` the arm entered with is kept, a
       soft row, until it has left the band: the wrist passes through, as
@@ -95,7 +100,7 @@ class TolerancePolicy(Policy):
       deviation, a zero command moves nothing and keeps it.
     * Where the deviation is under :data:`EXACT` and the exact inverse is within
       the limits, that is the answer, with no QP.  Where the solver fails, the
-      answer is time scaling's (:attr:`failures` counts them).
+      answer is time scaling's too (:attr:`failures` counts them).
 
     Solved by proxsuite's dense solver (PyPI ``proxsuite``, rosdep ``proxsuite``),
     warm-started from the last step.
@@ -178,8 +183,8 @@ class TolerancePolicy(Policy):
             # is the crossing's: no singular stop after it
             stop_at = None
             if share is None:
-                # the solver failed: the time-scaled exact answer, as scaled gives it
-                self.failures += 1
+                # no answer within the tolerance, or the solver failed: the time-scaled
+                # exact answer, as scaled gives it, which keeps the deviation as it is
                 share, rates, stop_at = 1.0, np.asarray(self.solver.rates(joints, twist)), joints
         step = self.limited(rates, dt, bounds, stop_at, twist * share)
         # the commanded orientation moves on by the share of the command made this step
@@ -264,20 +269,23 @@ class TolerancePolicy(Policy):
         equality[:, :count] = jacobian[:3]
         equality[:, count] = -twist[:3]
         # the deviation after the step, e + dt (s w - J_w q_dot): each axis, along e, and
-        # the cuts that the norm's bound adds where the step's answer leaves it
+        # the cuts that the norm's bound adds where the step's answer leaves it; in rad/s,
+        # the rate at which it changes over the step (per step, the solver's tests of
+        # feasibility were fooled by bounds of 1e-5)
         rows = 4 + CUTS
         inequality = np.zeros((rows, size))
-        step = inequality[:3]
-        step[:] = -dt * tracking
+        rate = inequality[:3]
+        rate[:] = -tracking
         tolerance = self.settings.orientation_tolerance
         allowed = np.maximum(tolerance, np.abs(deviation))
         upper, lower = np.full(rows, UNBOUNDED), np.full(rows, -UNBOUNDED)
-        upper[:3], lower[:3] = allowed - deviation, -allowed - deviation
+        upper[:3] = (allowed - deviation) / dt + SLACK
+        lower[:3] = (-allowed - deviation) / dt - SLACK
         length = self._deviation_angle
         limit = max(tolerance, length)
         if length > EXACT:
-            inequality[3] = (deviation / length) @ step
-            upper[3] = limit - length
+            inequality[3] = (deviation / length) @ rate
+            upper[3] = (limit - length) / dt + SLACK
         caps = np.asarray(self.limits.caps)
         low, high = np.zeros(size), np.ones(size)
         low[:count], high[:count] = -caps, caps
@@ -292,36 +300,42 @@ class TolerancePolicy(Policy):
                                     low, high)
             if solution is None:
                 return None, None
-            after = deviation + step @ solution
+            after = deviation + dt * (rate @ solution)
             reach = float(np.linalg.norm(after))
-            if reach <= limit * (1.0 + 1e-6) or cut == CUTS:
+            if reach <= limit * (1.0 + 1e-6):
                 break
+            if cut == CUTS:
+                # still outside the ball: time scaling, which keeps the deviation as it is
+                return None, None
             # a plane of the ball's at the answer's deviation: the norm's bound, linearly
             direction = after / reach
-            inequality[4 + cut] = direction @ step
-            upper[4 + cut] = limit - float(direction @ deviation)
+            inequality[4 + cut] = direction @ rate
+            upper[4 + cut] = (limit - float(direction @ deviation)) / dt + SLACK
         return float(min(1.0, max(0.0, solution[count]))), np.array(solution[:count])
 
     def _solved(self, size, hessian, gradient, equality, inequality, lower, upper, low, high):
         from proxsuite import proxqp
-        if self._qp is None or self._qp.model.dim != size:
-            self._qp = proxqp.dense.QP(size, 3, inequality.shape[0], True)
-            self._qp.settings.eps_abs = SOLVER_ACCURACY
-            self._qp.settings.verbose = False
-            self._qp.settings.initial_guess = (
-                proxqp.InitialGuess.WARM_START_WITH_PREVIOUS_RESULT)
-            self._qp.init(hessian, gradient, equality, NO_OFFSET, inequality, lower, upper, low,
-                          high)
-        else:
-            self._qp.update(hessian, gradient, equality, NO_OFFSET, inequality, lower, upper, low,
-                            high, update_preconditioner=False)
+        problem = (hessian, gradient, equality, NO_OFFSET, inequality, lower, upper, low, high)
+        if self._qp is not None and self._qp.model.dim == size:
+            # warm: last step's answer and preconditioner, a few iterations
+            self._qp.update(*problem, update_preconditioner=False)
+            self._qp.solve()
+            if self._qp.results.info.status == proxqp.QPSolverOutput.PROXQP_SOLVED:
+                return np.array(self._qp.results.x)
+        # cold: a new solver for this problem (once in a few hundred steps of a passage)
+        self._qp = proxqp.dense.QP(size, 3, inequality.shape[0], True)
+        self._qp.settings.eps_abs = SOLVER_ACCURACY
+        self._qp.settings.verbose = False
+        self._qp.settings.initial_guess = proxqp.InitialGuess.WARM_START_WITH_PREVIOUS_RESULT
+        self._qp.init(*problem)
         self._qp.solve()
-        solution = self._qp.results.x
+        solution = np.array(self._qp.results.x)
         if (self._qp.results.info.status != proxqp.QPSolverOutput.PROXQP_SOLVED
                 or not np.all(np.isfinite(solution))):
+            self.failures += 1
             self._qp = None
             return None
-        return np.array(solution)
+        return solution
 
 
 def rotation_about_vector(vector: np.ndarray) -> np.ndarray:
