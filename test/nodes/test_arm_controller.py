@@ -263,6 +263,27 @@ def test_diagnostics_say_what_the_policy_costs_on_the_arm(loop):
     assert values['hand_rate_error'] >= np.linalg.norm(twist - made) - slack - 1e-9
 
 
+def test_the_tolerance_policy_reports_the_tools_deviation_and_forgets_it_on_a_pause(loop):
+    arm = Arm(UR5E)
+    rig = ArmRig(loop, Parameter('robot_description', value=UR5E),
+                 Parameter('policy', value='tolerance'),
+                 Parameter('orientation_tolerance', value=0.05))
+    rig.send(np.array([0.0, 0.0, 0.0, 0.0, 0.0, 0.5]))
+    # the plant does not move (the same state each step): the tool falls behind the command,
+    # further each step, and the report says how far
+    for _ in range(4):
+        rig.step(arm.joint_names)
+    values = rig.controller.diagnostic_report().values
+    assert values['orientation_deviation'] > 0.03
+    assert values['orientation_deviation'] == pytest.approx(
+        rig.controller.core.policy.deviation, rel=1e-9)
+    rig.controller.core.pause(True)
+    rig.controller.core.pause(False)
+    assert rig.controller.core.policy.deviation == 0.0
+    result = rig.controller.set_parameters([Parameter('orientation_tolerance', value=-0.1)])[0]
+    assert not result.successful
+
+
 def test_a_second_twist_writer_and_a_pause_command_zero_on_the_arm(loop):
     from std_srvs.srv import SetBool
     arm = Arm(UR5E)

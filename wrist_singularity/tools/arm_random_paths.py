@@ -9,8 +9,8 @@ and passes near).  There, the tool is tilted by a random 0-2 deg about a
 random axis (0 deg: through the singularity), and the path is either a line
 of the tip, 0.2 m at 0.1 m/s in a random direction, the orientation fixed, or
 a turn of the tool about a random axis through its point, 0.4 rad at
-0.2 rad/s; half of each.  A path whose start is out of reach or beyond a
-joint limit is drawn again.  Every path is run in the core's loop at 200 Hz
+0.2 rad/s; half of each.  A path whose start is beyond a joint limit, or one
+of whose poses is out of reach, is drawn again.  Every path is run in the core's loop at 200 Hz
 (:func:`~wrist_singularity.tools.arm_compare.measure`) under ``scaled``, the
 recommended policy of each kind of arm, and MoveIt Servo's rule where the
 source tree is at hand; on time is at most :data:`ON_TIME` late.
@@ -29,7 +29,8 @@ from typing import Dict, List, NamedTuple, Optional, Sequence
 import numpy as np
 
 from wrist_singularity.core.arm import Arm, FREE_AXES
-from wrist_singularity.core.arm_motion import Line, rotation_about, ToolRotation, walk_to
+from wrist_singularity.core.arm_motion import (least_time, Line, rotation_about, ToolRotation,
+                                               walk_to)
 from wrist_singularity.core.policies import make_policy
 from wrist_singularity.core.policies.settings import arm_settings
 from wrist_singularity.core.position_limits import PositionLimits
@@ -152,6 +153,8 @@ def _draw(arm, reference, rng, wrist, limits, index, free_axis):
         case = f'rotation {index + 1} ({name})'
     if start is None or limits.outside(start) is not None:
         return None
+    if least_time(arm, start, motion) is None:
+        return None  # a pose of the path is out of reach: no rule could follow it
     return Scenario(case, start, motion)
 
 
