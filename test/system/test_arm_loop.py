@@ -3,8 +3,8 @@ The three nodes on a whole arm in one process: a UR5e-class arm past its wrist s
 
 The same motion as the core's lock-step loop (``core/arm_motion.run``), through
 the topics: the command node follows the line on ``tip_pose``, the controller
-answers each ``joint_states`` under ``scaled``, the plant integrates at 200 Hz
-in simulated time.
+answers each ``joint_states`` under ``scaled``, ``dls`` or ``tolerance``, the plant
+integrates at 200 Hz in simulated time.
 """
 
 import math
@@ -23,7 +23,10 @@ from wrist_singularity.tools.in_process import InProcessLoop
 UR5E = robot_description('ur5e')
 
 
-@pytest.mark.parametrize('policy', ['scaled', 'dls'])
+TOLERANCE = math.radians(3.0)
+
+
+@pytest.mark.parametrize('policy', ['scaled', 'dls', 'tolerance'])
 def test_the_nodes_take_an_arm_past_its_wrist_singularity_as_the_core_loop_does(
         context, policy):
     arm = Arm(UR5E)
@@ -33,7 +36,8 @@ def test_the_nodes_take_an_arm_past_its_wrist_singularity_as_the_core_loop_does(
         'plant': robot + [Parameter('initial_positions', value=start.tolist()),
                           Parameter('integration_rate', value=200.0)],
         'controller': robot + [Parameter('policy', value=policy),
-                               Parameter('control_rate', value=200.0)],
+                               Parameter('control_rate', value=200.0),
+                               Parameter('orientation_tolerance', value=TOLERANCE)],
         'command': [Parameter('arm_motion', value='line'),
                     Parameter('line_offset', value=(line.end - line.start).tolist()),
                     Parameter('line_speed', value=0.1), Parameter('publish_rate', value=200.0)],
@@ -44,10 +48,16 @@ def test_the_nodes_take_an_arm_past_its_wrist_singularity_as_the_core_loop_does(
         position_error, orientation_error = loop.command._arm_errors
     finally:
         loop.close()
-    core = run(arm, make_policy(policy, arm_settings(arm)), start, line)
+    core = run(arm, make_policy(policy, arm_settings(arm, orientation_tolerance=TOLERANCE)),
+               start, line)
     # the nodes add one period of latency (the command is computed from the pose before)
     assert elapsed == pytest.approx(core.arrival, abs=0.03)
     if policy == 'scaled':
         assert elapsed - line.duration > 0.3, 'the near miss must cost time under scaled'
         assert position_error < 1e-3
         assert math.degrees(orientation_error) < 0.1
+    if policy == 'tolerance':
+        # on time through the topics too, the tool within the tolerance
+        assert elapsed - line.duration <= 0.05 + 0.01
+        assert position_error < 1e-3
+        assert orientation_error <= TOLERANCE * (1.0 + 1e-3)
