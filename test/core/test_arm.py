@@ -254,3 +254,20 @@ def test_the_null_space_policies_run_on_a_seven_joint_arm_only(arms):
     gram = np.linalg.det(jacobian @ jacobian.T)
     moved = arm.task_jacobian(joints + 1e-4 * difference / np.linalg.norm(difference))
     assert np.linalg.det(moved @ moved.T) > gram
+
+
+def test_the_null_space_steers_a_seven_joint_arm_away_from_a_stop(arms):
+    arm = arms['iiwa14']
+    upper = arm.position_limits[5]
+    joints = np.array([0.3, 0.6, upper - 0.1, -1.0, 0.3, 0.9, 0.2])   # A3 0.1 rad from a stop
+    twist = np.array([0.05, 0.0, 0.0, 0.0, 0.0, 0.0])
+    rooms = {}
+    for name in ('pinv', 'nullspace'):
+        result = run(arm, make_policy(name, arm_settings(arm)), joints, ConstantTwist(twist, 2.0))
+        made = result.twist_out @ twist / float(twist @ twist)
+        assert np.all(made > 0.999), name
+        rooms[name] = upper - result.joints[-1][2]
+    # pinv lets A3 drift 0.04 rad nearer; before the clearance (and the measure's relative
+    # slope on an arm) nullspace did the same to 1e-15
+    assert rooms['pinv'] < 0.07
+    assert rooms['nullspace'] > 0.12

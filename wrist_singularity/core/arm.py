@@ -259,6 +259,11 @@ class Arm:
     """The controller's singularity levels on an arm: entered below, left above the smallest
     singular value (the filtering band, 0.01, is where the policies start to act)."""
 
+    relative_steering = True
+    """The null-space policies climb their measure's relative slope: an arm's ``det(J J^T)`` is
+    the product of its singular values squared, about 1e-3 on a 7-joint arm, and its slope
+    alone moved the joints by a few thousandths of a rad/s."""
+
     bounded_task = True
     """The tip's position has a reach: a command beyond it, as from a straight elbow outward,
     is refused rather than escaped for (:func:`~wrist_singularity.core.singular.beyond_reach`)."""

@@ -60,7 +60,10 @@ class NullSpacePolicy(Policy):
         line = solution_line(self.solver, joints, hand_rates)
         caps = self.limits.caps
         reach = max(float(np.linalg.norm(hand_rates)), float(np.max(np.abs(line.particular))))
-        highest = [min(cap, reach) for cap in caps]
+        relative = getattr(wrist, 'relative_steering', False)
+        # on an arm the band is the rate limits: the hand's rate, in m/s and rad/s mixed, is no
+        # bound of a joint's, and pinv's largest rate left no room to move along the line
+        highest = list(caps) if relative else [min(cap, reach) for cap in caps]
         lowest = [-cap for cap in highest]
         if bounds is not None:
             lowest = [max(a, float(b)) for a, b in zip(lowest, bounds[0])]
@@ -78,11 +81,49 @@ class NullSpacePolicy(Policy):
                 return self.limited(least, dt, bounds, joints, hand_rates)
         joints = np.asarray(joints, dtype=float)
         step = self.PROBE * line.null
-        slope = (manipulability(wrist, joints + step)
-                 - manipulability(wrist, joints - step)) / (2.0 * self.PROBE)
-        wanted = max(caps) * slope
+        stops = self.limits.stops.limits
+        ahead = steering_measure(wrist, stops, joints + step)
+        behind = steering_measure(wrist, stops, joints - step)
+        slope = (ahead - behind) / (2.0 * self.PROBE)
+        if relative:
+            # the relative slope, times the largest joint rate the command needs: the null
+            # motion is of the command's own size, whatever the measure's
+            wanted = reach * slope / max(0.5 * (ahead + behind), MEASURE_FLOOR)
+        else:
+            wanted = max(caps) * slope
         return self.limited(on_line(line, min(allowed[1], max(allowed[0], wanted))), dt, bounds,
                             joints, hand_rates)
+
+
+MEASURE_FLOOR = 1e-12
+"""A steering measure below this counts as this, for its relative slope."""
+
+STOP_MARGIN = 0.1
+"""Share of a joint's range, at each end, within which the steering measure falls to 0 at the
+stop."""
+
+
+def steering_measure(wrist: Wrist, stops, joints: Vector) -> float:
+    """
+    Return what the null-space motion climbs: the manipulability, times each joint's clearance.
+
+    A joint's clearance is 1 in the middle of its range and falls linearly to 0
+    at a stop over the last :data:`STOP_MARGIN` of the range; a continuous
+    joint's is 1.  Away from every stop the measure is the manipulability
+    alone.
+
+    :param wrist: the chain
+    :param stops: its :class:`~wrist_singularity.core.position_limits.PositionLimits`
+    :param joints: joint angles (rad)
+    :returns: 0 at the chain's own singularity and at a stop
+    """
+    value = manipulability(wrist, joints)
+    if not stops.any:
+        return value
+    span = STOP_MARGIN * (stops.upper - stops.lower)
+    room = np.minimum(np.asarray(joints) - stops.lower, stops.upper - np.asarray(joints))
+    clearance = np.where(stops.continuous, 1.0, np.clip(room / span, 0.0, 1.0))
+    return value * float(np.prod(clearance))
 
 
 def manipulability(wrist: Wrist, joints: Vector) -> float:
