@@ -114,7 +114,11 @@ def test_the_arm_steps_run_every_policy_each_arm_can_run():
     from benchmarks.benchmark import arm_steps
     rows = arm_steps(20)
     ran = {(row['robot'], row['policy']) for row in rows}
-    assert ran == {('ur5e', 'raw'), ('ur5e', 'scaled'), ('ur5e', 'dls'), ('iiwa14', 'raw'),
-                   ('iiwa14', 'scaled'), ('iiwa14', 'pinv'), ('iiwa14', 'nullspace'),
-                   ('iiwa14', 'dls')}
-    assert all(row['step'] > row['jacobian'] > 0.0 for row in rows)
+    tolerance = {policy for robot, policy in ran if policy.startswith('tolerance')}
+    assert ran - {('ur5e', policy) for policy in tolerance} == {
+        ('ur5e', 'raw'), ('ur5e', 'scaled'), ('ur5e', 'dls'), ('iiwa14', 'raw'),
+        ('iiwa14', 'scaled'), ('iiwa14', 'pinv'), ('iiwa14', 'nullspace'), ('iiwa14', 'dls')}
+    # the tolerance policy along the near miss, and its QP alone on the steps that solve one
+    assert len(tolerance) == 2 and 'tolerance, along the near miss' in tolerance
+    assert all(row['step'] > row['jacobian'] > 0.0 for row in rows
+               if not row['policy'].startswith('tolerance, its QP'))

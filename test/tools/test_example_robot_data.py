@@ -37,14 +37,21 @@ def test_the_ur5_urdf_under_every_policy_and_servos_rule(tmp_path):
                  '--output', str(tmp_path)]) == 0
     rows = rows_of(tmp_path)
     cases = {row['case'] for row in rows}
-    assert cases == {'line exact', 'line near', 'rotation exact', 'rotation near',
+    assert cases == {'line exact', 'line near', 'rotation exact', 'rotation near', 'wrist lost',
                      'start lost', 'start feasible', 'elbow reach', 'elbow retract'}
     scaled = {row['case']: row for row in rows if row['policy'] == 'scaled'}
     servo = {row['case']: row for row in rows if row['policy'] == 'servo'}
+    tolerance = {row['case']: row for row in rows if row['policy'] == 'tolerance'}
     for case in ('line exact', 'line near', 'rotation exact', 'rotation near'):
         assert scaled[case]['outcome'] == 'arrived', case
         assert float(scaled[case]['position_error']) < 1.0, case
         assert not servo[case]['outcome'].startswith('arrived'), case
+        # the arm issue's goals for the tolerance at 3 deg, on a manufacturer's URDF
+        assert float(tolerance[case]['time_lost']) <= 0.05, case
+        assert float(tolerance[case]['position_error']) < 1.0, case
+        assert float(tolerance[case]['orientation_error']) <= 3.0 + 1e-6, case
+        assert float(tolerance[case]['final_orientation_error']) < 0.1, case
+    assert tolerance['wrist lost']['outcome'].startswith('followed after 0.')
     assert scaled['start feasible']['outcome'].startswith('followed after 0.0')
 
 
