@@ -57,6 +57,9 @@ made the solver's test of feasibility fail (a feasible set of one point)."""
 UNBOUNDED = 1e20
 NO_OFFSET = np.zeros(3)
 
+SLOPE_STEPS = 10
+"""Steps a slope of ``det J`` serves before it is taken again (a passage lasts a few hundred)."""
+
 PROBE = 1e-6
 """Step of the joints (rad) for the slope of the Jacobian's determinant."""
 
@@ -129,6 +132,7 @@ class TolerancePolicy(Policy):
         self._deviation_angle = 0.0
         self._qp = None
         self._crossing = None
+        self._wrist = None
         self.failures = 0
         """Steps whose QP the solver did not solve (the time-scaled answer was taken)."""
         super().__init__(settings)
@@ -144,6 +148,7 @@ class TolerancePolicy(Policy):
         self._commanded = None
         self._deviation_angle = 0.0
         self._crossing = None
+        self._wrist = None
 
     def rates_for(self, joints: Vector, twist: Vector, dt: float) -> PolicyStep:
         """
@@ -211,12 +216,16 @@ class TolerancePolicy(Policy):
         loses (the right singular vector of the smallest singular value) lies in the
         last three joints at a wrist singularity, and in the shoulder and elbow at
         the others (a UR5e-class arm: 0.99 of it in the wrist against 0.43 at a
-        straight elbow).
+        straight elbow).  Judged again every :data:`SLOPE_STEPS` steps in the band.
         """
         if self.chain.margin(joints) >= CROSSING_BAND:
+            self._wrist = None
             return True
-        lost = np.linalg.svd(jacobian)[2][-1]
-        return float(np.linalg.norm(lost[-3:])) >= WRIST_SHARE
+        if self._wrist is None or self._wrist[1] >= SLOPE_STEPS:
+            lost = np.linalg.svd(jacobian)[2][-1]
+            self._wrist = (float(np.linalg.norm(lost[-3:])) >= WRIST_SHARE, 0)
+        self._wrist = (self._wrist[0], self._wrist[1] + 1)
+        return self._wrist[0]
 
     def _crossing_row(self, joints):
         """
@@ -235,19 +244,29 @@ class TolerancePolicy(Policy):
         if self.chain.margin(joints) >= CROSSING_BAND:
             self._crossing = None
             return None
+        if self._crossing is not None and self._crossing[2] < SLOPE_STEPS:
+            entering, slope, age = self._crossing
+            self._crossing = (entering, slope, age + 1)
+        else:
+            slope = self._slope(jacobian, joints)
+            if self._crossing is None:
+                entering = float(slope @ np.asarray(self.previous_rates))
+                if entering * float(np.linalg.det(jacobian)) >= 0.0:
+                    return None  # moving away from the set, or not moving: nothing to keep
+            else:
+                entering = self._crossing[0]
+            self._crossing = (entering, slope, 1)
+        size = float(np.linalg.norm(slope))
+        return (slope / size, entering / size) if size > 0.0 else None
+
+    def _slope(self, jacobian, joints):
         determinant = float(np.linalg.det(jacobian))
         joints = np.asarray(joints, dtype=float)
         slope = np.array([(np.linalg.det(self.chain.task_jacobian(joints + PROBE * step))
                            - determinant) / PROBE for step in np.eye(len(joints))])
         # the probes moved the Jacobian's cache: back to this pose for the steps that follow
         self.chain.task_jacobian(joints)
-        if self._crossing is None:
-            entering = float(slope @ np.asarray(self.previous_rates))
-            if entering * determinant >= 0.0:
-                return None  # moving away from the set, or not moving: nothing to keep
-            self._crossing = (determinant, entering)
-        size = float(np.linalg.norm(slope))
-        return (slope / size, self._crossing[1] / size) if size > 0.0 else None
+        return slope
 
     def _solve(self, jacobian, twist, deviation, dt, bounds, crossing):
         count = jacobian.shape[1]
@@ -256,7 +275,7 @@ class TolerancePolicy(Policy):
         tracking[:, :count] = jacobian[3:]
         tracking[:, count] = -twist[3:]
         hessian = tracking.T @ tracking
-        hessian[np.diag_indices(size)] += RATE_WEIGHT
+        hessian.flat[::size + 1] += RATE_WEIGHT
         hessian[count, count] += SLOWING_WEIGHT - RATE_WEIGHT
         gradient = tracking.T @ (deviation / -RETURN_TIME)
         gradient[count] -= SLOWING_WEIGHT
