@@ -271,3 +271,25 @@ def test_the_null_space_steers_a_seven_joint_arm_away_from_a_stop(arms):
     # slope on an arm) nullspace did the same to 1e-15
     assert rooms['pinv'] < 0.07
     assert rooms['nullspace'] > 0.12
+
+
+def test_reaching_beyond_the_reach_is_said_on_the_report_and_logged_once(arms):
+    from wrist_singularity.core.monitor import BEYOND_REACH, ControlMonitor
+    arm = arms['ur5e']
+    joints, outward = elbow_straight(arm)
+    twist = np.concatenate((outward, np.zeros(3)))
+    policy = make_policy('scaled', arm_settings(arm))
+    monitor = ControlMonitor(wrist=arm)
+    lines = []
+    for _ in range(5):
+        step = policy.step(joints, twist, 0.005)
+        lines += monitor.record(joints, step.joint_rates, step, twist, 0.005)
+    report = monitor.report('scaled', arm.velocity_limits)
+    assert report.values['beyond_reach'] is True
+    assert BEYOND_REACH in report.message
+    assert [line.text for line in lines].count(BEYOND_REACH) == 1
+    # retracting is within reach: nothing said
+    monitor.start_period()
+    step = policy.step(joints, -twist, 0.005)
+    monitor.record(joints, step.joint_rates, step, -twist, 0.005)
+    assert monitor.report('scaled', arm.velocity_limits).values['beyond_reach'] is False

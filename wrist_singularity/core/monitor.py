@@ -73,6 +73,10 @@ class LogLine(NamedTuple):
 
 
 RATE_TOLERANCE = 1e-9
+
+BEYOND_REACH = ('the command points beyond the reach (the arm is stretched): that part is '
+                'dropped, the rest followed')
+"""What the controller says while a part of the command lies out of the arm's reach."""
 """Relative excess over a rate limit that counts as rounding, not as a rate beyond it."""
 
 
@@ -91,6 +95,7 @@ class ControlMonitor:
 
     def __post_init__(self):
         self.joint_at_stop = ''
+        self.was_beyond_reach = False
         self.names = tuple(self.wrist.joint_names)
         self.status.thresholds = getattr(self.wrist, 'status_thresholds', THRESHOLDS)
         self.start_period()
@@ -107,6 +112,7 @@ class ControlMonitor:
         self.stopped_joint = ''
         self.hand_rate_error = 0.0
         self.peak_deviation = 0.0
+        self.beyond_reach = False
 
     def restart(self) -> None:
         """Start the singularity status again, as for a new policy."""
@@ -133,6 +139,11 @@ class ControlMonitor:
         self.hand_rate_error = max(self.hand_rate_error, error)
         if step.deviation > self.peak_deviation:
             self.peak_deviation = step.deviation
+        if step.beyond_reach != self.was_beyond_reach:
+            self.was_beyond_reach = step.beyond_reach
+            lines.append(LogLine('warning', BEYOND_REACH) if step.beyond_reach
+                         else LogLine('info', 'the command is within reach again'))
+        self.beyond_reach = self.beyond_reach or step.beyond_reach
         if step.stopped_joint != self.joint_at_stop:
             if step.stopped_joint:
                 lines.append(LogLine('warning',
@@ -203,6 +214,9 @@ class ControlMonitor:
             elif self.min_scale < 1.0:
                 message += (f', hand slowed to {self.min_scale:.3g} by '
                             f'{self.status.limiting_joint}')
+            if self.beyond_reach:
+                message += f', {BEYOND_REACH}'
+
         values = {
             'policy': policy,
             'paused': paused,
@@ -214,6 +228,7 @@ class ControlMonitor:
             'position_limited_joint': self.stopped_joint,
             'hand_rate_error': self.hand_rate_error,
             'orientation_deviation': self.peak_deviation,
+            'beyond_reach': self.beyond_reach,
             'peak_joint_rate': self.peak_rate,
             'peak_joint': self.peak_joint,
             'max_joint_rate': float(np.max(limits)),

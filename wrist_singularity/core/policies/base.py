@@ -136,6 +136,8 @@ class Policy:
         if self.solver.scale != 1.0:
             # the solve slowed the rates down near the singular set: that is time lost too
             step = step._replace(scale=step.scale * self.solver.scale)
+        if self.solver.escape.beyond_reach:
+            step = step._replace(beyond_reach=True)
         return step
 
     def rates_for(self, joints: Vector, task_rates: Vector, dt: float) -> PolicyStep:

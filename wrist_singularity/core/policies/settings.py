@@ -95,6 +95,8 @@ class PolicyStep(NamedTuple):
     :param stopped_joint: the joint whose position limit slowed the step, or ''
     :param deviation: the tool's angle from the commanded orientation (rad; the
         ``tolerance`` policy's, 0 for the others)
+    :param beyond_reach: a part of the command pointed out of the arm's reach (a straight
+        elbow, outward) and was dropped
     """
 
     joint_rates: Tuple[float, ...]
@@ -102,6 +104,7 @@ class PolicyStep(NamedTuple):
     path_kept: bool = True
     stopped_joint: str = ''
     deviation: float = 0.0
+    beyond_reach: bool = False
 
 
 def arm_settings(arm, joint_rate_limits=NO_RATE_LIMITS, **settings) -> PolicySettings:
