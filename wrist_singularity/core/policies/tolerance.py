@@ -2,10 +2,15 @@
 An arm's bounded orientation tolerance: the tip keeps its path, the tool may lag a little.
 
 Industrial controllers sell this as their wrist-singularity handling (ABB's
-``SingArea`` with ``Wrist``): near the singularity the tool's orientation may deviate
-from the commanded one by a bounded angle while the tool point stays on its
-path, and it is brought back after.  Conventions as in
-:mod:`~wrist_singularity.core.arm`; the task is the whole twist.
+``SingArea`` instruction with its ``Wrist`` switch): near the singularity the
+tool's orientation may deviate from the commanded one by a bounded angle while
+the tool point stays on its path, and it is brought back after.
+
+Conventions (``docs/conventions.md``, "The arm"): as in
+:mod:`~wrist_singularity.core.arm`, the task the whole twist; the deviation
+``e`` is the rotation vector with ``R_commanded = exp(e) R_measured`` in the
+base frame, its angle ``|e|`` in rad; the commanded orientation is the integral
+of the commanded angular rate times the share of it made.
 """
 
 from typing import Optional
