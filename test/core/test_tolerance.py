@@ -108,3 +108,18 @@ def test_a_straight_elbow_is_no_wrist_singularity_reaching_out_stops(ur5e):
                   ConstantTwist(np.concatenate((-outward, np.zeros(3))), 0.5))
     made = retract.twist_out @ np.concatenate((-outward, np.zeros(3))) / 0.01
     assert np.all(made[int(0.1 * 200):] >= 0.9)
+
+
+def test_a_robot_that_did_not_follow_is_not_made_to_catch_up_at_full_rate(ur5e):
+    policy = tolerance(ur5e, 0.05)
+    turn = (0.0, 0.0, 0.0, 0.0, 0.0, 0.5)
+    for _ in range(30):
+        # the plant held still for a second of a 0.5 rad/s turn: 0.5 rad missed
+        step = policy.step(POSE, turn, 1.0 / 30.0)
+    peak = np.max(np.abs(step.joint_rates) / np.array(ur5e.velocity_limits))
+    # before the commanded orientation was drawn in to the tolerance, the missed half radian
+    # was fed back over 0.1 s and a joint went at its full rate (1.0); now 0.70 of it, the
+    # command and one tolerance's return
+    assert peak < 0.8
+    # the report says the tool is beyond the tolerance, by what one step missed
+    assert step.deviation == pytest.approx(0.05 + 0.5 / 30.0, rel=1e-6)

@@ -105,7 +105,9 @@ class TolerancePolicy(Policy):
     * The commanded orientation is the integral of the commanded angular rate
       times the share made, from the tool's orientation at the first step after
       a start or a stop: a stop (a stale command, a pause) forgets the
-      deviation, a zero command moves nothing and keeps it.
+      deviation, a zero command moves nothing and keeps it.  A tool found
+      further off than the tolerance (the robot did not follow) has the
+      commanded orientation drawn in to the tolerance: no step makes up more.
     * Where the deviation is under :data:`EXACT` and the exact inverse is within
       the limits, that is the answer, with no QP.  Where the solver fails, the
       answer is time scaling's too (:attr:`failures` counts them).
@@ -170,6 +172,14 @@ class TolerancePolicy(Policy):
             self._commanded = rotation
         deviation = rotation_error(self._commanded, rotation)
         self._deviation_angle = float(np.linalg.norm(deviation))
+        tolerance = self.settings.orientation_tolerance
+        if self._deviation_angle > tolerance * (1.0 + 1e-6) + EXACT:
+            # the tool is further off than the policy let it go: the robot did not follow (a
+            # stalled or held plant). The commanded orientation is drawn in to the tolerance,
+            # so that no step makes up more than the tolerance, whatever was missed
+            kept = deviation * (tolerance / self._deviation_angle)
+            self._commanded = rotation_about_vector(kept) @ rotation
+            deviation = kept
         twist = np.asarray(twist, dtype=float)
         bounds = self.position_bounds(joints, dt)
         if not np.any(twist):
