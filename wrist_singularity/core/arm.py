@@ -30,7 +30,7 @@ imported here only, when an arm is built: the wrist never needs it.
 
 from dataclasses import dataclass
 import math
-from typing import List, Optional, Sequence, Tuple
+from typing import Dict, List, Optional, Sequence, Tuple
 import xml.etree.ElementTree as ElementTree
 
 import numpy as np
@@ -49,6 +49,10 @@ DEFAULT_TIP_LINK = 'tool0'
 
 FREE_AXES = ('rx', 'ry', 'rz')
 """The rotations of the tool a task may leave free: about the tip link's x, y, z axes."""
+
+RECENT_POSES = 4
+"""Poses whose Jacobian and singular values are kept: a step's own, and the neighbours its
+probes ask for, so that the step's pose is not computed again after them."""
 
 LAST_AXIS_ALIGNED = math.cos(math.radians(1.0))
 """A freed axis within 1 deg of the last joint's axis gains no freedom: the last joint alone
@@ -320,8 +324,10 @@ class Arm:
         # without mimic or continuous joints, the Jacobian's columns are pinocchio's, picked
         self._columns = [idx_v for _, _, idx_v, _, _, _ in self._coordinates] if plain else None
         self._direct = [idx_q for idx_q, _, _, _, _, _ in self._coordinates] if plain else None
-        self._last_key, self._last_jacobian = None, None
-        self._values_of, self._values = None, None
+        self._last_key, self._last_jacobian, self._task = None, None, None
+        self._recent: Dict[bytes, list] = {}
+        """Per pose: its Jacobian, its task Jacobian and (once asked for) its singular
+        values."""
 
     def _neutral_joints(self):
         return [0.0] * len(self.joint_names)
@@ -428,6 +434,11 @@ class Arm:
         if key == self._last_key:
             # a control step asks for it several times (solve, stops, margin): one computation
             return self._last_jacobian
+        recent = self._recent.get(key)
+        if recent is not None:
+            # a pose of this step again after a probe of a neighbour (the null-space slope)
+            self._last_key, self._last_jacobian, self._task = key, recent[0], recent[1]
+            return self._last_jacobian
         if self._direct is not None:
             # one revolute or prismatic coordinate per joint: pinocchio's q is the joints
             q = self._neutral.copy()
@@ -446,8 +457,10 @@ class Arm:
                 jacobian[:, master] += factor * full[:, idx_v]
         jacobian.flags.writeable = False
         self._last_key, self._last_jacobian = key, jacobian
-        if self.free_axes:
-            self._task = self._kept_rows(values, jacobian)
+        self._task = self._kept_rows(values, jacobian) if self.free_axes else jacobian
+        if len(self._recent) >= RECENT_POSES:
+            self._recent.pop(next(iter(self._recent)))
+        self._recent[key] = [jacobian, self._task, None]
         return jacobian
 
     def _kept_rows(self, joints, jacobian):
@@ -465,8 +478,8 @@ class Arm:
             frame, then the kept angular components about the tip link's axes; one column
             per joint
         """
-        jacobian = self.jacobian(joints)
-        return self._task if self.free_axes else jacobian
+        self.jacobian(joints)
+        return self._task
 
     def task_rates(self, joints: Vector, twist: Vector) -> Tuple[float, ...]:
         """
@@ -532,11 +545,11 @@ class Arm:
         :returns: numpy array of ``min(6, n)`` values
         """
         jacobian = self.task_jacobian(joints)
-        if self._values_of is not jacobian:
+        entry = self._recent[self._last_key]
+        if entry[2] is None:
             # one decomposition per pose: the margin, the stop and the monitor all ask for it
-            self._values_of = jacobian
-            self._values = np.linalg.svd(jacobian, compute_uv=False)
-        return self._values
+            entry[2] = np.linalg.svd(jacobian, compute_uv=False)
+        return entry[2]
 
     def margin(self, joints: Vector) -> float:
         """
