@@ -73,11 +73,11 @@ class LogLine(NamedTuple):
 
 
 RATE_TOLERANCE = 1e-9
+"""Relative excess over a rate limit that counts as rounding, not as a rate beyond it."""
 
 BEYOND_REACH = ('the command points beyond the reach (the arm is stretched): that part is '
                 'dropped, the rest followed')
 """What the controller says while a part of the command lies out of the arm's reach."""
-"""Relative excess over a rate limit that counts as rounding, not as a rate beyond it."""
 
 
 @dataclass
@@ -216,7 +216,6 @@ class ControlMonitor:
                             f'{self.status.limiting_joint}')
             if self.beyond_reach:
                 message += f', {BEYOND_REACH}'
-
         values = {
             'policy': policy,
             'paused': paused,
