@@ -30,19 +30,17 @@ from geometry_msgs.msg import Point, Vector3
 import numpy as np
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
-from std_msgs.msg import ColorRGBA, String
+from std_msgs.msg import ColorRGBA
 from visualization_msgs.msg import Marker, MarkerArray
 
-from wrist_singularity.core.arm import DescriptionError
-from wrist_singularity.core.configuration import (arm_mode, arm_of, chain_map, mapped_wrist,
-                                                  robot_problem)
+from wrist_singularity.core.configuration import robot_problem
 from wrist_singularity.core.pacing import Pacer
 from wrist_singularity.nodes.conversions import JointReader, MessageError, stamp_ns
 from wrist_singularity.nodes.entry import run, Throttled
-from wrist_singularity.nodes.parameters import (arm_specs, declare, DESCRIPTION_QOS,
+from wrist_singularity.nodes.parameters import (arm_and_reader, arm_specs, declare,
                                                 destroyed_on_failure, fix_after_start,
-                                                joint_map_specs, Spec, tip_pose_specs,
-                                                wrist_specs)
+                                                follow_robot, joint_map_specs, Spec,
+                                                tip_pose_specs, wrist_specs)
 
 MARKERS_TOPIC = 'wrist_markers'
 """Where the markers go (relative)."""
@@ -139,15 +137,9 @@ class MarkersNode(Node):
             self._values = values
             self._trail = deque(maxlen=values['trail_length'])
             self._arm, self._state_reader = None, None
-            if not arm_mode(values):
-                self._joint_map, self._wrist, _ = mapped_wrist(values)
+            self._joint_map, self._wrist = follow_robot(self, values, self._take_description)
+            if self._wrist is not None:
                 self._state_reader = JointReader(self._joint_map)
-            elif values['robot_description']:
-                self._take_description(values['robot_description'])
-            if values['robot_description_topic']:
-                self.create_subscription(String, values['robot_description_topic'],
-                                         lambda msg: self._take_description(msg.data),
-                                         DESCRIPTION_QOS)
             self._pacer = Pacer(values['marker_rate'])
             self.add_post_set_parameters_callback(self._apply_parameters)
             self._publisher = self.create_publisher(MarkerArray, MARKERS_TOPIC, 10)
@@ -155,15 +147,9 @@ class MarkersNode(Node):
             fix_after_start(self, ('use_sim_time',))
 
     def _take_description(self, text):
-        try:
-            self._arm = arm_of(text, self._values['base_link'], self._values['tip_link'])
-        except DescriptionError as error:
-            self.get_logger().error(f'robot description refused: {error}; no markers until '
-                                    'one that fits arrives')
-            self._arm, self._state_reader = None, None
-            return
-        self._state_reader = JointReader(chain_map(self._arm))
-        self._trail.clear()
+        self._arm, self._state_reader = arm_and_reader(self, self._values, text, 'markers')
+        if self._arm is not None:
+            self._trail.clear()
 
     def _apply_parameters(self, parameters):
         for parameter in parameters:

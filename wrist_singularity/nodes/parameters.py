@@ -27,12 +27,16 @@ from rclpy.exceptions import (InvalidParameterTypeException, InvalidParameterVal
                               InvalidTopicNameException)
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.validate_topic_name import validate_topic_name
+from std_msgs.msg import String
 
 from wrist_singularity.core import paper
-from wrist_singularity.core.configuration import DEFAULT_DIRECTIONS, DEFAULT_OFFSETS
+from wrist_singularity.core.arm import DescriptionError
+from wrist_singularity.core.configuration import (arm_mode, arm_of, chain_map,
+                                                  DEFAULT_DIRECTIONS, DEFAULT_OFFSETS,
+                                                  mapped_wrist)
 from wrist_singularity.core.kinematics import JOINT_NAMES
 from wrist_singularity.core.wrist import PAPER_AXES, TOOL_AXES, wrist_problem
-from wrist_singularity.nodes.conversions import HAND_RATES_MESSAGES
+from wrist_singularity.nodes.conversions import HAND_RATES_MESSAGES, JointReader
 
 
 MAX_TIMEOUT = 5.0
@@ -402,6 +406,46 @@ DESCRIPTION_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
                              durability=DurabilityPolicy.TRANSIENT_LOCAL)
 """How robot_state_publisher publishes /robot_description: the last one kept for late
 joiners, as every node that takes ``robot_description_topic`` subscribes."""
+
+
+def follow_robot(node, values, take):
+    """
+    Give a node that only looks at the robot (tip_pose, markers) its robot, now and as it comes.
+
+    :param node: the node
+    :param values: its parameter values
+    :param take: callable taking a description's XML, called with ``robot_description`` now
+        (for an arm) and with every ``std_msgs/String`` on ``robot_description_topic``
+    :returns: the wrist's joint map and geometry, or ``(None, None)`` for an arm
+    """
+    joint_map = wrist = None
+    if not arm_mode(values):
+        joint_map, wrist, _ = mapped_wrist(values)
+    elif values['robot_description']:
+        take(values['robot_description'])
+    if values['robot_description_topic']:
+        node.create_subscription(String, values['robot_description_topic'],
+                                 lambda msg: take(msg.data), DESCRIPTION_QOS)
+    return joint_map, wrist
+
+
+def arm_and_reader(node, values, text, what):
+    """
+    Return the arm a description gives between the node's links, and its joint reader.
+
+    :param node: the node, to log a refusal on
+    :param values: its parameter values, with ``base_link`` and ``tip_link``
+    :param text: the description's XML
+    :param what: what the node publishes, for the refusal's words
+    :returns: ``(arm, JointReader)``, or ``(None, None)`` after logging why it is refused
+    """
+    try:
+        arm = arm_of(text, values['base_link'], values['tip_link'])
+    except DescriptionError as error:
+        node.get_logger().error(f'robot description refused: {error}; no {what} until one '
+                                'that fits arrives')
+        return None, None
+    return arm, JointReader(chain_map(arm))
 
 
 def arm_specs(what):

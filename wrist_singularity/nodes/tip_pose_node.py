@@ -28,17 +28,15 @@ import sys
 from geometry_msgs.msg import PoseStamped
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
-from std_msgs.msg import String
 
 from wrist_singularity.core import euler_parameters as ep
-from wrist_singularity.core.arm import DescriptionError
-from wrist_singularity.core.configuration import (arm_mode, arm_of, chain_map, mapped_wrist,
-                                                  robot_problem)
+from wrist_singularity.core.configuration import robot_problem
 from wrist_singularity.nodes.conversions import JointReader, MessageError, pose_msg
 from wrist_singularity.nodes.entry import run, Throttled
-from wrist_singularity.nodes.parameters import (arm_specs, declare, DESCRIPTION_QOS,
+from wrist_singularity.nodes.parameters import (arm_and_reader, arm_specs, declare,
                                                 destroyed_on_failure, fix_after_start,
-                                                joint_map_specs, tip_pose_specs, wrist_specs)
+                                                follow_robot, joint_map_specs, tip_pose_specs,
+                                                wrist_specs)
 
 PARAMETERS = (
     *arm_specs('follows'),
@@ -64,14 +62,9 @@ class TipPoseNode(Node):
             self._values = values
             self._arm = None
             self._state_reader = None
-            if not arm_mode(values):
-                self._joint_map, self._wrist, _ = mapped_wrist(values)
+            self._joint_map, self._wrist = follow_robot(self, values, self._take_description)
+            if self._wrist is not None:
                 self._state_reader = JointReader(self._joint_map)
-            elif values['robot_description']:
-                self._take_description(values['robot_description'])
-            if values['robot_description_topic']:
-                self.create_subscription(String, values['robot_description_topic'],
-                                         self._on_description, DESCRIPTION_QOS)
             self._probe_length = values['probe_length']
             self._frame_id = values['frame_id']
             self.add_post_set_parameters_callback(self._apply_parameters)
@@ -80,18 +73,7 @@ class TipPoseNode(Node):
             fix_after_start(self, ('use_sim_time',))
 
     def _take_description(self, text):
-        try:
-            arm = arm_of(text, self._values['base_link'], self._values['tip_link'])
-        except DescriptionError as error:
-            self.get_logger().error(f'robot description refused: {error}; no tip pose until '
-                                    'one that fits arrives')
-            self._arm, self._state_reader = None, None
-            return
-        self._arm = arm
-        self._state_reader = JointReader(chain_map(arm))
-
-    def _on_description(self, msg):
-        self._take_description(msg.data)
+        self._arm, self._state_reader = arm_and_reader(self, self._values, text, 'tip pose')
 
     def _apply_parameters(self, parameters):
         for parameter in parameters:
