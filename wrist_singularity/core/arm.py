@@ -294,6 +294,8 @@ class Arm:
         self.joint_names = tuple(joint.name for joint in self.actuated)
         self.primary_joints = tuple(range(len(self.joint_names)))
         self.free_axes = tuple(axis for axis in FREE_AXES if axis in free_axes)
+        self.free_axis = FREE_AXES.index(self.free_axes[0]) if len(self.free_axes) == 1 else None
+        """The one free axis's index (0, 1, 2 for x, y, z), or None for none or two."""
         self._kept_axes = [index for index, axis in enumerate(FREE_AXES)
                            if axis not in self.free_axes]
         self.task_size = 6 - len(self.free_axes)
@@ -530,8 +532,8 @@ class Arm:
         """
         if not self.free_axes:
             return float(np.linalg.norm(rotation_error(target, actual)))
-        if len(self.free_axes) == 1:
-            column = FREE_AXES.index(self.free_axes[0])
+        if self.free_axis is not None:
+            column = self.free_axis
             cosine = float(np.asarray(target)[:, column] @ np.asarray(actual)[:, column])
             return math.acos(max(-1.0, min(1.0, cosine)))
         error = np.asarray(actual).T @ rotation_error(target, actual)
@@ -572,7 +574,7 @@ class Arm:
         linear solve gives it without the full decomposition.
 
         :param joints: chain joints
-        :param task_rates: the twist (6,)
+        :param task_rates: the task's components (:meth:`task_rates`)
         :param band: the filter's band (:func:`~wrist_singularity.core.singular.solve`)
         :returns: one rate per joint, or None when a singular value lies inside the band
         """

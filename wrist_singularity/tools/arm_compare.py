@@ -37,7 +37,7 @@ from typing import Dict, List, NamedTuple, Optional, Sequence
 
 import numpy as np
 
-from wrist_singularity.core.arm import Arm, FREE_AXES
+from wrist_singularity.core.arm import Arm
 from wrist_singularity.core.arm_motion import (ConstantTwist, least_time, Line, rotation_about,
                                                run, ToolRotation, walk_to)
 from wrist_singularity.core.policies import make_policy, POLICIES
@@ -204,6 +204,20 @@ def _wrist_direction(arm, singular, joint, rows):
     return direction / np.linalg.norm(direction)
 
 
+def square_to_free_axis(axis: np.ndarray, rotation: np.ndarray, free_axis: int) -> np.ndarray:
+    """
+    Return a turn's axis made square to the tool's free axis: a turn about that is no command.
+
+    :param axis: unit axis in the base frame
+    :param rotation: the tool's orientation
+    :param free_axis: the free axis of the tool's frame (0, 1, 2: x, y, z)
+    :returns: the unit axis of the turn's part square to the free axis
+    """
+    free = rotation[:, free_axis]
+    square = axis - (axis @ free) * free
+    return square / np.linalg.norm(square)
+
+
 def wrist_miss(angles: np.ndarray, singular_angle: float) -> float:
     """
     Return how near a wrist joint came to its singular angle, or to that angle plus a half turn.
@@ -277,10 +291,7 @@ def scenarios(arm: Arm, reference: Sequence[float], notes: Optional[List[str]] =
 
     turn_axis = _wrist_direction(arm, singular, wrist_joint, slice(3, 6))
     if free_axis is not None:
-        # a turn about the free axis would be no command: the part square to it
-        free = rotation[:, free_axis]
-        turn_axis = turn_axis - (turn_axis @ free) * free
-        turn_axis = turn_axis / np.linalg.norm(turn_axis)
+        turn_axis = square_to_free_axis(turn_axis, rotation, free_axis)
 
     def rotation_case(tilt):
         first = rotation_about(turn_axis, -TURN_HALF_ANGLE) @ tilt @ rotation
@@ -513,10 +524,9 @@ def compare_arm(arm: Arm, reference: Sequence[float], policies: Sequence[str] = 
         else:
             usable.append(name)
     free = task_arm.free_axes
-    free_axis = FREE_AXES.index(free[0]) if len(free) == 1 else None
     if len(free) > 1:
         notes.append(f'free axes {list(free)}: the rotations are not measured for two free axes')
-    for scenario in scenarios(arm, reference, notes, free_axis):
+    for scenario in scenarios(arm, reference, notes, task_arm.free_axis):
         if len(free) > 1 and isinstance(scenario.motion, ToolRotation):
             continue
         least = least_time_lost(arm, scenario)

@@ -28,7 +28,7 @@ from typing import Dict, List, NamedTuple, Optional, Sequence
 
 import numpy as np
 
-from wrist_singularity.core.arm import Arm, FREE_AXES
+from wrist_singularity.core.arm import Arm
 from wrist_singularity.core.arm_motion import (least_time, Line, rotation_about, ToolRotation,
                                                walk_to)
 from wrist_singularity.core.policies import make_policy
@@ -37,7 +37,8 @@ from wrist_singularity.core.position_limits import PositionLimits
 from wrist_singularity.core.robots import robot_description, ROBOTS
 from wrist_singularity.tools.arm_compare import (LINE_HALF_LENGTH, LINE_SPEED, measure,
                                                  ORIENTATION_TOLERANCE, REFERENCES, Row,
-                                                 Scenario, servo_reference, TURN_HALF_ANGLE,
+                                                 Scenario, servo_reference,
+                                                 square_to_free_axis, TURN_HALF_ANGLE,
                                                  TURN_RATE, turned_to_least)
 
 SEEDS = (1, 2, 3)
@@ -143,9 +144,7 @@ def _draw(arm, reference, rng, wrist, limits, index, free_axis):
     else:
         axis = _unit(rng)
         if free_axis is not None:
-            free = turned[:, free_axis]
-            axis = axis - (axis @ free) * free
-            axis = axis / np.linalg.norm(axis)
+            axis = square_to_free_axis(axis, turned, free_axis)
         first = rotation_about(axis, -TURN_HALF_ANGLE) @ turned
         start = walk_to(arm, singular, position, first)
         motion = ToolRotation(position, first, axis, 2.0 * TURN_HALF_ANGLE, TURN_RATE,
@@ -220,10 +219,8 @@ def run_set(robot: str, seeds: Sequence[int], count: int = COUNT,
     arm = Arm(description, shipped.base_link, shipped.tip_link)
     choice = KINDS[robot][1]
     task_arm = Arm(description, shipped.base_link, shipped.tip_link, choice.free_axes)
-    free_axis = (FREE_AXES.index(choice.free_axes[0]) if len(choice.free_axes) == 1
-                 else None)
     paths = [path for seed in seeds
-             for path in random_paths(arm, REFERENCES[robot], seed, count, free_axis)]
+             for path in random_paths(arm, REFERENCES[robot], seed, count, task_arm.free_axis)]
     rules = [('scaled', arm, lambda: make_policy('scaled', arm_settings(arm))),
              (f'{choice.policy}, {choice.setting}', task_arm,
               lambda: make_policy(choice.policy, arm_settings(task_arm, **choice.settings)))]

@@ -183,7 +183,7 @@ class TolerancePolicy(Policy):
         twist = np.asarray(twist, dtype=float)
         bounds = self.position_bounds(joints, dt)
         if not np.any(twist):
-            step = self.limited(self.still_rates, dt, bounds, joints, twist)
+            step = self.limited(self.limits.still, dt, bounds, joints, twist)
             return step._replace(deviation=self._deviation_angle)
         share, rates, stop_at = 1.0, None, joints
         if self._deviation_angle < EXACT:
@@ -211,11 +211,6 @@ class TolerancePolicy(Policy):
         turn = step.scale * share * twist[3:] * dt
         self._commanded = rotation_about_vector(turn) @ self._commanded
         return step._replace(scale=step.scale * share, deviation=self._deviation_angle)
-
-    @property
-    def still_rates(self):
-        """Return zero rates, one per joint."""
-        return np.zeros(len(self.chain.joint_names))
 
     def _within(self, rates, bounds):
         caps = np.asarray(self.limits.caps)
