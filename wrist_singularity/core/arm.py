@@ -462,7 +462,7 @@ class Arm:
         self._task = self._kept_rows(values, jacobian) if self.free_axes else jacobian
         if len(self._recent) >= RECENT_POSES:
             self._recent.pop(next(iter(self._recent)))
-        self._recent[key] = [jacobian, self._task, None]
+        self._recent[key] = [jacobian, self._task, None, None]
         return jacobian
 
     def _kept_rows(self, joints, jacobian):
@@ -553,6 +553,22 @@ class Arm:
             entry[2] = np.linalg.svd(jacobian, compute_uv=False)
         return entry[2]
 
+    def decomposition(self, joints: Vector) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """
+        Return the task Jacobian's singular value decomposition, its null space included.
+
+        :param joints: chain joints
+        :returns: ``(u, s, vt)`` as ``numpy.linalg.svd`` gives them (full matrices): ``vt``'s
+            rows beyond :attr:`task_size` span the null space of a redundant chain
+        """
+        jacobian = self.task_jacobian(joints)
+        entry = self._recent[self._last_key]
+        if entry[3] is None:
+            # one per pose: a redundant policy's inverse and its null direction both read it
+            entry[3] = np.linalg.svd(jacobian)
+            entry[2] = entry[3][1]
+        return entry[3]
+
     def margin(self, joints: Vector) -> float:
         """
         Return the distance to the singular set: the smallest singular value.
@@ -578,11 +594,17 @@ class Arm:
         :param band: the filter's band (:func:`~wrist_singularity.core.singular.solve`)
         :returns: one rate per joint, or None when a singular value lies inside the band
         """
+        twist = np.asarray(task_rates, dtype=float)
+        if self.redundant:
+            # the decomposition a null-space policy reads next for its null direction
+            u, values, vt = self.decomposition(joints)
+            if values[-1] < band:
+                return None
+            return tuple((vt[:len(values)].T @ ((u.T @ twist) / values)).tolist())
         values = self.singular_values(joints)
         if len(values) < self.task_size or values[-1] < band:
             return None
         jacobian = self.task_jacobian(joints)
-        twist = np.asarray(task_rates, dtype=float)
         if jacobian.shape[1] == self.task_size:
             return tuple(np.linalg.solve(jacobian, twist).tolist())
         return tuple((jacobian.T @ np.linalg.solve(jacobian @ jacobian.T, twist)).tolist())

@@ -13,6 +13,7 @@ pseudo-inverse, with the escape from the wrist's own singularity where the
 line loses a direction (:mod:`~wrist_singularity.core.singular`).
 """
 
+import functools
 import math
 from typing import NamedTuple, Optional, Sequence, Tuple
 
@@ -51,10 +52,13 @@ def solution_line(solver: Solver, joints: Vector, hand_rates: Vector) -> Solutio
     """
     particular = np.array(solver.rates(joints, hand_rates))
     solved = solver.last
-    if solved is None:  # no command: the line through zero
-        matrix = solver.chain.task_jacobian(joints)
-        _, sigma, vt = np.linalg.svd(matrix)
-        rows = matrix.shape[0]
+    if solved is None:  # the exact inverse, or no command: the decomposition at this pose
+        decomposition = getattr(solver.chain, 'decomposition', None)
+        if decomposition is not None:
+            _, sigma, vt = decomposition(joints)
+        else:
+            _, sigma, vt = np.linalg.svd(solver.chain.task_jacobian(joints))
+        rows = len(sigma)
         return SolutionLine(particular, vt[rows], float(sigma[rows - 1]))
     return SolutionLine(particular, solved.null[0], solved.smallest)
 
@@ -91,16 +95,24 @@ def least_peak(line: SolutionLine, limits: Sequence[float]) -> float:
     :param limits: each joint's rate limit (rad/s)
     :returns: ``c``
     """
-    lines = [(start / limit, along / limit)
-             for start, along, limit in zip(line.particular, line.null, limits)]
-    candidates = [0.0] + [-start / along for start, along in lines if abs(along) > NULL_FLOOR]
-    for i, (a0, a1) in enumerate(lines):
-        for b0, b1 in lines[i + 1:]:
-            for sign in (1.0, -1.0):
-                slope = a1 - sign * b1
-                if abs(slope) > NULL_FLOOR:
-                    candidates.append((sign * b0 - a0) / slope)
-    return min(candidates, key=lambda c: max(abs(a0 + c * a1) for a0, a1 in lines))
+    limits = np.asarray(limits, dtype=float)
+    starts = np.asarray(line.particular, dtype=float) / limits
+    alongs = np.asarray(line.null, dtype=float) / limits
+    moving = np.abs(alongs) > NULL_FLOOR
+    first, second = _pairs(len(starts))
+    # each pair of joints, where their ratios meet with the same sign and with opposite signs
+    slopes = np.stack((alongs[first] - alongs[second], alongs[first] + alongs[second]), axis=1)
+    meets = np.stack((starts[second] - starts[first], -starts[second] - starts[first]), axis=1)
+    meeting = np.abs(slopes) > NULL_FLOOR
+    candidates = np.concatenate(([0.0], -starts[moving] / alongs[moving],
+                                 meets[meeting] / slopes[meeting]))
+    peaks = np.max(np.abs(starts[None, :] + candidates[:, None] * alongs[None, :]), axis=1)
+    return float(candidates[int(np.argmin(peaks))])
+
+
+@functools.lru_cache(maxsize=None)
+def _pairs(count):
+    return np.triu_indices(count, 1)
 
 
 def on_line(line: SolutionLine, c: float) -> np.ndarray:
