@@ -211,6 +211,39 @@ def test_reaching_further_from_a_straight_elbow_stops_and_never_spins(arms, poli
     assert abs(float(moved @ outward)) / 0.1 < 1e-3
 
 
+@pytest.mark.parametrize('robot, policy', [('ur5e', 'raw'), ('ur5e', 'scaled'), ('ur5e', 'dls'),
+                                           ('ur5e', 'tolerance'), ('kr6', 'scaled'),
+                                           ('iiwa14', 'pinv'), ('iiwa14', 'nullspace')])
+def test_reaching_out_from_a_straight_elbow_stops_the_arm_and_says_why(arms, robot, policy):
+    from wrist_singularity.tools.arm_compare import REFERENCES, scenarios
+    arm = arms[robot]
+    reach = next(case for case in scenarios(arm, REFERENCES[robot]) if case.case == 'elbow reach')
+    joints, twist = reach.start, reach.motion.twist
+    chosen = make_policy(policy, arm_settings(arm, orientation_tolerance=math.radians(3.0)))
+    steps = []
+    for _ in range(20):
+        steps.append(chosen.step(joints, twist, 0.005))
+    # before a command mostly beyond the reach stopped the arm, the part within it moved the
+    # joints in a five-step cycle at up to 1 % of their limits, and the tool turned 0.18 deg
+    # in a second: creeping along the edge, neither the command nor still
+    assert all(np.all(np.array(step.joint_rates) == 0.0) for step in steps)
+    assert all(step.beyond_reach for step in steps)
+    # the plant moves: the same from wherever the last step left it
+    result = run(arm, make_policy(policy, arm_settings(arm)), joints, ConstantTwist(twist, 0.5))
+    assert float(np.max(np.abs(result.joints - joints))) == 0.0
+
+
+def test_damped_least_squares_is_not_stopped_near_a_wrist_singularity_for_the_reach(arms):
+    arm = arms['ur5e']
+    start, line = near_miss(arm)
+    result = run(arm, make_policy('dls', arm_settings(arm)), start, line)
+    # the damping drops much of the command near the wrist's singular set, which the reach's
+    # test takes for a command beyond it: stopping there (on the set's band, not on the set)
+    # halted the arm 0.2 s in
+    assert result.arrival is not None
+    assert result.arrival - line.duration < 0.2
+
+
 @pytest.mark.parametrize('policy', ['raw', 'scaled', 'dls'])
 def test_retracting_from_a_straight_elbow_follows_at_once(arms, policy):
     arm = arms['ur5e']

@@ -123,3 +123,56 @@ def test_a_robot_that_did_not_follow_is_not_made_to_catch_up_at_full_rate(ur5e):
     assert peak < 0.8
     # the report says the tool is beyond the tolerance, by what one step missed
     assert step.deviation == pytest.approx(0.05 + 0.5 / 30.0, rel=1e-6)
+
+
+@pytest.fixture(scope='module')
+def iiwa():
+    return Arm(robot_description('iiwa14'))
+
+
+def iiwa_retract(arm):
+    from wrist_singularity.tools.arm_compare import REFERENCES, scenarios
+    return next(case for case in scenarios(arm, REFERENCES['iiwa14'])
+                if case.case == 'elbow retract')
+
+
+@pytest.mark.parametrize('policy', ['pinv', 'nullspace'])
+def test_the_redundant_policies_use_the_tolerance_where_one_is_set(iiwa, policy):
+    from wrist_singularity.tools.arm_compare import jog_errors
+    case = iiwa_retract(iiwa)
+    errors = {}
+    for angle in (0.0, TOLERANCE):
+        chosen = make_policy(policy, arm_settings(iiwa, orientation_tolerance=angle))
+        result = run(iiwa, chosen, case.start, case.motion)
+        tip, tool = jog_errors(iiwa, result, case.motion)
+        errors[angle] = (float(np.max(tip)), float(np.max(tool)), float(tool[-1]))
+        assert np.max(np.abs(result.rates) / np.array(iiwa.velocity_limits)) <= 1.0 + 1e-9
+    # without it the elbow alone retracts the tip, at its rate limit: 14 mm behind (before
+    # the tolerance was lent to them, the same with one set); with it the tool lags within
+    # the tolerance and the tip falls 8.8 mm behind, the tool back by the end
+    assert errors[0.0][0] > 0.012
+    assert errors[TOLERANCE][0] < 0.010
+    assert math.radians(1.0) < errors[TOLERANCE][1] <= TOLERANCE * 1.01
+    assert math.degrees(errors[TOLERANCE][2]) < 0.1
+
+
+def test_away_from_the_singularities_the_null_space_keeps_its_own_choice(iiwa):
+    joints = np.array([0.3, 0.6, 0.2, -1.0, 0.3, 0.9, 0.2])
+    twist = np.array([0.05, -0.02, 0.03, 0.0, 0.1, 0.0])
+    plain = make_policy('nullspace', arm_settings(iiwa))
+    tolerant = make_policy('nullspace', arm_settings(iiwa, orientation_tolerance=TOLERANCE))
+    for _ in range(3):
+        expected = plain.step(joints, twist, 0.005)
+        step = tolerant.step(joints, twist, 0.005)
+        assert step.joint_rates == pytest.approx(expected.joint_rates, abs=1e-12)
+        assert step.deviation < 1e-6  # the Euler step's own error
+        joints = joints + 0.005 * np.array(step.joint_rates)
+
+
+def test_with_a_free_axis_the_tolerance_is_not_lent(ur5e):
+    torch = Arm(robot_description('ur5e_torch'), 'base_link', 'torch_tip', ('rz',))
+    twist = np.array([0.05, -0.02, 0.03, 0.0, 0.1])
+    plain = make_policy('pinv', arm_settings(torch)).step(POSE, twist, 0.005)
+    tolerant = make_policy('pinv', arm_settings(torch, orientation_tolerance=TOLERANCE))
+    step = tolerant.step(POSE, twist, 0.005)
+    assert step.joint_rates == pytest.approx(plain.joint_rates, abs=1e-12)

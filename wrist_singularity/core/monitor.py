@@ -75,8 +75,8 @@ class LogLine(NamedTuple):
 RATE_TOLERANCE = 1e-9
 """Relative excess over a rate limit that counts as rounding, not as a rate beyond it."""
 
-BEYOND_REACH = ('the command points beyond the reach (the arm is stretched): that part is '
-                'dropped, the rest followed')
+BEYOND_REACH = ('the command points beyond the reach (the arm is stretched): stopped while '
+                'most of it does, else that part dropped')
 """What the controller says while a part of the command lies out of the arm's reach."""
 
 

@@ -341,6 +341,12 @@ def solve(matrix: np.ndarray, task_rates: Vector, band: float, escape: Escape,
     else:
         escape.reset()
         escape.beyond_reach = False
+    if escape.beyond_reach and share >= REACH_STOP_SHARE and np.all(s[lost] <= EXACT):
+        # on the edge itself, the part within the reach of a command mostly beyond it crept
+        # along it in a cycle (the step off the set, the inverse back onto it), turning the
+        # tool: stop.  (Near the set the inverse slows to the edge; damped least squares,
+        # which drops much of the command there, judged a wrist's near miss so and halted.)
+        return Solved(np.zeros(matrix.shape[1]), None, smallest, share, vt[len(s):], 0.0)
     scale = 1.0
     if (caps is not None and np.any(lost) and size >= MIN_TASK_RATE and share >= SLIGHT_LOSS
             and not escape.beyond_reach):
@@ -355,6 +361,11 @@ def solve(matrix: np.ndarray, task_rates: Vector, band: float, escape: Escape,
         rates = rates * scale
     return Solved(rates, direction, smallest, share, vt[len(s):], scale)
 
+
+REACH_STOP_SHARE = 0.5
+"""A command whose share beyond the task's reach is at least this stops a chain on its
+singular set, with :attr:`Escape.beyond_reach` set to say why; less of it beyond, the rest is
+followed."""
 
 ARM_LEAVING_SHARE = 0.05
 """On an arm, the share of the command lost on the singular set at which the rest goes on at
@@ -468,6 +479,11 @@ class Solver:
     def reset(self) -> None:
         """Forget the escape's sign."""
         self.escape.reset()
+
+    @property
+    def stopped(self) -> bool:
+        """Whether the last solve stopped the chain: its command lay mostly beyond the reach."""
+        return self.scale == 0.0 and self.escape.beyond_reach
 
     def rates(self, joints: Vector, task_rates: Vector, damping: float = 0.0) -> Tuple[float, ...]:
         """

@@ -42,6 +42,7 @@ from wrist_singularity.core.arm_motion import (ConstantTwist, least_time, Line, 
                                                run, ToolRotation, walk_to)
 from wrist_singularity.core.policies import make_policy, POLICIES
 from wrist_singularity.core.policies.settings import arm_settings
+from wrist_singularity.core.policies.tolerance import LendsTolerance
 from wrist_singularity.core.position_limits import PositionLimits
 
 RATE = 200.0
@@ -510,7 +511,8 @@ def compare_arm(arm: Arm, reference: Sequence[float], policies: Sequence[str] = 
     :param references: ``(name, factory(arm))`` pairs of reference rules (Servo's)
     :param notes: a list for the reasons scenarios were left out
     :param task_arm: the same arm with free axes, which the policies run on; None: ``arm``
-    :param orientation_tolerance: the ``tolerance`` policy's (rad)
+    :param orientation_tolerance: the ``tolerance`` policy's (rad); ``pinv`` and ``nullspace``
+        run without it and, on an arm with no free axes, with it in rows of their own
     :returns: the rows, scenario by scenario
     """
     rows = []
@@ -524,15 +526,23 @@ def compare_arm(arm: Arm, reference: Sequence[float], policies: Sequence[str] = 
         else:
             usable.append(name)
     free = task_arm.free_axes
+    runs = []
+    for name in usable:
+        runs.append((name, name, orientation_tolerance if name == 'tolerance' else 0.0))
+        if (orientation_tolerance > 0.0 and not free
+                and issubclass(POLICIES[name], LendsTolerance)):
+            # pinv and nullspace with the tolerance too: a row of their own
+            runs.append((f'{name} {math.degrees(orientation_tolerance):.3g}°', name,
+                         orientation_tolerance))
     if len(free) > 1:
         notes.append(f'free axes {list(free)}: the rotations are not measured for two free axes')
     for scenario in scenarios(arm, reference, notes, task_arm.free_axis):
         if len(free) > 1 and isinstance(scenario.motion, ToolRotation):
             continue
         least = least_time_lost(arm, scenario)
-        for name in usable:
-            settings = arm_settings(task_arm, orientation_tolerance=orientation_tolerance)
-            rows.append(measure(task_arm, scenario, make_policy(name, settings), name, least))
+        for label, name, tolerance in runs:
+            settings = arm_settings(task_arm, orientation_tolerance=tolerance)
+            rows.append(measure(task_arm, scenario, make_policy(name, settings), label, least))
         for name, factory in references:
             rows.append(measure(arm, scenario, factory(arm), name, least))
     return rows
@@ -659,7 +669,8 @@ def main(args=None) -> int:
                              "controller's free_axes (e.g. rz); the scenarios and Servo's "
                              'rule keep the whole twist')
     parser.add_argument('--orientation-tolerance', type=float, default=ORIENTATION_TOLERANCE,
-                        help="the tolerance policy's orientation_tolerance, rad (default: "
+                        help='orientation_tolerance of the tolerance policy, and of pinv and '
+                             'nullspace in rows of their own, rad (default: '
                              f'{ORIENTATION_TOLERANCE:.4f}, 3 deg)')
     parser.add_argument('--reference', type=float, nargs='+',
                         help='a pose away from singularities, rad (default: near the middle of '

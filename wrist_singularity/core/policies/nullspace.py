@@ -5,13 +5,13 @@ import numpy as np
 from wrist_singularity.core.geometry import Vector
 from wrist_singularity.core.policies.base import Policy
 from wrist_singularity.core.policies.limits import peak_ratio
-from wrist_singularity.core.policies.settings import PolicyStep
 from wrist_singularity.core.policies.solution_line import (band, least_peak, on_line,
                                                            solution_line)
+from wrist_singularity.core.policies.tolerance import LendsTolerance
 from wrist_singularity.core.wrist import Wrist
 
 
-class NullSpacePolicy(Policy):
+class NullSpacePolicy(LendsTolerance, Policy):
     """
     4-axis wrist, the pseudo-inverse with null-space motion that climbs the 4-axis margin.
 
@@ -22,7 +22,8 @@ class NullSpacePolicy(Policy):
     product of its squared singular values: it is zero exactly at the 4-axis
     wrist's own singularity, and smooth where the smallest singular value is
     not (climbing that greedily was tried first, and led into the
-    singularity on 3 of 80 random paths)::
+    singularity on 3 of 80 random paths; on an arm it takes
+    ``orientation_tolerance`` where one is set, :class:`LendsTolerance`)::
 
         c = L * d(det(J J^T))/dc,  clipped to the band of c in which every joint
                                     rate stays within max(|w|, the largest pinv rate)
@@ -46,18 +47,21 @@ class NullSpacePolicy(Policy):
     PROBE = 1e-4
     """Central-difference step of the joints along the null direction (rad)."""
 
-    def rates_for(self, joints: Vector, hand_rates: Vector, dt: float) -> PolicyStep:
+    def wanted_rates(self, joints: Vector, hand_rates: Vector, dt: float, bounds):
         """
-        Return the minimum-norm rates moved along the null space, limited.
+        Return the minimum-norm rates moved along the null space, before the limits.
 
         :param joints: measured ``(psi, theta, phi, alpha)`` (rad)
         :param hand_rates: commanded ``(p, q, r)`` (rad/s)
-        :param dt: control period (s), for the limits
-        :returns: a :class:`PolicyStep`
+        :param dt: control period (s)
+        :param bounds: the stops' rate range, from :meth:`position_bounds`, or None
+        :returns: one rate per joint (rad/s)
         """
         wrist = self.chain
-        bounds = self.position_bounds(joints, dt)
         line = solution_line(self.solver, joints, hand_rates)
+        if self.solver.stopped:
+            # a command mostly beyond the reach stops the chain, its null motion too
+            return line.particular
         caps = self.limits.caps
         reach = max(float(np.linalg.norm(hand_rates)), float(np.max(np.abs(line.particular))))
         relative = getattr(wrist, 'relative_steering', False)
@@ -78,7 +82,7 @@ class NullSpacePolicy(Policy):
                 allowed = band(line, [-cap * excess for cap in caps],
                                [cap * excess for cap in caps])
             if allowed is None:
-                return self.limited(least, dt, bounds, joints, hand_rates)
+                return least
         joints = np.asarray(joints, dtype=float)
         step = self.PROBE * line.null
         stops = self.limits.stops.limits
@@ -91,8 +95,7 @@ class NullSpacePolicy(Policy):
             wanted = reach * slope / max(0.5 * (ahead + behind), MEASURE_FLOOR)
         else:
             wanted = max(caps) * slope
-        return self.limited(on_line(line, min(allowed[1], max(allowed[0], wanted))), dt, bounds,
-                            joints, hand_rates)
+        return on_line(line, min(allowed[1], max(allowed[0], wanted)))
 
 
 MEASURE_FLOOR = 1e-12

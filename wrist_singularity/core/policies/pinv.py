@@ -2,11 +2,11 @@
 
 from wrist_singularity.core.geometry import Vector
 from wrist_singularity.core.policies.base import Policy
-from wrist_singularity.core.policies.settings import PolicyStep
 from wrist_singularity.core.policies.solution_line import solution_line
+from wrist_singularity.core.policies.tolerance import LendsTolerance
 
 
-class PseudoInversePolicy(Policy):
+class PseudoInversePolicy(LendsTolerance, Policy):
     """
     4-axis wrist, the minimum-norm pseudo-inverse of the 4-joint Jacobian.
 
@@ -18,7 +18,8 @@ class PseudoInversePolicy(Policy):
     every axis sequence.  ``theta = +-90 deg`` is singular only for the first
     three joints, and the fourth turns the hand about the lost direction, so
     it passes through; it can come close to the 4-axis wrist's own
-    singularity, where the fourth axis lines up with the second.
+    singularity, where the fourth axis lines up with the second.  On an arm
+    it takes ``orientation_tolerance`` where one is set (:class:`LendsTolerance`).
     """
 
     name = 'pinv'
@@ -26,15 +27,14 @@ class PseudoInversePolicy(Policy):
     keeps_path = True
     needs_redundant_joint = True
 
-    def rates_for(self, joints: Vector, hand_rates: Vector, dt: float) -> PolicyStep:
+    def wanted_rates(self, joints: Vector, hand_rates: Vector, dt: float, bounds):
         """
-        Return the minimum-norm joint rates, limited.
+        Return the minimum-norm joint rates, before the limits.
 
         :param joints: measured ``(psi, theta, phi, alpha)`` (rad)
         :param hand_rates: commanded ``(p, q, r)`` (rad/s)
-        :param dt: control period (s), for the limits
-        :returns: a :class:`PolicyStep`
+        :param dt: control period (s)
+        :param bounds: the stops' rate range (unused: the limits take it)
+        :returns: one rate per joint (rad/s)
         """
-        line = solution_line(self.solver, joints, hand_rates)
-        return self.limited(line.particular, dt, self.position_bounds(joints, dt), joints,
-                            hand_rates)
+        return solution_line(self.solver, joints, hand_rates).particular

@@ -166,6 +166,23 @@ class TolerancePolicy(Policy):
         :param dt: control period (s)
         :returns: a :class:`PolicyStep` whose ``scale`` is the share of the command made
         """
+        return self.tolerant_step(joints, twist, dt, self.position_bounds(joints, dt))
+
+    def tolerant_step(self, joints: Vector, twist: Vector, dt: float, bounds,
+                      wanted: Optional[np.ndarray] = None) -> PolicyStep:
+        """
+        Return the tolerance's step, the answer it keeps where exact being ``wanted``'s if given.
+
+        :param joints: measured chain joints (rad)
+        :param twist: commanded twist in the base frame
+        :param dt: control period (s)
+        :param bounds: the stops' rate range, from :meth:`position_bounds`
+        :param wanted: a redundant policy's own rates (its choice in the null space): taken
+            where the tool is on its orientation and they make the twist within the limits,
+            leaned to in the QP, and taken near a singularity not the wrist's; None: the
+            exact inverse's, and time scaling's
+        :returns: a :class:`PolicyStep` whose ``scale`` is the share of the command made
+        """
         arm = self.chain
         rotation = arm.pose(joints)[1]
         if self._commanded is None:
@@ -181,31 +198,41 @@ class TolerancePolicy(Policy):
             self._commanded = rotation_about_vector(kept) @ rotation
             deviation = kept
         twist = np.asarray(twist, dtype=float)
-        bounds = self.position_bounds(joints, dt)
         if not np.any(twist):
             step = self.limited(self.limits.still, dt, bounds, joints, twist)
             return step._replace(deviation=self._deviation_angle)
+
+        def time_scaled():
+            # the singular set's own answer: time scaling's (or the redundant policy's), its
+            # escape and its stop beyond the reach included
+            if wanted is not None:
+                return wanted
+            return np.asarray(self.solver.rates(joints, twist))
+
         share, rates, stop_at = 1.0, None, joints
+        jacobian = arm.task_jacobian(joints)
         if self._deviation_angle < EXACT:
-            exact = arm.exact_inverse(joints, twist, self.settings.singular_band)
+            if wanted is None:
+                exact = arm.exact_inverse(joints, twist, self.settings.singular_band)
+            else:
+                exact = wanted if np.allclose(jacobian @ wanted, twist, rtol=1e-6,
+                                              atol=1e-9) else None
             if exact is not None and self._within(exact, bounds):
                 rates = np.asarray(exact)
-        jacobian = arm.task_jacobian(joints)
         if rates is None and not self._wrist_near(jacobian, joints):
             # the arm itself is near a singularity (a straight elbow, the shoulder): the
-            # tool's orientation buys no reach, and the singular set's own answer is time
-            # scaling's, its escape and its stop beyond the reach included
-            rates = np.asarray(self.solver.rates(joints, twist))
+            # tool's orientation buys no reach
+            rates = time_scaled()
         if rates is None:
             share, rates = self._solve(jacobian, twist, deviation, dt, bounds,
-                                       self._crossing_row(joints))
+                                       self._crossing_row(joints), wanted)
             # the QP's answer is within the limits, and its passage through the singular set
             # is the crossing's: no singular stop after it
             stop_at = None
             if share is None:
                 # no answer within the tolerance, or the solver failed: the time-scaled
                 # exact answer, as scaled gives it, which keeps the deviation as it is
-                share, rates, stop_at = 1.0, np.asarray(self.solver.rates(joints, twist)), joints
+                share, rates, stop_at = 1.0, time_scaled(), joints
         step = self.limited(rates, dt, bounds, stop_at, twist * share)
         # the commanded orientation moves on by the share of the command made this step
         turn = step.scale * share * twist[3:] * dt
@@ -278,7 +305,7 @@ class TolerancePolicy(Policy):
         self.chain.task_jacobian(joints)
         return slope
 
-    def _solve(self, jacobian, twist, deviation, dt, bounds, crossing):
+    def _solve(self, jacobian, twist, deviation, dt, bounds, crossing, wanted=None):
         count = jacobian.shape[1]
         size = count + 1  # x = (q_dot, s)
         tracking = np.empty((3, size))
@@ -289,6 +316,9 @@ class TolerancePolicy(Policy):
         hessian[count, count] += SLOWING_WEIGHT - RATE_WEIGHT
         gradient = tracking.T @ (deviation / -RETURN_TIME)
         gradient[count] -= SLOWING_WEIGHT
+        if wanted is not None:
+            # the least motion away from the redundant policy's own rates, not from rest
+            gradient[:count] -= RATE_WEIGHT * wanted
         if crossing is not None:
             # a soft row: the crossing's rate kept, above the tool's tracking, below its speed
             row = np.append(crossing[0], 0.0)
@@ -365,6 +395,64 @@ class TolerancePolicy(Policy):
             self._qp = None
             return None
         return solution
+
+
+class LendsTolerance:
+    """
+    A redundant policy (``pinv``, ``nullspace``) with the orientation tolerance, where one is set.
+
+    On an arm whose task is its whole twist, with ``orientation_tolerance``
+    above 0, the policy's own rates (its choice in the null space, before the
+    limits) go through :meth:`TolerancePolicy.tolerant_step`: they are the
+    answer wherever the tool is on its orientation and they make the twist
+    within the limits; where they would be slowed down, the tolerance's QP
+    lets the tool lag instead, leaning to them.  A policy using this gives
+    its rates by :meth:`wanted_rates`.  With free axes the tolerance is not
+    used: part of the orientation is free already.
+    """
+
+    def rates_for(self, joints: Vector, task_rates: Vector, dt: float) -> PolicyStep:
+        """
+        Return the policy's own rates, limited, or through the tolerance where one is set.
+
+        :param joints: measured joints (rad)
+        :param task_rates: the command
+        :param dt: control period (s)
+        :returns: a :class:`PolicyStep`
+        """
+        bounds = self.position_bounds(joints, dt)
+        wanted = self.wanted_rates(joints, task_rates, dt, bounds)
+        lent = self._lent_tolerance()
+        if lent is None or self.solver.stopped:
+            return self.limited(wanted, dt, bounds, joints, task_rates)
+        return lent.tolerant_step(joints, task_rates, dt, bounds,
+                                  np.asarray(wanted, dtype=float))
+
+    def wanted_rates(self, joints: Vector, task_rates: Vector, dt: float, bounds):
+        """Return the policy's own joint rates for the command, before the limits."""
+        raise NotImplementedError
+
+    def _lent_tolerance(self) -> Optional[TolerancePolicy]:
+        settings = self.settings
+        chain = self.chain
+        if (settings.orientation_tolerance <= 0.0 or getattr(chain, 'kind', 'wrist') != 'arm'
+                or getattr(chain, 'free_axes', ())):
+            self.__dict__.pop('_lent', None)
+            return None
+        lent = self.__dict__.get('_lent')
+        if lent is None:
+            lent = self._lent = TolerancePolicy(settings)
+        elif lent.settings is not settings:
+            lent.settings = settings
+        # the one set of limits and solver: the acceleration limit's last rates, the escape
+        lent.limits, lent.solver = self.limits, self.solver
+        return lent
+
+    def reset(self) -> None:
+        """Start again from rest, the tolerance's commanded orientation forgotten too."""
+        super().reset()
+        if self.__dict__.get('_lent') is not None:
+            self._lent.reset()
 
 
 def rotation_about_vector(vector: np.ndarray) -> np.ndarray:
