@@ -69,3 +69,32 @@ def test_a_bent_tool_free_about_its_axis_passes_the_wrist_cases_on_time(tmp_path
         assert float(row['orientation_error']) < 0.1
     servo = [row for row in rows if row['policy'] == 'servo']
     assert servo and not any(row['time_lost'] for row in servo), 'Servo halts on the whole twist'
+
+
+def test_the_iiwa_retract_lags_by_what_its_elbow_rate_limit_forces():
+    from pathlib import Path
+    import numpy as np
+    from wrist_singularity.core.arm import Arm
+    from wrist_singularity.core.robots import robot_description
+    from wrist_singularity.tools.arm_compare import JOG_DURATION, LINE_SPEED, REFERENCES, scenarios
+    arm = Arm(robot_description('iiwa14'))
+    retract = next(case for case in scenarios(arm, REFERENCES['iiwa14'])
+                   if case.case == 'elbow retract')
+    assert retract.motion.duration == JOG_DURATION
+    shoulder, elbow, wrist = (arm.pose_of_joint(retract.start, joint) for joint in (1, 3, 5))
+    upper, fore = np.linalg.norm(elbow - shoulder), np.linalg.norm(wrist - elbow)
+    limit = arm.velocity_limits[3]
+    # with the tool's orientation kept, the tip retracts only as the shoulder-wrist distance
+    # shrinks, by upper fore / (2 d) delta^2 for an elbow bent by delta <= limit t: it lags by
+    # v t - that, at most v^2 d / (2 upper fore limit^2), whatever the policy
+    least = LINE_SPEED ** 2 * (upper + fore) / (2.0 * upper * fore * limit ** 2)
+    assert 0.0140 < least < 0.0144  # the iiwa 14's 0.42 and 0.40 m, A4 at 75 deg/s
+    shipped = Path(__file__).resolve().parents[2] / 'docs' / 'results' / 'arm_iiwa14'
+    rows = {row['policy']: row for row in rows_of(shipped) if row['case'] == 'elbow retract'}
+    for name in ('scaled', 'pinv', 'nullspace'):
+        assert float(rows[name]['orientation_error']) < 0.1
+        assert 0.98 * least < 1e-3 * float(rows[name]['position_error']) < 1.02 * least, name
+    # the tolerance lets the tool tilt for it: less behind, the tool back by the end
+    for name in ('tolerance', 'pinv 3°', 'nullspace 3°'):
+        assert 1e-3 * float(rows[name]['position_error']) < 0.65 * least, name
+        assert float(rows[name]['final_orientation_error']) < 0.1, name
