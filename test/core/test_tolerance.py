@@ -176,3 +176,27 @@ def test_with_a_free_axis_the_tolerance_is_not_lent(ur5e):
     tolerant = make_policy('pinv', arm_settings(torch, orientation_tolerance=TOLERANCE))
     step = tolerant.step(POSE, twist, 0.005)
     assert step.joint_rates == pytest.approx(plain.joint_rates, abs=1e-12)
+
+
+def test_a_tolerance_set_while_running_is_taken_by_nullspace_and_dropped_again(iiwa):
+    import dataclasses
+    case = iiwa_retract(iiwa)
+    settings = arm_settings(iiwa)
+    policy = make_policy('nullspace', settings)
+    joints, twist = case.start, case.motion.twist
+    for _ in range(5):
+        step = policy.step(joints, twist, 0.005)
+        joints = joints + 0.005 * np.array(step.joint_rates)
+    assert step.deviation == 0.0
+    policy.settings = dataclasses.replace(settings, orientation_tolerance=TOLERANCE)
+    deviations = []
+    for _ in range(20):
+        step = policy.step(joints, twist, 0.005)
+        joints = joints + 0.005 * np.array(step.joint_rates)
+        deviations.append(step.deviation)
+    # the tool lags within the new tolerance, from the orientation it had when it was set
+    assert math.radians(0.5) < max(deviations) <= TOLERANCE * 1.01
+    assert np.max(np.abs(step.joint_rates) / np.array(iiwa.velocity_limits)) <= 1.0 + 1e-9
+    policy.settings = settings
+    step = policy.step(joints, twist, 0.005)
+    assert step.deviation == 0.0
