@@ -233,6 +233,24 @@ def test_reaching_out_from_a_straight_elbow_stops_the_arm_and_says_why(arms, rob
     assert float(np.max(np.abs(result.joints - joints))) == 0.0
 
 
+@pytest.mark.parametrize('robot, policy', [('ur5e', 'scaled'), ('ur5e', 'tolerance'),
+                                           ('iiwa14', 'nullspace')])
+def test_reaching_out_until_the_arm_is_stretched_ends_stopped(arms, robot, policy):
+    from wrist_singularity.tools.arm_compare import REFERENCES, scenarios
+    arm = arms[robot]
+    reach = next(case for case in scenarios(arm, REFERENCES[robot]) if case.case == 'elbow reach')
+    start = reach.start.copy()
+    start[2 if len(start) == 6 else 3] += math.radians(5.0)   # the elbow bent 5 deg
+    chosen = make_policy(policy, arm_settings(arm, orientation_tolerance=math.radians(3.0)))
+    result = run(arm, chosen, start, ConstantTwist(reach.motion.twist, 3.0))
+    # the tip goes out to the edge of the workspace and the arm stops there, saying why; before,
+    # it crept along the edge at up to 1 % of the joints' limits
+    assert np.all(result.rates[-100:] == 0.0)
+    last = chosen.step(result.joints[-1], reach.motion.twist, 0.005)
+    assert last.beyond_reach and np.all(np.array(last.joint_rates) == 0.0)
+    assert np.max(np.abs(result.rates) / np.array(arm.velocity_limits)) <= 1.0 + 1e-9
+
+
 def test_damped_least_squares_is_not_stopped_near_a_wrist_singularity_for_the_reach(arms):
     arm = arms['ur5e']
     start, line = near_miss(arm)
