@@ -144,8 +144,8 @@
     tip_link: 'tool0'
     # Arm, policies tolerance, pinv and nullspace: how far the tool's orientation may deviate
     # from the commanded one (rad) while the tip keeps its path; the deviation is fed back and
-    # reported as orientation_deviation. 0: none, the tip slows instead (time scaling). Not used
-    # with free_axes.
+    # reported as orientation_deviation. 0: none, the tip slows instead (time scaling). With
+    # free_axes, on the rotations the task constrains.
     orientation_tolerance: 0.0
     # Arm: rotations of the tool left free, about the tip link's axes: any of rx, ry, rz,
     # separated by spaces or commas (a torch or a drill: 'rz'); their twist components are

@@ -46,12 +46,28 @@ def test_no_tolerance_is_time_scaling(ur5e):
     assert math.degrees(np.max(result.orientation_error)) < 0.1
 
 
-def test_it_runs_on_an_arm_with_its_whole_twist_only(ur5e):
+def test_it_runs_on_an_arm_only(ur5e):
     with pytest.raises(ValueError, match='runs on an arm only'):
         make_policy('tolerance', PolicySettings())
-    free = Arm(robot_description('ur5e'), free_axes=('rz',))
-    with pytest.raises(ValueError, match='free_axes leaves part of it free'):
-        tolerance(free)
+
+
+def test_with_a_free_axis_the_tolerance_bounds_the_rotations_the_task_constrains():
+    torch = Arm(robot_description('ur5e_torch'), 'base_link', 'torch_tip', ('rz',))
+    policy = tolerance(torch)
+    for _ in range(3):
+        # the plant stood still under a turn about the tip link's x: the torch's axis is off
+        policy.step(POSE, (0.0, 0.0, 0.0, 0.5, 0.0), 0.005)
+    assert policy.step(POSE, (0.0,) * 5, 0.005).deviation == pytest.approx(0.0075, rel=1e-6)
+    # a near miss of the straight tool's wrist with its own axis free: pinv is 0.455 s late,
+    # as the whole twist is; with the tolerance on the two kept rotations, 0.03 s (before,
+    # tolerance was refused with free_axes)
+    straight = Arm(robot_description('ur5e'), free_axes=('rz',))
+    start, line = near_miss(straight)
+    result = run(straight, tolerance(straight), start, line)
+    assert result.arrival - line.duration < 0.06
+    assert np.max(result.position_error) < 1e-3
+    assert np.max(np.abs(result.rates) / np.array(straight.velocity_limits)) <= 1.0 + 1e-9
+    assert math.radians(1.0) < np.max(result.orientation_error) <= TOLERANCE * 1.01
 
 
 def test_no_command_moves_nothing_and_a_reset_forgets_the_deviation(ur5e):
@@ -169,7 +185,7 @@ def test_away_from_the_singularities_the_null_space_keeps_its_own_choice(iiwa):
         joints = joints + 0.005 * np.array(step.joint_rates)
 
 
-def test_with_a_free_axis_the_tolerance_is_not_lent(ur5e):
+def test_with_a_free_axis_away_from_the_singularities_pinv_keeps_its_answer(ur5e):
     torch = Arm(robot_description('ur5e_torch'), 'base_link', 'torch_tip', ('rz',))
     twist = np.array([0.05, -0.02, 0.03, 0.0, 0.1])
     plain = make_policy('pinv', arm_settings(torch)).step(POSE, twist, 0.005)

@@ -175,9 +175,6 @@ def test_joint_states_that_lack_a_chain_joint_are_refused(loop):
       Parameter('joint_rate_limits', value=[1.0, 1.0, 1.0])], '3 values for the 6 joints'),
     ([Parameter('robot_description', value=UR5E), Parameter('free_axes', value='rz, yaw')],
      r"free_axes names \['yaw'\]: each must be one of rx, ry, rz"),
-    ([Parameter('robot_description', value=TORCH), Parameter('tip_link', value='torch_tip'),
-      Parameter('free_axes', value='rz'), Parameter('policy', value='tolerance')],
-     'free_axes leaves part of it free: use one or the other'),
     ([Parameter('policy', value='tolerance')], 'runs on an arm only'),
 ])
 def test_a_description_that_does_not_fit_refuses_the_start(loop, overrides, reason):
@@ -200,17 +197,25 @@ def test_a_free_tool_axis_lets_pinv_drive_six_joints_and_ignores_a_spin_about_it
     assert rig.step(torch.joint_names).velocity == pytest.approx([0.0] * 6, abs=1e-12)
 
 
-def test_switching_to_tolerance_with_a_free_axis_is_refused_and_pinv_kept(loop):
+def test_a_switch_the_arm_cannot_run_is_refused_and_tolerance_with_a_free_axis_taken(loop):
     torch = Arm(TORCH, tip_link='torch_tip')
     rig = ArmRig(loop, Parameter('robot_description', value=TORCH),
                  Parameter('tip_link', value='torch_tip'), Parameter('free_axes', value='rz'),
                  Parameter('policy', value='pinv'))
-    result = rig.controller.set_parameters([Parameter('policy', value='tolerance')])[0]
+    result = rig.controller.set_parameters([Parameter('policy', value='gradient')])[0]
     assert not result.successful
-    assert 'free_axes leaves part of it free' in result.reason
+    assert 'runs on a wrist only' in result.reason
     assert rig.controller.core.policy.name == 'pinv'
+    # before the tolerance bounded the constrained rotations alone, it was refused with a
+    # free axis ("use one or the other")
+    assert rig.controller.set_parameters([Parameter('policy', value='tolerance'),
+                                          Parameter('orientation_tolerance', value=0.05)])
+    assert rig.controller.core.policy.name == 'tolerance'
+    rotation = torch.pose(POSE)[1]
     rig.send(TWIST)
-    assert any(rig.step(torch.joint_names).velocity)
+    made = torch.twist(POSE, rig.step(torch.joint_names).velocity)
+    assert made[:3] == pytest.approx(TWIST[:3], abs=1e-9)
+    assert (rotation.T @ made[3:])[:2] == pytest.approx((rotation.T @ TWIST[3:])[:2], abs=1e-9)
 
 
 def test_freeing_the_last_joints_axis_is_warned_with_the_reason(loop, capfd):

@@ -207,7 +207,7 @@ PARAMETERS = (
          "Arm, policies tolerance, pinv and nullspace: how far the tool's orientation may "
          'deviate from the commanded one (rad) while the tip keeps its path; the deviation is '
          'fed back and reported as orientation_deviation. 0: none, the tip slows instead (time '
-         'scaling). Not used with free_axes.',
+         'scaling). With free_axes, on the rotations the task constrains.',
          lower=0.0, upper=0.2, unit='rad'),
     Spec('free_axes', '',
          "Arm: rotations of the tool left free, about the tip link's axes: any of rx, ry, rz, "

@@ -512,7 +512,7 @@ def compare_arm(arm: Arm, reference: Sequence[float], policies: Sequence[str] = 
     :param notes: a list for the reasons scenarios were left out
     :param task_arm: the same arm with free axes, which the policies run on; None: ``arm``
     :param orientation_tolerance: the ``tolerance`` policy's (rad); ``pinv`` and ``nullspace``
-        run without it and, on an arm with no free axes, with it in rows of their own
+        run without it and with it, in rows of their own
     :returns: the rows, scenario by scenario
     """
     rows = []
@@ -529,8 +529,7 @@ def compare_arm(arm: Arm, reference: Sequence[float], policies: Sequence[str] = 
     runs = []
     for name in usable:
         runs.append((name, name, orientation_tolerance if name == 'tolerance' else 0.0))
-        if (orientation_tolerance > 0.0 and not free
-                and issubclass(POLICIES[name], LendsTolerance)):
+        if orientation_tolerance > 0.0 and issubclass(POLICIES[name], LendsTolerance):
             # pinv and nullspace with the tolerance too: a row of their own
             runs.append((f'{name} {math.degrees(orientation_tolerance):.3g}°', name,
                          orientation_tolerance))

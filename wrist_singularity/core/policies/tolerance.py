@@ -7,17 +7,20 @@ tool's orientation may deviate from the commanded one by a bounded angle while
 the tool point stays on its path, and it is brought back after.
 
 Conventions (``docs/conventions.md``, "The arm"): as in
-:mod:`~wrist_singularity.core.arm`, the task the whole twist; the deviation
-``e`` is the rotation vector with ``R_commanded = exp(e) R_measured`` in the
-base frame, its angle ``|e|`` in rad; the commanded orientation is the integral
-of the commanded angular rate times the share of it made.
+:mod:`~wrist_singularity.core.arm`, the task the twist less its free axes; the
+deviation ``e`` is the rotation vector with ``R_commanded = exp(e) R_measured``
+in the base frame, its angle ``|e|`` in rad (with one free axis, the turn of
+the tool's axis onto the commanded one's; with two, the part about the kept
+axis); the commanded orientation is the integral of the commanded angular rate
+times the share of it made.
 """
 
+import math
 from typing import Optional
 
 import numpy as np
 
-from wrist_singularity.core.arm import rotation_error
+from wrist_singularity.core.arm import FREE_AXES, rotation_error
 from wrist_singularity.core.arm_motion import rotation_about
 from wrist_singularity.core.geometry import Vector
 from wrist_singularity.core.policies.base import Policy
@@ -111,6 +114,8 @@ class TolerancePolicy(Policy):
     * Where the deviation is under :data:`EXACT` and the exact inverse is within
       the limits, that is the answer, with no QP.  Where the solver fails, the
       answer is time scaling's too (:attr:`failures` counts them).
+    * With free axes (``free_axes``) ``J_w``, ``w`` and ``e`` leave out the
+      tool's rotation about them: the tolerance bounds what the task constrains.
 
     Solved by proxsuite's dense solver (PyPI ``proxsuite``, rosdep ``proxsuite``),
     warm-started from the last step.
@@ -120,19 +125,6 @@ class TolerancePolicy(Policy):
     runs_on_arm = True
     runs_on_wrist = False
     keeps_path = True
-
-    @classmethod
-    def unsupported(cls: type, chain) -> Optional[str]:
-        """
-        Return why the policy cannot run on a chain: it needs an arm, and its whole twist.
-
-        :param chain: the robot's kinematics
-        :returns: the reason, or None
-        """
-        if getattr(chain, 'free_axes', ()):
-            return ('policy tolerance bounds the whole orientation and free_axes leaves part '
-                    'of it free: use one or the other')
-        return super().unsupported(chain)
 
     def __init__(self, settings):
         self._commanded = None
@@ -187,7 +179,7 @@ class TolerancePolicy(Policy):
         rotation = arm.pose(joints)[1]
         if self._commanded is None:
             self._commanded = rotation
-        deviation = rotation_error(self._commanded, rotation)
+        deviation = self._deviation(rotation)
         self._deviation_angle = float(np.linalg.norm(deviation))
         tolerance = self.settings.orientation_tolerance
         if self._deviation_angle > tolerance * (1.0 + 1e-6) + EXACT:
@@ -211,6 +203,8 @@ class TolerancePolicy(Policy):
 
         share, rates, stop_at = 1.0, None, joints
         jacobian = arm.task_jacobian(joints)
+        # the angular rate commanded, in the base frame (a free axis's part none)
+        angular = twist[3:] if not arm.free_axes else rotation @ self._embedded(twist[3:])
         if self._deviation_angle < EXACT:
             if wanted is None:
                 exact = arm.exact_inverse(joints, twist, self.settings.singular_band)
@@ -224,8 +218,9 @@ class TolerancePolicy(Policy):
             # tool's orientation buys no reach
             rates = time_scaled()
         if rates is None:
-            share, rates = self._solve(jacobian, twist, deviation, dt, bounds,
-                                       self._crossing_row(joints), wanted)
+            share, rates = self._solve(arm.jacobian(joints), twist[:3], angular, deviation, dt,
+                                       bounds, self._crossing_row(joints), wanted,
+                                       self._kept_projection(rotation))
             # the QP's answer is within the limits, and its passage through the singular set
             # is the crossing's: no singular stop after it
             stop_at = None
@@ -235,9 +230,49 @@ class TolerancePolicy(Policy):
                 share, rates, stop_at = 1.0, time_scaled(), joints
         step = self.limited(rates, dt, bounds, stop_at, twist * share)
         # the commanded orientation moves on by the share of the command made this step
-        turn = step.scale * share * twist[3:] * dt
+        turn = step.scale * share * angular * dt
         self._commanded = rotation_about_vector(turn) @ self._commanded
         return step._replace(scale=step.scale * share, deviation=self._deviation_angle)
+
+    def _deviation(self, rotation):
+        """
+        Return the tool's deviation from the commanded orientation, a rotation vector (base frame).
+
+        With no free axes, the rotation from the tool to the commanded orientation.  With
+        one free axis, the turn of the tool's axis onto the commanded one's (the angle
+        :meth:`~wrist_singularity.core.arm.Arm.orientation_deviation` reads); with two,
+        the rotation's part about the kept axis.
+        """
+        arm = self.chain
+        if not arm.free_axes:
+            return rotation_error(self._commanded, rotation)
+        if arm.free_axis is not None:
+            actual = rotation[:, arm.free_axis]
+            target = self._commanded[:, arm.free_axis]
+            across = np.cross(actual, target)
+            size = float(np.linalg.norm(across))
+            if size < 1e-15:
+                return NO_OFFSET.copy()
+            return across * (math.atan2(size, float(actual @ target)) / size)
+        error = rotation.T @ rotation_error(self._commanded, rotation)
+        return rotation @ self._embedded(error[self._kept()])
+
+    def _kept(self):
+        return [index for index, name in enumerate(FREE_AXES) if name not in self.chain.free_axes]
+
+    def _embedded(self, kept_components):
+        # the kept axes' components as a vector in the tip link's frame, 0 about a free axis
+        vector = np.zeros(3)
+        vector[self._kept()] = kept_components
+        return vector
+
+    def _kept_projection(self, rotation):
+        # the base-frame projector that leaves out the tip link's free axes: the tracking and
+        # the tolerance are on what the task constrains
+        if not self.chain.free_axes:
+            return None
+        kept = rotation[:, self._kept()]
+        return kept @ kept.T
 
     def _within(self, rates, bounds):
         caps = np.asarray(self.limits.caps)
@@ -259,7 +294,8 @@ class TolerancePolicy(Policy):
             self._wrist = None
             return True
         if self._wrist is None or self._wrist[1] >= SLOPE_STEPS:
-            lost = np.linalg.svd(jacobian)[2][-1]
+            _, values, vt = np.linalg.svd(jacobian)
+            lost = vt[len(values) - 1]
             self._wrist = (float(np.linalg.norm(lost[-3:])) >= WRIST_SHARE, 0)
         self._wrist = (self._wrist[0], self._wrist[1] + 1)
         return self._wrist[0]
@@ -305,12 +341,13 @@ class TolerancePolicy(Policy):
         self.chain.task_jacobian(joints)
         return slope
 
-    def _solve(self, jacobian, twist, deviation, dt, bounds, crossing, wanted=None):
+    def _solve(self, jacobian, linear, angular, deviation, dt, bounds, crossing, wanted=None,
+               projection=None):
         count = jacobian.shape[1]
         size = count + 1  # x = (q_dot, s)
         tracking = np.empty((3, size))
-        tracking[:, :count] = jacobian[3:]
-        tracking[:, count] = -twist[3:]
+        tracking[:, :count] = jacobian[3:] if projection is None else projection @ jacobian[3:]
+        tracking[:, count] = -angular
         hessian = tracking.T @ tracking
         hessian.flat[::size + 1] += RATE_WEIGHT
         hessian[count, count] += SLOWING_WEIGHT - RATE_WEIGHT
@@ -326,7 +363,7 @@ class TolerancePolicy(Policy):
             gradient -= CROSSING_WEIGHT * crossing[1] * row
         equality = np.empty((3, size))
         equality[:, :count] = jacobian[:3]
-        equality[:, count] = -twist[:3]
+        equality[:, count] = -linear
         # the deviation after the step, e + dt (s w - J_w q_dot): each axis, along e, and
         # the cuts that the norm's bound adds where the step's answer leaves it; in rad/s,
         # the rate at which it changes over the step (per step, the solver's tests of
@@ -401,14 +438,13 @@ class LendsTolerance:
     """
     A redundant policy (``pinv``, ``nullspace``) with the orientation tolerance, where one is set.
 
-    On an arm whose task is its whole twist, with ``orientation_tolerance``
-    above 0, the policy's own rates (its choice in the null space, before the
-    limits) go through :meth:`TolerancePolicy.tolerant_step`: they are the
-    answer wherever the tool is on its orientation and they make the twist
-    within the limits; where they would be slowed down, the tolerance's QP
-    lets the tool lag instead, leaning to them.  A policy using this gives
-    its rates by :meth:`wanted_rates`.  With free axes the tolerance is not
-    used: part of the orientation is free already.
+    On an arm, with ``orientation_tolerance`` above 0, the policy's own rates
+    (its choice in the null space, before the limits) go through
+    :meth:`TolerancePolicy.tolerant_step`: they are the answer wherever the
+    tool is on its orientation and they make the task's rates within the
+    limits; where they would be slowed down, the tolerance's QP lets the tool
+    lag instead, leaning to them (with free axes, in the rotations the task
+    constrains).  A policy using this gives its rates by :meth:`wanted_rates`.
     """
 
     def rates_for(self, joints: Vector, task_rates: Vector, dt: float) -> PolicyStep:
@@ -435,8 +471,7 @@ class LendsTolerance:
     def _lent_tolerance(self) -> Optional[TolerancePolicy]:
         settings = self.settings
         chain = self.chain
-        if (settings.orientation_tolerance <= 0.0 or getattr(chain, 'kind', 'wrist') != 'arm'
-                or getattr(chain, 'free_axes', ())):
+        if settings.orientation_tolerance <= 0.0 or getattr(chain, 'kind', 'wrist') != 'arm':
             self.__dict__.pop('_lent', None)
             return None
         lent = self.__dict__.get('_lent')
