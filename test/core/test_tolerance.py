@@ -213,6 +213,9 @@ def test_a_tolerance_set_while_running_is_taken_by_nullspace_and_dropped_again(i
     # the tool lags within the new tolerance, from the orientation it had when it was set
     assert math.radians(0.5) < max(deviations) <= TOLERANCE * 1.01
     assert np.max(np.abs(step.joint_rates) / np.array(iiwa.velocity_limits)) <= 1.0 + 1e-9
+    # a stop (stale command, pause) resets the policy: the lag is forgotten with it
+    policy.reset()
+    assert policy.step(joints, np.zeros(6), 0.005).deviation == 0.0
     policy.settings = settings
     step = policy.step(joints, twist, 0.005)
     assert step.deviation == 0.0
