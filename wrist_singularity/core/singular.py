@@ -607,8 +607,12 @@ class SingularStop:
         if bound is not None and bound(joints) >= reach:
             return rates, 1.0  # cheaply known to be far from the set
         here = np.asarray(joints, dtype=float)
-        matrix = self.chain.task_jacobian(here)[:, self.driven]
-        u, s, vt = np.linalg.svd(matrix)
+        decomposition = getattr(self.chain, 'decomposition', None)
+        if decomposition is not None and len(self.driven) == len(self.chain.joint_names):
+            # the arm keeps one per pose: a redundant policy's inverse has taken it already
+            u, s, vt = decomposition(here)
+        else:
+            u, s, vt = np.linalg.svd(self.chain.task_jacobian(here)[:, self.driven])
         k = len(s) - 1
         if not EXACT < s[k] < reach:
             return rates, 1.0
