@@ -98,3 +98,12 @@ def test_the_iiwa_retract_lags_by_what_its_elbow_rate_limit_forces():
     for name in ('tolerance', 'pinv 3°', 'nullspace 3°'):
         assert 1e-3 * float(rows[name]['position_error']) < 0.65 * least, name
         assert float(rows[name]['final_orientation_error']) < 0.1, name
+
+
+def test_an_arrival_a_rounding_error_early_reads_as_on_time_not_minus_zero():
+    from wrist_singularity.tools.arm_compare import Row, table
+    row = Row('line exact', 'scaled', 2.0, -4.4e-16, 0.0, 0.002, 0.0, 0.0, 0.05, 1e-5,
+              'arrived')
+    cells = table([row]).splitlines()[2].split(' | ')
+    assert cells[3] == '0.000'
+    assert table([row._replace(time_lost=-0.01)]).splitlines()[2].split(' | ')[3] == '-0.010'

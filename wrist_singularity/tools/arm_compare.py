@@ -548,7 +548,11 @@ def compare_arm(arm: Arm, reference: Sequence[float], policies: Sequence[str] = 
 
 
 def _cell(value, digits):
-    return '—' if value is None else f'{value:.{digits}f}'
+    if value is None:
+        return '—'
+    text = f'{value:.{digits}f}'
+    # an arrival a rounding error before the commanded end is on time, not "-0.000" early
+    return text[1:] if text.startswith('-') and float(text) == 0.0 else text
 
 
 def table(rows: Sequence[Row]) -> str:
