@@ -53,6 +53,8 @@ def test_the_ur5_urdf_under_every_policy_and_servos_rule(tmp_path):
         assert float(tolerance[case]['final_orientation_error']) < 0.1, case
     assert tolerance['wrist lost']['outcome'].startswith('followed after 0.')
     assert scaled['start feasible']['outcome'].startswith('followed after 0.0')
+    shipped = Path(__file__).resolve().parents[2] / 'docs/results/arm_erd_ur5/arm_comparison.md'
+    assert (tmp_path / 'arm_comparison.md').read_text() == shipped.read_text()
 
 
 def test_the_panda_urdf_runs_from_its_ready_pose_and_says_what_it_leaves_out(tmp_path, capsys):
