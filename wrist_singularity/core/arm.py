@@ -324,8 +324,15 @@ class Arm:
         plain = len(self._coordinates) == len(self.joint_names) and all(
             nq == 1 for _, nq, _, _, _, _ in self._coordinates)
         # without mimic or continuous joints, the Jacobian's columns are pinocchio's, picked
-        self._columns = [idx_v for _, _, idx_v, _, _, _ in self._coordinates] if plain else None
-        self._direct = [idx_q for idx_q, _, _, _, _, _ in self._coordinates] if plain else None
+        self._columns = (np.array([idx_v for _, _, idx_v, _, _, _ in self._coordinates])
+                         if plain else None)
+        self._direct = (np.array([idx_q for idx_q, _, _, _, _, _ in self._coordinates])
+                        if plain else None)
+        count = len(self.joint_names)
+        self._whole_model = (plain and self.model.nq == self.model.nv == count and
+                             list(self._direct) == list(range(count)) and
+                             list(self._columns) == list(range(count)))
+        """The model holds the chain's joints alone, in its order: no coordinate to pick."""
         self._last_key, self._last_jacobian, self._task = None, None, None
         self._recent: Dict[bytes, list] = {}
         """Per pose: its Jacobian, its task Jacobian and (once asked for) its singular
@@ -441,7 +448,9 @@ class Arm:
             # a pose of this step again after a probe of a neighbour (the null-space slope)
             self._last_key, self._last_jacobian, self._task = key, recent[0], recent[1]
             return self._last_jacobian
-        if self._direct is not None:
+        if self._whole_model:
+            q = values.copy()  # the model is the chain: pinocchio's q is the joints themselves
+        elif self._direct is not None:
             # one revolute or prismatic coordinate per joint: pinocchio's q is the joints
             q = self._neutral.copy()
             q[self._direct] = values
@@ -451,7 +460,11 @@ class Arm:
                                               self._pin.LOCAL_WORLD_ALIGNED)
         if self._to_base is not None:
             full = self._to_base @ full
-        if self._columns is not None:
+        if self._whole_model:
+            # column-major, as picking the columns gives it: the decompositions then see the
+            # same memory layout, and give the same values to the last bit
+            jacobian = np.asfortranarray(full)
+        elif self._columns is not None:
             jacobian = full[:, self._columns]
         else:
             jacobian = np.zeros((6, len(self.joint_names)))

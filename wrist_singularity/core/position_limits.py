@@ -97,6 +97,7 @@ class PositionLimits:
         self.upper = np.array(flat[1::2], dtype=float)
         self.continuous = np.isclose(self.upper - self.lower, FULL_TURN, rtol=0.0, atol=1e-9)
         self.any = not bool(np.all(self.continuous))
+        self.any_continuous = bool(np.any(self.continuous))
 
     def outside(self, joints: Vector) -> Optional[int]:
         """
@@ -153,8 +154,9 @@ class PositionLimits:
         if max_accel > 0.0:
             high = np.minimum(high, np.sqrt(2.0 * max_accel * room_up))
             low = np.minimum(low, np.sqrt(2.0 * max_accel * room_down))
-        high = np.where(self.continuous, math.inf, high)
-        low = np.where(self.continuous, math.inf, low)
+        if self.any_continuous:
+            high = np.where(self.continuous, math.inf, high)
+            low = np.where(self.continuous, math.inf, low)
         return -low, high
 
 

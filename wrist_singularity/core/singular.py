@@ -583,6 +583,9 @@ class SingularStop:
         self.chain = chain
         self.driven = list(driven)
         self.band = band
+        names = getattr(chain, 'joint_names', None)
+        self._every_joint = names is not None and self.driven == list(range(len(names)))
+        """Every joint is driven: the Jacobian is the driven joints', no columns to pick."""
 
     def apply(self, rates: Vector, joints: Vector, task_rates: Vector, dt: float,
               saturated: bool = True) -> Tuple[Tuple[float, ...], float]:
@@ -608,18 +611,18 @@ class SingularStop:
             return rates, 1.0  # cheaply known to be far from the set
         here = np.asarray(joints, dtype=float)
         decomposition = getattr(self.chain, 'decomposition', None)
-        if decomposition is not None and len(self.driven) == len(self.chain.joint_names):
+        if decomposition is not None and self._every_joint:
             # the arm keeps one per pose: a redundant policy's inverse has taken it already
             u, s, vt = decomposition(here)
         else:
-            u, s, vt = np.linalg.svd(self.chain.task_jacobian(here)[:, self.driven])
+            u, s, vt = np.linalg.svd(self._driven_jacobian(here))
         k = len(s) - 1
         if not EXACT < s[k] < reach:
             return rates, 1.0
         step = dt * np.asarray(rates, dtype=float)
         after = here + step
-        moved = self.chain.task_jacobian(after)[:, self.driven]
-        driven_step = step[self.driven]
+        moved = self._driven_jacobian(after)
+        driven_step = step if self._every_joint else step[self.driven]
         beyond = natural_direction(moved, w)
         if beyond is None or float(beyond @ driven_step) >= 0.0:
             return rates, 1.0  # the step lands on the set, or carries on past it
@@ -641,6 +644,10 @@ class SingularStop:
                 return rates, 1.0
             share = ahead / (ahead - float(beyond @ driven_step))
         return tuple(rate * share for rate in rates), share
+
+    def _driven_jacobian(self, joints):
+        jacobian = self.chain.task_jacobian(joints)
+        return jacobian if self._every_joint else jacobian[:, self.driven]
 
 
 def away_from_the_set(jacobian: Callable[[np.ndarray], np.ndarray], joints: Vector,

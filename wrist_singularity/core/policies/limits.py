@@ -38,7 +38,8 @@ Bounds = Optional[Tuple[np.ndarray, np.ndarray]]
 """The stops' range of rates this step, ``(low, high)``, or None with no stops."""
 
 
-def scale_to_limit(rates: Vector, max_rate: RateLimit) -> Tuple[Tuple[float, ...], float]:
+def scale_to_limit(rates: Vector, max_rate: RateLimit,
+                   limits_checked: bool = False) -> Tuple[Tuple[float, ...], float]:
     """
     Divide all rates by the same ratio so that none exceeds its limit.
 
@@ -48,13 +49,15 @@ def scale_to_limit(rates: Vector, max_rate: RateLimit) -> Tuple[Tuple[float, ...
     :param rates: joint rates (rad/s), a sequence of floats
     :param max_rate: the largest allowed magnitude (rad/s), positive: one
         for every joint, or a sequence of one per joint
+    :param limits_checked: the limits were checked already (a pipeline's, at its start)
     :returns: ``(scaled_rates, scale)``: a tuple of floats, and ``scale`` in ``(0, 1]``
     :raises ValueError: for a non-finite rate or a limit that is not above 0
     """
     floats = [float(rate) for rate in rates]
     finite_values('rates', floats)
-    for limit in ([max_rate] if isinstance(max_rate, (int, float)) else max_rate):
-        positive_number('max_rate', limit)
+    if not limits_checked:
+        for limit in ([max_rate] if isinstance(max_rate, (int, float)) else max_rate):
+            positive_number('max_rate', limit)
     if not isinstance(max_rate, (int, float)):
         scale = min([limit / abs(rate) for rate, limit in zip(floats, max_rate)
                      if abs(rate) > limit], default=1.0)
@@ -127,6 +130,8 @@ class RateScaling:
 
     def __init__(self, caps: Sequence[float]):
         self.caps = tuple(caps)
+        for cap in self.caps:
+            positive_number('max_rate', cap)
         # one number when all agree: the rollouts of the gradient policy run faster
         self.limit: RateLimit = (self.caps[0] if all(cap == self.caps[0] for cap in self.caps)
                                  else self.caps)
@@ -138,7 +143,7 @@ class RateScaling:
         :param rates: joint rates (rad/s)
         :returns: ``(rates, scale)``
         """
-        return scale_to_limit(rates, self.limit)
+        return scale_to_limit(rates, self.limit, limits_checked=True)
 
 
 class PositionStops:

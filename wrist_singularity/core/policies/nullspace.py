@@ -70,8 +70,9 @@ class NullSpacePolicy(LendsTolerance, Policy):
         highest = list(caps) if relative else [min(cap, reach) for cap in caps]
         lowest = [-cap for cap in highest]
         if bounds is not None:
-            lowest = [max(a, float(b)) for a, b in zip(lowest, bounds[0])]
-            highest = [min(a, float(b)) for a, b in zip(highest, bounds[1])]
+            below, above = (np.asarray(side, dtype=float).tolist() for side in bounds)
+            lowest = [max(a, b) for a, b in zip(lowest, below)]
+            highest = [min(a, b) for a, b in zip(highest, above)]
         allowed = band(line, lowest, highest)
         if allowed is None:
             least = on_line(line, least_peak(line, caps))
@@ -86,8 +87,7 @@ class NullSpacePolicy(LendsTolerance, Policy):
         joints = np.asarray(joints, dtype=float)
         step = self.PROBE * line.null
         stops = self.limits.stops.limits
-        ahead = steering_measure(wrist, stops, joints + step)
-        behind = steering_measure(wrist, stops, joints - step)
+        ahead, behind = steering_measures(wrist, stops, joints + step * BOTH_SIDES).tolist()
         slope = (ahead - behind) / (2.0 * self.PROBE)
         if relative:
             # the relative slope, times the largest joint rate the command needs: the null
@@ -98,6 +98,9 @@ class NullSpacePolicy(LendsTolerance, Policy):
         return on_line(line, min(allowed[1], max(allowed[0], wanted)))
 
 
+BOTH_SIDES = np.array([[1.0], [-1.0]])
+"""Times the probe's step: the poses ahead and behind, one per row."""
+
 MEASURE_FLOOR = 1e-12
 """A steering measure below this counts as this, for its relative slope."""
 
@@ -106,9 +109,9 @@ STOP_MARGIN = 0.1
 stop."""
 
 
-def steering_measure(wrist: Wrist, stops, joints: Vector) -> float:
+def steering_measures(wrist: Wrist, stops, poses: np.ndarray) -> np.ndarray:
     """
-    Return what the null-space motion climbs: the manipulability, times each joint's clearance.
+    Return what the null-space motion climbs at some poses: the manipulability, times clearances.
 
     A joint's clearance is 1 in the middle of its range and falls linearly to 0
     at a stop over the last :data:`STOP_MARGIN` of the range; a continuous
@@ -117,16 +120,26 @@ def steering_measure(wrist: Wrist, stops, joints: Vector) -> float:
 
     :param wrist: the chain
     :param stops: its :class:`~wrist_singularity.core.position_limits.PositionLimits`
-    :param joints: joint angles (rad)
-    :returns: 0 at the chain's own singularity and at a stop
+    :param poses: joint angles (rad), one pose per row
+    :returns: one value per pose: 0 at the chain's own singularity and at a stop
     """
-    value = manipulability(wrist, joints)
+    # the poses' determinants in one call: a probe's own call cost more than its arithmetic
+    products = np.array([matrix @ matrix.T
+                         for matrix in (wrist.task_jacobian(pose) for pose in poses)])
+    values = np.linalg.det(products)
     if not stops.any:
-        return value
-    span = STOP_MARGIN * (stops.upper - stops.lower)
-    room = np.minimum(np.asarray(joints) - stops.lower, stops.upper - np.asarray(joints))
-    clearance = np.where(stops.continuous, 1.0, np.clip(room / span, 0.0, 1.0))
-    return value * float(np.prod(clearance))
+        return values
+    # Python floats: on a few joints numpy's calls cost more than their arithmetic
+    ends = list(zip(stops.lower.tolist(), stops.upper.tolist(), stops.continuous.tolist()))
+    products = []
+    for pose in np.asarray(poses, dtype=float).tolist():
+        product = 1.0
+        for angle, (lower, upper, continuous) in zip(pose, ends):
+            if not continuous:
+                room = min(angle - lower, upper - angle)
+                product *= max(min(room / (STOP_MARGIN * (upper - lower)), 1.0), 0.0)
+        products.append(product)
+    return values * np.array(products)
 
 
 def manipulability(wrist: Wrist, joints: Vector) -> float:

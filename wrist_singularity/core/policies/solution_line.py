@@ -74,7 +74,10 @@ def band(line: SolutionLine, lowest: Sequence[float],
     :returns: ``(low, high)``, or None when no point of the line is within the bounds
     """
     low, high = -math.inf, math.inf
-    for start, along, bottom, top in zip(line.particular, line.null, lowest, highest):
+    # Python floats: numpy's scalars cost several times as much per operation, for the same sums
+    starts = np.asarray(line.particular, dtype=float).tolist()
+    alongs = np.asarray(line.null, dtype=float).tolist()
+    for start, along, bottom, top in zip(starts, alongs, lowest, highest):
         if abs(along) < NULL_FLOOR:
             if not bottom <= start <= top:
                 return None
