@@ -601,7 +601,7 @@ class SingularStop:
         """
         rates = tuple(rates)
         w = np.asarray(task_rates, dtype=float)
-        if not np.any(w):
+        if not w.any():
             return rates, 1.0
         reach = STOP_REACH
         if hasattr(self.chain, 'stop_reach'):

@@ -63,7 +63,7 @@ class NullSpacePolicy(LendsTolerance, Policy):
             # a command mostly beyond the reach stops the chain, its null motion too
             return line.particular
         caps = self.limits.caps
-        reach = max(float(np.linalg.norm(hand_rates)), float(np.max(np.abs(line.particular))))
+        reach = max(float(np.linalg.norm(hand_rates)), max(map(abs, line.particular.tolist())))
         relative = getattr(wrist, 'relative_steering', False)
         # on an arm the band is the rate limits: the hand's rate, in m/s and rad/s mixed, is no
         # bound of a joint's, and pinv's largest rate left no room to move along the line
