@@ -107,3 +107,23 @@ def test_an_arrival_a_rounding_error_early_reads_as_on_time_not_minus_zero():
     cells = table([row]).splitlines()[2].split(' | ')
     assert cells[3] == '0.000'
     assert table([row._replace(time_lost=-0.01)]).splitlines()[2].split(' | ')[3] == '-0.010'
+
+
+def test_scaled_jogs_out_of_a_wrist_singularity_by_turning_the_wrist_off_it():
+    # at a 6-joint arm's wrist singularity the null motion (the two parallel wrist axes turning
+    # against each other) keeps the joint between them at 0: escaping along it, scaled turned
+    # the UR5e-class wrist 100 deg and followed the jog after 0.62 s (the KR 6's after 0.28 s)
+    from wrist_singularity.core.arm import Arm
+    from wrist_singularity.core.policies import make_policy
+    from wrist_singularity.core.policies.settings import arm_settings
+    from wrist_singularity.core.robots import robot_description
+    from wrist_singularity.tools.arm_compare import measure, REFERENCES, scenarios
+    for robot, within, behind in (('kr6', 0.05, 0.005), ('ur5e', 0.45, 0.020)):
+        arm = Arm(robot_description(robot))
+        jog = next(case for case in scenarios(arm, REFERENCES[robot])
+                   if case.case == 'wrist lost')
+        row = measure(arm, jog, make_policy('scaled', arm_settings(arm)), 'scaled')
+        assert row.outcome.startswith('followed after '), (robot, row.outcome)
+        assert float(row.outcome.split()[2]) <= within, (robot, row.outcome)
+        assert row.position_error <= 1e3 * behind, (robot, row.position_error)
+        assert row.peak_rate <= 1.0 + 1e-9

@@ -21,7 +21,9 @@ commanded task rates' part along ``u_i``:
   paper's time scaling turns the wrist at its corner.  On the singular set
   itself that direction has no sign, and the escape is the null-space motion
   along which the lost part becomes producible fastest (a finite difference
-  of ``J^T w``), its sign kept from step to step.  It moves the joints at up
+  of ``J^T w``), its sign kept from step to step; on an arm whose null
+  motion keeps it on the set, the direction that raises the smallest
+  singular value fastest (:func:`away_from_the_set`).  It moves the joints at up
   to their rate limits, in proportion to the share of the command lost, and
   more slowly for commands smaller than :data:`ESCAPE_RAMP`.
 
@@ -251,6 +253,14 @@ class Escape:
         if np.any(leaving):
             best = int(np.argmax(np.where(leaving, values.real, -1.0)))
             return null.T @ np.real(vectors[:, best])
+        if self.bounded:
+            # an arm with no null direction off the set (a wrist's two parallel axes turning
+            # against each other, which keeps the joint between them at 0): off the null space,
+            # the way the smallest singular value rises fastest. The null motion instead turned
+            # a UR5e-class wrist 100 deg before the jog could be followed, after 0.62 s
+            _, away = away_from_the_set(self._jacobian, joints, self.previous)
+            if away is not None:
+                return away
         # no such direction (a single null direction that keeps the chain on the set): the one
         # along which the lost part becomes producible fastest, J^T (lost part) growing
         growth = np.column_stack([slope.T @ lost_task for slope in slopes])
