@@ -18,7 +18,7 @@ class NullSpacePolicy(LendsTolerance, Policy):
     The exact solutions of ``J q_dot = w`` form a line ``pinv(J) w + c n``
     (:func:`solution_line`); ``pinv`` takes ``c = 0``.  This policy moves
     along the line, which changes no hand rate, to climb the manipulability
-    ``det(J J^T)`` of the 4-joint Jacobian (:func:`manipulability`), the
+    ``det(J J^T)`` of the 4-joint Jacobian (:func:`steering_measures`), the
     product of its squared singular values: it is zero exactly at the 4-axis
     wrist's own singularity, and smooth where the smallest singular value is
     not (climbing that greedily was tried first, and led into the
@@ -123,32 +123,20 @@ def steering_measures(wrist: Wrist, stops, poses: np.ndarray) -> np.ndarray:
     :param poses: joint angles (rad), one pose per row
     :returns: one value per pose: 0 at the chain's own singularity and at a stop
     """
-    # the poses' determinants in one call: a probe's own call cost more than its arithmetic
-    products = np.array([matrix @ matrix.T
-                         for matrix in (wrist.task_jacobian(pose) for pose in poses)])
-    values = np.linalg.det(products)
+    # the manipulability det(J J^T), the squared singular values' product: the poses'
+    # determinants in one call, since a probe's own call cost more than its arithmetic
+    manipulabilities = np.linalg.det(np.array(
+        [matrix @ matrix.T for matrix in (wrist.task_jacobian(pose) for pose in poses)]))
     if not stops.any:
-        return values
+        return manipulabilities
     # Python floats: on a few joints numpy's calls cost more than their arithmetic
     ends = list(zip(stops.lower.tolist(), stops.upper.tolist(), stops.continuous.tolist()))
-    products = []
+    clearances = []
     for pose in np.asarray(poses, dtype=float).tolist():
-        product = 1.0
+        clearance = 1.0
         for angle, (lower, upper, continuous) in zip(pose, ends):
             if not continuous:
                 room = min(angle - lower, upper - angle)
-                product *= max(min(room / (STOP_MARGIN * (upper - lower)), 1.0), 0.0)
-        products.append(product)
-    return values * np.array(products)
-
-
-def manipulability(wrist: Wrist, joints: Vector) -> float:
-    """
-    Return ``det(J J^T)`` of the chain's task Jacobian, its squared singular values' product.
-
-    :param wrist: the chain: a 4-axis wrist, or a 7-joint arm
-    :param joints: joint angles (rad)
-    :returns: 0 at the chain's own singularity, smooth in the joints
-    """
-    matrix = wrist.task_jacobian(joints)
-    return float(np.linalg.det(matrix @ matrix.T))
+                clearance *= max(min(room / (STOP_MARGIN * (upper - lower)), 1.0), 0.0)
+        clearances.append(clearance)
+    return manipulabilities * np.array(clearances)
