@@ -2,6 +2,8 @@
 
 import csv
 
+import numpy as np
+
 from wrist_singularity.tools.compare import main
 
 
@@ -126,4 +128,29 @@ def test_scaled_jogs_out_of_a_wrist_singularity_by_turning_the_wrist_off_it():
         assert row.outcome.startswith('followed after '), (robot, row.outcome)
         assert float(row.outcome.split()[2]) <= within, (robot, row.outcome)
         assert row.position_error <= 1e3 * behind, (robot, row.position_error)
+        assert row.peak_rate <= 1.0 + 1e-9
+
+
+def test_a_seven_joint_arm_jogs_out_of_its_straight_up_pose_in_the_lost_direction():
+    # straight up, an iiwa's elbow is straight and four of its axes are in line: three singular
+    # values are 0. Off the set, the exact inverse took the direction of the smallest and led
+    # the arm along the set (its smallest singular value falling from 7.7e-4 to 1.2e-6): every
+    # path-keeping policy made 4-8 % of a jog in the lost direction in 1 s, the tool 5 deg behind
+    from wrist_singularity.core.arm import Arm
+    from wrist_singularity.core.policies import make_policy
+    from wrist_singularity.core.policies.settings import arm_settings
+    from wrist_singularity.core.robots import robot_description
+    from wrist_singularity.tools.arm_compare import measure, REFERENCES, scenarios
+    arm = Arm(robot_description('iiwa14'))
+    jog = next(case for case in scenarios(arm, REFERENCES['iiwa14'])
+               if case.case == 'start lost')
+    assert np.linalg.svd(arm.task_jacobian(jog.start), compute_uv=False)[-3] < 1e-12
+    # nullspace, the policy docs/arm.md recommends on 7 joints, within the singular-starts goal
+    # (5 mm, 2 deg); scaled and pinv 0.2 mm beyond its tip bound
+    for name, behind in (('nullspace', 0.005), ('scaled', 0.006), ('pinv', 0.006)):
+        row = measure(arm, jog, make_policy(name, arm_settings(arm)), name)
+        assert row.outcome.startswith('followed after '), (name, row.outcome)
+        assert float(row.outcome.split()[2]) <= 0.1, (name, row.outcome)
+        assert row.position_error <= 1e3 * behind, (name, row.position_error)
+        assert row.orientation_error <= 2.0, (name, row.orientation_error)
         assert row.peak_rate <= 1.0 + 1e-9

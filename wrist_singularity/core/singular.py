@@ -26,6 +26,13 @@ commanded task rates' part along ``u_i``:
   singular value fastest (:func:`away_from_the_set`).  It moves the joints at up
   to their rate limits, in proportion to the share of the command lost, and
   more slowly for commands smaller than :data:`ESCAPE_RAMP`.
+* **Leaving the set** (an arm): once a path-keeping solve has escaped from a
+  singular set where two or more singular values are lost at once (an iiwa
+  straight up: its elbow straight and four axes in line), with a part of the
+  command lost, it keeps the filtered inverse and the escape, at full speed
+  (the rate limit then slows them as one), until no singular value is in the
+  band: the exact inverse there takes the direction of the smallest value,
+  which leads along the set, not off it.
 
 Commands smaller than :data:`MIN_TASK_RATE` count as zero: at a singular
 configuration float residue would otherwise become joint motion.
@@ -67,7 +74,8 @@ residue, not a part of the command."""
 LEAVING_SCALE = 0.02
 """The time scale of what a path-keeping solve can still make on the singular set itself, with
 a part of the command lost: enough to leave the set along the path in a step, after which the
-exact inverse's time scaling takes over."""
+exact inverse's time scaling takes over (on an arm, the filtered inverse until it is out of the
+band: :attr:`Escape.leaving`)."""
 
 
 class Chain(Protocol):
@@ -167,12 +175,17 @@ class Escape:
         """Whether the task has a reach (an arm's tip position): a lost part beyond it is
         refused, not escaped for."""
         self.previous: Optional[np.ndarray] = None
+        self.leaving = False
+        """Whether a path-keeping solve on a bounded task is leaving the singular set: it
+        escaped from the set itself, two or more singular values lost there and a part of the
+        command, and some singular value is still inside the band."""
         self.beyond_reach = False
         """Whether the last direction asked for lay beyond the task's reach."""
 
     def reset(self) -> None:
         """Forget the last escape: the next one chooses its sign afresh."""
         self.previous = None
+        self.leaving = False
 
     def direction(self, joints: np.ndarray, lost_task: np.ndarray, u: np.ndarray,
                   s: np.ndarray, vt: np.ndarray, coefficients: np.ndarray,
@@ -330,7 +343,13 @@ def solve(matrix: np.ndarray, task_rates: Vector, band: float, escape: Escape,
     lost = s < band
     size = float(np.linalg.norm(w))
     smallest = float(s[-1]) if len(s) == matrix.shape[1] or len(s) == matrix.shape[0] else 0.0
-    if caps is not None and np.any(lost) and size >= MIN_TASK_RATE:
+    if not np.any(lost):
+        escape.leaving = False
+    # leaving the set, the filtered inverse rather than the exact one: an iiwa's exact inverse
+    # led it along its straight-up set, the smallest singular value falling from 7.7e-4 to
+    # 1.2e-6, while it made 7 % of a jog in the lost direction in 1 s
+    leaving = caps is not None and escape.leaving
+    if caps is not None and np.any(lost) and size >= MIN_TASK_RATE and not leaving:
         exact = exact_scale(s, vt, coefficients, caps)
         if exact > 0.0 and not (escape.bounded and exact < LEAVING_SCALE and _filtered_share(
                 s, coefficients, lost, band, damping, size) < ARM_LEAVING_SHARE):
@@ -351,6 +370,15 @@ def solve(matrix: np.ndarray, task_rates: Vector, band: float, escape: Escape,
     else:
         escape.reset()
         escape.beyond_reach = False
+    if (caps is not None and escape.bounded and direction is not None
+            and share >= ARM_LEAVING_SHARE and bool(np.any(lost & (s <= EXACT)))
+            and np.count_nonzero(lost) >= 2):
+        # on a set where several singular values are lost at once: leaving it (see
+        # Escape.leaving); where one is, the exact inverse leaves along the path (a UR's wrist;
+        # the filtered inverse straightened the elbow of example-robot-data's UR5 from
+        # compare's own reference, crawling along it at 65 %, where the exact one stopped it
+        # there with beyond_reach)
+        escape.leaving = True
     if escape.beyond_reach and share >= REACH_STOP_SHARE and np.all(s[lost] <= EXACT):
         # on the edge itself, the part within the reach of a command mostly beyond it crept
         # along it in a cycle (the step off the set, the inverse back onto it), turning the
@@ -364,7 +392,10 @@ def solve(matrix: np.ndarray, task_rates: Vector, band: float, escape: Escape,
         # On the singular set with a part of the command lost: the rest goes on slowly, which
         # takes the wrist off the set along its path, while the escape turns the joints
         scale = LEAVING_SCALE
-        if escape.bounded:
+        if leaving:
+            # off the set already: the rest at its speed, the escape regaining the lost part
+            scale = 1.0
+        elif escape.bounded:
             # an arm: slowed in proportion to the share lost, so a few thousandths lost as it
             # moves along the set (an iiwa's straight-up pose) cost as little; at 2 % it crept
             scale = 1.0 - (1.0 - LEAVING_SCALE) * min(1.0, share / ARM_LEAVING_SHARE)
