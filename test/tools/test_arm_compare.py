@@ -145,9 +145,10 @@ def test_a_seven_joint_arm_jogs_out_of_its_straight_up_pose_in_the_lost_directio
     jog = next(case for case in scenarios(arm, REFERENCES['iiwa14'])
                if case.case == 'start lost')
     assert np.linalg.svd(arm.task_jacobian(jog.start), compute_uv=False)[-3] < 1e-12
-    # nullspace, the policy docs/arm.md recommends on 7 joints, within the singular-starts goal
-    # (5 mm, 2 deg); scaled and pinv 0.2 mm beyond its tip bound
-    for name, behind in (('nullspace', 0.005), ('scaled', 0.006), ('pinv', 0.006)):
+    # within the singular-starts goal (5 mm, 2 deg); while the filtered inverse was kept on until
+    # the band was left, not only until the exact inverse was within the limits, the tip sank
+    # 5.2 mm in 1 s under scaled and pinv
+    for name, behind in (('nullspace', 0.002), ('scaled', 0.002), ('pinv', 0.002)):
         row = measure(arm, jog, make_policy(name, arm_settings(arm)), name)
         assert row.outcome.startswith('followed after '), (name, row.outcome)
         assert float(row.outcome.split()[2]) <= 0.1, (name, row.outcome)

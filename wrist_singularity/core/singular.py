@@ -30,9 +30,10 @@ commanded task rates' part along ``u_i``:
   singular set where two or more singular values are lost at once (an iiwa
   straight up: its elbow straight and four axes in line), with a part of the
   command lost, it keeps the filtered inverse and the escape, at full speed
-  (the rate limit then slows them as one), until no singular value is in the
-  band: the exact inverse there takes the direction of the smallest value,
-  which leads along the set, not off it.
+  (the rate limit then slows them as one), until the exact inverse is within
+  the rate limits or no singular value is in the band: the exact inverse
+  slowed down there takes the direction of the smallest value, which leads
+  along the set, not off it.
 
 Commands smaller than :data:`MIN_TASK_RATE` count as zero: at a singular
 configuration float residue would otherwise become joint motion.
@@ -74,8 +75,8 @@ residue, not a part of the command."""
 LEAVING_SCALE = 0.02
 """The time scale of what a path-keeping solve can still make on the singular set itself, with
 a part of the command lost: enough to leave the set along the path in a step, after which the
-exact inverse's time scaling takes over (on an arm, the filtered inverse until it is out of the
-band: :attr:`Escape.leaving`)."""
+exact inverse's time scaling takes over (on an arm leaving a set of two or more lost values, the
+filtered inverse until the exact one is within the limits: :attr:`Escape.leaving`)."""
 
 
 class Chain(Protocol):
@@ -178,7 +179,8 @@ class Escape:
         self.leaving = False
         """Whether a path-keeping solve on a bounded task is leaving the singular set: it
         escaped from the set itself, two or more singular values lost there and a part of the
-        command, and some singular value is still inside the band."""
+        command, and the exact inverse is not yet within the rate limits, some singular value
+        still inside the band."""
         self.beyond_reach = False
         """Whether the last direction asked for lay beyond the task's reach."""
 
@@ -349,10 +351,15 @@ def solve(matrix: np.ndarray, task_rates: Vector, band: float, escape: Escape,
     # led it along its straight-up set, the smallest singular value falling from 7.7e-4 to
     # 1.2e-6, while it made 7 % of a jog in the lost direction in 1 s
     leaving = caps is not None and escape.leaving
-    if caps is not None and np.any(lost) and size >= MIN_TASK_RATE and not leaving:
+    if caps is not None and np.any(lost) and size >= MIN_TASK_RATE:
         exact = exact_scale(s, vt, coefficients, caps)
-        if exact > 0.0 and not (escape.bounded and exact < LEAVING_SCALE and _filtered_share(
-                s, coefficients, lost, band, damping, size) < ARM_LEAVING_SHARE):
+        if leaving and exact >= 1.0:
+            # the exact inverse within the rate limits: the path kept from here (the filtered
+            # one, kept on, let an iiwa's tip sink 5.2 mm in its band in 1 s; now 1.3 mm)
+            leaving = escape.leaving = False
+        crawling = escape.bounded and exact < LEAVING_SCALE and _filtered_share(
+            s, coefficients, lost, band, damping, size) < ARM_LEAVING_SHARE
+        if exact > 0.0 and not leaving and not crawling:
             # the exact inverse, which the rate limit then slows down: the path is kept (on an
             # arm, unless it would crawl for a sliver the filter drops: an iiwa straight up)
             gain = np.where(s > EXACT, 1.0 / np.maximum(s, EXACT), 0.0)
