@@ -1,8 +1,10 @@
 """compare on an arm: the refusals and the files it writes."""
 
 import csv
+import math
 
 import numpy as np
+import pytest
 
 from wrist_singularity.tools.compare import main
 
@@ -97,8 +99,16 @@ def test_the_iiwa_retract_lags_by_what_its_elbow_rate_limit_forces():
         assert float(rows[name]['orientation_error']) < 0.1
         assert 0.98 * least < 1e-3 * float(rows[name]['position_error']) < 1.02 * least, name
     # the tolerance lets the tool tilt for it: less behind, the tool back by the end
+    # ... but a tool turned by theta about the wrist centre moves the tip by at most
+    # (wrist centre to tip) theta: the lag stays above least - that, 9.8 mm within 2 deg (so
+    # the singular-starts goal's 5 mm needs a tool 4.2 deg off)
+    tool = np.linalg.norm(arm.pose(retract.start)[0] - wrist)
+    assert tool == pytest.approx(0.126, abs=1e-3)
+    assert least - tool * math.radians(2.0) > 0.0097
     for name in ('tolerance', 'pinv 3°', 'nullspace 3°'):
-        assert 1e-3 * float(rows[name]['position_error']) < 0.65 * least, name
+        lag = 1e-3 * float(rows[name]['position_error'])
+        assert least - tool * math.radians(float(rows[name]['orientation_error'])) < lag, name
+        assert lag < 0.65 * least, name
         assert float(rows[name]['final_orientation_error']) < 0.1, name
 
 
