@@ -357,9 +357,9 @@ def solve(matrix: np.ndarray, task_rates: Vector, band: float, escape: Escape,
             # the exact inverse within the rate limits: the path kept from here (the filtered
             # one, kept on, let an iiwa's tip sink 5.2 mm in its band in 1 s; now 1.3 mm)
             leaving = escape.leaving = False
-        crawling = escape.bounded and exact < LEAVING_SCALE and _filtered_share(
-            s, coefficients, lost, band, damping, size) < ARM_LEAVING_SHARE
-        if exact > 0.0 and not leaving and not crawling:
+        if exact > 0.0 and not leaving and not (
+                escape.bounded and exact < LEAVING_SCALE and _filtered_share(
+                    s, coefficients, lost, band, damping, size) < ARM_LEAVING_SHARE):
             # the exact inverse, which the rate limit then slows down: the path is kept (on an
             # arm, unless it would crawl for a sliver the filter drops: an iiwa straight up)
             gain = np.where(s > EXACT, 1.0 / np.maximum(s, EXACT), 0.0)
