@@ -12,17 +12,12 @@ from wrist_singularity.core.arm_motion import ConstantTwist, least_time, run
 from wrist_singularity.core.policies import make_policy
 from wrist_singularity.core.policies.settings import arm_settings
 from wrist_singularity.core.position_limits import PositionLimits
-from wrist_singularity.core.robots import robot_description, ROBOTS
+from wrist_singularity.core.robots import ROBOTS
 
 UR5E_A = (0.0, -0.425, -0.3922, 0.0, 0.0, 0.0)
 UR5E_D = (0.1625, 0.0, 0.0, 0.1333, 0.0997, 0.0996)
 UR5E_ALPHA = (math.pi / 2, 0.0, 0.0, math.pi / 2, -math.pi / 2, 0.0)
 """Universal Robots' published DH parameters of the UR5e."""
-
-
-@pytest.fixture(scope='module')
-def arms():
-    return {name: Arm(robot_description(name)) for name in ROBOTS}
 
 
 def dh_pose(joints):

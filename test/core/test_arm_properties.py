@@ -2,12 +2,9 @@
 
 from hypothesis import given, settings, strategies as st
 import numpy as np
-import pytest
 
-from wrist_singularity.core.arm import Arm
 from wrist_singularity.core.policies import make_policy
 from wrist_singularity.core.policies.settings import arm_settings
-from wrist_singularity.core.robots import robot_description
 
 STARTS = {
     # straight up: three singular values 0 at once, the elbow straight and four axes in line
@@ -20,11 +17,6 @@ RULES = [('iiwa14', 'scaled', 0.0), ('iiwa14', 'nullspace', 0.0), ('iiwa14', 'nu
 COMPONENT = st.floats(-0.2, 0.2, allow_nan=False)
 JOG = st.tuples(st.tuples(*[COMPONENT] * 6), st.integers(1, 40), st.booleans())
 DT = 0.005
-
-
-@pytest.fixture(scope='module')
-def arms():
-    return {name: Arm(robot_description(name)) for name in STARTS}
 
 
 @settings(deadline=None, max_examples=40)
