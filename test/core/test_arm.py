@@ -12,7 +12,7 @@ from wrist_singularity.core.arm_motion import ConstantTwist, least_time, run
 from wrist_singularity.core.policies import make_policy
 from wrist_singularity.core.policies.settings import arm_settings
 from wrist_singularity.core.position_limits import PositionLimits
-from wrist_singularity.core.robots import ROBOTS
+from wrist_singularity.core.robots import robot_description, ROBOTS
 
 UR5E_A = (0.0, -0.425, -0.3922, 0.0, 0.0, 0.0)
 UR5E_D = (0.1625, 0.0, 0.0, 0.1333, 0.0997, 0.0996)
@@ -147,6 +147,57 @@ def test_a_range_wider_than_a_turn_has_stops():
     limits = PositionLimits((-2 * math.pi, 2 * math.pi, -math.pi, math.pi), ('a', 'b'))
     assert limits.continuous.tolist() == [False, True]
     assert limits.outside([6.5, 0.0]) == 0
+
+
+def offset_joint(name, parent, child, origin, axis, kind='revolute', extra=''):
+    bounds = '' if kind == 'continuous' else 'lower="-2" upper="2" '
+    limit = f'<limit {bounds}velocity="2" effort="1"/>'
+    return (f'<joint name="{name}" type="{kind}"><parent link="{parent}"/>'
+            f'<child link="{child}"/><origin xyz="{origin}" rpy="0.3 -0.2 0.1"/>'
+            f'<axis xyz="{axis}"/>{limit}{extra}</joint>')
+
+
+SKEWED = chain(
+    '<joint name="mount" type="fixed"><parent link="world"/><child link="base_link"/>'
+    '<origin xyz="0.1 0 0.5" rpy="0.4 0.2 -0.3"/></joint>'
+    + offset_joint('j1', 'base_link', 'a', '0 0 0.2', '0 0 1', 'continuous')
+    + offset_joint('j2', 'a', 'b', '0.3 0 0', '0 1 0')
+    + offset_joint('j3', 'b', 'c', '0 0.25 0.1', '1 0 0',
+                   extra='<mimic joint="j2" multiplier="-0.5"/>')
+    + offset_joint('j4', 'c', 'd', '0.2 0.1 0', '0 0.6 0.8')
+    + offset_joint('j5', 'd', 'tool0', '0 0 0.15', '1 0 0'),
+    ('world', 'base_link', 'a', 'b', 'c', 'd', 'tool0'))
+"""A chain with a rotated mount, a continuous joint, a mimic joint and offsets everywhere."""
+
+DERIVATIVE_ARMS = {
+    **{name: (name, ()) for name in ROBOTS},
+    'torch, rz free': ('ur5e_torch', ('rz',)),
+    'ur5e, rx and ry free': ('ur5e', ('rx', 'ry')),
+    'skewed chain': (None, ()),
+    'skewed chain, ry free': (None, ('ry',)),
+}
+
+
+@pytest.mark.parametrize('case', list(DERIVATIVE_ARMS))
+def test_the_task_jacobians_derivative_is_its_difference_quotient(case):
+    name, free = DERIVATIVE_ARMS[case]
+    if name is None:
+        arm = Arm(SKEWED, free_axes=free)
+    else:
+        robot = ROBOTS[name]
+        arm = Arm(robot_description(name), robot.base_link, robot.tip_link, free)
+    rng = np.random.default_rng(5)
+    for _ in range(3):
+        joints = rng.uniform(-1.0, 1.0, len(arm.joint_names))
+        direction = rng.normal(size=len(joints))
+        step = 1e-6
+        ahead = arm.task_jacobian(joints + step * direction).copy()
+        behind = arm.task_jacobian(joints - step * direction).copy()
+        # its own pinocchio calls, after another pose's: nothing carried over between them
+        derivative = arm.task_jacobian_derivative(joints, direction)
+        assert derivative.shape == ahead.shape
+        np.testing.assert_allclose(derivative, (ahead - behind) / (2.0 * step), atol=1e-8)
+        assert np.abs(derivative).max() > 0.01
 
 
 def test_the_wrist_never_imports_pinocchio():

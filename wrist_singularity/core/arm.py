@@ -448,28 +448,9 @@ class Arm:
             # a pose of this step again after a probe of a neighbour (the null-space slope)
             self._last_key, self._last_jacobian, self._task = key, recent[0], recent[1]
             return self._last_jacobian
-        if self._whole_model:
-            q = values.copy()  # the model is the chain: pinocchio's q is the joints themselves
-        elif self._direct is not None:
-            # one revolute or prismatic coordinate per joint: pinocchio's q is the joints
-            q = self._neutral.copy()
-            q[self._direct] = values
-        else:
-            q = self.configuration(values)
-        full = self._pin.computeFrameJacobian(self.model, self.data, q, self._tip,
-                                              self._pin.LOCAL_WORLD_ALIGNED)
-        if self._to_base is not None:
-            full = self._to_base @ full
-        if self._whole_model:
-            # column-major, as picking the columns gives it: the decompositions then see the
-            # same memory layout, and give the same values to the last bit
-            jacobian = np.asfortranarray(full)
-        elif self._columns is not None:
-            jacobian = full[:, self._columns]
-        else:
-            jacobian = np.zeros((6, len(self.joint_names)))
-            for _, _, idx_v, master, factor, _ in self._coordinates:
-                jacobian[:, master] += factor * full[:, idx_v]
+        full = self._pin.computeFrameJacobian(self.model, self.data, self._model_joints(values),
+                                              self._tip, self._pin.LOCAL_WORLD_ALIGNED)
+        jacobian = self._chain_columns(full)
         jacobian.flags.writeable = False
         self._last_key, self._last_jacobian = key, jacobian
         self._task = self._kept_rows(values, jacobian) if self.free_axes else jacobian
@@ -477,6 +458,70 @@ class Arm:
             self._recent.pop(next(iter(self._recent)))
         self._recent[key] = [jacobian, self._task, None, None]
         return jacobian
+
+    def _model_joints(self, values):
+        """Return pinocchio's configuration vector for chain joints (a numpy array)."""
+        if self._whole_model:
+            return values.copy()  # the model is the chain: pinocchio's q is the joints themselves
+        if self._direct is not None:
+            # one revolute or prismatic coordinate per joint: pinocchio's q is the joints
+            q = self._neutral.copy()
+            q[self._direct] = values
+            return q
+        return self.configuration(values)
+
+    def _chain_columns(self, full):
+        """
+        Return pinocchio's 6 x nv matrix in the world's axes as the chain's 6 x n in the base's.
+
+        The chain's columns, a mimic joint's added to its master's.
+        """
+        if self._to_base is not None:
+            full = self._to_base @ full
+        if self._whole_model:
+            # column-major, as picking the columns gives it: the decompositions then see the
+            # same memory layout, and give the same values to the last bit
+            return np.asfortranarray(full)
+        if self._columns is not None:
+            return full[:, self._columns]
+        chain = np.zeros((6, len(self.joint_names)))
+        for _, _, idx_v, master, factor, _ in self._coordinates:
+            chain[:, master] += factor * full[:, idx_v]
+        return chain
+
+    def task_jacobian_derivative(self, joints: Vector, direction: Vector) -> np.ndarray:
+        """
+        Return how the task Jacobian changes as the joints move along a direction.
+
+        ``d task_jacobian(joints + c * direction) / dc`` at ``c = 0``: pinocchio's
+        Jacobian time variation with ``direction`` as the joint rates, exact where
+        a difference of two Jacobians is not (the null-space slope, at 1e-4 rad,
+        was 20 % off within 1e-4 of the singular set).
+
+        :param joints: chain joints
+        :param direction: one value per chain joint
+        :returns: numpy array shaped as :meth:`task_jacobian`'s
+        """
+        values = np.asarray(joints, dtype=float)
+        along = np.asarray(direction, dtype=float)
+        if self._whole_model:
+            rates = along
+        else:
+            rates = np.zeros(self.model.nv)
+            for _, _, idx_v, master, factor, _ in self._coordinates:
+                rates[idx_v] += factor * along[master]
+        self._pin.computeJointJacobiansTimeVariation(self.model, self.data,
+                                                     self._model_joints(values), rates)
+        change = self._chain_columns(self._pin.getFrameJacobianTimeVariation(
+            self.model, self.data, self._tip, self._pin.LOCAL_WORLD_ALIGNED))
+        if not self.free_axes:
+            return change
+        # the kept rows are R^T J_w, and R turns at w = J_w direction:
+        # d(R^T J_w) = R^T (dJ_w - w x J_w)
+        jacobian = self.jacobian(values)
+        turn = jacobian[3:] @ along
+        angular = self.pose(values)[1].T @ (change[3:] - np.cross(turn, jacobian[3:], axis=0))
+        return np.vstack((change[:3], angular[self._kept_axes]))
 
     def _kept_rows(self, joints, jacobian):
         rotation = self.pose(joints)[1]
