@@ -10,6 +10,8 @@ import pytest
 from wrist_singularity.core.arm import Arm, DescriptionError, rotation_error
 from wrist_singularity.core.arm_motion import ConstantTwist, least_time, run
 from wrist_singularity.core.policies import make_policy
+from wrist_singularity.core.policies.nullspace import (
+    BOTH_SIDES, exact_steering_slope, steering_measures)
 from wrist_singularity.core.policies.settings import arm_settings
 from wrist_singularity.core.position_limits import PositionLimits
 from wrist_singularity.core.robots import robot_description, ROBOTS
@@ -368,6 +370,56 @@ def test_the_null_space_steers_a_seven_joint_arm_away_from_a_stop(arms):
     # slope on an arm) nullspace did the same to 1e-15
     assert rooms['pinv'] < 0.07
     assert rooms['nullspace'] > 0.12
+
+
+STEERING_POSES = {
+    'away from everything': [0.3, 0.6, 0.2, -1.0, 0.3, 0.9, 0.2],
+    'A3 within its stop margin': [0.3, 0.6, 2.85, -1.0, 0.3, 0.9, 0.2],
+}
+
+
+@pytest.mark.parametrize('case', list(STEERING_POSES))
+def test_the_null_space_measures_slope_is_exact(arms, case):
+    arm = arms['iiwa14']
+    joints = np.array(STEERING_POSES[case])
+    stops = PositionLimits(arm.position_limits, arm.joint_names)
+    null = arm.decomposition(joints)[2][-1]
+    slope, measure = exact_steering_slope(arm, stops, joints, null)
+    step = 1e-6
+    ahead, behind = steering_measures(arm, stops, joints + step * null * BOTH_SIDES)
+    assert measure == pytest.approx(steering_measures(arm, stops, joints[None, :])[0],
+                                    rel=1e-9)
+    assert slope == pytest.approx((ahead - behind) / (2.0 * step), rel=1e-5)
+    assert abs(slope) > 0.01 * measure
+
+
+def test_the_null_space_measures_slope_is_exact_next_to_a_straight_elbow(arms):
+    # 1e-3 rad from straight, det(J J^T) is 3e-9 and its LU determinant loses the slope:
+    # the difference 1e-4 either side, as the policy took it, was 3.2 times the slope
+    arm = arms['iiwa14']
+    joints = np.array([0.3, 0.6, 0.2, -1e-3, 0.3, 0.9, 0.2])
+    stops = PositionLimits(arm.position_limits, arm.joint_names)
+    null = arm.decomposition(joints)[2][-1]
+    slope, measure = exact_steering_slope(arm, stops, joints, null)
+
+    def log_measure(pose):  # from the singular values, which keep their relative precision
+        return 2.0 * np.sum(np.log(np.linalg.svd(arm.task_jacobian(pose), compute_uv=False)))
+    step = 1e-5
+    relative = (log_measure(joints + step * null) - log_measure(joints - step * null)) / (
+        2.0 * step)
+    assert slope / measure == pytest.approx(relative, rel=1e-3)
+    ahead, behind = steering_measures(arm, stops, joints + 1e-4 * null * BOTH_SIDES)
+    assert (ahead - behind) / 2e-4 / measure == pytest.approx(3.2 * relative, rel=0.05)
+
+
+def test_the_null_space_measure_is_zero_with_its_slope_at_a_stop_and_on_the_set(arms):
+    arm = arms['iiwa14']
+    stops = PositionLimits(arm.position_limits, arm.joint_names)
+    at_stop = np.array([0.3, 0.6, arm.position_limits[5], -1.0, 0.3, 0.9, 0.2])
+    straight_up = np.zeros(7)
+    for joints in (at_stop, straight_up):
+        null = arm.decomposition(joints)[2][-1]
+        assert exact_steering_slope(arm, stops, joints, null) == (0.0, 0.0)
 
 
 def test_reaching_beyond_the_reach_is_said_on_the_report_and_logged_once(arms):

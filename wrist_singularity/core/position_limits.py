@@ -98,6 +98,9 @@ class PositionLimits:
         self.continuous = np.isclose(self.upper - self.lower, FULL_TURN, rtol=0.0, atol=1e-9)
         self.any = not bool(np.all(self.continuous))
         self.any_continuous = bool(np.any(self.continuous))
+        self.ends = tuple(zip(self.lower.tolist(), self.upper.tolist(),
+                              self.continuous.tolist()))
+        """Each joint's ``(lower, upper, continuous)`` in Python numbers, for a step's loops."""
 
     def outside(self, joints: Vector) -> Optional[int]:
         """

@@ -1,5 +1,7 @@
 """A 4-axis policy: the pseudo-inverse moved along the null space, off its own singularity."""
 
+from typing import Tuple
+
 import numpy as np
 
 from wrist_singularity.core.geometry import Vector
@@ -31,13 +33,15 @@ class NullSpacePolicy(LendsTolerance, Policy):
 
     ``L`` the largest joint-rate limit (so the gain follows the limits, not a
     tuned constant) and the slope taken by central differences of the
-    joints ``PROBE`` along ``n``.  So it never asks more of a joint than the
-    hand's own rate or what ``pinv`` asks at the same pose.  When no point
-    of the line is within the limits, the band is widened to the point of
-    least peak's and the time scaling follows.  Like ``pinv`` it needs no
+    joints ``PROBE`` along ``n`` (on an arm, exactly: :func:`steering_slope`).
+    So it never asks more of a joint than the hand's own rate or what
+    ``pinv`` asks at the same pose.  When no point of the line is within the
+    limits, the band is widened to the point of least peak's and the time
+    scaling follows.  Like ``pinv`` it needs no
     formula of the wrist's own and runs on every axis sequence; the 3-axis
     margin ``cos(theta)`` plays no part, since the pseudo-inverse does not
-    divide by it.  Cost: three 3 x 4 Jacobians and one SVD per step.
+    divide by it.  Cost: three 3 x 4 Jacobians and one SVD per step (on an
+    arm: one Jacobian, its derivative along ``n`` and one SVD).
     """
 
     name = 'nullspace'
@@ -84,15 +88,12 @@ class NullSpacePolicy(LendsTolerance, Policy):
                                [cap * excess for cap in caps])
             if allowed is None:
                 return least
-        joints = np.asarray(joints, dtype=float)
-        step = self.PROBE * line.null
-        stops = self.limits.stops.limits
-        ahead, behind = steering_measures(wrist, stops, joints + step * BOTH_SIDES).tolist()
-        slope = (ahead - behind) / (2.0 * self.PROBE)
+        slope, measure = steering_slope(wrist, self.limits.stops.limits,
+                                        np.asarray(joints, dtype=float), line.null, self.PROBE)
         if relative:
             # the relative slope, times the largest joint rate the command needs: the null
             # motion is of the command's own size, whatever the measure's
-            wanted = reach * slope / max(0.5 * (ahead + behind), MEASURE_FLOOR)
+            wanted = reach * slope / max(measure, MEASURE_FLOOR)
         else:
             wanted = max(caps) * slope
         return on_line(line, min(allowed[1], max(allowed[0], wanted)))
@@ -107,6 +108,81 @@ MEASURE_FLOOR = 1e-12
 STOP_MARGIN = 0.1
 """Share of a joint's range, at each end, within which the steering measure falls to 0 at the
 stop."""
+
+
+def steering_slope(chain, stops, joints: np.ndarray, direction: np.ndarray,
+                   probe: float) -> Tuple[float, float]:
+    """
+    Return the steering measure's slope along a null direction, and the measure.
+
+    On a chain that gives its task Jacobian's derivative (an arm), the slope
+    is exact (:func:`exact_steering_slope`); on any other (a wrist) it is the
+    central difference of :func:`steering_measures` at ``probe`` either side,
+    and the measure their mean.
+
+    :param chain: the chain
+    :param stops: its :class:`~wrist_singularity.core.position_limits.PositionLimits`
+    :param joints: the pose (rad)
+    :param direction: the unit null direction
+    :param probe: the central difference's step (rad)
+    :returns: ``(d measure / dc, measure)``
+    """
+    if hasattr(chain, 'task_jacobian_derivative'):
+        return exact_steering_slope(chain, stops, joints, direction)
+    ahead, behind = steering_measures(chain, stops,
+                                      joints + probe * direction * BOTH_SIDES).tolist()
+    return (ahead - behind) / (2.0 * probe), 0.5 * (ahead + behind)
+
+
+def exact_steering_slope(arm, stops, joints: np.ndarray,
+                         direction: np.ndarray) -> Tuple[float, float]:
+    """
+    Return the steering measure's exact slope along a direction, and the measure, on an arm.
+
+    With ``J = U S V^T``, a singular value moves at ``u_i^T dJ v_i`` as the
+    joints move along the direction (``dJ`` from
+    :meth:`~wrist_singularity.core.arm.Arm.task_jacobian_derivative`), so
+    ``d det(J J^T) = 2 det(J J^T) sum_i (u_i^T dJ v_i) / s_i``; a clearance
+    changes at the direction's component over its fall's length, where it
+    falls.  One Jacobian derivative instead of two Jacobians and their
+    determinants, and exact where the difference was not: 1e-3 rad from an
+    iiwa's straight elbow, where the measure is 3e-9 and its LU determinant
+    has lost the last digits, a difference 1e-4 rad either side read 3.2
+    times the slope.
+
+    :param arm: the arm
+    :param stops: its position limits
+    :param joints: the pose (rad)
+    :param direction: the direction (rad per unit of ``c``)
+    :returns: ``(d measure / dc, measure)``
+    """
+    u, values, vt = arm.decomposition(joints)
+    rows = len(values)
+    motions = ((u.T @ arm.task_jacobian_derivative(joints, direction)) * vt[:rows]).sum(axis=1)
+    # Python floats from here: on six values numpy's calls cost more than their arithmetic
+    manipulability, relative = 1.0, 0.0
+    for value, motion in zip(values.tolist(), motions.tolist()):
+        manipulability *= value * value
+        relative += motion / value if value > 0.0 else 0.0
+    # on the set the measure is 0, and so is its slope
+    slope = 2.0 * manipulability * relative if manipulability > 0.0 else 0.0
+    if not stops.any:
+        return slope, manipulability
+    clearance, falling = 1.0, []
+    for angle, along, (lower, upper, continuous) in zip(
+            joints.tolist(), np.asarray(direction, dtype=float).tolist(), stops.ends):
+        room, sense = (angle - lower, 1.0) if angle - lower <= upper - angle else (
+            upper - angle, -1.0)
+        fall = STOP_MARGIN * (upper - lower)
+        if continuous or room >= fall:
+            continue
+        if room <= 0.0:
+            return 0.0, 0.0
+        clearance *= room / fall
+        falling.append((room, sense * along))
+    # d(m c_1 ... c_k) = c_1 ... c_k (dm + m sum_i dc_i / c_i), c_i = room_i / fall_i
+    return (clearance * (slope + manipulability * sum(along / room for room, along in falling)),
+            manipulability * clearance)
 
 
 def steering_measures(wrist: Wrist, stops, poses: np.ndarray) -> np.ndarray:
@@ -130,11 +206,10 @@ def steering_measures(wrist: Wrist, stops, poses: np.ndarray) -> np.ndarray:
     if not stops.any:
         return manipulabilities
     # Python floats: on a few joints numpy's calls cost more than their arithmetic
-    ends = list(zip(stops.lower.tolist(), stops.upper.tolist(), stops.continuous.tolist()))
     clearances = []
     for pose in np.asarray(poses, dtype=float).tolist():
         clearance = 1.0
-        for angle, (lower, upper, continuous) in zip(pose, ends):
+        for angle, (lower, upper, continuous) in zip(pose, stops.ends):
             if not continuous:
                 room = min(angle - lower, upper - angle)
                 clearance *= max(min(room / (STOP_MARGIN * (upper - lower)), 1.0), 0.0)
