@@ -32,6 +32,8 @@ def all_finite(values: Vector) -> bool:
     :param values: numbers (floats, ints or numpy scalars)
     :returns: True when all are finite, and for no values
     """
+    if isinstance(values, np.ndarray):
+        values = values.tolist()  # Python floats compare several times faster than numpy's
     for value in values:
         # a NaN compares false with everything; comparing warns of nothing, as numpy's
         # arithmetic on an infinity does

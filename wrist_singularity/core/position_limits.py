@@ -173,6 +173,8 @@ def position_scale(rates: Vector, low: Vector, high: Vector) -> Tuple[float, Opt
     :returns: ``(s, index)``, ``index`` the joint that set ``s < 1`` or None
     """
     scale, index = 1.0, None
+    # Python floats: indexing numpy arrays one joint at a time costs more than the sums
+    low, high = np.asarray(low, dtype=float).tolist(), np.asarray(high, dtype=float).tolist()
     for i, rate in enumerate(rates):
         bound = high[i] if rate > 0.0 else low[i]
         if rate != 0.0 and abs(rate) > abs(bound):

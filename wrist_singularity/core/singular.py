@@ -127,6 +127,8 @@ def magnitude(task_rates: Vector) -> float:
     :param task_rates: the task rates
     :returns: their Euclidean norm
     """
+    if isinstance(task_rates, np.ndarray):
+        task_rates = task_rates.tolist()  # Python floats: numpy's scalars cost more per sum
     return math.sqrt(sum(float(rate) * float(rate) for rate in task_rates))
 
 

@@ -53,7 +53,8 @@ def scale_to_limit(rates: Vector, max_rate: RateLimit,
     :returns: ``(scaled_rates, scale)``: a tuple of floats, and ``scale`` in ``(0, 1]``
     :raises ValueError: for a non-finite rate or a limit that is not above 0
     """
-    floats = [float(rate) for rate in rates]
+    floats = (rates.astype(float).tolist() if isinstance(rates, np.ndarray)
+              else [float(rate) for rate in rates])
     finite_values('rates', floats)
     if not limits_checked:
         for limit in ([max_rate] if isinstance(max_rate, (int, float)) else max_rate):
