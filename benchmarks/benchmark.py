@@ -30,7 +30,8 @@ import time
 from benchmarks.common import (diagnostics_listener, machine_line, plant_counters, resident_mib,
                                spin_for, start_process)
 from benchmarks.machine_speed import work_time_us
-from benchmarks.measure import arm_overrides, latency, loop_rate_one_process, rate_overrides
+from benchmarks.measure import (ARM_LOOPS, arm_overrides, latency, loop_rate_one_process,
+                                rate_overrides)
 from benchmarks.naive import NAIVE, naive_step
 import numpy as np
 import rclpy
@@ -114,13 +115,19 @@ def arm_steps(count):
                 # away from it, no step it takes; it is measured along the near miss instead
                 continue
             stepping = make_policy(name, arm_settings(arm))
+            # the best of seven: this host slows down for seconds at a time, and three runs of
+            # 0.6 s each were all within one such slow spell in one benchmark of four
             step = 1e6 / best_rate(lambda: [stepping.step(q, w, 0.005)
-                                            for q, w in zip(poses, twists)], count)
+                                            for q, w in zip(poses, twists)], count, ARM_REPEATS)
             rows.append({'robot': robot, 'joints': len(arm.joint_names), 'policy': name,
                          'step': step, 'jacobian': jacobian})
         if robot == 'ur5e':
             rows += tolerance_steps(arm, jacobian)
     return rows
+
+
+ARM_REPEATS = 7
+"""Timings of each arm policy's steps, of which the best is reported."""
 
 
 def tolerance_steps(arm, jacobian):
@@ -424,14 +431,18 @@ def arm_section(options, seconds, emit):
     emit()
     emit('| layout | executor | rate tried (Hz) | steps/s achieved | missed commands | held |')
     emit('|---|---|---|---|---|---|')
-    rows, held = highest_rate(
-        lambda rate: loop_rate_one_process('events', rate, seconds,
-                                           overrides=arm_overrides(rate)), LOOP_RATES)
-    for rate, achieved, missed, ok, *_ in rows:
-        emit(f'| UR5e-class arm, one process | events | {rate} | {achieved:.0f} | {missed} | '
-             f"{'yes' if ok else 'no'} |")
+    highest = []
+    for layout, robot, policy in ARM_LOOPS:
+        rows, held = highest_rate(
+            lambda rate: loop_rate_one_process(
+                'events', rate, seconds, overrides=arm_overrides(rate, robot, policy)),
+            LOOP_RATES)
+        for rate, achieved, missed, ok, *_ in rows:
+            emit(f'| {layout}, one process | events | {rate} | {achieved:.0f} | {missed} | '
+                 f"{'yes' if ok else 'no'} |")
+        highest.append(f'{held_text(held)} ({layout})')
     emit()
-    emit(f'Highest rate held on the arm: {held_text(held)}.')
+    emit(f"Highest rate held on the arm: {'; '.join(highest)}.")
 
 
 if __name__ == '__main__':

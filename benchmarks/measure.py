@@ -143,28 +143,36 @@ def rate_overrides(rate, command_rate=None):
             'command': [Parameter('publish_rate', value=float(command_rate or rate))]}
 
 
-def arm_overrides(rate):
+def arm_overrides(rate, robot='ur5e', policy='scaled'):
     """
-    Return parameter overrides that run the three nodes on the UR5e-class arm at a loop rate.
+    Return parameter overrides that run the three nodes on a shipped arm at a loop rate.
 
     The command node jogs the tip 0.1 m at 0.01 m/s, long enough for any measurement.
 
     :param rate: plant, controller and command rate (Hz)
+    :param robot: a shipped robot's name
+    :param policy: the controller's policy
     :returns: dict of node name to Parameter list
     """
     from wrist_singularity.core.robots import robot_description
-    robot = Parameter('robot_description', value=robot_description('ur5e'))
-    return {'plant': [robot, Parameter('integration_rate', value=float(rate)),
-                      Parameter('initial_positions', value=list(ARM_START))],
-            'controller': [robot, Parameter('control_rate', value=float(rate))],
+    description = Parameter('robot_description', value=robot_description(robot))
+    return {'plant': [description, Parameter('integration_rate', value=float(rate)),
+                      Parameter('initial_positions', value=list(ARM_STARTS[robot]))],
+            'controller': [description, Parameter('control_rate', value=float(rate)),
+                           Parameter('policy', value=policy)],
             'command': [Parameter('publish_rate', value=float(rate)),
                         Parameter('arm_motion', value='line'),
                         Parameter('line_offset', value=[0.0, 0.0, -0.1]),
                         Parameter('line_speed', value=0.01)]}
 
 
-ARM_START = (0.3, -1.3, 1.6, -1.9, 0.5, 0.4)
-"""The UR5e-class arm's pose for the loop measurements, clear of its singularities."""
+ARM_STARTS = {'ur5e': (0.3, -1.3, 1.6, -1.9, 0.5, 0.4),
+              'iiwa14': (0.3, 0.6, 0.2, -1.0, 0.3, 0.9, 0.2)}
+"""The arms' poses for the loop measurements, clear of their singularities."""
+
+ARM_LOOPS = (('UR5e-class arm, scaled', 'ur5e', 'scaled'),
+             ('iiwa-class arm, nullspace', 'iiwa14', 'nullspace'))
+"""The arm loops measured: the 6-joint arm's default policy, the 7-joint arm's redundant one."""
 
 
 def loop_rate_one_process(executor_name, rate, seconds, command_rate=None, overrides=None):
