@@ -165,3 +165,57 @@ def test_a_seven_joint_arm_jogs_out_of_its_straight_up_pose_in_the_lost_directio
         assert row.position_error <= 1e3 * behind, (name, row.position_error)
         assert row.orientation_error <= 2.0, (name, row.orientation_error)
         assert row.peak_rate <= 1.0 + 1e-9
+
+
+FRANKA_DH = ((0.0, 0.333, 0.0), (0.0, 0.0, -math.pi / 2), (0.0, 0.316, math.pi / 2),
+             (0.0825, 0.0, math.pi / 2), (-0.0825, 0.384, -math.pi / 2), (0.0, 0.0, math.pi / 2),
+             (0.088, 0.0, math.pi / 2))
+"""Franka Emika's published modified DH parameters of the Panda, ``(a, d, alpha)`` per joint."""
+FRANKA_LIMITS = ((-2.8973, 2.8973), (-1.7628, 1.7628), (-2.8973, 2.8973), (-3.0718, -0.0698),
+                 (-2.8973, 2.8973), (-0.0175, 3.7525), (-2.8973, 2.8973))
+FRANKA_RATES = (2.175, 2.175, 2.175, 2.175, 2.61, 2.61, 2.61)
+
+
+def franka_class_urdf():
+    """Return a Panda-class URDF: the DH chain, the flange 0.107 m on and the TCP 0.1034 m."""
+    links = ['base_link'] + [f'link{k}' for k in range(1, 8)] + ['flange', 'tool0']
+    joints = ''
+    for k, ((a, d, alpha), (lower, upper), rate) in enumerate(
+            zip(FRANKA_DH, FRANKA_LIMITS, FRANKA_RATES)):
+        # modified DH: RotX(alpha) TransX(a) TransZ(d), then the turn about z
+        joints += (f'<joint name="joint{k + 1}" type="revolute"><parent link="{links[k]}"/>'
+                   f'<child link="{links[k + 1]}"/><origin xyz="{a} {-d * math.sin(alpha)} '
+                   f'{d * math.cos(alpha)}" rpy="{alpha} 0 0"/><axis xyz="0 0 1"/>'
+                   f'<limit lower="{lower}" upper="{upper}" velocity="{rate}" effort="80"/>'
+                   '</joint>')
+    for parent, child, length in (('link7', 'flange', 0.107), ('flange', 'tool0', 0.1034)):
+        joints += (f'<joint name="{child}_mount" type="fixed"><parent link="{parent}"/>'
+                   f'<child link="{child}"/><origin xyz="0 0 {length}"/></joint>')
+    return ('<robot name="franka_class">' + ''.join(f'<link name="{link}"/>' for link in links)
+            + joints + '</robot>')
+
+
+def test_a_franka_class_elbow_is_straightened_over_several_joints_and_retracted_from():
+    # the offsets of 0.0825 m at the elbow put the straight arm at joint 4 = -27 deg, inside its
+    # range; with the wrist not one point, no angle of joint 4 alone makes it singular (0.15 at
+    # the best), and compare left the elbow out: "joint4 cannot straighten the arm"
+    from wrist_singularity.core.arm import Arm
+    from wrist_singularity.core.policies import make_policy
+    from wrist_singularity.core.policies.settings import arm_settings
+    from wrist_singularity.tools.arm_compare import measure, scenarios, SINGULAR
+    arm = Arm(franka_class_urdf())
+    ready = np.array([0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785])
+    notes = []
+    found = {case.case: case for case in scenarios(arm, ready, notes)}
+    assert not [note for note in notes if note.startswith('elbow')]
+    retract = found['elbow retract']
+    assert np.linalg.svd(arm.task_jacobian(retract.start), compute_uv=False)[-1] <= SINGULAR
+    assert retract.start[3] == pytest.approx(-0.467, abs=0.01)
+    assert np.abs(retract.start - ready)[[0, 1, 2, 4, 6]].max() < 1e-9
+    for name in ('scaled', 'nullspace'):
+        row = measure(arm, retract, make_policy(name, arm_settings(arm)), name)
+        assert row.outcome.startswith('followed after 0.0'), (name, row.outcome)
+        assert row.position_error <= 5.2, (name, row.position_error)
+        assert row.orientation_error <= 2.0, (name, row.orientation_error)
+        reach = measure(arm, found['elbow reach'], make_policy(name, arm_settings(arm)), name)
+        assert reach.outcome == 'stopped, 0 % at most', (name, reach.outcome)

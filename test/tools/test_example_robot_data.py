@@ -64,12 +64,24 @@ def test_the_panda_urdf_runs_from_its_ready_pose_and_says_what_it_leaves_out(tmp
                  '--output', str(tmp_path)]) == 0
     printed = capsys.readouterr().out
     assert 'panda.urdf: 7 joints, panda_link0 to panda_hand_tcp' in printed
-    # the all-zero pose is outside joint 4's range (-176 to -4 deg), the elbow cannot be
-    # straight within it, and turning joint 6 alone finds no singular pose of a 7-joint arm
+    # the all-zero pose is outside joint 4's range (-176 to -4 deg), and turning joint 6 alone
+    # finds no singular pose of a 7-joint arm; the elbow is straight at joint 4 = -27 deg
     assert 'left out: start: the all-zero pose is beyond the limits of panda_joint4' in printed
-    assert 'left out: elbow: panda_joint4 cannot straighten the arm' in printed
+    assert 'cannot straighten' not in printed
     assert 'finds no singular pose' in printed
     rows = rows_of(tmp_path)
     for row in rows:
         if row['policy'] == 'scaled':
             assert float(row['peak_rate']) <= 1.0 + 1e-9
+    elbow = {(row['case'], row['policy']): row for row in rows}
+    assert float(elbow['elbow retract', 'nullspace']['smallest']) <= 1e-6
+    for policy in ('scaled', 'nullspace', 'tolerance'):
+        retract = elbow['elbow retract', policy]
+        assert retract['outcome'].startswith('followed after 0.0'), policy
+        assert float(retract['position_error']) <= 5.2, policy
+        assert float(retract['orientation_error']) <= 2.0, policy
+        assert elbow['elbow reach', policy]['outcome'] == 'stopped, 0 % at most', policy
+    # the recommended 7-joint policy within the singular starts' goal
+    assert float(elbow['elbow retract', 'nullspace']['position_error']) <= 5.0
+    shipped = Path(__file__).resolve().parents[2] / 'docs/results/arm_erd_panda/arm_comparison.md'
+    assert (tmp_path / 'arm_comparison.md').read_text() == shipped.read_text()

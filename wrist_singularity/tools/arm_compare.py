@@ -24,7 +24,9 @@ The wrist singularity is found by turning the second-last joint of a
 reference pose (``--reference``) to where the Jacobian's smallest singular
 value is least; the straight elbow by turning the elbow joint (the third of a
 6-joint arm, the fourth of a 7-joint one) to where the tip is farthest from
-the shoulder.  With the package's source tree at hand, MoveIt Servo's
+the shoulder, and where that is not singular (an elbow with offsets, as a
+Franka's), by Newton steps on the smallest singular value over every joint
+from there (:func:`descended`).  With the package's source tree at hand, MoveIt Servo's
 singularity rule (``benchmarks/servo_rule.py``) runs the same scenarios as
 ``servo``.  Writes ``arm_comparison.csv``, ``arm_comparison.md`` and
 ``arm_comparison.png`` into ``--output``.
@@ -58,6 +60,9 @@ NEAR_MISS_TILT = math.radians(1.0)
 
 SINGULAR = 1e-6
 """A smallest singular value at or below this: the start is exactly singular."""
+
+STOP_CLEARANCE = 0.01
+"""A singular pose searched for over several joints stays this far inside their stops (rad)."""
 
 FOLLOWED = 0.9
 HELD = 0.1
@@ -181,7 +186,42 @@ def stretched(arm: Arm, reference: np.ndarray, joint: int) -> np.ndarray:
         found.append(turned_to_least(arm, reference, joint,
                                      max(lower, best - math.radians(10.0)),
                                      min(upper, best + math.radians(10.0))))
-    return min(found, key=lambda pose: smallest_singular_value(arm, pose))
+    nearest = min(found, key=lambda pose: smallest_singular_value(arm, pose))
+    if smallest_singular_value(arm, nearest) <= SINGULAR:
+        return nearest
+    # an elbow with offsets, whose wrist is not one point (a Franka's): straight at no angle of
+    # the elbow alone, it is a few thousandths of a rad of the others away
+    return descended(arm, nearest)
+
+
+def descended(arm: Arm, start: np.ndarray, steps: int = 100) -> np.ndarray:
+    """
+    Return a pose near a start on the singular set, by Newton steps on the smallest singular value.
+
+    ``s`` changes at ``u^T dJ v`` per unit of a joint's motion (``u``, ``v``
+    its singular vectors, ``dJ`` the task Jacobian's derivative along the
+    joint): each step moves the joints along that gradient to where ``s``
+    would be zero, at most 0.05 rad, within the stops.
+
+    :param arm: the arm
+    :param start: a pose near the singular set
+    :param steps: at most this many steps
+    :returns: the pose reached: on the set within :data:`SINGULAR`, or the nearest found
+    """
+    limits = PositionLimits(arm.position_limits, arm.joint_names)
+    low = np.where(limits.continuous, -np.inf, limits.lower + STOP_CLEARANCE)
+    high = np.where(limits.continuous, np.inf, limits.upper - STOP_CLEARANCE)
+    pose = np.array(start, dtype=float)
+    for _ in range(steps):
+        u, values, vt = np.linalg.svd(arm.task_jacobian(pose))
+        smallest = len(values) - 1
+        if values[smallest] <= 1e-3 * SINGULAR:
+            break
+        gradient = np.array([u[:, smallest] @ arm.task_jacobian_derivative(pose, unit)
+                             @ vt[smallest] for unit in np.eye(len(pose))])
+        step = -values[smallest] * gradient / float(gradient @ gradient)
+        pose = np.clip(pose + step * min(1.0, 0.05 / float(np.linalg.norm(step))), low, high)
+    return pose
 
 
 class Scenario(NamedTuple):
