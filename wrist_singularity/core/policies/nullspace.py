@@ -37,11 +37,11 @@ class NullSpacePolicy(LendsTolerance, Policy):
     So it never asks more of a joint than the hand's own rate or what
     ``pinv`` asks at the same pose.  When no point of the line is within the
     limits, the band is widened to the point of least peak's and the time
-    scaling follows.  Like ``pinv`` it needs no
-    formula of the wrist's own and runs on every axis sequence; the 3-axis
-    margin ``cos(theta)`` plays no part, since the pseudo-inverse does not
-    divide by it.  Cost: three 3 x 4 Jacobians and one SVD per step (on an
-    arm: one Jacobian, its derivative along ``n`` and one SVD).
+    scaling follows.  Like ``pinv`` it needs no formula of the wrist's own
+    and runs on every axis sequence; the 3-axis margin ``cos(theta)`` plays
+    no part, since the pseudo-inverse does not divide by it.  Cost: three
+    3 x 4 Jacobians and one SVD per step (on an arm: one Jacobian, its
+    derivative along ``n`` and one SVD).
     """
 
     name = 'nullspace'
