@@ -219,3 +219,25 @@ def test_a_franka_class_elbow_is_straightened_over_several_joints_and_retracted_
         assert row.orientation_error <= 2.0, (name, row.orientation_error)
         reach = measure(arm, found['elbow reach'], make_policy(name, arm_settings(arm)), name)
         assert reach.outcome == 'stopped, 0 % at most', (name, reach.outcome)
+
+
+def test_the_search_for_a_singular_pose_stops_where_no_joint_changes_it():
+    # two prismatic joints: the Jacobian is the same everywhere, its smallest singular value 1
+    # and its gradient 0; the Newton step divided by that gradient's square and the pose became
+    # NaN, with a RuntimeWarning
+    import warnings
+    from wrist_singularity.core.arm import Arm
+    from wrist_singularity.tools.arm_compare import descended
+
+    def slide(name, parent, child, axis):
+        return (f'<joint name="{name}" type="prismatic"><parent link="{parent}"/>'
+                f'<child link="{child}"/><axis xyz="{axis}"/>'
+                '<limit lower="-1" upper="1" velocity="1" effort="1"/></joint>')
+    arm = Arm('<robot name="slides">' + ''.join(f'<link name="{link}"/>' for link in
+                                                ('base_link', 'a', 'tool0'))
+              + slide('x', 'base_link', 'a', '1 0 0') + slide('y', 'a', 'tool0', '0 1 0')
+              + '</robot>')
+    start = np.array([0.1, 0.2])
+    with warnings.catch_warnings():
+        warnings.simplefilter('error')
+        assert descended(arm, start).tolist() == [0.1, 0.2]

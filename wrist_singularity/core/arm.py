@@ -495,8 +495,8 @@ class Arm:
 
         ``d task_jacobian(joints + c * direction) / dc`` at ``c = 0``: pinocchio's
         Jacobian time variation with ``direction`` as the joint rates, exact where
-        a difference of two Jacobians is not (the null-space slope, at 1e-4 rad,
-        was 20 % off within 1e-4 of the singular set).
+        a difference of two Jacobians is not (1e-3 rad from an iiwa's straight
+        elbow, the null-space slope from probes 1e-4 rad apart read 3.2 times it).
 
         :param joints: chain joints
         :param direction: one value per chain joint

@@ -26,9 +26,9 @@ value is least; the straight elbow by turning the elbow joint (the third of a
 6-joint arm, the fourth of a 7-joint one) to where the tip is farthest from
 the shoulder, and where that is not singular (an elbow with offsets, as a
 Franka's), by Newton steps on the smallest singular value over every joint
-from there (:func:`descended`).  With the package's source tree at hand, MoveIt Servo's
-singularity rule (``benchmarks/servo_rule.py``) runs the same scenarios as
-``servo``.  Writes ``arm_comparison.csv``, ``arm_comparison.md`` and
+from there (:func:`descended`).  With the package's source tree at hand,
+MoveIt Servo's singularity rule (``benchmarks/servo_rule.py``) runs the same
+scenarios as ``servo``.  Writes ``arm_comparison.csv``, ``arm_comparison.md`` and
 ``arm_comparison.png`` into ``--output``.
 """
 
@@ -206,7 +206,8 @@ def descended(arm: Arm, start: np.ndarray, steps: int = 100) -> np.ndarray:
     :param arm: the arm
     :param start: a pose near the singular set
     :param steps: at most this many steps
-    :returns: the pose reached: on the set within :data:`SINGULAR`, or the nearest found
+    :returns: the last pose reached: on the set within :data:`SINGULAR` where the steps got
+        there; the start where the smallest singular value does not change with the joints
     """
     limits = PositionLimits(arm.position_limits, arm.joint_names)
     low = np.where(limits.continuous, -np.inf, limits.lower + STOP_CLEARANCE)
@@ -219,7 +220,10 @@ def descended(arm: Arm, start: np.ndarray, steps: int = 100) -> np.ndarray:
             break
         gradient = np.array([u[:, smallest] @ arm.task_jacobian_derivative(pose, unit)
                              @ vt[smallest] for unit in np.eye(len(pose))])
-        step = -values[smallest] * gradient / float(gradient @ gradient)
+        slope = float(gradient @ gradient)
+        if slope <= 0.0:
+            break  # no joint moves it (a chain of prismatic joints): no way to the set from here
+        step = -values[smallest] * gradient / slope
         pose = np.clip(pose + step * min(1.0, 0.05 / float(np.linalg.norm(step))), low, high)
     return pose
 
