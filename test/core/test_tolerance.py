@@ -39,10 +39,17 @@ def test_a_near_miss_is_on_time_with_the_tool_within_the_tolerance_and_back(ur5e
     assert np.max(np.abs(result.rates) / np.array(ur5e.velocity_limits)) <= 1.0 + 1e-9
 
 
-def test_no_tolerance_is_time_scaling(ur5e):
+def test_no_tolerance_is_time_scaling_step_for_step_with_no_qp(ur5e):
+    # the policy's default: before, a QP with a bound of 0 took the solver 19 ms a step near
+    # the singularity (8 s for this run) and answered a little off time scaling's rates
     start, line = near_miss(ur5e)
-    result = run(ur5e, tolerance(ur5e, 0.0), start, line)
+    untolerant = tolerance(ur5e, 0.0)
+    result = run(ur5e, untolerant, start, line)
+    scaled = run(ur5e, make_policy('scaled', arm_settings(ur5e)), start, line)
+    assert untolerant._qp is None
+    assert result.arrival == scaled.arrival
     assert result.arrival - line.duration > 0.4
+    np.testing.assert_array_equal(result.rates, scaled.rates)
     assert math.degrees(np.max(result.orientation_error)) < 0.1
 
 

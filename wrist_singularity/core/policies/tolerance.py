@@ -92,7 +92,7 @@ class TolerancePolicy(Policy):
     within the tolerance, while the tip keeps its speed; the deviation is fed
     back, so it returns after the passage; only when the tool cannot lag
     further does the tip slow down, as under ``scaled``.  With a tolerance of 0
-    it is time scaling.
+    it is time scaling, step for step, and solves no QP.
 
     * The norm's bound is kept by planes: the box of each axis and the plane
       square to ``e``; where the answer still leaves the ball, a plane square to
@@ -213,9 +213,10 @@ class TolerancePolicy(Policy):
                                               atol=1e-9) else None
             if exact is not None and self._within(exact, bounds):
                 rates = np.asarray(exact)
-        if rates is None and not self._wrist_near(jacobian, joints):
-            # the arm itself is near a singularity (a straight elbow, the shoulder): the
-            # tool's orientation buys no reach
+        if rates is None and (tolerance <= 0.0 or not self._wrist_near(jacobian, joints)):
+            # no tolerance: time scaling's, with no QP (one with a bound of 0 took the solver
+            # 19 ms a step); or the arm itself is near a singularity (a straight elbow, the
+            # shoulder), where the tool's orientation buys no reach
             rates = time_scaled()
         if rates is None:
             share, rates = self._solve(arm.jacobian(joints), twist[:3], angular, deviation, dt,
