@@ -2,12 +2,15 @@
 The three wings: imports run tools -> nodes -> core, and the core needs no ROS.
 
 The core is tested the way a user without ROS would use it: every core
-module is imported in a fresh interpreter, and the core's tests are run
-with rclpy and the message packages made unimportable.
+module, its subpackages' included, is imported in a fresh interpreter; no
+core module or core test imports ROS, even inside a function; and the core's
+tests are collected, and a sample of them run, with rclpy and the message
+packages made unimportable.
 """
 
 import ast
 from pathlib import Path
+import re
 import subprocess
 import sys
 
@@ -52,15 +55,35 @@ def is_ros(module):
     return top.startswith(ROS_PACKAGES) or top.endswith(('_msgs', '_srvs'))
 
 
+def files_of(wing):
+    """
+    Return a wing's Python files, its subpackages' (``core/policies``) included.
+
+    :param wing: ``core``, ``nodes`` or ``tools``
+    :returns: sorted list of paths
+    """
+    return sorted((PACKAGE / wing).rglob('*.py'))
+
+
+def module_of(path):
+    """
+    Return the dotted name of a package file's module.
+
+    :param path: a file under the package
+    :returns: e.g. ``wrist_singularity.core.policies.base``
+    """
+    parts = path.relative_to(ROOT).with_suffix('').parts
+    return '.'.join(parts[:-1] if parts[-1] == '__init__' else parts)
+
+
 def modules_of(wing):
     """
-    Return the dotted names of a wing's modules.
+    Return the dotted names of a wing's modules, its subpackages' included.
 
     :param wing: ``core``, ``nodes`` or ``tools``
     :returns: sorted list
     """
-    return sorted(f'wrist_singularity.{wing}.{path.stem}'
-                  for path in (PACKAGE / wing).glob('*.py') if path.stem != '__init__')
+    return [module_of(path) for path in files_of(wing) if path.stem != '__init__']
 
 
 def imports_of(path):
@@ -99,11 +122,13 @@ def test_every_module_sits_in_a_wing():
     loose = [path.name for path in PACKAGE.glob('*.py') if path.name != '__init__.py']
     assert loose == []
     assert all(modules_of(wing) for wing in WINGS)
+    # the policies' subpackage is checked with the rest (before, only the wings' top level)
+    assert 'wrist_singularity.core.policies.tolerance' in modules_of('core')
 
 
 @pytest.mark.parametrize('wing', WINGS)
 def test_imports_never_run_back_up(wing):
-    for path in (PACKAGE / wing).glob('*.py'):
+    for path in files_of(wing):
         for module in imports_of(path):
             target = wing_of(module)
             if target is not None:
@@ -124,17 +149,112 @@ def test_a_core_module_does_not_load_rclpy(module):
     assert result.stdout.strip() == '[]'
 
 
-def test_the_core_tests_pass_without_ros():
-    # the singular-start matrix (90 s) is collected, so its imports are checked, not run twice
-    matrix = 'test/core/test_singular_starts.py::test_it_leaves_the_singular_start'
+CORE_TESTS = ROOT / 'test' / 'core'
+SAMPLE = ('test_kinematics.py', 'test_policies.py', 'test_free_axes.py')
+"""Core test modules run again with ROS blocked: the wrist's kinematics, the policies, an arm."""
+
+
+def ros_reached(path, seen=None):
+    """
+    Return a ROS module a file imports, itself or through the package's modules, or None.
+
+    :param path: a Python file
+    :param seen: package modules already followed
+    :returns: ``(chain of modules, ROS module)``, or None
+    """
+    seen = set() if seen is None else seen
+    for module in sorted(imports_of(path)):
+        if is_ros(module):
+            return [], module
+        target = ROOT.joinpath(*module.split('.'))
+        if wing_of(module) is None or module in seen:
+            continue
+        seen.add(module)
+        for candidate in (target.with_suffix('.py'), target / '__init__.py'):
+            if candidate.is_file():
+                found = ros_reached(candidate, seen)
+                if found is not None:
+                    return [module, *found[0]], found[1]
+    return None
+
+
+def imports_in(node):
+    """
+    Return every module one function or class imports.
+
+    :param node: an ``ast`` node
+    :returns: set of dotted module names
+    """
+    found = set()
+    for item in ast.walk(node):
+        if isinstance(item, ast.Import):
+            found.update(alias.name for alias in item.names)
+        elif isinstance(item, ast.ImportFrom) and item.module:
+            found.add(item.module)
+    return found
+
+
+def ros_fixtures(path):
+    """
+    Return the names of a conftest's functions that import ROS, or take such a fixture.
+
+    :param path: a conftest file
+    :returns: set of names
+    """
+    functions = [node for node in ast.parse(path.read_text()).body
+                 if isinstance(node, ast.FunctionDef)]
+    found = set()
+    for function in functions:  # in file order: a fixture comes after those it takes
+        arguments = {argument.arg for argument in function.args.args}
+        if arguments & found or any(is_ros(module) or wing_of(module) not in (None, 'core')
+                                    for module in imports_in(function)):
+            found.add(function.name)
+    return found
+
+
+def test_the_core_tests_reach_no_ros_even_through_a_tool():
+    for path in [*sorted(CORE_TESTS.glob('*.py')), ROOT / 'test' / 'arm_cases.py']:
+        assert ros_reached(path) is None, path.name
+    # the shared conftest imports rclpy inside its ROS fixtures only, which no core test takes
+    shared = ROOT / 'test' / 'conftest.py'
+    top_level = [node for node in ast.parse(shared.read_text()).body
+                 if isinstance(node, (ast.Import, ast.ImportFrom))]
+    assert not any(is_ros(module) for node in top_level for module in imports_in(node))
+    fixtures = ros_fixtures(shared)
+    assert {'context', 'loop', 'each_loop'} <= fixtures
+    for path in sorted(CORE_TESTS.glob('*.py')):
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, ast.FunctionDef):
+                taken = {argument.arg for argument in node.args.args} & fixtures
+                assert not taken, (path.name, node.name, taken)
+    # the check sees through the package: a tool that runs the nodes reaches rclpy
+    assert ros_reached(PACKAGE / 'tools' / 'in_process.py')[1].startswith('rclpy')
+
+
+def blocked_pytest(*arguments):
+    """
+    Run pytest in a fresh interpreter with every ROS package made unimportable.
+
+    :param arguments: pytest's arguments
+    :returns: the finished ``subprocess.CompletedProcess``
+    """
     code = BLOCK_ROS + (
         'import pytest\n'
-        f"sys.exit(pytest.main(['-q', '-p', 'no:cacheprovider', 'test/core', '--deselect', "
-        f"'{matrix}']))\n")
-    result = subprocess.run([sys.executable, '-c', code], cwd=ROOT, capture_output=True,
-                            text=True, timeout=600)
-    assert result.returncode == 0, result.stdout[-3000:] + result.stderr[-3000:]
-    assert ' passed' in result.stdout
+        f"sys.exit(pytest.main(['-q', '-p', 'no:cacheprovider', *{list(arguments)!r}]))\n")
+    return subprocess.run([sys.executable, '-c', code], cwd=ROOT, capture_output=True,
+                          text=True, timeout=600)
+
+
+def test_the_core_tests_are_collected_and_a_sample_passes_without_ros():
+    # every core test module and fixture imports without ROS; running all of them again
+    # (50 s) would add nothing the import checks above and this sample do not
+    collected = blocked_pytest('--collect-only', str(CORE_TESTS))
+    assert collected.returncode == 0, collected.stdout[-3000:] + collected.stderr[-3000:]
+    count = int(re.search(r'(\d+) tests collected', collected.stdout).group(1))
+    assert count > 1000
+    sample = blocked_pytest(*(str(CORE_TESTS / name) for name in SAMPLE))
+    assert sample.returncode == 0, sample.stdout[-3000:] + sample.stderr[-3000:]
+    assert re.search(r'\d+ passed', sample.stdout)
 
 
 def test_the_blocker_does_block():
@@ -166,7 +286,7 @@ def public_functions(path):
 
 @pytest.mark.parametrize('module', modules_of('core'))
 def test_the_core_public_api_has_type_hints(module):
-    path = PACKAGE / 'core' / f"{module.rsplit('.', 1)[1]}.py"
+    path = ROOT.joinpath(*module.split('.')).with_suffix('.py')
     missing = []
     for name, function in public_functions(path):
         arguments = function.args.args + function.args.kwonlyargs

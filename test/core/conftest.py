@@ -2,7 +2,8 @@
 The core's tests: numpy only, no ROS.
 
 Nothing here or in the tests beside it imports rclpy or a message package;
-``test/test_layers.py`` runs this folder with them made unimportable.
+``test/test_layers.py`` checks that statically, then collects this folder and runs a
+sample of it with them made unimportable.
 """
 
 import pytest

@@ -8,7 +8,7 @@ from typing import Optional, Tuple
 
 from wrist_singularity.core.checks import finite_values, positive_number
 from wrist_singularity.core.geometry import Vector
-from wrist_singularity.core.policies.limits import Limits
+from wrist_singularity.core.policies.limits import Bounds, Limits, RateLimit
 from wrist_singularity.core.policies.settings import PolicySettings, PolicyStep
 from wrist_singularity.core.singular import Solver
 from wrist_singularity.core.wrist import Wrist
@@ -101,7 +101,7 @@ class Policy:
                              centre, self.escapes, self.keeps_path)
 
     @property
-    def rate_limits(self):
+    def rate_limits(self) -> RateLimit:
         """Return the rate limit (rad/s): one for every joint, or a tuple of one per joint."""
         return self.limits.rate_limit
 
@@ -156,7 +156,7 @@ class Policy:
         self.limits.reset()
         self.solver.reset()
 
-    def limited(self, rates: Vector, dt: float, bounds=None, joints: Vector = None,
+    def limited(self, rates: Vector, dt: float, bounds: Bounds = None, joints: Vector = None,
                 task_rates: Vector = None) -> PolicyStep:
         """
         Return a step's rates within the rate, singular-set, position and acceleration limits.
@@ -170,7 +170,7 @@ class Policy:
         """
         return self.limits.apply(rates, dt, bounds, joints, task_rates)
 
-    def position_bounds(self, joints: Vector, dt: float):
+    def position_bounds(self, joints: Vector, dt: float) -> Bounds:
         """
         Return the range of rates the joints' stops allow this step, or None without stops.
 

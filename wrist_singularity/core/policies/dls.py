@@ -6,7 +6,7 @@ import numpy as np
 
 from wrist_singularity.core.geometry import Vector
 from wrist_singularity.core.policies.base import Policy
-from wrist_singularity.core.policies.settings import PolicyStep
+from wrist_singularity.core.policies.settings import PolicySettings, PolicyStep
 from wrist_singularity.core.singular import (away_from_the_set, beyond_reach, escape_rates,
                                              least_damping, magnitude, still)
 
@@ -51,7 +51,7 @@ class DampedLeastSquaresPolicy(Policy):
     runs_on_arm = True
     escapes = False
 
-    def __init__(self, settings):
+    def __init__(self, settings: PolicySettings):
         self._away = None
         super().__init__(settings)
 

@@ -1,15 +1,17 @@
 """A 4-axis policy: the pseudo-inverse moved along the null space, off its own singularity."""
 
-from typing import Tuple
+from typing import Tuple, Union
 
 import numpy as np
 
+from wrist_singularity.core.arm import Arm
 from wrist_singularity.core.geometry import Vector
 from wrist_singularity.core.policies.base import Policy
-from wrist_singularity.core.policies.limits import peak_ratio
+from wrist_singularity.core.policies.limits import Bounds, peak_ratio
 from wrist_singularity.core.policies.solution_line import (band, least_peak, on_line,
                                                            solution_line)
 from wrist_singularity.core.policies.tolerance import LendsTolerance
+from wrist_singularity.core.position_limits import PositionLimits
 from wrist_singularity.core.wrist import Wrist
 
 
@@ -51,7 +53,8 @@ class NullSpacePolicy(LendsTolerance, Policy):
     PROBE = 1e-4
     """Central-difference step of the joints along the null direction (rad)."""
 
-    def wanted_rates(self, joints: Vector, hand_rates: Vector, dt: float, bounds):
+    def wanted_rates(self, joints: Vector, hand_rates: Vector, dt: float,
+                     bounds: Bounds) -> np.ndarray:
         """
         Return the minimum-norm rates moved along the null space, before the limits.
 
@@ -110,8 +113,8 @@ STOP_MARGIN = 0.1
 stop."""
 
 
-def steering_slope(chain, stops, joints: np.ndarray, direction: np.ndarray,
-                   probe: float) -> Tuple[float, float]:
+def steering_slope(chain: Union[Wrist, Arm], stops: PositionLimits, joints: np.ndarray,
+                   direction: np.ndarray, probe: float) -> Tuple[float, float]:
     """
     Return the steering measure's slope along a null direction, and the measure.
 
@@ -134,7 +137,7 @@ def steering_slope(chain, stops, joints: np.ndarray, direction: np.ndarray,
     return (ahead - behind) / (2.0 * probe), 0.5 * (ahead + behind)
 
 
-def exact_steering_slope(arm, stops, joints: np.ndarray,
+def exact_steering_slope(arm: Arm, stops: PositionLimits, joints: np.ndarray,
                          direction: np.ndarray) -> Tuple[float, float]:
     """
     Return the steering measure's exact slope along a direction, and the measure, on an arm.
@@ -185,7 +188,7 @@ def exact_steering_slope(arm, stops, joints: np.ndarray,
             manipulability * clearance)
 
 
-def steering_measures(wrist: Wrist, stops, poses: np.ndarray) -> np.ndarray:
+def steering_measures(wrist: Wrist, stops: PositionLimits, poses: np.ndarray) -> np.ndarray:
     """
     Return what the null-space motion climbs at some poses: the manipulability, times clearances.
 

@@ -1,7 +1,10 @@
 """The generic 4-axis answer: the pseudo-inverse of the 4-joint Jacobian."""
 
+import numpy as np
+
 from wrist_singularity.core.geometry import Vector
 from wrist_singularity.core.policies.base import Policy
+from wrist_singularity.core.policies.limits import Bounds
 from wrist_singularity.core.policies.solution_line import solution_line
 from wrist_singularity.core.policies.tolerance import LendsTolerance
 
@@ -27,7 +30,8 @@ class PseudoInversePolicy(LendsTolerance, Policy):
     keeps_path = True
     needs_redundant_joint = True
 
-    def wanted_rates(self, joints: Vector, hand_rates: Vector, dt: float, bounds):
+    def wanted_rates(self, joints: Vector, hand_rates: Vector, dt: float,
+                     bounds: Bounds) -> np.ndarray:
         """
         Return the minimum-norm joint rates, before the limits.
 

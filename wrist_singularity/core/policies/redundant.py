@@ -6,6 +6,7 @@ from typing import Optional
 from wrist_singularity.core.geometry import Vector
 from wrist_singularity.core.policies.fourth_joint import FourthJointPolicy, stopped
 from wrist_singularity.core.policies.limits import Bounds
+from wrist_singularity.core.policies.settings import PolicySettings
 from wrist_singularity.core.wrist import Wrist
 
 
@@ -32,7 +33,7 @@ class RedundantPolicy(FourthJointPolicy):
 
     name = 'redundant'
 
-    def __init__(self, settings):
+    def __init__(self, settings: PolicySettings):
         self._sign = None
         super().__init__(settings)
 

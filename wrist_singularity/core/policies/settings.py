@@ -12,9 +12,10 @@ alpha)``.  The robot's kinematics is :attr:`PolicySettings.chain`: anything with
 
 from dataclasses import dataclass
 import math
-from typing import NamedTuple, Tuple
+from typing import NamedTuple, Sequence, Tuple
 
 from wrist_singularity.core import paper
+from wrist_singularity.core.arm import Arm
 from wrist_singularity.core.checks import non_negative_number, positive_number
 from wrist_singularity.core.position_limits import limits_problem, NO_LIMITS
 from wrist_singularity.core.singular import DEFAULT_BAND
@@ -107,7 +108,8 @@ class PolicyStep(NamedTuple):
     beyond_reach: bool = False
 
 
-def arm_settings(arm, joint_rate_limits=NO_RATE_LIMITS, **settings) -> PolicySettings:
+def arm_settings(arm: Arm, joint_rate_limits: Sequence[float] = NO_RATE_LIMITS,
+                 **settings) -> PolicySettings:
     """
     Return the settings for an arm: its URDF's rate and position limits.
 

@@ -24,7 +24,8 @@ from wrist_singularity.core.arm import FREE_AXES, rotation_error
 from wrist_singularity.core.arm_motion import rotation_about
 from wrist_singularity.core.geometry import Vector
 from wrist_singularity.core.policies.base import Policy
-from wrist_singularity.core.policies.settings import PolicyStep
+from wrist_singularity.core.policies.limits import Bounds
+from wrist_singularity.core.policies.settings import PolicySettings, PolicyStep
 
 RETURN_TIME = 0.1
 """Time constant (s) with which the tool's orientation is brought back to the commanded one."""
@@ -126,7 +127,7 @@ class TolerancePolicy(Policy):
     runs_on_wrist = False
     keeps_path = True
 
-    def __init__(self, settings):
+    def __init__(self, settings: PolicySettings):
         self._commanded = None
         self._deviation_angle = 0.0
         self._qp = None
@@ -160,7 +161,7 @@ class TolerancePolicy(Policy):
         """
         return self.tolerant_step(joints, twist, dt, self.position_bounds(joints, dt))
 
-    def tolerant_step(self, joints: Vector, twist: Vector, dt: float, bounds,
+    def tolerant_step(self, joints: Vector, twist: Vector, dt: float, bounds: Bounds,
                       wanted: Optional[np.ndarray] = None) -> PolicyStep:
         """
         Return the tolerance's step, the answer it keeps where exact being ``wanted``'s if given.
@@ -465,7 +466,8 @@ class LendsTolerance:
         return lent.tolerant_step(joints, task_rates, dt, bounds,
                                   np.asarray(wanted, dtype=float))
 
-    def wanted_rates(self, joints: Vector, task_rates: Vector, dt: float, bounds):
+    def wanted_rates(self, joints: Vector, task_rates: Vector, dt: float,
+                     bounds: Bounds) -> np.ndarray:
         """Return the policy's own joint rates for the command, before the limits."""
         raise NotImplementedError
 
