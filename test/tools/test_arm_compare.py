@@ -241,3 +241,34 @@ def test_the_search_for_a_singular_pose_stops_where_no_joint_changes_it():
     with warnings.catch_warnings():
         warnings.simplefilter('error')
         assert descended(arm, start).tolist() == [0.1, 0.2]
+
+
+def test_compares_own_reference_keeps_a_ur_class_arms_passages_clear_of_its_elbow():
+    # before, the default was the candidate whose own smallest singular value was largest (0.8,
+    # -0.8, ... rad): its elbow bent 0.8 rad, the passages straightened it, and tolerance
+    # stopped on the rotation's near miss and at 29 % of the wrist's lost jog
+    from wrist_singularity.core.arm import Arm
+    from wrist_singularity.core.policies import make_policy
+    from wrist_singularity.core.policies.settings import arm_settings
+    from wrist_singularity.core.robots import robot_description
+    from wrist_singularity.tools.arm_compare import (default_reference, measure, reach_margin,
+                                                     REFERENCES, scenarios)
+    arm = Arm(robot_description('ur5e'))
+    reference = default_reference(arm)
+    assert not np.allclose(reference, REFERENCES['ur5e']), 'the default is chosen, not given'
+    cases = {case.case: case for case in scenarios(arm, reference)}
+    assert reach_margin(arm, cases['line near'].start) > 0.1
+    tolerance = math.radians(3.0)
+    for name in ('line near', 'rotation near', 'wrist lost'):
+        policy = make_policy('tolerance', arm_settings(arm, orientation_tolerance=tolerance))
+        row = measure(arm, cases[name], policy, 'tolerance')
+        if name == 'wrist lost':
+            # the singular-starts goal: followed within 1 s, the tip within 5 mm, the tool 2 deg
+            assert row.outcome.startswith('followed after 0.'), row.outcome
+            assert row.position_error <= 5.0 and row.orientation_error <= 2.0, row
+        else:
+            assert row.outcome == 'arrived' and row.time_lost <= 0.05, (name, row)
+            assert row.position_error < 1.0 and row.orientation_error <= 3.0 + 1e-6, (name, row)
+    retract = measure(arm, cases['elbow retract'], make_policy('scaled', arm_settings(arm)),
+                      'scaled')
+    assert retract.outcome.startswith('followed after 0.0'), retract.outcome

@@ -85,3 +85,28 @@ def test_the_panda_urdf_runs_from_its_ready_pose_and_says_what_it_leaves_out(tmp
     assert float(elbow['elbow retract', 'nullspace']['position_error']) <= 5.0
     shipped = Path(__file__).resolve().parents[2] / 'docs/results/arm_erd_panda/arm_comparison.md'
     assert (tmp_path / 'arm_comparison.md').read_text() == shipped.read_text()
+
+
+def shipped_table(folder):
+    return (Path(__file__).resolve().parents[2] / 'docs/results' / folder
+            / 'arm_comparison.md').read_text()
+
+
+def test_the_ur5_urdf_from_compares_own_reference_meets_the_goals(tmp_path, capsys):
+    # with no --reference, what a user bringing a UR runs first; before, the default pose's
+    # passages straightened the elbow, and tolerance stopped on two of the wrist cases
+    urdf = robots_folder() / 'ur_description' / 'urdf' / 'ur5_robot.urdf'
+    assert main(['--urdf', str(urdf), '--output', str(tmp_path)]) == 0
+    assert 'reference pose (rad, --reference to choose one): -1.2 1.2 -1.2 1.2 -1.2 1.2' in (
+        capsys.readouterr().out)
+    tolerance = {row['case']: row for row in rows_of(tmp_path) if row['policy'] == 'tolerance'}
+    for case in ('line exact', 'line near', 'rotation exact', 'rotation near'):
+        assert float(tolerance[case]['time_lost']) <= 0.05, case
+        assert float(tolerance[case]['position_error']) < 1.0, case
+        assert float(tolerance[case]['orientation_error']) <= 3.0 + 1e-6, case
+        assert float(tolerance[case]['final_orientation_error']) < 0.1, case
+    lost = tolerance['wrist lost']
+    assert lost['outcome'].startswith('followed after 0.')
+    assert float(lost['position_error']) <= 5.0 and float(lost['orientation_error']) <= 2.0
+    assert tolerance['elbow retract']['outcome'].startswith('followed after 0.0')
+    assert (tmp_path / 'arm_comparison.md').read_text() == shipped_table('arm_erd_ur5_default')

@@ -21,12 +21,13 @@ A jog's tip and tool errors are from the jog's own pose: its start moved on by
 the commanded twist.
 
 The wrist singularity is found by turning the second-last joint of a
-reference pose (``--reference``) to where the Jacobian's smallest singular
-value is least; the straight elbow by turning the elbow joint (the third of a
-6-joint arm, the fourth of a 7-joint one) to where the tip is farthest from
-the shoulder, and where that is not singular (an elbow with offsets, as a
-Franka's), by Newton steps on the smallest singular value over every joint
-from there (:func:`descended`).  With the package's source tree at hand,
+reference pose (``--reference``, or one :func:`default_reference` chooses,
+printed) to where the Jacobian's smallest singular value is least; the
+straight elbow by turning the elbow joint (the third of a 6-joint arm, the
+fourth of a 7-joint one) to where the tip is farthest from the shoulder,
+and where that is not singular (an elbow with offsets, as a Franka's), by
+Newton steps on the smallest singular value over every joint from there
+(:func:`descended`).  With the package's source tree at hand,
 MoveIt Servo's singularity rule (``benchmarks/servo_rule.py``) runs the same
 scenarios as ``servo``.  Writes ``arm_comparison.csv``, ``arm_comparison.md`` and
 ``arm_comparison.png`` into ``--output``.
@@ -379,13 +380,13 @@ def scenarios(arm: Arm, reference: Sequence[float], notes: Optional[List[str]] =
     else:
         found += [Scenario(f'start {kind}', zero, ConstantTwist(twist, JOG_DURATION))
                   for kind, twist in jogs(arm, zero)]
-    elbow_joint = 2 if count <= 6 else 3
-    elbow = stretched(arm, reference, elbow_joint)
+    elbow_index = elbow_joint(arm)
+    elbow = stretched(arm, reference, elbow_index)
     if smallest_singular_value(arm, elbow) > SINGULAR:
-        notes.append(f'elbow: {arm.joint_names[elbow_joint]} cannot straighten the arm within '
+        notes.append(f'elbow: {arm.joint_names[elbow_index]} cannot straighten the arm within '
                      'its limits')
         return found
-    outward = arm.pose(elbow)[0] - arm.pose_of_joint(elbow, elbow_joint - 1)
+    outward = arm.pose(elbow)[0] - arm.pose_of_joint(elbow, elbow_index - 1)
     outward = LINE_SPEED * outward / np.linalg.norm(outward)
     found += [Scenario('elbow reach', elbow,
                        ConstantTwist(np.concatenate((outward, np.zeros(3))), JOG_DURATION)),
@@ -394,24 +395,92 @@ def scenarios(arm: Arm, reference: Sequence[float], notes: Optional[List[str]] =
     return found
 
 
+REFERENCE_OFFSETS = (0.4, 0.8, 1.2, 1.6)
+"""Distances (rad) from the middle of the limits of the poses :func:`default_reference` tries."""
+
+REFERENCE_MARGIN = 0.2
+"""Least distance (rad) of a tried reference from a joint's stops."""
+
+
+def elbow_joint(arm: Arm) -> int:
+    """
+    Return the elbow's index: the third joint of a 6-joint arm, the fourth of a 7-joint one.
+
+    :param arm: the arm
+    :returns: a joint index
+    """
+    return 2 if len(arm.joint_names) <= 6 else 3
+
+
+def reach_margin(arm: Arm, joints: np.ndarray, rank: int = 1) -> float:
+    """
+    Return how far the arm is from losing its reach: a singular value of the tip's linear rows.
+
+    Over the joints before the wrist (all but the last three), the tip's
+    linear velocity loses a direction at a straight elbow and where the wrist
+    is over the shoulder.
+
+    :param arm: the arm
+    :param joints: its joints
+    :param rank: 1 for the smallest singular value, 2 for the next
+    :returns: m/s per rad/s
+    """
+    arm_columns = len(arm.joint_names) - 3
+    values = np.linalg.svd(arm.task_jacobian(joints)[:3, :arm_columns], compute_uv=False)
+    return float(values[-rank])
+
+
+def reference_score(arm: Arm, reference: np.ndarray, limits: PositionLimits) -> float:
+    """
+    Return how well a reference keeps the scenarios' arm clear of its other singularities.
+
+    The least of: the reach margin at the wrist-singular pose and at the two
+    ends of the line through it (walked to, within the limits), and the next
+    reach margin at the straight elbow (its smallest is 0 there: the one that
+    stays is the shoulder's).  0 when a line end cannot be reached.
+
+    :param arm: the arm
+    :param reference: a pose
+    :param limits: the arm's position limits
+    :returns: m/s per rad/s
+    """
+    joint = len(arm.joint_names) - 2
+    singular = turned_to_least(arm, reference, joint, reference[joint] - 0.5 * math.pi,
+                               reference[joint] + 0.5 * math.pi)
+    position, rotation = arm.pose(singular)
+    direction = _wrist_direction(arm, singular, joint, slice(0, 3))
+    poses = [singular]
+    for side in (1.0, -1.0):
+        end = walk_to(arm, singular, position + side * LINE_HALF_LENGTH * direction, rotation)
+        if end is None or limits.outside(end) is not None:
+            return 0.0
+        poses.append(end)
+    elbow = stretched(arm, reference, elbow_joint(arm))
+    return min(min(reach_margin(arm, pose) for pose in poses), reach_margin(arm, elbow, 2))
+
+
 def default_reference(arm: Arm) -> np.ndarray:
     """
-    Return a pose away from an arm's singularities, near the middle of its limits.
+    Return a pose from which the scenarios keep clear of the arm's other singularities.
 
-    Of a few poses 0.4-0.8 rad from the middle, the one whose smallest singular
-    value is largest.
+    Of the poses 0.4-1.6 rad from the middle of the limits (every joint the
+    same way, or alternate ones the other way), 0.2 rad inside the stops, the
+    one with the best :func:`reference_score`.  Before, the pose whose own
+    smallest singular value was largest was taken: on a UR-class arm, one whose
+    passages straightened the elbow.
 
     :param arm: the arm
     :returns: the pose
     """
     limits = PositionLimits(arm.position_limits, arm.joint_names)
-    lower = np.maximum(limits.lower, -math.pi)
-    upper = np.minimum(limits.upper, math.pi)
+    lower = np.maximum(limits.lower, -math.pi) + REFERENCE_MARGIN
+    upper = np.minimum(limits.upper, math.pi) - REFERENCE_MARGIN
     middle = 0.5 * (lower + upper)
-    signs = np.array([(-1.0) ** index for index in range(len(middle))])
-    candidates = [np.clip(middle + offset, lower, upper)
-                  for offset in (0.4, -0.4, 0.4 * signs, -0.4 * signs, 0.8 * signs)]
-    return max(candidates, key=lambda pose: smallest_singular_value(arm, pose))
+    alternate = np.array([(-1.0) ** index for index in range(len(middle))])
+    candidates = [np.clip(middle + size * pattern, lower, upper)
+                  for size in REFERENCE_OFFSETS
+                  for pattern in (1.0, -1.0, alternate, -alternate)]
+    return max(candidates, key=lambda pose: reference_score(arm, pose, limits))
 
 
 def jogs(arm: Arm, joints: np.ndarray):
@@ -746,7 +815,11 @@ def main(args=None) -> int:
     except (OSError, UnicodeDecodeError, DescriptionError) as error:
         print(f'compare: the robot is refused: {error}', file=sys.stderr)
         return 2
-    reference = options.reference or REFERENCES.get(options.robot) or default_reference(arm)
+    reference = options.reference or REFERENCES.get(options.robot)
+    if reference is None:
+        reference = default_reference(arm)
+        print('reference pose (rad, --reference to choose one): '
+              + ' '.join(f'{angle:.4g}' for angle in reference), flush=True)
     if len(reference) != len(arm.joint_names):
         print(f'compare: --reference needs {len(arm.joint_names)} angles '
               f'({", ".join(arm.joint_names)})', file=sys.stderr)
