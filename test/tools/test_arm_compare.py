@@ -21,6 +21,22 @@ def test_a_missing_tip_link_is_refused_with_the_links_it_has(tmp_path, capsys):
     assert "tip link 'flange' is not in the robot description" in capsys.readouterr().err
 
 
+def test_a_chain_too_short_for_the_scenarios_is_refused_with_exit_2(tmp_path, capsys):
+    # before: a traceback (min() of an empty sequence for 3 joints, an index error for 1 and 2)
+    links = ['base_link', 'a', 'b', 'tool0']
+    joints = ''.join(
+        f'<joint name="j{k}" type="revolute"><parent link="{links[k]}"/>'
+        f'<child link="{links[k + 1]}"/><origin xyz="0 0 0.3"/><axis xyz="0 {k % 2} 1"/>'
+        '<limit lower="-3" upper="3" velocity="1" effort="1"/></joint>' for k in range(3))
+    short = tmp_path / 'short.urdf'
+    short.write_text('<robot name="short">' + ''.join(f'<link name="{link}"/>' for link in links)
+                     + joints + '</robot>')
+    assert main(['--urdf', str(short), '--output', str(tmp_path / 'out')]) == 2
+    assert ('the robot is refused: the chain from base_link to tool0 has 3 joints (j0, j1, j2); '
+            'the scenarios need a shoulder, an elbow and a wrist: 6 or more'
+            in capsys.readouterr().err)
+
+
 def rows_of(folder):
     with open(folder / 'arm_comparison.csv') as stream:
         return list(csv.DictReader(line for line in stream if not line.startswith('#')))

@@ -395,6 +395,9 @@ def scenarios(arm: Arm, reference: Sequence[float], notes: Optional[List[str]] =
     return found
 
 
+LEAST_JOINTS = 6
+"""Joints the scenarios need: a shoulder, an elbow and a wrist (a shorter chain is refused)."""
+
 REFERENCE_OFFSETS = (0.4, 0.8, 1.2, 1.6)
 """Distances (rad) from the middle of the limits of the poses :func:`default_reference` tries."""
 
@@ -814,6 +817,13 @@ def main(args=None) -> int:
         task_arm = Arm(description, base, tip, parse_free_axes(options.free_axes))
     except (OSError, UnicodeDecodeError, DescriptionError) as error:
         print(f'compare: the robot is refused: {error}', file=sys.stderr)
+        return 2
+    if len(arm.joint_names) < LEAST_JOINTS:
+        count = len(arm.joint_names)
+        print(f'compare: the robot is refused: the chain from {base} to {tip} has {count} '
+              f'joint{"s" if count != 1 else ""} ({", ".join(arm.joint_names)}); the '
+              f'scenarios need a shoulder, an elbow and a wrist: {LEAST_JOINTS} or more',
+              file=sys.stderr)
         return 2
     reference = options.reference or REFERENCES.get(options.robot)
     if reference is None:
