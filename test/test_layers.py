@@ -86,15 +86,15 @@ def modules_of(wing):
     return [module_of(path) for path in files_of(wing) if path.stem != '__init__']
 
 
-def imports_of(path):
+def imports_in(tree):
     """
-    Return every module a file imports, at the top or inside functions.
+    Return every module a syntax tree imports, at its top or inside its functions.
 
-    :param path: a Python file
+    :param tree: an ``ast`` node: a module, a function, one statement
     :returns: set of dotted module names
     """
     found = set()
-    for node in ast.walk(ast.parse(path.read_text())):
+    for node in ast.walk(tree):
         if isinstance(node, ast.Import):
             found.update(alias.name for alias in node.names)
         elif isinstance(node, ast.ImportFrom) and node.module:
@@ -103,6 +103,16 @@ def imports_of(path):
                     f'wrist_singularity.{wing}' for wing in WINGS):
                 found.update(f'{node.module}.{alias.name}' for alias in node.names)
     return found
+
+
+def imports_of(path):
+    """
+    Return every module a file imports, at the top or inside functions.
+
+    :param path: a Python file
+    :returns: set of dotted module names
+    """
+    return imports_in(ast.parse(path.read_text()))
 
 
 def wing_of(module):
@@ -176,22 +186,6 @@ def ros_reached(path, seen=None):
                 if found is not None:
                     return [module, *found[0]], found[1]
     return None
-
-
-def imports_in(node):
-    """
-    Return every module one function or class imports.
-
-    :param node: an ``ast`` node
-    :returns: set of dotted module names
-    """
-    found = set()
-    for item in ast.walk(node):
-        if isinstance(item, ast.Import):
-            found.update(alias.name for alias in item.names)
-        elif isinstance(item, ast.ImportFrom) and item.module:
-            found.add(item.module)
-    return found
 
 
 def ros_fixtures(path):
