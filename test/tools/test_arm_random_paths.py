@@ -31,3 +31,30 @@ def test_the_recommended_policy_is_on_time_where_scaled_is_late(tmp_path):
     assert main(['--robots', 'ur5e_torch', '--seed', '2', '--count', '1', '--no-servo',
                  '--output', str(tmp_path)]) == 0
     assert 'pinv, free_axes rz | 1 of 1' in (tmp_path / 'arm_random_paths.md').read_text()
+
+
+def test_a_wrist_entering_the_band_at_its_rate_limit_turns_around_and_is_on_time(monkeypatch):
+    # seed 1's fourth UR5e path, a turn that misses the set by 1.6 deg: the exact answer's wrist
+    # spin had wrist 1 at its rate limit as the arm entered the band; the crossing put the wrist
+    # on the other branch, where it turned back 0.9 rad while the tip waited: 0.36 s late.
+    # Going on turning around, it is on time with the tool within 0.82 deg
+    from wrist_singularity.core.policies import make_policy
+    from wrist_singularity.core.policies.settings import arm_settings
+    from wrist_singularity.core.policies.tolerance import FOLDING, TolerancePolicy
+    from wrist_singularity.tools.arm_compare import measure
+    arm = Arm(robot_description('ur5e'))
+    path = random_paths(arm, REFERENCES['ur5e'], 1)[3]
+    assert path.case == 'rotation 4 (1.6 deg)'
+    policy = make_policy('tolerance', arm_settings(arm, orientation_tolerance=math.radians(3)))
+    states = []
+    crossing_row = TolerancePolicy._crossing_row
+
+    def watched(self, joints):
+        row = crossing_row(self, joints)
+        states.append(self._crossing)
+        return row
+    monkeypatch.setattr(TolerancePolicy, '_crossing_row', watched)
+    row = measure(arm, path, policy, 'tolerance')
+    assert FOLDING in states and not any(isinstance(state, tuple) for state in states)
+    assert row.outcome == 'arrived' and row.time_lost <= 0.05, row
+    assert row.position_error < 1.0 and row.orientation_error < 1.0, row

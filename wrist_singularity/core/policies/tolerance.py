@@ -49,6 +49,14 @@ WRIST_SHARE = 0.9
 """Share of the lost joint motion in the last three joints above which a singularity is the
 wrist's."""
 
+TURNING_AROUND = 0.95
+"""Share of its rate limit above which a wrist joint entering the crossing band is already
+turning around the singular set (the wrist's spin of a near miss under way): the passage goes
+that way, with no crossing, which would have to undo the turn."""
+
+FOLDING = 'folding'
+"""The crossing's state for a passage that entered the band turning around: none is kept."""
+
 CROSSING_WEIGHT = 1e3
 """Weight of the crossing's rate kept (rad/s of the joints along the determinant's slope,
 squared): above the tool's tracking, below the tip's speed."""
@@ -102,7 +110,9 @@ class TolerancePolicy(Policy):
     * Near a 6-joint arm's singular set (smallest singular value below
       :data:`CROSSING_BAND`) the rate of ``det J`` the arm entered with is kept, a
       soft row, until it has left the band: the wrist passes through, as
-      ``SingArea`` does, rather than turn back.
+      ``SingArea`` does, rather than turn back.  A wrist that enters the band
+      with a joint at :data:`TURNING_AROUND` of its rate limit is already
+      turning around the set, and goes on that way, with no crossing.
     * Near a singularity that is not the wrist's (:meth:`_wrist_near`: a straight
       elbow, the shoulder) the tool's orientation buys no reach: the answer is
       time scaling's, its escape and its stop beyond the reach included.
@@ -310,7 +320,9 @@ class TolerancePolicy(Policy):
         zero on a passage and turns back on a fold.  Entering the band, the rate of
         ``det J`` is kept (in sign and size) until the arm has left the band: the
         wrist goes through, at the rate it entered with, and the tool's deviation
-        (within the tolerance) pays for what the wrist cannot turn meanwhile.
+        (within the tolerance) pays for what the wrist cannot turn meanwhile.  Not
+        where a wrist joint enters at its rate limit (:meth:`_wrist_turning_around`):
+        that passage turns around the set, as the exact answer does, to the band's end.
         """
         jacobian = self.chain.task_jacobian(joints)
         if (self.settings.orientation_tolerance <= 0.0
@@ -318,6 +330,11 @@ class TolerancePolicy(Policy):
             return None
         if self.chain.margin(joints) >= CROSSING_BAND:
             self._crossing = None
+            return None
+        if self._crossing is FOLDING:
+            return None
+        if self._crossing is None and self._wrist_turning_around():
+            self._crossing = FOLDING
             return None
         if self._crossing is not None and self._crossing[2] < SLOPE_STEPS:
             entering, slope, age = self._crossing
@@ -333,6 +350,15 @@ class TolerancePolicy(Policy):
             self._crossing = (entering, slope, 1)
         size = float(np.linalg.norm(slope))
         return (slope / size, entering / size) if size > 0.0 else None
+
+    def _wrist_turning_around(self):
+        # a near miss's exact answer spins the two outer wrist joints against each other, the
+        # faster the closer it passes; one at its rate limit has turned a good part of the way
+        # round (1.6 deg of miss on a UR5e-class arm: 0.9 rad), which a crossing, on the other
+        # branch, would turn back while the tip waits (0.36 s late)
+        caps = np.asarray(self.limits.caps)[-3:]
+        shares = np.abs(np.asarray(self.previous_rates, dtype=float)[-3:]) / caps
+        return bool(np.max(shares) >= TURNING_AROUND)
 
     def _slope(self, jacobian, joints):
         determinant = float(np.linalg.det(jacobian))
