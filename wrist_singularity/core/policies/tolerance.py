@@ -356,9 +356,9 @@ class TolerancePolicy(Policy):
         # faster the closer it passes; one at its rate limit has turned a good part of the way
         # round (1.6 deg of miss on a UR5e-class arm: 0.9 rad), which a crossing, on the other
         # branch, would turn back while the tip waits (0.36 s late)
-        caps = np.asarray(self.limits.caps)[-3:]
-        shares = np.abs(np.asarray(self.previous_rates, dtype=float)[-3:]) / caps
-        return bool(np.max(shares) >= TURNING_AROUND)
+        caps = np.asarray(self.limits.caps, dtype=float)[-3:]
+        rates = np.abs(np.asarray(self.previous_rates, dtype=float)[-3:])
+        return bool(np.any((rates > 0.0) & (rates >= TURNING_AROUND * caps)))
 
     def _slope(self, jacobian, joints):
         determinant = float(np.linalg.det(jacobian))
