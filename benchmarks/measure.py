@@ -147,7 +147,8 @@ def arm_overrides(rate, robot='ur5e', policy='scaled'):
     """
     Return parameter overrides that run the three nodes on a shipped arm at a loop rate.
 
-    The command node jogs the tip 0.1 m at 0.01 m/s, long enough for any measurement.
+    The arm starts at its reference pose of ``compare``, clear of its singularities; the
+    command node jogs the tip 0.1 m at 0.01 m/s, long enough for any measurement.
 
     :param rate: plant, controller and command rate (Hz)
     :param robot: a shipped robot's name
@@ -155,9 +156,10 @@ def arm_overrides(rate, robot='ur5e', policy='scaled'):
     :returns: dict of node name to Parameter list
     """
     from wrist_singularity.core.robots import robot_description
+    from wrist_singularity.tools.arm_compare import REFERENCES
     description = Parameter('robot_description', value=robot_description(robot))
     return {'plant': [description, Parameter('integration_rate', value=float(rate)),
-                      Parameter('initial_positions', value=list(ARM_STARTS[robot]))],
+                      Parameter('initial_positions', value=list(REFERENCES[robot]))],
             'controller': [description, Parameter('control_rate', value=float(rate)),
                            Parameter('policy', value=policy)],
             'command': [Parameter('publish_rate', value=float(rate)),
@@ -165,10 +167,6 @@ def arm_overrides(rate, robot='ur5e', policy='scaled'):
                         Parameter('line_offset', value=[0.0, 0.0, -0.1]),
                         Parameter('line_speed', value=0.01)]}
 
-
-ARM_STARTS = {'ur5e': (0.3, -1.3, 1.6, -1.9, 0.5, 0.4),
-              'iiwa14': (0.3, 0.6, 0.2, -1.0, 0.3, 0.9, 0.2)}
-"""The arms' poses for the loop measurements, clear of their singularities."""
 
 ARM_LOOPS = (('UR5e-class arm, scaled', 'ur5e', 'scaled'),
              ('iiwa-class arm, nullspace', 'iiwa14', 'nullspace'))

@@ -300,6 +300,22 @@ def _near_miss(arm, singular, joint, build):
     return best
 
 
+def wrist_singular(arm: Arm, reference: np.ndarray):
+    """
+    Return the wrist joint and the reference with it turned to the wrist's singular pose.
+
+    The second-last joint is turned, within a quarter turn either way, to where
+    the task Jacobian's smallest singular value is least.
+
+    :param arm: the arm
+    :param reference: a pose
+    :returns: ``(joint index, pose)``
+    """
+    joint = len(arm.joint_names) - 2
+    return joint, turned_to_least(arm, reference, joint, reference[joint] - 0.5 * math.pi,
+                                  reference[joint] + 0.5 * math.pi)
+
+
 def scenarios(arm: Arm, reference: Sequence[float], notes: Optional[List[str]] = None,
               free_axis: Optional[int] = None) -> List[Scenario]:
     """
@@ -316,10 +332,7 @@ def scenarios(arm: Arm, reference: Sequence[float], notes: Optional[List[str]] =
     """
     count = len(arm.joint_names)
     reference = np.array(reference, dtype=float)
-    wrist_joint = count - 2
-    singular = turned_to_least(arm, reference, wrist_joint,
-                               reference[wrist_joint] - 0.5 * math.pi,
-                               reference[wrist_joint] + 0.5 * math.pi)
+    wrist_joint, singular = wrist_singular(arm, reference)
     position, rotation = arm.pose(singular)
     found: List[Scenario] = []
     limits = PositionLimits(arm.position_limits, arm.joint_names)
@@ -447,9 +460,7 @@ def reference_score(arm: Arm, reference: np.ndarray, limits: PositionLimits) -> 
     :param limits: the arm's position limits
     :returns: m/s per rad/s
     """
-    joint = len(arm.joint_names) - 2
-    singular = turned_to_least(arm, reference, joint, reference[joint] - 0.5 * math.pi,
-                               reference[joint] + 0.5 * math.pi)
+    joint, singular = wrist_singular(arm, reference)
     position, rotation = arm.pose(singular)
     direction = _wrist_direction(arm, singular, joint, slice(0, 3))
     poses = [singular]

@@ -324,9 +324,9 @@ class TolerancePolicy(Policy):
         where a wrist joint enters at its rate limit (:meth:`_wrist_turning_around`):
         that passage turns around the set, as the exact answer does, to the band's end.
         """
+        # asked only with a tolerance above 0: at 0 the step is time scaling's, with no QP
         jacobian = self.chain.task_jacobian(joints)
-        if (self.settings.orientation_tolerance <= 0.0
-                or jacobian.shape[0] != jacobian.shape[1]):
+        if jacobian.shape[0] != jacobian.shape[1]:
             return None
         if self.chain.margin(joints) >= CROSSING_BAND:
             self._crossing = None
@@ -358,7 +358,7 @@ class TolerancePolicy(Policy):
         # branch, would turn back while the tip waits (0.36 s late)
         caps = np.asarray(self.limits.caps, dtype=float)[-3:]
         rates = np.abs(np.asarray(self.previous_rates, dtype=float)[-3:])
-        return bool(np.any((rates > 0.0) & (rates >= TURNING_AROUND * caps)))
+        return bool(np.any(rates >= TURNING_AROUND * caps))  # the limits are above 0
 
     def _slope(self, jacobian, joints):
         determinant = float(np.linalg.det(jacobian))
