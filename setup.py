@@ -8,7 +8,7 @@ setup(
     name=package_name,
     version='0.1.0',
     packages=find_packages(exclude=['test', 'test.*', 'benchmarks', 'benchmarks.*']),
-    package_data={'wrist_singularity.nodes': ['fastdds_participant.xml'],
+    package_data={'wrist_singularity.nodes': ['fastdds_profiles.xml'],
                   'wrist_singularity': ['robots/*.urdf']},
     data_files=[
         ('share/ament_index/resource_index/packages', ['resource/' + package_name]),

@@ -79,7 +79,7 @@ def test_layout_for_ros2_run(install):
     site_packages = next(install.glob('lib/python3*/site-packages'))
     assert not (site_packages / 'benchmarks').exists()
     # the participant lease every executable announces (nodes/entry.py)
-    assert (site_packages / 'wrist_singularity' / 'nodes' / 'fastdds_participant.xml').is_file()
+    assert (site_packages / 'wrist_singularity' / 'nodes' / 'fastdds_profiles.xml').is_file()
     assert (install / 'share' / 'ament_index' / 'resource_index' / 'packages'
             / 'wrist_singularity').is_file()
     assert (install / 'share' / 'wrist_singularity' / 'package.xml').is_file()

@@ -9,6 +9,7 @@ reads the last message on each output.
 """
 
 import math
+import os
 from pathlib import Path
 import select
 import signal
@@ -24,7 +25,7 @@ from std_msgs.msg import Float64MultiArray
 
 from wrist_singularity.core.kinematics import JOINT_NAMES
 from wrist_singularity.nodes.conversions import hand_rates_to_msg
-from wrist_singularity.nodes.entry import STOP_SIGNALS
+from wrist_singularity.nodes.entry import PROFILE_VARIABLES, STOP_SIGNALS
 from wrist_singularity.tools.processes import stop_process_group
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -165,6 +166,9 @@ def assert_stopped_by(sig, commands, arrays, status, stderr):
     assert velocities == [0.0] * 4 and data == [0.0] * 4
     assert status == 0, stderr
     assert f'stopping the robot on {sig.name}' in stderr
+    # before: Fast DDS's heartbeat every 3 s, after which alone a reader of another process
+    # acknowledges, left every stop waiting out its 0.5 s, unacknowledged, on each output
+    assert 'not acknowledged' not in stderr, stderr
     assert 'Traceback' not in stderr
 
 
@@ -204,6 +208,46 @@ def test_a_signal_to_the_one_process_loop_mid_path_ends_with_zero(loop, reliabil
     reliability(f'wrist_loop stopped with {sig.name} mid-path', 1,
                 'zero rates on joint_rate_cmd and on the Float64MultiArray output, a log line '
                 'naming the signal; exit status 0', 'nothing')
+
+
+FROZEN_READER = """
+import sys
+import rclpy
+from std_msgs.msg import Float64MultiArray
+
+rclpy.init()
+node = rclpy.create_node('frozen_drive')
+node.create_subscription(Float64MultiArray, sys.argv[1], lambda msg: None, 10)
+rclpy.spin(node)
+"""
+
+
+def test_a_stop_a_frozen_reader_does_not_acknowledge_is_said(loop, reliability):
+    # a reader with Fast DDS's own 20 s lease, so that it stays matched once frozen
+    environment = {name: value for name, value in os.environ.items()
+                   if name not in PROFILE_VARIABLES}
+    reader = subprocess.Popen([sys.executable, '-c', FROZEN_READER, OUTPUT], cwd=ROOT,
+                              env=environment, start_new_session=True)
+    process = start_controller()
+    observer = loop.add(Node('observer', context=loop.context))
+    try:
+        commands, arrays, feed = drive_until_moving(loop, process)
+        # the test's own reader and the frozen drive's
+        assert loop.spin_until(lambda: (feed(), observer.count_subscribers(OUTPUT) == 2)[1],
+                               20.0), 'the drive never subscribed'
+        os.killpg(reader.pid, signal.SIGSTOP)
+        status, stderr = end_by_signal(loop, process, signal.SIGTERM)
+    finally:
+        stop_process_group(process)
+        stop_process_group(reader, signal.SIGKILL)
+    velocities, data = last_outputs(commands, arrays)
+    assert velocities == [0.0] * 4 and data == [0.0] * 4
+    assert status == 0, stderr
+    # only the frozen drive's output: the test's own readers acknowledged both
+    assert f'zero rates on {OUTPUT} not acknowledged within 0.5 s' in stderr, stderr
+    reliability('a drive frozen (SIGSTOP) when the controller is stopped', 1,
+                'the zero rates sent on every output, a warning naming the output whose reader '
+                'did not acknowledge them within 0.5 s; exit status 0', 'nothing')
 
 
 def test_a_fault_in_a_callback_ends_with_zero_and_a_reason(loop, reliability):

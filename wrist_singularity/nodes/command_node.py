@@ -33,7 +33,6 @@ import math
 import sys
 
 from geometry_msgs.msg import PoseStamped, TwistStamped
-from rclpy.duration import Duration
 from rclpy.event_handler import PublisherEventCallbacks
 from rclpy.node import Node
 from std_srvs.srv import Trigger
@@ -55,7 +54,7 @@ from wrist_singularity.nodes.parameters import (declare, destroyed_on_failure, f
                                                 fix_after_start, hand_rates_specs, MAX_LOOP_RATE,
                                                 MIN_LOOP_RATE, non_empty, one_of, positive,
                                                 Spec, type_clash_refused)
-from wrist_singularity.nodes.publishers import NEWEST_ONLY
+from wrist_singularity.nodes.publishers import NEWEST_ONLY, STOP_ACK_TIMEOUT, unacknowledged
 
 LONGEST_STEP = 1.0
 """Longest step (s) the follower predicts over, however far apart the tip poses come."""
@@ -238,12 +237,15 @@ class CommandNode(Node):
         return True, message
 
     def stop_motion(self):
-        """Stop the path and command the hand still."""
+        """Stop the path, command the hand still, and warn if that is not acknowledged."""
         self.running = False
         self._start_pending = False
         self._send(self.get_clock().now().to_msg(),
                    (0.0,) * (6 if self._values['arm_motion'] else 3))
-        self._publisher.wait_for_all_acked(Duration(seconds=0.5))
+        if unacknowledged([self._publisher]):
+            self.get_logger().warning(
+                f'zero hand rates on {self._publisher.topic_name} not acknowledged within '
+                f'{STOP_ACK_TIMEOUT} s: a subscriber may not have received the stop')
 
     def _count_listeners(self, status=None):
         self._listeners = self._publisher.get_subscription_count()

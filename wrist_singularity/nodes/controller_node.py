@@ -85,13 +85,11 @@ from wrist_singularity.nodes.parameters import (arm_specs, declare, DESCRIPTION_
                                                 non_empty, one_of, ParameterError, positive, Spec,
                                                 STOP_WITHIN, type_clash_refused, valid_topic,
                                                 wrist_specs)
-from wrist_singularity.nodes.publishers import PublisherCheck
+from wrist_singularity.nodes.publishers import (PublisherCheck, STOP_ACK_TIMEOUT,
+                                                unacknowledged)
 
 DEFAULT_DEADBAND = 1e-3
 """Hand rates below this (rad/s, 0.06 deg/s) count as zero: joystick noise, float residue."""
-
-STOP_ACK_TIMEOUT = 0.5
-"""Seconds the stop on the way out waits for its zero rates to be acknowledged."""
 
 
 def free_axes_check(value):
@@ -618,13 +616,15 @@ class ControllerNode(Node):
             self._output_publisher.publish(self._messages.array(rates))
 
     def stop_motion(self):
-        """Publish zero rates on every output and wait, briefly, for them to be received."""
+        """Publish zero rates on every output, wait briefly for them to be received, or warn."""
         if self.core is None:
             return
         self._publish_rates(self._node_ns(), self.core.hold_still())
-        for publisher in (self._command_publisher, self._output_publisher):
-            if publisher is not None:
-                publisher.wait_for_all_acked(Duration(seconds=STOP_ACK_TIMEOUT))
+        late = unacknowledged((self._command_publisher, self._output_publisher))
+        if late:
+            self.get_logger().warning(
+                f"zero rates on {', '.join(late)} not acknowledged within {STOP_ACK_TIMEOUT} s: "
+                'a subscriber may not have received the stop')
 
     def _publishers_changed(self, before, problem):
         self._blocked = problem

@@ -17,8 +17,9 @@ Ways out, and what each does before the process ends:
 * an external shutdown of the context.
 
 In every case each node's ``stop_motion()`` runs while the context is still
-up (the controller publishes zero rates on every output and waits for them
-to be acknowledged), then the nodes are destroyed.  SIGKILL cannot be
+up (the controller publishes zero rates on every output and waits, at most
+:data:`~wrist_singularity.nodes.publishers.STOP_ACK_TIMEOUT`, for them to be
+acknowledged, and warns when they are not), then the nodes are destroyed.  SIGKILL cannot be
 caught: a drive needs its own command watchdog for that.
 
 The teardown after the stop gets :data:`TEARDOWN_TIMEOUT`.  Fast DDS 2.14 can
@@ -71,21 +72,26 @@ STOP_SIGNALS = tuple(getattr(signal, name) for name in (
 """The signals whose default action ends the process and that a handler can catch: each one
 stops the wrist first.  SIGKILL and SIGSTOP cannot be caught; SIGPIPE Python ignores."""
 
-PARTICIPANT_PROFILE = Path(__file__).with_name('fastdds_participant.xml')
-"""Fast DDS's default participant with a lease of one second (see :func:`short_lease`)."""
+PACKAGE_PROFILES = Path(__file__).with_name('fastdds_profiles.xml')
+"""Fast DDS's defaults with a lease of one second and a heartbeat every 0.1 s (see
+:func:`use_package_profiles`)."""
 
 PROFILE_VARIABLES = ('FASTRTPS_DEFAULT_PROFILES_FILE', 'FASTDDS_DEFAULT_PROFILES_FILE')
 """The variables that name a Fast DDS profiles file (Fast DDS 2 reads the first, 3 the second)."""
 
 
-def short_lease(environment=os.environ):
+def use_package_profiles(environment=os.environ):
     """
-    Have this process's DDS participant announce a lease of one second, unless a profile is set.
+    Give this process's DDS entities the package's Fast DDS profiles, unless a profile is set.
 
     A process that is killed cannot say it left; its publishers count on the
     others' inputs until its participant's lease runs out, 20 s by Fast DDS's
     default, and a restarted controller would be refused for that long
-    (:mod:`~wrist_singularity.nodes.publishers`).  A user's own Fast DDS
+    (:mod:`~wrist_singularity.nodes.publishers`): the package's lease is one
+    second.  A reader in another process acknowledges a sample only after
+    the writer's heartbeat, every 3 s by default, so the stop's zero rates
+    would never be acknowledged within its wait: the package's writers send
+    one every 0.1 s while a sample is unacknowledged.  A user's own Fast DDS
     profile is left alone.  Call before ``rclpy.init``.
 
     :param environment: the process's environment
@@ -94,7 +100,7 @@ def short_lease(environment=os.environ):
     if any(environment.get(name) for name in PROFILE_VARIABLES):
         return False
     for name in PROFILE_VARIABLES:
-        environment[name] = str(PARTICIPANT_PROFILE)
+        environment[name] = str(PACKAGE_PROFILES)
     return True
 
 
@@ -182,7 +188,7 @@ def run(node_classes, args=None, description=''):
     full_args = list(sys.argv if args is None else args)
     try:  # rcl parses the ROS arguments here: a params file missing or not YAML is refused
         options = parse_options(full_args, description)
-        short_lease()
+        use_package_profiles()
         rclpy.init(args=full_args, signal_handler_options=SignalHandlerOptions.NO)
     except Exception as error:
         print(f'{Path(full_args[0]).name if full_args else "wrist_singularity"}: cannot start: '

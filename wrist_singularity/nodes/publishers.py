@@ -22,8 +22,10 @@ followed at once.  Other publishers count for their own lease (Fast DDS's
 default is 20 s).
 """
 
-from typing import Callable, Optional
+import time
+from typing import Callable, List, Optional
 
+from rclpy.duration import Duration
 from rclpy.event_handler import SubscriptionEventCallbacks
 
 from wrist_singularity.nodes.conversions import quote
@@ -38,6 +40,32 @@ A step acts on the newest state or command; one queued behind a newer one is sta
 it only delays the newer one.  ros2_controllers keep the newest command the same way (a realtime
 buffer).  Under load this sheds the stale messages instead of carrying a backlog that makes every
 later step late."""
+
+
+STOP_ACK_TIMEOUT = 0.5
+"""Seconds a stopping node waits, in all, for its last messages to be acknowledged."""
+
+
+def unacknowledged(publishers, timeout=STOP_ACK_TIMEOUT) -> List[str]:
+    """
+    Wait until every reliable subscriber has acknowledged the publishers' messages, or a timeout.
+
+    The publishers share the one timeout, so a stop on two outputs waits no
+    longer than on one.
+
+    :param publishers: rclpy publishers (None among them is skipped)
+    :param timeout: seconds to wait in all
+    :returns: the topics of the publishers not acknowledged in time, in order
+    """
+    deadline = time.monotonic() + timeout
+    late = []
+    for publisher in publishers:
+        if publisher is None:
+            continue
+        left = max(deadline - time.monotonic(), 0.0)
+        if not publisher.wait_for_all_acked(Duration(seconds=left)):
+            late.append(publisher.topic_name)
+    return late
 
 
 def node_of(endpoint):
