@@ -215,9 +215,18 @@ import sys
 import rclpy
 from std_msgs.msg import Float64MultiArray
 
+said = []
+
+
+def received(msg):
+    if not said:
+        print('received', flush=True)
+        said.append(msg)
+
+
 rclpy.init()
 node = rclpy.create_node('frozen_drive')
-node.create_subscription(Float64MultiArray, sys.argv[1], lambda msg: None, 10)
+node.create_subscription(Float64MultiArray, sys.argv[1], received, 10)
 rclpy.spin(node)
 """
 
@@ -227,14 +236,18 @@ def test_a_stop_a_frozen_reader_does_not_acknowledge_is_said(loop, reliability):
     environment = {name: value for name, value in os.environ.items()
                    if name not in PROFILE_VARIABLES}
     reader = subprocess.Popen([sys.executable, '-c', FROZEN_READER, OUTPUT], cwd=ROOT,
-                              env=environment, start_new_session=True)
+                              env=environment, stdout=subprocess.PIPE, text=True,
+                              start_new_session=True)
     process = start_controller()
-    observer = loop.add(Node('observer', context=loop.context))
     try:
         commands, arrays, feed = drive_until_moving(loop, process)
-        # the test's own reader and the frozen drive's
-        assert loop.spin_until(lambda: (feed(), observer.count_subscribers(OUTPUT) == 2)[1],
-                               20.0), 'the drive never subscribed'
+
+        def drive_received():
+            feed()
+            return bool(select.select([reader.stdout], [], [], 0.0)[0])
+
+        # a message received: the controller's writer has matched the drive, not only the graph
+        assert loop.spin_until(drive_received, 20.0), 'the drive never received a command'
         os.killpg(reader.pid, signal.SIGSTOP)
         status, stderr = end_by_signal(loop, process, signal.SIGTERM)
     finally:
