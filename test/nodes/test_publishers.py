@@ -1,10 +1,12 @@
 """One publisher per input: the matched count decides, the graph names the publishers."""
 
+import time
+
 from geometry_msgs.msg import Twist
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
 
-from wrist_singularity.nodes.publishers import node_of, PublisherCheck
+from wrist_singularity.nodes.publishers import node_of, PublisherCheck, unacknowledged
 
 
 class Endpoint:
@@ -20,6 +22,31 @@ def test_a_publisher_whose_node_is_not_yet_in_the_graph_is_said_so():
     # what rmw reports for a publisher matched before its node's name arrived
     assert node_of(Endpoint('_NODE_NAMESPACE_UNKNOWN_', '_NODE_NAME_UNKNOWN_')) == \
         'a node not yet named in the graph'
+
+
+class Acking:
+    """A publisher whose readers acknowledge, or not, or whose middleware cannot say."""
+
+    def __init__(self, topic_name, answer):
+        self.topic_name, self.answer, self.waits = topic_name, answer, []
+
+    def wait_for_all_acked(self, timeout):
+        seconds = timeout.nanoseconds * 1e-9
+        self.waits.append(seconds)
+        if isinstance(self.answer, Exception):
+            raise self.answer
+        if not self.answer:
+            time.sleep(seconds)  # a reader that never answers: the whole wait
+        return self.answer
+
+
+def test_a_stop_names_the_outputs_not_acknowledged_within_one_shared_wait():
+    acked, late, unknown = Acking('/a', True), Acking('/b', False), Acking('/c', RuntimeError())
+    after = Acking('/d', True)
+    assert unacknowledged([acked, None, late, unknown, after], timeout=0.2) == ['/b', '/c']
+    assert acked.waits[0] > 0.19 and late.waits[0] > 0.19
+    # the late one took the whole 0.2 s: the outputs after it are asked at once, not waited for
+    assert unknown.waits[0] < 0.01 and after.waits[0] < 0.01
 
 
 class GraphCounted(Node):

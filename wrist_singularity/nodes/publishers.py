@@ -51,7 +51,8 @@ def unacknowledged(publishers, timeout=STOP_ACK_TIMEOUT) -> List[str]:
     Wait until every reliable subscriber has acknowledged the publishers' messages, or a timeout.
 
     The publishers share the one timeout, so a stop on two outputs waits no
-    longer than on one.
+    longer than on one.  A middleware that cannot say (the call fails) counts
+    as not acknowledging: the stop was sent, its delivery is not known.
 
     :param publishers: rclpy publishers (None among them is skipped)
     :param timeout: seconds to wait in all
@@ -63,7 +64,11 @@ def unacknowledged(publishers, timeout=STOP_ACK_TIMEOUT) -> List[str]:
         if publisher is None:
             continue
         left = max(deadline - time.monotonic(), 0.0)
-        if not publisher.wait_for_all_acked(Duration(seconds=left)):
+        try:
+            acknowledged = publisher.wait_for_all_acked(Duration(seconds=left))
+        except Exception:  # an rmw without the call: the stop is out, not known to be in
+            acknowledged = False
+        if not acknowledged:
             late.append(publisher.topic_name)
     return late
 
