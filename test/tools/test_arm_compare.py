@@ -183,6 +183,46 @@ def test_a_seven_joint_arm_jogs_out_of_its_straight_up_pose_in_the_lost_directio
         assert row.peak_rate <= 1.0 + 1e-9
 
 
+def test_the_kr6s_all_zero_jog_keeps_its_tool_within_2_deg_until_it_leaves_the_reach():
+    # the all-zero pose is 1e-17 from the wrist's singular set and the arm nearly stretched:
+    # the jog's straight line, tangent to the reach there, leaves it, and the table's worst
+    # tool angle (2.45 deg under tolerance) is taken once the arm is stretched, the tool let
+    # lag to keep the tip on the line; the turn off the wrist's set itself stays within 0.9 deg
+    # and 0.1 mm, within the singular-starts goal (2 deg, 5 mm)
+    from wrist_singularity.core.arm import Arm
+    from wrist_singularity.core.arm_motion import run
+    from wrist_singularity.core.policies import make_policy
+    from wrist_singularity.core.policies.settings import arm_settings
+    from wrist_singularity.core.robots import robot_description
+    from wrist_singularity.tools.arm_compare import (jog_errors, ORIENTATION_TOLERANCE, RATE,
+                                                     REFERENCES, scenarios)
+    arm = Arm(robot_description('kr6'))
+    jog = next(case for case in scenarios(arm, REFERENCES['kr6']) if case.case == 'start lost')
+    start = arm.pose(jog.start)[0]
+    end = start + jog.motion.duration * jog.motion.twist[:3]
+    # the line's end is further from the base's axis than its start, by about y^2 / 2r: 1.05 mm
+    assert math.hypot(end[0], end[1]) - math.hypot(start[0], start[1]) > 0.9e-3
+    policy = make_policy('tolerance',
+                         arm_settings(arm, orientation_tolerance=ORIENTATION_TOLERANCE))
+    result = run(arm, policy, jog.start, jog.motion, RATE)
+    tips, tools = jog_errors(arm, result, jog.motion)
+    margins = np.array([arm.margin(joints) for joints in result.joints])
+    # off the wrist's set (its smallest singular value risen above 5e-4, 1.2e-3 at most), then
+    # stretched: the reach's singular value falling through 5e-4 again
+    off = int(np.argmax(margins > 5e-4))
+    stretched = off + int(np.argmax(margins[off:] < 5e-4))
+    assert 0 < off < stretched < len(margins) - 1, (off, stretched)
+    assert math.degrees(tools[:stretched].max()) <= 1.0
+    assert tips[:stretched].max() <= 5e-4
+    # the lost linear direction there is outward, along the base-to-tip line
+    u = np.linalg.svd(arm.task_jacobian(result.joints[-1]))[0]
+    tip = arm.pose(result.joints[-1])[0]
+    outward = np.array([tip[0], tip[1], 0.0]) / math.hypot(tip[0], tip[1])
+    assert abs(float(u[:3, -1] @ outward)) >= 0.99
+    # stretched, the tool lags to keep the tip on the line, within the tolerance
+    assert tools.max() <= ORIENTATION_TOLERANCE * (1.0 + 1e-6)
+
+
 FRANKA_DH = ((0.0, 0.333, 0.0), (0.0, 0.0, -math.pi / 2), (0.0, 0.316, math.pi / 2),
              (0.0825, 0.0, math.pi / 2), (-0.0825, 0.384, -math.pi / 2), (0.0, 0.0, math.pi / 2),
              (0.088, 0.0, math.pi / 2))
