@@ -58,3 +58,28 @@ def test_a_wrist_entering_the_band_at_its_rate_limit_turns_around_and_is_on_time
     assert FOLDING in states and not any(isinstance(state, tuple) for state in states)
     assert row.outcome == 'arrived' and row.time_lost <= 0.05, row
     assert row.position_error < 1.0 and row.orientation_error < 1.0, row
+
+
+def test_a_wrist_joint_held_at_its_stop_does_not_stand_the_arm_still_for_good():
+    # seed 13's fourth KR 6 path, a turn missing the set by 1.9 deg: A4 reaches its -185 deg stop
+    # as the wrist passes. The QP's answer had A4 -1e-9 rad/s past the stop (within the
+    # solver's accuracy), the stops' common factor for that was 0, and the arm stood still
+    # there for the 6.8 s left (halted: joint_a4 at its limit), as on seed 15's first path
+    from wrist_singularity.core.arm_motion import run
+    from wrist_singularity.core.policies import make_policy
+    from wrist_singularity.core.policies.settings import arm_settings
+    from wrist_singularity.tools.arm_compare import measure, RATE
+    arm = Arm(robot_description('kr6'))
+    path = random_paths(arm, REFERENCES['kr6'], 13)[3]
+    assert path.case == 'rotation 4 (1.9 deg)'
+    tolerance = math.radians(3.0)
+    result = run(arm, make_policy('tolerance', arm_settings(arm, orientation_tolerance=tolerance)),
+                 path.start, path.motion, RATE)
+    stop = arm.actuated[3].lower
+    # it reaches the stop, and stays at it without passing it
+    assert np.min(result.joints[:, 3]) == stop
+    row = measure(arm, path, make_policy('tolerance', arm_settings(
+        arm, orientation_tolerance=tolerance)), 'tolerance')
+    assert row.outcome == 'arrived' and row.time_lost <= 0.15, row
+    assert row.position_error < 1.0 and row.orientation_error <= 3.0 + 1e-3, row
+    assert row.peak_rate <= 1.0 + 1e-9

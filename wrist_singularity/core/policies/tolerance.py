@@ -94,7 +94,8 @@ class TolerancePolicy(Policy):
         such that  J_v q_dot = s v                       (the tip on its path)
                    |e + dt (s w - J_w q_dot)| <= max(tol, |e|)    (the tool within the
                                                                     tolerance)
-                   low <= q_dot <= high                  (rate limits and joint stops)
+                   low <= q_dot <= high                  (rate limits and joint stops; the
+                                                          answer clipped to them)
                    0 <= s <= 1
 
     The tool lags in the direction the wrist cannot turn near its singularity,
@@ -435,7 +436,11 @@ class TolerancePolicy(Policy):
             direction = after / reach
             inequality[4 + cut] = direction @ rate
             upper[4 + cut] = (limit - float(direction @ deviation)) / dt + SLACK
-        return float(min(1.0, max(0.0, solution[count]))), np.array(solution[:count])
+        # within the solver's accuracy of its bounds, and exactly within them: a joint held at
+        # its stop answered -1e-9 rad/s past it, and the stops' common factor for that, 0,
+        # stood the whole arm still there for good
+        rates = np.clip(solution[:count], low[:count], high[:count])
+        return float(min(1.0, max(0.0, solution[count]))), rates
 
     def _solved(self, size, hessian, gradient, equality, inequality, lower, upper, low, high):
         from proxsuite import proxqp
