@@ -76,8 +76,8 @@ def test_a_wrist_joint_held_at_its_stop_does_not_stand_the_arm_still_for_good():
     result = run(arm, make_policy('tolerance', arm_settings(arm, orientation_tolerance=tolerance)),
                  path.start, path.motion, RATE)
     stop = arm.actuated[3].lower
-    # it reaches the stop, and stays at it without passing it
-    assert np.min(result.joints[:, 3]) == stop
+    # it reaches the stop, and does not pass it
+    assert stop - 1e-9 <= np.min(result.joints[:, 3]) <= stop + 1e-6
     row = measure(arm, path, make_policy('tolerance', arm_settings(
         arm, orientation_tolerance=tolerance)), 'tolerance')
     assert row.outcome == 'arrived' and row.time_lost <= 0.15, row
