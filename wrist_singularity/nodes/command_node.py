@@ -54,7 +54,7 @@ from wrist_singularity.nodes.parameters import (declare, destroyed_on_failure, f
                                                 fix_after_start, hand_rates_specs, MAX_LOOP_RATE,
                                                 MIN_LOOP_RATE, non_empty, one_of, positive,
                                                 Spec, type_clash_refused)
-from wrist_singularity.nodes.publishers import NEWEST_ONLY, STOP_ACK_TIMEOUT, unacknowledged
+from wrist_singularity.nodes.publishers import NEWEST_ONLY, warn_unacknowledged
 
 LONGEST_STEP = 1.0
 """Longest step (s) the follower predicts over, however far apart the tip poses come."""
@@ -242,10 +242,7 @@ class CommandNode(Node):
         self._start_pending = False
         self._send(self.get_clock().now().to_msg(),
                    (0.0,) * (6 if self._values['arm_motion'] else 3))
-        if unacknowledged([self._publisher]):
-            self.get_logger().warning(
-                f'zero hand rates on {self._publisher.topic_name} not acknowledged within '
-                f'{STOP_ACK_TIMEOUT} s: a subscriber may not have received the stop')
+        warn_unacknowledged(self.get_logger(), 'zero hand rates', [self._publisher])
 
     def _count_listeners(self, status=None):
         self._listeners = self._publisher.get_subscription_count()

@@ -85,8 +85,7 @@ from wrist_singularity.nodes.parameters import (arm_specs, declare, DESCRIPTION_
                                                 non_empty, one_of, ParameterError, positive, Spec,
                                                 STOP_WITHIN, type_clash_refused, valid_topic,
                                                 wrist_specs)
-from wrist_singularity.nodes.publishers import (PublisherCheck, STOP_ACK_TIMEOUT,
-                                                unacknowledged)
+from wrist_singularity.nodes.publishers import PublisherCheck, warn_unacknowledged
 
 DEFAULT_DEADBAND = 1e-3
 """Hand rates below this (rad/s, 0.06 deg/s) count as zero: joystick noise, float residue."""
@@ -620,11 +619,8 @@ class ControllerNode(Node):
         if self.core is None:
             return
         self._publish_rates(self._node_ns(), self.core.hold_still())
-        late = unacknowledged((self._command_publisher, self._output_publisher))
-        if late:
-            self.get_logger().warning(
-                f"zero rates on {', '.join(late)} not acknowledged within {STOP_ACK_TIMEOUT} s: "
-                'a subscriber may not have received the stop')
+        warn_unacknowledged(self.get_logger(), 'zero rates',
+                            (self._command_publisher, self._output_publisher))
 
     def _publishers_changed(self, before, problem):
         self._blocked = problem

@@ -73,6 +73,22 @@ def unacknowledged(publishers, timeout=STOP_ACK_TIMEOUT) -> List[str]:
     return late
 
 
+def warn_unacknowledged(logger, what, publishers) -> List[str]:
+    """
+    Wait for a stop's messages to be acknowledged (:func:`unacknowledged`); warn of the late ones.
+
+    :param logger: the node's logger
+    :param what: what was sent, for the warning (``zero rates``)
+    :param publishers: the publishers it was sent on
+    :returns: the topics not acknowledged in time
+    """
+    late = unacknowledged(publishers)
+    if late:
+        logger.warning(f"{what} on {', '.join(late)} not acknowledged within "
+                       f'{STOP_ACK_TIMEOUT} s: a subscriber may not have received the stop')
+    return late
+
+
 def node_of(endpoint):
     """
     Return the full name of the node behind a graph endpoint.
