@@ -304,6 +304,7 @@ class Arm:
         """One joint more than the task needs (a 7-joint arm, or 6 joints and a free axis): the
         null-space policies (pinv, nullspace) run, on a one-dimensional null space."""
         self.velocity_limits = tuple(joint.velocity for joint in self.actuated)
+        self._fastest = max(self.velocity_limits, default=0.0)
         self.continuous = tuple(joint.kind == 'continuous' for joint in self.actuated)
         self._base = self.model.getFrameId(base_link, pinocchio.BODY)
         self._tip = self.model.getFrameId(tip_link, pinocchio.BODY)
@@ -678,7 +679,7 @@ class Arm:
         :param dt: the step's length (s)
         :returns: the reach of the singular stop's check
         """
-        return max(0.02, 3.0 * dt * max(self.velocity_limits))
+        return max(0.02, 3.0 * dt * self._fastest)
 
     def hand_rates(self, joints: Vector, rates: Vector) -> np.ndarray:
         """

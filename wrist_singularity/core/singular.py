@@ -517,6 +517,9 @@ class Solver:
         self._joints = None
         self.escape = Escape(self._driven_jacobian, [centre[i] for i in self.driven],
                              bool(getattr(chain, 'bounded_task', False)))
+        # the chain's own exact inverse, where the policy drives the joints it is for
+        self._exact = (getattr(chain, 'exact_inverse', None)
+                       if self.driven == tuple(chain.primary_joints) else None)
         self.last: Optional[Solved] = None
         """The last step's :class:`Solved`, or None after the exact inverse."""
 
@@ -549,10 +552,8 @@ class Solver:
             self.escape.reset()
             self.last = None
             return (0.0,) * self._count
-        exact = (getattr(self.chain, 'exact_inverse', None)
-                 if self.driven == tuple(self.chain.primary_joints) else None)
-        if damping == 0.0 and exact is not None:
-            rates = exact(joints, task_rates, self.band)
+        if damping == 0.0 and self._exact is not None:
+            rates = self._exact(joints, task_rates, self.band)
             if rates is not None:
                 self.escape.reset()
                 self.last = None
@@ -636,6 +637,11 @@ class SingularStop:
         names = getattr(chain, 'joint_names', None)
         self._every_joint = names is not None and self.driven == list(range(len(names)))
         """Every joint is driven: the Jacobian is the driven joints', no columns to pick."""
+        # the chain's optional parts, looked up once: a step asks for them at every command
+        self._stop_reach = getattr(chain, 'stop_reach', None)
+        self._bound = getattr(chain, 'least_singular_value', None)
+        self._decomposition = (getattr(chain, 'decomposition', None) if self._every_joint
+                               else None)
 
     def apply(self, rates: Vector, joints: Vector, task_rates: Vector, dt: float,
               saturated: bool = True) -> Tuple[Tuple[float, ...], float]:
@@ -653,17 +659,13 @@ class SingularStop:
         w = np.asarray(task_rates, dtype=float)
         if not w.any():
             return rates, 1.0
-        reach = STOP_REACH
-        if hasattr(self.chain, 'stop_reach'):
-            reach = self.chain.stop_reach(dt)
-        bound = getattr(self.chain, 'least_singular_value', None)
-        if bound is not None and bound(joints) >= reach:
+        reach = STOP_REACH if self._stop_reach is None else self._stop_reach(dt)
+        if self._bound is not None and self._bound(joints) >= reach:
             return rates, 1.0  # cheaply known to be far from the set
         here = np.asarray(joints, dtype=float)
-        decomposition = getattr(self.chain, 'decomposition', None)
-        if decomposition is not None and self._every_joint:
+        if self._decomposition is not None:
             # the arm keeps one per pose: a redundant policy's inverse has taken it already
-            u, s, vt = decomposition(here)
+            u, s, vt = self._decomposition(here)
         else:
             u, s, vt = np.linalg.svd(self._driven_jacobian(here))
         k = len(s) - 1

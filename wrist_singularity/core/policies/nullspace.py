@@ -12,6 +12,7 @@ from wrist_singularity.core.policies.solution_line import (band, least_peak, on_
                                                            solution_line)
 from wrist_singularity.core.policies.tolerance import LendsTolerance
 from wrist_singularity.core.position_limits import PositionLimits
+from wrist_singularity.core.singular import magnitude
 from wrist_singularity.core.wrist import Wrist
 
 
@@ -70,7 +71,7 @@ class NullSpacePolicy(LendsTolerance, Policy):
             # a command mostly beyond the reach stops the chain, its null motion too
             return line.particular
         caps = self.limits.caps
-        reach = max(float(np.linalg.norm(hand_rates)), max(map(abs, line.particular.tolist())))
+        reach = max(magnitude(hand_rates), max(map(abs, line.particular.tolist())))
         relative = getattr(wrist, 'relative_steering', False)
         # on an arm the band is the rate limits: the hand's rate, in m/s and rad/s mixed, is no
         # bound of a joint's, and pinv's largest rate left no room to move along the line
