@@ -13,7 +13,8 @@ Benchmarks of the core and the loop, printed side by side as Markdown.
 4. the comparison run in simulated time: wall time against simulated time;
 5. resident memory per node process;
 6. the whole arm: a control step of each arm policy on the 6- and 7-joint test
-   robots (Jacobian, policy and limits), beside the wrist's, and the loop rate
+   robots (Jacobian, policy and limits, and with the controller's messages: the
+   JointState read, the two rate messages written), beside the wrist's, and the loop rate
    the three nodes hold on the UR5e-class arm in one process.
 
 A missed cycle is a plant step whose command was not computed from the state
@@ -99,9 +100,12 @@ def arm_steps(count):
     :param count: steps per measurement
     :returns: list of dicts: robot, joints, policy, step (us), jacobian (us)
     """
+    from sensor_msgs.msg import JointState
     from wrist_singularity.core.arm import Arm
+    from wrist_singularity.core.configuration import chain_map
     from wrist_singularity.core.policies.settings import arm_settings
     from wrist_singularity.core.robots import robot_description
+    from wrist_singularity.nodes.conversions import JointReader, RateCommand
     rows = []
     for robot in ('ur5e', 'iiwa14'):
         arm = Arm(robot_description(robot))
@@ -109,6 +113,12 @@ def arm_steps(count):
         poses = rng.uniform(-1.0, 1.0, (count, len(arm.joint_names)))
         twists = rng.uniform(-0.1, 0.1, (count, 6))
         jacobian = 1e6 / best_rate(lambda: [arm.task_jacobian(q) for q in poses], count)
+        # the controller's messages: the state read from a JointState, the rates written to
+        # its two outputs (a JointState and a Float64MultiArray in the arm's joint order)
+        joint_map = chain_map(arm)
+        reader, written = JointReader(joint_map, 'position'), RateCommand(joint_map,
+                                                                          arm.joint_names)
+        states = [JointState(name=list(arm.joint_names), position=q.tolist()) for q in poses]
         for name, policy in POLICIES.items():
             if policy.unsupported(arm) or name == 'tolerance':
                 # tolerance keeps the commanded orientation: a random pose is a jump of the tool
@@ -119,8 +129,23 @@ def arm_steps(count):
             # 0.6 s each were all within one such slow spell in one benchmark of four
             step = 1e6 / best_rate(lambda: [stepping.step(q, w, 0.005)
                                             for q, w in zip(poses, twists)], count, ARM_REPEATS)
+
+            def with_messages():
+                for state, twist in zip(states, twists):
+                    rates = stepping.step(reader.read(state), twist, 0.005).joint_rates
+                    written.joint_state(STAMP_NS, rates)
+                    written.array(rates)
+            messages = 1e6 / best_rate(with_messages, count, ARM_REPEATS)
+            # two fresh policies, one stepped through the messages, command the same rates
+            direct, through = (make_policy(name, arm_settings(arm)) for _ in range(2))
+            for state, pose, twist in list(zip(states, poses, twists))[:20]:
+                rates = direct.step(pose, twist, 0.005).joint_rates
+                sent = written.array(through.step(reader.read(state), twist, 0.005).joint_rates)
+                if list(sent.data) != list(rates):
+                    raise BenchmarkError(f'{robot} {name}: the rates through the messages, '
+                                         f'{list(sent.data)}, are not its own, {list(rates)}')
             rows.append({'robot': robot, 'joints': len(arm.joint_names), 'policy': name,
-                         'step': step, 'jacobian': jacobian})
+                         'step': step, 'messages': messages, 'jacobian': jacobian})
         if robot == 'ur5e':
             rows += tolerance_steps(arm, jacobian)
     return rows
@@ -128,6 +153,9 @@ def arm_steps(count):
 
 ARM_REPEATS = 7
 """Timings of each arm policy's steps, of which the best is reported."""
+
+STAMP_NS = 1_700_000_000_123_456_789
+"""A rate command's stamp (ns), as the controller writes the state's into it."""
 
 
 def tolerance_steps(arm, jacobian):
@@ -421,13 +449,15 @@ def arm_section(options, seconds, emit):
     emit()
     wrist = {row['policy']: 1e6 / row['ours']
              for row in core_steps(2000 if options.quick else 5000)}
-    emit('| robot | joints | policy | control step (us) | of it the Jacobian (us) | '
-         "the wrist's step (us) |")
-    emit('|---|---|---|---|---|---|')
+    emit('| robot | joints | policy | control step (us) | with its messages (us) | '
+         "of it the Jacobian (us) | the wrist's step (us) |")
+    emit('|---|---|---|---|---|---|---|')
     for row in arm_steps(1000 if options.quick else 3000):
         same = wrist.get(row['policy'])
+        messages = row.get('messages')
         emit(f"| {row['robot']} | {row['joints']} | {row['policy']} | {row['step']:.0f} | "
-             f"{row['jacobian']:.0f} | {'—' if same is None else f'{same:.0f}'} |")
+             f"{'—' if messages is None else f'{messages:.0f}'} | {row['jacobian']:.0f} | "
+             f"{'—' if same is None else f'{same:.0f}'} |")
     emit()
     emit('| layout | executor | rate tried (Hz) | steps/s achieved | missed commands | held |')
     emit('|---|---|---|---|---|---|')
