@@ -98,7 +98,8 @@ def arm_steps(count):
     Measure the arm policies' control steps on random poses and twists.
 
     :param count: steps per measurement
-    :returns: list of dicts: robot, joints, policy, step (us), jacobian (us)
+    :returns: list of dicts: robot, joints, policy, step (us), jacobian (us), and on the
+        random poses messages (us): the step with the controller's messages
     """
     from sensor_msgs.msg import JointState
     from wrist_singularity.core.arm import Arm
