@@ -55,6 +55,15 @@ def test_a_step_length_that_is_not_finite_and_positive_is_refused(name, dt):
 
 
 @pytest.mark.parametrize('name', sorted(POLICIES))
+@pytest.mark.parametrize('hand_rates', [(0.1, 0.0), (0.1, 0.0, 0.0, 0.0), (0.0, 0.0, 0.0, 0.0)])
+def test_a_command_of_the_wrong_length_is_refused(name, hand_rates):
+    # a wrist's task is the hand's three rates: two or four (a zero command too) are a caller's
+    # mistake, not a command of some other size to make up or leave out
+    with pytest.raises(ValueError, match='task_rates needs 3 components, got'):
+        make_policy(name, PolicySettings()).step((0.0, 0.3, 0.0, 0.0), hand_rates, 1 / 30)
+
+
+@pytest.mark.parametrize('name', sorted(POLICIES))
 @pytest.mark.parametrize('argument', ['joints', 'task_rates'])
 @pytest.mark.parametrize('bad', [math.nan, math.inf])
 def test_a_non_finite_joint_or_hand_rate_is_refused(name, argument, bad):

@@ -36,6 +36,16 @@ def test_the_torch_tip_is_its_neck_from_the_flange():
     assert TORCH.tip == 'torch_tip'
 
 
+@pytest.mark.parametrize('name', ['raw', 'scaled', 'dls', 'pinv', 'nullspace', 'tolerance'])
+@pytest.mark.parametrize('twist', [(0.1, 0.0, 0.0, 0.0, 0.0, 0.2), (0.0,) * 6])
+def test_a_whole_twist_given_for_the_task_is_refused_with_the_task_size(torch, name, twist):
+    # with rz free the task has five components (Arm.task_rates): the six of a twist, moving or
+    # not, were a numpy shape error or a zero command taken as it came
+    policy = make_policy(name, arm_settings(torch, orientation_tolerance=0.05))
+    with pytest.raises(ValueError, match='task_rates needs 5 components, got 6'):
+        policy.step(np.array([0.3, -1.3, 1.6, -1.9, 0.5, 0.4]), twist, 0.005)
+
+
 def test_the_task_is_the_twist_without_the_free_rotation(torch):
     assert torch.task_size == 5 and torch.redundant
     for joints in np.random.default_rng(3).uniform(-2.0, 2.0, (10, 6)):

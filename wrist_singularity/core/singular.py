@@ -95,6 +95,9 @@ class Chain(Protocol):
     primary_joints: Sequence[int]
     """The joints a non-redundant policy drives, by index."""
 
+    task_size: int
+    """Components of the task rates: a policy's step refuses any other number."""
+
     def task_jacobian(self, joints: Vector) -> np.ndarray:
         """Return the task rates' Jacobian over every joint (rows: task rates)."""
 

@@ -119,6 +119,9 @@ class Wrist:
     primary_joints = (0, 1, 2)
     """The joints a policy without the redundant joint turns: the first three."""
 
+    task_size = 3
+    """Components of the task: the hand's angular rates ``(p, q, r)``."""
+
     def __init__(self, axes: str = PAPER_AXES, tool_axis: str = 'x'):
         problem = wrist_problem(axes, tool_axis)
         if problem:
