@@ -300,6 +300,10 @@ class Arm:
                            if axis not in self.free_axes]
         self.task_size = 6 - len(self.free_axes)
         """Components of the task: 6, less one per free axis."""
+        self.task_words = (f"the twist less its free axes {', '.join(self.free_axes)} "
+                           '(Arm.task_rates turns a twist into them)' if self.free_axes
+                           else 'the twist (vx, vy, vz, wx, wy, wz)')
+        """What the task's components are, for a refusal of the wrong number of them."""
         self.redundant = len(self.joint_names) == self.task_size + 1
         """One joint more than the task needs (a 7-joint arm, or 6 joints and a free axis): the
         null-space policies (pinv, nullspace) run, on a one-dimensional null space."""

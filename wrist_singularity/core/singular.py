@@ -98,6 +98,9 @@ class Chain(Protocol):
     task_size: int
     """Components of the task rates: a policy's step refuses any other number."""
 
+    task_words: str
+    """What those components are, in words, for the refusal."""
+
     def task_jacobian(self, joints: Vector) -> np.ndarray:
         """Return the task rates' Jacobian over every joint (rows: task rates)."""
 

@@ -122,6 +122,9 @@ class Wrist:
     task_size = 3
     """Components of the task: the hand's angular rates ``(p, q, r)``."""
 
+    task_words = 'the hand rates (p, q, r)'
+    """What the task's components are, for a refusal of the wrong number of them."""
+
     def __init__(self, axes: str = PAPER_AXES, tool_axis: str = 'x'):
         problem = wrist_problem(axes, tool_axis)
         if problem:

@@ -10,7 +10,7 @@ from wrist_singularity.core.checks import finite_values, positive_number
 from wrist_singularity.core.geometry import Vector
 from wrist_singularity.core.policies.limits import Bounds, Limits, RateLimit
 from wrist_singularity.core.policies.settings import PolicySettings, PolicyStep
-from wrist_singularity.core.singular import Chain, Solver
+from wrist_singularity.core.singular import Solver
 from wrist_singularity.core.wrist import Wrist
 
 
@@ -130,7 +130,7 @@ class Policy:
                              f'{len(joints)}')
         if len(task_rates) != self.chain.task_size:
             raise ValueError(f'task_rates needs {self.chain.task_size} components, got '
-                             f'{len(task_rates)}{task_hint(self.chain)}')
+                             f'{len(task_rates)}: {self.chain.task_words}')
         finite_values('joints', joints)
         finite_values('task_rates', task_rates)
         positive_number('dt', dt)
@@ -182,17 +182,3 @@ class Policy:
         :returns: ``(low, high)`` numpy arrays, or None
         """
         return self.limits.bounds(joints, dt)
-
-
-def task_hint(chain: Chain) -> str:
-    """
-    Return what a chain's task rates are, for a refusal of the wrong number of them.
-
-    :param chain: a :class:`~wrist_singularity.core.wrist.Wrist` or an arm
-    :returns: words that begin with ``': '``, or ``''`` for a wrist
-    """
-    free = getattr(chain, 'free_axes', ())
-    if not free:
-        return '' if isinstance(chain, Wrist) else ': the twist (vx, vy, vz, wx, wy, wz)'
-    return (f": the twist less its free axes {', '.join(free)} (Arm.task_rates turns a twist "
-            'into them)')
