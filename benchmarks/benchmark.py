@@ -120,6 +120,11 @@ def arm_steps(count):
         reader, written = JointReader(joint_map, 'position'), RateCommand(joint_map,
                                                                           arm.joint_names)
         states = [JointState(name=list(arm.joint_names), position=q.tolist()) for q in poses]
+
+        def through_messages(stepping, state, twist):
+            rates = stepping.step(reader.read(state), twist, 0.005).joint_rates
+            written.joint_state(STAMP_NS, rates)
+            return written.array(rates)
         for name, policy in POLICIES.items():
             if policy.unsupported(arm) or name == 'tolerance':
                 # tolerance keeps the commanded orientation: a random pose is a jump of the tool
@@ -131,17 +136,14 @@ def arm_steps(count):
             step = 1e6 / best_rate(lambda: [stepping.step(q, w, 0.005)
                                             for q, w in zip(poses, twists)], count, ARM_REPEATS)
 
-            def with_messages():
-                for state, twist in zip(states, twists):
-                    rates = stepping.step(reader.read(state), twist, 0.005).joint_rates
-                    written.joint_state(STAMP_NS, rates)
-                    written.array(rates)
-            messages = 1e6 / best_rate(with_messages, count, ARM_REPEATS)
+            messages = 1e6 / best_rate(lambda: [through_messages(stepping, state, twist)
+                                                for state, twist in zip(states, twists)],
+                                       count, ARM_REPEATS)
             # two fresh policies, one stepped through the messages, command the same rates
             direct, through = (make_policy(name, arm_settings(arm)) for _ in range(2))
-            for state, pose, twist in list(zip(states, poses, twists))[:20]:
+            for state, pose, twist in zip(states[:20], poses[:20], twists[:20]):
                 rates = direct.step(pose, twist, 0.005).joint_rates
-                sent = written.array(through.step(reader.read(state), twist, 0.005).joint_rates)
+                sent = through_messages(through, state, twist)
                 if list(sent.data) != list(rates):
                     raise BenchmarkError(f'{robot} {name}: the rates through the messages, '
                                          f'{list(sent.data)}, are not its own, {list(rates)}')
