@@ -68,7 +68,7 @@ from wrist_singularity.core.kinematics import JOINT_NAMES
 from wrist_singularity.core.monitor import LEVEL_ERROR, LEVEL_STALE, Report
 from wrist_singularity.core.policies import (DEFAULT_DAMPING_MARGIN, DEFAULT_MAX_DAMPING,
                                              DEFAULT_REDUNDANCY_RATE, POLICIES, PolicySettings)
-from wrist_singularity.core.policies.settings import arm_settings
+from wrist_singularity.core.policies.settings import arm_settings, MAX_ORIENTATION_TOLERANCE
 from wrist_singularity.core.position_limits import limits_problem, NO_LIMITS
 from wrist_singularity.core.singular import DEFAULT_BAND
 from wrist_singularity.core.timing import StateSteps
@@ -205,7 +205,7 @@ PARAMETERS = (
          'deviate from the commanded one (rad) while the tip keeps its path; the deviation is '
          'fed back and reported as orientation_deviation. 0: none, the tip slows instead (time '
          'scaling). With free_axes, on the rotations the task constrains.',
-         lower=0.0, upper=0.2, unit='rad'),
+         lower=0.0, upper=MAX_ORIENTATION_TOLERANCE, unit='rad'),
     Spec('free_axes', '',
          "Arm: rotations of the tool left free, about the tip link's axes: any of rx, ry, rz, "
          "separated by spaces or commas (a torch or a drill: 'rz'); their twist components are "

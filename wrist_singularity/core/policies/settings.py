@@ -31,6 +31,10 @@ DEFAULT_MAX_DAMPING = 0.25
 DEFAULT_DAMPING_MARGIN = 0.2
 """``|cos(theta)|`` below which the damping starts (theta about 78.5 deg)."""
 
+MAX_ORIENTATION_TOLERANCE = 0.2
+"""The largest ``orientation_tolerance`` (rad, about 11.5 deg) the controller's parameter range
+and the tools' options take."""
+
 NO_RATE_LIMITS = ()
 """Per-joint rate limits that leave ``max_joint_rate`` alone."""
 
