@@ -44,9 +44,10 @@ from wrist_singularity.core.arm import Arm
 from wrist_singularity.core.arm_motion import (ConstantTwist, least_time, Line, rotation_about,
                                                run, ToolRotation, walk_to)
 from wrist_singularity.core.policies import make_policy, POLICIES
-from wrist_singularity.core.policies.settings import arm_settings
+from wrist_singularity.core.policies.settings import arm_settings, MAX_ORIENTATION_TOLERANCE
 from wrist_singularity.core.policies.tolerance import LendsTolerance
 from wrist_singularity.core.position_limits import PositionLimits
+from wrist_singularity.tools import arguments
 
 RATE = 200.0
 LINE_SPEED = 0.1
@@ -774,6 +775,41 @@ def figure(rows: Sequence[Row], path: Path) -> None:
     pyplot.close(figure_)
 
 
+def reference_problem(arm: Arm, reference: Sequence[float]) -> Optional[str]:
+    """
+    Return why a reference pose cannot be the scenarios' start, or None.
+
+    :param arm: the arm
+    :param reference: one angle per chain joint (rad or m)
+    :returns: the reason, or None
+    """
+    if len(reference) != len(arm.joint_names):
+        return (f'needs {len(arm.joint_names)} angles ({", ".join(arm.joint_names)}), '
+                f'got {len(reference)}')
+    for joint, angle in zip(arm.actuated, reference):
+        if not joint.lower <= angle <= joint.upper:
+            return (f'puts {joint.name} at {angle:g}, beyond its limits '
+                    f'[{joint.lower:g}, {joint.upper:g}]')
+    return None
+
+
+def tolerance_argument(text: str) -> float:
+    """
+    Return ``--orientation-tolerance``: within the controller's range of the parameter.
+
+    :param text: the argument (rad)
+    :returns: the tolerance (rad)
+    :raises argparse.ArgumentTypeError: outside ``[0, MAX_ORIENTATION_TOLERANCE]``
+    """
+    import argparse
+    value = arguments.non_negative(text)
+    if value > MAX_ORIENTATION_TOLERANCE:
+        raise argparse.ArgumentTypeError(
+            f"must be at most {MAX_ORIENTATION_TOLERANCE:g} rad, as the controller's "
+            f'orientation_tolerance, got {text!r}')
+    return value
+
+
 def main(args=None) -> int:
     """
     Run the arm comparison from the command line.
@@ -798,11 +834,12 @@ def main(args=None) -> int:
                         help='rotations of the tool left free for the policies, as the '
                              "controller's free_axes (e.g. rz); the scenarios and Servo's "
                              'rule keep the whole twist')
-    parser.add_argument('--orientation-tolerance', type=float, default=ORIENTATION_TOLERANCE,
+    parser.add_argument('--orientation-tolerance', type=tolerance_argument,
+                        default=ORIENTATION_TOLERANCE,
                         help='orientation_tolerance of the tolerance policy, and of pinv and '
                              'nullspace in rows of their own, rad (default: '
                              f'{ORIENTATION_TOLERANCE:.4f}, 3 deg)')
-    parser.add_argument('--reference', type=float, nargs='+',
+    parser.add_argument('--reference', type=arguments.finite, nargs='+',
                         help='a pose away from singularities, rad (default: near the middle of '
                              'the limits; a shipped robot has its own)')
     parser.add_argument('--policies', nargs='+', default=list(ARM_POLICIES),
@@ -841,10 +878,11 @@ def main(args=None) -> int:
         reference = default_reference(arm)
         print('reference pose (rad, --reference to choose one): '
               + ' '.join(f'{angle:.4g}' for angle in reference), flush=True)
-    if len(reference) != len(arm.joint_names):
-        print(f'compare: --reference needs {len(arm.joint_names)} angles '
-              f'({", ".join(arm.joint_names)})', file=sys.stderr)
+    problem = reference_problem(arm, reference)
+    if problem:
+        print(f'compare: --reference {problem}', file=sys.stderr)
         return 2
+    arguments.output_folder(parser, options.output)
     references = []
     if options.servo:
         servo = servo_reference()

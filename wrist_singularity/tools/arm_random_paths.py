@@ -35,6 +35,7 @@ from wrist_singularity.core.policies import make_policy
 from wrist_singularity.core.policies.settings import arm_settings
 from wrist_singularity.core.position_limits import PositionLimits
 from wrist_singularity.core.robots import robot_description, ROBOTS
+from wrist_singularity.tools import arguments
 from wrist_singularity.tools.arm_compare import (LINE_HALF_LENGTH, LINE_SPEED, measure,
                                                  ORIENTATION_TOLERANCE, REFERENCES, Row,
                                                  Scenario, servo_reference,
@@ -58,6 +59,10 @@ MISS = math.radians(2.0)
 
 ATTEMPTS = 20
 """Draws allowed per path before the seed is said to give too few."""
+
+
+class TooFewPaths(ValueError):
+    """A seed gave no reachable path within :data:`ATTEMPTS` draws."""
 
 
 class Choice(NamedTuple):
@@ -102,7 +107,7 @@ def random_paths(arm: Arm, reference: Sequence[float], seed: int, count: int = C
     :param free_axis: for a tool free about one of its axes (0, 1, 2: x, y, z), the turns'
         axes are square to it, as in :func:`~wrist_singularity.tools.arm_compare.scenarios`
     :returns: the paths, named ``line k`` or ``rotation k``, their miss in the name
-    :raises ValueError: when a path cannot be drawn within its attempts
+    :raises TooFewPaths: when a path cannot be drawn within its attempts
     """
     rng = np.random.default_rng(seed)
     limits = PositionLimits(arm.position_limits, arm.joint_names)
@@ -116,7 +121,7 @@ def random_paths(arm: Arm, reference: Sequence[float], seed: int, count: int = C
                 found.append(scenario)
                 break
         else:
-            raise ValueError(f'seed {seed}: no reachable path in {ATTEMPTS} draws')
+            raise TooFewPaths(f'seed {seed}: no reachable path in {ATTEMPTS} draws')
     return found
 
 
@@ -254,13 +259,14 @@ def main(args=None) -> int:
     Run the random sets and write ``arm_random_paths.md``.
 
     :param args: arguments (see ``--help``), or None
-    :returns: 0
+    :returns: 0, or 2 when an argument is refused or a seed draws too few paths (the reason
+        on standard error)
     """
     parser = argparse.ArgumentParser(prog='arm_random_paths',
                                      description=__doc__.split('\n\n')[0])
-    parser.add_argument('--seed', type=int, nargs='+', default=list(SEEDS),
+    parser.add_argument('--seed', type=arguments.seed, nargs='+', default=list(SEEDS),
                         help=f'seeds of the sets (default: {" ".join(map(str, SEEDS))})')
-    parser.add_argument('--count', type=int, default=COUNT,
+    parser.add_argument('--count', type=arguments.count, default=COUNT,
                         help=f'paths per seed and arm (default: {COUNT})')
     parser.add_argument('--robots', nargs='+', default=list(KINDS), choices=list(KINDS))
     parser.add_argument('--no-servo', dest='servo', action='store_false',
@@ -268,12 +274,16 @@ def main(args=None) -> int:
     parser.add_argument('--output', type=Path, default=Path('output'),
                         help='folder for arm_random_paths.md (default: ./output)')
     options = parser.parse_args(args)
+    arguments.output_folder(parser, options.output)
     summaries: List[Summary] = []
-    for robot in options.robots:
-        print(f'{robot}: {len(options.seed)} seeds of {options.count} paths', flush=True)
-        summaries += run_set(robot, options.seed, options.count, options.servo)
+    try:
+        for robot in options.robots:
+            print(f'{robot}: {len(options.seed)} seeds of {options.count} paths', flush=True)
+            summaries += run_set(robot, options.seed, options.count, options.servo)
+    except TooFewPaths as error:
+        print(f'arm_random_paths: {error}', file=sys.stderr)
+        return 2
     text = table(summaries)
-    options.output.mkdir(parents=True, exist_ok=True)
     (options.output / 'arm_random_paths.md').write_text(text)
     print(text)
     return 0

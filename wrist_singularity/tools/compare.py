@@ -30,6 +30,7 @@ from wrist_singularity.core.policies import WRIST_POLICIES
 from wrist_singularity.core.wrist import PAPER_WRIST, Wrist, wrist_problem
 from wrist_singularity.nodes.executors import EXECUTORS
 from wrist_singularity.nodes.parameters import ParameterError
+from wrist_singularity.tools import arguments
 from wrist_singularity.tools.bags import write_bag
 from wrist_singularity.tools.in_process import InProcessLoop
 from wrist_singularity.tools.report import build_report
@@ -92,11 +93,11 @@ def main(args=None):
     :returns: exit status: 0 every run reached its last waypoint (raw aside), 1 one did
         not, 2 the arguments or the nodes' parameters were refused (with the reason)
     """
-    arguments = sys.argv[1:] if args is None else list(args)
-    if any(argument.split('=')[0] in ('--urdf', '--robot') for argument in arguments):
+    argv = sys.argv[1:] if args is None else list(args)
+    if any(argument.split('=')[0] in ('--urdf', '--robot') for argument in argv):
         # a whole arm: its own scenarios (wrist_singularity.tools.arm_compare)
         from wrist_singularity.tools import arm_compare
-        return arm_compare.main(arguments)
+        return arm_compare.main(argv)
     parser = argparse.ArgumentParser(description=__doc__.split('\n\n')[0],
                                      epilog='With --urdf FILE or --robot NAME: the arm '
                                             'comparison (compare --robot ur5e --help)')
@@ -104,11 +105,11 @@ def main(args=None):
                         choices=list(WRIST_POLICIES), help='policies to run, in order')
     parser.add_argument('--output', type=Path, default=Path('output'),
                         help='folder for the table (default: ./output)')
-    parser.add_argument('--timeout', type=float, default=30.0,
+    parser.add_argument('--timeout', type=arguments.positive, default=30.0,
                         help='wall seconds allowed per run (default: 30)')
     parser.add_argument('--no-sweep', dest='sweep', action='store_false',
                         help='skip the Theta sweep')
-    parser.add_argument('--waypoints', type=float, nargs='+',
+    parser.add_argument('--waypoints', type=arguments.finite, nargs='+',
                         help='another tip path in {F}: x0 y0 z0 x1 ... (default: the paper)')
     parser.add_argument('--max-joint-accel', type=float, default=0.0,
                         help="the controller's max_joint_accel in rad/s^2 (default: none)")
@@ -131,7 +132,7 @@ def main(args=None):
                         help='run on the wall clock instead of simulated time')
     parser.add_argument('--executor', choices=EXECUTORS, default='events',
                         help='rclpy executor (default: events, driven by spin_once)')
-    options = parser.parse_args(arguments)
+    options = parser.parse_args(argv)
     if options.waypoints and len(options.waypoints) % 3:
         parser.error('--waypoints needs 3 numbers per waypoint')
     problem = wrist_problem(options.wrist_axes, options.tool_axis)
@@ -143,8 +144,7 @@ def main(args=None):
         if reason:
             print(f'skipping {policy}: {reason}', flush=True)
             options.policies.remove(policy)
-    bag_folder = options.output / 'bags'
-    options.output.mkdir(parents=True, exist_ok=True)
+    bag_folder = arguments.output_folder(parser, options.output) / 'bags'
 
     context = Context()
     rclpy.init(context=context, args=[])

@@ -183,6 +183,9 @@ def main(args=None):
     parser.add_argument('--check', action='store_true',
                         help='only say which file is out of date, and exit 1 if one is')
     options = parser.parse_args(args)
+    if not (options.root / 'docs' / 'interfaces.md').is_file():
+        parser.error(f'--root {options.root}: no docs/interfaces.md there (the repository '
+                     "is the folder with the package's docs/)")
     stale = []
     for path, text in generated(options.root).items():
         if path.read_text() != text:

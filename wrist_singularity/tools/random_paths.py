@@ -43,6 +43,7 @@ from wrist_singularity.core.policies import PolicySettings
 from wrist_singularity.core.simulation import simulate
 from wrist_singularity.core.wrist import PAPER_WRIST
 from wrist_singularity.core.wrist_model import WristModel
+from wrist_singularity.tools import arguments
 from wrist_singularity.tools.report import write_csv
 
 SEED = 20261215
@@ -228,21 +229,19 @@ def main(args=None):
     :returns: exit status
     """
     parser = argparse.ArgumentParser(description=__doc__.split('\n\n')[0].strip())
-    parser.add_argument('--seed', type=int, nargs='+', default=[SEED],
+    parser.add_argument('--seed', type=arguments.seed, nargs='+', default=[SEED],
                         help=f'one seed, or several: their sets together (default {SEED})')
-    parser.add_argument('--count', type=int, default=COUNT, help='paths per seed')
+    parser.add_argument('--count', type=arguments.count, default=COUNT, help='paths per seed')
     parser.add_argument('--output', type=Path, default=Path('output'),
                         help='folder for the .md and .csv tables')
     parser.add_argument('--name', default='random_paths', help="the tables' file name")
     options = parser.parse_args(args)
-    if options.count < 1:
-        parser.error('--count must be at least 1')
+    arguments.output_folder(parser, options.output)
     paths, seeds = [], []
     for seed in options.seed:
         paths += random_paths(seed, options.count)
         seeds += [seed] * options.count
     rows = compare(paths, seeds=seeds if len(options.seed) > 1 else None)
-    options.output.mkdir(parents=True, exist_ok=True)
     text = markdown(rows)
     (options.output / f'{options.name}.md').write_text(text)
     write_csv(rows, options.output / f'{options.name}.csv')

@@ -113,12 +113,31 @@ class Player(Node):
         return None
 
 
+def play_problem(messages, topics, sync_topic=None):
+    """
+    Return why a bag's messages cannot be played as asked, or None.
+
+    :param messages: the bag's loop messages (:func:`~wrist_singularity.tools.bags.read_bag`)
+    :param topics: the topics to play
+    :param sync_topic: the topic to play in step with, or None
+    :returns: the reason, naming the bag's topics, or None
+    """
+    recorded = sorted({message.topic for message in messages})
+    missing = [topic for topic in [*topics, *([sync_topic] if sync_topic else [])]
+               if topic not in recorded]
+    if missing:
+        return (f'the bag has no messages on {", ".join(missing)} (its loop topics: '
+                f'{", ".join(recorded) or "none"})')
+    return None
+
+
 def main(args=None):
     """
     Play a bag's loop topics.
 
     :param args: command-line arguments (see ``--help``), or None
-    :returns: exit status
+    :returns: exit status: 0, or 2 when the bag or its topics are refused (the reason on
+        standard error)
     """
     parser = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
     parser.add_argument('bag', type=Path, help='rosbag2 bag folder')
@@ -127,11 +146,25 @@ def main(args=None):
     parser.add_argument('--sync', metavar='TOPIC',
                         help='play in step with this live topic, e.g. joint_states')
     options, ros_args = parser.parse_known_args(args)
+    from rosbags.rosbag2 import ReaderError
+    try:
+        messages = read_bag(options.bag)
+    except (OSError, ValueError, ReaderError) as error:
+        print(f'replay: the bag is refused: {error}', file=sys.stderr)
+        return 2
+    problem = play_problem(messages, options.topics, options.sync)
+    if problem:
+        print(f'replay: {problem}', file=sys.stderr)
+        return 2
     rclpy.init(args=ros_args)
-    player = Player(read_bag(options.bag), options.topics, options.sync)
+    player = Player(messages, options.topics, options.sync)
     try:
         time.sleep(1.0)  # let subscribers match before the first message
         player.start()
+        pace = (f'in step with the live {options.sync}, from its next message' if options.sync
+                else 'at their recorded times')
+        player.get_logger().info(f'playing {len(player.queue)} messages of '
+                                 f'{", ".join(options.topics)} {pace}')
         while rclpy.ok() and not player.finished:
             wait = player.play_due()
             rclpy.spin_once(player, timeout_sec=min(wait or 0.0, 0.01))

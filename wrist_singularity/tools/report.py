@@ -26,6 +26,7 @@ from wrist_singularity.core.path import PathFollower
 from wrist_singularity.core.path import waypoints_from_flat
 from wrist_singularity.core.simulation import desired_output
 from wrist_singularity.core.wrist import PAPER_WRIST, Wrist
+from wrist_singularity.tools import arguments
 from wrist_singularity.tools.bags import read_bag
 from wrist_singularity.tools.recorder import trajectory_from_recording
 
@@ -205,11 +206,13 @@ def main(args=None):
     parser.add_argument('bags', nargs='+', type=Path, help='rosbag2 bag folders')
     parser.add_argument('--output', type=Path, default=Path('report'),
                         help='folder for the table and figures (default: ./report)')
-    parser.add_argument('--waypoints', type=float, nargs='+',
+    parser.add_argument('--waypoints', type=arguments.finite, nargs='+',
                         help='path in {F}: x0 y0 z0 x1 ... (default: the paper path)')
-    parser.add_argument('--hand-rate-deg', type=float, default=math.degrees(paper.HAND_RATE),
+    parser.add_argument('--hand-rate-deg', type=arguments.positive,
+                        default=math.degrees(paper.HAND_RATE),
                         help='commanded hand rate in deg/s (default: 30)')
     options = parser.parse_args(args)
+    arguments.output_folder(parser, options.output)
     from rosbags.rosbag2 import ReaderError
     try:
         waypoints = (parse_waypoints(options.waypoints) if options.waypoints

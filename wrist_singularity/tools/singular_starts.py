@@ -51,8 +51,9 @@ import numpy as np
 
 from wrist_singularity.core import paper
 from wrist_singularity.core.policies import make_policy, PolicySettings, WRIST_POLICIES
-from wrist_singularity.core.wrist import SEQUENCES, Wrist
+from wrist_singularity.core.wrist import SEQUENCES, Wrist, wrist_problem
 from wrist_singularity.core.wrist_model import WristModel
+from wrist_singularity.tools import arguments
 
 GEOMETRIES = SEQUENCES + tuple(axes + last for axes in SEQUENCES for last in 'xyz'
                                if last != axes[2])
@@ -330,9 +331,13 @@ def main(args=None):
     parser = argparse.ArgumentParser(description=__doc__.split('\n\n')[0].strip())
     parser.add_argument('--axes', nargs='+', default=list(GEOMETRIES))
     parser.add_argument('--policies', nargs='+', choices=list(WRIST_POLICIES))
-    parser.add_argument('--seed', type=int, default=SEED,
+    parser.add_argument('--seed', type=arguments.seed, default=SEED,
                         help=f'seed of the random directions (default {SEED})')
     options = parser.parse_args(args)
+    for axes in options.axes:
+        problem = wrist_problem(axes)
+        if problem:
+            parser.error(f'--axes {axes}: {problem}')
     results = audit(options.axes, options.policies, options.seed)
     bad = [(result, judge(result)) for result in results if judge(result)]
     for result, faults in bad:

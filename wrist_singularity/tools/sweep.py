@@ -20,6 +20,7 @@ from wrist_singularity.core import paper
 from wrist_singularity.core.analysis import summarize
 from wrist_singularity.core.policies import PolicySettings
 from wrist_singularity.core.simulation import simulate
+from wrist_singularity.tools import arguments
 from wrist_singularity.tools.report import write_csv
 
 DEFAULT_THETAS_DEG = tuple(float(x) for x in np.arange(0.0, 60.01, 2.5))
@@ -116,9 +117,11 @@ def main(args=None):
     parser = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
     parser.add_argument('--output', type=Path, default=Path('output'),
                         help='folder for theta_sweep.{md,csv,png} (default: ./output)')
-    parser.add_argument('--thetas-deg', type=float, nargs='+', default=DEFAULT_THETAS_DEG,
+    parser.add_argument('--thetas-deg', type=arguments.non_negative, nargs='+',
+                        default=DEFAULT_THETAS_DEG,
                         help='Theta values in deg/s (default: 0 to 60 by 2.5)')
     options = parser.parse_args(args)
+    arguments.output_folder(parser, options.output)
     _, text = write_sweep(options.output, options.thetas_deg)
     print(text)
     return 0

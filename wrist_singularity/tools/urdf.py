@@ -139,8 +139,12 @@ def main(args=None):
     if options.output == '-':
         sys.stdout.write(text)
     else:
-        with open(options.output, 'w') as output:
-            output.write(text)
+        try:
+            with open(options.output, 'w') as output:
+                output.write(text)
+        except OSError as error:
+            parser.error(f'--output {options.output}: cannot be written '
+                         f'({error.strerror or error})')
     return 0
 
 
