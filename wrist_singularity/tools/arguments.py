@@ -62,6 +62,13 @@ def non_negative(text: str) -> float:
     return value
 
 
+def _whole_number(text, kind):
+    try:
+        return int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f'a {kind} is a whole number, got {text!r}') from None
+
+
 def seed(text: str) -> int:
     """
     Return a random generator's seed: a whole number of at least 0, as numpy takes them.
@@ -70,10 +77,7 @@ def seed(text: str) -> int:
     :returns: the seed
     :raises argparse.ArgumentTypeError: otherwise
     """
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f'a seed is a whole number, got {text!r}') from None
+    value = _whole_number(text, 'seed')
     if value < 0:
         raise argparse.ArgumentTypeError(f'a seed is at least 0, got {text!r}')
     return value
@@ -87,10 +91,7 @@ def count(text: str) -> int:
     :returns: the count
     :raises argparse.ArgumentTypeError: otherwise
     """
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f'a count is a whole number, got {text!r}') from None
+    value = _whole_number(text, 'count')
     if value < 1:
         raise argparse.ArgumentTypeError(f'must be at least 1, got {text!r}')
     return value
