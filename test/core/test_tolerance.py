@@ -133,6 +133,38 @@ def test_a_straight_elbow_is_no_wrist_singularity_reaching_out_stops(ur5e):
     assert np.all(made[int(0.1 * 200):] >= 0.9)
 
 
+def test_every_wrist_singular_pose_of_a_ur_is_the_wrists_and_a_straight_elbow_is_not(ur5e):
+    # at a UR-class arm's wrist singularity the wrist's axes lie parallel to the shoulder's and
+    # the elbow's, and at some poses most of the joint motion lost is theirs: the wrist's test
+    # of that share alone judged those the elbow's, where the tolerance gives way to time
+    # scaling. The smallest singular value's slope over the joints is the wrist's at every one
+    def shares(joints):
+        u, values, vt = np.linalg.svd(ur5e.task_jacobian(joints))
+        slope = np.array([u[:, -1] @ ur5e.task_jacobian_derivative(joints, step) @ vt[-1]
+                          for step in np.eye(6)])
+        lost = float(np.linalg.norm(vt[-1][-3:]))
+        return values, lost, float(np.linalg.norm(slope[-3:]) / np.linalg.norm(slope))
+    rng = np.random.default_rng(0)
+    lost_shares = []
+    for _ in range(100):
+        joints = rng.uniform(-math.pi, math.pi, 6)
+        joints[4] = 0.0  # wrist 2 at 0: wrist 1's and wrist 3's axes parallel
+        values, lost, slope = shares(joints)
+        if values[-2] < 0.02:
+            continue  # near a second singularity too: either answer is right
+        lost_shares.append(lost)
+        assert slope > 0.999
+        assert tolerance(ur5e)._wrist_near(ur5e.task_jacobian(joints), joints), joints
+        joints[2], joints[4] = 0.0, 1.0  # the elbow straight, the wrist not singular
+        _, lost, slope = shares(joints)
+        assert lost == pytest.approx(0.425, abs=0.001) and slope < 0.001
+        assert not tolerance(ur5e)._wrist_near(ur5e.task_jacobian(joints), joints), joints
+    # docs/arm.md: 28 of the 99 with less than 0.9 of the lost motion in the wrist, 0.31 at least
+    assert len(lost_shares) == 99
+    assert 25 <= sum(share < 0.9 for share in lost_shares) <= 31
+    assert min(lost_shares) == pytest.approx(0.31, abs=0.01)
+
+
 def test_a_robot_that_did_not_follow_is_not_made_to_catch_up_at_full_rate(ur5e):
     policy = tolerance(ur5e, 0.05)
     turn = (0.0, 0.0, 0.0, 0.0, 0.0, 0.5)

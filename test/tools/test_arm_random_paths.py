@@ -83,3 +83,23 @@ def test_a_wrist_joint_held_at_its_stop_does_not_stand_the_arm_still_for_good():
     assert row.outcome == 'arrived' and row.time_lost <= 0.15, row
     assert row.position_error < 1.0 and row.orientation_error <= 3.0 + 1e-3, row
     assert row.peak_rate <= 1.0 + 1e-9
+
+
+def _tolerance_row(robot, seed, index):
+    from wrist_singularity.core.policies import make_policy
+    from wrist_singularity.core.policies.settings import arm_settings
+    from wrist_singularity.tools.arm_compare import measure
+    arm = Arm(robot_description(robot))
+    path = random_paths(arm, REFERENCES[robot], seed)[index]
+    policy = make_policy('tolerance', arm_settings(arm, orientation_tolerance=math.radians(3)))
+    return path, measure(arm, path, policy, 'tolerance')
+
+
+def test_a_wrist_whose_lost_motion_is_half_the_elbows_is_still_the_wrist_and_passes_on_time():
+    # seed 11's second UR5e path, a turn missing the set by 1.6 deg: 0.898-0.909 of the lost
+    # joint motion lay in the wrist as it passed, under the 0.9 that was the wrist's test
+    # alone; judged the elbow's, the passage was time scaling's, 0.09 s late
+    path, row = _tolerance_row('ur5e', 11, 1)
+    assert path.case == 'rotation 2 (1.6 deg)'
+    assert row.outcome == 'arrived' and row.time_lost <= 0.05, row
+    assert row.position_error < 1.0 and row.orientation_error <= 3.0 + 1e-3, row

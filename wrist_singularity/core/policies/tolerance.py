@@ -297,21 +297,38 @@ class TolerancePolicy(Policy):
         """
         Say whether the singularity near, if any, is the wrist's: what the tolerance is for.
 
-        Within :data:`CROSSING_BAND` of the singular set, the joint motion the arm
-        loses (the right singular vector of the smallest singular value) lies in the
-        last three joints at a wrist singularity, and in the shoulder and elbow at
-        the others (a UR5e-class arm: 0.99 of it in the wrist against 0.43 at a
-        straight elbow).  Judged again every :data:`SLOPE_STEPS` steps in the band.
+        Within :data:`CROSSING_BAND` of the singular set, it is the wrist's where
+        :data:`WRIST_SHARE` of the joint motion the arm loses (the right singular
+        vector ``v`` of the smallest singular value) lies in the last three joints,
+        or where that much of the smallest singular value's slope over the joints,
+        ``u^T (dJ/dq_k) v``, does: the wrist alone turns the arm off the set.  The
+        first alone misjudged a UR-class arm, whose wrist axes lie parallel to its
+        shoulder's and elbow's at the singularity: at 28 of 99 random wrist-singular
+        poses of the UR5e-class arm less than 0.9 of the lost motion was the
+        wrist's (0.31 at the least), while the slope's share is 1.00 at every one
+        and 0.00 at a straight elbow.  Judged again every :data:`SLOPE_STEPS` steps
+        in the band.
         """
         if self.chain.margin(joints) >= CROSSING_BAND:
             self._wrist = None
             return True
         if self._wrist is None or self._wrist[1] >= SLOPE_STEPS:
-            _, values, vt = np.linalg.svd(jacobian)
-            lost = vt[len(values) - 1]
-            self._wrist = (float(np.linalg.norm(lost[-3:])) >= WRIST_SHARE, 0)
+            self._wrist = (self._lost_in_wrist(joints), 0)
         self._wrist = (self._wrist[0], self._wrist[1] + 1)
         return self._wrist[0]
+
+    def _lost_in_wrist(self, joints):
+        arm = self.chain
+        u, values, vt = arm.decomposition(joints)
+        last = len(values) - 1
+        lost = vt[last]
+        if float(np.linalg.norm(lost[-3:])) >= WRIST_SHARE:
+            return True
+        joints = np.asarray(joints, dtype=float)
+        slope = np.array([u[:, last] @ arm.task_jacobian_derivative(joints, step) @ lost
+                          for step in np.eye(len(joints))])
+        size = float(np.linalg.norm(slope))
+        return size > 0.0 and float(np.linalg.norm(slope[-3:])) >= WRIST_SHARE * size
 
     def _crossing_row(self, joints):
         """
