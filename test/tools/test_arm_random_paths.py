@@ -60,15 +60,17 @@ def test_a_wrist_entering_the_band_at_its_rate_limit_turns_around_and_is_on_time
     assert row.position_error < 1.0 and row.orientation_error < 1.0, row
 
 
-def test_a_wrist_joint_held_at_its_stop_does_not_stand_the_arm_still_for_good():
-    # seed 13's fourth KR 6 path, a turn missing the set by 1.9 deg: A4 reaches its -185 deg stop
-    # as the wrist passes. The QP's answer had A4 -1e-9 rad/s past the stop (within the
-    # solver's accuracy), the stops' common factor for that was 0, and the arm stood still
-    # there for the 6.8 s left (halted: joint_a4 at its limit), as on seed 15's first path
+def test_a_wrist_joint_held_at_its_stop_does_not_stand_the_arm_still_for_good(monkeypatch):
+    # seed 13's fourth KR 6 path, a turn missing the set by 1.9 deg: with the wrist's spin free
+    # before the set, as when this was found, A4 reaches its -185 deg stop as the wrist passes.
+    # The QP's answer had A4 -1e-9 rad/s past the stop (within the solver's accuracy), the
+    # stops' common factor for that was 0, and the arm stood still there for the 6.8 s left
+    # (halted: joint_a4 at its limit), as on seed 15's first path
     from wrist_singularity.core.arm_motion import run
-    from wrist_singularity.core.policies import make_policy
+    from wrist_singularity.core.policies import make_policy, tolerance as tolerance_module
     from wrist_singularity.core.policies.settings import arm_settings
     from wrist_singularity.tools.arm_compare import measure, RATE
+    monkeypatch.setattr(tolerance_module, 'SPIN_WEIGHT', 0.0)
     arm = Arm(robot_description('kr6'))
     path = random_paths(arm, REFERENCES['kr6'], 13)[3]
     assert path.case == 'rotation 4 (1.9 deg)'
@@ -103,3 +105,17 @@ def test_a_wrist_whose_lost_motion_is_half_the_elbows_is_still_the_wrist_and_pas
     assert path.case == 'rotation 2 (1.6 deg)'
     assert row.outcome == 'arrived' and row.time_lost <= 0.05, row
     assert row.position_error < 1.0 and row.orientation_error <= 3.0 + 1e-3, row
+
+
+def test_a_crossing_does_not_spin_the_wrist_before_the_set(monkeypatch):
+    # seed 13's fifth UR5e path, a line missing the set by 1.8 deg: with the spin along the
+    # lost direction free before the set, the wrist spun as the exact answer does, crossed,
+    # and turned back on the other branch while the tip waited: 0.415 s late, the tool at 3 deg
+    from wrist_singularity.core.policies import tolerance as tolerance_module
+    path, row = _tolerance_row('ur5e', 13, 4)
+    assert path.case == 'line 5 (1.8 deg)'
+    assert row.outcome == 'arrived' and row.time_lost <= 0.05, row
+    assert row.position_error < 1.0 and row.orientation_error < 3.0, row
+    monkeypatch.setattr(tolerance_module, 'SPIN_WEIGHT', 0.0)
+    _, free = _tolerance_row('ur5e', 13, 4)
+    assert free.time_lost > 0.3, free

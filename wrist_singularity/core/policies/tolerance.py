@@ -61,6 +61,11 @@ CROSSING_WEIGHT = 1e3
 """Weight of the crossing's rate kept (rad/s of the joints along the determinant's slope,
 squared): above the tool's tracking, below the tip's speed."""
 
+SPIN_WEIGHT = 1.0
+"""Weight of the joints' motion along the lost direction (rad/s, squared) while a crossing has
+not yet reached the set: the tool's tracking's own weight, so that the wrist does not spin
+there as the exact answer does (a spin the other branch would have to undo)."""
+
 SOLVER_ACCURACY = 1e-8
 """proxsuite's absolute accuracy (rad/s, m/s)."""
 
@@ -111,9 +116,13 @@ class TolerancePolicy(Policy):
     * Near a 6-joint arm's singular set (smallest singular value below
       :data:`CROSSING_BAND`) the rate of ``det J`` the arm entered with is kept, a
       soft row, until it has left the band: the wrist passes through, as
-      ``SingArea`` does, rather than turn back.  A wrist that enters the band
-      with a joint at :data:`TURNING_AROUND` of its rate limit is already
-      turning around the set, and goes on that way, with no crossing.
+      ``SingArea`` does, rather than turn back.  Until ``det J`` has changed
+      sign, the joints' motion along the lost direction (the right singular
+      vector of the smallest singular value: the spin of the exact answer) is
+      weighed as the tool's tracking is, so the tool lags instead.  A wrist
+      that enters the band with a joint at :data:`TURNING_AROUND` of its rate
+      limit is already turning around the set, and goes on that way, with no
+      crossing.
     * Near a singularity that is not the wrist's (:meth:`_wrist_near`: a straight
       elbow, the shoulder) the tool's orientation buys no reach: the answer is
       time scaling's, its escape and its stop beyond the reach included.
@@ -332,7 +341,7 @@ class TolerancePolicy(Policy):
 
     def _crossing_row(self, joints):
         """
-        Return ``(g, rate)``: the passage through the singular set goes on at ``g . q_dot = rate``.
+        Return ``(g, rate, lost)``: the passage goes on at ``g . q_dot = rate``.
 
         Near its singular set a square Jacobian's determinant ``det J`` goes through
         zero on a passage and turns back on a fold.  Entering the band, the rate of
@@ -341,6 +350,13 @@ class TolerancePolicy(Policy):
         (within the tolerance) pays for what the wrist cannot turn meanwhile.  Not
         where a wrist joint enters at its rate limit (:meth:`_wrist_turning_around`):
         that passage turns around the set, as the exact answer does, to the band's end.
+
+        ``lost`` is the unit joint motion the arm loses at the set (the right
+        singular vector of the smallest singular value) until ``det J`` has changed
+        sign, and None after: the exact answer spins the wrist along it as it
+        passes near, a spin which, once the wrist is through on the other branch,
+        it would have to undo (seed 13's fifth random UR5e-class path: 0.415 s late
+        with the spin free, on time with it weighed).
         """
         # asked only with a tolerance above 0: at 0 the step is time scaling's, with no QP
         jacobian = self.chain.task_jacobian(joints)
@@ -354,20 +370,25 @@ class TolerancePolicy(Policy):
         if self._crossing is None and self._wrist_turning_around():
             self._crossing = FOLDING
             return None
+        determinant = float(np.linalg.det(jacobian))
         if self._crossing is not None and self._crossing[2] < SLOPE_STEPS:
-            entering, slope, age = self._crossing
-            self._crossing = (entering, slope, age + 1)
+            entering, slope, age, lost = self._crossing
+            self._crossing = (entering, slope, age + 1, lost)
         else:
-            slope = self._slope(jacobian, joints)
+            slope = self._slope(jacobian, joints, determinant)
             if self._crossing is None:
                 entering = float(slope @ np.asarray(self.previous_rates))
-                if entering * float(np.linalg.det(jacobian)) >= 0.0:
+                if entering * determinant >= 0.0:
                     return None  # moving away from the set, or not moving: nothing to keep
             else:
                 entering = self._crossing[0]
-            self._crossing = (entering, slope, 1)
+            lost = self.chain.decomposition(joints)[2][jacobian.shape[0] - 1]
+            self._crossing = (entering, slope, 1, lost)
         size = float(np.linalg.norm(slope))
-        return (slope / size, entering / size) if size > 0.0 else None
+        if size <= 0.0:
+            return None
+        # before the set, det J has the sign opposite to the rate it is kept at
+        return slope / size, entering / size, lost if entering * determinant < 0.0 else None
 
     def _wrist_turning_around(self):
         # a near miss's exact answer spins the two outer wrist joints against each other, the
@@ -378,8 +399,7 @@ class TolerancePolicy(Policy):
         rates = np.abs(np.asarray(self.previous_rates, dtype=float)[-3:])
         return bool(np.any(rates >= TURNING_AROUND * caps))  # the limits are above 0
 
-    def _slope(self, jacobian, joints):
-        determinant = float(np.linalg.det(jacobian))
+    def _slope(self, jacobian, joints, determinant):
         joints = np.asarray(joints, dtype=float)
         slope = np.array([(np.linalg.det(self.chain.task_jacobian(joints + PROBE * step))
                            - determinant) / PROBE for step in np.eye(len(joints))])
@@ -407,6 +427,9 @@ class TolerancePolicy(Policy):
             row = np.append(crossing[0], 0.0)
             hessian += CROSSING_WEIGHT * np.outer(row, row)
             gradient -= CROSSING_WEIGHT * crossing[1] * row
+            if crossing[2] is not None:
+                spin = np.append(crossing[2], 0.0)
+                hessian += SPIN_WEIGHT * np.outer(spin, spin)
         equality = np.empty((3, size))
         equality[:, :count] = jacobian[:3]
         equality[:, count] = -linear
