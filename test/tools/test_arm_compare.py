@@ -328,3 +328,13 @@ def test_compares_own_reference_keeps_a_ur_class_arms_passages_clear_of_its_elbo
     retract = measure(arm, cases['elbow retract'], make_policy('scaled', arm_settings(arm)),
                       'scaled')
     assert retract.outcome.startswith('followed after 0.0'), retract.outcome
+
+
+def test_a_smallest_singular_value_at_the_rounding_prints_as_0():
+    # on an exactly singular pose float64 leaves 0 to 3e-18, and which of them varied with the
+    # process's history: the table printed 0 from one run and 1.6e-18 from another
+    from wrist_singularity.tools.arm_compare import Row, table
+    rows = [Row('start', 'tolerance', 1.0, None, None, 0.0, 0.0, 0.0, 0.06, smallest, '')
+            for smallest in (0.0, 1.6e-18, 5.7e-17, 1.6e-12)]
+    cells = [line.split(' | ')[-2] for line in table(rows).splitlines()[2:]]
+    assert cells == ['0', '0', '0', '1.6e-12']

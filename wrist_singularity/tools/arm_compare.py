@@ -63,6 +63,12 @@ NEAR_MISS_TILT = math.radians(1.0)
 SINGULAR = 1e-6
 """A smallest singular value at or below this: the start is exactly singular."""
 
+ROUNDING = 1e-15
+"""A singular value below this is rounding, and a table prints it as 0: float64 resolves the
+Jacobian of an arm, whose largest singular value is about 1-2, to about 4e-16, and the digits
+below it varied with the process's history (0 or 1.6e-18 from one run on an exactly singular
+pose, as other work had come before it)."""
+
 STOP_CLEARANCE = 0.01
 """A singular pose searched for over several joints stays this far inside their stops (rad)."""
 
@@ -699,8 +705,18 @@ def table(rows: Sequence[Row]) -> str:
                      f'{_cell(row.time_lost, 3)} | {_cell(row.least_lost, 3)} | '
                      f'{row.position_error:.3f} | {row.orientation_error:.3f} | '
                      f'{row.final_orientation_error:.3f} | {row.peak_rate:.2f} | '
-                     f'{row.smallest:.2g} | {row.outcome} |')
+                     f'{singular_value_text(row.smallest)} | {row.outcome} |')
     return '\n'.join(lines) + '\n'
+
+
+def singular_value_text(value: float) -> str:
+    """
+    Return a smallest singular value for a table: 0 below :data:`ROUNDING`.
+
+    :param value: the value
+    :returns: its text, two significant digits
+    """
+    return '0' if value < ROUNDING else f'{value:.2g}'
 
 
 def write(rows: Sequence[Row], output: Path, title: str, notes: Sequence[str] = ()) -> None:

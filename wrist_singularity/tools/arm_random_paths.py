@@ -39,8 +39,8 @@ from wrist_singularity.tools import arguments
 from wrist_singularity.tools.arm_compare import (LINE_HALF_LENGTH, LINE_SPEED, measure,
                                                  ORIENTATION_TOLERANCE, REFERENCES, Row,
                                                  Scenario, servo_reference,
-                                                 square_to_free_axis, TURN_HALF_ANGLE,
-                                                 TURN_RATE, turned_to_least)
+                                                 singular_value_text, square_to_free_axis,
+                                                 TURN_HALF_ANGLE, TURN_RATE, turned_to_least)
 
 SEEDS = (1, 2, 3)
 """The seeds of the shipped set."""
@@ -250,7 +250,7 @@ def table(summaries: Sequence[Summary]) -> str:
         delay = 'did not arrive' if row.worst_delay is None else f'{row.worst_delay:.3f}'
         lines.append(f'| {KINDS[row.robot][0]} | {row.rule} | {row.on_time} of {row.paths} | '
                      f'{row.arrived} of {row.paths} | {delay} | {row.tip:.3f} | '
-                     f'{row.tool:.3f} | {row.peak:.2f} | {row.smallest:.2g} |')
+                     f'{row.tool:.3f} | {row.peak:.2f} | {singular_value_text(row.smallest)} |')
     return '\n'.join(lines) + '\n'
 
 
