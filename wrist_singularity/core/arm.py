@@ -528,6 +528,23 @@ class Arm:
         angular = self.pose(values)[1].T @ (change[3:] - np.cross(turn, jacobian[3:], axis=0))
         return np.vstack((change[:3], angular[self._kept_axes]))
 
+    def singular_value_slope(self, joints: Vector, left: Vector, right: Vector) -> np.ndarray:
+        """
+        Return how a singular value of the task Jacobian changes with each joint.
+
+        A singular value ``s`` with singular vectors ``u``, ``v`` moves at
+        ``u^T (dJ/dq_k) v`` per unit of joint ``k``'s motion
+        (:meth:`task_jacobian_derivative` along that joint).
+
+        :param joints: chain joints
+        :param left: its left singular vector ``u`` (task rows)
+        :param right: its right singular vector ``v`` (one value per joint)
+        :returns: one value per chain joint
+        """
+        values = np.asarray(joints, dtype=float)
+        return np.array([left @ self.task_jacobian_derivative(values, unit) @ right
+                         for unit in np.eye(len(values))])
+
     def _kept_rows(self, joints, jacobian):
         rotation = self.pose(joints)[1]
         kept = np.vstack((jacobian[:3], (rotation.T @ jacobian[3:])[self._kept_axes]))

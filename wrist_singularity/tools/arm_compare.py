@@ -226,8 +226,7 @@ def descended(arm: Arm, start: np.ndarray, steps: int = 100) -> np.ndarray:
         smallest = len(values) - 1
         if values[smallest] <= 1e-3 * SINGULAR:
             break
-        gradient = np.array([u[:, smallest] @ arm.task_jacobian_derivative(pose, unit)
-                             @ vt[smallest] for unit in np.eye(len(pose))])
+        gradient = arm.singular_value_slope(pose, u[:, smallest], vt[smallest])
         slope = float(gradient @ gradient)
         if slope <= 0.0:
             break  # no joint moves it (a chain of prismatic joints): no way to the set from here

@@ -333,9 +333,7 @@ class TolerancePolicy(Policy):
         lost = vt[last]
         if float(np.linalg.norm(lost[-3:])) >= WRIST_SHARE:
             return True
-        joints = np.asarray(joints, dtype=float)
-        slope = np.array([u[:, last] @ arm.task_jacobian_derivative(joints, step) @ lost
-                          for step in np.eye(len(joints))])
+        slope = arm.singular_value_slope(joints, u[:, last], lost)
         size = float(np.linalg.norm(slope))
         return size > 0.0 and float(np.linalg.norm(slope[-3:])) >= WRIST_SHARE * size
 
