@@ -234,7 +234,7 @@ class TolerancePolicy(Policy):
                                               atol=1e-9) else None
             if exact is not None and self._within(exact, bounds):
                 rates = np.asarray(exact)
-        if rates is None and (tolerance <= 0.0 or not self._wrist_near(jacobian, joints)):
+        if rates is None and (tolerance <= 0.0 or not self._wrist_near(joints)):
             # no tolerance: time scaling's, with no QP (one with a bound of 0 took the solver
             # 19 ms a step); or the arm itself is near a singularity (a straight elbow, the
             # shoulder), where the tool's orientation buys no reach
@@ -302,7 +302,7 @@ class TolerancePolicy(Policy):
             return False
         return bounds is None or bool(np.all(rates >= bounds[0]) and np.all(rates <= bounds[1]))
 
-    def _wrist_near(self, jacobian, joints):
+    def _wrist_near(self, joints):
         """
         Say whether the singularity near, if any, is the wrist's: what the tolerance is for.
 
