@@ -120,6 +120,32 @@ def loop(context):
     harness.close()
 
 
+@pytest.fixture
+def new_loop():
+    """
+    Return a function that makes a :class:`Loop` on a new context, so a new DDS participant.
+
+    The loops and their contexts are closed after the test.
+
+    :returns: the function, of no arguments
+    """
+    import rclpy
+    from rclpy.context import Context
+
+    made = []
+
+    def make():
+        ros_context = Context()
+        rclpy.init(context=ros_context)
+        made.append(Loop(ros_context))
+        return made[-1]
+
+    yield make
+    for harness in made:
+        harness.close()
+        rclpy.try_shutdown(context=harness.context)
+
+
 @pytest.fixture(params=['single', 'events'])
 def each_loop(request, context):
     """

@@ -111,35 +111,43 @@ ARGS = {'plant': (), 'controller': ('-p', 'policy:=redundant'), 'command': ()}
 
 
 @pytest.mark.parametrize('victim', ['controller', 'plant', 'command'])
-def test_restart_of_one_node_mid_path(loop, reliability, victim):
+def test_restart_of_one_node_mid_path(loop, new_loop, reliability, victim):
     processes = {name: node_process(name, *ARGS[name]) for name in ARGS}
     recorder = loop.add(RecorderNode(context=loop.context))
     try:
         assert loop.spin_until(lambda: tip(recorder) is not None and tip(recorder)[2] < -3.0,
                                30), 'the path did not get under way'
         stop_process_group(processes[victim], signal.SIGKILL)
-        loop.spin_for(0.5)
+        # Killing one subscriber with SIGKILL can leave another participant of the host hearing
+        # nothing more over Fast DDS's shared memory (eProsima/Fast-DDS#5469, open): in
+        # CI this test's recorder once heard no tip pose after the controller's restart while
+        # the command node, on the same topic, finished the path (docs/reliability.md). The
+        # nodes' recovery is what is measured, so it is watched from a participant made now.
+        watcher = new_loop()
+        after = watcher.add(RecorderNode(context=watcher.context))
+        watcher.spin_for(0.5)
         processes[victim] = node_process(victim, *ARGS[victim])
         restarted = time.monotonic()
         if victim == 'controller':
             # the killed controller leaves the graph within its 1 s lease; if the new one is
             # not up by then the command node stops the path, as it says, until ~/start
-            start_path_when_stopped(loop, recorder)
-        finished = loop.spin_until(lambda: np.linalg.norm(tip(recorder) - END) < 0.02, 60)
+            start_path_when_stopped(watcher, after)
+        finished = watcher.spin_until(
+            lambda: tip(after) is not None and np.linalg.norm(tip(after) - END) < 0.02, 60)
         finished_after = time.monotonic() - restarted
-        checked, peak = all_finite(recorder)
+        (checked_before, peak_before), (checked, peak) = all_finite(recorder), all_finite(after)
     finally:
         statuses = {name: stop_process_group(process) for name, process in processes.items()}
     logs = '\n'.join(f'--- {name}:\n{stderr[-3000:]}' for name, (_, stderr) in statuses.items())
     assert finished, (f'the path did not finish after restarting the {victim}: tip '
-                      f'{tip(recorder)}\n{logs}')
-    assert peak <= LIMIT + 1e-9
+                      f"{tip(after)} after {len(after.of_topic('tip_pose'))} tip poses\n{logs}")
+    assert max(peak_before, peak) <= LIMIT + 1e-9
     for name, (status, stderr) in statuses.items():
         assert status == 0, (name, stderr)
     reliability(f'{victim} killed (SIGKILL) mid-path and restarted, separate processes', 1,
                 f'path finished {finished_after:.1f} s after the restart',
-                f'nothing: {checked} messages finite, peak joint rate '
-                f'{math.degrees(peak):.1f} deg/s <= 60')
+                f'nothing: {checked_before + checked} messages finite, peak joint rate '
+                f'{math.degrees(max(peak_before, peak)):.1f} deg/s <= 60')
 
 
 def test_a_killed_controller_restarted_is_followed_within_a_second(loop, reliability):
