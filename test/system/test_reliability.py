@@ -98,13 +98,79 @@ def start_path_when_stopped(loop, node):
     """
     Call the command node's ``~/start`` once a controller listens, if the path stopped.
 
+    A request is sent again after 5 s without an answer: a client made just now
+    can see the service before the service sees it, and the answer is lost.
+
     :param loop: the test Loop
     :param node: a node of the test to call from
     """
     client = node.create_client(Trigger, '/command/start')
     assert client.wait_for_service(timeout_sec=10.0)
     assert loop.spin_until(lambda: node.count_subscribers('hand_rates') > 0, 30)
-    loop.wait_for(client.call_async(Trigger.Request()))
+    for _ in range(3):
+        future = client.call_async(Trigger.Request())
+        if loop.spin_until(future.done, 5.0):
+            return future.result()
+        client.remove_pending_request(future)
+    raise AssertionError('command/start did not answer three requests')
+
+
+QUIET = 5.0
+"""Seconds without a tip pose after which a watcher counts as deaf (the plant sends 30 a
+second)."""
+
+
+class Watch:
+    """
+    Watch the tip after a kill from participants made after it, a new one whenever one is deaf.
+
+    Killing one subscriber with SIGKILL can leave another participant of the host
+    hearing nothing more over Fast DDS's shared memory (eProsima/Fast-DDS#5469,
+    open): in CI the test's recorder once heard no tip pose after the
+    controller's restart while the command node, on the same topic, finished the
+    path (docs/reliability.md).  The nodes' recovery is what the restart tests
+    measure, so each watcher that hears no tip pose for :data:`QUIET` seconds is
+    followed by one on a new participant.
+
+    :param new_loop: the ``new_loop`` fixture's function
+    """
+
+    def __init__(self, new_loop):
+        self.new_loop = new_loop
+        self.recorders = []
+        self.watcher = None
+        self._renew()
+
+    def _renew(self):
+        self.watcher = self.new_loop()
+        self.recorders.append(self.watcher.add(RecorderNode(
+            node_name=f'recorder_after_kill_{len(self.recorders)}',
+            context=self.watcher.context)))
+        self._heard, self._since = 0, time.monotonic()
+
+    @property
+    def recorder(self):
+        """Return the newest watcher's recorder."""
+        return self.recorders[-1]
+
+    def spin_until(self, condition, timeout):
+        """
+        Spin the newest watcher until ``condition(recorder)`` holds, renewing a deaf one.
+
+        :param condition: callable of a RecorderNode, returning a bool
+        :param timeout: wall seconds
+        :returns: the last value of ``condition``
+        """
+        deadline = time.monotonic() + timeout
+        while time.monotonic() < deadline:
+            if self.watcher.spin_until(lambda: condition(self.recorder), 0.5):
+                return True
+            heard = len(self.recorder.of_topic('tip_pose'))
+            if heard > self._heard:
+                self._heard, self._since = heard, time.monotonic()
+            elif time.monotonic() - self._since > QUIET:
+                self._renew()
+        return condition(self.recorder)
 
 
 ARGS = {'plant': (), 'controller': ('-p', 'policy:=redundant'), 'command': ()}
@@ -118,36 +184,33 @@ def test_restart_of_one_node_mid_path(loop, new_loop, reliability, victim):
         assert loop.spin_until(lambda: tip(recorder) is not None and tip(recorder)[2] < -3.0,
                                30), 'the path did not get under way'
         stop_process_group(processes[victim], signal.SIGKILL)
-        # Killing one subscriber with SIGKILL can leave another participant of the host hearing
-        # nothing more over Fast DDS's shared memory (eProsima/Fast-DDS#5469, open): in
-        # CI this test's recorder once heard no tip pose after the controller's restart while
-        # the command node, on the same topic, finished the path (docs/reliability.md). The
-        # nodes' recovery is what is measured, so it is watched from a participant made now.
-        watcher = new_loop()
-        after = watcher.add(RecorderNode(context=watcher.context))
-        watcher.spin_for(0.5)
+        watch = Watch(new_loop)
+        watch.spin_until(lambda recorder: False, 0.5)
         processes[victim] = node_process(victim, *ARGS[victim])
         restarted = time.monotonic()
         if victim == 'controller':
             # the killed controller leaves the graph within its 1 s lease; if the new one is
             # not up by then the command node stops the path, as it says, until ~/start
-            start_path_when_stopped(watcher, after)
-        finished = watcher.spin_until(
-            lambda: tip(after) is not None and np.linalg.norm(tip(after) - END) < 0.02, 60)
+            start_path_when_stopped(watch.watcher, watch.recorder)
+        finished = watch.spin_until(
+            lambda recorder: tip(recorder) is not None
+            and np.linalg.norm(tip(recorder) - END) < 0.02, 60)
         finished_after = time.monotonic() - restarted
-        (checked_before, peak_before), (checked, peak) = all_finite(recorder), all_finite(after)
+        counts = [all_finite(each) for each in [recorder] + watch.recorders]
     finally:
         statuses = {name: stop_process_group(process) for name, process in processes.items()}
     logs = '\n'.join(f'--- {name}:\n{stderr[-3000:]}' for name, (_, stderr) in statuses.items())
+    heard = [len(each.of_topic('tip_pose')) for each in watch.recorders]
     assert finished, (f'the path did not finish after restarting the {victim}: tip '
-                      f"{tip(after)} after {len(after.of_topic('tip_pose'))} tip poses\n{logs}")
-    assert max(peak_before, peak) <= LIMIT + 1e-9
+                      f'{tip(watch.recorder)}; tip poses heard by each watcher {heard}\n{logs}')
+    checked, peak = sum(count for count, _ in counts), max(peak for _, peak in counts)
+    assert peak <= LIMIT + 1e-9
     for name, (status, stderr) in statuses.items():
         assert status == 0, (name, stderr)
     reliability(f'{victim} killed (SIGKILL) mid-path and restarted, separate processes', 1,
                 f'path finished {finished_after:.1f} s after the restart',
-                f'nothing: {checked_before + checked} messages finite, peak joint rate '
-                f'{math.degrees(max(peak_before, peak)):.1f} deg/s <= 60')
+                f'nothing: {checked} messages finite, peak joint rate '
+                f'{math.degrees(peak):.1f} deg/s <= 60')
 
 
 def test_a_killed_controller_restarted_is_followed_within_a_second(loop, reliability):
