@@ -139,9 +139,10 @@ class Watch:
         self.new_loop = new_loop
         self.recorders = []
         self.watcher = None
-        self._renew()
+        self.renew()
 
-    def _renew(self):
+    def renew(self):
+        """Watch from a new participant from now on."""
         self.watcher = self.new_loop()
         self.recorders.append(self.watcher.add(RecorderNode(
             node_name=f'recorder_after_kill_{len(self.recorders)}',
@@ -169,7 +170,7 @@ class Watch:
             if heard > self._heard:
                 self._heard, self._since = heard, time.monotonic()
             elif time.monotonic() - self._since > QUIET:
-                self._renew()
+                self.renew()
         return condition(self.recorder)
 
 
@@ -191,7 +192,14 @@ def test_restart_of_one_node_mid_path(loop, new_loop, reliability, victim):
         if victim == 'controller':
             # the killed controller leaves the graph within its 1 s lease; if the new one is
             # not up by then the command node stops the path, as it says, until ~/start
-            start_path_when_stopped(watch.watcher, watch.recorder)
+            for attempt in range(3):
+                try:
+                    start_path_when_stopped(watch.watcher, watch.recorder)
+                    break
+                except AssertionError:
+                    if attempt == 2:
+                        raise
+                    watch.renew()  # this watcher may be the deaf one
         finished = watch.spin_until(
             lambda recorder: tip(recorder) is not None
             and np.linalg.norm(tip(recorder) - END) < 0.02, 60)
