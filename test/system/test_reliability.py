@@ -221,7 +221,14 @@ def test_restart_of_one_node_mid_path(loop, new_loop, reliability, victim):
                 f'{math.degrees(peak):.1f} deg/s <= 60')
 
 
-def test_a_killed_controller_restarted_is_followed_within_a_second(loop, reliability):
+def killed_controller_restarted(loop):
+    """
+    Kill a controller driving an in-process plant, start another, then a second live one.
+
+    :param loop: the test Loop, a participant made for this attempt
+    :returns: ``(spoke, followed, followed_after, refused, still, statuses)``; ``spoke``
+        False: the test's participant heard no command of the new controller
+    """
     loop.add(PlantNode(context=loop.context))
     driver = loop.add(Node('driver', context=loop.context))
     twists = driver.create_publisher(Twist, 'hand_rates', 10)
@@ -234,23 +241,43 @@ def test_a_killed_controller_restarted_is_followed_within_a_second(loop, reliabi
         return bool(states) and any(states[-1].velocity)
 
     processes = [node_process('controller')]
+    followed = followed_after = refused = still = None
     try:
         assert loop.spin_until(moving, 30), 'the first controller never moved the plant'
         stop_process_group(processes[0], signal.SIGKILL)
         assert loop.spin_until(lambda: not moving(), 5), 'the plant went on without commands'
         commands.clear()
         processes.append(node_process('controller'))
-        assert loop.spin_until(lambda: bool(commands), 30), 'the new controller never spoke'
-        answered = time.monotonic()
-        followed = loop.spin_until(moving, 5)
-        followed_after = time.monotonic() - answered
-        processes.append(node_process('controller'))  # a live second writer
-        refused = loop.spin_until(lambda: driver.count_publishers('joint_rate_cmd') == 2
-                                  and not moving(), 30)
-        loop.spin_for(1.0)
-        still = not moving()
+        spoke = loop.spin_until(lambda: bool(commands), 30)
+        if spoke:
+            answered = time.monotonic()
+            followed = loop.spin_until(moving, 5)
+            followed_after = time.monotonic() - answered
+            processes.append(node_process('controller'))  # a live second writer
+            refused = loop.spin_until(lambda: driver.count_publishers('joint_rate_cmd') == 2
+                                      and not moving(), 30)
+            loop.spin_for(1.0)
+            still = not moving()
     finally:
         statuses = [stop_process_group(process) for process in processes]
+        for node in list(loop.nodes):
+            loop.remove(node)  # a second attempt's controller must find one plant, one driver
+    return spoke, followed, followed_after, refused, still, statuses
+
+
+def test_a_killed_controller_restarted_is_followed_within_a_second(new_loop, reliability):
+    # the plant is the test's own node: a SIGKILL that leaves the test's participant deaf over
+    # shared memory (eProsima/Fast-DDS#5469, Watch above) leaves it hearing no command, while
+    # the new controller says it follows the twists it hears from the test. The test is then
+    # run again, from a new participant, at most twice
+    for attempt in range(3):
+        spoke, followed, followed_after, refused, still, statuses = (
+            killed_controller_restarted(new_loop()))
+        following = 'hand_rates received: following them' in statuses[1][1]
+        if spoke or not following:
+            break
+    assert spoke, (f'the new controller never spoke (attempt {attempt + 1})',
+                   statuses[1][1][-2000:])
     # before: the plant refused the new controller for 17-18 s ("2 publishers on
     # /joint_rate_cmd"), until the dead writer's 20 s DDS lease ran out
     assert followed and followed_after < 1.0, (followed_after, statuses[1][1][-2000:])
