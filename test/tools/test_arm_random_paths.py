@@ -119,3 +119,37 @@ def test_a_crossing_does_not_spin_the_wrist_before_the_set(monkeypatch):
     monkeypatch.setattr(tolerance_module, 'SPIN_WEIGHT', 0.0)
     _, free = _tolerance_row('ur5e', 13, 4)
     assert free.time_lost > 0.3, free
+
+
+def test_the_7_joint_arms_late_holdout_path_is_slowed_only_where_the_limits_force_it():
+    # seed 24's seventh iiwa path, a line missing the set by 1.5 deg, is the one of the holdout
+    # seeds' 128 that nullspace is late on (docs/arm.md): far from the singular set, and slowed
+    # only at steps where no point of the line of exact answers is within the rate limits
+    from wrist_singularity.core.policies import make_policy
+    from wrist_singularity.core.policies.limits import peak_ratio
+    from wrist_singularity.core.policies.settings import arm_settings
+    from wrist_singularity.core.policies.solution_line import least_peak, on_line, SolutionLine
+    from wrist_singularity.tools.arm_compare import measure
+    arm = Arm(robot_description('iiwa14'))
+    path = random_paths(arm, REFERENCES['iiwa14'], 24)[6]
+    assert path.case == 'line 7 (1.5 deg)'
+    policy = make_policy('nullspace', arm_settings(arm))
+    caps, band = policy.limits.caps, policy.settings.singular_band
+    stepped, least_peaks = policy.step, []
+
+    def step(joints, twist, dt):
+        result = stepped(joints, twist, dt)
+        if result.scale < 0.999:
+            _, values, vt = arm.decomposition(joints)
+            assert values[-1] >= band  # the exact inverse, unfiltered
+            exact = np.array(arm.exact_inverse(joints, twist, band))
+            line = SolutionLine(exact, vt[len(values)], float(values[-1]))
+            least_peaks.append(peak_ratio(on_line(line, least_peak(line, caps)), caps))
+        return result
+    policy.step = step
+    row = measure(arm, path, policy, 'nullspace')
+    assert row.outcome == 'arrived' and 0.05 < row.time_lost <= 0.1, row
+    assert row.smallest > 0.01 and row.peak_rate <= 1.0 + 1e-9, row
+    # docs/arm.md: 38 steps slowed, the least peak 1.02 to 4.77 times a joint's limit
+    assert 30 <= len(least_peaks) <= 45
+    assert min(least_peaks) > 1.0 and max(least_peaks) < 5.0
