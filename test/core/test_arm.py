@@ -281,6 +281,23 @@ def test_reaching_out_from_a_straight_elbow_stops_the_arm_and_says_why(arms, rob
     assert float(np.max(np.abs(result.joints - joints))) == 0.0
 
 
+@pytest.mark.parametrize('policy', ['raw', 'scaled', 'dls', 'tolerance'])
+def test_a_command_the_pose_can_make_after_a_stop_beyond_the_reach_is_not_said_beyond_it(
+        arms, policy):
+    # the flag is the step's own: after the stop, scaled and tolerance took the next command's
+    # exact answer without the solver's escape and went on reporting beyond_reach (the
+    # controller's diagnostics with it) while the arm moved
+    from wrist_singularity.tools.arm_compare import REFERENCES, scenarios
+    arm = arms['ur5e']
+    reach = next(case for case in scenarios(arm, REFERENCES['ur5e']) if case.case == 'elbow reach')
+    chosen = make_policy(policy, arm_settings(arm, orientation_tolerance=math.radians(3.0)))
+    assert chosen.step(reach.start, reach.motion.twist, 0.005).beyond_reach
+    within = 0.1 * np.linalg.svd(arm.task_jacobian(reach.start))[0][:, 0]
+    moving = chosen.step(reach.start, within, 0.005)
+    assert moving.scale == 1.0 and max(map(abs, moving.joint_rates)) > 0.01, moving
+    assert not moving.beyond_reach, moving
+
+
 @pytest.mark.parametrize('robot, policy', [('ur5e', 'scaled'), ('ur5e', 'tolerance'),
                                            ('iiwa14', 'nullspace')])
 def test_reaching_out_until_the_arm_is_stretched_ends_stopped(arms, robot, policy):
@@ -333,6 +350,27 @@ def test_a_feasible_jog_from_the_all_zero_pose_is_followed_at_once(arms, policy)
     # constant command gains a few millionths along the turning lost direction.  (Later, off
     # the set, it slows for that part as time scaling must: docs/arm.md.)
     assert np.all(made >= 0.9)
+
+
+@pytest.mark.parametrize('policy', ['raw', 'scaled', 'dls', 'tolerance'])
+def test_the_all_zero_poses_lost_roll_stops_the_arm_and_says_why(arms, policy):
+    # a UR at all zeros is stretched with its wrist in line: the lost direction is a roll of
+    # the tool about the arm's own line, which no motion of the joints along the set regains.
+    # The arm held still there (rates of 1e-15 rad/s) while the step reported 2 % of the
+    # command made and no reason, where a command beyond the reach says so
+    arm = arms['ur5e']
+    zero = np.zeros(6)
+    u, values, _ = np.linalg.svd(arm.task_jacobian(zero))
+    assert values[-1] < 1e-15 and values[-2] > 0.05  # one value lost
+    twist = -0.1 * u[:, -1]
+    chosen = make_policy(policy, arm_settings(arm, orientation_tolerance=math.radians(3.0)))
+    for _ in range(5):
+        step = chosen.step(zero, twist, 0.005)
+        assert step.beyond_reach and step.scale == 0.0, step
+        assert np.all(np.array(step.joint_rates) == 0.0), step
+    # a command the pose can make moves at once after it
+    made = chosen.step(zero, 0.1 * u[:, 0], 0.005)
+    assert not made.beyond_reach and made.scale > 0.9
 
 
 def test_the_null_space_policies_run_on_a_seven_joint_arm_only(arms):

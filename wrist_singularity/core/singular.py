@@ -227,6 +227,12 @@ class Escape:
         else:
             direction = self._on_the_singular_set(joints, lost_task, s, vt)
             if direction is None:
+                # on the set, and no motion of the joints regains the lost part: beyond the
+                # reach as well (a UR's all-zero pose, stretched with its wrist in line, asked
+                # to roll the tool about the arm's own line: the arm held still, reporting 2 %
+                # of the command made and no reason)
+                self.beyond_reach = self.bounded
+                self.previous = None
                 return None
             ahead = self._ahead(joints, kept_rates, task_rates)
             if ahead is not None:

@@ -134,7 +134,10 @@ class Policy:
         finite_values('joints', joints)
         finite_values('task_rates', task_rates)
         positive_number('dt', dt)
+        # this step's own: a stop beyond the reach, then a command the pose can make, went on
+        # saying beyond_reach while the arm moved, where the answer bypassed the solver's escape
         self.solver.scale = 1.0
+        self.solver.escape.beyond_reach = False
         step = self.rates_for(joints, task_rates, dt)
         if self.solver.scale != 1.0:
             # the solve slowed the rates down near the singular set: that is time lost too
