@@ -274,7 +274,7 @@ def test_a_franka_class_elbow_is_straightened_over_several_joints_and_retracted_
         assert row.position_error <= 5.2, (name, row.position_error)
         assert row.orientation_error <= 2.0, (name, row.orientation_error)
         reach = measure(arm, found['elbow reach'], make_policy(name, arm_settings(arm)), name)
-        assert reach.outcome == 'stopped, 0 % at most', (name, reach.outcome)
+        assert reach.outcome == 'stopped (beyond the reach), 0 % at most', (name, reach.outcome)
 
 
 def test_the_search_for_a_singular_pose_stops_where_no_joint_changes_it():

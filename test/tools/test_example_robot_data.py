@@ -80,7 +80,8 @@ def test_the_panda_urdf_runs_from_its_ready_pose_and_says_what_it_leaves_out(tmp
         assert retract['outcome'].startswith('followed after 0.0'), policy
         assert float(retract['position_error']) <= 5.2, policy
         assert float(retract['orientation_error']) <= 2.0, policy
-        assert elbow['elbow reach', policy]['outcome'] == 'stopped, 0 % at most', policy
+        assert (elbow['elbow reach', policy]['outcome']
+                == 'stopped (beyond the reach), 0 % at most'), policy
     # the recommended 7-joint policy within the singular starts' goal
     assert float(elbow['elbow retract', 'nullspace']['position_error']) <= 5.0
     shipped = Path(__file__).resolve().parents[2] / 'docs/results/arm_erd_panda/arm_comparison.md'

@@ -214,6 +214,7 @@ class ArmRun:
     :param scale: the policy's slow-down (1 as commanded)
     :param arrival: time the motion's end was reached (s), or None
     :param stopped_joint: a joint a position limit stopped, or ''
+    :param beyond_reach: the last step's command pointed out of the arm's reach
     """
 
     time: np.ndarray
@@ -227,6 +228,7 @@ class ArmRun:
     scale: np.ndarray
     arrival: Optional[float] = None
     stopped_joint: str = ''
+    beyond_reach: bool = False
     notes: List[str] = field(default_factory=list)
 
 
@@ -267,7 +269,7 @@ def run(arm: Arm, policy: Any, start: Vector, motion: Motion, rate: float = 200.
         steps = int(round(motion.duration * rate))
     joints = np.array(start, dtype=float)
     rows: Tuple[list, ...] = tuple([] for _ in range(9))
-    arrival, stopped = None, ''
+    arrival, stopped, beyond = None, '', False
     for k in range(steps):
         position, rotation = arm.pose(joints)
         command = motion.command(position, rotation)
@@ -276,6 +278,7 @@ def run(arm: Arm, policy: Any, start: Vector, motion: Motion, rate: float = 200.
             break
         result = policy.step(joints, arm.task_rates(joints, command.twist), dt)
         stopped = stopped or result.stopped_joint
+        beyond = bool(getattr(result, 'beyond_reach', False))
         rates = np.asarray(result.joint_rates, dtype=float)
         orientation_error = command.orientation_error
         if arm.free_axes and command.rotation is not None:
@@ -286,7 +289,7 @@ def run(arm: Arm, policy: Any, start: Vector, motion: Motion, rate: float = 200.
             row.append(value)
         joints = step_plant(arm, joints, rates, dt)
     arrays = [np.array(row) for row in rows]
-    return ArmRun(*arrays, arrival=arrival, stopped_joint=stopped)
+    return ArmRun(*arrays, arrival=arrival, stopped_joint=stopped, beyond_reach=beyond)
 
 
 def solve_pose(arm: Arm, position: Vector, rotation: np.ndarray, guess: Vector,

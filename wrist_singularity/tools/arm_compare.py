@@ -543,12 +543,13 @@ def measure(arm: Arm, scenario: Scenario, rule, name: str, least_lost=None) -> R
     motion = scenario.motion
     lost = None if result.arrival is None else result.arrival - motion.duration
     position_error, orientation_error = result.position_error, result.orientation_error
+    status = getattr(rule, 'status', '') or ('beyond the reach' if result.beyond_reach else '')
     if isinstance(motion, ConstantTwist):
-        outcome = jog_outcome(result, motion, getattr(rule, 'status', ''))
+        outcome = jog_outcome(result, motion, status)
         lost = None
         position_error, orientation_error = jog_errors(arm, result, motion)
     elif result.arrival is None:
-        outcome = 'halted: ' + (getattr(rule, 'status', '') or (
+        outcome = 'halted: ' + (status or (
             f'{result.stopped_joint} at its limit' if result.stopped_joint
             else 'did not arrive'))
     else:
@@ -594,7 +595,8 @@ def jog_outcome(result, motion: ConstantTwist, status: str) -> str:
 
     :param result: the run
     :param motion: the jog
-    :param status: the rule's status, if it has one
+    :param status: the rule's status, or why the arm stopped (beyond the reach), if known: said
+        of a stop
     :returns: words
     """
     command = motion.twist
