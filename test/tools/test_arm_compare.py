@@ -186,7 +186,7 @@ def test_a_seven_joint_arm_jogs_out_of_its_straight_up_pose_in_the_lost_directio
 def test_the_kr6s_all_zero_jog_keeps_its_tool_within_2_deg_until_it_leaves_the_reach():
     # the all-zero pose is 1e-17 from the wrist's singular set and the arm nearly stretched:
     # the jog's straight line, tangent to the reach there, leaves it, and the table's worst
-    # tool angle (2.45 deg under tolerance) is taken once the arm is stretched, the tool let
+    # tool angle (the tolerance's 3 deg) is taken once the arm is stretched, the tool let
     # lag to keep the tip on the line; the turn off the wrist's set itself stays within 0.9 deg
     # and 0.1 mm, within the singular-starts goal (2 deg, 5 mm)
     from wrist_singularity.core.arm import Arm
@@ -221,6 +221,42 @@ def test_the_kr6s_all_zero_jog_keeps_its_tool_within_2_deg_until_it_leaves_the_r
     assert abs(float(u[:3, -1] @ outward)) >= 0.99
     # stretched, the tool lags to keep the tip on the line, within the tolerance
     assert tools.max() <= ORIENTATION_TOLERANCE * (1.0 + 1e-6)
+
+
+@pytest.mark.parametrize('robot, case, policy', [
+    ('kr6', 'start lost', 'scaled'), ('kr6', 'start feasible', 'scaled'), ('kr6', 'start feasible', 'tolerance'),
+    ('iiwa14', 'start feasible', 'scaled'), ('iiwa14', 'start feasible', 'nullspace')])
+def test_a_jog_that_ends_at_an_edge_of_the_reach_keeps_on_without_a_cycle(robot, case, policy):
+    # stretched, a part of the jog points beyond the reach: the path-keeping solve took the
+    # exact inverse, which the singular stop cut to 0.001 of the jog at the edge, and the
+    # filtered one, which made 0.999 of it off the edge again, by turns (the iiwa's in a
+    # three-step cycle)
+    from wrist_singularity.core.arm import Arm
+    from wrist_singularity.core.arm_motion import run
+    from wrist_singularity.core.policies import make_policy
+    from wrist_singularity.core.policies.settings import arm_settings
+    from wrist_singularity.core.robots import robot_description
+    from wrist_singularity.tools.arm_compare import (ORIENTATION_TOLERANCE, RATE, REFERENCES,
+                                                     scenarios)
+    arm = Arm(robot_description(robot))
+    jog = next(scenario for scenario in scenarios(arm, REFERENCES[robot])
+               if scenario.case == case)
+    chosen = make_policy(policy, arm_settings(arm, orientation_tolerance=ORIENTATION_TOLERANCE))
+    result = run(arm, chosen, jog.start, jog.motion, RATE)
+    # the share of the jog each of its last 0.2 s made: of the tip's line where the tolerance
+    # lets the tool lag to keep it, else of the whole twist
+    twist = np.array(jog.motion.twist)
+    if policy == 'tolerance' and np.any(twist[:3]):
+        twist[3:] = 0.0
+    made = [float(arm.jacobian(joints) @ rates @ twist) / float(twist @ twist)
+            for joints, rates in zip(result.joints[-int(0.2 * RATE):],
+                                     result.rates[-int(0.2 * RATE):])]
+    assert min(made) >= 0.9, np.round(made, 3)
+    caps = np.array(arm.velocity_limits)
+    ratios = result.rates / caps
+    reversed_fast = (ratios[1:] * ratios[:-1] < 0.0) & (np.minimum(
+        np.abs(ratios[1:]), np.abs(ratios[:-1])) > 0.5)
+    assert not np.any(reversed_fast), np.argwhere(reversed_fast)[:5]
 
 
 FRANKA_DH = ((0.0, 0.333, 0.0), (0.0, 0.0, -math.pi / 2), (0.0, 0.316, math.pi / 2),

@@ -373,7 +373,9 @@ def solve(matrix: np.ndarray, task_rates: Vector, band: float, escape: Escape,
             leaving = escape.leaving = False
         if exact > 0.0 and not leaving and not (
                 escape.bounded and exact < LEAVING_SCALE and _filtered_share(
-                    s, coefficients, lost, band, damping, size) < ARM_LEAVING_SHARE):
+                    s, coefficients, lost, band, damping, size) < ARM_LEAVING_SHARE) and not (
+                escape.bounded and exact < 1.0 and _lost_beyond_reach(
+                    escape, joints, u, s, vt, coefficients, lost, band, damping)):
             # the exact inverse, which the rate limit then slows down: the path is kept (on an
             # arm, unless it would crawl for a sliver the filter drops: an iiwa straight up)
             gain = np.where(s > EXACT, 1.0 / np.maximum(s, EXACT), 0.0)
@@ -400,11 +402,12 @@ def solve(matrix: np.ndarray, task_rates: Vector, band: float, escape: Escape,
         # compare's own reference, crawling along it at 65 %, where the exact one stopped it
         # there with beyond_reach)
         escape.leaving = True
-    if escape.beyond_reach and share >= REACH_STOP_SHARE and np.all(s[lost] <= EXACT):
-        # on the edge itself, the part within the reach of a command mostly beyond it crept
-        # along it in a cycle (the step off the set, the inverse back onto it), turning the
-        # tool: stop.  (Near the set the inverse slows to the edge; damped least squares,
-        # which drops much of the command there, judged a wrist's near miss so and halted.)
+    if escape.beyond_reach and share >= REACH_STOP_SHARE and (
+            caps is not None or np.all(s[lost] <= EXACT)):
+        # at the edge, the part within the reach of a command mostly beyond it crept along it
+        # in a cycle (the step off the set, the inverse back onto it), turning the tool: stop.
+        # (Near the set, damped least squares, which drops much of the command there, judged
+        # a wrist's near miss so and halted: it stops on the set only.)
         return Solved(np.zeros(matrix.shape[1]), None, smallest, share, vt[len(s):], 0.0)
     scale = 1.0
     if (caps is not None and np.any(lost) and size >= MIN_TASK_RATE and share >= SLIGHT_LOSS
@@ -437,6 +440,35 @@ SLIGHT_LOSS = 1e-4
 """A path-keeping solve on the singular set slows down only for a lost share at least this: a
 feasible jog moving along the set (an arm's all-zero pose) loses a few millionths by the
 turning of the lost direction, and slowing it all to :data:`LEAVING_SCALE` for that froze it."""
+
+
+def _lost_beyond_reach(escape, joints, u, s, vt, coefficients, lost, band, damping):
+    # near an edge of the reach, the part of the command the filtered inverse leaves out, if
+    # it points beyond the edge: the exact inverse, slowed down for it, crept to the edge and
+    # the filtered one off it again, step after step (a KR 6 stretched, making 0.999 and
+    # 0.001 of a jog by turns), where the path leaves the reach.  Judged at the nearest
+    # singular configuration, a Newton step along each lost direction: near the set, the
+    # form of beyond_reach reads the first-order slope of a wrist's near miss as an edge
+    kept = s * inverse_factors(s, band, damping)
+    lost_task = u[:, :len(s)] @ np.where(lost, coefficients * (1.0 - kept), 0.0)
+    here = np.asarray(joints, dtype=float)
+    base = escape._jacobian(here)
+    on_the_set = here.copy()
+    for index in np.flatnonzero(lost & (s > EXACT)):
+        direction = vt[index]
+        slope = float(u[:, index] @ (escape._jacobian(here + DIFFERENCE * direction) - base)
+                      @ direction) / DIFFERENCE
+        if abs(slope) * NEAREST_SET < s[index]:
+            return False  # no singular configuration within reach along it: no edge near
+        on_the_set -= (s[index] / slope) * direction
+    _, values, rows = np.linalg.svd(escape._jacobian(on_the_set))
+    count = int(np.count_nonzero(lost))
+    return beyond_reach(escape._jacobian, on_the_set, rows[:len(values)][-count:], lost_task)
+
+
+NEAREST_SET = 0.05
+"""How far (rad) along a lost direction the singular configuration may lie for an edge of the
+reach to be judged there."""
 
 
 def _filtered_share(s, coefficients, lost, band, damping, size):
