@@ -224,13 +224,15 @@ def test_the_kr6s_all_zero_jog_keeps_its_tool_within_2_deg_until_it_leaves_the_r
 
 
 @pytest.mark.parametrize('robot, case, policy', [
-    ('kr6', 'start lost', 'scaled'), ('kr6', 'start feasible', 'scaled'), ('kr6', 'start feasible', 'tolerance'),
+    ('kr6', 'start lost', 'scaled'), ('kr6', 'start lost', 'tolerance'),
+    ('kr6', 'start feasible', 'scaled'), ('kr6', 'start feasible', 'tolerance'),
     ('iiwa14', 'start feasible', 'scaled'), ('iiwa14', 'start feasible', 'nullspace')])
 def test_a_jog_that_ends_at_an_edge_of_the_reach_keeps_on_without_a_cycle(robot, case, policy):
     # stretched, a part of the jog points beyond the reach: the path-keeping solve took the
     # exact inverse, which the singular stop cut to 0.001 of the jog at the edge, and the
     # filtered one, which made 0.999 of it off the edge again, by turns (the iiwa's in a
-    # three-step cycle)
+    # three-step cycle); and the tolerance's QP, chasing the tool's lost turn, crossed the
+    # wrist's set and came back each step, A4 and A6 reversing at their rate limits
     from wrist_singularity.core.arm import Arm
     from wrist_singularity.core.arm_motion import run
     from wrist_singularity.core.policies import make_policy

@@ -79,6 +79,13 @@ made the solver's test of feasibility fail (a feasible set of one point)."""
 UNBOUNDED = 1e20
 NO_OFFSET = np.zeros(3)
 
+STOP_SHARE = 0.5
+"""Share of the way to the singular set a step's spin goes where it would cross it and no
+crossing is kept (:meth:`TolerancePolicy._not_across`)."""
+
+SET = 1e-9
+"""A smallest singular value at or below this is on the set: no side to keep the step on."""
+
 SLOPE_STEPS = 10
 """Steps a slope of ``det J`` serves before it is taken again (a passage lasts a few hundred)."""
 
@@ -240,9 +247,11 @@ class TolerancePolicy(Policy):
             # shoulder), where the tool's orientation buys no reach
             rates = time_scaled()
         if rates is None:
+            crossing = self._crossing_row(joints)
             share, rates = self._solve(arm.jacobian(joints), twist[:3], angular, deviation, dt,
-                                       bounds, self._crossing_row(joints), wanted,
-                                       self._kept_projection(rotation))
+                                       bounds, crossing, wanted, self._kept_projection(rotation))
+            if share is not None and crossing is None:
+                rates = self._not_across(joints, rates, dt, bounds)
             # the QP's answer is within the limits, and its passage through the singular set
             # is the crossing's: no singular stop after it
             stop_at = None
@@ -255,6 +264,39 @@ class TolerancePolicy(Policy):
         turn = step.scale * share * angular * dt
         self._commanded = rotation_about_vector(turn) @ self._commanded
         return step._replace(scale=step.scale * share, deviation=self._deviation_angle)
+
+    def _not_across(self, joints, rates, dt, bounds):
+        """
+        Return the QP's rates with their spin cut short of the singular set, where none is kept.
+
+        With no crossing kept (a passage that turns around the set, or one moving away)
+        a step whose motion along the lost direction ``v`` carries the smallest singular
+        value through zero is cut along ``v`` to :data:`STOP_SHARE` of the way: the
+        QP, chasing the tool's lost rotation at the rate limit, crossed the set and came
+        straight back, step after step (a KR 6 stretched at its wrist singularity, A4
+        and A6 reversing at their limits for 0.35 s).  Along ``v`` the tip hardly moves
+        (``J v = s u``), so the path is kept.
+        """
+        arm = self.chain
+        u, values, vt = arm.decomposition(joints)
+        last = len(values) - 1
+        smallest = float(values[last])
+        if not SET < smallest < CROSSING_BAND or len(values) != len(rates):
+            return rates
+        lost, first = vt[last].copy(), u[:, last].copy()
+        after = np.asarray(joints, dtype=float) + dt * rates
+        crossed = float(first @ arm.task_jacobian(after) @ lost)
+        arm.task_jacobian(joints)  # the cache back at this pose for the steps that follow
+        if crossed > 0.0:
+            return rates
+        along = float(lost @ rates)
+        kept = STOP_SHARE * smallest / (smallest - crossed)
+        rates = rates - (1.0 - kept) * along * lost
+        caps = np.asarray(self.limits.caps)
+        rates = np.clip(rates, -caps, caps)
+        if bounds is not None:
+            rates = np.clip(rates, np.minimum(bounds[0], 0.0), np.maximum(bounds[1], 0.0))
+        return rates
 
     def _deviation(self, rotation):
         """
