@@ -34,6 +34,12 @@ commanded task rates' part along ``u_i``:
   the rate limits or no singular value is in the band: the exact inverse
   slowed down there takes the direction of the smallest value, which leads
   along the set, not off it.
+* **Beyond the reach** (an arm): a lost part that every way off the set
+  takes the task away from (:func:`beyond_reach`: a straight elbow, an arm
+  stretched) is not escaped for.  On the set, and near it where the exact
+  inverse would have to slow down for it (judged at the nearest singular
+  configuration), the rest of the command goes on, or, half or more of it
+  beyond, the chain stops; :attr:`Escape.beyond_reach` says why.
 
 Commands smaller than :data:`MIN_TASK_RATE` count as zero: at a singular
 configuration float residue would otherwise become joint motion.

@@ -129,7 +129,9 @@ class TolerancePolicy(Policy):
       weighed as the tool's tracking is, so the tool lags instead.  A wrist
       that enters the band with a joint at :data:`TURNING_AROUND` of its rate
       limit is already turning around the set, and goes on that way, with no
-      crossing.
+      crossing.  Where no crossing is kept, a step's motion along the lost
+      direction that would carry the arm across the set is cut to half the
+      way (:meth:`_not_across`): the tool lags instead.
     * Near a singularity that is not the wrist's (:meth:`_wrist_near`: a straight
       elbow, the shoulder) the tool's orientation buys no reach: the answer is
       time scaling's, its escape and its stop beyond the reach included.
