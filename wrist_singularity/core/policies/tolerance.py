@@ -26,6 +26,7 @@ from wrist_singularity.core.geometry import Vector
 from wrist_singularity.core.policies.base import Policy
 from wrist_singularity.core.policies.limits import Bounds
 from wrist_singularity.core.policies.settings import PolicySettings, PolicyStep
+from wrist_singularity.core.singular import EXACT as ON_THE_SET, STOP_SHARE
 
 RETURN_TIME = 0.1
 """Time constant (s) with which the tool's orientation is brought back to the commanded one."""
@@ -78,13 +79,6 @@ made the solver's test of feasibility fail (a feasible set of one point)."""
 
 UNBOUNDED = 1e20
 NO_OFFSET = np.zeros(3)
-
-STOP_SHARE = 0.5
-"""Share of the way to the singular set a step's spin goes where it would cross it and no
-crossing is kept (:meth:`TolerancePolicy._not_across`)."""
-
-SET = 1e-9
-"""A smallest singular value at or below this is on the set: no side to keep the step on."""
 
 SLOPE_STEPS = 10
 """Steps a slope of ``det J`` serves before it is taken again (a passage lasts a few hundred)."""
@@ -283,7 +277,7 @@ class TolerancePolicy(Policy):
         u, values, vt = arm.decomposition(joints)
         last = len(values) - 1
         smallest = float(values[last])
-        if not SET < smallest < CROSSING_BAND or len(values) != len(rates):
+        if not ON_THE_SET < smallest < CROSSING_BAND or len(values) != len(rates):
             return rates
         lost, first = vt[last].copy(), u[:, last].copy()
         after = np.asarray(joints, dtype=float) + dt * rates
