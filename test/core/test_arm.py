@@ -259,6 +259,32 @@ def test_reaching_further_from_a_straight_elbow_stops_and_never_spins(arms, poli
     assert abs(float(moved @ outward)) / 0.1 < 1e-3
 
 
+@pytest.mark.parametrize('robot, case', [('ur5e', 'line near'), ('kr6', 'line near'),
+                                         ('kr6', 'rotation exact')])
+@pytest.mark.parametrize('policy', ['raw', 'scaled', 'dls', 'tolerance'])
+def test_a_wrist_passage_is_never_said_beyond_the_reach(arms, robot, case, policy):
+    # near the set the second-order test, taken at the pose, read the slope of the wrist's
+    # smallest singular value along its lost direction (0.008 or less per rad) as an edge of
+    # the reach: raw and dls said beyond_reach at 35 and 51 steps of the UR5e's line near miss,
+    # the diagnostics with them, and left the escape out there
+    from wrist_singularity.tools.arm_compare import RATE, REFERENCES, scenarios
+    arm = arms[robot]
+    passage = next(scenario for scenario in scenarios(arm, REFERENCES[robot])
+                   if scenario.case == case)
+    chosen = make_policy(policy, arm_settings(arm, orientation_tolerance=math.radians(3.0)))
+    said = []
+    step = chosen.step
+
+    def watched(joints, task_rates, dt):
+        answer = step(joints, task_rates, dt)
+        said.append(answer.beyond_reach)
+        return answer
+
+    chosen.step = watched
+    run(arm, chosen, passage.start, passage.motion, RATE)
+    assert len(said) > 300 and not any(said), sum(said)
+
+
 @pytest.mark.parametrize('robot, policy', [('ur5e', 'raw'), ('ur5e', 'scaled'), ('ur5e', 'dls'),
                                            ('ur5e', 'tolerance'), ('kr6', 'scaled'),
                                            ('iiwa14', 'pinv'), ('iiwa14', 'nullspace')])

@@ -223,7 +223,7 @@ class Escape:
         """
         self.beyond_reach = False
         paired = lost & (s > EXACT)
-        if self.bounded and beyond_reach(self._jacobian, joints, vt[:len(s)][lost], lost_task):
+        if self.bounded and lost_beyond_reach(self._jacobian, joints, u, s, vt, lost, lost_task):
             self.beyond_reach = True
             self.previous = None
             return None
@@ -452,29 +452,58 @@ def _lost_beyond_reach(escape, joints, u, s, vt, coefficients, lost, band, dampi
     # near an edge of the reach, the part of the command the filtered inverse leaves out, if
     # it points beyond the edge: the exact inverse, slowed down for it, crept to the edge and
     # the filtered one off it again, step after step (a KR 6 stretched, making 0.999 and
-    # 0.001 of a jog by turns), where the path leaves the reach.  Judged at the nearest
-    # singular configuration, a Newton step along each lost direction: near the set, the
-    # form of beyond_reach reads the first-order slope of a wrist's near miss as an edge
+    # 0.001 of a jog by turns), where the path leaves the reach
     kept = s * inverse_factors(s, band, damping)
-    lost_task = u[:, :len(s)] @ np.where(lost, coefficients * (1.0 - kept), 0.0)
+    unproduced = np.where(lost, coefficients * (1.0 - kept), 0.0)
+    return lost_beyond_reach(escape._jacobian, joints, u, s, vt, lost,
+                             u[:, :len(s)] @ unproduced)
+
+
+def lost_beyond_reach(jacobian: Callable[[np.ndarray], np.ndarray], joints: np.ndarray,
+                      u: np.ndarray, s: np.ndarray, vt: np.ndarray, lost: np.ndarray,
+                      lost_task: np.ndarray) -> bool:
+    """
+    Say whether a lost part points beyond an edge of the reach, on the singular set or near it.
+
+    An edge of the reach is a fold: each lost direction ``v`` leads onto the set
+    (the smallest singular value changes along it at first order, ``u^T (dJ/dv) v``)
+    within :data:`NEAREST_SET`.  There, one Newton step along each, the second-order
+    test of :func:`beyond_reach` says on which side the lost part lies.  At a wrist's
+    near miss ``v`` runs along the set instead (on the UR5e-class arm's 1 deg miss the
+    value changes by 0.008 or less per rad of it): no edge, and the test taken at the
+    pose itself read the sign of that slope as one.  On the set the test is taken at the
+    pose.
+
+    :param jacobian: callable of the driven joints returning their Jacobian
+    :param joints: the driven joints (rad)
+    :param u: left singular vectors (columns) at ``joints``
+    :param s: singular values at ``joints``
+    :param vt: right singular vectors (rows) at ``joints``
+    :param lost: which singular values count as lost
+    :param lost_task: the lost part of the command, a task vector
+    :returns: True when it lies beyond the reach
+    """
     here = np.asarray(joints, dtype=float)
-    base = escape._jacobian(here)
+    near = np.flatnonzero(lost & (s > EXACT))
+    if not len(near):
+        return beyond_reach(jacobian, here, vt[:len(s)][lost], lost_task)
+    base = jacobian(here)
     on_the_set = here.copy()
-    for index in np.flatnonzero(lost & (s > EXACT)):
+    for index in near:
         direction = vt[index]
-        slope = float(u[:, index] @ (escape._jacobian(here + DIFFERENCE * direction) - base)
+        slope = float(u[:, index] @ (jacobian(here + DIFFERENCE * direction) - base)
                       @ direction) / DIFFERENCE
         if abs(slope) * NEAREST_SET < s[index]:
-            return False  # no singular configuration within reach along it: no edge near
+            return False  # the lost direction runs along the set: no edge near
         on_the_set -= (s[index] / slope) * direction
-    _, values, rows = np.linalg.svd(escape._jacobian(on_the_set))
+    _, values, rows = np.linalg.svd(jacobian(on_the_set))
     count = int(np.count_nonzero(lost))
-    return beyond_reach(escape._jacobian, on_the_set, rows[:len(values)][-count:], lost_task)
+    return beyond_reach(jacobian, on_the_set, rows[:len(values)][-count:], lost_task)
 
 
 NEAREST_SET = 0.05
-"""How far (rad) along a lost direction the singular configuration may lie for an edge of the
-reach to be judged there."""
+"""How far (rad) along a lost direction the singular set may lie for an edge of the reach to be
+judged there."""
 
 
 def _filtered_share(s, coefficients, lost, band, damping, size):
