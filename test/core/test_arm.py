@@ -486,6 +486,34 @@ def test_the_null_space_measure_is_zero_with_its_slope_at_a_stop_and_on_the_set(
         assert exact_steering_slope(arm, stops, joints, null) == (0.0, 0.0)
 
 
+def test_a_jog_along_an_edge_of_the_reach_is_said_beyond_it_once(arms):
+    # the KR 6's feasible jog from its all-zero pose runs along the edge once stretched, its
+    # lost part judged beyond the reach at some steps and not at others: each change was
+    # logged, ten lines in its second, where one warning says it
+    from wrist_singularity.core import monitor as monitoring
+    from wrist_singularity.tools.arm_compare import RATE, REFERENCES, scenarios
+    arm = arms['kr6']
+    jog = next(case for case in scenarios(arm, REFERENCES['kr6'])
+               if case.case == 'start feasible')
+    policy = make_policy('scaled', arm_settings(arm))
+    monitor = monitoring.ControlMonitor(wrist=arm)
+    joints, twist, dt = np.array(jog.start, dtype=float), jog.motion.twist, 1.0 / RATE
+    said, lines = [], []
+    for _ in range(int(RATE * jog.motion.duration)):
+        step = policy.step(joints, twist, dt)
+        said.append(step.beyond_reach)
+        lines += monitor.record(joints, step.joint_rates, step, twist, dt)
+        joints = joints + dt * np.array(step.joint_rates)
+    changes = sum(1 for before, after in zip(said, said[1:]) if before != after)
+    assert changes >= 6, changes
+    texts = [line.text for line in lines if 'reach' in line.text]
+    assert texts.count(monitoring.BEYOND_REACH) == 1, texts
+    # within reach again only once it has been for REACH_CLEAR_TIME
+    last = len(said) - 1 - said[::-1].index(True)
+    cleared = 'the command is within reach again' in texts
+    assert cleared == ((len(said) - 1 - last) * dt >= monitoring.REACH_CLEAR_TIME)
+
+
 def test_reaching_beyond_the_reach_is_said_on_the_report_and_logged_once(arms):
     from wrist_singularity.core.monitor import BEYOND_REACH, ControlMonitor
     arm = arms['ur5e']

@@ -79,6 +79,9 @@ BEYOND_REACH = ('the command points beyond the reach (the arm is stretched): sto
                 'most of it does, else that part dropped')
 """What the controller says while a part of the command lies out of the arm's reach."""
 
+REACH_CLEAR_TIME = 0.5
+"""Time (s) the command must stay within the reach before the controller says it is again."""
+
 
 @dataclass
 class ControlMonitor:
@@ -96,6 +99,7 @@ class ControlMonitor:
     def __post_init__(self):
         self.joint_at_stop = ''
         self.was_beyond_reach = False
+        self.within_reach_for = 0.0
         self.names = tuple(self.wrist.joint_names)
         self.status.thresholds = getattr(self.wrist, 'status_thresholds', THRESHOLDS)
         self.start_period()
@@ -139,10 +143,17 @@ class ControlMonitor:
         self.hand_rate_error = max(self.hand_rate_error, error)
         if step.deviation > self.peak_deviation:
             self.peak_deviation = step.deviation
-        if step.beyond_reach != self.was_beyond_reach:
-            self.was_beyond_reach = step.beyond_reach
-            lines.append(LogLine('warning', BEYOND_REACH) if step.beyond_reach
-                         else LogLine('info', 'the command is within reach again'))
+        if step.beyond_reach:
+            if not self.was_beyond_reach:
+                lines.append(LogLine('warning', BEYOND_REACH))
+            self.was_beyond_reach, self.within_reach_for = True, 0.0
+        elif self.was_beyond_reach:
+            # said once the command has been within reach for a while: jogging along an edge
+            # of the reach, the flag came and went ten times a second, and each change was logged
+            self.within_reach_for += dt
+            if self.within_reach_for >= REACH_CLEAR_TIME:
+                self.was_beyond_reach = False
+                lines.append(LogLine('info', 'the command is within reach again'))
         self.beyond_reach = self.beyond_reach or step.beyond_reach
         if step.stopped_joint != self.joint_at_stop:
             if step.stopped_joint:
