@@ -261,6 +261,32 @@ def test_a_jog_that_ends_at_an_edge_of_the_reach_keeps_on_without_a_cycle(robot,
     assert not np.any(reversed_fast), np.argwhere(reversed_fast)[:5]
 
 
+@pytest.mark.parametrize('tolerance', [0.0, 3.0])
+@pytest.mark.parametrize('case', ['elbow retract', 'start feasible'])
+def test_nullspace_where_no_exact_answer_fits_the_limits_keeps_to_one_side(case, tolerance):
+    # retracting from the iiwa's straight elbow no point of the line of exact answers is within
+    # the rate limits, and the one of least peak is one of a flat bottom (A4, at its limit, does
+    # not move along the elbow's self-motion): the policy took whichever the float noise picked,
+    # c jumping from 127 to -77 and back, A3 and A5 reversing at their limits in 26 steps
+    from wrist_singularity.core.arm import Arm
+    from wrist_singularity.core.arm_motion import run
+    from wrist_singularity.core.policies import make_policy
+    from wrist_singularity.core.policies.settings import arm_settings
+    from wrist_singularity.core.robots import robot_description
+    from wrist_singularity.tools.arm_compare import RATE, REFERENCES, scenarios
+    arm = Arm(robot_description('iiwa14'))
+    jog = next(scenario for scenario in scenarios(arm, REFERENCES['iiwa14'])
+               if scenario.case == case)
+    chosen = make_policy('nullspace',
+                         arm_settings(arm, orientation_tolerance=math.radians(tolerance)))
+    result = run(arm, chosen, jog.start, jog.motion, RATE)
+    ratios = result.rates / np.array(arm.velocity_limits)
+    reversed_fast = (ratios[1:] * ratios[:-1] < 0.0) & (np.minimum(
+        np.abs(ratios[1:]), np.abs(ratios[:-1])) > 0.5)
+    assert not np.any(reversed_fast), np.argwhere(reversed_fast)[:5]
+    assert np.max(np.abs(ratios)) <= 1.0 + 1e-9
+
+
 FRANKA_DH = ((0.0, 0.333, 0.0), (0.0, 0.0, -math.pi / 2), (0.0, 0.316, math.pi / 2),
              (0.0825, 0.0, math.pi / 2), (-0.0825, 0.384, -math.pi / 2), (0.0, 0.0, math.pi / 2),
              (0.088, 0.0, math.pi / 2))

@@ -84,12 +84,19 @@ class NullSpacePolicy(LendsTolerance, Policy):
         allowed = band(line, lowest, highest)
         if allowed is None:
             least = on_line(line, least_peak(line, caps))
-            if bounds is None:
-                # no point within the limits: widen the band to the least peak's, which the
-                # time scaling then brings back within them, and climb inside it as well
-                excess = peak_ratio(least, caps) * (1.0 + 1e-9)
-                allowed = band(line, [-cap * excess for cap in caps],
-                               [cap * excess for cap in caps])
+            # no point within the limits: widen the band to the least peak's, which the time
+            # scaling then brings back within them, and climb inside it as well; the stops'
+            # range stays as it is. The least peak alone is one point of a flat bottom where
+            # the joint at its limit does not move along the line (an iiwa's A4, its elbow's
+            # self-motion): retracting from a straight elbow it jumped from c = 127 to -77 and
+            # back, A3 and A5 reversing at their rate limits in 26 of the first 54 steps
+            excess = peak_ratio(least, caps) * (1.0 + 1e-9)
+            wide_low = [-cap * excess for cap in caps]
+            wide_high = [cap * excess for cap in caps]
+            if bounds is not None:
+                wide_low = [max(a, b) for a, b in zip(wide_low, below)]
+                wide_high = [min(a, b) for a, b in zip(wide_high, above)]
+            allowed = band(line, wide_low, wide_high)
             if allowed is None:
                 return least
         slope, measure = steering_slope(wrist, self.limits.stops.limits,
