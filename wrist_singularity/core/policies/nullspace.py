@@ -87,9 +87,10 @@ class NullSpacePolicy(LendsTolerance, Policy):
             # no point within the limits: widen the band to the least peak's, which the time
             # scaling then brings back within them, and climb inside it as well; the stops'
             # range stays as it is. The least peak alone is one point of a flat bottom where
-            # the joint at its limit does not move along the line (an iiwa's A4, its elbow's
-            # self-motion): retracting from a straight elbow it jumped from c = 127 to -77 and
-            # back, A3 and A5 reversing at their rate limits in 26 of the first 54 steps
+            # the joint at its limit does not move along the line (an iiwa's A4, which its
+            # elbow's self-motion leaves still): retracting from a straight elbow it jumped
+            # from c = 127 to -77 and back, A3 and A5 reversing at their rate limits in 26 of
+            # the first 54 steps
             excess = peak_ratio(least, caps) * (1.0 + 1e-9)
             wide_low = [-cap * excess for cap in caps]
             wide_high = [cap * excess for cap in caps]
