@@ -94,6 +94,33 @@ def node_process(name, *ros_args):
                             text=True, start_new_session=True)
 
 
+def commands_heard(watch):
+    """
+    Return how many joint rate commands that move a joint the watch's watchers have heard.
+
+    :param watch: the test's :class:`Watch`
+    """
+    return sum(1 for recorder in watch.recorders
+               for _, message in recorder.of_topic('joint_rate_cmd')
+               if any(abs(rate) > 0.0 for rate in message.velocity))
+
+
+def start_path(watch):
+    """
+    Ask the command node to start the path again, from a new watcher if one cannot reach it.
+
+    :param watch: the test's :class:`Watch`
+    """
+    for attempt in range(3):
+        try:
+            start_path_when_stopped(watch.watcher, watch.recorder)
+            return
+        except AssertionError:
+            if attempt == 2:
+                raise
+            watch.renew()  # this watcher may be the deaf one
+
+
 def start_path_when_stopped(loop, node):
     """
     Call the command node's ``~/start`` once a controller listens, if the path stopped.
@@ -181,6 +208,7 @@ ARGS = {'plant': (), 'controller': ('-p', 'policy:=redundant'), 'command': ()}
 def test_restart_of_one_node_mid_path(loop, new_loop, reliability, victim):
     processes = {name: node_process(name, *ARGS[name]) for name in ARGS}
     recorder = loop.add(RecorderNode(context=loop.context))
+    deaf = []
     try:
         assert loop.spin_until(lambda: tip(recorder) is not None and tip(recorder)[2] < -3.0,
                                30), 'the path did not get under way'
@@ -189,28 +217,40 @@ def test_restart_of_one_node_mid_path(loop, new_loop, reliability, victim):
         watch.spin_until(lambda recorder: False, 0.5)
         processes[victim] = node_process(victim, *ARGS[victim])
         restarted = time.monotonic()
-        if victim == 'controller':
+
+        def done(recorder):
+            return tip(recorder) is not None and np.linalg.norm(tip(recorder) - END) < 0.02
+
+        if victim != 'controller':
+            finished = watch.spin_until(done, 60)
+        for attempt in range(3 if victim == 'controller' else 0):
             # the killed controller leaves the graph within its 1 s lease; if the new one is
             # not up by then the command node stops the path, as it says, until ~/start
-            for attempt in range(3):
-                try:
-                    start_path_when_stopped(watch.watcher, watch.recorder)
-                    break
-                except AssertionError:
-                    if attempt == 2:
-                        raise
-                    watch.renew()  # this watcher may be the deaf one
-        finished = watch.spin_until(
-            lambda recorder: tip(recorder) is not None
-            and np.linalg.norm(tip(recorder) - END) < 0.02, 60)
+            start_path(watch)
+            before = commands_heard(watch)
+            finished = watch.spin_until(done, 30)
+            if not finished and commands_heard(watch) > before:
+                finished = watch.spin_until(done, 30)  # it commands: its own 60 s
+            if finished or commands_heard(watch) > before or attempt == 2:
+                break
+            # a new controller that shows in the graph and commands nothing anyone hears,
+            # the tip still: in CI one took two joint states 0.3 s late and was silent for
+            # 60 s, the middleware's deafness after a SIGKILL (docs/reliability.md); another
+            # is started, as a supervisor would, and the path must finish with it
+            status = stop_process_group(processes[victim])
+            deaf.append(status[1][-1500:])
+            processes[victim] = node_process(victim, *ARGS[victim])
+            restarted = time.monotonic()
         finished_after = time.monotonic() - restarted
         counts = [all_finite(each) for each in [recorder] + watch.recorders]
     finally:
         statuses = {name: stop_process_group(process) for name, process in processes.items()}
     logs = '\n'.join(f'--- {name}:\n{stderr[-3000:]}' for name, (_, stderr) in statuses.items())
     heard = [len(each.of_topic('tip_pose')) for each in watch.recorders]
+    earlier = ''.join(f'--- an earlier {victim}, silent:\n{stderr}\n' for stderr in deaf)
     assert finished, (f'the path did not finish after restarting the {victim}: tip '
-                      f'{tip(watch.recorder)}; tip poses heard by each watcher {heard}\n{logs}')
+                      f'{tip(watch.recorder)}; tip poses heard by each watcher {heard}\n'
+                      f'{earlier}{logs}')
     checked, peak = sum(count for count, _ in counts), max(peak for _, peak in counts)
     assert peak <= LIMIT + 1e-9
     for name, (status, stderr) in statuses.items():
