@@ -206,7 +206,7 @@ class Escape:
     def direction(self, joints: np.ndarray, lost_task: np.ndarray, u: np.ndarray,
                   s: np.ndarray, vt: np.ndarray, coefficients: np.ndarray,
                   lost: np.ndarray, kept_rates: np.ndarray,
-                  task_rates: np.ndarray) -> Optional[np.ndarray]:
+                  task_rates: np.ndarray, beyond: Optional[bool] = None) -> Optional[np.ndarray]:
         """
         Return the unit joint direction that regains the lost part, or None when none does.
 
@@ -219,11 +219,15 @@ class Escape:
         :param lost: which singular values lie below the band
         :param kept_rates: the joint rates that make the rest of the command (rad/s)
         :param task_rates: the whole command
+        :param beyond: whether the lost part lies beyond the reach, where the caller has judged
+            it (:func:`lost_beyond_reach`) at this pose already; None: judged here
         :returns: unit vector over the driven joints
         """
         self.beyond_reach = False
         paired = lost & (s > EXACT)
-        if self.bounded and lost_beyond_reach(self._jacobian, joints, u, s, vt, lost, lost_task):
+        if beyond is None and self.bounded:
+            beyond = lost_beyond_reach(self._jacobian, joints, u, s, vt, lost, lost_task)
+        if self.bounded and beyond:
             self.beyond_reach = True
             self.previous = None
             return None
@@ -360,6 +364,7 @@ def solve(matrix: np.ndarray, task_rates: Vector, band: float, escape: Escape,
     :returns: a :class:`Solved`
     """
     w = np.asarray(task_rates, dtype=float)
+    beyond = None  # whether the lost part lies beyond the reach, once judged
     u, s, vt = np.linalg.svd(matrix)
     coefficients = u.T[:len(s)] @ w
     lost = s < band
@@ -377,11 +382,19 @@ def solve(matrix: np.ndarray, task_rates: Vector, band: float, escape: Escape,
             # the exact inverse within the rate limits: the path kept from here (the filtered
             # one, kept on, let an iiwa's tip sink 5.2 mm in its band in 1 s; now 1.3 mm)
             leaving = escape.leaving = False
-        if exact > 0.0 and not leaving and not (
-                escape.bounded and exact < LEAVING_SCALE and _filtered_share(
-                    s, coefficients, lost, band, damping, size) < ARM_LEAVING_SHARE) and not (
-                escape.bounded and exact < 1.0 and _lost_beyond_reach(
-                    escape, joints, u, s, vt, coefficients, lost, band, damping)):
+        takes_exact = exact > 0.0 and not leaving and not (
+            escape.bounded and exact < LEAVING_SCALE and _filtered_share(
+                s, coefficients, lost, band, damping, size) < ARM_LEAVING_SHARE)
+        if takes_exact and escape.bounded and exact < 1.0:
+            # near an edge of the reach, not the exact inverse for a lost part beyond it:
+            # slowed down for that part, it crept to the edge, and the filtered inverse took
+            # the arm off it again, step after step (a KR 6 stretched, making 0.999 and 0.001
+            # of a jog by turns). Judged once: the escape below takes this answer
+            unproduced = _unproduced(s, coefficients, lost, inverse_factors(s, band, damping))
+            beyond = lost_beyond_reach(escape._jacobian, joints, u, s, vt, lost,
+                                       u[:, :len(s)] @ unproduced)
+            takes_exact = not beyond
+        if takes_exact:
             # the exact inverse, which the rate limit then slows down: the path is kept (on an
             # arm, unless it would crawl for a sliver the filter drops: an iiwa straight up)
             gain = np.where(s > EXACT, 1.0 / np.maximum(s, EXACT), 0.0)
@@ -389,13 +402,12 @@ def solve(matrix: np.ndarray, task_rates: Vector, band: float, escape: Escape,
                           vt[len(s):])
     gain = inverse_factors(s, band, damping)
     rates = vt[:len(s)].T @ (gain * coefficients)
-    kept = np.where(lost, s * gain, 1.0)
-    unproduced = np.where(lost, coefficients * (1.0 - kept), 0.0)
+    unproduced = _unproduced(s, coefficients, lost, gain)
     share = float(np.linalg.norm(unproduced)) / size if size > 0.0 else 0.0
     direction = None
     if share > 1e-9 and size >= MIN_TASK_RATE:
         direction = escape.direction(np.asarray(joints, dtype=float), u[:, :len(s)] @ unproduced,
-                                     u, s, vt, coefficients, lost, rates, w)
+                                     u, s, vt, coefficients, lost, rates, w, beyond)
     else:
         escape.reset()
         escape.beyond_reach = False
@@ -448,17 +460,6 @@ feasible jog moving along the set (an arm's all-zero pose) loses a few millionth
 turning of the lost direction, and slowing it all to :data:`LEAVING_SCALE` for that froze it."""
 
 
-def _lost_beyond_reach(escape, joints, u, s, vt, coefficients, lost, band, damping):
-    # near an edge of the reach, the part of the command the filtered inverse leaves out, if
-    # it points beyond the edge: the exact inverse, slowed down for it, crept to the edge and
-    # the filtered one off it again, step after step (a KR 6 stretched, making 0.999 and
-    # 0.001 of a jog by turns), where the path leaves the reach
-    kept = s * inverse_factors(s, band, damping)
-    unproduced = np.where(lost, coefficients * (1.0 - kept), 0.0)
-    return lost_beyond_reach(escape._jacobian, joints, u, s, vt, lost,
-                             u[:, :len(s)] @ unproduced)
-
-
 def lost_beyond_reach(jacobian: Callable[[np.ndarray], np.ndarray], joints: np.ndarray,
                       u: np.ndarray, s: np.ndarray, vt: np.ndarray, lost: np.ndarray,
                       lost_task: np.ndarray) -> bool:
@@ -506,9 +507,16 @@ NEAREST_SET = 0.05
 judged there."""
 
 
+def _unproduced(s, coefficients, lost, gain):
+    # the command's part along each u_i that the filtered (or damped) inverse, of gains
+    # inverse_factors, leaves out
+    kept = np.where(lost, s * gain, 1.0)
+    return np.where(lost, coefficients * (1.0 - kept), 0.0)
+
+
 def _filtered_share(s, coefficients, lost, band, damping, size):
-    kept = np.where(lost, s * inverse_factors(s, band, damping), 1.0)
-    return float(np.linalg.norm(np.where(lost, coefficients * (1.0 - kept), 0.0))) / size
+    unproduced = _unproduced(s, coefficients, lost, inverse_factors(s, band, damping))
+    return float(np.linalg.norm(unproduced)) / size
 
 
 def exact_scale(s: np.ndarray, vt: np.ndarray, coefficients: np.ndarray,
