@@ -73,15 +73,20 @@ class NullSpacePolicy(LendsTolerance, Policy):
         caps = self.limits.caps
         reach = max(magnitude(hand_rates), max(map(abs, line.particular.tolist())))
         relative = getattr(wrist, 'relative_steering', False)
-        # on an arm the band is the rate limits: the hand's rate, in m/s and rad/s mixed, is no
-        # bound of a joint's, and pinv's largest rate left no room to move along the line
-        highest = list(caps) if relative else [min(cap, reach) for cap in caps]
-        lowest = [-cap for cap in highest]
         if bounds is not None:
             below, above = (np.asarray(side, dtype=float).tolist() for side in bounds)
-            lowest = [max(a, b) for a, b in zip(lowest, below)]
-            highest = [min(a, b) for a, b in zip(highest, above)]
-        allowed = band(line, lowest, highest)
+
+        def allowed_within(highest):
+            # the band of c whose rates lie within +-highest and within the stops' range
+            lowest = [-top for top in highest]
+            if bounds is not None:
+                lowest = [max(a, b) for a, b in zip(lowest, below)]
+                highest = [min(a, b) for a, b in zip(highest, above)]
+            return band(line, lowest, highest)
+
+        # on an arm the band is the rate limits: the hand's rate, in m/s and rad/s mixed, is no
+        # bound of a joint's, and pinv's largest rate left no room to move along the line
+        allowed = allowed_within(list(caps) if relative else [min(cap, reach) for cap in caps])
         if allowed is None:
             least = on_line(line, least_peak(line, caps))
             # no point within the limits: widen the band to the least peak's, which the time
@@ -92,12 +97,7 @@ class NullSpacePolicy(LendsTolerance, Policy):
             # from c = 127 to -77 and back, A3 and A5 reversing at their rate limits in 26 of
             # the first 54 steps
             excess = peak_ratio(least, caps) * (1.0 + 1e-9)
-            wide_low = [-cap * excess for cap in caps]
-            wide_high = [cap * excess for cap in caps]
-            if bounds is not None:
-                wide_low = [max(a, b) for a, b in zip(wide_low, below)]
-                wide_high = [min(a, b) for a, b in zip(wide_high, above)]
-            allowed = band(line, wide_low, wide_high)
+            allowed = allowed_within([cap * excess for cap in caps])
             if allowed is None:
                 return least
         slope, measure = steering_slope(wrist, self.limits.stops.limits,
