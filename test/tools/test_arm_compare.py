@@ -223,6 +223,19 @@ def test_the_kr6s_all_zero_jog_keeps_its_tool_within_2_deg_until_it_leaves_the_r
     assert tools.max() <= ORIENTATION_TOLERANCE * (1.0 + 1e-6)
 
 
+def fast_reversals(rates, limits):
+    """
+    Return, step by step and joint by joint, where a joint reverses at over half its limit.
+
+    :param rates: a run's joint rates, one row per step (rad/s)
+    :param limits: each joint's rate limit (rad/s)
+    :returns: boolean array, one row per pair of steps
+    """
+    ratios = np.asarray(rates) / np.asarray(limits, dtype=float)
+    return (ratios[1:] * ratios[:-1] < 0.0) & (
+        np.minimum(np.abs(ratios[1:]), np.abs(ratios[:-1])) > 0.5)
+
+
 @pytest.mark.parametrize('robot, case, policy', [
     ('kr6', 'start lost', 'scaled'), ('kr6', 'start lost', 'tolerance'),
     ('kr6', 'start feasible', 'scaled'), ('kr6', 'start feasible', 'tolerance'),
@@ -254,10 +267,7 @@ def test_a_jog_that_ends_at_an_edge_of_the_reach_keeps_on_without_a_cycle(robot,
             for joints, rates in zip(result.joints[-int(0.2 * RATE):],
                                      result.rates[-int(0.2 * RATE):])]
     assert min(made) >= 0.9, np.round(made, 3)
-    caps = np.array(arm.velocity_limits)
-    ratios = result.rates / caps
-    reversed_fast = (ratios[1:] * ratios[:-1] < 0.0) & (np.minimum(
-        np.abs(ratios[1:]), np.abs(ratios[:-1])) > 0.5)
+    reversed_fast = fast_reversals(result.rates, arm.velocity_limits)
     assert not np.any(reversed_fast), np.argwhere(reversed_fast)[:5]
 
 
@@ -280,11 +290,9 @@ def test_nullspace_where_no_exact_answer_fits_the_limits_keeps_to_one_side(case,
     chosen = make_policy('nullspace',
                          arm_settings(arm, orientation_tolerance=math.radians(tolerance)))
     result = run(arm, chosen, jog.start, jog.motion, RATE)
-    ratios = result.rates / np.array(arm.velocity_limits)
-    reversed_fast = (ratios[1:] * ratios[:-1] < 0.0) & (np.minimum(
-        np.abs(ratios[1:]), np.abs(ratios[:-1])) > 0.5)
+    reversed_fast = fast_reversals(result.rates, arm.velocity_limits)
     assert not np.any(reversed_fast), np.argwhere(reversed_fast)[:5]
-    assert np.max(np.abs(ratios)) <= 1.0 + 1e-9
+    assert np.max(np.abs(result.rates) / np.array(arm.velocity_limits)) <= 1.0 + 1e-9
 
 
 FRANKA_DH = ((0.0, 0.333, 0.0), (0.0, 0.0, -math.pi / 2), (0.0, 0.316, math.pi / 2),
