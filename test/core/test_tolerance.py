@@ -258,3 +258,53 @@ def test_a_tolerance_set_while_running_is_taken_by_nullspace_and_dropped_again(i
     policy.settings = settings
     step = policy.step(joints, twist, 0.005)
     assert step.deviation == 0.0
+
+
+def random_steps(arm, count, seed=8):
+    # each pose a jump from the last: no step's problem is its neighbour's
+    rng = np.random.default_rng(seed)
+    return (rng.uniform(-1.0, 1.0, (count, len(arm.joint_names))),
+            rng.uniform(-0.1, 0.1, (count, 6)))
+
+
+def test_after_a_reset_the_rates_are_those_of_a_fresh_policy(iiwa):
+    # the solver's warm start outlived the reset: the same steps after one answered up to
+    # 1.67 rad/s apart from a fresh policy's, on 232 of 1500 random steps of this arm
+    poses, twists = random_steps(iiwa, 300)
+    fresh, used = tolerance(iiwa), tolerance(iiwa)
+    for pose, twist in zip(poses[::-1][:7], twists[::-1][:7]):
+        used.step(pose, twist, 0.005)
+    used.reset()
+    for pose, twist in zip(poses, twists):
+        np.testing.assert_allclose(used.step(pose, twist, 0.005).joint_rates,
+                                   fresh.step(pose, twist, 0.005).joint_rates, rtol=0.0,
+                                   atol=1e-9)
+
+
+def test_each_qp_answer_is_the_optimum_of_its_own_problem_after_a_jump(iiwa, monkeypatch):
+    # warm-started from an unrelated problem (the pose jumped), the solver stopped where a
+    # stale multiplier held a joint at its rate limit: feasible, and up to 2.2 rad/s from
+    # the optimum, on 4 of 1199 such QPs. Its accuracy along the self-motion, which only the
+    # rate weight of 1e-6 costs, is about 1e-8 / 1e-6: within 0.01 rad/s
+    from proxsuite import proxqp
+    from wrist_singularity.core.policies import tolerance as module
+    answers = []
+    solved = module.TolerancePolicy._solved
+
+    def recorded(self, size, *problem):
+        solution = solved(self, size, *problem)
+        answers.append((size, [np.array(part) for part in problem], solution))
+        return solution
+    monkeypatch.setattr(module.TolerancePolicy, '_solved', recorded)
+    policy = tolerance(iiwa)
+    for pose, twist in zip(*random_steps(iiwa, 300)):
+        policy.step(pose, twist, 0.005)
+    assert len(answers) > 200
+    for size, (hessian, gradient, equality, inequality, lower, upper, low, high), solution in (
+            answers):
+        reference = proxqp.dense.QP(size, 3, inequality.shape[0], True)
+        reference.settings.eps_abs = 1e-10
+        reference.init(hessian, gradient, equality, np.zeros(3), inequality, lower, upper, low,
+                       high)
+        reference.solve()
+        np.testing.assert_allclose(solution, reference.results.x, rtol=0.0, atol=0.05)

@@ -70,6 +70,10 @@ there as the exact answer does (a spin the other branch would have to undo)."""
 SOLVER_ACCURACY = 1e-8
 """proxsuite's absolute accuracy (rad/s, m/s)."""
 
+WARM_REACH = 0.01
+"""Farthest (rad) a joint may be from where the last step's rates led it for the QP to start
+from the last step's answer; farther, the problem is another one and is solved cold."""
+
 CUTS = 2
 """Planes the norm's bound may add to a step's QP: each solved again with one more."""
 
@@ -142,7 +146,8 @@ class TolerancePolicy(Policy):
       tool's rotation about them: the tolerance bounds what the task constrains.
 
     Solved by proxsuite's dense solver (PyPI ``proxsuite``, rosdep ``proxsuite``),
-    warm-started from the last step.
+    warm-started from the last step where this step's pose is the one the last
+    step's rates led to (:data:`WARM_REACH`), and cold after a reset or a jump.
     """
 
     name = 'tolerance'
@@ -154,6 +159,7 @@ class TolerancePolicy(Policy):
         self._commanded = None
         self._deviation_angle = 0.0
         self._qp = None
+        self._led_to = None
         self._crossing = None
         self._wrist = None
         self.failures = 0
@@ -172,6 +178,14 @@ class TolerancePolicy(Policy):
         self._deviation_angle = 0.0
         self._crossing = None
         self._wrist = None
+        self._forget_warm_start()
+
+    def _forget_warm_start(self):
+        # the next QP solved cold: a warm start from an unrelated problem (after a reset, or a
+        # jump of the pose) stopped where a stale multiplier held a joint at its rate limit,
+        # 2.2 rad/s from the optimum on an iiwa, and took 6 times as long as a cold solve
+        self._qp = None
+        self._led_to = None
 
     def rates_for(self, joints: Vector, twist: Vector, dt: float) -> PolicyStep:
         """
@@ -243,6 +257,8 @@ class TolerancePolicy(Policy):
             # shoulder), where the tool's orientation buys no reach
             rates = time_scaled()
         if rates is None:
+            if not self._follows(joints):
+                self._forget_warm_start()
             crossing = self._crossing_row(joints)
             share, rates = self._solve(arm.jacobian(joints), twist[:3], angular, deviation, dt,
                                        bounds, crossing, wanted, self._kept_projection(rotation))
@@ -256,10 +272,17 @@ class TolerancePolicy(Policy):
                 # exact answer, as scaled gives it, which keeps the deviation as it is
                 share, rates, stop_at = 1.0, time_scaled(), joints
         step = self.limited(rates, dt, bounds, stop_at, twist * share)
+        self._led_to = np.asarray(joints, dtype=float) + dt * np.asarray(step.joint_rates)
         # the commanded orientation moves on by the share of the command made this step
         turn = step.scale * share * angular * dt
         self._commanded = rotation_about_vector(turn) @ self._commanded
         return step._replace(scale=step.scale * share, deviation=self._deviation_angle)
+
+    def _follows(self, joints):
+        """Say whether the pose is the one the last step's rates led to, within WARM_REACH."""
+        if self._led_to is None or len(self._led_to) != len(joints):
+            return False
+        return float(np.max(np.abs(np.asarray(joints, dtype=float) - self._led_to))) <= WARM_REACH
 
     def _not_across(self, joints, rates, dt, bounds):
         """
