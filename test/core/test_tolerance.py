@@ -269,7 +269,8 @@ def random_steps(arm, count, seed=8):
 
 def test_after_a_reset_the_rates_are_those_of_a_fresh_policy(iiwa):
     # the solver's warm start outlived the reset: the same steps after one answered up to
-    # 1.67 rad/s apart from a fresh policy's, on 232 of 1500 random steps of this arm
+    # 1.67 rad/s apart from a fresh policy's, on 200 to 232 of 1500 random steps of this arm
+    # (as the process went)
     poses, twists = random_steps(iiwa, 300)
     fresh, used = tolerance(iiwa), tolerance(iiwa)
     for pose, twist in zip(poses[::-1][:7], twists[::-1][:7]):
