@@ -159,7 +159,7 @@ class TolerancePolicy(Policy):
         self._commanded = None
         self._deviation_angle = 0.0
         self._qp = None
-        self._led_to = None
+        self._last_step = None
         self._crossing = None
         self._wrist = None
         self.failures = 0
@@ -185,7 +185,7 @@ class TolerancePolicy(Policy):
         # jump of the pose) stopped where a stale multiplier held a joint at its rate limit,
         # 2.2 rad/s from the optimum on an iiwa, and took 6 times as long as a cold solve
         self._qp = None
-        self._led_to = None
+        self._last_step = None
 
     def rates_for(self, joints: Vector, twist: Vector, dt: float) -> PolicyStep:
         """
@@ -272,7 +272,7 @@ class TolerancePolicy(Policy):
                 # exact answer, as scaled gives it, which keeps the deviation as it is
                 share, rates, stop_at = 1.0, time_scaled(), joints
         step = self.limited(rates, dt, bounds, stop_at, twist * share)
-        self._led_to = np.asarray(joints, dtype=float) + dt * np.asarray(step.joint_rates)
+        self._last_step = (joints, step.joint_rates, dt)
         # the commanded orientation moves on by the share of the command made this step
         turn = step.scale * share * angular * dt
         self._commanded = rotation_about_vector(turn) @ self._commanded
@@ -280,9 +280,12 @@ class TolerancePolicy(Policy):
 
     def _follows(self, joints):
         """Say whether the pose is the one the last step's rates led to, within WARM_REACH."""
-        if self._led_to is None or len(self._led_to) != len(joints):
+        if self._last_step is None:
             return False
-        return float(np.max(np.abs(np.asarray(joints, dtype=float) - self._led_to))) <= WARM_REACH
+        before, rates, dt = self._last_step
+        return len(before) == len(joints) and all(
+            abs(now - (then + dt * rate)) <= WARM_REACH
+            for now, then, rate in zip(joints, before, rates))
 
     def _not_across(self, joints, rates, dt, bounds):
         """
