@@ -673,6 +673,48 @@ STOP_SHARE = 0.5
 """Share of the way to the singular set a stopped step goes."""
 
 
+def short_of_the_set(chain: Chain, joints: Vector, rates: np.ndarray, dt: float, band: float,
+                     caps: Sequence[float], bounds=None) -> np.ndarray:
+    """
+    Return rates whose motion along the lost direction stops short of the singular set.
+
+    Within ``band`` of the set (the smallest singular value ``s``, off the set itself),
+    a step whose motion carries ``s`` through zero (its sign by this step's pairing,
+    ``u^T J(after) v``) is cut along the lost direction ``v`` to :data:`STOP_SHARE` of
+    the way, and clipped to the limits again.  Along ``v`` the task hardly moves
+    (``J v = s u``), so the rest of the step goes on as it was; where the whole step
+    was cut instead, an arm on a jog along its set crawled at 0 % of it.
+
+    :param chain: an arm: ``decomposition`` and ``task_jacobian``
+    :param joints: the measured joints (rad)
+    :param rates: the step's joint rates (rad/s), one per joint
+    :param dt: the step's length (s)
+    :param band: singular values at or above this are left alone
+    :param caps: the rate limits (rad/s)
+    :param bounds: the stops' rate range ``(low, high)``, or None
+    :returns: the rates, cut or as they were
+    """
+    u, values, vt = chain.decomposition(joints)
+    last = len(values) - 1
+    smallest = float(values[last])
+    if not EXACT < smallest < band:
+        return rates
+    lost, first = vt[last].copy(), u[:, last].copy()
+    after = np.asarray(joints, dtype=float) + dt * rates
+    crossed = float(first @ chain.task_jacobian(after) @ lost)
+    chain.task_jacobian(joints)  # the cache back at this pose for the steps that follow
+    if crossed > 0.0:
+        return rates
+    along = float(lost @ rates)
+    kept = STOP_SHARE * smallest / (smallest - crossed)
+    rates = rates - (1.0 - kept) * along * lost
+    limits = np.asarray(caps, dtype=float)
+    rates = np.clip(rates, -limits, limits)
+    if bounds is not None:
+        rates = np.clip(rates, np.minimum(bounds[0], 0.0), np.maximum(bounds[1], 0.0))
+    return rates
+
+
 def natural_direction(matrix: np.ndarray, task_rates: np.ndarray) -> Optional[np.ndarray]:
     """
     Return the direction the time-scaled inverse takes as its smallest singular value falls.

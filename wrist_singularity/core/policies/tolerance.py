@@ -26,7 +26,7 @@ from wrist_singularity.core.geometry import Vector
 from wrist_singularity.core.policies.base import Policy
 from wrist_singularity.core.policies.limits import Bounds
 from wrist_singularity.core.policies.settings import PolicySettings, PolicyStep
-from wrist_singularity.core.singular import EXACT as ON_THE_SET, STOP_SHARE
+from wrist_singularity.core.singular import short_of_the_set
 
 RETURN_TIME = 0.1
 """Time constant (s) with which the tool's orientation is brought back to the commanded one."""
@@ -292,33 +292,16 @@ class TolerancePolicy(Policy):
         Return the QP's rates with their spin cut short of the singular set, where none is kept.
 
         With no crossing kept (a passage that turns around the set, or one moving away)
-        a step whose motion along the lost direction ``v`` carries the smallest singular
-        value through zero is cut along ``v`` to :data:`STOP_SHARE` of the way: the
-        QP, chasing the tool's lost rotation at the rate limit, crossed the set and came
+        a 6-joint arm's step that would carry it across the set is cut along the lost
+        direction (:func:`~wrist_singularity.core.singular.short_of_the_set`): the QP,
+        chasing the tool's lost rotation at the rate limit, crossed the set and came
         straight back, step after step (a KR 6 stretched at its wrist singularity, A4
-        and A6 reversing at their limits for 0.35 s).  Along ``v`` the tip hardly moves
-        (``J v = s u``), so the path is kept.
+        and A6 reversing at their limits for 0.35 s).  The tool lags instead.
         """
-        arm = self.chain
-        u, values, vt = arm.decomposition(joints)
-        last = len(values) - 1
-        smallest = float(values[last])
-        if not ON_THE_SET < smallest < CROSSING_BAND or len(values) != len(rates):
+        if len(rates) != self.chain.task_size:
             return rates
-        lost, first = vt[last].copy(), u[:, last].copy()
-        after = np.asarray(joints, dtype=float) + dt * rates
-        crossed = float(first @ arm.task_jacobian(after) @ lost)
-        arm.task_jacobian(joints)  # the cache back at this pose for the steps that follow
-        if crossed > 0.0:
-            return rates
-        along = float(lost @ rates)
-        kept = STOP_SHARE * smallest / (smallest - crossed)
-        rates = rates - (1.0 - kept) * along * lost
-        caps = np.asarray(self.limits.caps)
-        rates = np.clip(rates, -caps, caps)
-        if bounds is not None:
-            rates = np.clip(rates, np.minimum(bounds[0], 0.0), np.maximum(bounds[1], 0.0))
-        return rates
+        return short_of_the_set(self.chain, joints, rates, dt, CROSSING_BAND, self.limits.caps,
+                                bounds)
 
     def _deviation(self, rotation):
         """
