@@ -271,6 +271,30 @@ def test_a_jog_that_ends_at_an_edge_of_the_reach_keeps_on_without_a_cycle(robot,
     assert not np.any(reversed_fast), np.argwhere(reversed_fast)[:5]
 
 
+@pytest.mark.parametrize('robot', ['iiwa14', 'kr6'])
+def test_damped_least_squares_stops_its_lost_motion_short_of_the_set(robot):
+    # the least damping within the limits moved the lost direction at its rate limit: from
+    # the iiwa straight up, on a jog the pose can make, the elbow crossed its set and came
+    # straight back each step, A4 reversing at +-1.00 of its limit for 49 steps while the
+    # tip fell 46 mm behind, making 5 % of the jog at the end
+    from wrist_singularity.core.arm import Arm
+    from wrist_singularity.core.arm_motion import run
+    from wrist_singularity.core.policies import make_policy
+    from wrist_singularity.core.policies.settings import arm_settings
+    from wrist_singularity.core.robots import robot_description
+    from wrist_singularity.tools.arm_compare import RATE, REFERENCES, scenarios
+    arm = Arm(robot_description(robot))
+    jog = next(scenario for scenario in scenarios(arm, REFERENCES[robot])
+               if scenario.case == 'start feasible')
+    result = run(arm, make_policy('dls', arm_settings(arm)), jog.start, jog.motion, RATE)
+    reversed_fast = fast_reversals(result.rates, arm.velocity_limits)
+    assert not np.any(reversed_fast), np.argwhere(reversed_fast)[:5]
+    twist = np.array(jog.motion.twist)
+    made = [float(arm.jacobian(joints) @ rates @ twist) / float(twist @ twist)
+            for joints, rates in zip(result.joints, result.rates)]
+    assert min(made[-int(0.2 * RATE):]) >= 0.9, np.round(made[-int(0.2 * RATE):], 3)
+
+
 @pytest.mark.parametrize('tolerance', [0.0, 3.0])
 @pytest.mark.parametrize('case', ['elbow retract', 'start feasible'])
 def test_nullspace_where_no_exact_answer_fits_the_limits_keeps_to_one_side(case, tolerance):

@@ -8,7 +8,7 @@ from wrist_singularity.core.geometry import Vector
 from wrist_singularity.core.policies.base import Policy
 from wrist_singularity.core.policies.settings import PolicySettings, PolicyStep
 from wrist_singularity.core.singular import (away_from_the_set, beyond_reach, escape_rates,
-                                             least_damping, magnitude, still)
+                                             least_damping, magnitude, short_of_the_set, still)
 
 
 TURN_GAIN = 1.0
@@ -45,6 +45,9 @@ class DampedLeastSquaresPolicy(Policy):
     proportion to the share of the command dropped, at the joints' rate
     limits for all of it (:data:`TURN_GAIN`): the hand leaves the path for a
     moment, and the lost direction becomes reachable.  ``alpha`` stays fixed.
+    On an arm, a damped step whose motion along the lost direction would carry
+    it across the singular set is cut short of it
+    (:func:`~wrist_singularity.core.singular.short_of_the_set`).
     """
 
     name = 'dls'
@@ -74,7 +77,15 @@ class DampedLeastSquaresPolicy(Policy):
                                 [self.limits.caps[i] for i in driven], most)
         rates = self._turned_away(joints, hand_rates,
                                   self.solver.rates(joints, hand_rates, damping))
-        return self.limited(rates, dt, self.position_bounds(joints, dt), joints, hand_rates)
+        bounds = self.position_bounds(joints, dt)
+        if getattr(self.chain, 'bounded_task', False):
+            # the least damping leaves the lost direction's motion at the rate limit: from an
+            # iiwa straight up it crossed the set and came straight back, A4 reversing at
+            # its limit for 49 steps; cut short of the set, A4 stays within 0.08 of it
+            rates = tuple(short_of_the_set(self.chain, joints, np.asarray(rates, dtype=float),
+                                           dt, self.settings.damping_margin, self.limits.caps,
+                                           bounds).tolist())
+        return self.limited(rates, dt, bounds, joints, hand_rates)
 
     def _turned_away(self, joints, hand_rates, rates):
         driven = list(self.solver.driven)
