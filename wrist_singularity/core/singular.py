@@ -343,7 +343,8 @@ CURVATURE = 1e-3
 
 def solve(matrix: np.ndarray, task_rates: Vector, band: float, escape: Escape,
           joints: np.ndarray, damping: float = 0.0,
-          caps: Optional[Sequence[float]] = None) -> Solved:
+          caps: Optional[Sequence[float]] = None,
+          decomposition: Optional[Tuple[np.ndarray, np.ndarray, np.ndarray]] = None) -> Solved:
     """
     Return the driven joints' rates for a command, and the escape where a part of it is lost.
 
@@ -361,11 +362,12 @@ def solve(matrix: np.ndarray, task_rates: Vector, band: float, escape: Escape,
     :param joints: the driven joints (rad), for the escape
     :param damping: lambda of damped least squares; 0: none
     :param caps: the driven joints' rate limits, to keep the path inside the band; None: not
+    :param decomposition: ``numpy.linalg.svd(matrix)``, where the caller has it already
     :returns: a :class:`Solved`
     """
     w = np.asarray(task_rates, dtype=float)
     beyond = None  # whether the lost part lies beyond the reach, once judged
-    u, s, vt = np.linalg.svd(matrix)
+    u, s, vt = np.linalg.svd(matrix) if decomposition is None else decomposition
     coefficients = u.T[:len(s)] @ w
     lost = s < band
     size = float(np.linalg.norm(w))
@@ -530,13 +532,18 @@ def exact_scale(s: np.ndarray, vt: np.ndarray, coefficients: np.ndarray,
     :param caps: the rate limits (rad/s)
     :returns: in ``[0, 1]``: 0 where the exact inverse does not exist
     """
+    # Python floats: on six values numpy's calls cost more than their arithmetic
+    parts = np.asarray(coefficients, dtype=float).tolist()
     # a part of the command below float noise is no part of it
-    present = np.abs(coefficients) > NEGLIGIBLE * float(np.max(np.abs(coefficients)))
-    if np.any((s <= EXACT) & present):
-        return 0.0
-    exact = vt[:len(s)].T @ np.where((s > EXACT) & present,
-                                     coefficients / np.maximum(s, EXACT), 0.0)
-    peak = float(np.max(np.abs(exact) / np.asarray(caps, dtype=float)))
+    floor = NEGLIGIBLE * max(abs(part) for part in parts)
+    gains = []
+    for part, value in zip(parts, np.asarray(s, dtype=float).tolist()):
+        present = abs(part) > floor
+        if present and value <= EXACT:
+            return 0.0
+        gains.append(part / value if present else 0.0)
+    exact = (vt[:len(s)].T @ np.array(gains)).tolist()
+    peak = max(abs(rate) / cap for rate, cap in zip(exact, caps))
     return 1.0 if peak <= 1.0 else 1.0 / peak
 
 
@@ -602,6 +609,10 @@ class Solver:
         self._caps = [caps[i] for i in self.driven]
         self._count = len(chain.joint_names)
         self._joints = None
+        self._every_joint = self.driven == tuple(range(self._count))
+        # an arm's decomposition of its Jacobian, one per pose, which the exact inverse took
+        self._decomposition = (getattr(chain, 'decomposition', None) if self._every_joint
+                               else None)
         self.escape = Escape(self._driven_jacobian, [centre[i] for i in self.driven],
                              bool(getattr(chain, 'bounded_task', False)))
         # the chain's own exact inverse, where the policy drives the joints it is for
@@ -611,6 +622,8 @@ class Solver:
         """The last step's :class:`Solved`, or None after the exact inverse."""
 
     def _driven_jacobian(self, driven_joints):
+        if self._every_joint:
+            return self.chain.task_jacobian(driven_joints)
         joints = list(self._joints)
         for index, angle in zip(self.driven, driven_joints):
             joints[index] = float(angle)
@@ -648,8 +661,10 @@ class Solver:
         self._joints = [float(joint) for joint in joints]
         driven_joints = np.array([self._joints[i] for i in self.driven])
         matrix = self.chain.task_jacobian(self._joints)[:, self.driven]
+        decomposition = (None if self._decomposition is None
+                         else self._decomposition(self._joints))
         self.last = solve(matrix, task_rates, self.band, self.escape, driven_joints, damping,
-                          self._caps if self.keep_path else None)
+                          self._caps if self.keep_path else None, decomposition)
         self.scale = self.last.scale
         if not self.escapes:
             self.last = self.last._replace(escape=None)
