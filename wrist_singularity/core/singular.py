@@ -689,7 +689,8 @@ STOP_SHARE = 0.5
 
 
 def short_of_the_set(chain: Chain, joints: Vector, rates: np.ndarray, dt: float, band: float,
-                     caps: Sequence[float], bounds=None) -> np.ndarray:
+                     caps: Sequence[float],
+                     bounds: Optional[Tuple[np.ndarray, np.ndarray]] = None) -> np.ndarray:
     """
     Return rates whose motion along the lost direction stops short of the singular set.
 
