@@ -195,9 +195,12 @@ def tolerance_steps(arm, jacobian):
         policy._solve = timed
         for joints, twist in states:
             policy.step(joints, twist, 0.005)
-    step = 1e6 / best_rate(replay, len(states))
-    per_run = len(solves) // 3
-    solve = 1e6 * min(sum(solves[k * per_run:(k + 1) * per_run]) / per_run for k in range(3))
+    # the best of seven, as the other arm rows: of three, two runs in three of one session
+    # read 381 and 474 us a step where the others read 269-286, within a slow spell
+    step = 1e6 / best_rate(replay, len(states), ARM_REPEATS)
+    per_run = len(solves) // ARM_REPEATS
+    solve = 1e6 * min(sum(solves[k * per_run:(k + 1) * per_run]) / per_run
+                      for k in range(ARM_REPEATS))
     common = {'robot': 'ur5e', 'joints': len(arm.joint_names), 'jacobian': jacobian}
     return [dict(common, policy='tolerance, along the near miss', step=step),
             dict(common, policy=f'tolerance, its QP alone ({per_run} of {len(states)} steps)',
