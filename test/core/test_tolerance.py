@@ -285,7 +285,7 @@ def test_after_a_reset_the_rates_are_those_of_a_fresh_policy(iiwa):
 def test_each_qp_answer_is_the_optimum_of_its_own_problem_after_a_jump(iiwa, monkeypatch):
     # warm-started from an unrelated problem (the pose jumped), the solver stopped where a
     # stale multiplier held a joint at its rate limit: feasible, and up to 2.2 rad/s from
-    # the optimum, on 4 of 1199 such QPs. Its accuracy along the self-motion, which only the
+    # the optimum, on 6 of 1198 such QPs. Its accuracy along the self-motion, which only the
     # rate weight of 1e-6 costs, is about 1e-8 / 1e-6: within 0.01 rad/s
     from proxsuite import proxqp
     from wrist_singularity.core.policies import tolerance as module
