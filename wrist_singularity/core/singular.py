@@ -578,6 +578,32 @@ def combined(solved: Solved, size: float, caps: Sequence[float]) -> Tuple[float,
     return tuple(rates.tolist())
 
 
+def drives_every_joint(chain: Chain, driven: Sequence[int]) -> bool:
+    """
+    Say whether a policy drives every joint of its chain, in order.
+
+    :param chain: the chain, with ``joint_names``
+    :param driven: the joints the policy turns, by index
+    :returns: True where the driven joints' Jacobian is the chain's own
+    """
+    names = getattr(chain, 'joint_names', None)
+    return names is not None and tuple(driven) == tuple(range(len(names)))
+
+
+def whole_decomposition(chain: Chain, driven: Sequence[int]) -> Optional[
+        Callable[[Vector], Tuple[np.ndarray, np.ndarray, np.ndarray]]]:
+    """
+    Return the chain's own ``decomposition(joints)``, where the driven joints are all of them.
+
+    :param chain: the chain; an arm keeps one decomposition per pose
+    :param driven: the joints the policy turns, by index
+    :returns: the callable, or None where the chain has none or columns would be picked
+    """
+    if not drives_every_joint(chain, driven):
+        return None
+    return getattr(chain, 'decomposition', None)
+
+
 class Solver:
     """
     One policy's joint rates for task rates through its chain's singular set.
@@ -609,10 +635,9 @@ class Solver:
         self._caps = [caps[i] for i in self.driven]
         self._count = len(chain.joint_names)
         self._joints = None
-        self._every_joint = self.driven == tuple(range(self._count))
+        self._every_joint = drives_every_joint(chain, self.driven)
         # an arm's decomposition of its Jacobian, one per pose, which the exact inverse took
-        self._decomposition = (getattr(chain, 'decomposition', None) if self._every_joint
-                               else None)
+        self._decomposition = whole_decomposition(chain, self.driven)
         self.escape = Escape(self._driven_jacobian, [centre[i] for i in self.driven],
                              bool(getattr(chain, 'bounded_task', False)))
         # the chain's own exact inverse, where the policy drives the joints it is for
@@ -779,14 +804,12 @@ class SingularStop:
         self.chain = chain
         self.driven = list(driven)
         self.band = band
-        names = getattr(chain, 'joint_names', None)
-        self._every_joint = names is not None and self.driven == list(range(len(names)))
+        self._every_joint = drives_every_joint(chain, self.driven)
         """Every joint is driven: the Jacobian is the driven joints', no columns to pick."""
         # the chain's optional parts, looked up once: a step asks for them at every command
         self._stop_reach = getattr(chain, 'stop_reach', None)
         self._bound = getattr(chain, 'least_singular_value', None)
-        self._decomposition = (getattr(chain, 'decomposition', None) if self._every_joint
-                               else None)
+        self._decomposition = whole_decomposition(chain, self.driven)
 
     def apply(self, rates: Vector, joints: Vector, task_rates: Vector, dt: float,
               saturated: bool = True) -> Tuple[Tuple[float, ...], float]:

@@ -272,7 +272,8 @@ class TolerancePolicy(Policy):
                 # exact answer, as scaled gives it, which keeps the deviation as it is
                 share, rates, stop_at = 1.0, time_scaled(), joints
         step = self.limited(rates, dt, bounds, stop_at, twist * share)
-        self._last_step = (joints, step.joint_rates, dt)
+        # the joints copied: a caller may refill its array for the next step
+        self._last_step = (tuple(joints), step.joint_rates, dt)
         # the commanded orientation moves on by the share of the command made this step
         turn = step.scale * share * angular * dt
         self._commanded = rotation_about_vector(turn) @ self._commanded
