@@ -70,3 +70,38 @@ def test_links_and_images_resolve(doc):
         if '://' in target:
             continue
         assert (doc.parent / target).exists(), f'{doc.name}: {target}'
+
+
+def section(text, title):
+    """
+    Return one section of a doc, from its heading to the next heading of its level or above.
+
+    :param text: the doc
+    :param title: the heading's text, without its hashes
+    :returns: the section's text
+    """
+    heading = re.search(rf'^(#+) {re.escape(title)}\n', text, re.MULTILINE)
+    assert heading, f'no section {title!r}'
+    body = text[heading.end():]
+    end = re.search(rf'^#{{1,{len(heading.group(1))}}} ', body, re.MULTILINE)
+    return body[:end.start()] if end else body
+
+
+def test_the_readme_names_every_value_of_the_policy_parameter():
+    from wrist_singularity.core.policies import POLICIES
+    sentence = re.search(r"The controller's `policy`\s+parameter is one of (.*?)\.",
+                         README.read_text(), re.DOTALL).group(1)
+    assert set(re.findall(r'`(\w+)`', sentence)) == set(POLICIES)
+
+
+def test_the_readme_recommends_for_each_arm_what_the_arm_doc_does():
+    # the arm doc's table is the recommendation, from the random paths; the README repeats it
+    table = re.search(r'\| arm \| policy and setting \|\n\|---\|---\|\n((?:\|.*\n)+)',
+                      (ROOT / 'docs' / 'arm.md').read_text()).group(1)
+    recommended = section(README.read_text(), 'On a whole arm')
+    for row in table.strip().splitlines():
+        setting = row.split('|')[2]
+        for name in re.findall(r'`([^`]+)`', setting):
+            assert f'`{name}`' in recommended, f'the README does not recommend {name}'
+        for angle in re.findall(r'\(([\d.]+°)\)', setting):
+            assert angle in recommended
