@@ -65,7 +65,9 @@ def test_a_wrist_joint_held_at_its_stop_does_not_stand_the_arm_still_for_good(mo
     # before the set, as when this was found, A4 reaches its -185 deg stop as the wrist passes.
     # The QP's answer had A4 -1e-9 rad/s past the stop (within the solver's accuracy), the
     # stops' common factor for that was 0, and the arm stood still there for the 6.8 s left
-    # (halted: joint_a4 at its limit), as on seed 15's first path
+    # (halted: joint_a4 at its limit), as on seed 15's first path. With the crossing's rate
+    # dropped past the set and nothing in its place, the QP chased the deviation back across
+    # the set, A4 at its stop, and stood the arm still there too
     from wrist_singularity.core.arm_motion import run
     from wrist_singularity.core.policies import make_policy, tolerance as tolerance_module
     from wrist_singularity.core.policies.settings import arm_settings
@@ -119,6 +121,65 @@ def test_a_crossing_does_not_spin_the_wrist_before_the_set(monkeypatch):
     monkeypatch.setattr(tolerance_module, 'SPIN_WEIGHT', 0.0)
     _, free = _tolerance_row('ur5e', 13, 4)
     assert free.time_lost > 0.3, free
+
+
+def test_past_the_set_the_crossing_lets_the_tools_deviation_come_back(monkeypatch):
+    # seed 13's fourth KR 6 path, a turn missing the set by 1.9 deg: the wrist goes through
+    # at the rate it entered the band with, the tool lagging 2.2 deg. With that rate kept on
+    # to the band's end, the wrist stayed in the band, where the deviation cannot come back:
+    # 0.070 s late, the tool 1.92 deg off at the path's end. Past the set the rate is now
+    # free, and det J does not turn back toward the set
+    from wrist_singularity.core.policies.tolerance import TolerancePolicy
+    passage = []
+    crossing_row = TolerancePolicy._crossing_row
+
+    def watched(self, joints):
+        row = crossing_row(self, joints)
+        if row is not None:
+            determinant = np.linalg.det(self.chain.task_jacobian(joints))
+            passage.append((self._crossing[0] * determinant >= 0.0, row[2] is None))
+        return row
+    monkeypatch.setattr(TolerancePolicy, '_crossing_row', watched)
+    path, row = _tolerance_row('kr6', 13, 3)
+    assert path.case == 'rotation 4 (1.9 deg)'
+    past = [through for through, _ in passage]
+    crossed = past.index(True)
+    # one crossing, no way back, and no rate kept past it
+    assert not any(past[:crossed]) and all(past[crossed:])
+    assert all(free == through for through, free in passage)
+    assert row.outcome == 'arrived' and row.time_lost <= 0.05, row
+    assert row.final_orientation_error < 0.1, row
+    assert row.position_error < 1.0 and row.orientation_error <= 3.0 + 1e-3, row
+
+
+def test_a_turn_reversed_just_past_the_set_is_followed_back():
+    # past the set det J may not turn back toward it: a command reversed there is still
+    # made, on the branch the wrist crossed to (seed 13's fourth KR 6 path, reversed 0.025 s
+    # after det J changed sign)
+    from wrist_singularity.core.policies import make_policy
+    from wrist_singularity.core.policies.settings import arm_settings
+    arm = Arm(robot_description('kr6'))
+    path = random_paths(arm, REFERENCES['kr6'], 13)[3]
+    turn = path.motion
+    policy = make_policy('tolerance', arm_settings(arm, orientation_tolerance=math.radians(3)))
+    joints, dt = np.array(path.start, dtype=float), 0.005
+    twist = np.concatenate([np.zeros(3), turn.axis * turn.speed])
+    entering_side = np.sign(np.linalg.det(arm.task_jacobian(joints)))
+    crossed, made, scales = None, [], []
+    for count in range(int(3.0 / dt)):
+        if crossed is None and np.sign(np.linalg.det(arm.task_jacobian(joints))) != entering_side:
+            crossed = count
+        reversed_ = crossed is not None and count >= crossed + 5
+        command = -twist if reversed_ else twist
+        step = policy.step(joints, command, dt)
+        if reversed_:
+            angular = (arm.jacobian(joints) @ np.array(step.joint_rates))[3:]
+            made.append(float(angular @ command[3:]) / float(command[3:] @ command[3:]))
+            scales.append(step.scale)
+        joints = joints + dt * np.array(step.joint_rates)
+    assert crossed is not None and len(made) > 200
+    assert min(scales) > 0.99
+    assert np.mean(made) > 0.95 and min(made[-100:]) > 0.99
 
 
 def test_the_7_joint_arms_late_holdout_path_is_slowed_only_where_the_limits_force_it():

@@ -120,16 +120,18 @@ class TolerancePolicy(Policy):
       answer is time scaling's, which keeps the deviation as it is.
     * Near a 6-joint arm's singular set (smallest singular value below
       :data:`CROSSING_BAND`) the rate of ``det J`` the arm entered with is kept, a
-      soft row, until it has left the band: the wrist passes through, as
-      ``SingArea`` does, rather than turn back.  Until ``det J`` has changed
-      sign, the joints' motion along the lost direction (the right singular
-      vector of the smallest singular value: the spin of the exact answer) is
-      weighed as the tool's tracking is, so the tool lags instead.  A wrist
-      that enters the band with a joint at :data:`TURNING_AROUND` of its rate
-      limit is already turning around the set, and goes on that way, with no
-      crossing.  Where no crossing is kept, a step's motion along the lost
-      direction that would carry the arm across the set is cut to half the
-      way (:meth:`_not_across`): the tool lags instead.
+      soft row, until ``det J`` has changed sign: the wrist passes through, as
+      ``SingArea`` does, rather than turn back.  Past the set the rate is free,
+      so the deviation comes back, but never turns back toward the set (an
+      inequality).  Until the set the joints' motion along the lost direction (the
+      right singular vector of the smallest singular value: the spin of the
+      exact answer) is weighed as the tool's tracking is, so the tool lags
+      instead.  A wrist that enters the band with a joint at
+      :data:`TURNING_AROUND` of its rate limit is already turning around the
+      set, and goes on that way, with no crossing.  Where no crossing is kept
+      (that passage, or one moving away), a step's motion along the lost
+      direction that would carry the arm across the set is cut to half the way
+      (:meth:`_not_across`): the tool lags instead.
     * Near a singularity that is not the wrist's (:meth:`_wrist_near`: a straight
       elbow, the shoulder) the tool's orientation buys no reach: the answer is
       time scaling's, its escape and its stop beyond the reach included.
@@ -294,8 +296,9 @@ class TolerancePolicy(Policy):
 
         With no crossing kept (a passage that turns around the set, or one moving away)
         a 6-joint arm's step that would carry it across the set is cut along the lost
-        direction (:func:`~wrist_singularity.core.singular.short_of_the_set`): the QP,
-        chasing the tool's lost rotation at the rate limit, crossed the set and came
+        direction
+        (:func:`~wrist_singularity.core.singular.short_of_the_set`): the QP, chasing
+        the tool's lost rotation at the rate limit, crossed the set and came
         straight back, step after step (a KR 6 stretched at its wrist singularity, A4
         and A6 reversing at their limits for 0.35 s).  The tool lags instead.
         """
@@ -387,11 +390,11 @@ class TolerancePolicy(Policy):
 
     def _crossing_row(self, joints):
         """
-        Return ``(g, rate, lost)``: the passage goes on at ``g . q_dot = rate``.
+        Return ``(g, rate, lost)``: the passage goes on at ``g . q_dot = rate``; or None.
 
         Near its singular set a square Jacobian's determinant ``det J`` goes through
         zero on a passage and turns back on a fold.  Entering the band, the rate of
-        ``det J`` is kept (in sign and size) until the arm has left the band: the
+        ``det J`` is kept (in sign and size) until ``det J`` has changed sign: the
         wrist goes through, at the rate it entered with, and the tool's deviation
         (within the tolerance) pays for what the wrist cannot turn meanwhile.  Not
         where a wrist joint enters at its rate limit (:meth:`_wrist_turning_around`):
@@ -399,10 +402,16 @@ class TolerancePolicy(Policy):
 
         ``lost`` is the unit joint motion the arm loses at the set (the right
         singular vector of the smallest singular value) until ``det J`` has changed
-        sign, and None after: the exact answer spins the wrist along it as it
-        passes near, a spin which, once the wrist is through on the other branch,
-        it would have to undo (seed 13's fifth random UR5e-class path: 0.415 s late
-        with the spin free, on time with it weighed).
+        sign: the exact answer spins the wrist along it as it passes near, a spin
+        which, once the wrist is through on the other branch, it would have to undo
+        (seed 13's fifth random UR5e-class path: 0.415 s late with the spin free, on
+        time with it weighed).  It is None past the set, where the rate is no longer
+        kept, but its sign is (:meth:`_solve`): kept on to the band's end, the rate
+        held a wrist that entered slowly in the band, where the tool's deviation
+        cannot come back (seed 13's fourth KR 6 path, a 1.9 deg miss: 0.070 s late,
+        the tool 1.92 deg off at its end); with no row at all, the QP chased the
+        deviation back across the set where a wrist joint was held at its stop, and
+        stood the arm still there.
         """
         # asked only with a tolerance above 0: at 0 the step is time scaling's, with no QP
         jacobian = self.chain.task_jacobian(joints)
@@ -471,9 +480,9 @@ class TolerancePolicy(Policy):
         if crossing is not None:
             # a soft row: the crossing's rate kept, above the tool's tracking, below its speed
             row = np.append(crossing[0], 0.0)
-            hessian += CROSSING_WEIGHT * np.outer(row, row)
-            gradient -= CROSSING_WEIGHT * crossing[1] * row
             if crossing[2] is not None:
+                hessian += CROSSING_WEIGHT * np.outer(row, row)
+                gradient -= CROSSING_WEIGHT * crossing[1] * row
                 spin = np.append(crossing[2], 0.0)
                 hessian += SPIN_WEIGHT * np.outer(spin, spin)
         equality = np.empty((3, size))
@@ -483,7 +492,7 @@ class TolerancePolicy(Policy):
         # the cuts that the norm's bound adds where the step's answer leaves it; in rad/s,
         # the rate at which it changes over the step (per step, the solver's tests of
         # feasibility were fooled by bounds of 1e-5)
-        rows = 4 + CUTS
+        rows = 5 + CUTS
         inequality = np.zeros((rows, size))
         rate = inequality[:3]
         rate[:] = -tracking
@@ -497,6 +506,11 @@ class TolerancePolicy(Policy):
         if length > EXACT:
             inequality[3] = (deviation / length) @ rate
             upper[3] = (limit - length) / dt + SLACK
+        if crossing is not None and crossing[2] is None:
+            # past the set: det J's rate free, but of the crossing's sign or none (no turning
+            # back toward the set)
+            inequality[4, :count] = math.copysign(1.0, crossing[1]) * crossing[0]
+            lower[4] = 0.0
         caps = np.asarray(self.limits.caps)
         low, high = np.zeros(size), np.ones(size)
         low[:count], high[:count] = -caps, caps
@@ -520,8 +534,8 @@ class TolerancePolicy(Policy):
                 return None, None
             # a plane of the ball's at the answer's deviation: the norm's bound, linearly
             direction = after / reach
-            inequality[4 + cut] = direction @ rate
-            upper[4 + cut] = (limit - float(direction @ deviation)) / dt + SLACK
+            inequality[5 + cut] = direction @ rate
+            upper[5 + cut] = (limit - float(direction @ deviation)) / dt + SLACK
         # within the solver's accuracy of its bounds, and exactly within them: a joint held at
         # its stop answered -1e-9 rad/s past it, and the stops' common factor for that, 0,
         # stood the whole arm still there for good
