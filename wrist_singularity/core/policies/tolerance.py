@@ -296,10 +296,9 @@ class TolerancePolicy(Policy):
 
         With no crossing kept (a passage that turns around the set, or one moving away)
         a 6-joint arm's step that would carry it across the set is cut along the lost
-        direction
-        (:func:`~wrist_singularity.core.singular.short_of_the_set`): the QP, chasing
-        the tool's lost rotation at the rate limit, crossed the set and came
-        straight back, step after step (a KR 6 stretched at its wrist singularity, A4
+        direction (:func:`~wrist_singularity.core.singular.short_of_the_set`): the
+        QP, chasing the tool's lost rotation at the rate limit, crossed the set and
+        came straight back, step after step (a KR 6 stretched at its wrist singularity, A4
         and A6 reversing at their limits for 0.35 s).  The tool lags instead.
         """
         if len(rates) != self.chain.task_size:
@@ -477,21 +476,22 @@ class TolerancePolicy(Policy):
         if wanted is not None:
             # the least motion away from the redundant policy's own rates, not from rest
             gradient[:count] -= RATE_WEIGHT * wanted
-        if crossing is not None:
-            # a soft row: the crossing's rate kept, above the tool's tracking, below its speed
+        if crossing is not None and crossing[2] is not None:
+            # before the set, a soft row: the crossing's rate kept, above the tool's tracking,
+            # below its speed; and the spin along the lost direction weighed
             row = np.append(crossing[0], 0.0)
-            if crossing[2] is not None:
-                hessian += CROSSING_WEIGHT * np.outer(row, row)
-                gradient -= CROSSING_WEIGHT * crossing[1] * row
-                spin = np.append(crossing[2], 0.0)
-                hessian += SPIN_WEIGHT * np.outer(spin, spin)
+            hessian += CROSSING_WEIGHT * np.outer(row, row)
+            gradient -= CROSSING_WEIGHT * crossing[1] * row
+            spin = np.append(crossing[2], 0.0)
+            hessian += SPIN_WEIGHT * np.outer(spin, spin)
         equality = np.empty((3, size))
         equality[:, :count] = jacobian[:3]
         equality[:, count] = -linear
         # the deviation after the step, e + dt (s w - J_w q_dot): each axis, along e, and
-        # the cuts that the norm's bound adds where the step's answer leaves it; in rad/s,
-        # the rate at which it changes over the step (per step, the solver's tests of
-        # feasibility were fooled by bounds of 1e-5)
+        # the cuts that the norm's bound adds where the step's answer leaves it (rows 0-3,
+        # and 5 on; row 4 is det J's sense past the set, below); in rad/s, the rate at
+        # which it changes over the step (per step, the solver's tests of feasibility were
+        # fooled by bounds of 1e-5)
         rows = 5 + CUTS
         inequality = np.zeros((rows, size))
         rate = inequality[:3]
