@@ -3,6 +3,7 @@
 import math
 
 import numpy as np
+import pytest
 from wrist_singularity.core.arm import Arm
 from wrist_singularity.core.robots import robot_description
 from wrist_singularity.tools.arm_random_paths import (main, MISS, random_paths, REFERENCES,
@@ -152,34 +153,41 @@ def test_past_the_set_the_crossing_lets_the_tools_deviation_come_back(monkeypatc
     assert row.position_error < 1.0 and row.orientation_error <= 3.0 + 1e-3, row
 
 
-def test_a_turn_reversed_just_past_the_set_is_followed_back():
-    # past the set det J may not turn back toward it: a command reversed there is still
-    # made, on the branch the wrist crossed to (seed 13's fourth KR 6 path, reversed 0.025 s
-    # after det J changed sign)
+@pytest.mark.parametrize('robot, seed, index, least',
+                         [('kr6', 13, 3, 0.99), ('ur5e', 1, 6, 0.05)])
+def test_a_command_reversed_just_past_the_set_is_followed_back(robot, seed, index, least):
+    # past the set det J may not turn back toward it: a command reversed there (0.025 s after
+    # det J changed sign) is still made, on the branch the wrist crossed to, and never stopped.
+    # The UR5e's line is slowed for 0.28 s on its way back, to 0.065 of the command at the
+    # least, the tool at its 3 deg (with the entering rate kept as the least rate past the
+    # set it was not, but the KR 6's seed 4 first path ended with the tool 2.96 deg off)
     from wrist_singularity.core.policies import make_policy
     from wrist_singularity.core.policies.settings import arm_settings
-    arm = Arm(robot_description('kr6'))
-    path = random_paths(arm, REFERENCES['kr6'], 13)[3]
-    turn = path.motion
+    arm = Arm(robot_description(robot))
+    path = random_paths(arm, REFERENCES[robot], seed)[index]
+    motion = path.motion
     policy = make_policy('tolerance', arm_settings(arm, orientation_tolerance=math.radians(3)))
     joints, dt = np.array(path.start, dtype=float), 0.005
-    twist = np.concatenate([np.zeros(3), turn.axis * turn.speed])
+    if hasattr(motion, 'axis'):  # a turn of the tool about a fixed point
+        twist = np.concatenate([np.zeros(3), motion.axis * motion.speed])
+    else:  # a line, the orientation fixed
+        twist = np.concatenate([motion.direction * motion.speed, np.zeros(3)])
     entering_side = np.sign(np.linalg.det(arm.task_jacobian(joints)))
     crossed, made, scales = None, [], []
-    for count in range(int(3.0 / dt)):
+    for count in range(int(4.0 / dt)):
         if crossed is None and np.sign(np.linalg.det(arm.task_jacobian(joints))) != entering_side:
             crossed = count
         reversed_ = crossed is not None and count >= crossed + 5
         command = -twist if reversed_ else twist
         step = policy.step(joints, command, dt)
         if reversed_:
-            angular = (arm.jacobian(joints) @ np.array(step.joint_rates))[3:]
-            made.append(float(angular @ command[3:]) / float(command[3:] @ command[3:]))
+            moved = arm.jacobian(joints) @ np.array(step.joint_rates)
+            made.append(float(moved @ command) / float(command @ command))
             scales.append(step.scale)
         joints = joints + dt * np.array(step.joint_rates)
     assert crossed is not None and len(made) > 200
-    assert min(scales) > 0.99
-    assert np.mean(made) > 0.95 and min(made[-100:]) > 0.99
+    assert min(scales) > least
+    assert np.mean(made) > 0.9 and min(made[-100:]) > 0.99
 
 
 def test_the_7_joint_arms_late_holdout_path_is_slowed_only_where_the_limits_force_it():
