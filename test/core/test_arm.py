@@ -534,3 +534,29 @@ def test_reaching_beyond_the_reach_is_said_on_the_report_and_logged_once(arms):
     step = policy.step(joints, -twist, 0.005)
     monitor.record(joints, step.joint_rates, step, -twist, 0.005)
     assert monitor.report('scaled', arm.velocity_limits).values['beyond_reach'] is False
+
+
+def test_a_redundant_arms_own_null_space_counts_in_the_test_of_the_reach(arms):
+    # at an iiwa's wrist singularity (A5 at 90 deg, A6 at 0) the lost direction alone reads a
+    # negative second-order form one way, and the test said the lost part lay beyond the reach;
+    # the elbow's self-motion with it regains it. At the straight elbow, reaching out, the
+    # self-motion moves nothing (A3 and A5 in line): still beyond
+    from wrist_singularity.core.singular import beyond_reach
+    arm = arms['iiwa14']
+    wrist = np.array([0.3, 0.6, 0.2, -1.0, 0.5 * math.pi, 0.0, 0.2])
+    u, values, vt = np.linalg.svd(arm.task_jacobian(wrist))
+    assert values[-1] < 1e-12
+    said = [beyond_reach(arm.task_jacobian, wrist, vt[5:6], sign * u[:, -1]) for sign in (1, -1)]
+    assert said == [True, False]
+    for sign in (1.0, -1.0):
+        assert not beyond_reach(arm.task_jacobian, wrist, vt[5:6], sign * u[:, -1], vt[6:])
+    straight = np.array([0.3, 0.6, 0.2, 0.0, 0.5, 0.7, 0.2])
+    u, values, vt = np.linalg.svd(arm.task_jacobian(straight))
+    assert values[-1] < 1e-12
+    lost = u[:, -1]
+    # reaching out: the lost direction's linear part away from the shoulder
+    outward = arm.pose(straight)[0] - arm.pose_of_joint(straight, 1)
+    lost = lost if lost[:3] @ outward > 0.0 else -lost
+    assert beyond_reach(arm.task_jacobian, straight, vt[5:6], lost)
+    assert beyond_reach(arm.task_jacobian, straight, vt[5:6], lost, vt[6:])
+    assert not beyond_reach(arm.task_jacobian, straight, vt[5:6], -lost, vt[6:])

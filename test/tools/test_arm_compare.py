@@ -373,6 +373,73 @@ def test_a_franka_class_elbow_is_straightened_over_several_joints_and_retracted_
         assert reach.outcome == 'stopped (beyond the reach), 0 % at most', (name, reach.outcome)
 
 
+def seven_joint_arms():
+    """Return the iiwa-class and Franka-class arms with their reference poses."""
+    from wrist_singularity.core.arm import Arm
+    from wrist_singularity.core.robots import robot_description
+    from wrist_singularity.tools.arm_compare import REFERENCES
+    return {'iiwa14': (Arm(robot_description('iiwa14')), np.array(REFERENCES['iiwa14'])),
+            'franka': (Arm(franka_class_urdf()),
+                       np.array([0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785]))}
+
+
+@pytest.mark.parametrize('robot, sixth', [('iiwa14', 0.0), ('franka', 3.3465)])
+def test_a_seven_joint_arms_wrist_singularity_is_found_with_two_of_its_joints(robot, sixth):
+    # a 7-joint arm's wrist is singular only with its fifth joint at 90 deg as well: turning the
+    # sixth alone found no singular pose (0.098 at the best on the iiwa, 0.18 on the Franka),
+    # and compare built the wrist cases as near passes, with no jog in the lost direction
+    from wrist_singularity.tools.arm_compare import scenarios, SINGULAR, wrist_share
+    arm, reference = seven_joint_arms()[robot]
+    notes = []
+    found = {case.case: case for case in scenarios(arm, reference, notes)}
+    assert not [note for note in notes if 'finds no singular pose' in note], notes
+    start = found['wrist lost'].start
+    assert np.linalg.svd(arm.task_jacobian(start), compute_uv=False)[-1] <= SINGULAR
+    assert abs(start[4]) == pytest.approx(0.5 * math.pi, abs=1e-3)
+    assert start[5] == pytest.approx(sixth, abs=1e-3)
+    assert wrist_share(arm, start) >= 0.99
+    # the rest of the arm as it was, to Newton's few thousandths
+    assert np.abs(start - reference)[[0, 1, 2, 3, 6]].max() < 0.005
+    assert {'line exact', 'line near', 'rotation exact', 'rotation near'} <= set(found)
+
+
+@pytest.mark.parametrize('robot', ['iiwa14', 'franka'])
+@pytest.mark.parametrize('sign', [1.0, -1.0])
+def test_a_seven_joint_arm_leaves_its_wrist_singularity_in_the_lost_direction(robot, sign):
+    # the second-order test of the reach took the lost direction alone, which reads a negative
+    # form there: scaled, pinv and nullspace stopped the jog "beyond the reach" at 0 %, 74.5 mm
+    # behind after 1 s on the iiwa (either way). With the arm's own null space in the test (the
+    # elbow's self-motion), a motion off the set regains the lost part, and the jog is followed
+    from wrist_singularity.core.policies import make_policy
+    from wrist_singularity.core.policies.settings import arm_settings
+    from wrist_singularity.tools.arm_compare import ConstantTwist, measure, scenarios
+    arm, reference = seven_joint_arms()[robot]
+    jog = next(case for case in scenarios(arm, reference) if case.case == 'wrist lost')
+    jog = jog._replace(motion=ConstantTwist(sign * jog.motion.twist, jog.motion.duration))
+    for name in ('scaled', 'pinv', 'nullspace'):
+        row = measure(arm, jog, make_policy(name, arm_settings(arm)), name)
+        assert row.outcome.startswith('followed after '), (name, row.outcome)
+        assert float(row.outcome.split()[2].rstrip(',')) <= 0.2, (name, row.outcome)
+        assert row.orientation_error <= 2.0, (name, row.orientation_error)
+        assert row.peak_rate <= 1.0 + 1e-9
+        if name == 'nullspace':
+            assert row.position_error <= 7.0, row.position_error
+            assert row.outcome.count(',') == 0, row.outcome  # followed to the end
+
+
+def test_a_jog_followed_until_a_joint_stops_it_says_which():
+    # a jog followed and then held by a position limit read "followed after 0.050 s, 0 % at the
+    # end", the stop unnamed; a path's halt names it
+    from wrist_singularity.core.policies import make_policy
+    from wrist_singularity.core.policies.settings import arm_settings
+    from wrist_singularity.tools.arm_compare import ConstantTwist, measure, scenarios
+    arm, reference = seven_joint_arms()['franka']
+    jog = next(case for case in scenarios(arm, reference) if case.case == 'wrist lost')
+    jog = jog._replace(motion=ConstantTwist(-jog.motion.twist, jog.motion.duration))
+    row = measure(arm, jog, make_policy('scaled', arm_settings(arm)), 'scaled')
+    assert row.outcome == 'followed after 0.050 s, 0 % at the end (joint6 at its limit)'
+
+
 def test_the_search_for_a_singular_pose_stops_where_no_joint_changes_it():
     # two prismatic joints: the Jacobian is the same everywhere, its smallest singular value 1
     # and its gradient 0; the Newton step divided by that gradient's square and the pose became

@@ -310,7 +310,8 @@ class Escape:
 
 
 def beyond_reach(jacobian: Callable[[np.ndarray], np.ndarray], joints: np.ndarray,
-                 near_null: np.ndarray, lost_task: np.ndarray) -> bool:
+                 near_null: np.ndarray, lost_task: np.ndarray,
+                 redundant: Optional[np.ndarray] = None) -> bool:
     """
     Say whether a lost part of a command points out of the task's reach, as at a straight elbow.
 
@@ -318,12 +319,19 @@ def beyond_reach(jacobian: Callable[[np.ndarray], np.ndarray], joints: np.ndarra
     second order by ``t^2 / 2 H[x, x]``, whichever the sign of ``t``; with
     ``lost . H[x, x] < 0`` for every ``x`` (the form negative definite), every
     way off the set takes the task away from the lost part: it lies beyond the
-    edge of the workspace and no escape can make it.
+    edge of the workspace and no escape can make it.  A chain with more joints
+    than its task moves along its own null space as well (``redundant``): where
+    some ``x`` of the whole null space has ``lost . H[x, x] > 0``, that motion
+    regains the lost part, and it is within the reach.  (A 7-joint arm at its
+    wrist singularity: the lost direction alone reads a negative form, while the
+    elbow's self-motion with it regains the lost part.)
 
     :param jacobian: callable of the driven joints returning their Jacobian
     :param joints: the driven joints
     :param near_null: right singular vectors (rows) of the singular values in the band
     :param lost_task: the lost part of the command, a task vector
+    :param redundant: right singular vectors (rows) beyond the task's size, spanning the
+        null space a redundant chain has everywhere; None or none: a chain without one
     :returns: True when it lies beyond the reach
     """
     size = float(np.linalg.norm(lost_task))
@@ -331,10 +339,21 @@ def beyond_reach(jacobian: Callable[[np.ndarray], np.ndarray], joints: np.ndarra
         return False
     base = jacobian(joints)
     lost = lost_task / size
-    form = np.array([[float(lost @ ((jacobian(joints + DIFFERENCE * a) - base) / DIFFERENCE) @ b)
-                      for b in near_null] for a in near_null])
-    values = np.linalg.eigvalsh(0.5 * (form + form.T))
-    return bool(np.max(values) < -CURVATURE)
+
+    def largest_motion(directions):
+        # the largest eigenvalue of the lost part's second-order form over the directions
+        slopes = [(jacobian(joints + DIFFERENCE * a) - base) / DIFFERENCE for a in directions]
+        form = np.array([[float(lost @ slope @ b) for b in directions] for slope in slopes])
+        return float(np.max(np.linalg.eigvalsh(0.5 * (form + form.T))))
+
+    if largest_motion(near_null) >= -CURVATURE:
+        return False
+    if redundant is None or not len(redundant):
+        return True
+    # with the redundant null space, only a form that regains the lost part counts: one of
+    # its directions may move nothing at all (an iiwa's straight elbow, A3 and A5 in line,
+    # turning against each other), a zero the lost rows alone do not have
+    return largest_motion(np.vstack((near_null, redundant))) <= CURVATURE
 
 
 CURVATURE = 1e-3
@@ -489,7 +508,7 @@ def lost_beyond_reach(jacobian: Callable[[np.ndarray], np.ndarray], joints: np.n
     here = np.asarray(joints, dtype=float)
     near = np.flatnonzero(lost & (s > EXACT))
     if not len(near):
-        return beyond_reach(jacobian, here, vt[:len(s)][lost], lost_task)
+        return beyond_reach(jacobian, here, vt[:len(s)][lost], lost_task, vt[len(s):])
     base = jacobian(here)
     on_the_set = here.copy()
     for index in near:
@@ -501,7 +520,8 @@ def lost_beyond_reach(jacobian: Callable[[np.ndarray], np.ndarray], joints: np.n
         on_the_set -= (s[index] / slope) * direction
     _, values, rows = np.linalg.svd(jacobian(on_the_set))
     count = int(np.count_nonzero(lost))
-    return beyond_reach(jacobian, on_the_set, rows[:len(values)][-count:], lost_task)
+    return beyond_reach(jacobian, on_the_set, rows[:len(values)][-count:], lost_task,
+                        rows[len(values):])
 
 
 NEAREST_SET = 0.05

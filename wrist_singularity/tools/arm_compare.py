@@ -311,15 +311,65 @@ def wrist_singular(arm: Arm, reference: np.ndarray):
     Return the wrist joint and the reference with it turned to the wrist's singular pose.
 
     The second-last joint is turned, within a quarter turn either way, to where
-    the task Jacobian's smallest singular value is least.
+    the task Jacobian's smallest singular value is least.  Where that finds no
+    singular pose (a 7-joint arm: an iiwa's wrist is singular with A6 at 0 only
+    when A5 is at 90 deg, a Franka's with joint 5 at 90 deg and joint 6 near
+    192 deg), the wrist's first two joints are searched together, on a grid over
+    their ranges, and Newton steps (:func:`descended`) take the best point onto
+    the singular set; it is kept if the set is the wrist's there
+    (:func:`wrist_share`).
 
     :param arm: the arm
     :param reference: a pose
     :returns: ``(joint index, pose)``
     """
     joint = len(arm.joint_names) - 2
-    return joint, turned_to_least(arm, reference, joint, reference[joint] - 0.5 * math.pi,
-                                  reference[joint] + 0.5 * math.pi)
+    turned = turned_to_least(arm, reference, joint, reference[joint] - 0.5 * math.pi,
+                             reference[joint] + 0.5 * math.pi)
+    if smallest_singular_value(arm, turned) <= SINGULAR:
+        return joint, turned
+    first = joint - 1
+    grids = []
+    for index in (first, joint):
+        # the joint's range, or one turn of it
+        lower = max(arm.actuated[index].lower, -math.pi)
+        upper = min(arm.actuated[index].upper, lower + 2.0 * math.pi)
+        grids.append(np.linspace(lower + STOP_CLEARANCE, upper - STOP_CLEARANCE, WRIST_GRID))
+    best, least = None, math.inf
+    for a in grids[0]:
+        for b in grids[1]:
+            pose = reference.copy()
+            pose[first], pose[joint] = a, b
+            value = smallest_singular_value(arm, pose)
+            if value < least:
+                best, least = pose, value
+    found = descended(arm, best)
+    if smallest_singular_value(arm, found) <= SINGULAR and wrist_share(arm, found) >= WRIST_SHARE:
+        return joint, found
+    return joint, turned
+
+
+WRIST_GRID = 73
+"""Angles of each of the wrist's first two joints :func:`wrist_singular` tries together."""
+
+WRIST_SHARE = 0.9
+"""Share of the smallest singular value's slope in the last three joints for a singular pose
+to be the wrist's."""
+
+
+def wrist_share(arm: Arm, joints: np.ndarray) -> float:
+    """
+    Return the share of the smallest singular value's slope that lies in the last three joints.
+
+    :param arm: the arm
+    :param joints: a pose on or near the singular set
+    :returns: 0 to 1 (the squared slope's share): near 1 at a wrist singularity
+    """
+    u, _, vt = np.linalg.svd(arm.task_jacobian(joints))
+    rows = min(arm.task_jacobian(joints).shape)
+    slope = arm.singular_value_slope(joints, u[:, rows - 1], vt[rows - 1])
+    total = float(slope @ slope)
+    return float(slope[-3:] @ slope[-3:]) / total if total > 0.0 else 0.0
 
 
 def scenarios(arm: Arm, reference: Sequence[float], notes: Optional[List[str]] = None,
@@ -605,13 +655,14 @@ def jog_outcome(result, motion: ConstantTwist, status: str) -> str:
     still_at_end = float(np.max(np.abs(tail), initial=0.0)) < 1e-3
     held = int(round(HELD * RATE))
     followed = [k for k in range(len(made) - held + 1) if np.all(made[k:k + held] >= FOLLOWED)]
+    if result.stopped_joint and not status:
+        status = f'{result.stopped_joint} at its limit'
     if followed:
         words = f'followed after {followed[0] / RATE:.3f} s'
         if made[-1] < FOLLOWED:
-            words += f', {100 * float(made[-1]):.0f} % at the end'
+            words += f', {100 * float(made[-1]):.0f} % at the end' + (
+                f' ({status})' if status else '')
         return words
-    if result.stopped_joint and not status:
-        status = f'{result.stopped_joint} at its limit'
     if still_at_end:
         return 'stopped' + (f' ({status})' if status else '') + (
             f', {100 * float(np.max(made)):.0f} % at most')

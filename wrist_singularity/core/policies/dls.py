@@ -106,7 +106,8 @@ class DampedLeastSquaresPolicy(Policy):
             return rates
         if getattr(self.chain, 'bounded_task', False):
             near = vt[:len(values)][values < self.settings.damping_margin]
-            if beyond_reach(jacobian, np.array([here[i] for i in driven]), near, dropped):
+            if beyond_reach(jacobian, np.array([here[i] for i in driven]), near, dropped,
+                            vt[len(values):]):
                 # the dropped part points out of the workspace: turning away cannot make it
                 self._away = None
                 return rates
