@@ -22,7 +22,9 @@ the commanded twist.
 
 The wrist singularity is found by turning the second-last joint of a
 reference pose (``--reference``, or one :func:`default_reference` chooses,
-printed) to where the Jacobian's smallest singular value is least; the
+printed) to where the Jacobian's smallest singular value is least, and where
+that is not singular (a 7-joint arm), by the wrist's first two joints together
+and Newton steps (:func:`wrist_singular`); the
 straight elbow by turning the elbow joint (the third of a 6-joint arm, the
 fourth of a 7-joint one) to where the tip is farthest from the shoulder,
 and where that is not singular (an elbow with offsets, as a Franka's), by
