@@ -64,11 +64,12 @@ def test_the_panda_urdf_runs_from_its_ready_pose_and_says_what_it_leaves_out(tmp
                  '--output', str(tmp_path)]) == 0
     printed = capsys.readouterr().out
     assert 'panda.urdf: 7 joints, panda_link0 to panda_hand_tcp' in printed
-    # the all-zero pose is outside joint 4's range (-176 to -4 deg), and turning joint 6 alone
-    # finds no singular pose of a 7-joint arm; the elbow is straight at joint 4 = -27 deg
+    # the all-zero pose is outside joint 4's range (-176 to -4 deg); the elbow is straight at
+    # joint 4 = -27 deg; the wrist is singular with joint 5 at 90 deg and joint 6 at 3.35 rad,
+    # which turning joint 6 alone did not find, and the wrist cases were left out
     assert 'left out: start: the all-zero pose is beyond the limits of panda_joint4' in printed
     assert 'cannot straighten' not in printed
-    assert 'finds no singular pose' in printed
+    assert 'finds no singular pose' not in printed
     rows = rows_of(tmp_path)
     for row in rows:
         if row['policy'] == 'scaled':
@@ -82,8 +83,16 @@ def test_the_panda_urdf_runs_from_its_ready_pose_and_says_what_it_leaves_out(tmp
         assert float(retract['orientation_error']) <= 2.0, policy
         assert (elbow['elbow reach', policy]['outcome']
                 == 'stopped (beyond the reach), 0 % at most'), policy
-    # the recommended 7-joint policy within the singular starts' goal
+    # the recommended 7-joint policy within the singular starts' goal, and on time through
+    # the wrist singularity
     assert float(elbow['elbow retract', 'nullspace']['position_error']) <= 5.0
+    for case in ('line exact', 'line near', 'rotation exact', 'rotation near'):
+        assert float(elbow[case, 'nullspace']['time_lost']) <= 0.05, case
+    lost = elbow['wrist lost', 'nullspace']
+    assert float(lost['smallest']) <= 1e-6
+    assert lost['outcome'].startswith('followed after 0.0'), lost['outcome']
+    assert float(lost['position_error']) <= 5.0
+    assert float(lost['orientation_error']) <= 2.0
     shipped = Path(__file__).resolve().parents[2] / 'docs/results/arm_erd_panda/arm_comparison.md'
     assert (tmp_path / 'arm_comparison.md').read_text() == shipped.read_text()
 
