@@ -22,6 +22,19 @@ def test_the_paths_are_the_seeds_and_pass_within_the_miss_of_the_singular_set():
         assert 0.0 <= math.radians(miss) <= MISS + 1e-9
 
 
+def test_a_seven_joint_arms_paths_pass_its_wrist_singularity_within_the_miss():
+    # the second-last joint turned alone finds no singular pose of a 7-joint arm, and its paths
+    # passed 0.07-0.13 from the set under scaled on seed 1's first four; from the pose with A5
+    # and A6 turned together (arm_compare.wrist_singular) they pass within 0.02
+    from wrist_singularity.core.policies import make_policy
+    from wrist_singularity.core.policies.settings import arm_settings
+    from wrist_singularity.tools.arm_compare import measure
+    arm = Arm(robot_description('iiwa14'))
+    for path in random_paths(arm, REFERENCES['iiwa14'], 1, 4):
+        row = measure(arm, path, make_policy('scaled', arm_settings(arm)), 'scaled')
+        assert row.smallest < 0.03, (path.case, row.smallest)
+
+
 def test_the_recommended_policy_is_on_time_where_scaled_is_late(tmp_path):
     scaled, tolerance = run_set('kr6', [1], count=2, servo=False)
     assert scaled.rule == 'scaled' and tolerance.rule.startswith('tolerance')
@@ -192,8 +205,9 @@ def test_a_command_reversed_just_past_the_set_is_followed_back(robot, seed, inde
 
 def test_the_7_joint_arms_late_holdout_path_is_slowed_only_where_the_limits_force_it():
     # seed 24's seventh iiwa path, a line missing the set by 1.5 deg, is the one of the holdout
-    # seeds' 128 that nullspace is late on (docs/arm.md): at the band's edge at the nearest, and
-    # slowed only at steps where no point of the line of exact answers is within the rate limits
+    # seeds' 128 that nullspace with no tolerance is late on (docs/arm.md; on time with the
+    # recommended 3 deg): inside the band's outer half at the nearest, and slowed only at steps
+    # where no point of the line of exact answers is within the rate limits
     from wrist_singularity.core.policies import make_policy
     from wrist_singularity.core.policies.limits import peak_ratio
     from wrist_singularity.core.policies.settings import arm_settings

@@ -4,13 +4,15 @@ The arm policies on seeded random paths through and near each arm's wrist singul
 For each shipped arm and each seed, paths nobody tuned for: from the arm's
 reference pose (``arm_compare.REFERENCES``) the first joints are moved by up
 to 0.3 rad and the second-last joint turned to where the Jacobian's smallest
-singular value is least (the wrist singularity; a 7-joint arm has none there,
-and passes near).  There, the tool is tilted by a random 0-2 deg about a
-random axis (0 deg: through the singularity), and the path is either a line
-of the tip, 0.2 m at 0.1 m/s in a random direction, the orientation fixed, or
-a turn of the tool about a random axis through its point, 0.4 rad at
-0.2 rad/s; half of each.  A path whose start is beyond a joint limit, or one
-of whose poses is out of reach, is drawn again.  Every path is run in the core's loop at 200 Hz
+singular value is least (the wrist singularity; on a 7-joint arm, whose wrist
+is singular only with two of its joints set, those two:
+:func:`~wrist_singularity.tools.arm_compare.wrist_singular`). There, the tool
+is tilted by a random 0-2 deg about a random axis (0 deg: through the
+singularity), and the path is either a line of the tip, 0.2 m at 0.1 m/s in a
+random direction, the orientation fixed, or a turn of the tool about a random
+axis through its point, 0.4 rad at 0.2 rad/s; half of each. A path whose start
+is beyond a joint limit, or one of whose poses is out of reach, is drawn
+again. Every path is run in the core's loop at 200 Hz
 (:func:`~wrist_singularity.tools.arm_compare.measure`) under ``scaled``, the
 recommended policy of each kind of arm, and MoveIt Servo's rule where the
 source tree is at hand; on time is at most :data:`ON_TIME` late.
@@ -40,7 +42,7 @@ from wrist_singularity.tools.arm_compare import (LINE_HALF_LENGTH, LINE_SPEED, m
                                                  ORIENTATION_TOLERANCE, REFERENCES, Row,
                                                  Scenario, servo_reference,
                                                  singular_value_text, square_to_free_axis,
-                                                 TURN_HALF_ANGLE, TURN_RATE, turned_to_least)
+                                                 TURN_HALF_ANGLE, TURN_RATE, wrist_singular)
 
 SEEDS = (1, 2, 3)
 """The seeds of the shipped set."""
@@ -88,7 +90,9 @@ KINDS = {
     'kr6': ('6 joints, spherical wrist (KUKA KR)',
             Choice('tolerance', 'orientation_tolerance 3 deg',
                    {'orientation_tolerance': ORIENTATION_TOLERANCE})),
-    'iiwa14': ('7 joints (iiwa, Franka)', Choice('nullspace', 'none', {})),
+    'iiwa14': ('7 joints (iiwa, Franka)',
+               Choice('nullspace', 'orientation_tolerance 3 deg',
+                      {'orientation_tolerance': ORIENTATION_TOLERANCE})),
     'ur5e_torch': ('6 joints, a bent tool free about its axis',
                    Choice('pinv', 'free_axes rz', {}, ('rz',))),
 }
@@ -133,8 +137,7 @@ def _unit(rng):
 def _draw(arm, reference, rng, wrist, limits, index, free_axis):
     pose = reference.copy()
     pose[:wrist] += rng.uniform(-MOVED, MOVED, wrist)
-    singular = turned_to_least(arm, pose, wrist, pose[wrist] - 0.5 * math.pi,
-                               pose[wrist] + 0.5 * math.pi)
+    _, singular = wrist_singular(arm, pose)
     position, rotation = arm.pose(singular)
     miss = float(rng.uniform(0.0, MISS))
     turned = rotation_about(_unit(rng), miss) @ rotation
