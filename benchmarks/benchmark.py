@@ -151,6 +151,8 @@ def arm_steps(count):
                          'step': step, 'messages': messages, 'jacobian': jacobian})
         if robot == 'ur5e':
             rows += tolerance_steps(arm, jacobian)
+        else:
+            rows.append(tolerant_nullspace_steps(arm, jacobian))
     return rows
 
 
@@ -205,6 +207,53 @@ def tolerance_steps(arm, jacobian):
     return [dict(common, policy='tolerance, along the near miss', step=step),
             dict(common, policy=f'tolerance, its QP alone ({per_run} of {len(states)} steps)',
                  step=solve)]
+
+
+def tolerant_nullspace_steps(arm, jacobian):
+    """
+    Measure nullspace with the orientation tolerance along the 7-joint arm's line near miss.
+
+    Its steps with the tool off its commanded orientation solve the tolerance's QP, which a
+    random pose, a jump away from that orientation, would make every step: the states of one
+    run are replayed into a fresh policy, as :func:`tolerance_steps` does.
+
+    :param arm: the iiwa-class arm
+    :param jacobian: the Jacobian's cost (us)
+    :returns: a row as :func:`arm_steps`'
+    """
+    from wrist_singularity.core.arm_motion import run
+    from wrist_singularity.core.policies.settings import arm_settings
+    from wrist_singularity.tools.arm_compare import ORIENTATION_TOLERANCE, REFERENCES, scenarios
+    scenario = next(found for found in scenarios(arm, REFERENCES['iiwa14'])
+                    if found.case == 'line near')
+    from wrist_singularity.core.policies.tolerance import TolerancePolicy
+    rows, solves = [], []
+    solve = TolerancePolicy._solve
+
+    def counted(*arguments):
+        # the QP the tolerance lends nullspace, counted where it is solved
+        solves.append(None)
+        return solve(*arguments)
+    for tolerance in (0.0, ORIENTATION_TOLERANCE):
+        settings = arm_settings(arm, orientation_tolerance=tolerance)
+        result = run(arm, make_policy('nullspace', settings), scenario.start, scenario.motion)
+        states = list(zip(result.joints, result.twist_cmd))
+
+        def replay():
+            policy = make_policy('nullspace', settings)
+            for joints, twist in states:
+                policy.step(joints, twist, 0.005)
+        TolerancePolicy._solve = counted
+        try:
+            rows.append(1e6 / best_rate(replay, len(states), ARM_REPEATS))
+        finally:
+            TolerancePolicy._solve = solve
+    per_run = len(solves) // ARM_REPEATS
+    return {'robot': 'iiwa14', 'joints': len(arm.joint_names), 'jacobian': jacobian,
+            'policy': f'nullspace, along the line near miss, orientation_tolerance '
+                      f'{math.degrees(ORIENTATION_TOLERANCE):.0f} deg ({per_run} of '
+                      f'{len(states)} steps a QP; with none: {rows[0]:.0f} us)',
+            'step': rows[1]}
 
 
 def best_rate(work, count, repeats=3):

@@ -115,13 +115,19 @@ def test_the_arm_steps_run_every_policy_each_arm_can_run():
     rows = arm_steps(20)
     ran = {(row['robot'], row['policy']) for row in rows}
     tolerance = {policy for robot, policy in ran if policy.startswith('tolerance')}
-    assert ran - {('ur5e', policy) for policy in tolerance} == {
+    along = {policy for robot, policy in ran if policy.startswith('nullspace, along')}
+    assert ran - {('ur5e', policy) for policy in tolerance} - {
+        ('iiwa14', policy) for policy in along} == {
         ('ur5e', 'raw'), ('ur5e', 'scaled'), ('ur5e', 'dls'), ('iiwa14', 'raw'),
         ('iiwa14', 'scaled'), ('iiwa14', 'pinv'), ('iiwa14', 'nullspace'), ('iiwa14', 'dls')}
-    # the tolerance policy along the near miss, and its QP alone on the steps that solve one
+    # the tolerance policy along the near miss, and its QP alone on the steps that solve one;
+    # nullspace with the tolerance along the 7-joint arm's near miss, beside it with none
     assert len(tolerance) == 2 and 'tolerance, along the near miss' in tolerance
+    assert len(along) == 1 and 'orientation_tolerance 3 deg (' in next(iter(along))
+    assert 'steps a QP; with none: ' in next(iter(along))
     assert all(row['step'] > row['jacobian'] > 0.0 for row in rows
                if not row['policy'].startswith('tolerance, its QP'))
     # the random poses' steps are timed with the controller's messages too (arm_steps checks
     # that the rates written are the step's own)
-    assert all(row['messages'] > 0.0 for row in rows if not row['policy'].startswith('tol'))
+    assert all(row['messages'] > 0.0 for row in rows
+               if not row['policy'].startswith(('tol', 'nullspace, along')))

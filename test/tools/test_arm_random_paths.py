@@ -205,9 +205,9 @@ def test_a_command_reversed_just_past_the_set_is_followed_back(robot, seed, inde
 
 def test_the_7_joint_arms_late_holdout_path_is_slowed_only_where_the_limits_force_it():
     # seed 24's seventh iiwa path, a line missing the set by 1.5 deg, is the one of the holdout
-    # seeds' 128 that nullspace with no tolerance is late on (docs/arm.md; on time with the
-    # recommended 3 deg): inside the band's outer half at the nearest, and slowed only at steps
-    # where no point of the line of exact answers is within the rate limits
+    # seeds' 128 that nullspace is late on (docs/arm.md; on time with 3 deg of tolerance): inside
+    # the band's outer half at the nearest, and slowed only at steps where no point of the line
+    # of exact answers is within the rate limits
     from wrist_singularity.core.policies import make_policy
     from wrist_singularity.core.policies.limits import peak_ratio
     from wrist_singularity.core.policies.settings import arm_settings

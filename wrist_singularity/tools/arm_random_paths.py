@@ -90,9 +90,7 @@ KINDS = {
     'kr6': ('6 joints, spherical wrist (KUKA KR)',
             Choice('tolerance', 'orientation_tolerance 3 deg',
                    {'orientation_tolerance': ORIENTATION_TOLERANCE})),
-    'iiwa14': ('7 joints (iiwa, Franka)',
-               Choice('nullspace', 'orientation_tolerance 3 deg',
-                      {'orientation_tolerance': ORIENTATION_TOLERANCE})),
+    'iiwa14': ('7 joints (iiwa, Franka)', Choice('nullspace', 'none', {})),
     'ur5e_torch': ('6 joints, a bent tool free about its axis',
                    Choice('pinv', 'free_axes rz', {}, ('rz',))),
 }
