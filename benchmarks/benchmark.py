@@ -175,14 +175,10 @@ def tolerance_steps(arm, jacobian):
     :param jacobian: the Jacobian's cost (us)
     :returns: two rows as :func:`arm_steps`'
     """
-    from wrist_singularity.core.arm_motion import run
     from wrist_singularity.core.policies.settings import arm_settings
-    from wrist_singularity.tools.arm_compare import ORIENTATION_TOLERANCE, REFERENCES, scenarios
-    scenario = next(found for found in scenarios(arm, REFERENCES['ur5e'])
-                    if found.case == 'line near')
+    from wrist_singularity.tools.arm_compare import ORIENTATION_TOLERANCE
     settings = arm_settings(arm, orientation_tolerance=ORIENTATION_TOLERANCE)
-    result = run(arm, make_policy('tolerance', settings), scenario.start, scenario.motion)
-    states = list(zip(result.joints, result.twist_cmd))
+    states = run_states(arm, line_near_miss(arm, 'ur5e'), 'tolerance', settings)
     solves = []
 
     def replay():
@@ -209,6 +205,33 @@ def tolerance_steps(arm, jacobian):
                  step=solve)]
 
 
+def line_near_miss(arm, robot):
+    """
+    Return a shipped arm's line near miss, the scenario its replayed steps are timed along.
+
+    :param arm: the arm
+    :param robot: its shipped name, for its reference pose
+    :returns: the scenario
+    """
+    from wrist_singularity.tools.arm_compare import REFERENCES, scenarios
+    return next(found for found in scenarios(arm, REFERENCES[robot]) if found.case == 'line near')
+
+
+def run_states(arm, scenario, name, settings):
+    """
+    Return the states of one run of a scenario, to replay into a fresh policy.
+
+    :param arm: the arm
+    :param scenario: the scenario
+    :param name: the policy that makes the run
+    :param settings: its settings
+    :returns: ``(joints, twist)`` pairs, one per step
+    """
+    from wrist_singularity.core.arm_motion import run
+    result = run(arm, make_policy(name, settings), scenario.start, scenario.motion)
+    return list(zip(result.joints, result.twist_cmd))
+
+
 def tolerant_nullspace_steps(arm, jacobian):
     """
     Measure nullspace with the orientation tolerance along the 7-joint arm's line near miss.
@@ -221,12 +244,10 @@ def tolerant_nullspace_steps(arm, jacobian):
     :param jacobian: the Jacobian's cost (us)
     :returns: a row as :func:`arm_steps`'
     """
-    from wrist_singularity.core.arm_motion import run
     from wrist_singularity.core.policies.settings import arm_settings
-    from wrist_singularity.tools.arm_compare import ORIENTATION_TOLERANCE, REFERENCES, scenarios
-    scenario = next(found for found in scenarios(arm, REFERENCES['iiwa14'])
-                    if found.case == 'line near')
     from wrist_singularity.core.policies.tolerance import TolerancePolicy
+    from wrist_singularity.tools.arm_compare import ORIENTATION_TOLERANCE
+    scenario = line_near_miss(arm, 'iiwa14')
     rows, solves = [], []
     solve = TolerancePolicy._solve
 
@@ -236,8 +257,7 @@ def tolerant_nullspace_steps(arm, jacobian):
         return solve(*arguments)
     for tolerance in (0.0, ORIENTATION_TOLERANCE):
         settings = arm_settings(arm, orientation_tolerance=tolerance)
-        result = run(arm, make_policy('nullspace', settings), scenario.start, scenario.motion)
-        states = list(zip(result.joints, result.twist_cmd))
+        states = run_states(arm, scenario, 'nullspace', settings)
 
         def replay():
             policy = make_policy('nullspace', settings)

@@ -339,10 +339,11 @@ def beyond_reach(jacobian: Callable[[np.ndarray], np.ndarray], joints: np.ndarra
         return False
     base = jacobian(joints)
     lost = lost_task / size
+    slopes = [(jacobian(joints + DIFFERENCE * a) - base) / DIFFERENCE for a in near_null]
 
     def largest_motion(directions):
-        # the largest eigenvalue of the lost part's second-order form over the directions
-        slopes = [(jacobian(joints + DIFFERENCE * a) - base) / DIFFERENCE for a in directions]
+        # the largest eigenvalue of the lost part's second-order form over the directions,
+        # the first of which have their slopes taken
         form = np.array([[float(lost @ slope @ b) for b in directions] for slope in slopes])
         return float(np.max(np.linalg.eigvalsh(0.5 * (form + form.T))))
 
@@ -353,6 +354,7 @@ def beyond_reach(jacobian: Callable[[np.ndarray], np.ndarray], joints: np.ndarra
     # with the redundant null space, only a form that regains the lost part counts: one of
     # its directions may move nothing at all (an iiwa's straight elbow, A3 and A5 in line,
     # turning against each other), a zero the lost rows alone do not have
+    slopes += [(jacobian(joints + DIFFERENCE * a) - base) / DIFFERENCE for a in redundant]
     return largest_motion(np.vstack((near_null, redundant))) <= CURVATURE
 
 

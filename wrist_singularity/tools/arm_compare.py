@@ -367,9 +367,9 @@ def wrist_share(arm: Arm, joints: np.ndarray) -> float:
     :param joints: a pose on or near the singular set
     :returns: 0 to 1 (the squared slope's share): near 1 at a wrist singularity
     """
-    u, _, vt = np.linalg.svd(arm.task_jacobian(joints))
-    rows = min(arm.task_jacobian(joints).shape)
-    slope = arm.singular_value_slope(joints, u[:, rows - 1], vt[rows - 1])
+    u, values, vt = arm.decomposition(joints)
+    last = len(values) - 1
+    slope = arm.singular_value_slope(joints, u[:, last], vt[last])
     total = float(slope @ slope)
     return float(slope[-3:] @ slope[-3:]) / total if total > 0.0 else 0.0
 
