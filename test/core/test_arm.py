@@ -181,6 +181,26 @@ DERIVATIVE_ARMS = {
 
 
 @pytest.mark.parametrize('case', list(DERIVATIVE_ARMS))
+def test_a_pose_read_from_its_jacobians_placement_is_the_forward_kinematics(case):
+    # the tolerance asks for the pose of each step's Jacobian: the tip's placement that
+    # pinocchio's Jacobian computed on its way serves it, on a rotated mount, a continuous and
+    # a mimic joint as on the shipped arms
+    name, free = DERIVATIVE_ARMS[case]
+    build = ((lambda: Arm(SKEWED, free_axes=free)) if name is None else (
+        lambda: Arm(robot_description(name), ROBOTS[name].base_link, ROBOTS[name].tip_link,
+                    free)))
+    reading, fresh = build(), build()
+    rng = np.random.default_rng(6)
+    reading.pose(np.zeros(len(reading.joint_names)))
+    for _ in range(5):
+        joints = rng.uniform(-1.0, 1.0, len(reading.joint_names))
+        reading.jacobian(joints)
+        assert reading._recent[joints.tobytes()][4] is not None
+        for read, computed in zip(reading.pose(joints), fresh.pose(joints)):
+            np.testing.assert_allclose(read, computed, rtol=0.0, atol=1e-15)
+
+
+@pytest.mark.parametrize('case', list(DERIVATIVE_ARMS))
 def test_the_task_jacobians_derivative_is_its_difference_quotient(case):
     name, free = DERIVATIVE_ARMS[case]
     if name is None:

@@ -180,6 +180,47 @@ def test_a_robot_that_did_not_follow_is_not_made_to_catch_up_at_full_rate(ur5e):
     assert step.deviation == pytest.approx(0.05 + 0.5 / 30.0, rel=1e-6)
 
 
+@pytest.mark.parametrize('robot, name, free_axes, joints', [
+    ('ur5e', 'tolerance', (), POSE),
+    ('iiwa14', 'nullspace', (), np.array([0.3, 0.6, 0.2, -1.0, 0.3, 0.9, 0.2])),
+    ('ur5e_torch', 'pinv', ('rz',), POSE)])
+def test_off_the_band_the_tools_return_is_an_inverse_with_no_qp(
+        robot, name, free_axes, joints, monkeypatch):
+    # along a path the plant's integration leaves the tool a few hundredths of a degree off
+    # its commanded orientation, and each such step solved the QP: 334 of the iiwa's 401
+    # steps along its line near miss, at 2.6 times the cost of nullspace's step
+    from wrist_singularity.core.policies import tolerance as module
+    tip = 'torch_tip' if free_axes else 'tool0'
+    arm = Arm(robot_description(robot), 'base_link', tip, free_axes) if free_axes else Arm(
+        robot_description(robot))
+    solved = []
+    original = module.TolerancePolicy._solved
+    monkeypatch.setattr(module.TolerancePolicy, '_solved',
+                        lambda *arguments: solved.append(1) or original(*arguments))
+    policy = make_policy(name, arm_settings(arm, orientation_tolerance=TOLERANCE))
+    turn = np.zeros(arm.task_size)
+    turn[3] = 0.5
+    for _ in range(3):
+        # the plant stood still under a turn: the tool is 0.0075 rad off
+        step = policy.step(joints, turn, 0.005)
+    twist = np.array([0.05, -0.02, 0.03, 0.0, 0.1, 0.05][:arm.task_size])
+    rotation = arm.pose(joints)[1]
+    lent = policy if name == 'tolerance' else policy._lent
+    returning = lent._deviation(rotation) / module.RETURN_TIME
+    step = policy.step(joints, twist, 0.005)
+    assert step.deviation == pytest.approx(0.0075, rel=1e-6)
+    assert arm.margin(joints) > module.CROSSING_BAND
+    assert solved == []
+    # the whole twist made, the tip exact, the tool's deviation returned over 0.1 s
+    made = arm.task_jacobian(joints) @ np.array(step.joint_rates)
+    if free_axes:
+        returning = (rotation.T @ returning)[lent._kept()]
+    np.testing.assert_allclose(made[:3], twist[:3], rtol=0.0, atol=1e-12)
+    np.testing.assert_allclose(made[3:], twist[3:] + returning, rtol=0.0, atol=1e-9)
+    assert np.linalg.norm(returning) == pytest.approx(0.075, rel=1e-3)
+    assert step.scale == 1.0
+
+
 @pytest.fixture(scope='module')
 def iiwa():
     return Arm(robot_description('iiwa14'))
@@ -297,6 +338,8 @@ def test_each_qp_answer_is_the_optimum_of_its_own_problem_after_a_jump(iiwa, mon
         answers.append((size, [np.array(part) for part in problem], solution))
         return solution
     monkeypatch.setattr(module.TolerancePolicy, '_solved', recorded)
+    # every step off its orientation a QP, none the fed-back inverse: the warm starts tested
+    monkeypatch.setattr(module.TolerancePolicy, '_fed_back', lambda *arguments: None)
     policy = tolerance(iiwa)
     for pose, twist in zip(*random_steps(iiwa, 300)):
         policy.step(pose, twist, 0.005)

@@ -323,6 +323,7 @@ class Arm:
         self._neutral = pinocchio.neutral(self.model)
         # the chain's joints all lie below the base: its placement is that of the neutral pose
         self._placements(self._neutral_joints())
+        self._base_placement = self.data.oMf[self._base].copy()
         rotation = np.array(self.data.oMf[self._base].rotation).T
         self._to_base = (None if np.array_equal(rotation, np.eye(3))
                          else np.kron(np.eye(2), rotation))
@@ -339,9 +340,10 @@ class Arm:
                              list(self._columns) == list(range(count)))
         """The model holds the chain's joints alone, in its order: no coordinate to pick."""
         self._last_key, self._last_jacobian, self._task = None, None, None
+        self._keeps_placement = False
         self._recent: Dict[bytes, list] = {}
-        """Per pose: its Jacobian, its task Jacobian and (once asked for) its singular
-        values."""
+        """Per pose: its Jacobian, its task Jacobian, (once asked for) its singular values
+        and decomposition, and the tip's placement."""
 
     def _neutral_joints(self):
         return [0.0] * len(self.joint_names)
@@ -420,8 +422,15 @@ class Arm:
         :param joints: chain joints
         :returns: ``(position (3,), rotation (3, 3))``
         """
-        _, base, tip = self._placements(joints)
-        relative = base.actInv(tip)
+        recent = self._recent.get(np.asarray(joints, dtype=float).tobytes())
+        if recent is not None and recent[4] is not None:
+            # the tip's placement that the pose's Jacobian computed on its way
+            relative = self._base_placement.actInv(recent[4])
+        else:
+            _, base, tip = self._placements(joints)
+            relative = base.actInv(tip)
+            # a user of both (the tolerance): the Jacobians from now on keep their placements
+            self._keeps_placement = True
         return np.array(relative.translation), np.array(relative.rotation)
 
     def pose_of_joint(self, joints: Vector, index: int) -> np.ndarray:
@@ -461,7 +470,10 @@ class Arm:
         self._task = self._kept_rows(values, jacobian) if self.free_axes else jacobian
         if len(self._recent) >= RECENT_POSES:
             self._recent.pop(next(iter(self._recent)))
-        self._recent[key] = [jacobian, self._task, None, None]
+        # computeFrameJacobian placed the tip on its way: the pose's, kept with it where the
+        # pose is asked for too (a copy costs about 1 us, a pose 7 us)
+        placement = self.data.oMf[self._tip].copy() if self._keeps_placement else None
+        self._recent[key] = [jacobian, self._task, None, None, placement]
         return jacobian
 
     def _model_joints(self, values):
@@ -760,10 +772,12 @@ def rotation_error(target: np.ndarray, actual: np.ndarray) -> np.ndarray:
     :returns: axis times angle (rad), ``log(target actual^T)``
     """
     relative = np.asarray(target) @ np.asarray(actual).T
-    cosine = max(-1.0, min(1.0, 0.5 * (float(np.trace(relative)) - 1.0)))
+    # read as Python floats: a tolerance step takes one, and numpy's trace and indexing were
+    # most of its cost
+    (r00, r01, r02), (r10, r11, r12), (r20, r21, r22) = relative.tolist()
+    cosine = max(-1.0, min(1.0, 0.5 * (r00 + r11 + r22 - 1.0)))
     angle = math.acos(cosine)
-    axis = np.array([relative[2, 1] - relative[1, 2], relative[0, 2] - relative[2, 0],
-                     relative[1, 0] - relative[0, 1]])
+    axis = np.array([r21 - r12, r02 - r20, r10 - r01])
     if angle < 1e-9:
         return 0.5 * axis
     if math.pi - angle < 1e-6:

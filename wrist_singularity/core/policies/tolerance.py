@@ -21,7 +21,6 @@ from typing import Optional
 import numpy as np
 
 from wrist_singularity.core.arm import FREE_AXES, rotation_error
-from wrist_singularity.core.arm_motion import rotation_about
 from wrist_singularity.core.geometry import Vector
 from wrist_singularity.core.policies.base import Policy
 from wrist_singularity.core.policies.limits import Bounds
@@ -142,8 +141,11 @@ class TolerancePolicy(Policy):
       further off than the tolerance (the robot did not follow) has the
       commanded orientation drawn in to the tolerance: no step makes up more.
     * Where the deviation is under :data:`EXACT` and the exact inverse is within
-      the limits, that is the answer, with no QP.  Where the solver fails, the
-      answer is time scaling's too (:attr:`failures` counts them).
+      the limits, that is the answer, with no QP.  Off the crossing band, where
+      the inverse of the twist with the deviation's return added is within the
+      limits, that is the answer, the QP's own there (:meth:`_fed_back`).  Where
+      the solver fails, the answer is time scaling's too (:attr:`failures`
+      counts them).
     * With free axes (``free_axes``) ``J_w``, ``w`` and ``e`` leave out the
       tool's rotation about them: the tolerance bounds what the task constrains.
 
@@ -220,7 +222,7 @@ class TolerancePolicy(Policy):
         if self._commanded is None:
             self._commanded = rotation
         deviation = self._deviation(rotation)
-        self._deviation_angle = float(np.linalg.norm(deviation))
+        self._deviation_angle = math.sqrt(float(deviation @ deviation))
         tolerance = self.settings.orientation_tolerance
         if self._deviation_angle > tolerance * (1.0 + 1e-6) + EXACT:
             # the tool is further off than the policy let it go: the robot did not follow (a
@@ -230,7 +232,7 @@ class TolerancePolicy(Policy):
             self._commanded = rotation_about_vector(kept) @ rotation
             deviation = kept
         twist = np.asarray(twist, dtype=float)
-        if not np.any(twist):
+        if not any(twist.tolist()):
             step = self.limited(self.limits.still, dt, bounds, joints, twist)
             return step._replace(deviation=self._deviation_angle)
 
@@ -249,10 +251,14 @@ class TolerancePolicy(Policy):
             if wanted is None:
                 exact = arm.exact_inverse(joints, twist, self.settings.singular_band)
             else:
-                exact = wanted if np.allclose(jacobian @ wanted, twist, rtol=1e-6,
-                                              atol=1e-9) else None
+                missed = np.abs(jacobian @ wanted - twist) - 1e-6 * np.abs(twist)
+                exact = wanted if float(missed.max()) <= 1e-9 else None
             if exact is not None and self._within(exact, bounds):
                 rates = np.asarray(exact)
+        elif dt < RETURN_TIME and arm.margin(joints) >= CROSSING_BAND:
+            # off the band: no crossing kept there, nor a judgement of whose singularity it is
+            self._crossing = self._wrist = None
+            rates = self._fed_back(joints, twist, jacobian, rotation, deviation, bounds, wanted)
         if rates is None and (tolerance <= 0.0 or not self._wrist_near(joints)):
             # no tolerance: time scaling's, with no QP (one with a bound of 0 took the solver
             # 19 ms a step); or the arm itself is near a singularity (a straight elbow, the
@@ -275,11 +281,45 @@ class TolerancePolicy(Policy):
                 share, rates, stop_at = 1.0, time_scaled(), joints
         step = self.limited(rates, dt, bounds, stop_at, twist * share)
         # the joints copied: a caller may refill its array for the next step
-        self._last_step = (tuple(joints), step.joint_rates, dt)
+        self._last_step = (joints.tolist() if isinstance(joints, np.ndarray) else tuple(joints),
+                           step.joint_rates, dt)
         # the commanded orientation moves on by the share of the command made this step
         turn = step.scale * share * angular * dt
         self._commanded = rotation_about_vector(turn) @ self._commanded
         return step._replace(scale=step.scale * share, deviation=self._deviation_angle)
+
+    def _fed_back(self, joints, twist, jacobian, rotation, deviation, bounds, wanted):
+        """
+        Return the QP's answer off the crossing band where it is an inverse: or None.
+
+        Off the band the QP keeps no crossing, and where the tool's deviation is fed
+        back exactly (``J_w q_dot = w + e / 0.1 s``) with the tip on its path and the
+        whole command made, its cost is the rates' term alone: the least motion (from
+        the redundant policy's own rates, if given) that makes the twist with the
+        deviation's return added.  That is an inverse of the task's Jacobian, within a
+        relative 1e-6 of the QP's answer (the rates' weight); where it is within the
+        limits it is the answer, with no QP.  The deviation shrinks by ``dt / 0.1 s``
+        of itself, within its bound.  Along a path the plant's integration leaves the
+        tool a few hundredths of a degree off, and every such step solved the QP.
+        """
+        arm = self.chain
+        returning = deviation / RETURN_TIME
+        if arm.free_axes:
+            returning = (rotation.T @ returning)[self._kept()]
+        fed = np.array(twist, dtype=float)
+        fed[3:] += returning
+        if wanted is None:
+            exact = arm.exact_inverse(joints, fed, self.settings.singular_band)
+            exact = None if exact is None else np.array(exact)
+        else:
+            # the least change from the policy's own rates: the pseudo-inverse of what they miss
+            u, values, vt = arm.decomposition(joints)
+            if float(values[-1]) < self.settings.singular_band:
+                return None
+            exact = wanted + vt[:len(values)].T @ ((u.T @ (fed - jacobian @ wanted)) / values)
+        if exact is None or not self._within(exact, bounds):
+            return None
+        return exact
 
     def _follows(self, joints):
         """Say whether the pose is the one the last step's rates led to, within WARM_REACH."""
@@ -347,10 +387,12 @@ class TolerancePolicy(Policy):
         return kept @ kept.T
 
     def _within(self, rates, bounds):
-        caps = np.asarray(self.limits.caps)
-        if np.any(np.abs(rates) > caps):
+        values = rates.tolist() if isinstance(rates, np.ndarray) else [float(r) for r in rates]
+        if any(abs(rate) > cap for rate, cap in zip(values, self.limits.caps)):
             return False
-        return bounds is None or bool(np.all(rates >= bounds[0]) and np.all(rates <= bounds[1]))
+        return bounds is None or all(
+            low <= rate <= high
+            for rate, low, high in zip(values, bounds[0].tolist(), bounds[1].tolist()))
 
     def _wrist_near(self, joints):
         """
@@ -631,7 +673,15 @@ def rotation_about_vector(vector: np.ndarray) -> np.ndarray:
     :param vector: (3,) rad
     :returns: 3 x 3 rotation matrix
     """
-    angle = float(np.linalg.norm(vector))
+    x, y, z = (float(component) for component in vector)
+    angle = math.sqrt(x * x + y * y + z * z)
     if angle < 1e-15:
         return np.eye(3)
-    return rotation_about(vector / angle, angle)
+    # Rodrigues, I + sin(a) K + (1 - cos(a)) K^2 with K^2 = k k^T - I, written out: a step's
+    # turn of the commanded orientation, once a step
+    x, y, z = x / angle, y / angle, z / angle
+    sine, versine = math.sin(angle), 1.0 - math.cos(angle)
+    return np.array([
+        [1.0 - versine * (y * y + z * z), versine * x * y - sine * z, versine * x * z + sine * y],
+        [versine * x * y + sine * z, 1.0 - versine * (x * x + z * z), versine * y * z - sine * x],
+        [versine * x * z - sine * y, versine * y * z + sine * x, 1.0 - versine * (x * x + y * y)]])
