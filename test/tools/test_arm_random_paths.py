@@ -205,9 +205,9 @@ def test_a_command_reversed_just_past_the_set_is_followed_back(robot, seed, inde
 
 def test_the_7_joint_arms_late_holdout_path_is_slowed_only_where_the_limits_force_it():
     # seed 24's seventh iiwa path, a line missing the set by 1.5 deg, is the one of the holdout
-    # seeds' 128 that nullspace is late on (docs/arm.md; on time with 3 deg of tolerance): inside
-    # the band's outer half at the nearest, and slowed only at steps where no point of the line
-    # of exact answers is within the rate limits
+    # seeds' 128 that nullspace with no tolerance is late on (docs/arm.md; on time with the
+    # recommended 3 deg): inside the band's outer half at the nearest, and slowed only at steps
+    # where no point of the line of exact answers is within the rate limits
     from wrist_singularity.core.policies import make_policy
     from wrist_singularity.core.policies.limits import peak_ratio
     from wrist_singularity.core.policies.settings import arm_settings
@@ -238,3 +238,17 @@ def test_the_7_joint_arms_late_holdout_path_is_slowed_only_where_the_limits_forc
     # 1.02 to 5.74 times a joint's limit)
     assert 30 <= len(least_peaks) <= 45
     assert min(least_peaks) > 1.0
+
+
+def test_another_orientation_tolerance_replaces_the_choices_own_where_it_sets_one():
+    # the 7-joint recommendation measured with none, as docs/arm.md quotes it: nullspace alone
+    from wrist_singularity.tools.arm_random_paths import KINDS, with_tolerance
+    seven = with_tolerance(KINDS['iiwa14'][1], 0.0)
+    assert (seven.policy, seven.setting, seven.settings) == (
+        'nullspace', 'none', {'orientation_tolerance': 0.0})
+    two = with_tolerance(KINDS['ur5e'][1], math.radians(2.0))
+    assert two.setting == 'orientation_tolerance 2 deg'
+    assert two.settings['orientation_tolerance'] == pytest.approx(math.radians(2.0))
+    # the torch's choice sets none: it stays as it is, and so does every choice given None
+    assert with_tolerance(KINDS['ur5e_torch'][1], 0.0) == KINDS['ur5e_torch'][1]
+    assert with_tolerance(KINDS['iiwa14'][1], None) == KINDS['iiwa14'][1]

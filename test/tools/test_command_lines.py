@@ -65,6 +65,11 @@ BAD_ARGUMENTS = [
     (arm_random_paths.main, ['--count', '0'], "argument --count: must be at least 1, got '0'"),
     (arm_random_paths.main, ['--seed', '-5'], "argument --seed: a seed is at least 0, got '-5'"),
     (arm_random_paths.main, ['--output', UNMAKEABLE], 'the folder cannot be made'),
+    (arm_random_paths.main, ['--orientation-tolerance', '0.3'],
+     "argument --orientation-tolerance: must be at most 0.2 rad, as the controller's "
+     "orientation_tolerance, got '0.3'"),
+    (arm_random_paths.main, ['--orientation-tolerance', '-0.1'],
+     "argument --orientation-tolerance: must be at least 0, got '-0.1'"),
     (random_paths.main, ['--seed', '-1'], "argument --seed: a seed is at least 0, got '-1'"),
     (random_paths.main, ['--seed', '1.5'], "a seed is a whole number, got '1.5'"),
     (random_paths.main, ['--output', UNMAKEABLE], 'the folder cannot be made'),

@@ -42,7 +42,8 @@ from wrist_singularity.tools.arm_compare import (LINE_HALF_LENGTH, LINE_SPEED, m
                                                  ORIENTATION_TOLERANCE, REFERENCES, Row,
                                                  Scenario, servo_reference,
                                                  singular_value_text, square_to_free_axis,
-                                                 TURN_HALF_ANGLE, TURN_RATE, wrist_singular)
+                                                 tolerance_argument, TURN_HALF_ANGLE, TURN_RATE,
+                                                 wrist_singular)
 
 SEEDS = (1, 2, 3)
 """The seeds of the shipped set."""
@@ -90,7 +91,9 @@ KINDS = {
     'kr6': ('6 joints, spherical wrist (KUKA KR)',
             Choice('tolerance', 'orientation_tolerance 3 deg',
                    {'orientation_tolerance': ORIENTATION_TOLERANCE})),
-    'iiwa14': ('7 joints (iiwa, Franka)', Choice('nullspace', 'none', {})),
+    'iiwa14': ('7 joints (iiwa, Franka)',
+               Choice('nullspace', 'orientation_tolerance 3 deg',
+                      {'orientation_tolerance': ORIENTATION_TOLERANCE})),
     'ur5e_torch': ('6 joints, a bent tool free about its axis',
                    Choice('pinv', 'free_axes rz', {}, ('rz',))),
 }
@@ -209,8 +212,8 @@ def summary(robot: str, rule: str, rows: Sequence[Row]) -> Summary:
                    max(row.peak_rate for row in rows), min(row.smallest for row in rows))
 
 
-def run_set(robot: str, seeds: Sequence[int], count: int = COUNT,
-            servo: bool = True) -> List[Summary]:
+def run_set(robot: str, seeds: Sequence[int], count: int = COUNT, servo: bool = True,
+            orientation_tolerance: Optional[float] = None) -> List[Summary]:
     """
     Run one shipped arm's random set under scaled, its recommended choice and Servo's rule.
 
@@ -218,12 +221,14 @@ def run_set(robot: str, seeds: Sequence[int], count: int = COUNT,
     :param seeds: the seeds
     :param count: paths per seed
     :param servo: run MoveIt Servo's rule too, where the source tree is at hand
+    :param orientation_tolerance: in place of the choice's own (rad), where it sets one; None:
+        the choice as recommended
     :returns: one :class:`Summary` per rule
     """
     shipped = ROBOTS[robot]
     description = robot_description(robot)
     arm = Arm(description, shipped.base_link, shipped.tip_link)
-    choice = KINDS[robot][1]
+    choice = with_tolerance(KINDS[robot][1], orientation_tolerance)
     task_arm = Arm(description, shipped.base_link, shipped.tip_link, choice.free_axes)
     paths = [path for seed in seeds
              for path in random_paths(arm, REFERENCES[robot], seed, count, task_arm.free_axis)]
@@ -235,6 +240,22 @@ def run_set(robot: str, seeds: Sequence[int], count: int = COUNT,
         rules.append((reference[0], arm, lambda: reference[1](arm)))
     return [summary(robot, name, [measure(chain, path, factory(), name) for path in paths])
             for name, chain, factory in rules]
+
+
+def with_tolerance(choice: Choice, orientation_tolerance: Optional[float]) -> Choice:
+    """
+    Return a choice with another orientation tolerance, where it sets one.
+
+    :param choice: a recommended choice
+    :param orientation_tolerance: rad, or None for the choice as it is
+    :returns: the choice, its setting's words saying the tolerance (none at 0)
+    """
+    if orientation_tolerance is None or 'orientation_tolerance' not in choice.settings:
+        return choice
+    setting = (f'orientation_tolerance {math.degrees(orientation_tolerance):.3g} deg'
+               if orientation_tolerance > 0.0 else 'none')
+    return choice._replace(setting=setting, settings=dict(
+        choice.settings, orientation_tolerance=orientation_tolerance))
 
 
 def table(summaries: Sequence[Summary]) -> str:
@@ -272,6 +293,9 @@ def main(args=None) -> int:
     parser.add_argument('--robots', nargs='+', default=list(KINDS), choices=list(KINDS))
     parser.add_argument('--no-servo', dest='servo', action='store_false',
                         help="leave out MoveIt Servo's rule")
+    parser.add_argument('--orientation-tolerance', type=tolerance_argument, default=None,
+                        help='orientation_tolerance of the choices that set one, in place of '
+                             'the recommended 3 deg, rad (0: none)')
     parser.add_argument('--output', type=Path, default=Path('output'),
                         help='folder for arm_random_paths.md (default: ./output)')
     options = parser.parse_args(args)
@@ -280,7 +304,8 @@ def main(args=None) -> int:
     try:
         for robot in options.robots:
             print(f'{robot}: {len(options.seed)} seeds of {options.count} paths', flush=True)
-            summaries += run_set(robot, options.seed, options.count, options.servo)
+            summaries += run_set(robot, options.seed, options.count, options.servo,
+                                 options.orientation_tolerance)
     except TooFewPaths as error:
         print(f'arm_random_paths: {error}', file=sys.stderr)
         return 2
