@@ -221,25 +221,25 @@ def test_restart_of_one_node_mid_path(loop, new_loop, reliability, victim):
         def done(recorder):
             return tip(recorder) is not None and np.linalg.norm(tip(recorder) - END) < 0.02
 
-        if victim != 'controller':
-            finished = watch.spin_until(done, 60)
-        for attempt in range(3 if victim == 'controller' else 0):
-            # the killed controller leaves the graph within its 1 s lease; if the new one is
-            # not up by then the command node stops the path, as it says, until ~/start
-            start_path(watch)
+        for attempt in range(3):
+            if victim == 'controller' or attempt > 0:
+                # the killed controller leaves the graph within its 1 s lease; if the new one
+                # is not up by then the command node stops the path, as it says, until ~/start
+                start_path(watch)
             before = commands_heard(watch)
             finished = watch.spin_until(done, 30)
             if not finished and commands_heard(watch) > before:
                 finished = watch.spin_until(done, 30)  # it commands: its own 60 s
             if finished or commands_heard(watch) > before or attempt == 2:
                 break
-            # a new controller that shows in the graph and commands nothing anyone hears,
-            # the tip still: in CI one took two joint states 0.3 s late and was silent for
-            # 60 s, the middleware's deafness after a SIGKILL (docs/reliability.md); another
-            # is started, as a supervisor would, and the path must finish with it
-            status = stop_process_group(processes[victim])
+            # a controller that commands nothing anyone hears, the tip still, the middleware's
+            # deafness after a SIGKILL (docs/reliability.md): in CI a restarted one took two
+            # joint states 0.3 s late and was silent for 60 s, and one that lived through the
+            # command node's kill heard no joint state after it, commanding zero. Another is
+            # started, as a supervisor would, and the path must finish with it
+            status = stop_process_group(processes['controller'])
             deaf.append(status[1][-1500:])
-            processes[victim] = node_process(victim, *ARGS[victim])
+            processes['controller'] = node_process('controller', *ARGS['controller'])
             restarted = time.monotonic()
         finished_after = time.monotonic() - restarted
         counts = [all_finite(each) for each in [recorder] + watch.recorders]
@@ -247,7 +247,7 @@ def test_restart_of_one_node_mid_path(loop, new_loop, reliability, victim):
         statuses = {name: stop_process_group(process) for name, process in processes.items()}
     logs = '\n'.join(f'--- {name}:\n{stderr[-3000:]}' for name, (_, stderr) in statuses.items())
     heard = [len(each.of_topic('tip_pose')) for each in watch.recorders]
-    earlier = ''.join(f'--- an earlier {victim}, silent:\n{stderr}\n' for stderr in deaf)
+    earlier = ''.join(f'--- an earlier controller, silent:\n{stderr}\n' for stderr in deaf)
     assert finished, (f'the path did not finish after restarting the {victim}: tip '
                       f'{tip(watch.recorder)}; tip poses heard by each watcher {heard}\n'
                       f'{earlier}{logs}')
