@@ -255,7 +255,7 @@ class TolerancePolicy(Policy):
                 exact = wanted if float(missed.max()) <= 1e-9 else None
             if exact is not None and self._within(exact, bounds):
                 rates = np.asarray(exact)
-        elif dt < RETURN_TIME and arm.margin(joints) >= CROSSING_BAND:
+        elif tolerance > 0.0 and dt < RETURN_TIME and arm.margin(joints) >= CROSSING_BAND:
             # off the band: no crossing kept there, nor a judgement of whose singularity it is
             self._crossing = self._wrist = None
             rates = self._fed_back(joints, twist, jacobian, rotation, deviation, bounds, wanted)
