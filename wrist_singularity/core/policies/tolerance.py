@@ -296,11 +296,14 @@ class TolerancePolicy(Policy):
         back exactly (``J_w q_dot = w + e / 0.1 s``) with the tip on its path and the
         whole command made, its cost is the rates' term alone: the least motion (from
         the redundant policy's own rates, if given) that makes the twist with the
-        deviation's return added.  That is an inverse of the task's Jacobian, within a
-        relative 1e-6 of the QP's answer (the rates' weight); where it is within the
-        limits it is the answer, with no QP.  The deviation shrinks by ``dt / 0.1 s``
-        of itself, within its bound.  Along a path the plant's integration leaves the
-        tool a few hundredths of a degree off, and every such step solved the QP.
+        deviation's return added.  That is an inverse of the task's Jacobian; where it
+        is within the limits it is the answer, with no QP.  The QP's own answer differs
+        from it by the QP's damping, its rates' weight of 1e-6 against the smallest
+        singular value squared (a quarter of a percent at the band's edge), and along a
+        redundant arm's self-motion by the solver's accuracy there.  The deviation
+        shrinks by ``dt / 0.1 s`` of itself, within its bound.  Along a path the
+        plant's integration leaves the tool a few hundredths of a degree off, and every
+        such step solved the QP.
         """
         arm = self.chain
         returning = deviation / RETURN_TIME
