@@ -221,6 +221,36 @@ def test_off_the_band_the_tools_return_is_an_inverse_with_no_qp(
     assert step.scale == 1.0
 
 
+@pytest.mark.parametrize('robot, name, bound', [
+    ('ur5e', 'tolerance', 0.005), ('iiwa14', 'nullspace', 0.012)])
+def test_off_the_band_the_inverse_is_the_qps_answer_but_for_its_damping(
+        robot, name, bound, monkeypatch):
+    # the states of one run along the line near miss, replayed into a policy that takes the
+    # fed-back inverse and one that solves the QP instead: the QP's rate weight of 1e-6
+    # against sigma^2 damps its answer (0.0038 rad/s at the UR5e's band edge), and along the
+    # iiwa's self-motion its accuracy is about 1e-8 / 1e-6 (0.0095 rad/s there)
+    from wrist_singularity.core.policies import tolerance as module
+    from wrist_singularity.tools.arm_compare import REFERENCES, scenarios
+    arm = Arm(robot_description(robot))
+    settings = arm_settings(arm, orientation_tolerance=TOLERANCE)
+    case = next(found for found in scenarios(arm, REFERENCES[robot]) if found.case == 'line near')
+    result = run(arm, make_policy(name, settings), case.start, case.motion)
+    states = list(zip(result.joints, result.twist_cmd))
+    inverse, solving = make_policy(name, settings), make_policy(name, settings)
+    fed_back = module.TolerancePolicy._fed_back
+    taken, worst = 0, 0.0
+    for joints, twist in states:
+        monkeypatch.setattr(module.TolerancePolicy, '_fed_back', fed_back)
+        answer = inverse.step(joints, twist, 0.005)
+        monkeypatch.setattr(module.TolerancePolicy, '_fed_back', lambda *arguments: None)
+        solved = solving.step(joints, twist, 0.005)
+        taken += answer.deviation >= module.EXACT and arm.margin(joints) >= module.CROSSING_BAND
+        worst = max(worst, float(np.max(np.abs(np.subtract(answer.joint_rates,
+                                                           solved.joint_rates)))))
+    assert taken > 100
+    assert 0.0 < worst < bound
+
+
 @pytest.fixture(scope='module')
 def iiwa():
     return Arm(robot_description('iiwa14'))
