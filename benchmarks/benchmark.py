@@ -101,12 +101,9 @@ def arm_steps(count):
     :returns: list of dicts: robot, joints, policy, step (us), jacobian (us), and on the
         random poses messages (us): the step with the controller's messages
     """
-    from sensor_msgs.msg import JointState
     from wrist_singularity.core.arm import Arm
-    from wrist_singularity.core.configuration import chain_map
     from wrist_singularity.core.policies.settings import arm_settings
     from wrist_singularity.core.robots import robot_description
-    from wrist_singularity.nodes.conversions import JointReader, RateCommand
     rows = []
     for robot in ('ur5e', 'iiwa14'):
         arm = Arm(robot_description(robot))
@@ -114,17 +111,9 @@ def arm_steps(count):
         poses = rng.uniform(-1.0, 1.0, (count, len(arm.joint_names)))
         twists = rng.uniform(-0.1, 0.1, (count, 6))
         jacobian = 1e6 / best_rate(lambda: [arm.task_jacobian(q) for q in poses], count)
-        # the controller's messages: the state read from a JointState, the rates written to
-        # its two outputs (a JointState and a Float64MultiArray in the arm's joint order)
-        joint_map = chain_map(arm)
-        reader, written = JointReader(joint_map, 'position'), RateCommand(joint_map,
-                                                                          arm.joint_names)
-        states = [JointState(name=list(arm.joint_names), position=q.tolist()) for q in poses]
-
-        def through_messages(stepping, state, twist):
-            rates = stepping.step(reader.read(state), twist, 0.005).joint_rates
-            written.joint_state(STAMP_NS, rates)
-            return written.array(rates)
+        messages_of = ControllerMessages(arm)
+        states = messages_of.states(poses)
+        through_messages = messages_of.step
         for name, policy in POLICIES.items():
             if policy.unsupported(arm) or name == 'tolerance':
                 # tolerance keeps the commanded orientation: a random pose is a jump of the tool
@@ -158,6 +147,38 @@ def arm_steps(count):
 
 ARM_REPEATS = 7
 """Timings of each arm policy's steps, of which the best is reported."""
+
+
+class ControllerMessages:
+    """
+    What the controller does around an arm's step, for the timings with its messages.
+
+    The state is read from a ``JointState``, and the rates are written to its two outputs (a
+    ``JointState`` and a ``Float64MultiArray`` in the arm's joint order).
+
+    :param arm: the arm
+    """
+
+    def __init__(self, arm):
+        from wrist_singularity.core.configuration import chain_map
+        from wrist_singularity.nodes.conversions import JointReader, RateCommand
+        joint_map = chain_map(arm)
+        self._names = list(arm.joint_names)
+        self._reader = JointReader(joint_map, 'position')
+        self._written = RateCommand(joint_map, arm.joint_names)
+
+    def states(self, poses):
+        """Return a ``JointState`` of each pose, as the controller receives them."""
+        from sensor_msgs.msg import JointState
+        return [JointState(name=self._names, position=np.asarray(q, dtype=float).tolist())
+                for q in poses]
+
+    def step(self, stepping, state, twist):
+        """Step a policy on a received state and write its rates: the array message."""
+        rates = stepping.step(self._reader.read(state), twist, 0.005).joint_rates
+        self._written.joint_state(STAMP_NS, rates)
+        return self._written.array(rates)
+
 
 STAMP_NS = 1_700_000_000_123_456_789
 """A rate command's stamp (ns), as the controller writes the state's into it."""
@@ -269,11 +290,28 @@ def tolerant_nullspace_steps(arm, jacobian):
         finally:
             TolerancePolicy._solve = solve
     per_run = len(solves) // ARM_REPEATS
+    # the recommended setting's step with the controller's messages, as the goal counts it
+    messages_of = ControllerMessages(arm)
+    received = messages_of.states([joints for joints, _ in states])
+
+    def replay_through_messages():
+        policy = make_policy('nullspace', settings)
+        for state, (_, twist) in zip(received, states):
+            messages_of.step(policy, state, twist)
+    messages = 1e6 / best_rate(replay_through_messages, len(states), ARM_REPEATS)
+    # two fresh policies, one stepped through the messages, command the same rates
+    direct, through = (make_policy('nullspace', settings) for _ in range(2))
+    for state, (joints, twist) in zip(received[:20], states[:20]):
+        rates = direct.step(joints, twist, 0.005).joint_rates
+        sent = messages_of.step(through, state, twist)
+        if list(sent.data) != list(rates):
+            raise BenchmarkError(f'iiwa14 nullspace with the tolerance: the rates through the '
+                                 f'messages, {list(sent.data)}, are not its own, {list(rates)}')
     return {'robot': 'iiwa14', 'joints': len(arm.joint_names), 'jacobian': jacobian,
             'policy': f'nullspace, along the line near miss, orientation_tolerance '
                       f'{math.degrees(ORIENTATION_TOLERANCE):.0f} deg ({per_run} of '
                       f'{len(states)} steps a QP; with none: {rows[0]:.0f} us)',
-            'step': rows[1]}
+            'step': rows[1], 'messages': messages}
 
 
 def best_rate(work, count, repeats=3):

@@ -127,7 +127,7 @@ def test_the_arm_steps_run_every_policy_each_arm_can_run():
     assert 'steps a QP; with none: ' in next(iter(along))
     assert all(row['step'] > row['jacobian'] > 0.0 for row in rows
                if not row['policy'].startswith('tolerance, its QP'))
-    # the random poses' steps are timed with the controller's messages too (arm_steps checks
-    # that the rates written are the step's own)
-    assert all(row['messages'] > 0.0 for row in rows
-               if not row['policy'].startswith(('tol', 'nullspace, along')))
+    # the random poses' steps are timed with the controller's messages too, and so is the
+    # 7-joint recommendation along its near miss (each checks that the rates written are the
+    # step's own)
+    assert all(row['messages'] > 0.0 for row in rows if not row['policy'].startswith('tol'))
