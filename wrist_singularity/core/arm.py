@@ -464,15 +464,17 @@ class Arm:
             return self._last_jacobian
         full = self._pin.computeFrameJacobian(self.model, self.data, self._model_joints(values),
                                               self._tip, self._pin.LOCAL_WORLD_ALIGNED)
+        # computeFrameJacobian placed the tip on its way: the pose's, kept with it where the
+        # pose is asked for too (a copy costs about 1 us, a pose 7 us), and where the free axes'
+        # rows are turned into the tip's frame
+        placement = (self.data.oMf[self._tip].copy() if self._keeps_placement or self.free_axes
+                     else None)
         jacobian = self._chain_columns(full)
         jacobian.flags.writeable = False
         self._last_key, self._last_jacobian = key, jacobian
-        self._task = self._kept_rows(values, jacobian) if self.free_axes else jacobian
+        self._task = self._kept_rows(placement, jacobian) if self.free_axes else jacobian
         if len(self._recent) >= RECENT_POSES:
             self._recent.pop(next(iter(self._recent)))
-        # computeFrameJacobian placed the tip on its way: the pose's, kept with it where the
-        # pose is asked for too (a copy costs about 1 us, a pose 7 us)
-        placement = self.data.oMf[self._tip].copy() if self._keeps_placement else None
         self._recent[key] = [jacobian, self._task, None, None, placement]
         return jacobian
 
@@ -557,8 +559,8 @@ class Arm:
         return np.array([left @ self.task_jacobian_derivative(values, unit) @ right
                          for unit in np.eye(len(values))])
 
-    def _kept_rows(self, joints, jacobian):
-        rotation = self.pose(joints)[1]
+    def _kept_rows(self, placement, jacobian):
+        rotation = self._base_placement.actInv(placement).rotation
         kept = np.vstack((jacobian[:3], (rotation.T @ jacobian[3:])[self._kept_axes]))
         kept.flags.writeable = False
         return kept
