@@ -113,7 +113,6 @@ def arm_steps(count):
         jacobian = 1e6 / best_rate(lambda: [arm.task_jacobian(q) for q in poses], count)
         messages_of = ControllerMessages(arm)
         states = messages_of.states(poses)
-        through_messages = messages_of.step
         for name, policy in POLICIES.items():
             if policy.unsupported(arm) or name == 'tolerance':
                 # tolerance keeps the commanded orientation: a random pose is a jump of the tool
@@ -125,17 +124,11 @@ def arm_steps(count):
             step = 1e6 / best_rate(lambda: [stepping.step(q, w, 0.005)
                                             for q, w in zip(poses, twists)], count, ARM_REPEATS)
 
-            messages = 1e6 / best_rate(lambda: [through_messages(stepping, state, twist)
+            messages = 1e6 / best_rate(lambda: [messages_of.step(stepping, state, twist)
                                                 for state, twist in zip(states, twists)],
                                        count, ARM_REPEATS)
-            # two fresh policies, one stepped through the messages, command the same rates
-            direct, through = (make_policy(name, arm_settings(arm)) for _ in range(2))
-            for state, pose, twist in zip(states[:20], poses[:20], twists[:20]):
-                rates = direct.step(pose, twist, 0.005).joint_rates
-                sent = through_messages(through, state, twist)
-                if list(sent.data) != list(rates):
-                    raise BenchmarkError(f'{robot} {name}: the rates through the messages, '
-                                         f'{list(sent.data)}, are not its own, {list(rates)}')
+            messages_of.check(lambda: make_policy(name, arm_settings(arm)), states,
+                              list(zip(poses, twists)), f'{robot} {name}')
             rows.append({'robot': robot, 'joints': len(arm.joint_names), 'policy': name,
                          'step': step, 'messages': messages, 'jacobian': jacobian})
         if robot == 'ur5e':
@@ -178,6 +171,25 @@ class ControllerMessages:
         rates = stepping.step(self._reader.read(state), twist, 0.005).joint_rates
         self._written.joint_state(STAMP_NS, rates)
         return self._written.array(rates)
+
+    def check(self, make, received, steps, label, count=20):
+        """
+        Check that a policy stepped through the messages commands its own rates.
+
+        :param make: callable returning a fresh policy (two are made)
+        :param received: the ``JointState`` of each step
+        :param steps: the ``(joints, twist)`` of each step
+        :param label: what the error names
+        :param count: steps compared
+        :raises BenchmarkError: for the first step whose rates differ
+        """
+        direct, through = make(), make()
+        for state, (joints, twist) in zip(received[:count], steps[:count]):
+            rates = direct.step(joints, twist, 0.005).joint_rates
+            sent = self.step(through, state, twist)
+            if list(sent.data) != list(rates):
+                raise BenchmarkError(f'{label}: the rates through the messages, '
+                                     f'{list(sent.data)}, are not its own, {list(rates)}')
 
 
 STAMP_NS = 1_700_000_000_123_456_789
@@ -299,14 +311,8 @@ def tolerant_nullspace_steps(arm, jacobian):
         for state, (_, twist) in zip(received, states):
             messages_of.step(policy, state, twist)
     messages = 1e6 / best_rate(replay_through_messages, len(states), ARM_REPEATS)
-    # two fresh policies, one stepped through the messages, command the same rates
-    direct, through = (make_policy('nullspace', settings) for _ in range(2))
-    for state, (joints, twist) in zip(received[:20], states[:20]):
-        rates = direct.step(joints, twist, 0.005).joint_rates
-        sent = messages_of.step(through, state, twist)
-        if list(sent.data) != list(rates):
-            raise BenchmarkError(f'iiwa14 nullspace with the tolerance: the rates through the '
-                                 f'messages, {list(sent.data)}, are not its own, {list(rates)}')
+    messages_of.check(lambda: make_policy('nullspace', settings), received, states,
+                      'iiwa14 nullspace with the tolerance')
     return {'robot': 'iiwa14', 'joints': len(arm.joint_names), 'jacobian': jacobian,
             'policy': f'nullspace, along the line near miss, orientation_tolerance '
                       f'{math.degrees(ORIENTATION_TOLERANCE):.0f} deg ({per_run} of '
