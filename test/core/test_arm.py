@@ -507,31 +507,39 @@ def test_the_null_space_measure_is_zero_with_its_slope_at_a_stop_and_on_the_set(
 
 
 def test_a_jog_along_an_edge_of_the_reach_is_said_beyond_it_once(arms):
-    # the KR 6's feasible jog from its all-zero pose runs along the edge once stretched, its
-    # lost part judged beyond the reach at some steps and not at others: each change was
-    # logged, ten lines in its second, where one warning says it
+    # the KR 6's feasible jog from its all-zero pose runs along the edge once stretched, 1.6 %
+    # of it beyond the reach: said so from the edge to the end, where the exact inverse, taken
+    # at some steps and not at others, made the judgement change ten times in its second.
+    # However often it changes, each change was logged, where one warning says it
     from wrist_singularity.core import monitor as monitoring
     from wrist_singularity.tools.arm_compare import RATE, REFERENCES, scenarios
     arm = arms['kr6']
     jog = next(case for case in scenarios(arm, REFERENCES['kr6'])
                if case.case == 'start feasible')
     policy = make_policy('scaled', arm_settings(arm))
-    monitor = monitoring.ControlMonitor(wrist=arm)
     joints, twist, dt = np.array(jog.start, dtype=float), jog.motion.twist, 1.0 / RATE
-    said, lines = [], []
+    steps = []
     for _ in range(int(RATE * jog.motion.duration)):
-        step = policy.step(joints, twist, dt)
-        said.append(step.beyond_reach)
-        lines += monitor.record(joints, step.joint_rates, step, twist, dt)
-        joints = joints + dt * np.array(step.joint_rates)
+        steps.append((joints, policy.step(joints, twist, dt)))
+        joints = joints + dt * np.array(steps[-1][1].joint_rates)
+    said = [step.beyond_reach for _, step in steps]
     changes = sum(1 for before, after in zip(said, said[1:]) if before != after)
-    assert changes >= 6, changes
-    texts = [line.text for line in lines if 'reach' in line.text]
-    assert texts.count(monitoring.BEYOND_REACH) == 1, texts
-    # within reach again only once it has been for REACH_CLEAR_TIME
-    last = len(said) - 1 - said[::-1].index(True)
-    cleared = 'the command is within reach again' in texts
-    assert cleared == ((len(said) - 1 - last) * dt >= monitoring.REACH_CLEAR_TIME)
+    assert changes == 1 and said[-1], changes
+    edge = said.index(True)
+    # and the same run with the judgement changing at every other step from the edge on
+    flickering = said[:edge] + [(index - edge) % 2 == 0 for index in range(edge, len(said))]
+    for kind in (said, flickering):
+        monitor = monitoring.ControlMonitor(wrist=arm)
+        lines = []
+        for (joints, step), beyond in zip(steps, kind):
+            lines += monitor.record(joints, step.joint_rates, step._replace(beyond_reach=beyond),
+                                    twist, dt)
+        texts = [line.text for line in lines if 'reach' in line.text]
+        assert texts.count(monitoring.BEYOND_REACH) == 1, texts
+        # within reach again only once it has been for REACH_CLEAR_TIME
+        last = len(kind) - 1 - kind[::-1].index(True)
+        cleared = 'the command is within reach again' in texts
+        assert cleared == ((len(kind) - 1 - last) * dt >= monitoring.REACH_CLEAR_TIME)
 
 
 def test_reaching_beyond_the_reach_is_said_on_the_report_and_logged_once(arms):

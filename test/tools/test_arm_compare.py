@@ -271,6 +271,33 @@ def test_a_jog_that_ends_at_an_edge_of_the_reach_keeps_on_without_a_cycle(robot,
     assert not np.any(reversed_fast), np.argwhere(reversed_fast)[:5]
 
 
+@pytest.mark.parametrize('policy', ['scaled', 'tolerance'])
+def test_a_stretched_arm_on_a_jog_it_can_make_does_not_kick_its_elbow_across_the_set(policy):
+    # the KR 6's feasible jog from its all-zero pose (the tool turned about y, the tip held)
+    # stretches the arm, and 1.6 % of it points beyond the reach there: the exact inverse,
+    # within the rate limits, chased that part as 1/s and kicked A3 across the straight elbow
+    # at up to 0.99 of its limit, then back, 8 times in the jog's last 0.47 s under scaled (7
+    # under tolerance); raw, which drops that part, stays within 0.03 of the limits
+    from wrist_singularity.core.arm import Arm
+    from wrist_singularity.core.arm_motion import run
+    from wrist_singularity.core.policies import make_policy
+    from wrist_singularity.core.policies.settings import arm_settings
+    from wrist_singularity.core.robots import robot_description
+    from wrist_singularity.tools.arm_compare import (ORIENTATION_TOLERANCE, RATE, REFERENCES,
+                                                     scenarios)
+    arm = Arm(robot_description('kr6'))
+    jog = next(scenario for scenario in scenarios(arm, REFERENCES['kr6'])
+               if scenario.case == 'start feasible')
+    tolerance = ORIENTATION_TOLERANCE if policy == 'tolerance' else 0.0
+    result = run(arm, make_policy(policy, arm_settings(arm, orientation_tolerance=tolerance)),
+                 jog.start, jog.motion, RATE)
+    ratios = np.abs(result.rates) / np.array(arm.velocity_limits)
+    assert float(ratios.max()) <= 0.1, np.unravel_index(int(np.argmax(ratios)), ratios.shape)
+    changes = np.abs(np.diff(result.rates, axis=0)) / np.array(arm.velocity_limits)
+    assert float(changes.max()) <= 0.05, np.argwhere(changes > 0.05)[:5]
+    assert result.position_error.max() <= 2e-3
+
+
 @pytest.mark.parametrize('robot', ['iiwa14', 'kr6'])
 def test_damped_least_squares_stops_its_lost_motion_short_of_the_set(robot):
     # the least damping within the limits moved the lost direction at its rate limit: from

@@ -408,11 +408,14 @@ def solve(matrix: np.ndarray, task_rates: Vector, band: float, escape: Escape,
         takes_exact = exact > 0.0 and not leaving and not (
             escape.bounded and exact < LEAVING_SCALE and _filtered_share(
                 s, coefficients, lost, band, damping, size) < ARM_LEAVING_SHARE)
-        if takes_exact and escape.bounded and exact < 1.0:
+        if takes_exact and escape.bounded:
             # near an edge of the reach, not the exact inverse for a lost part beyond it:
             # slowed down for that part, it crept to the edge, and the filtered inverse took
             # the arm off it again, step after step (a KR 6 stretched, making 0.999 and 0.001
-            # of a jog by turns). Judged once: the escape below takes this answer
+            # of a jog by turns). Within the rate limits as well: a KR 6 turning its tool with
+            # the tip held, stretched, chased the 1.6 % of the command beyond the reach, A3
+            # kicked across the straight elbow at up to 0.99 of its limit and back, 8 times in
+            # the jog's last 0.47 s. Judged once: the escape below takes this answer
             unproduced = _unproduced(s, coefficients, lost, inverse_factors(s, band, damping))
             beyond = lost_beyond_reach(escape._jacobian, joints, u, s, vt, lost,
                                        u[:, :len(s)] @ unproduced)
