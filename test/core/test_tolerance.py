@@ -221,6 +221,26 @@ def test_off_the_band_the_tools_return_is_an_inverse_with_no_qp(
     assert step.scale == 1.0
 
 
+def test_off_the_band_a_passages_crossing_and_judgement_are_forgotten():
+    # a passage's crossing (here one that turned around the set) and its judgement of whose
+    # singularity it was were forgotten off the band only where the tool was off its
+    # orientation: with the tool on it the exact inverse took the step and left them, for the
+    # next passage's first step in the band to take as its own
+    from wrist_singularity.core.policies import tolerance as module
+    arm = Arm(robot_description('ur5e'))
+    policy = make_policy('tolerance', arm_settings(arm, orientation_tolerance=TOLERANCE))
+    twist = np.array([0.05, -0.02, 0.03, 0.0, 0.0, 0.0])
+    joints = np.array(POSE, dtype=float)
+    step = policy.step(joints, twist, 0.005)
+    policy._crossing, policy._wrist = module.FOLDING, (True, 1)
+    joints = joints + 0.005 * np.array(step.joint_rates)
+    step = policy.step(joints, twist, 0.005)
+    assert arm.margin(joints) > module.CROSSING_BAND
+    assert step.deviation < module.EXACT
+    assert policy._crossing is None
+    assert policy._wrist is None
+
+
 @pytest.mark.parametrize('robot, name, bound', [
     ('ur5e', 'tolerance', 0.005), ('iiwa14', 'nullspace', 0.012)])
 def test_off_the_band_the_inverse_is_the_qps_answer_but_for_its_damping(

@@ -245,6 +245,12 @@ class TolerancePolicy(Policy):
 
         share, rates, stop_at = 1.0, None, joints
         jacobian = arm.task_jacobian(joints)
+        off_band = arm.margin(joints) >= CROSSING_BAND
+        if off_band:
+            # no crossing kept off the band, nor a judgement of whose singularity it is: a
+            # passage's, left there by the exact inverse with the tool on its orientation,
+            # was the next passage's at its first step in the band
+            self._crossing = self._wrist = None
         # the angular rate commanded, in the base frame (a free axis's part none)
         angular = twist[3:] if not arm.free_axes else rotation @ self._embedded(twist[3:])
         if self._deviation_angle < EXACT:
@@ -255,9 +261,7 @@ class TolerancePolicy(Policy):
                 exact = wanted if float(missed.max()) <= 1e-9 else None
             if exact is not None and self._within(exact, bounds):
                 rates = np.asarray(exact)
-        elif tolerance > 0.0 and dt < RETURN_TIME and arm.margin(joints) >= CROSSING_BAND:
-            # off the band: no crossing kept there, nor a judgement of whose singularity it is
-            self._crossing = self._wrist = None
+        elif tolerance > 0.0 and dt < RETURN_TIME and off_band:
             rates = self._fed_back(joints, twist, jacobian, rotation, deviation, bounds, wanted)
         if rates is None and (tolerance <= 0.0 or not self._wrist_near(joints)):
             # no tolerance: time scaling's, with no QP (one with a bound of 0 took the solver
