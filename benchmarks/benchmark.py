@@ -141,6 +141,11 @@ def arm_steps(count):
 ARM_REPEATS = 7
 """Timings of each arm policy's steps, of which the best is reported."""
 
+REPLAY_REPEATS = 25
+"""Timings of a replayed run's steps, of which the best is reported: a run of about 400 steps
+takes 0.1 s, and seven of them fell within one slow spell of the host (the recommended 7-joint
+step read 189-271 us in four benchmarks of one hour; of 25, 201-209 us)."""
+
 
 class ControllerMessages:
     """
@@ -226,12 +231,12 @@ def tolerance_steps(arm, jacobian):
         policy._solve = timed
         for joints, twist in states:
             policy.step(joints, twist, 0.005)
-    # the best of seven, as the other arm rows: of three, two runs in three of one session
-    # read 381 and 474 us a step where the others read 269-286, within a slow spell
-    step = 1e6 / best_rate(replay, len(states), ARM_REPEATS)
-    per_run = len(solves) // ARM_REPEATS
+    # the best of many short replays: of three, two runs in three of one session read 381 and
+    # 474 us a step where the others read 269-286, within a slow spell
+    step = 1e6 / best_rate(replay, len(states), REPLAY_REPEATS)
+    per_run = len(solves) // REPLAY_REPEATS
     solve = 1e6 * min(sum(solves[k * per_run:(k + 1) * per_run]) / per_run
-                      for k in range(ARM_REPEATS))
+                      for k in range(REPLAY_REPEATS))
     common = {'robot': 'ur5e', 'joints': len(arm.joint_names), 'jacobian': jacobian}
     return [dict(common, policy='tolerance, along the near miss', step=step),
             dict(common, policy=f'tolerance, its QP alone ({per_run} of {len(states)} steps)',
@@ -298,10 +303,10 @@ def tolerant_nullspace_steps(arm, jacobian):
                 policy.step(joints, twist, 0.005)
         TolerancePolicy._solve = counted
         try:
-            rows.append(1e6 / best_rate(replay, len(states), ARM_REPEATS))
+            rows.append(1e6 / best_rate(replay, len(states), REPLAY_REPEATS))
         finally:
             TolerancePolicy._solve = solve
-    per_run = len(solves) // ARM_REPEATS
+    per_run = len(solves) // REPLAY_REPEATS
     # the recommended setting's step with the controller's messages, as the goal counts it
     messages_of = ControllerMessages(arm)
     received = messages_of.states([joints for joints, _ in states])
@@ -310,7 +315,7 @@ def tolerant_nullspace_steps(arm, jacobian):
         policy = make_policy('nullspace', settings)
         for state, (_, twist) in zip(received, states):
             messages_of.step(policy, state, twist)
-    messages = 1e6 / best_rate(replay_through_messages, len(states), ARM_REPEATS)
+    messages = 1e6 / best_rate(replay_through_messages, len(states), REPLAY_REPEATS)
     messages_of.check(lambda: make_policy('nullspace', settings), received, states,
                       'iiwa14 nullspace with the tolerance')
     return {'robot': 'iiwa14', 'joints': len(arm.joint_names), 'jacobian': jacobian,

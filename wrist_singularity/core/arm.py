@@ -779,15 +779,16 @@ def rotation_error(target: np.ndarray, actual: np.ndarray) -> np.ndarray:
     (r00, r01, r02), (r10, r11, r12), (r20, r21, r22) = relative.tolist()
     cosine = max(-1.0, min(1.0, 0.5 * (r00 + r11 + r22 - 1.0)))
     angle = math.acos(cosine)
-    axis = np.array([r21 - r12, r02 - r20, r10 - r01])
+    x, y, z = r21 - r12, r02 - r20, r10 - r01
     if angle < 1e-9:
-        return 0.5 * axis
+        return np.array([0.5 * x, 0.5 * y, 0.5 * z])
     if math.pi - angle < 1e-6:
         # near a half turn the antisymmetric part vanishes: the axis from the symmetric part
         column = int(np.argmax(np.diag(relative)))
         axis = relative[:, column] + np.eye(3)[column]
         return angle * axis / np.linalg.norm(axis)
-    return angle * axis / (2.0 * math.sin(angle))
+    across = 2.0 * math.sin(angle)
+    return np.array([angle * x / across, angle * y / across, angle * z / across])
 
 
 def joints_of_chain(arm: Arm, positions: Sequence[float]) -> Tuple[float, ...]:

@@ -850,7 +850,7 @@ class SingularStop:
         """
         rates = tuple(rates)
         w = np.asarray(task_rates, dtype=float)
-        if not w.any():
+        if not any(w.tolist()):
             return rates, 1.0
         reach = STOP_REACH if self._stop_reach is None else self._stop_reach(dt)
         if self._bound is not None and self._bound(joints) >= reach:

@@ -329,6 +329,9 @@ class RateCommand:
         self._output_joints = list(output_joints)
         # set when the robot's convention is the package's: the rates go out as they are
         self._count = len(joint_map.names) if joint_map.identity else None
+        # the velocity controller's joints are the wrist's, in its order: the rates as they are
+        self._as_they_are = (self._count is not None
+                             and self._output_joints == list(joint_map.names))
         self._state = JointState(name=list(joint_map.names))
         self._array = Float64MultiArray()
 
@@ -355,7 +358,8 @@ class RateCommand:
         :returns: the refilled message: the robot's rates in the velocity
             controller's joint order, zero for its joints that are not the wrist's
         """
-        self._array.data = array.array('d', self._joint_map.output(rates, self._output_joints))
+        self._array.data = array.array('d', rates[:self._count] if self._as_they_are
+                                       else self._joint_map.output(rates, self._output_joints))
         return self._array
 
 

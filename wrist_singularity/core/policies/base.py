@@ -6,6 +6,8 @@ Conventions as in :mod:`~wrist_singularity.core.policies.settings`.
 
 from typing import Optional, Tuple
 
+import numpy as np
+
 from wrist_singularity.core.checks import finite_values, positive_number
 from wrist_singularity.core.geometry import Vector
 from wrist_singularity.core.policies.limits import Bounds, Limits, RateLimit
@@ -134,6 +136,9 @@ class Policy:
         finite_values('joints', joints)
         finite_values('task_rates', task_rates)
         positive_number('dt', dt)
+        # one array of the joints for the whole step: a tuple (a message's) was made one again
+        # by each of the step's parts, about twenty times
+        joints = np.array(joints, dtype=float)
         # this step's own: a stop beyond the reach, then a command the pose can make, went on
         # saying beyond_reach while the arm moved, where the answer bypassed the solver's escape
         self.solver.scale = 1.0

@@ -62,7 +62,9 @@ def scale_to_limit(rates: Vector, max_rate: RateLimit,
     if not isinstance(max_rate, (int, float)):
         scale = min([limit / abs(rate) for rate, limit in zip(floats, max_rate)
                      if abs(rate) > limit], default=1.0)
-        return tuple(rate * scale for rate in floats), scale
+        if scale == 1.0:
+            return tuple(floats), 1.0
+        return tuple([rate * scale for rate in floats]), scale
     peak = max(map(abs, floats))
     if peak <= max_rate:
         return tuple(floats), 1.0

@@ -1,5 +1,7 @@
 """A 4-axis policy: the pseudo-inverse moved along the null space, off its own singularity."""
 
+import functools
+import math
 from typing import Tuple, Union
 
 import numpy as np
@@ -170,7 +172,8 @@ def exact_steering_slope(arm: Arm, stops: PositionLimits, joints: np.ndarray,
     """
     u, values, vt = arm.decomposition(joints)
     rows = len(values)
-    motions = ((u.T @ arm.task_jacobian_derivative(joints, direction)) * vt[:rows]).sum(axis=1)
+    motions = np.add.reduce((u.T @ arm.task_jacobian_derivative(joints, direction)) * vt[:rows],
+                            axis=1)
     # Python floats from here: on six values numpy's calls cost more than their arithmetic
     manipulability, relative = 1.0, 0.0
     for value, motion in zip(values.tolist(), motions.tolist()):
@@ -181,13 +184,13 @@ def exact_steering_slope(arm: Arm, stops: PositionLimits, joints: np.ndarray,
     if not stops.any:
         return slope, manipulability
     clearance, falling = 1.0, []
-    for angle, along, (lower, upper, continuous) in zip(
-            joints.tolist(), np.asarray(direction, dtype=float).tolist(), stops.ends):
-        room, sense = (angle - lower, 1.0) if angle - lower <= upper - angle else (
-            upper - angle, -1.0)
-        fall = STOP_MARGIN * (upper - lower)
-        if continuous or room >= fall:
+    for angle, along, (lower, upper, _), fall in zip(
+            joints.tolist(), np.asarray(direction, dtype=float).tolist(), stops.ends,
+            _falls(stops.ends)):
+        below, above = angle - lower, upper - angle
+        if below >= fall and above >= fall:
             continue
+        room, sense = (below, 1.0) if below <= above else (above, -1.0)
         if room <= 0.0:
             return 0.0, 0.0
         clearance *= room / fall
@@ -195,6 +198,14 @@ def exact_steering_slope(arm: Arm, stops: PositionLimits, joints: np.ndarray,
     # d(m c_1 ... c_k) = c_1 ... c_k (dm + m sum_i dc_i / c_i), c_i = room_i / fall_i
     return (clearance * (slope + manipulability * sum(along / room for room, along in falling)),
             manipulability * clearance)
+
+
+@functools.lru_cache(maxsize=16)
+def _falls(ends):
+    # each joint's room to a stop within which its clearance falls; a continuous joint's
+    # -inf, as it never falls
+    return tuple(-math.inf if continuous else STOP_MARGIN * (upper - lower)
+                 for lower, upper, continuous in ends)
 
 
 def steering_measures(wrist: Wrist, stops: PositionLimits, poses: np.ndarray) -> np.ndarray:

@@ -288,9 +288,11 @@ class TolerancePolicy(Policy):
         self._last_step = (joints.tolist() if isinstance(joints, np.ndarray) else tuple(joints),
                            step.joint_rates, dt)
         # the commanded orientation moves on by the share of the command made this step
-        turn = step.scale * share * angular * dt
-        self._commanded = rotation_about_vector(turn) @ self._commanded
-        return step._replace(scale=step.scale * share, deviation=self._deviation_angle)
+        if any(angular.tolist()):
+            turn = step.scale * share * angular * dt
+            self._commanded = rotation_about_vector(turn) @ self._commanded
+        return PolicyStep(step.joint_rates, step.scale * share, step.path_kept,
+                          step.stopped_joint, self._deviation_angle, step.beyond_reach)
 
     def _fed_back(self, joints, twist, jacobian, rotation, deviation, bounds, wanted):
         """
@@ -395,11 +397,16 @@ class TolerancePolicy(Policy):
 
     def _within(self, rates, bounds):
         values = rates.tolist() if isinstance(rates, np.ndarray) else [float(r) for r in rates]
-        if any(abs(rate) > cap for rate, cap in zip(values, self.limits.caps)):
-            return False
-        return bounds is None or all(
-            low <= rate <= high
-            for rate, low, high in zip(values, bounds[0].tolist(), bounds[1].tolist()))
+        # a loop, not any() over a generator: once a step, where the generators cost most
+        for rate, cap in zip(values, self.limits.caps):
+            if abs(rate) > cap:
+                return False
+        if bounds is None:
+            return True
+        for rate, low, high in zip(values, bounds[0].tolist(), bounds[1].tolist()):
+            if not low <= rate <= high:
+                return False
+        return True
 
     def _wrist_near(self, joints):
         """
