@@ -275,9 +275,9 @@ def test_a_jog_that_ends_at_an_edge_of_the_reach_keeps_on_without_a_cycle(robot,
 def test_a_stretched_arm_on_a_jog_it_can_make_does_not_kick_its_elbow_across_the_set(policy):
     # the KR 6's feasible jog from its all-zero pose (the tool turned about y, the tip held)
     # stretches the arm, and 1.6 % of it points beyond the reach there: the exact inverse,
-    # within the rate limits, chased that part as 1/s and kicked A3 across the straight elbow
-    # at up to 0.99 of its limit, then back, 8 times in the jog's last 0.47 s under scaled (7
-    # under tolerance); raw, which drops that part, stays within 0.03 of the limits
+    # within the rate limits, chased that part as 1/sigma and kicked A3 across the straight
+    # elbow at up to 0.99 of its limit, then back, 8 times in the jog's last 0.47 s under
+    # scaled (7 under tolerance); raw, which drops that part, stays within 0.03 of the limits
     from wrist_singularity.core.arm import Arm
     from wrist_singularity.core.arm_motion import run
     from wrist_singularity.core.policies import make_policy
