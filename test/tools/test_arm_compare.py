@@ -298,6 +298,35 @@ def test_a_stretched_arm_on_a_jog_it_can_make_does_not_kick_its_elbow_across_the
     assert result.position_error.max() <= 2e-3
 
 
+KICKS_LEFT = {('kr6', 'start lost'), ('iiwa14', 'start lost')}
+"""Scenarios where the recommendation still kicks a joint (docs/arm.md says how much)."""
+
+
+@pytest.mark.parametrize('robot', ['ur5e', 'kr6', 'iiwa14'])
+def test_the_recommendation_kicks_no_joint_on_the_compare_scenarios(robot):
+    # a joint's rate that jumps by over a quarter of its limit and straight back is a kick no
+    # motor should be sent; the tables show the peak rate, not this (the KR 6's feasible jog
+    # kicked A3 to 0.99 of its limit and back 8 times with every figure of its row in order)
+    from wrist_singularity.core.arm import Arm
+    from wrist_singularity.core.arm_motion import run
+    from wrist_singularity.core.policies import make_policy
+    from wrist_singularity.core.policies.settings import arm_settings
+    from wrist_singularity.core.robots import robot_description
+    from wrist_singularity.tools.arm_compare import RATE, REFERENCES, scenarios
+    from wrist_singularity.tools.arm_random_paths import KINDS
+    choice = KINDS[robot][1]
+    for scenario in scenarios(Arm(robot_description(robot)), REFERENCES[robot]):
+        if (robot, scenario.case) in KICKS_LEFT:
+            continue
+        arm = Arm(robot_description(robot))
+        result = run(arm, make_policy(choice.policy, arm_settings(arm, **choice.settings)),
+                     scenario.start, scenario.motion, RATE)
+        changes = np.diff(result.rates / np.array(arm.velocity_limits), axis=0)
+        kicks = (np.abs(changes[1:]) > 0.25) & (np.abs(changes[:-1]) > 0.25) & (
+            changes[1:] * changes[:-1] < 0.0)
+        assert not np.any(kicks), (scenario.case, np.argwhere(kicks)[:5])
+
+
 @pytest.mark.parametrize('robot', ['iiwa14', 'kr6'])
 def test_damped_least_squares_stops_its_lost_motion_short_of_the_set(robot):
     # the least damping within the limits moved the lost direction at its rate limit: from
