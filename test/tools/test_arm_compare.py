@@ -236,6 +236,22 @@ def fast_reversals(rates, limits):
         np.minimum(np.abs(ratios[1:]), np.abs(ratios[:-1])) > 0.5)
 
 
+def kicks(rates, limits):
+    """
+    Return, step by step and joint by joint, where a joint's rate jumps and comes straight back.
+
+    A kick is a change of over a quarter of the joint's limit, followed at once by one of
+    over a quarter the other way (a rate may kick from near zero, which a reversal misses).
+
+    :param rates: a run's joint rates, one row per step (rad/s)
+    :param limits: each joint's rate limit (rad/s)
+    :returns: boolean array, one row per step that has a step on either side
+    """
+    changes = np.diff(np.asarray(rates) / np.asarray(limits, dtype=float), axis=0)
+    return (np.abs(changes[1:]) > 0.25) & (np.abs(changes[:-1]) > 0.25) & (
+        changes[1:] * changes[:-1] < 0.0)
+
+
 @pytest.mark.parametrize('robot, case, policy', [
     ('kr6', 'start lost', 'scaled'), ('kr6', 'start lost', 'tolerance'),
     ('kr6', 'start feasible', 'scaled'), ('kr6', 'start feasible', 'tolerance'),
@@ -321,10 +337,8 @@ def test_the_recommendation_kicks_no_joint_on_the_compare_scenarios(robot):
         arm = Arm(robot_description(robot))
         result = run(arm, make_policy(choice.policy, arm_settings(arm, **choice.settings)),
                      scenario.start, scenario.motion, RATE)
-        changes = np.diff(result.rates / np.array(arm.velocity_limits), axis=0)
-        kicks = (np.abs(changes[1:]) > 0.25) & (np.abs(changes[:-1]) > 0.25) & (
-            changes[1:] * changes[:-1] < 0.0)
-        assert not np.any(kicks), (scenario.case, np.argwhere(kicks)[:5])
+        kicked = kicks(result.rates, arm.velocity_limits)
+        assert not np.any(kicked), (scenario.case, np.argwhere(kicked)[:5])
 
 
 @pytest.mark.parametrize('robot', ['iiwa14', 'kr6'])

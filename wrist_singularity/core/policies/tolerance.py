@@ -292,7 +292,8 @@ class TolerancePolicy(Policy):
             turn = step.scale * share * angular * dt
             self._commanded = rotation_about_vector(turn) @ self._commanded
         return PolicyStep(step.joint_rates, step.scale * share, step.path_kept,
-                          step.stopped_joint, self._deviation_angle, step.beyond_reach)
+                          step.stopped_joint, deviation=self._deviation_angle,
+                          beyond_reach=step.beyond_reach)
 
     def _fed_back(self, joints, twist, jacobian, rotation, deviation, bounds, wanted):
         """
