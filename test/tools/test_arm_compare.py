@@ -473,6 +473,24 @@ def test_a_seven_joint_arms_wrist_singularity_is_found_with_two_of_its_joints(ro
     assert {'line exact', 'line near', 'rotation exact', 'rotation near'} <= set(found)
 
 
+def test_a_seven_joint_arms_wrist_pose_is_not_the_roundings_choice(monkeypatch):
+    # the Franka-class wrist's grid search meets mirror images (joint 5 at -91.9 and +91.9 deg)
+    # whose smallest singular values differ by 5e-17; the one that read less was taken, so
+    # the SVD's rounding chose the wrist pose and with it every near miss (Eigen's SVD picked
+    # the other mirror from LAPACK's, and the example-robot-data Panda's table changed)
+    from wrist_singularity.tools import arm_compare
+    arm, reference = seven_joint_arms()['franka']
+    _, chosen = arm_compare.wrist_singular(arm, reference)
+    exact = arm_compare.smallest_singular_value
+
+    def mirror_rounded_down(arm, joints):
+        return exact(arm, joints) - (4e-16 if joints[4] > 0.0 else 0.0)
+    monkeypatch.setattr(arm_compare, 'smallest_singular_value', mirror_rounded_down)
+    _, rounded = arm_compare.wrist_singular(arm, reference)
+    assert chosen[4] == pytest.approx(-0.5 * math.pi, abs=1e-3)
+    assert np.abs(rounded - chosen).max() < 1e-9
+
+
 @pytest.mark.parametrize('robot', ['iiwa14', 'franka'])
 @pytest.mark.parametrize('sign', [1.0, -1.0])
 def test_a_seven_joint_arm_leaves_its_wrist_singularity_in_the_lost_direction(robot, sign):

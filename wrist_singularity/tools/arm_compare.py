@@ -343,7 +343,10 @@ def wrist_singular(arm: Arm, reference: np.ndarray):
             pose = reference.copy()
             pose[first], pose[joint] = a, b
             value = smallest_singular_value(arm, pose)
-            if value < least:
+            # the first of the least: a wrist is singular at several points of the grid (a
+            # Franka's joint 5 at -90 and +90 deg), and which of them read least was rounding's
+            # choice, and the SVD's
+            if value < least - ROUNDING:
                 best, least = pose, value
     found = descended(arm, best)
     if smallest_singular_value(arm, found) <= SINGULAR and wrist_share(arm, found) >= WRIST_SHARE:
