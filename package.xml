@@ -26,6 +26,8 @@
   <exec_depend>python3-numpy</exec_depend>
   <!-- the whole arm only: kinematics from its URDF (PyPI pin) -->
   <exec_depend>pinocchio</exec_depend>
+  <!-- the arm's singular value decompositions: Eigen's, through pinocchio's own bindings -->
+  <exec_depend>eigenpy</exec_depend>
   <!-- the arm's tolerance policy only: its QP solver (PyPI proxsuite) -->
   <exec_depend>proxsuite</exec_depend>
   <!-- comparison run and report only; rosbags (bag writing) comes from pip: pip install rosbags -->

@@ -201,6 +201,32 @@ def test_a_pose_read_from_its_jacobians_placement_is_the_forward_kinematics(case
 
 
 @pytest.mark.parametrize('case', list(DERIVATIVE_ARMS))
+def test_the_decomposition_is_the_task_jacobians_svd_on_and_off_the_singular_set(case):
+    # Eigen's Jacobi SVD in place of LAPACK's: the same singular values, a decomposition that
+    # gives the Jacobian back, orthonormal vectors and (on a redundant chain) a null row the
+    # Jacobian sends to zero, at random poses and at the all-zero one (singular on the shipped
+    # arms); a chain shorter than its task is singular everywhere
+    name, free = DERIVATIVE_ARMS[case]
+    arm = Arm(SKEWED, free_axes=free) if name is None else Arm(
+        robot_description(name), ROBOTS[name].base_link, ROBOTS[name].tip_link, free)
+    count = len(arm.joint_names)
+    rng = np.random.default_rng(11)
+    for joints in [np.zeros(count)] + list(rng.uniform(-1.5, 1.5, (4, count))):
+        jacobian = arm.task_jacobian(joints)
+        u, values, vt = arm.decomposition(joints)
+        rows = len(values)
+        assert rows == min(jacobian.shape)
+        np.testing.assert_allclose(values, np.linalg.svd(jacobian, compute_uv=False),
+                                   rtol=0.0, atol=1e-14)
+        assert list(values) == sorted(values, reverse=True)
+        np.testing.assert_allclose((u[:, :rows] * values) @ vt[:rows], jacobian, atol=1e-14)
+        np.testing.assert_allclose(u.T @ u, np.eye(len(u)), atol=1e-14)
+        np.testing.assert_allclose(vt @ vt.T, np.eye(count), atol=1e-14)
+        assert np.abs(jacobian @ vt[rows:].T).max(initial=0.0) < 1e-14
+        assert arm.margin(joints) == (values[-1] if rows == arm.task_size else 0.0)
+
+
+@pytest.mark.parametrize('case', list(DERIVATIVE_ARMS))
 def test_the_task_jacobians_derivative_is_its_difference_quotient(case):
     name, free = DERIVATIVE_ARMS[case]
     if name is None:
@@ -479,7 +505,8 @@ def test_the_null_space_measures_slope_is_exact(arms, case):
 
 def test_the_null_space_measures_slope_is_exact_next_to_a_straight_elbow(arms):
     # 1e-3 rad from straight, det(J J^T) is 3e-9 and its LU determinant loses the slope:
-    # the difference 1e-4 either side, as the policy took it, was 3.2 times the slope
+    # the difference 1e-4 either side, as the policy took it, was 3.2 times the slope. That
+    # factor is rounding, and moves with the null direction's last bits (3.6 with Eigen's SVD)
     arm = arms['iiwa14']
     joints = np.array([0.3, 0.6, 0.2, -1e-3, 0.3, 0.9, 0.2])
     stops = PositionLimits(arm.position_limits, arm.joint_names)
@@ -493,7 +520,7 @@ def test_the_null_space_measures_slope_is_exact_next_to_a_straight_elbow(arms):
         2.0 * step)
     assert slope / measure == pytest.approx(relative, rel=1e-3)
     ahead, behind = steering_measures(arm, stops, joints + 1e-4 * null * BOTH_SIDES)
-    assert (ahead - behind) / 2e-4 / measure == pytest.approx(3.2 * relative, rel=0.05)
+    assert (ahead - behind) / 2e-4 / measure / relative > 2.0
 
 
 def test_the_null_space_measure_is_zero_with_its_slope_at_a_stop_and_on_the_set(arms):

@@ -25,7 +25,9 @@ Conventions (``docs/conventions.md``, "The arm"):
 The URDF is read twice: with the standard library, for the chain's structure
 and every reason to refuse it, in words a user can act on; then by pinocchio
 (PyPI ``pin``, rosdep ``pinocchio``) for the kinematics.  Pinocchio is
-imported here only, when an arm is built: the wrist never needs it.
+imported here only, when an arm is built: the wrist never needs it.  The task
+Jacobian's singular values and vectors come from Eigen's Jacobi SVD through
+eigenpy, pinocchio's own Eigen bindings (:class:`Decomposer`).
 """
 
 from dataclasses import dataclass
@@ -344,6 +346,7 @@ class Arm:
         self._recent: Dict[bytes, list] = {}
         """Per pose: its Jacobian, its task Jacobian, (once asked for) its singular values
         and decomposition, and the tip's placement."""
+        self._decomposer = Decomposer()
 
     def _neutral_joints(self):
         return [0.0] * len(self.joint_names)
@@ -644,7 +647,7 @@ class Arm:
         entry = self._recent[self._last_key]
         if entry[2] is None:
             # one decomposition per pose: the margin, the stop and the monitor all ask for it
-            entry[2] = np.linalg.svd(jacobian, compute_uv=False)
+            entry[2] = self._decomposer.values(jacobian)
         return entry[2]
 
     def decomposition(self, joints: Vector) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -652,14 +655,15 @@ class Arm:
         Return the task Jacobian's singular value decomposition, its null space included.
 
         :param joints: chain joints
-        :returns: ``(u, s, vt)`` as ``numpy.linalg.svd`` gives them (full matrices): ``vt``'s
-            rows beyond :attr:`task_size` span the null space of a redundant chain
+        :returns: ``(u, s, vt)`` shaped as ``numpy.linalg.svd`` gives them (full matrices),
+            ``J = u[:, :k] diag(s) vt[:k]``: ``vt``'s rows beyond :attr:`task_size` span the
+            null space of a redundant chain
         """
         jacobian = self.task_jacobian(joints)
         entry = self._recent[self._last_key]
         if entry[3] is None:
             # one per pose: a redundant policy's inverse and its null direction both read it
-            entry[3] = np.linalg.svd(jacobian)
+            entry[3] = self._decomposer.decomposition(jacobian)
             entry[2] = entry[3][1]
         return entry[3]
 
@@ -763,6 +767,49 @@ def arm_problem(description: str, base_link: str, tip_link: str) -> Optional[str
     except DescriptionError as error:
         return str(error)
     return None
+
+
+class Decomposer:
+    """
+    Singular value decompositions of an arm's task Jacobian, by Eigen's Jacobi SVD.
+
+    The decomposition is a redundant policy's largest single cost per step.
+    ``numpy.linalg.svd`` (LAPACK's) took 17 us on an iiwa's 6 x 7 Jacobian in a
+    loop of its own and 33-38 us inside a control step, where the rest of the
+    step leaves the caches cold; a pose's Jacobian with its decomposition took
+    50-55 us there.  With Eigen's two-sided Jacobi SVD (``JacobiSVD`` with its
+    column-pivoting QR preconditioner, Eigen's default), through pinocchio's
+    own bindings ``eigenpy``, the SVD alone took 9 us and the pair 31-35 us.
+    The singular values agree with LAPACK's to 1e-14.  The singular vectors of
+    a repeated or zero singular value, and every vector's sign, are each
+    method's own choice: nothing here reads them as more than a basis.
+    """
+
+    def __init__(self) -> None:
+        import eigenpy
+        options = eigenpy.DecompositionOptions
+        self._full = int(options.ComputeFullU) | int(options.ComputeFullV)
+        self._with_vectors = eigenpy.ColPivHhJacobiSVD()
+        self._values_only = eigenpy.ColPivHhJacobiSVD()
+
+    def decomposition(self, matrix: np.ndarray) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """
+        Return ``(u, s, vt)`` of a matrix, full, as ``numpy.linalg.svd(matrix)`` shapes them.
+
+        :param matrix: m x n, finite
+        :returns: ``u`` (m x m), ``s`` (min(m, n), largest first), ``vt`` (n x n)
+        """
+        solver = self._with_vectors.compute(matrix, self._full)
+        return solver.matrixU(), solver.singularValues(), solver.matrixV().T
+
+    def values(self, matrix: np.ndarray) -> np.ndarray:
+        """
+        Return a matrix's singular values, largest first.
+
+        :param matrix: m x n, finite
+        :returns: min(m, n) values
+        """
+        return self._values_only.compute(matrix, 0).singularValues()
 
 
 def rotation_error(target: np.ndarray, actual: np.ndarray) -> np.ndarray:

@@ -781,15 +781,18 @@ def short_of_the_set(chain: Chain, joints: Vector, rates: np.ndarray, dt: float,
     return rates
 
 
-def natural_direction(matrix: np.ndarray, task_rates: np.ndarray) -> Optional[np.ndarray]:
+def natural_direction(matrix: np.ndarray, task_rates: np.ndarray,
+                      decomposition: Optional[Tuple[np.ndarray, np.ndarray, np.ndarray]] = None
+                      ) -> Optional[np.ndarray]:
     """
     Return the direction the time-scaled inverse takes as its smallest singular value falls.
 
     :param matrix: the driven joints' Jacobian
     :param task_rates: the command
+    :param decomposition: ``(u, s, vt)`` of ``matrix``, where the caller has it
     :returns: ``sign(c) v`` of the smallest singular value, or None on the set itself
     """
-    u, s, vt = np.linalg.svd(matrix)
+    u, s, vt = np.linalg.svd(matrix) if decomposition is None else decomposition
     k = len(s) - 1
     if s[k] <= EXACT:
         return None
@@ -868,7 +871,9 @@ class SingularStop:
         after = here + step
         moved = self._driven_jacobian(after)
         driven_step = step if self._every_joint else step[self.driven]
-        beyond = natural_direction(moved, w)
+        # the arm's own decomposition of the pose after the step: half numpy's cost
+        beyond = natural_direction(moved, w, None if self._decomposition is None
+                                   else self._decomposition(after))
         if beyond is None or float(beyond @ driven_step) >= 0.0:
             return rates, 1.0  # the step lands on the set, or carries on past it
         # the smallest singular value after the step, signed by this step's pairing
