@@ -226,6 +226,28 @@ def test_the_decomposition_is_the_task_jacobians_svd_on_and_off_the_singular_set
         assert arm.margin(joints) == (values[-1] if rows == arm.task_size else 0.0)
 
 
+def test_a_decomposition_of_a_matrix_that_is_not_finite_is_an_error_and_leaves_none_behind():
+    # Eigen's SVD, given a NaN, answered with the last matrix's singular values and went on
+    # reporting the bad input for every matrix after it
+    from wrist_singularity.core.arm import Decomposer
+    decomposer = Decomposer()
+    rng = np.random.default_rng(12)
+    before, after = rng.normal(size=(6, 7)), rng.normal(size=(6, 7))
+    decomposer.values(before)
+    decomposer.decomposition(before)
+    for bad in (math.nan, math.inf):
+        matrix = after.copy()
+        matrix[2, 3] = bad
+        with pytest.raises(np.linalg.LinAlgError):
+            decomposer.values(matrix)
+        with pytest.raises(np.linalg.LinAlgError):
+            decomposer.decomposition(matrix)
+        expected = np.linalg.svd(after, compute_uv=False)
+        np.testing.assert_allclose(decomposer.values(after), expected, atol=1e-14)
+        np.testing.assert_allclose(decomposer.decomposition(after)[1], expected, atol=1e-14)
+        assert decomposer._values_only.info() == decomposer._success
+
+
 @pytest.mark.parametrize('case', list(DERIVATIVE_ARMS))
 def test_the_task_jacobians_derivative_is_its_difference_quotient(case):
     name, free = DERIVATIVE_ARMS[case]

@@ -787,29 +787,52 @@ class Decomposer:
 
     def __init__(self) -> None:
         import eigenpy
+        self._eigenpy = eigenpy
         options = eigenpy.DecompositionOptions
         self._full = int(options.ComputeFullU) | int(options.ComputeFullV)
-        self._with_vectors = eigenpy.ColPivHhJacobiSVD()
-        self._values_only = eigenpy.ColPivHhJacobiSVD()
+        self._success = eigenpy.ComputationInfo.Success
+        self._fresh_solvers()
+
+    def _fresh_solvers(self):
+        self._with_vectors = self._eigenpy.ColPivHhJacobiSVD()
+        self._values_only = self._eigenpy.ColPivHhJacobiSVD()
+
+    def _after_a_report(self, matrix):
+        # Eigen's answer to a NaN is the last matrix's decomposition, and its report of the
+        # bad input stays on every later one: after a report, new solvers, and an error for a
+        # matrix that is not finite (numpy's SVD answers an infinity with NaNs); numpy's
+        # answer for any other
+        self._fresh_solvers()
+        if not np.all(np.isfinite(matrix)):
+            raise np.linalg.LinAlgError('a matrix to decompose is not finite')
 
     def decomposition(self, matrix: np.ndarray) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:
         """
         Return ``(u, s, vt)`` of a matrix, full, as ``numpy.linalg.svd(matrix)`` shapes them.
 
-        :param matrix: m x n, finite
+        :param matrix: m x n
         :returns: ``u`` (m x m), ``s`` (min(m, n), largest first), ``vt`` (n x n)
+        :raises numpy.linalg.LinAlgError: for a matrix that is not finite
         """
         solver = self._with_vectors.compute(matrix, self._full)
+        if solver.info() != self._success:
+            self._after_a_report(matrix)
+            return np.linalg.svd(matrix)
         return solver.matrixU(), solver.singularValues(), solver.matrixV().T
 
     def values(self, matrix: np.ndarray) -> np.ndarray:
         """
         Return a matrix's singular values, largest first.
 
-        :param matrix: m x n, finite
+        :param matrix: m x n
         :returns: min(m, n) values
+        :raises numpy.linalg.LinAlgError: for a matrix that is not finite
         """
-        return self._values_only.compute(matrix, 0).singularValues()
+        solver = self._values_only.compute(matrix, 0)
+        if solver.info() != self._success:
+            self._after_a_report(matrix)
+            return np.linalg.svd(matrix, compute_uv=False)
+        return solver.singularValues()
 
 
 def rotation_error(target: np.ndarray, actual: np.ndarray) -> np.ndarray:
