@@ -344,8 +344,8 @@ def wrist_singular(arm: Arm, reference: np.ndarray):
             pose[first], pose[joint] = a, b
             value = smallest_singular_value(arm, pose)
             # the first of the least: a wrist is singular at several points of the grid (a
-            # Franka's joint 5 at -90 and +90 deg), and which of them read least was rounding's
-            # choice, and the SVD's
+            # Franka's joint 5 near -90 and +90 deg), and which of them read least was
+            # rounding's choice, and the SVD's
             if value < least - ROUNDING:
                 best, least = pose, value
     found = descended(arm, best)
