@@ -201,6 +201,25 @@ STAMP_NS = 1_700_000_000_123_456_789
 """A rate command's stamp (ns), as the controller writes the state's into it."""
 
 
+def decomposition_costs(count):
+    """
+    Measure the SVD of the 7-joint arm's 6 x 7 Jacobian alone: numpy's, and the arm's (Eigen's).
+
+    :param count: Jacobians, at random poses
+    :returns: ``(numpy's, the arm's)`` in us each, the best of :data:`ARM_REPEATS` timings
+    """
+    from wrist_singularity.core.arm import Arm, Decomposer
+    from wrist_singularity.core.robots import robot_description
+    arm = Arm(robot_description('iiwa14'))
+    poses = np.random.default_rng(8).uniform(-1.0, 1.0, (count, len(arm.joint_names)))
+    jacobians = [np.array(arm.task_jacobian(q)) for q in poses]
+    decomposer = Decomposer()
+    lapack = 1e6 / best_rate(lambda: [np.linalg.svd(j) for j in jacobians], count, ARM_REPEATS)
+    eigen = 1e6 / best_rate(lambda: [decomposer.decomposition(j) for j in jacobians], count,
+                            ARM_REPEATS)
+    return lapack, eigen
+
+
 def tolerance_steps(arm, jacobian):
     """
     Measure the tolerance policy's steps along the UR5e-class near miss, and its QP steps.
@@ -582,6 +601,10 @@ def arm_section(options, seconds, emit):
         emit(f"| {row['robot']} | {row['joints']} | {row['policy']} | {row['step']:.0f} | "
              f"{'—' if messages is None else f'{messages:.0f}'} | {row['jacobian']:.0f} | "
              f"{'—' if same is None else f'{same:.0f}'} |")
+    emit()
+    lapack, eigen = decomposition_costs(1000 if options.quick else 3000)
+    emit(f"The 7-joint arm's 6 x 7 Jacobian decomposed alone, in a loop of its own: numpy's SVD "
+         f"{lapack:.0f} us, the arm's (Eigen's Jacobi SVD) {eigen:.0f} us.")
     emit()
     emit('| layout | executor | rate tried (Hz) | steps/s achieved | missed commands | held |')
     emit('|---|---|---|---|---|---|')

@@ -110,6 +110,12 @@ def test_servo_rule_halts_before_a_ur5e_wrist_singularity_and_at_a_singular_star
     assert ServoRule(arm, arm.velocity_limits).step(np.zeros(6), twist, 0.005).scale == 0.0
 
 
+def test_the_benchmark_times_both_decompositions_of_the_7_joint_jacobian():
+    from benchmarks.benchmark import decomposition_costs
+    lapack, eigen = decomposition_costs(20)
+    assert lapack > 0.0 and eigen > 0.0
+
+
 def test_the_arm_steps_run_every_policy_each_arm_can_run():
     from benchmarks.benchmark import arm_steps
     rows = arm_steps(20)

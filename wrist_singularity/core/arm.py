@@ -774,12 +774,13 @@ class Decomposer:
     Singular value decompositions of an arm's task Jacobian, by Eigen's Jacobi SVD.
 
     The decomposition is a redundant policy's largest single cost per step.
-    ``numpy.linalg.svd`` (LAPACK's) took 17 us on an iiwa's 6 x 7 Jacobian in a
-    loop of its own and 33-38 us inside a control step, where the rest of the
-    step leaves the caches cold; a pose's Jacobian with its decomposition took
-    50-55 us there.  With Eigen's two-sided Jacobi SVD (``JacobiSVD`` with its
-    column-pivoting QR preconditioner, Eigen's default), through pinocchio's
-    own bindings ``eigenpy``, the SVD alone took 9 us and the pair 31-35 us.
+    ``numpy.linalg.svd`` (LAPACK's) takes 18 us on an iiwa's 6 x 7 Jacobian in a
+    loop of its own (the arm benchmark), and timers around the calls read 33-38
+    us inside a control step, where the rest of the step leaves the caches cold;
+    a pose's Jacobian with its decomposition took 50-55 us there.  With Eigen's
+    two-sided Jacobi SVD (``JacobiSVD`` with its column-pivoting QR
+    preconditioner, Eigen's default), through pinocchio's own bindings
+    ``eigenpy``, the SVD alone takes 11 us and the pair took 31-35 us.
     The singular values agree with LAPACK's to 1e-14.  The singular vectors of
     a repeated or zero singular value, and every vector's sign, are each
     method's own choice: nothing here reads them as more than a basis.
