@@ -795,6 +795,8 @@ class Decomposer:
         self._fresh_solvers()
 
     def _fresh_solvers(self):
+        # two solvers, not one: one solver asked for vectors and for values alone in turn
+        # reallocates on each change, 1-5 us more a pair
         self._with_vectors = self._eigenpy.ColPivHhJacobiSVD()
         self._values_only = self._eigenpy.ColPivHhJacobiSVD()
 
