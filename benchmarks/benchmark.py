@@ -14,8 +14,9 @@ Benchmarks of the core and the loop, printed side by side as Markdown.
 5. resident memory per node process;
 6. the whole arm: a control step of each arm policy on the 6- and 7-joint test
    robots (Jacobian, policy and limits, and with the controller's messages: the
-   JointState read, the two rate messages written), beside the wrist's, and the loop rate
-   the three nodes hold on the UR5e-class arm in one process.
+   JointState read, the two rate messages written), beside the wrist's, the loop rate
+   the three nodes hold on each arm in one process, and where that one thread's time goes
+   in a 1 kHz cycle, node by node (:func:`benchmarks.measure.cycle_costs`).
 
 A missed cycle is a plant step whose command was not computed from the state
 the plant published just before (the plant counts them), or a step the
@@ -31,8 +32,8 @@ import time
 from benchmarks.common import (diagnostics_listener, machine_line, plant_counters, resident_mib,
                                spin_for, start_process)
 from benchmarks.machine_speed import work_time_us
-from benchmarks.measure import (ARM_LOOPS, arm_overrides, latency, loop_rate_one_process,
-                                rate_overrides)
+from benchmarks.measure import (ARM_LOOPS, arm_overrides, cycle_costs, latency,
+                                loop_rate_one_process, rate_overrides)
 from benchmarks.naive import NAIVE, naive_step
 import numpy as np
 import rclpy
@@ -620,6 +621,37 @@ def arm_section(options, seconds, emit):
         highest.append(f'{held_text(held)} ({layout})')
     emit()
     emit(f"Highest rate held on the arm: {'; '.join(highest)}.")
+    emit()
+    cycle_section(seconds, emit)
+
+
+CYCLE_LOOPS = (('the wrist, redundant', None),
+               *((layout, (robot, policy)) for layout, robot, policy in ARM_LOOPS))
+"""The 1 kHz loops whose cycle is split: the wrist's, which section 3 runs, then the arms'."""
+
+
+def cycle_section(seconds, emit):
+    """
+    Emit where the one thread's time goes in a cycle of each loop at 1 kHz.
+
+    :param seconds: measured seconds per loop
+    :param emit: callable taking a line
+    """
+    rate = max(LOOP_RATES)
+    emit(f"Where one thread's time goes at {rate} Hz, per plant step (us of CPU; each node's "
+         'callbacks hold its publications; the rest is the executor taking each message, '
+         'making its Python object, running timers):')
+    emit()
+    emit('| loop | the thread | plant | controller | command | of them publishing '
+         '(messages) | the rest | steps/s | missed commands |')
+    emit('|---|---|---|---|---|---|---|---|---|')
+    for layout, arm in CYCLE_LOOPS:
+        overrides = None if arm is None else arm_overrides(rate, *arm)
+        costs = cycle_costs(rate, seconds, overrides)
+        emit(f"| {layout} | {costs['thread']:.0f} | {costs['plant']:.0f} | "
+             f"{costs['controller']:.0f} | {costs['command']:.0f} | "
+             f"{costs['publishing']:.0f} ({costs['publications']:.1f}) | "
+             f"{costs['executor']:.0f} | {costs['achieved']:.0f} | {costs['missed']} |")
 
 
 if __name__ == '__main__':

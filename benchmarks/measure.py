@@ -9,6 +9,7 @@ can run the same measurement on an older checkout and on this one in one run.
   bare rclpy relay in the same executor;
 * :func:`loop_rate_one_process`: the three nodes in one process at a loop
   rate on the wall clock, and the missed commands;
+* :func:`cycle_costs`: the same loop's thread time per step, split by node;
 * :func:`fleet_one_process` and :func:`fleet_processes`: N namespaced wrists
   at 30 Hz in one process, or one ``wrist_loop`` process each.
 
@@ -185,23 +186,119 @@ def loop_rate_one_process(executor_name, rate, seconds, command_rate=None, overr
     :returns: ``(achieved steps per second, missed commands, steps, CPU per step (s) of
         this thread)``
     """
+    window = one_process_window(executor_name, overrides or rate_overrides(rate, command_rate),
+                                seconds)
+    return (window['steps'] / window['elapsed'], window['missed'], window['steps'],
+            window['thread'] / window['steps'])
+
+
+def one_process_window(executor_name, overrides, seconds, watch=None):
+    """
+    Run the three nodes in this process and measure a window of wall time after a warm-up.
+
+    :param executor_name: executor name
+    :param overrides: the nodes' parameters
+    :param seconds: the window's wall seconds (after 0.5 s warm-up)
+    :param watch: callable of the loop, returning a callable that reads what it watches;
+        read at the window's start and end
+    :returns: dict: ``steps`` (at least 1), ``missed``, ``elapsed`` (s), ``thread`` (this
+        thread's CPU seconds), and ``watched``, the two readings (or None)
+    """
     context = Context()
     rclpy.init(context=context, args=[])
-    loop = InProcessLoop(context, overrides or rate_overrides(rate, command_rate),
-                         executor=executor_name, record=False)
+    loop = InProcessLoop(context, overrides, executor=executor_name, record=False)
     try:
+        read = watch(loop) if watch is not None else (lambda: None)
         loop.spin_until(lambda: loop.command.running, 5.0)
         spin_for(loop.executor, 0.5)
+        first = read()
         steps, missed, start = loop.plant.steps, loop.plant.missed_commands, time.monotonic()
         thread = time.thread_time()
         spin_for(loop.executor, seconds)
         elapsed = time.monotonic() - start
         thread = time.thread_time() - thread
-        taken = max(1, loop.plant.steps - steps)
-        return taken / elapsed, loop.plant.missed_commands - missed, taken, thread / taken
+        return {'steps': max(1, loop.plant.steps - steps), 'elapsed': elapsed,
+                'missed': loop.plant.missed_commands - missed, 'thread': thread,
+                'watched': (first, read())}
     finally:
         loop.close()
         rclpy.try_shutdown(context=context)
+
+
+class CallbackClock:
+    """
+    The thread time spent in the callbacks and publications of some nodes, by node.
+
+    It wraps the nodes' subscription and timer callbacks and their publishers' ``publish``
+    in place; a wrapped call costs about a microsecond more.
+    """
+
+    def __init__(self, nodes):
+        self.callbacks = {node.get_name(): 0.0 for node in nodes}
+        self.publishing = 0.0
+        self.publications = 0
+        for node in nodes:
+            for entity in (*node.subscriptions, *node.timers):
+                entity.callback = self._timed_callback(node.get_name(), entity.callback)
+            for publisher in node.publishers:
+                publisher.publish = self._timed_publish(publisher.publish)
+
+    def _timed_callback(self, name, callback):
+        def timed(*message):
+            start = time.thread_time()
+            try:
+                return callback(*message)
+            finally:
+                self.callbacks[name] += time.thread_time() - start
+        return timed
+
+    def _timed_publish(self, publish):
+        def timed(message):
+            start = time.thread_time()
+            try:
+                return publish(message)
+            finally:
+                self.publishing += time.thread_time() - start
+                self.publications += 1
+        return timed
+
+    def snapshot(self):
+        """
+        Return what has been counted so far.
+
+        :returns: ``(callback seconds by node, seconds publishing, publications)``
+        """
+        return dict(self.callbacks), self.publishing, self.publications
+
+
+def cycle_costs(rate, seconds, overrides=None):
+    """
+    Run the three nodes in this process at a loop rate and say where the thread's time goes.
+
+    The plant, the controller and the command node share one thread.  Its CPU time per plant
+    step is split into each node's callbacks (their publications among them) and the rest:
+    the executor's own work (taking each message and making its Python object, timers,
+    dispatch).
+
+    :param rate: Hz
+    :param seconds: measured wall seconds (after 0.5 s warm-up)
+    :param overrides: the nodes' parameters instead of :func:`rate_overrides`' (an arm's)
+    :returns: dict of figures per plant step (us): ``thread``, ``plant``, ``controller``,
+        ``command``, ``publishing``, ``executor``; and ``publications`` (per step),
+        ``achieved`` (steps/s), ``missed``
+    """
+    window = one_process_window(
+        'events', overrides or rate_overrides(rate), seconds,
+        lambda loop: CallbackClock([loop.plant, loop.controller, loop.command]).snapshot)
+    taken = window['steps']
+    (callbacks, publishing, publications), after = window['watched']
+    per_step = {name: 1e6 * (after[0][name] - callbacks[name]) / taken for name in callbacks}
+    thread = 1e6 * window['thread'] / taken
+    return {'thread': thread, **per_step,
+            'publishing': 1e6 * (after[1] - publishing) / taken,
+            'executor': thread - sum(per_step.values()),
+            'publications': (after[2] - publications) / taken,
+            'achieved': taken / window['elapsed'], 'missed': window['missed']}
 
 
 def fleet_one_process(wrists, seconds, executor_name='events', wrist=PACKAGE_WRIST):

@@ -67,6 +67,19 @@ def test_a_relay_plant_counts_each_step_whose_state_was_not_answered(loop):
         answer.destroy_node()
 
 
+def test_a_cycle_is_split_among_the_three_nodes_and_the_executor():
+    costs = measure.cycle_costs(100, 1.0)
+    # each plant step: the plant's joint state and tip pose, the controller's rate command,
+    # the command node's hand rates
+    assert costs['publications'] == pytest.approx(4.0, abs=0.1)
+    assert 90 <= costs['achieved'] <= 110
+    assert all(costs[name] > 0.0
+               for name in ('plant', 'controller', 'command', 'publishing', 'executor'))
+    assert costs['publishing'] < costs['plant'] + costs['controller'] + costs['command']
+    assert costs['executor'] == pytest.approx(
+        costs['thread'] - costs['plant'] - costs['controller'] - costs['command'])
+
+
 def test_the_fleet_counts_the_plants_steps_and_misses():
     figures = measure.fleet_one_process(2, 2.0, wrist=relays.RELAY_WRIST)
     assert figures['steps'] > 0 and 0 <= figures['missed'] <= figures['steps']
