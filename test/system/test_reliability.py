@@ -230,13 +230,15 @@ def test_restart_of_one_node_mid_path(loop, new_loop, reliability, victim):
             finished = watch.spin_until(done, 30)
             if not finished and commands_heard(watch) > before:
                 finished = watch.spin_until(done, 30)  # it commands: its own 60 s
-            if finished or commands_heard(watch) > before or attempt == 2:
+            if finished or attempt == 2:
                 break
             # a controller that commands nothing anyone hears, the tip still, the middleware's
             # deafness after a SIGKILL (docs/reliability.md): in CI a restarted one took two
             # joint states 0.3 s late and was silent for 60 s, and one that lived through the
-            # command node's kill heard no joint state after it, commanding zero. Another is
-            # started, as a supervisor would, and the path must finish with it
+            # command node's kill heard no joint state after it, commanding zero (and, once,
+            # after a few moving commands the watcher heard, so it was not started again and
+            # the path stood still). Another is started, as a supervisor would, and the path
+            # must finish with it
             status = stop_process_group(processes['controller'])
             deaf.append(status[1][-1500:])
             processes['controller'] = node_process('controller', *ARGS['controller'])
