@@ -291,13 +291,15 @@ def cycle_costs(rate, seconds, overrides=None):
         'events', overrides or rate_overrides(rate), seconds,
         lambda loop: CallbackClock([loop.plant, loop.controller, loop.command]).snapshot)
     taken = window['steps']
-    (callbacks, publishing, publications), after = window['watched']
-    per_step = {name: 1e6 * (after[0][name] - callbacks[name]) / taken for name in callbacks}
+    (callbacks, publishing, publications), (callbacks_at_end, publishing_at_end,
+                                            publications_at_end) = window['watched']
+    per_step = {name: 1e6 * (callbacks_at_end[name] - callbacks[name]) / taken
+                for name in callbacks}
     thread = 1e6 * window['thread'] / taken
     return {'thread': thread, **per_step,
-            'publishing': 1e6 * (after[1] - publishing) / taken,
+            'publishing': 1e6 * (publishing_at_end - publishing) / taken,
             'executor': thread - sum(per_step.values()),
-            'publications': (after[2] - publications) / taken,
+            'publications': (publications_at_end - publications) / taken,
             'achieved': taken / window['elapsed'], 'missed': window['missed']}
 
 
