@@ -102,20 +102,23 @@ def least_peak(line: SolutionLine, limits: Sequence[float]) -> float:
     starts = np.asarray(line.particular, dtype=float) / limits
     alongs = np.asarray(line.null, dtype=float) / limits
     moving = np.abs(alongs) > NULL_FLOOR
-    first, second = _pairs(len(starts))
-    # each pair of joints, where their ratios meet with the same sign and with opposite signs
-    slopes = np.stack((alongs[first] - alongs[second], alongs[first] + alongs[second]), axis=1)
-    meets = np.stack((starts[second] - starts[first], -starts[second] - starts[first]), axis=1)
+    # each pair of joints, where their ratios meet with the same sign and with opposite signs:
+    # one fancy index per side, as two stacks of the pairs cost as much as the rest together
+    first, second, signs = _meeting_pairs(len(starts))
+    slopes = alongs[first] + signs * alongs[second]
+    meets = -(starts[first] + signs * starts[second])
     meeting = np.abs(slopes) > NULL_FLOOR
     candidates = np.concatenate(([0.0], -starts[moving] / alongs[moving],
                                  meets[meeting] / slopes[meeting]))
-    peaks = np.max(np.abs(starts[None, :] + candidates[:, None] * alongs[None, :]), axis=1)
-    return float(candidates[int(np.argmin(peaks))])
+    peaks = np.abs(starts + candidates[:, None] * alongs).max(axis=1)
+    return float(candidates[peaks.argmin()])
 
 
 @functools.lru_cache(maxsize=None)
-def _pairs(count):
-    return np.triu_indices(count, 1)
+def _meeting_pairs(count):
+    # each pair (i, j), i < j, twice: j's ratio taken with the sign -1, then +1
+    first, second = np.triu_indices(count, 1)
+    return np.repeat(first, 2), np.repeat(second, 2), np.tile([-1.0, 1.0], len(first))
 
 
 def on_line(line: SolutionLine, c: float) -> np.ndarray:
