@@ -314,7 +314,7 @@ def test_a_stretched_arm_on_a_jog_it_can_make_does_not_kick_its_elbow_across_the
     assert result.position_error.max() <= 2e-3
 
 
-KICKS_LEFT = {('kr6', 'start lost'), ('iiwa14', 'start lost')}
+KICKS_LEFT = {('kr6', 'start lost')}
 """Scenarios where the recommendation still kicks a joint (docs/arm.md says how much)."""
 
 

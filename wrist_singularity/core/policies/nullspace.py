@@ -42,7 +42,9 @@ class NullSpacePolicy(LendsTolerance, Policy):
     So it never asks more of a joint than the hand's own rate or what
     ``pinv`` asks at the same pose.  When no point of the line is within the
     limits, the band is widened to the point of least peak's and the time
-    scaling follows.  Like ``pinv`` it needs no formula of the wrist's own
+    scaling follows.  On an arm, where the band would take the point far from
+    the last step's rates for a sliver of time scaling, it stays near them
+    (:meth:`_unless_a_jump`).  Like ``pinv`` it needs no formula of the wrist's own
     and runs on every axis sequence; the 3-axis margin ``cos(theta)`` plays
     no part, since the pseudo-inverse does not divide by it.  Cost: three
     3 x 4 Jacobians and one SVD per step (on an arm: one Jacobian, its
@@ -110,11 +112,44 @@ class NullSpacePolicy(LendsTolerance, Policy):
             wanted = reach * slope / max(measure, MEASURE_FLOOR)
         else:
             wanted = max(caps) * slope
-        return on_line(line, min(allowed[1], max(allowed[0], wanted)))
+        c = min(allowed[1], max(allowed[0], wanted))
+        if relative and c != wanted:
+            c = self._unless_a_jump(line, c, max(caps) * dt / NULL_RAMP, allowed_within)
+        return on_line(line, c)
+
+    def _unless_a_jump(self, line, c, largest_change, allowed_within):
+        """
+        Return ``c``, or where it is a jump for little, a point near the last step's rates.
+
+        Where the band moved ``c`` from the steering's choice, it may lie far along the line from
+        the rates commanded last step: a joint a hair over its limit that the null direction
+        hardly moves took an iiwa's null motion, straight up, from -0.10 to -1.32 rad/s and back
+        the next step, A1 and A7 jumping by 0.4-0.6 of their limits. Where the point within
+        ``largest_change`` of the last step's rates (:data:`NULL_RAMP`) keeps every rate within
+        :data:`SLIGHT_OVERSHOOT` of its limit (and within the stops' range), it is taken, and
+        time scaling takes that sliver off instead.
+        """
+        previous = self.limits.previous
+        if len(previous) != len(line.null) or not any(previous):
+            return c  # from rest: no last motion to keep near
+        nearest = float((np.asarray(previous, dtype=float) - line.particular) @ line.null)
+        ramped = min(nearest + largest_change, max(nearest - largest_change, c))
+        if ramped == c:
+            return c
+        slight = allowed_within([cap * (1.0 + SLIGHT_OVERSHOOT) for cap in self.limits.caps])
+        return ramped if slight is not None and slight[0] <= ramped <= slight[1] else c
 
 
 BOTH_SIDES = np.array([[1.0], [-1.0]])
 """Times the probe's step: the poses ahead and behind, one per row."""
+
+NULL_RAMP = 0.1
+"""On an arm, the time (s) in which the rates may move along the solution line by the largest rate
+limit, where a jump of the line's point is left to time scaling (``SLIGHT_OVERSHOOT``)."""
+
+SLIGHT_OVERSHOOT = 0.02
+"""On an arm, a jump of the null motion is left to time scaling where it would keep the rates
+within this share over their limits."""
 
 MEASURE_FLOOR = 1e-12
 """A steering measure below this counts as this, for its relative slope."""
