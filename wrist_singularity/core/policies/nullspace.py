@@ -130,7 +130,7 @@ class NullSpacePolicy(LendsTolerance, Policy):
         time scaling takes that sliver off instead.
         """
         previous = self.limits.previous
-        if len(previous) != len(line.null) or not any(previous):
+        if not any(previous):
             return c  # from rest: no last motion to keep near
         nearest = float((np.asarray(previous, dtype=float) - line.particular) @ line.null)
         ramped = min(nearest + largest_change, max(nearest - largest_change, c))
