@@ -24,7 +24,7 @@ from rclpy.serialization import deserialize_message
 
 from wrist_singularity.core import paper
 from wrist_singularity.core.analysis import summarize
-from wrist_singularity.core.geometry import arc_angle
+from wrist_singularity.core.geometry import arc_angle, ArcChain
 from wrist_singularity.nodes.controller_node import ControllerNode
 from wrist_singularity.nodes.plant_node import PlantNode
 from wrist_singularity.tools import report
@@ -36,6 +36,7 @@ import yaml
 
 LIMIT = math.radians(60)
 HAND_RATE = math.radians(30)
+PLANT_RATE = 30.0  # Hz, the plant's default integration_rate
 
 
 def record_run(policy, folder, simulated_time=True):
@@ -245,15 +246,33 @@ def test_replay_in_step_with_joint_states_reproduces_the_run(run, request):
     assert tip < 0.01
 
 
-def test_timed_replay_reproduces_the_redundant_run(redundant_wall_clock_run):
+def tip_off_path(original, replayed):
+    """
+    Return how far the replayed tip strays from the original tip's path, phase aside.
+
+    :param original: Trajectory
+    :param replayed: Trajectory
+    :returns: ``(largest angle from the original's chain of tip samples, angle
+        between the final tips)`` (rad)
+    """
+    chain = ArcChain(original.tip)
+    return (max(chain.distance(tip) for tip in replayed.tip),
+            arc_angle(original.tip[-1], replayed.tip[-1]))
+
+
+def test_timed_replay_keeps_the_redundant_runs_tip_path(redundant_wall_clock_run):
     messages, bag = redundant_wall_clock_run
     original = trajectory_from_recording('redundant', messages)
     replayed = replay(read_bag(bag), 'redundant', None)
-    degrees, tip = joint_difference(original, replayed)
-    # A timed replay depends on the phase between the player's clock and the live plant's
-    # timer: the final tip is usually within 0.005, but 0.105 was seen once under CI load.
-    assert degrees < 4.0
-    assert tip < 0.15
+    off_path, final = tip_off_path(original, replayed)
+    # On the wall clock a hand rate can land one plant step early or late against the
+    # recording (a slip): the tip then turns a waypoint's corner one step of hand motion
+    # (1 deg) away, and ends a step short or long.  The joints are not compared: the
+    # redundant wrist's joints follow from its history, not from the tip, and one slip
+    # moved them 1.4 deg here and 4 deg under CI load.  The synchronised replay has no slip.
+    one_slip = HAND_RATE / PLANT_RATE
+    assert off_path < 1.5 * one_slip
+    assert final < 2.5 * one_slip
 
 
 def test_bag_folder_is_not_overwritten(scaled_run, tmp_path):
