@@ -223,6 +223,49 @@ def test_the_kr6s_all_zero_jog_keeps_its_tool_within_2_deg_until_it_leaves_the_r
     assert tools.max() <= ORIENTATION_TOLERANCE * (1.0 + 1e-6)
 
 
+def test_the_kr6s_all_zero_jog_beyond_the_reach_creeps_on_without_a_kick():
+    # at the tool's 3 deg bound, the part of the jog within the reach crept the arm off the
+    # edge, the test of the reach read the lost part within it at one step in six, and the QP
+    # (or the exact inverse) answered with A4 at 0.4-1.0 of its limit, back onto the set the
+    # next step: 6 kicks in the jog's last 0.1 s, beyond_reach flickering with them
+    from wrist_singularity.core.arm import Arm
+    from wrist_singularity.core.arm_motion import ConstantTwist, run
+    from wrist_singularity.core.policies import make_policy
+    from wrist_singularity.core.policies.settings import arm_settings
+    from wrist_singularity.core.robots import robot_description
+    from wrist_singularity.tools.arm_compare import (ORIENTATION_TOLERANCE, RATE, REFERENCES,
+                                                     scenarios)
+    arm = Arm(robot_description('kr6'))
+    jog = next(case for case in scenarios(arm, REFERENCES['kr6']) if case.case == 'start lost')
+    policy = make_policy('tolerance',
+                         arm_settings(arm, orientation_tolerance=ORIENTATION_TOLERANCE))
+    said = []
+    step = policy.step
+
+    def recorded(*args):
+        answer = step(*args)
+        said.append(answer.beyond_reach)
+        return answer
+
+    policy.step = recorded
+    result = run(arm, policy, jog.start, jog.motion, RATE)
+    first = said.index(True)
+    # stretched after 0.64 s, and the tool at its bound from 0.84 s
+    assert 0.8 <= result.time[first] <= 0.9
+    assert all(said[first:]), [k for k in range(first, len(said)) if not said[k]]
+    ratios = np.abs(result.rates[first:]) / np.array(arm.velocity_limits)
+    assert float(ratios.max()) <= 0.05, np.unravel_index(int(np.argmax(ratios)), ratios.shape)
+    # the judgement is the command's: the jog reversed, back into the reach, is made at once
+    said.clear()
+    back = ConstantTwist(-np.asarray(jog.motion.twist), 0.1)
+    result = run(arm, policy, result.joints[-1], back, RATE)
+    assert not any(said)
+    linear = back.twist[:3]
+    made = [float(arm.twist(joints, rates)[:3] @ linear) / float(linear @ linear)
+            for joints, rates in zip(result.joints, result.rates)]
+    assert min(made) >= 0.99, np.round(made, 3)
+
+
 def fast_reversals(rates, limits):
     """
     Return, step by step and joint by joint, where a joint reverses at over half its limit.
@@ -314,8 +357,9 @@ def test_a_stretched_arm_on_a_jog_it_can_make_does_not_kick_its_elbow_across_the
     assert result.position_error.max() <= 2e-3
 
 
-KICKS_LEFT = {('kr6', 'start lost')}
-"""Scenarios where the recommendation still kicks a joint (docs/arm.md says how much)."""
+KICKS_LEFT = {('kr6', 'start lost'): 1}
+"""Scenarios where the recommendation still kicks a joint, and how often (docs/arm.md says
+how much): the KR 6's A4, once, as the arm stretches onto the set at 0.645 s."""
 
 
 @pytest.mark.parametrize('robot', ['ur5e', 'kr6', 'iiwa14'])
@@ -332,13 +376,12 @@ def test_the_recommendation_kicks_no_joint_on_the_compare_scenarios(robot):
     from wrist_singularity.tools.arm_random_paths import KINDS
     choice = KINDS[robot][1]
     for scenario in scenarios(Arm(robot_description(robot)), REFERENCES[robot]):
-        if (robot, scenario.case) in KICKS_LEFT:
-            continue
         arm = Arm(robot_description(robot))
         result = run(arm, make_policy(choice.policy, arm_settings(arm, **choice.settings)),
                      scenario.start, scenario.motion, RATE)
         kicked = kicks(result.rates, arm.velocity_limits)
-        assert not np.any(kicked), (scenario.case, np.argwhere(kicked)[:5])
+        allowed = KICKS_LEFT.get((robot, scenario.case), 0)
+        assert np.count_nonzero(kicked) <= allowed, (scenario.case, np.argwhere(kicked)[:8])
 
 
 @pytest.mark.parametrize('robot', ['iiwa14', 'kr6'])

@@ -39,7 +39,12 @@ commanded task rates' part along ``u_i``:
   stretched) is not escaped for.  On the set, and near it where the exact
   inverse would have to slow down for it (judged at the nearest singular
   configuration), the rest of the command goes on, or, half or more of it
-  beyond, the chain stops; :attr:`Escape.beyond_reach` says why.
+  beyond, the chain stops; :attr:`Escape.beyond_reach` says why.  On a chain
+  with no null space of its own the judgement then holds for the same command
+  (:data:`SAME_COMMAND`) while a singular value is in the band
+  (:meth:`Escape.holds_beyond`): the part within the reach creeps the arm off
+  the edge, and the test, read again there, said "within" at one step in a
+  few, the exact inverse then chasing the lost part back onto the set.
 
 Commands smaller than :data:`MIN_TASK_RATE` count as zero: at a singular
 configuration float residue would otherwise become joint motion.
@@ -197,11 +202,38 @@ class Escape:
         still inside the band."""
         self.beyond_reach = False
         """Whether the last direction asked for lay beyond the task's reach."""
+        self._held_beyond: Optional[np.ndarray] = None
 
     def reset(self) -> None:
         """Forget the last escape: the next one chooses its sign afresh."""
         self.previous = None
         self.leaving = False
+        self._held_beyond = None
+
+    def holds_beyond(self, task_rates: Vector) -> bool:
+        """
+        Say whether a lost part of this command was judged beyond the reach, a judgement held.
+
+        It is held after a step that judged it so on a chain with no null space of
+        its own, for a command within :data:`SAME_COMMAND` of that step's, until a
+        step with no singular value in the band, another command or a reset.
+
+        :param task_rates: the command
+        :returns: True while the judgement holds for it
+        """
+        if self._held_beyond is None:
+            return False
+        w = np.asarray(task_rates, dtype=float)
+        return (float(np.linalg.norm(w - self._held_beyond))
+                <= SAME_COMMAND * float(np.linalg.norm(w)))
+
+    def hold_beyond(self, task_rates: Optional[np.ndarray]) -> None:
+        """
+        Hold the judgement that a lost part of this command lies beyond the reach, or let it go.
+
+        :param task_rates: the command judged so; None: no judgement held
+        """
+        self._held_beyond = None if task_rates is None else np.array(task_rates, dtype=float)
 
     def direction(self, joints: np.ndarray, lost_task: np.ndarray, u: np.ndarray,
                   s: np.ndarray, vt: np.ndarray, coefficients: np.ndarray,
@@ -391,6 +423,10 @@ def solve(matrix: np.ndarray, task_rates: Vector, band: float, escape: Escape,
     u, s, vt = np.linalg.svd(matrix) if decomposition is None else decomposition
     coefficients = u.T[:len(s)] @ w
     lost = s < band
+    if np.any(lost) and escape.holds_beyond(w):
+        beyond = True
+    else:
+        escape.hold_beyond(None)
     size = float(np.linalg.norm(w))
     smallest = float(s[-1]) if len(s) == matrix.shape[1] or len(s) == matrix.shape[0] else 0.0
     if not np.any(lost):
@@ -416,9 +452,11 @@ def solve(matrix: np.ndarray, task_rates: Vector, band: float, escape: Escape,
             # the tip held, stretched, chased the 1.6 % of the command beyond the reach, A3
             # kicked across the straight elbow at up to 0.99 of its limit and back, 8 times in
             # the jog's last 0.47 s. Judged once: the escape below takes this answer
-            unproduced = _unproduced(s, coefficients, lost, inverse_factors(s, band, damping))
-            beyond = lost_beyond_reach(escape._jacobian, joints, u, s, vt, lost,
-                                       u[:, :len(s)] @ unproduced)
+            if beyond is None:
+                unproduced = _unproduced(s, coefficients, lost,
+                                         inverse_factors(s, band, damping))
+                beyond = lost_beyond_reach(escape._jacobian, joints, u, s, vt, lost,
+                                           u[:, :len(s)] @ unproduced)
             takes_exact = not beyond
         if takes_exact:
             # the exact inverse, which the rate limit then slows down: the path is kept (on an
@@ -446,6 +484,11 @@ def solve(matrix: np.ndarray, task_rates: Vector, band: float, escape: Escape,
         # compare's own reference, crawling along it at 65 %, where the exact one stopped it
         # there with beyond_reach)
         escape.leaving = True
+    if escape.beyond_reach and escape.bounded and matrix.shape[1] <= matrix.shape[0]:
+        # held for this command (a redundant chain's self-motion changes what its reach is as
+        # it moves: an iiwa straight up, its lost jog read beyond for one step and within after,
+        # and held it fell 5.2 mm behind, against 1.3 mm)
+        escape.hold_beyond(w)
     if escape.beyond_reach and share >= REACH_STOP_SHARE and (
             caps is not None or np.all(s[lost] <= EXACT)):
         # at the edge, the part within the reach of a command mostly beyond it crept along it
@@ -475,6 +518,10 @@ REACH_STOP_SHARE = 0.5
 """A command whose share beyond the task's reach is at least this stops a chain on its
 singular set, with :attr:`Escape.beyond_reach` set to say why; less of it beyond, the rest is
 followed."""
+
+SAME_COMMAND = 0.05
+"""A command within this share of its own size of one whose lost part was judged beyond the
+reach is the same command: the judgement holds for it (:meth:`Escape.holds_beyond`)."""
 
 ARM_LEAVING_SHARE = 0.05
 """On an arm, the share of the command lost on the singular set at which the rest goes on at

@@ -263,10 +263,14 @@ class TolerancePolicy(Policy):
                 rates = np.asarray(exact)
         elif tolerance > 0.0 and dt < RETURN_TIME and off_band:
             rates = self._fed_back(joints, twist, jacobian, rotation, deviation, bounds, wanted)
-        if rates is None and (tolerance <= 0.0 or not self._wrist_near(joints)):
+        if rates is None and (tolerance <= 0.0 or self.solver.escape.holds_beyond(twist)
+                              or not self._wrist_near(joints)):
             # no tolerance: time scaling's, with no QP (one with a bound of 0 took the solver
             # 19 ms a step); or the arm itself is near a singularity (a straight elbow, the
-            # shoulder), where the tool's orientation buys no reach
+            # shoulder), where the tool's orientation buys no reach; or time scaling has found
+            # a lost part of this command beyond the reach, which the QP does not judge (at the
+            # KR 6's tool bound it answered at one step in six, A4 at up to half its limit
+            # chasing that part, and back onto the set the next step)
             rates = time_scaled()
         if rates is None:
             if not self._follows(joints):
