@@ -46,6 +46,22 @@ def test_a_step_across_the_set_is_cut_along_the_lost_direction_to_half_the_way(i
         smallest * abs(float(removed @ lost)), rel=1e-6)
 
 
+def test_a_step_most_of_the_way_to_the_set_is_cut_to_half_the_way(iiwa):
+    # short of a crossing, a step that left the smallest singular value a fifth of itself
+    # left the next step's pairing too little to read its sign by: the KR 6's all-zero jog
+    # kicked A4 to 0.81 of its limit and back so
+    joints, first, smallest, lost = near_the_straight_elbow(iiwa)
+    slope = float(first @ iiwa.task_jacobian_derivative(joints, lost) @ lost)
+    most = lost * (-0.8 * smallest / slope / DT)
+    assert 0.0 < signed_after(iiwa, joints, most, first, lost) < 0.3 * smallest
+    cut = short_of_the_set(iiwa, joints, most, DT, BAND, iiwa.velocity_limits)
+    assert signed_after(iiwa, joints, cut, first, lost) == pytest.approx(
+        (1.0 - STOP_SHARE) * smallest, rel=0.02)
+    quarter = lost * (-0.25 * smallest / slope / DT)
+    assert signed_after(iiwa, joints, quarter, first, lost) > (1.0 - STOP_SHARE) * smallest
+    assert short_of_the_set(iiwa, joints, quarter, DT, BAND, iiwa.velocity_limits) is quarter
+
+
 def test_a_step_away_from_the_set_or_outside_the_band_is_left_as_it_is(iiwa):
     joints, first, smallest, lost = near_the_straight_elbow(iiwa)
     slope = float(first @ iiwa.task_jacobian_derivative(joints, lost) @ lost)

@@ -357,11 +357,6 @@ def test_a_stretched_arm_on_a_jog_it_can_make_does_not_kick_its_elbow_across_the
     assert result.position_error.max() <= 2e-3
 
 
-KICKS_LEFT = {('kr6', 'start lost'): 1}
-"""Scenarios where the recommendation still kicks a joint, and how often (docs/arm.md says
-how much): the KR 6's A4, once, as the arm stretches onto the set at 0.645 s."""
-
-
 @pytest.mark.parametrize('robot', ['ur5e', 'kr6', 'iiwa14'])
 def test_the_recommendation_kicks_no_joint_on_the_compare_scenarios(robot):
     # a joint's rate that jumps by over a quarter of its limit and straight back is a kick no
@@ -380,8 +375,7 @@ def test_the_recommendation_kicks_no_joint_on_the_compare_scenarios(robot):
         result = run(arm, make_policy(choice.policy, arm_settings(arm, **choice.settings)),
                      scenario.start, scenario.motion, RATE)
         kicked = kicks(result.rates, arm.velocity_limits)
-        allowed = KICKS_LEFT.get((robot, scenario.case), 0)
-        assert np.count_nonzero(kicked) <= allowed, (scenario.case, np.argwhere(kicked)[:8])
+        assert not kicked.any(), (scenario.case, np.argwhere(kicked)[:8])
 
 
 @pytest.mark.parametrize('robot', ['iiwa14', 'kr6'])

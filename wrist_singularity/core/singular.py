@@ -792,11 +792,13 @@ def short_of_the_set(chain: Chain, joints: Vector, rates: np.ndarray, dt: float,
     Return rates whose motion along the lost direction stops short of the singular set.
 
     Within ``band`` of the set (the smallest singular value ``s``, off the set itself),
-    a step whose motion carries ``s`` through zero (its sign by this step's pairing,
-    ``u^T J(after) v``) is cut along the lost direction ``v`` to :data:`STOP_SHARE` of
-    the way, and clipped to the limits again.  Along ``v`` the task hardly moves
-    (``J v = s u``), so the rest of the step goes on as it was; where the whole step
-    was cut instead, an arm on a jog along its set crawled at 0 % of it.
+    a step whose motion would take ``s`` more than :data:`STOP_SHARE` of the way to zero, or
+    through it (its sign by this step's pairing, ``u^T J(after) v``), is cut along the lost
+    direction ``v`` to :data:`STOP_SHARE` of the way, and clipped to the limits again: the set
+    is approached by halves, never in one step that leaves ``s`` too small to read its sign
+    by (a KR 6 jogging beyond its reach from its all-zero pose kicked once so).  Along ``v``
+    the task hardly moves (``J v = s u``), so the rest of the step goes on as it was; where
+    the whole step was cut instead, an arm on a jog along its set crawled at 0 % of it.
 
     :param chain: an arm: ``decomposition`` and ``task_jacobian``
     :param joints: the measured joints (rad)
@@ -816,7 +818,7 @@ def short_of_the_set(chain: Chain, joints: Vector, rates: np.ndarray, dt: float,
     after = np.asarray(joints, dtype=float) + dt * rates
     crossed = float(first @ chain.task_jacobian(after) @ lost)
     chain.task_jacobian(joints)  # the cache back at this pose for the steps that follow
-    if crossed > 0.0:
+    if crossed > (1.0 - STOP_SHARE) * smallest:
         return rates
     along = float(lost @ rates)
     kept = STOP_SHARE * smallest / (smallest - crossed)
