@@ -816,12 +816,12 @@ def short_of_the_set(chain: Chain, joints: Vector, rates: np.ndarray, dt: float,
         return rates
     lost, first = vt[last].copy(), u[:, last].copy()
     after = np.asarray(joints, dtype=float) + dt * rates
-    crossed = float(first @ chain.task_jacobian(after) @ lost)
+    value_after = float(first @ chain.task_jacobian(after) @ lost)
     chain.task_jacobian(joints)  # the cache back at this pose for the steps that follow
-    if crossed > (1.0 - STOP_SHARE) * smallest:
+    if value_after > (1.0 - STOP_SHARE) * smallest:
         return rates
     along = float(lost @ rates)
-    kept = STOP_SHARE * smallest / (smallest - crossed)
+    kept = STOP_SHARE * smallest / (smallest - value_after)
     rates = rates - (1.0 - kept) * along * lost
     limits = np.asarray(caps, dtype=float)
     rates = np.clip(rates, -limits, limits)
