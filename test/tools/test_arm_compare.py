@@ -495,7 +495,7 @@ def test_a_seven_joint_arms_wrist_singularity_is_found_with_two_of_its_joints(ro
     # a 7-joint arm's wrist is singular only with its fifth joint at 90 deg as well: turning the
     # sixth alone found no singular pose (0.098 at the best on the iiwa, 0.18 on the Franka),
     # and compare built the wrist cases as near passes, with no jog in the lost direction
-    from wrist_singularity.tools.arm_compare import scenarios, SINGULAR, wrist_share
+    from wrist_singularity.tools.arm_compare import scenarios, SINGULAR
     arm, reference = seven_joint_arms()[robot]
     notes = []
     found = {case.case: case for case in scenarios(arm, reference, notes)}
@@ -504,7 +504,10 @@ def test_a_seven_joint_arms_wrist_singularity_is_found_with_two_of_its_joints(ro
     assert np.linalg.svd(arm.task_jacobian(start), compute_uv=False)[-1] <= SINGULAR
     assert abs(start[4]) == pytest.approx(0.5 * math.pi, abs=1e-3)
     assert start[5] == pytest.approx(sixth, abs=1e-3)
-    assert wrist_share(arm, start) >= 0.99
+    assert arm.singularity_in_wrist(start)
+    u, values, vt = arm.decomposition(start)
+    slope = arm.singular_value_slope(start, u[:, -1], vt[-1])
+    assert float(np.linalg.norm(slope[-3:])) >= 0.99 * float(np.linalg.norm(slope))
     # the rest of the arm as it was, to Newton's few thousandths
     assert np.abs(start - reference)[[0, 1, 2, 3, 6]].max() < 0.005
     assert {'line exact', 'line near', 'rotation exact', 'rotation near'} <= set(found)

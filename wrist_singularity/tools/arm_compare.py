@@ -319,7 +319,7 @@ def wrist_singular(arm: Arm, reference: np.ndarray):
     192 deg), the wrist's first two joints are searched together, on a grid over
     their ranges, and Newton steps (:func:`descended`) take the best point onto
     the singular set; it is kept if the set is the wrist's there
-    (:func:`wrist_share`).
+    (:meth:`~wrist_singularity.core.arm.Arm.singularity_in_wrist`).
 
     :param arm: the arm
     :param reference: a pose
@@ -349,32 +349,13 @@ def wrist_singular(arm: Arm, reference: np.ndarray):
             if value < least - ROUNDING:
                 best, least = pose, value
     found = descended(arm, best)
-    if smallest_singular_value(arm, found) <= SINGULAR and wrist_share(arm, found) >= WRIST_SHARE:
+    if smallest_singular_value(arm, found) <= SINGULAR and arm.singularity_in_wrist(found):
         return joint, found
     return joint, turned
 
 
 WRIST_GRID = 73
 """Angles of each of the wrist's first two joints :func:`wrist_singular` tries together."""
-
-WRIST_SHARE = 0.9
-"""Share of the smallest singular value's slope in the last three joints for a singular pose
-to be the wrist's."""
-
-
-def wrist_share(arm: Arm, joints: np.ndarray) -> float:
-    """
-    Return the share of the smallest singular value's slope that lies in the last three joints.
-
-    :param arm: the arm
-    :param joints: a pose on or near the singular set
-    :returns: 0 to 1 (the squared slope's share): near 1 at a wrist singularity
-    """
-    u, values, vt = arm.decomposition(joints)
-    last = len(values) - 1
-    slope = arm.singular_value_slope(joints, u[:, last], vt[last])
-    total = float(slope @ slope)
-    return float(slope[-3:] @ slope[-3:]) / total if total > 0.0 else 0.0
 
 
 def scenarios(arm: Arm, reference: Sequence[float], notes: Optional[List[str]] = None,

@@ -45,10 +45,6 @@ CROSSING_BAND = 0.02
 """Smallest singular value below which a 6-joint arm passes through its singular set at the
 rate it entered with, rather than turn back (the band a 1-2 deg near miss enters)."""
 
-WRIST_SHARE = 0.9
-"""Share of the lost joint motion in the last three joints above which a singularity is the
-wrist's."""
-
 TURNING_AROUND = 0.95
 """Share of its rate limit above which a wrist joint entering the crossing band is already
 turning around the singular set (the wrist's spin of a near miss under way): the passage goes
@@ -417,36 +413,17 @@ class TolerancePolicy(Policy):
         """
         Say whether the singularity near, if any, is the wrist's: what the tolerance is for.
 
-        Within :data:`CROSSING_BAND` of the singular set, it is the wrist's where
-        :data:`WRIST_SHARE` of the joint motion the arm loses (the right singular
-        vector ``v`` of the smallest singular value) lies in the last three joints,
-        or where that much of the smallest singular value's slope over the joints,
-        ``u^T (dJ/dq_k) v``, does: the wrist alone turns the arm off the set.  The
-        first alone misjudged a UR-class arm, whose wrist axes lie parallel to its
-        shoulder's and elbow's at the singularity: at 28 of 99 random wrist-singular
-        poses of the UR5e-class arm less than 0.9 of the lost motion was the
-        wrist's (0.31 at the least), while the slope's share is 1.00 at every one
-        and 0.00 at a straight elbow.  Judged again every :data:`SLOPE_STEPS` steps
-        in the band.
+        Within :data:`CROSSING_BAND` of the singular set, by the arm's own judgement
+        (:meth:`~wrist_singularity.core.arm.Arm.singularity_in_wrist`), judged again every
+        :data:`SLOPE_STEPS` steps in the band.
         """
         if self.chain.margin(joints) >= CROSSING_BAND:
             self._wrist = None
             return True
         if self._wrist is None or self._wrist[1] >= SLOPE_STEPS:
-            self._wrist = (self._lost_in_wrist(joints), 0)
+            self._wrist = (self.chain.singularity_in_wrist(joints), 0)
         self._wrist = (self._wrist[0], self._wrist[1] + 1)
         return self._wrist[0]
-
-    def _lost_in_wrist(self, joints):
-        arm = self.chain
-        u, values, vt = arm.decomposition(joints)
-        last = len(values) - 1
-        lost = vt[last]
-        if float(np.linalg.norm(lost[-3:])) >= WRIST_SHARE:
-            return True
-        slope = arm.singular_value_slope(joints, u[:, last], lost)
-        size = float(np.linalg.norm(slope))
-        return size > 0.0 and float(np.linalg.norm(slope[-3:])) >= WRIST_SHARE * size
 
     def _crossing_row(self, joints):
         """
