@@ -78,23 +78,6 @@ def test_the_singular_poses_the_robots_are_known_for(arms):
     assert arms['ur5e'].margin([0.3, -1.3, 1.6, -1.9, 0.5, 0.4]) > 0.1
 
 
-def test_a_singularity_is_the_wrists_by_its_lost_motion_or_by_its_slope(arms):
-    # a UR5e's wrist 2 at 0: its wrist axes lie parallel to the shoulder's and the elbow's,
-    # and the motion the arm loses is often mostly theirs, where the slope is the wrist's
-    ur5e = arms['ur5e']
-    motion_shares = []
-    for joints in np.random.default_rng(3).uniform(-math.pi, math.pi, (40, 6)):
-        joints[4] = 0.0
-        assert ur5e.margin(joints) < 1e-9
-        motion_shares.append(float(np.linalg.norm(ur5e.decomposition(joints)[2][-1][-3:])))
-        assert ur5e.singularity_in_wrist(joints)
-    assert min(motion_shares) < 0.9
-    # the straight elbow, the wrist away from its set, is not the wrist's
-    elbow = [0.3, -1.3, 0.0, -1.9, 0.5, 0.4]
-    assert ur5e.margin(elbow) < 1e-9
-    assert not ur5e.singularity_in_wrist(elbow)
-
-
 def chain(joints, links=('base_link', 'a', 'tool0')):
     text = '<robot name="test">' + ''.join(f'<link name="{link}"/>' for link in links)
     return text + joints + '</robot>'

@@ -155,10 +155,12 @@ def test_every_wrist_singular_pose_of_a_ur_is_the_wrists_and_a_straight_elbow_is
         lost_shares.append(lost)
         assert slope > 0.999
         assert tolerance(ur5e)._wrist_near(joints), joints
+        assert ur5e.singularity_in_wrist(joints)  # the arm's judgement, compare's too
         joints[2], joints[4] = 0.0, 1.0  # the elbow straight, the wrist not singular
         _, lost, slope = shares(joints)
         assert lost == pytest.approx(0.425, abs=0.001) and slope < 0.001
         assert not tolerance(ur5e)._wrist_near(joints), joints
+        assert not ur5e.singularity_in_wrist(joints)
     # docs/arm.md: 28 of the 99 with less than 0.9 of the lost motion in the wrist, 0.31 at least
     assert len(lost_shares) == 99
     assert 25 <= sum(share < 0.9 for share in lost_shares) <= 31
