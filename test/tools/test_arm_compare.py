@@ -507,7 +507,7 @@ def test_a_seven_joint_arms_wrist_singularity_is_found_with_two_of_its_joints(ro
     assert arm.singularity_in_wrist(start)
     u, values, vt = arm.decomposition(start)
     slope = arm.singular_value_slope(start, u[:, -1], vt[-1])
-    assert float(np.linalg.norm(slope[-3:])) >= 0.99 * float(np.linalg.norm(slope))
+    assert float(slope[-3:] @ slope[-3:]) >= 0.99 * float(slope @ slope)
     # the rest of the arm as it was, to Newton's few thousandths
     assert np.abs(start - reference)[[0, 1, 2, 3, 6]].max() < 0.005
     assert {'line exact', 'line near', 'rotation exact', 'rotation near'} <= set(found)
