@@ -30,3 +30,16 @@ def test_without_the_hand_ramp_the_limited_scaled_wrist_flips():
     trajectory = simulate('scaled', settings=PolicySettings(max_joint_accel=5.0), duration=25.0)
     summary = summarize(trajectory, paper.WAYPOINTS, math.radians(30), 6.0, LIMIT)
     assert summary.max_abs_theta_deg > 170.0
+
+
+def test_each_joint_reaches_its_last_rates_size_plus_the_change_allowed_within_its_limit():
+    from wrist_singularity.core.policies.limits import Limits
+    settings = PolicySettings(max_joint_accel=5.0, joint_rate_limits=(1.0, 1.0, 0.5, 1.0))
+    limits = Limits(settings, ('psi', 'theta', 'phi', 'alpha'), (0, 1, 2))
+    assert limits.reachable(0.01) == (0.05, 0.05, 0.05, 0.05)  # from rest: the change alone
+    limits.previous = (0.3, -0.99, 0.48, 0.0)
+    assert np.allclose(limits.reachable(0.01), (0.35, 1.0, 0.5, 0.05))
+    unlimited = Limits(PolicySettings(joint_rate_limits=(1.0, 1.0, 0.5, 1.0)),
+                       ('psi', 'theta', 'phi', 'alpha'), (0, 1, 2))
+    unlimited.previous = (0.3, -0.99, 0.48, 0.0)
+    assert unlimited.reachable(0.01) == unlimited.caps == (1.0, 1.0, 0.5, 1.0)

@@ -730,6 +730,15 @@ class Solver:
         """Forget the escape's sign."""
         self.escape.reset()
 
+    def plan_within(self, caps: Sequence[float]) -> None:
+        """
+        Plan the next solve's escape and slow-down within these rates instead of the limits.
+
+        :param caps: every joint's largest rate this step (rad/s): under an acceleration
+            limit, what the joints can reach from their last rates
+        """
+        self._caps = [caps[i] for i in self.driven]
+
     @property
     def stopped(self) -> bool:
         """Whether the last solve stopped the chain: its command lay mostly beyond the reach."""

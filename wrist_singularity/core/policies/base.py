@@ -143,6 +143,10 @@ class Policy:
         # saying beyond_reach while the arm moved, where the answer bypassed the solver's escape
         self.solver.scale = 1.0
         self.solver.escape.beyond_reach = False
+        if self.limits.acceleration.max_accel > 0.0:
+            # the escape and the slow-down planned at the full rate limits, then cut to what the
+            # acceleration allows, left an iiwa straight up dithering at the set for 2.5 s
+            self.solver.plan_within(self.limits.reachable(dt))
         step = self.rates_for(joints, task_rates, dt)
         if self.solver.scale != 1.0:
             # the solve slowed the rates down near the singular set: that is time lost too

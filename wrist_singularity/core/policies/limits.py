@@ -267,6 +267,22 @@ class Limits:
         """Count the last rates commanded as zero."""
         self.previous = self.still
 
+    def reachable(self, dt: float) -> Tuple[float, ...]:
+        """
+        Return each joint's largest rate this step: its limit, or what the acceleration allows.
+
+        With ``max_joint_accel`` a joint reaches at most its last rate's size plus the change
+        allowed in a step (the size only in the last rate's own sense; the acceleration limit,
+        applied last, keeps the other).
+
+        :param dt: the control period (s)
+        :returns: one rate per joint (rad/s), above 0
+        """
+        change = self.acceleration.max_accel * dt
+        if change <= 0.0:
+            return self.caps
+        return tuple(min(cap, abs(rate) + change) for cap, rate in zip(self.caps, self.previous))
+
     def bounds(self, joints: Vector, dt: float) -> Bounds:
         """
         Return the stops' range of rates this step, or None with no stops.

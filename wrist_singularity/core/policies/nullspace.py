@@ -115,7 +115,25 @@ class NullSpacePolicy(LendsTolerance, Policy):
         c = min(allowed[1], max(allowed[0], wanted))
         if relative and c != wanted:
             c = self._unless_a_jump(line, c, max(caps) * dt / NULL_RAMP, allowed_within)
+        change = self.settings.max_joint_accel * dt
+        if change > 0.0:
+            c = self._within_the_acceleration(line, c, change, allowed)
         return on_line(line, c)
+
+    def _within_the_acceleration(self, line, c, change, allowed):
+        """
+        Return ``c`` moved no further along the line than the acceleration limit allows.
+
+        The null motion makes no task rate, so keeping it within the limit costs the task
+        nothing; chosen freely, it turned over each few steps at an iiwa's straight elbow,
+        A3 and A5 reversing against each other, which the acceleration limit then braked
+        while the retract waited. Within the rate limits' band still, where the two meet.
+        """
+        nearest = float((np.asarray(self.limits.previous, dtype=float) - line.particular)
+                        @ line.null)
+        step = change / float(np.max(np.abs(line.null)))
+        ramped = min(nearest + step, max(nearest - step, c))
+        return min(allowed[1], max(allowed[0], ramped))
 
     def _unless_a_jump(self, line, c, largest_change, allowed_within):
         """

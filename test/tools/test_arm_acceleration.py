@@ -1,0 +1,64 @@
+"""The arm policies under an acceleration limit: each rate change within it, and off the set."""
+
+import math
+
+import numpy as np
+import pytest
+
+from wrist_singularity.core.arm import Arm
+from wrist_singularity.core.arm_motion import run
+from wrist_singularity.core.policies import make_policy
+from wrist_singularity.core.policies.settings import arm_settings
+from wrist_singularity.core.robots import robot_description
+from wrist_singularity.tools.arm_compare import measure, RATE, REFERENCES, scenarios
+
+ACCEL = 10.0
+"""rad/s^2: within the range Franka gives its joints (7.5 to 20)."""
+
+
+def cases(robot):
+    arm = Arm(robot_description(robot))
+    return arm, {case.case: case for case in scenarios(arm, REFERENCES[robot])}
+
+
+def settings(arm, policy, tolerance=0.0):
+    return make_policy(policy, arm_settings(arm, max_joint_accel=ACCEL,
+                                            orientation_tolerance=tolerance))
+
+
+@pytest.mark.parametrize('robot, policy, tolerance', [
+    ('ur5e', 'tolerance', math.radians(3.0)), ('ur5e', 'scaled', 0.0),
+    ('iiwa14', 'nullspace', math.radians(3.0))])
+def test_no_rate_changes_by_more_than_the_limit_allows_in_a_step(robot, policy, tolerance):
+    # the motor's side of it: from rest, through and out of every singularity of the scenarios
+    arm, found = cases(robot)
+    change = ACCEL / RATE
+    for name, case in found.items():
+        result = run(arm, settings(arm, policy, tolerance), case.start, case.motion, RATE)
+        rates = np.vstack([np.zeros(len(arm.joint_names)), np.asarray(result.rates)])
+        assert np.abs(np.diff(rates, axis=0)).max() <= change * (1.0 + 1e-9), name
+
+
+@pytest.mark.parametrize('policy, case', [
+    ('nullspace', 'start feasible'), ('nullspace', 'start lost'), ('scaled', 'start lost')])
+def test_an_iiwa_straight_up_leaves_the_set_under_an_acceleration_limit(policy, case):
+    # planned at the full rate limits and then cut to what the acceleration allows, the escape
+    # and the slow-down left the arm dithering on the set: nullspace made 0 % of the feasible jog
+    # in its second (2.5 s to start), and the lost one was followed after 0.645-0.675 s; now
+    # each after 0.215-0.270 s, the tip 3-8 mm behind for the joints' ramp from rest
+    arm, found = cases('iiwa14')
+    row = measure(arm, found[case], settings(arm, policy), policy)
+    assert row.outcome.startswith('followed after 0.'), row.outcome
+    delay = float(row.outcome.split()[2])
+    assert delay <= 0.3 and '% at the end' not in row.outcome, row.outcome
+    assert row.position_error < 10.0, row
+
+
+def test_a_ur_class_arm_crosses_its_wrist_singularity_under_an_acceleration_limit():
+    # the exact rotation under time scaling: with the slow-down planned at the full limits the
+    # arm lost 2.23 s and left the tip 9.2 mm off its point; within what the joints can reach,
+    # 0.84 s and 0.17 mm
+    arm, found = cases('ur5e')
+    row = measure(arm, found['rotation exact'], settings(arm, 'scaled'), 'scaled')
+    assert row.outcome == 'arrived' and row.time_lost < 1.0, row
+    assert row.position_error < 1.0, row
