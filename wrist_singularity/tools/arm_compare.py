@@ -673,7 +673,8 @@ def least_time_lost(arm: Arm, scenario: Scenario) -> Optional[float]:
 def compare_arm(arm: Arm, reference: Sequence[float], policies: Sequence[str] = ARM_POLICIES,
                 references: Sequence = (), notes: Optional[List[str]] = None,
                 task_arm: Optional[Arm] = None,
-                orientation_tolerance: float = ORIENTATION_TOLERANCE) -> List[Row]:
+                orientation_tolerance: float = ORIENTATION_TOLERANCE,
+                max_joint_accel: float = 0.0) -> List[Row]:
     """
     Run every scenario under every policy, and under each reference rule.
 
@@ -685,6 +686,8 @@ def compare_arm(arm: Arm, reference: Sequence[float], policies: Sequence[str] = 
     :param task_arm: the same arm with free axes, which the policies run on; None: ``arm``
     :param orientation_tolerance: the ``tolerance`` policy's (rad); ``pinv`` and ``nullspace``
         run without it and with it, in rows of their own
+    :param max_joint_accel: the policies' acceleration limit (rad/s^2; 0: none, as the
+        controller's ``max_joint_accel``); the references run without one
     :returns: the rows, scenario by scenario
     """
     rows = []
@@ -712,7 +715,8 @@ def compare_arm(arm: Arm, reference: Sequence[float], policies: Sequence[str] = 
             continue
         least = least_time_lost(arm, scenario)
         for label, name, tolerance in runs:
-            settings = arm_settings(task_arm, orientation_tolerance=tolerance)
+            settings = arm_settings(task_arm, orientation_tolerance=tolerance,
+                                    max_joint_accel=max_joint_accel)
             rows.append(measure(task_arm, scenario, make_policy(name, settings), label, least))
         for name, factory in references:
             rows.append(measure(arm, scenario, factory(arm), name, least))
@@ -893,6 +897,10 @@ def main(args=None) -> int:
                         help='orientation_tolerance of the tolerance policy, and of pinv and '
                              'nullspace in rows of their own, rad (default: '
                              f'{ORIENTATION_TOLERANCE:.4f}, 3 deg)')
+    parser.add_argument('--max-joint-accel', type=arguments.non_negative, default=0.0,
+                        help="the policies' limit on every joint's rate change, rad/s^2, as "
+                             "the controller's max_joint_accel (default: 0, none; Servo's "
+                             'rule runs without one)')
     parser.add_argument('--reference', type=arguments.finite, nargs='+',
                         help='a pose away from singularities, rad (default: near the middle of '
                              'the limits; a shipped robot has its own)')
@@ -953,8 +961,10 @@ def main(args=None) -> int:
     if warning:
         notes.append(warning)
     rows = compare_arm(arm, reference, options.policies, references, notes, task_arm,
-                       options.orientation_tolerance)
+                       options.orientation_tolerance, options.max_joint_accel)
     title = f'{name}: the arm scenarios at {RATE:g} Hz'
+    if options.max_joint_accel > 0.0:
+        title += f', the policies within {options.max_joint_accel:g} rad/s^2'
     write(rows, options.output, title, notes)
     if rows:
         figure(rows, options.output / 'arm_comparison.png')
