@@ -65,7 +65,8 @@
     # Theta of eq. 7: the fourth joint's rate under the redundant policy (rad/s).
     redundancy_rate: 0.39269908169872414
     # Limit on every joint rate change for the limiting policies (rad/s^2); 0: none. Otherwise
-    # at least max_joint_rate / 1 s, so the wrist can stop within a second.
+    # at least max_joint_rate / 1 s (on an arm, its fastest joint's rate limit), so every joint
+    # can stop within a second.
     max_joint_accel: 0.0
     # dls policy: the damping lambda at the singularity (dimensionless).
     max_damping: 0.25

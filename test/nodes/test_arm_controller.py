@@ -176,10 +176,25 @@ def test_joint_states_that_lack_a_chain_joint_are_refused(loop):
     ([Parameter('robot_description', value=UR5E), Parameter('free_axes', value='rz, yaw')],
      r"free_axes names \['yaw'\]: each must be one of rx, ry, rz"),
     ([Parameter('policy', value='tolerance')], 'runs on an arm only'),
+    # the arm's own rates, not the wrist's max_joint_rate (1.05 rad/s), which let 2 rad/s^2 on
+    # a UR5e-class arm whose joints turn at 3.14 rad/s
+    ([Parameter('robot_description', value=UR5E), Parameter('max_joint_accel', value=2.0)],
+     'max_joint_accel 2 rad/s\\^2 cannot stop shoulder_pan_joint from its rate limit 3.14159 '
+     'rad/s within 1 s: use 0 \\(none\\) or at least 3.14'),
 ])
 def test_a_description_that_does_not_fit_refuses_the_start(loop, overrides, reason):
     with pytest.raises(ParameterError, match=reason):
         ControllerNode(context=loop.context, parameter_overrides=overrides)
+
+
+def test_an_acceleration_limit_is_held_to_the_rate_limits_the_user_lowered(loop):
+    # 2 rad/s^2 stops a joint from 1.5 rad/s within a second, as the policies then keep them
+    controller = loop.add(ControllerNode(context=loop.context, parameter_overrides=[
+        Parameter('robot_description', value=UR5E), Parameter('max_joint_accel', value=2.0),
+        Parameter('joint_rate_limits', value=[1.5] * 6)]))
+    assert controller.core.policy.settings.max_joint_accel == 2.0
+    refused = controller.set_parameters([Parameter('max_joint_accel', value=1.0)])[0]
+    assert not refused.successful and 'cannot stop shoulder_pan_joint' in refused.reason
 
 
 def test_a_free_tool_axis_lets_pinv_drive_six_joints_and_ignores_a_spin_about_it(loop):

@@ -174,6 +174,10 @@ def chain_map(arm: Arm) -> JointMap:
     return JointMap(tuple(arm.joint_names), (0.0,) * count, (1,) * count)
 
 
+STOP_WITHIN = 1.0
+"""An acceleration limit must stop every joint from its rate limit within this (s)."""
+
+
 def arm_problem(values: Mapping, arm: Arm, default_rate_limits: Sequence[float] = ()
                 ) -> Optional[str]:
     """
@@ -189,6 +193,17 @@ def arm_problem(values: Mapping, arm: Arm, default_rate_limits: Sequence[float] 
     if limits != list(default_rate_limits) and len(limits) != count:
         return (f'joint_rate_limits has {len(limits)} values for the {count} joints of the '
                 f"chain ({', '.join(arm.joint_names)})")
+    accel = float(values.get('max_joint_accel', 0.0))
+    if accel > 0.0:
+        lowered = arm_rate_limits(values, default_rate_limits)
+        caps = [min([float(limit)] + list(lowered[index:index + 1]))
+                for index, limit in enumerate(arm.velocity_limits)]
+        fastest = max(range(count), key=caps.__getitem__)
+        if accel < caps[fastest] / STOP_WITHIN:
+            return (f'max_joint_accel {accel:g} rad/s^2 cannot stop '
+                    f'{arm.joint_names[fastest]} from its rate limit {caps[fastest]:g} rad/s '
+                    f'within {STOP_WITHIN:g} s: use 0 (none) or at least '
+                    f'{caps[fastest] / STOP_WITHIN:.3g}')
     outputs = tuple(values.get('output_joints', ()))
     if values.get('output_topic') and outputs != JOINT_NAMES:
         missing = [name for name in arm.joint_names if name not in outputs]

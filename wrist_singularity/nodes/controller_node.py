@@ -60,7 +60,7 @@ from wrist_singularity.core import paper
 from wrist_singularity.core.arm import DescriptionError, free_axes_problem, parse_free_axes
 from wrist_singularity.core.configuration import (arm_mode, arm_of, arm_problem, arm_rate_limits,
                                                   chain_map, configured_arm, mapped_wrist,
-                                                  output_joints_of)
+                                                  output_joints_of, STOP_WITHIN)
 from wrist_singularity.core.controller import Controller, SETTINGS, state_age
 from wrist_singularity.core.hand_input import (BASE, HAND, HandInput, SPEED_UNITS, TwistInput,
                                                UNITLESS)
@@ -83,7 +83,7 @@ from wrist_singularity.nodes.parameters import (arm_specs, declare, DESCRIPTION_
                                                 MAX_LOOP_RATE, MAX_TIMEOUT, MAX_WRIST_RATE,
                                                 MIN_LOOP_RATE, MIN_TIMEOUT, MIN_TIMEOUT_PERIODS,
                                                 non_empty, one_of, ParameterError, positive, Spec,
-                                                STOP_WITHIN, type_clash_refused, valid_topic,
+                                                type_clash_refused, valid_topic,
                                                 wrist_specs)
 from wrist_singularity.nodes.publishers import PublisherCheck, warn_unacknowledged
 
@@ -137,8 +137,9 @@ PARAMETERS = (
          lower=0.0, upper=MAX_WRIST_RATE, unit='rad/s'),
     Spec('max_joint_accel', 0.0,
          'Limit on every joint rate change for the limiting policies (rad/s^2); 0: none. '
-         f'Otherwise at least max_joint_rate / {STOP_WITHIN:g} s, so the wrist can stop '
-         'within a second.', lower=0.0, upper=1000.0, unit='rad/s^2'),
+         f'Otherwise at least max_joint_rate / {STOP_WITHIN:g} s (on an arm, its fastest '
+         "joint's rate limit), so every joint can stop within a second.",
+         lower=0.0, upper=1000.0, unit='rad/s^2'),
     Spec('max_damping', DEFAULT_MAX_DAMPING,
          'dls policy: the damping lambda at the singularity (dimensionless).',
          check=positive, lower=0.0, upper=10.0),
@@ -245,7 +246,7 @@ def consistent(values):
             return (f'{name} {values[name]} s is shorter than {MIN_TIMEOUT_PERIODS} periods of '
                     f"control_rate {values['control_rate']} Hz ({periods:.3g} s)")
     accel, rate = values['max_joint_accel'], values['max_joint_rate']
-    if 0.0 < accel < rate / STOP_WITHIN:
+    if 0.0 < accel < rate / STOP_WITHIN and not arm_mode(values):
         return (f'max_joint_accel {accel} rad/s^2 cannot stop the wrist from max_joint_rate '
                 f'{rate} rad/s within {STOP_WITHIN:g} s: use 0 (none) or at least '
                 f'{rate / STOP_WITHIN:.3g}')

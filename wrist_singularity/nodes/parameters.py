@@ -54,9 +54,6 @@ MIN_LOOP_RATE, MAX_LOOP_RATE = 1.0, 1000.0
 MAX_WRIST_RATE = 4.0 * math.pi
 """Largest joint rate a parameter may allow (rad/s): 720 deg/s, beyond any wrist's drives."""
 
-STOP_WITHIN = 1.0
-"""An acceleration limit must stop the wrist from its rate limit within this (s)."""
-
 
 class ParameterError(RuntimeError):
     """A parameter given at start was refused; the text says which and why."""
