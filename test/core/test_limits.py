@@ -43,3 +43,19 @@ def test_each_joint_reaches_its_last_rates_size_plus_the_change_allowed_within_i
                        ('psi', 'theta', 'phi', 'alpha'), (0, 1, 2))
     unlimited.previous = (0.3, -0.99, 0.48, 0.0)
     assert unlimited.reachable(0.01) == unlimited.caps == (1.0, 1.0, 0.5, 1.0)
+
+
+def test_the_rates_nearest_the_wanted_task_rates_keep_within_their_box_and_beat_the_brake():
+    from wrist_singularity.core.policies.limits import nearest_within, TIP_WEIGHT
+    rng = np.random.default_rng(7)
+    for _ in range(20):
+        jacobian = rng.normal(size=(6, 6))
+        previous, wanted = rng.normal(size=6), rng.normal(size=6)
+        low, high = previous - 0.05, previous + 0.05
+        found = np.array(nearest_within(jacobian, wanted, low, high))
+        assert np.all(found >= low) and np.all(found <= high)
+        weights = np.array([TIP_WEIGHT] * 3 + [1.0] * 3)
+        brake = previous * (1.0 - 0.05 / np.max(np.abs(previous)))
+        found_error, brake_error = (np.linalg.norm(weights * (jacobian @ (rates - wanted)))
+                                    for rates in (found, brake))
+        assert found_error <= brake_error + 1e-9

@@ -62,3 +62,16 @@ def test_a_ur_class_arm_crosses_its_wrist_singularity_under_an_acceleration_limi
     row = measure(arm, found['rotation exact'], settings(arm, 'scaled'), 'scaled')
     assert row.outcome == 'arrived' and row.time_lost < 1.0, row
     assert row.position_error < 1.0, row
+
+
+@pytest.mark.parametrize('case', ['line near', 'rotation near'])
+def test_a_near_miss_under_the_limit_keeps_the_tip_near_its_path(case):
+    # where no common factor meets the limit, every joint braked along its last direction held
+    # the whole arm back: the tip 14.9 and 11.3 mm off under tolerance; now the rates within the
+    # limit whose task rates are nearest the wanted ones', the wrist's spin braked, the rest
+    # going on: within 2 mm, the tool within its 3 deg
+    arm, found = cases('ur5e')
+    policy = settings(arm, 'tolerance', math.radians(3.0))
+    row = measure(arm, found[case], policy, 'tolerance')
+    assert row.outcome == 'arrived' and row.time_lost < 0.6, row
+    assert row.position_error < 2.5 and row.orientation_error <= 3.0, row

@@ -15,7 +15,9 @@ direction, and with it the commanded path:
 4. :class:`AccelerationLimit`: with ``max_joint_accel``, a further common
    factor so that no rate changes by more than ``max_joint_accel * dt``;
    where none can (the direction itself must turn faster, as at a corner or
-   when stopping), the last rates are braked along their own direction.
+   when stopping), the last rates are braked along their own direction, or
+   on an arm, the rates within the limit whose task rates are nearest the
+   wanted ones' are taken (:func:`nearest_within`).
 
 :class:`Limits` is the four in that order, as every limiting policy uses them.
 """
@@ -231,6 +233,50 @@ class AccelerationLimit:
         return braked, 1.0, False
 
 
+TIP_WEIGHT = 10.0
+"""In :func:`nearest_within`, what a tip velocity (m/s) weighs against the tool's angular velocity
+(rad/s): the tool turning about a point 0.1 m away, so that the tip's path comes first."""
+
+NEAREST_DAMPING = 1e-6
+"""In :func:`nearest_within`, the weight of the rates' own distance from the wanted rates, which
+settles the directions the task rates hardly see (near a singular set)."""
+
+
+def nearest_within(task_jacobian: np.ndarray, wanted: Vector, low: np.ndarray,
+                   high: np.ndarray) -> Optional[Tuple[float, ...]]:
+    """
+    Return the rates within ``[low, high]`` whose task rates are nearest the wanted rates'.
+
+    A small QP (proxsuite's dense solver, box constraints only): the linear rows
+    weighted by :data:`TIP_WEIGHT`, plus :data:`NEAREST_DAMPING` times the rates'
+    own distance from the wanted ones.  Near a wrist singularity the wrist joints'
+    turn against each other makes hardly any task rate; braked along with every
+    other joint, as the common brake does, it held the whole arm back, and
+    the tip left its path by 9-15 mm on a UR5e-class arm's near misses.
+
+    :param task_jacobian: the arm's task Jacobian at the measured joints (linear rows first)
+    :param wanted: the rates the limits before this one left (rad/s)
+    :param low: each joint's lowest rate this step (rad/s)
+    :param high: each joint's highest rate this step (rad/s), at least ``low``
+    :returns: the rates, or None where the solver gives no answer
+    """
+    from proxsuite import proxqp
+    weighted = np.array(task_jacobian, dtype=float)
+    weighted[:3] *= TIP_WEIGHT
+    count = weighted.shape[1]
+    hessian = weighted.T @ weighted + NEAREST_DAMPING * np.eye(count)
+    gradient = -hessian @ np.asarray(wanted, dtype=float)
+    solver = proxqp.dense.QP(count, 0, 0, True)
+    solver.settings.verbose = False
+    solver.settings.eps_abs = 1e-9
+    solver.init(hessian, gradient, None, None, None, None, None, low, high)
+    solver.solve()
+    if solver.results.info.status != proxqp.QPSolverOutput.PROXQP_SOLVED:
+        return None
+    # exactly within the box: the solver's answer lies within its accuracy of it
+    return tuple(np.clip(solver.results.x, low, high).tolist())
+
+
 class Limits:
     """
     The limiting policies' pipeline: time scaling, the stops, the acceleration limit.
@@ -250,6 +296,10 @@ class Limits:
         self.stops = PositionStops(PositionLimits(settings.joint_position_limits, self.names),
                                    settings.max_joint_accel)
         self.acceleration = AccelerationLimit(settings.max_joint_accel)
+        # an arm's task Jacobian, for the rates nearest the wanted ones where no common factor
+        # meets the acceleration limit
+        self._task_jacobian = (settings.chain.task_jacobian
+                               if getattr(settings.chain, 'bounded_task', False) else None)
         self.still = (0.0,) * len(self.names)
         self.previous = self.still
 
@@ -266,6 +316,20 @@ class Limits:
     def reset(self) -> None:
         """Count the last rates commanded as zero."""
         self.previous = self.still
+
+    def _nearest(self, wanted, joints, dt, bounds):
+        # the rates the acceleration limit allows from the last ones, within the rate limits
+        # and the stops' range; where those exclude each other, the brake stands
+        change = self.acceleration.max_accel * dt
+        previous = np.asarray(self.previous, dtype=float)
+        caps = np.asarray(self.caps, dtype=float)
+        low = np.maximum(previous - change, -caps)
+        high = np.minimum(previous + change, caps)
+        if bounds is not None:
+            low, high = np.maximum(low, bounds[0]), np.minimum(high, bounds[1])
+        if np.any(low > high):
+            return None
+        return nearest_within(self._task_jacobian(joints), wanted, low, high)
 
     def reachable(self, dt: float) -> Tuple[float, ...]:
         """
@@ -311,7 +375,10 @@ class Limits:
                                                         scale < 1.0)
             scale *= singular_scale
         rates, stop_scale, index = self.stops.apply(rates, bounds)
+        wanted = rates
         rates, accel_scale, kept = self.acceleration.apply(rates, self.previous, dt, bounds)
+        if not kept and self._task_jacobian is not None and joints is not None:
+            rates = self._nearest(wanted, joints, dt, bounds) or rates
         self.previous = rates
         scale *= stop_scale * (accel_scale if kept else 1.0)
         return PolicyStep(rates, scale, kept, '' if index is None else self.names[index])
