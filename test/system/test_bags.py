@@ -39,6 +39,12 @@ HAND_RATE = math.radians(30)
 PLANT_RATE = 30.0  # Hz, the plant's default integration_rate
 
 
+LOCK_STEP = [Parameter('step_timeout', value=1.0)]
+"""The plant's wait for each command in simulated time: its default 0.1 s ran out under CI load
+(5 busy processes on 2 cores here: 2 of 8 runs), the step went on without it, and the in-step
+replay slipped a step against its recording (the redundant wrist's joints 1.4 deg apart)."""
+
+
 def record_run(policy, folder, simulated_time=True):
     """
     Run the paper path under a policy, record it and write its bag.
@@ -50,7 +56,8 @@ def record_run(policy, folder, simulated_time=True):
     """
     context = Context()
     rclpy.init(context=context)
-    loop = InProcessLoop(context, {'controller': [Parameter('policy', value=policy)]},
+    loop = InProcessLoop(context, {'controller': [Parameter('policy', value=policy)],
+                                   'plant': LOCK_STEP},
                          simulated_time=simulated_time)
     try:
         assert loop.run_path(timeout=20.0)
@@ -186,7 +193,8 @@ def replay(messages, policy, sync_topic):
     simulated = sync_topic is not None
     sim = [Parameter('use_sim_time', value=simulated)]
     nodes = [PlantNode(context=context,
-                       parameter_overrides=[Parameter('simulated_time', value=simulated)]),
+                       parameter_overrides=[Parameter('simulated_time', value=simulated)]
+                       + (LOCK_STEP if simulated else [])),
              ControllerNode(context=context,
                             parameter_overrides=sim + [Parameter('policy', value=policy)]),
              RecorderNode(context=context, parameter_overrides=sim),
