@@ -64,14 +64,26 @@ def test_a_ur_class_arm_crosses_its_wrist_singularity_under_an_acceleration_limi
     assert row.position_error < 1.0, row
 
 
+@pytest.mark.parametrize('robot', ['ur5e', 'kr6'])
 @pytest.mark.parametrize('case', ['line near', 'rotation near'])
-def test_a_near_miss_under_the_limit_keeps_the_tip_near_its_path(case):
+def test_a_near_miss_under_the_limit_is_on_time_with_the_tip_on_its_path(robot, case):
     # where no common factor meets the limit, every joint braked along its last direction held
-    # the whole arm back: the tip 14.9 and 11.3 mm off under tolerance; now the rates within the
-    # limit whose task rates are nearest the wanted ones', the wrist's spin braked, the rest
-    # going on: within 2 mm, the tool within its 3 deg
-    arm, found = cases('ur5e')
+    # the whole arm back: under tolerance the UR5e-class near misses were 0.685 and 0.365 s
+    # late, the tip 14.9 and 11.3 mm off, the KR 6's 0.875 and 0.495 s; now the rates within
+    # the limit whose task rates are nearest the wanted ones', on the QP's steps too: the
+    # wrist's spin braked, the rest going on, the tool lagging within its 3 deg
+    arm, found = cases(robot)
     policy = settings(arm, 'tolerance', math.radians(3.0))
     row = measure(arm, found[case], policy, 'tolerance')
-    assert row.outcome == 'arrived' and row.time_lost < 0.6, row
-    assert row.position_error < 2.5 and row.orientation_error <= 3.0, row
+    assert row.outcome == 'arrived' and row.time_lost <= 0.05, row
+    assert row.position_error < 0.5 and row.orientation_error <= 3.0, row
+
+
+def test_a_ur_class_arms_jog_out_of_its_wrist_singularity_gets_going_under_the_limit():
+    # braked along their last direction, the wrist joints' speed from the turn off the set held
+    # the jog at 31 % at the end of its second, 28.6 mm behind
+    arm, found = cases('ur5e')
+    row = measure(arm, found['wrist lost'], settings(arm, 'tolerance', math.radians(3.0)),
+                  'tolerance')
+    assert row.outcome.startswith('followed after 0.'), row.outcome
+    assert '% at the end' not in row.outcome and row.position_error < 15.0, row

@@ -147,6 +147,7 @@ class Policy:
             # the escape and the slow-down planned at the full rate limits, then cut to what the
             # acceleration allows, left an iiwa straight up dithering at the set for 2.5 s
             self.solver.plan_within(self.limits.reachable(dt))
+            self.limits.pose = joints
         step = self.rates_for(joints, task_rates, dt)
         if self.solver.scale != 1.0:
             # the solve slowed the rates down near the singular set: that is time lost too
