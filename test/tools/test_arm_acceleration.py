@@ -87,3 +87,27 @@ def test_a_ur_class_arms_jog_out_of_its_wrist_singularity_gets_going_under_the_l
                   'tolerance')
     assert row.outcome.startswith('followed after 0.'), row.outcome
     assert '% at the end' not in row.outcome and row.position_error < 15.0, row
+
+
+def test_a_zero_command_ramps_every_joint_down_together_within_the_limit():
+    # the way out under the limit: the last rates braked along their own direction, all of
+    # them reaching zero together, the tip slowing along the way it went
+    arm, found = cases('ur5e')
+    policy = settings(arm, 'tolerance', math.radians(3.0))
+    case = found['line near']
+    joints = np.array(case.start, dtype=float)
+    twist = np.array([0.1, 0.0, 0.0, 0.0, 0.0, 0.0])
+    dt = 1.0 / RATE
+    for _ in range(60):
+        joints = joints + dt * np.array(policy.step(joints, twist, dt).joint_rates)
+    last = np.array(policy.previous_rates)
+    assert np.abs(last).max() > 0.1
+    steps = 0
+    while np.any(last):
+        rates = np.array(policy.step(joints, np.zeros(6), dt).joint_rates)
+        assert np.abs(rates - last).max() <= ACCEL * dt * (1.0 + 1e-9)
+        # the same direction, shorter
+        along = float(rates @ last)
+        assert along >= (1.0 - 1e-9) * np.linalg.norm(rates) * np.linalg.norm(last)
+        joints, last, steps = joints + dt * rates, rates, steps + 1
+        assert steps <= math.ceil(max(arm.velocity_limits) / (ACCEL * dt)) + 1

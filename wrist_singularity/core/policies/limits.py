@@ -381,7 +381,10 @@ class Limits:
         rates, stop_scale, index = self.stops.apply(rates, bounds)
         wanted = rates
         rates, accel_scale, kept = self.acceleration.apply(rates, self.previous, dt, bounds)
-        if not kept and self._task_jacobian is not None and self.pose is not None:
+        if (not kept and self._task_jacobian is not None and self.pose is not None
+                and any(wanted)):
+            # a stop (a zero command, a stale one) keeps the brake: every joint ramps down
+            # together, the tip slowing along the way it went
             rates = self._nearest(wanted, self.pose, dt, bounds) or rates
         self.previous = rates
         scale *= stop_scale * (accel_scale if kept else 1.0)
