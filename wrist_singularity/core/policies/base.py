@@ -145,7 +145,8 @@ class Policy:
         self.solver.escape.beyond_reach = False
         if self.limits.acceleration.max_accel > 0.0:
             # the escape and the slow-down planned at the full rate limits, then cut to what the
-            # acceleration allows, left an iiwa straight up dithering at the set for 2.5 s
+            # acceleration allows, left an iiwa straight up dithering at the set for 2.5 s; the
+            # pose for the rates nearest the wanted ones where no common factor meets the limit
             self.solver.plan_within(self.limits.reachable(dt))
             self.limits.pose = joints
         step = self.rates_for(joints, task_rates, dt)
