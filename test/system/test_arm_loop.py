@@ -61,3 +61,40 @@ def test_the_nodes_take_an_arm_past_its_wrist_singularity_as_the_core_loop_does(
         assert elapsed - line.duration <= 0.05 + 0.01
         assert position_error < 1e-3
         assert orientation_error <= TOLERANCE * (1.0 + 1e-3)
+
+
+def test_the_nodes_keep_an_acceleration_limit_and_the_tolerance_on_the_near_miss(context):
+    # the controller's max_joint_accel on an arm: through the topics, every rate change within
+    # it, and the near miss on time with the tip on its line, as the core's loop
+    arm = Arm(UR5E)
+    start, line = near_miss(arm)
+    robot = [Parameter('robot_description', value=UR5E)]
+    accel = 10.0
+    loop = InProcessLoop(context, {
+        'plant': robot + [Parameter('initial_positions', value=start.tolist()),
+                          Parameter('integration_rate', value=200.0)],
+        'controller': robot + [Parameter('policy', value='tolerance'),
+                               Parameter('control_rate', value=200.0),
+                               Parameter('orientation_tolerance', value=TOLERANCE),
+                               Parameter('max_joint_accel', value=accel)],
+        'command': [Parameter('arm_motion', value='line'),
+                    Parameter('line_offset', value=(line.end - line.start).tolist()),
+                    Parameter('line_speed', value=0.1), Parameter('publish_rate', value=200.0)],
+    }, autostart=True, simulated_time=True, executor='events', record=True)
+    try:
+        assert loop.run_path(timeout=60.0), 'the line did not complete'
+        elapsed = loop.command._arm_elapsed
+        position_error, orientation_error = loop.command._arm_errors
+        commands = [message for _, message in loop.recorder.of_topic('joint_rate_cmd')]
+    finally:
+        loop.close()
+    rates = [list(message.velocity) for message in commands]
+    assert len(rates) > 300
+    changes = [max(abs(b - a) for a, b in zip(before, after))
+               for before, after in zip(rates, rates[1:])]
+    assert max(changes) <= accel / 200.0 * (1.0 + 1e-6)
+    core = run(arm, make_policy('tolerance', arm_settings(
+        arm, orientation_tolerance=TOLERANCE, max_joint_accel=accel)), start, line)
+    assert elapsed == pytest.approx(core.arrival, abs=0.03)
+    assert elapsed - line.duration <= 0.05 + 0.01
+    assert position_error < 1e-3 and orientation_error <= TOLERANCE * (1.0 + 1e-3)
