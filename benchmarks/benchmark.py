@@ -14,7 +14,8 @@ Benchmarks of the core and the loop, printed side by side as Markdown.
 5. resident memory per node process;
 6. the whole arm: a control step of each arm policy on the 6- and 7-joint test
    robots (Jacobian, policy and limits, and with the controller's messages: the
-   JointState read, the two rate messages written), beside the wrist's, the loop rate
+   JointState read, the two rate messages written), beside the wrist's; the tolerance
+   policy's QPs along a near miss, with and without an acceleration limit; the loop rate
    the three nodes hold on each arm in one process, and where that one thread's time goes
    in a 1 kHz cycle, node by node (:func:`benchmarks.measure.cycle_costs`).
 
@@ -134,6 +135,7 @@ def arm_steps(count):
                          'step': step, 'messages': messages, 'jacobian': jacobian})
         if robot == 'ur5e':
             rows += tolerance_steps(arm, jacobian)
+            rows += accelerated_tolerance_steps(arm, jacobian)
         else:
             rows.append(tolerant_nullspace_steps(arm, jacobian))
     return rows
@@ -261,6 +263,55 @@ def tolerance_steps(arm, jacobian):
     return [dict(common, policy='tolerance, along the near miss', step=step),
             dict(common, policy=f'tolerance, its QP alone ({per_run} of {len(states)} steps)',
                  step=solve)]
+
+
+ARM_ACCEL = 10.0
+"""rad/s^2: the acceleration limit the arm's acceleration tables of ``docs/arm.md`` take."""
+
+
+def accelerated_tolerance_steps(arm, jacobian):
+    """
+    Measure the tolerance policy along the UR5e-class near miss under an acceleration limit.
+
+    Where no common factor meets the limit, the step solves a QP of its own for the rates
+    nearest the wanted ones (``limits.nearest_within``): the time per step over the passage,
+    and per such solve, from replays as in :func:`tolerance_steps`.
+
+    :param arm: the UR5e-class arm
+    :param jacobian: the Jacobian's cost (us)
+    :returns: two rows as :func:`arm_steps`'
+    """
+    from wrist_singularity.core.policies import limits
+    from wrist_singularity.core.policies.settings import arm_settings
+    from wrist_singularity.tools.arm_compare import ORIENTATION_TOLERANCE
+    settings = arm_settings(arm, orientation_tolerance=ORIENTATION_TOLERANCE,
+                            max_joint_accel=ARM_ACCEL)
+    states = run_states(arm, line_near_miss(arm, 'ur5e'), 'tolerance', settings)
+    nearest, solves = limits.nearest_within, []
+
+    def timed(*arguments):
+        start = time.perf_counter()
+        answer = nearest(*arguments)
+        solves.append(time.perf_counter() - start)
+        return answer
+
+    def replay():
+        policy = make_policy('tolerance', settings)
+        for joints, twist in states:
+            policy.step(joints, twist, 0.005)
+    limits.nearest_within = timed
+    try:
+        step = 1e6 / best_rate(replay, len(states), REPLAY_REPEATS)
+    finally:
+        limits.nearest_within = nearest
+    per_run = len(solves) // REPLAY_REPEATS
+    solve = 1e6 * min(sum(solves[k * per_run:(k + 1) * per_run]) / max(per_run, 1)
+                      for k in range(REPLAY_REPEATS))
+    common = {'robot': 'ur5e', 'joints': len(arm.joint_names), 'jacobian': jacobian}
+    limit = f'max_joint_accel {ARM_ACCEL:g} rad/s^2'
+    return [dict(common, policy=f'tolerance, along the near miss, {limit}', step=step),
+            dict(common, policy=f'tolerance, {limit}: the nearest rates alone ({per_run} of '
+                                f'{len(states)} steps)', step=solve)]
 
 
 def line_near_miss(arm, robot):

@@ -139,13 +139,18 @@ def test_the_arm_steps_run_every_policy_each_arm_can_run():
         ('iiwa14', policy) for policy in along} == {
         ('ur5e', 'raw'), ('ur5e', 'scaled'), ('ur5e', 'dls'), ('iiwa14', 'raw'),
         ('iiwa14', 'scaled'), ('iiwa14', 'pinv'), ('iiwa14', 'nullspace'), ('iiwa14', 'dls')}
-    # the tolerance policy along the near miss, and its QP alone on the steps that solve one;
+    # the tolerance policy along the near miss, and its QP alone on the steps that solve one,
+    # with no acceleration limit and with one (the rates nearest the wanted ones alone, there);
     # nullspace with the tolerance along the 7-joint arm's near miss, beside it with none
-    assert len(tolerance) == 2 and 'tolerance, along the near miss' in tolerance
+    assert len(tolerance) == 4 and 'tolerance, along the near miss' in tolerance
+    assert 'tolerance, along the near miss, max_joint_accel 10 rad/s^2' in tolerance
+    nearest = next(policy for policy in tolerance if 'the nearest rates alone (' in policy)
+    assert int(nearest.split('(')[1].split()[0]) > 0, 'no step found the nearest rates'
     assert len(along) == 1 and 'orientation_tolerance 3 deg (' in next(iter(along))
     assert 'steps a QP; with none: ' in next(iter(along))
+    alone = ('tolerance, its QP', 'tolerance, max_joint_accel')
     assert all(row['step'] > row['jacobian'] > 0.0 for row in rows
-               if not row['policy'].startswith('tolerance, its QP'))
+               if not row['policy'].startswith(alone))
     # the random poses' steps are timed with the controller's messages too, and so is the
     # 7-joint recommendation along its near miss (each checks that the rates written are the
     # step's own)
