@@ -241,24 +241,13 @@ def tolerance_steps(arm, jacobian):
     states = run_states(arm, line_near_miss(arm, 'ur5e'), 'tolerance', settings)
     solves = []
 
-    def replay():
-        policy = make_policy('tolerance', settings)
-        solve = policy._solve
-
-        def timed(*arguments):
-            start = time.perf_counter()
-            answer = solve(*arguments)
-            solves.append(time.perf_counter() - start)
-            return answer
-        policy._solve = timed
-        for joints, twist in states:
-            policy.step(joints, twist, 0.005)
+    def time_the_qp(policy):
+        policy._solve = timing(policy._solve, solves)
     # the best of many short replays: of three, two runs in three of one session read 381 and
     # 474 us a step where the others read 269-286, within a slow spell
-    step = 1e6 / best_rate(replay, len(states), REPLAY_REPEATS)
-    per_run = len(solves) // REPLAY_REPEATS
-    solve = 1e6 * min(sum(solves[k * per_run:(k + 1) * per_run]) / per_run
-                      for k in range(REPLAY_REPEATS))
+    step = 1e6 / best_rate(replayer('tolerance', settings, states, time_the_qp), len(states),
+                           REPLAY_REPEATS)
+    per_run, solve = per_call(solves)
     common = {'robot': 'ur5e', 'joints': len(arm.joint_names), 'jacobian': jacobian}
     return [dict(common, policy='tolerance, along the near miss', step=step),
             dict(common, policy=f'tolerance, its QP alone ({per_run} of {len(states)} steps)',
@@ -288,25 +277,13 @@ def accelerated_tolerance_steps(arm, jacobian):
                             max_joint_accel=ARM_ACCEL)
     states = run_states(arm, line_near_miss(arm, 'ur5e'), 'tolerance', settings)
     nearest, solves = limits.nearest_within, []
-
-    def timed(*arguments):
-        start = time.perf_counter()
-        answer = nearest(*arguments)
-        solves.append(time.perf_counter() - start)
-        return answer
-
-    def replay():
-        policy = make_policy('tolerance', settings)
-        for joints, twist in states:
-            policy.step(joints, twist, 0.005)
-    limits.nearest_within = timed
+    limits.nearest_within = timing(nearest, solves)
     try:
-        step = 1e6 / best_rate(replay, len(states), REPLAY_REPEATS)
+        step = 1e6 / best_rate(replayer('tolerance', settings, states), len(states),
+                               REPLAY_REPEATS)
     finally:
         limits.nearest_within = nearest
-    per_run = len(solves) // REPLAY_REPEATS
-    solve = 1e6 * min(sum(solves[k * per_run:(k + 1) * per_run]) / max(per_run, 1)
-                      for k in range(REPLAY_REPEATS))
+    per_run, solve = per_call(solves)
     common = {'robot': 'ur5e', 'joints': len(arm.joint_names), 'jacobian': jacobian}
     limit = f'max_joint_accel {ARM_ACCEL:g} rad/s^2'
     return [dict(common, policy=f'tolerance, along the near miss, {limit}', step=step),
@@ -324,6 +301,53 @@ def line_near_miss(arm, robot):
     """
     from wrist_singularity.tools.arm_compare import REFERENCES, scenarios
     return next(found for found in scenarios(arm, REFERENCES[robot]) if found.case == 'line near')
+
+
+def replayer(name, settings, states, prepare=None):
+    """
+    Return a callable that replays a run's states into a fresh policy, as one measurement.
+
+    :param name: the policy
+    :param settings: its settings
+    :param states: ``(joints, twist)`` pairs, from :func:`run_states`
+    :param prepare: called with each fresh policy before its steps (to time a part), or None
+    :returns: the callable
+    """
+    def replay():
+        policy = make_policy(name, settings)
+        if prepare is not None:
+            prepare(policy)
+        for joints, twist in states:
+            policy.step(joints, twist, 0.005)
+    return replay
+
+
+def timing(function, times):
+    """
+    Return ``function`` wrapped to add each call's wall time (s) to ``times``.
+
+    :param function: the part to time
+    :param times: a list the durations are appended to
+    :returns: the wrapper
+    """
+    def timed(*arguments):
+        start = time.perf_counter()
+        answer = function(*arguments)
+        times.append(time.perf_counter() - start)
+        return answer
+    return timed
+
+
+def per_call(times):
+    """
+    Return the calls per replay and their mean (us), the best replay's of :data:`REPLAY_REPEATS`.
+
+    :param times: every call's duration (s), the replays one after the other
+    :returns: ``(calls per replay, us per call)``
+    """
+    per_run = len(times) // REPLAY_REPEATS
+    return per_run, 1e6 * min(sum(times[k * per_run:(k + 1) * per_run]) / max(per_run, 1)
+                              for k in range(REPLAY_REPEATS))
 
 
 def run_states(arm, scenario, name, settings):
@@ -367,14 +391,10 @@ def tolerant_nullspace_steps(arm, jacobian):
     for tolerance in (0.0, ORIENTATION_TOLERANCE):
         settings = arm_settings(arm, orientation_tolerance=tolerance)
         states = run_states(arm, scenario, 'nullspace', settings)
-
-        def replay():
-            policy = make_policy('nullspace', settings)
-            for joints, twist in states:
-                policy.step(joints, twist, 0.005)
         TolerancePolicy._solve = counted
         try:
-            rows.append(1e6 / best_rate(replay, len(states), REPLAY_REPEATS))
+            rows.append(1e6 / best_rate(replayer('nullspace', settings, states), len(states),
+                                        REPLAY_REPEATS))
         finally:
             TolerancePolicy._solve = solve
     per_run = len(solves) // REPLAY_REPEATS

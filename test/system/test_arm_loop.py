@@ -26,22 +26,38 @@ UR5E = robot_description('ur5e')
 TOLERANCE = math.radians(3.0)
 
 
+def near_miss_loop(context, start, line, policy, *controller, record=False):
+    """
+    Return the three nodes on the UR5e-class arm at 200 Hz, set to follow the near miss.
+
+    :param context: the test's rclpy context
+    :param start: the line's start pose
+    :param line: the line
+    :param policy: the controller's policy, with the 3 deg tolerance
+    :param controller: more of the controller's parameters
+    :param record: add the recorder
+    :returns: the :class:`InProcessLoop`, started
+    """
+    robot = [Parameter('robot_description', value=UR5E)]
+    return InProcessLoop(context, {
+        'plant': robot + [Parameter('initial_positions', value=start.tolist()),
+                          Parameter('integration_rate', value=200.0)],
+        'controller': robot + [Parameter('policy', value=policy),
+                               Parameter('control_rate', value=200.0),
+                               Parameter('orientation_tolerance', value=TOLERANCE),
+                               *controller],
+        'command': [Parameter('arm_motion', value='line'),
+                    Parameter('line_offset', value=(line.end - line.start).tolist()),
+                    Parameter('line_speed', value=0.1), Parameter('publish_rate', value=200.0)],
+    }, autostart=True, simulated_time=True, executor='events', record=record)
+
+
 @pytest.mark.parametrize('policy', ['scaled', 'dls', 'tolerance'])
 def test_the_nodes_take_an_arm_past_its_wrist_singularity_as_the_core_loop_does(
         context, policy):
     arm = Arm(UR5E)
     start, line = near_miss(arm)
-    robot = [Parameter('robot_description', value=UR5E)]
-    loop = InProcessLoop(context, {
-        'plant': robot + [Parameter('initial_positions', value=start.tolist()),
-                          Parameter('integration_rate', value=200.0)],
-        'controller': robot + [Parameter('policy', value=policy),
-                               Parameter('control_rate', value=200.0),
-                               Parameter('orientation_tolerance', value=TOLERANCE)],
-        'command': [Parameter('arm_motion', value='line'),
-                    Parameter('line_offset', value=(line.end - line.start).tolist()),
-                    Parameter('line_speed', value=0.1), Parameter('publish_rate', value=200.0)],
-    }, autostart=True, simulated_time=True, executor='events', record=False)
+    loop = near_miss_loop(context, start, line, policy)
     try:
         assert loop.run_path(timeout=60.0), 'the line did not complete'
         elapsed = loop.command._arm_elapsed
@@ -68,19 +84,9 @@ def test_the_nodes_keep_an_acceleration_limit_and_the_tolerance_on_the_near_miss
     # it, and the near miss on time with the tip on its line, as the core's loop
     arm = Arm(UR5E)
     start, line = near_miss(arm)
-    robot = [Parameter('robot_description', value=UR5E)]
     accel = 10.0
-    loop = InProcessLoop(context, {
-        'plant': robot + [Parameter('initial_positions', value=start.tolist()),
-                          Parameter('integration_rate', value=200.0)],
-        'controller': robot + [Parameter('policy', value='tolerance'),
-                               Parameter('control_rate', value=200.0),
-                               Parameter('orientation_tolerance', value=TOLERANCE),
-                               Parameter('max_joint_accel', value=accel)],
-        'command': [Parameter('arm_motion', value='line'),
-                    Parameter('line_offset', value=(line.end - line.start).tolist()),
-                    Parameter('line_speed', value=0.1), Parameter('publish_rate', value=200.0)],
-    }, autostart=True, simulated_time=True, executor='events', record=True)
+    loop = near_miss_loop(context, start, line, 'tolerance',
+                          Parameter('max_joint_accel', value=accel), record=True)
     try:
         assert loop.run_path(timeout=60.0), 'the line did not complete'
         elapsed = loop.command._arm_elapsed
