@@ -625,6 +625,19 @@ class Arm:
         return tuple(float(value) for value in twist[:3]) + tuple(
             float(angular[index]) for index in self._kept_axes)
 
+    def lowered_rate_limits(self, lowered: Sequence[float] = ()) -> Tuple[float, ...]:
+        """
+        Return each chain joint's rate limit: its URDF velocity limit, or a lower one given.
+
+        :param lowered: a limit per joint, first to last (rad/s); each only lowers the URDF's,
+            and joints beyond the list keep theirs
+        :returns: one limit per chain joint (rad/s)
+        """
+        caps = [float(limit) for limit in self.velocity_limits]
+        for index, limit in enumerate(lowered[:len(caps)]):
+            caps[index] = min(caps[index], float(limit))
+        return tuple(caps)
+
     def free_axis_problem(self) -> Optional[str]:
         """
         Return why a free axis gains nothing, or None: it is the last joint's axis.

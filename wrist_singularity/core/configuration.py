@@ -195,9 +195,7 @@ def arm_problem(values: Mapping, arm: Arm, default_rate_limits: Sequence[float] 
                 f"chain ({', '.join(arm.joint_names)})")
     accel = float(values.get('max_joint_accel', 0.0))
     if accel > 0.0:
-        lowered = arm_rate_limits(values, default_rate_limits)
-        caps = [min([float(limit)] + list(lowered[index:index + 1]))
-                for index, limit in enumerate(arm.velocity_limits)]
+        caps = arm.lowered_rate_limits(arm_rate_limits(values, default_rate_limits))
         fastest = max(range(count), key=caps.__getitem__)
         if accel < caps[fastest] / STOP_WITHIN:
             return (f'max_joint_accel {accel:g} rad/s^2 cannot stop '

@@ -129,11 +129,14 @@ class NullSpacePolicy(LendsTolerance, Policy):
         A3 and A5 reversing against each other, which the acceleration limit then braked
         while the retract waited. Within the rate limits' band still, where the two meet.
         """
+        ramped = self._near_the_last(line, c, change / float(np.max(np.abs(line.null))))
+        return min(allowed[1], max(allowed[0], ramped))
+
+    def _near_the_last(self, line, c, largest_change):
+        # c moved at most largest_change along the line from the point of the last step's rates
         nearest = float((np.asarray(self.limits.previous, dtype=float) - line.particular)
                         @ line.null)
-        step = change / float(np.max(np.abs(line.null)))
-        ramped = min(nearest + step, max(nearest - step, c))
-        return min(allowed[1], max(allowed[0], ramped))
+        return min(nearest + largest_change, max(nearest - largest_change, c))
 
     def _unless_a_jump(self, line, c, largest_change, allowed_within):
         """
@@ -147,11 +150,9 @@ class NullSpacePolicy(LendsTolerance, Policy):
         :data:`SLIGHT_OVERSHOOT` of its limit (and within the stops' range), it is taken, and
         time scaling takes that sliver off instead.
         """
-        previous = self.limits.previous
-        if not any(previous):
+        if not any(self.limits.previous):
             return c  # from rest: no last motion to keep near
-        nearest = float((np.asarray(previous, dtype=float) - line.particular) @ line.null)
-        ramped = min(nearest + largest_change, max(nearest - largest_change, c))
+        ramped = self._near_the_last(line, c, largest_change)
         if ramped == c:
             return c
         slight = allowed_within([cap * (1.0 + SLIGHT_OVERSHOOT) for cap in self.limits.caps])

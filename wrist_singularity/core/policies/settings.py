@@ -123,10 +123,9 @@ def arm_settings(arm: Arm, joint_rate_limits: Sequence[float] = NO_RATE_LIMITS,
     :param settings: the other :class:`PolicySettings` fields
     :returns: the settings, with ``chain`` the arm
     """
-    caps = [float(limit) for limit in arm.velocity_limits]
-    for index, limit in enumerate(joint_rate_limits[:len(caps)]):
+    for limit in joint_rate_limits[:len(arm.velocity_limits)]:
         positive_number('joint_rate_limits', limit)
-        caps[index] = min(caps[index], float(limit))
+    caps = arm.lowered_rate_limits(joint_rate_limits)
     settings.setdefault('joint_position_limits', arm.position_limits)
-    return PolicySettings(max_joint_rate=max(caps), joint_rate_limits=tuple(caps), chain=arm,
+    return PolicySettings(max_joint_rate=max(caps), joint_rate_limits=caps, chain=arm,
                           **settings)
