@@ -203,12 +203,25 @@ class Watch:
 
 ARGS = {'plant': (), 'controller': ('-p', 'policy:=redundant'), 'command': ()}
 
+SUPERVISOR_RESTARTS = (('controller',), ('controller',), ('plant', 'controller', 'command'))
+"""
+What the test restarts, as a supervisor would, each time the path stands still for 30 s.
+
+A SIGKILL can leave the host's other Fast DDS participants hearing nothing more over shared
+memory (eProsima/Fast-DDS#5469, open), even from a restarted node (Watch above). In CI a
+restarted controller took two joint states 0.3 s late and then was silent for 60 s; one that
+lived through the command node's kill heard no joint state after it and commanded zero; and
+once three controllers in a row heard nothing from the plant or the command node that had
+lived through the kill, each printing only its start line. So the controller is restarted
+twice, then every node: the survivors are restarted too, and the path must finish with them.
+"""
+
 
 @pytest.mark.parametrize('victim', ['controller', 'plant', 'command'])
 def test_restart_of_one_node_mid_path(loop, new_loop, reliability, victim):
     processes = {name: node_process(name, *ARGS[name]) for name in ARGS}
     recorder = loop.add(RecorderNode(context=loop.context))
-    deaf = []
+    silent = []
     try:
         assert loop.spin_until(lambda: tip(recorder) is not None and tip(recorder)[2] < -3.0,
                                30), 'the path did not get under way'
@@ -221,7 +234,7 @@ def test_restart_of_one_node_mid_path(loop, new_loop, reliability, victim):
         def done(recorder):
             return tip(recorder) is not None and np.linalg.norm(tip(recorder) - END) < 0.02
 
-        for attempt in range(3):
+        for attempt in range(len(SUPERVISOR_RESTARTS) + 1):
             if victim == 'controller' or attempt > 0:
                 # the killed controller leaves the graph within its 1 s lease; if the new one
                 # is not up by then the command node stops the path, as it says, until ~/start
@@ -230,18 +243,12 @@ def test_restart_of_one_node_mid_path(loop, new_loop, reliability, victim):
             finished = watch.spin_until(done, 30)
             if not finished and commands_heard(watch) > before:
                 finished = watch.spin_until(done, 30)  # it commands: its own 60 s
-            if finished or attempt == 2:
+            if finished or attempt == len(SUPERVISOR_RESTARTS):
                 break
-            # a controller that commands nothing anyone hears, the tip still, the middleware's
-            # deafness after a SIGKILL (docs/reliability.md): in CI a restarted one took two
-            # joint states 0.3 s late and was silent for 60 s, and one that lived through the
-            # command node's kill heard no joint state after it, commanding zero (and, once,
-            # after a few moving commands the watcher heard, so it was not started again and
-            # the path stood still). Another is started, as a supervisor would, and the path
-            # must finish with it
-            status = stop_process_group(processes['controller'])
-            deaf.append(status[1][-1500:])
-            processes['controller'] = node_process('controller', *ARGS['controller'])
+            for name in SUPERVISOR_RESTARTS[attempt]:
+                status = stop_process_group(processes[name])
+                silent.append((name, status[1][-1500:]))
+                processes[name] = node_process(name, *ARGS[name])
             restarted = time.monotonic()
         finished_after = time.monotonic() - restarted
         counts = [all_finite(each) for each in [recorder] + watch.recorders]
@@ -249,7 +256,8 @@ def test_restart_of_one_node_mid_path(loop, new_loop, reliability, victim):
         statuses = {name: stop_process_group(process) for name, process in processes.items()}
     logs = '\n'.join(f'--- {name}:\n{stderr[-3000:]}' for name, (_, stderr) in statuses.items())
     heard = [len(each.of_topic('tip_pose')) for each in watch.recorders]
-    earlier = ''.join(f'--- an earlier controller, silent:\n{stderr}\n' for stderr in deaf)
+    earlier = ''.join(f'--- an earlier {name}, stopped by the test:\n{stderr}\n'
+                      for name, stderr in silent)
     assert finished, (f'the path did not finish after restarting the {victim}: tip '
                       f'{tip(watch.recorder)}; tip poses heard by each watcher {heard}\n'
                       f'{earlier}{logs}')
@@ -257,8 +265,9 @@ def test_restart_of_one_node_mid_path(loop, new_loop, reliability, victim):
     assert peak <= LIMIT + 1e-9
     for name, (status, stderr) in statuses.items():
         assert status == 0, (name, stderr)
+    restarts = f' and {len(silent)} more by the test' if silent else ''
     reliability(f'{victim} killed (SIGKILL) mid-path and restarted, separate processes', 1,
-                f'path finished {finished_after:.1f} s after the restart',
+                f'path finished {finished_after:.1f} s after the restart{restarts}',
                 f'nothing: {checked} messages finite, peak joint rate '
                 f'{math.degrees(peak):.1f} deg/s <= 60')
 
