@@ -89,6 +89,22 @@ def test_a_ur_class_arms_jog_out_of_its_wrist_singularity_gets_going_under_the_l
     assert '% at the end' not in row.outcome and row.position_error < 15.0, row
 
 
+@pytest.mark.parametrize('robot, case', [
+    ('ur5e', 'wrist lost'), ('kr6', 'wrist lost'), ('kr6', 'start lost')])
+def test_a_6_joint_arm_climbs_off_its_wrist_singularity_under_scaled_and_the_limit(robot, case):
+    # the escape's first step reached a few thousandths of a radian off the set, where the
+    # time-scaled inverse spins the wrist's aligned joints against each other and never leaves
+    # it: 0-1 % of the jog made, and from the KR 6's all-zero pose A4 wound to its stop and the
+    # arm ended moving against the command (-47 %). Now the joints climb off the set at what
+    # they can reach: each jog followed after 0.37-0.46 s, to its end
+    arm, found = cases(robot)
+    row = measure(arm, found[case], settings(arm, 'scaled'), 'scaled')
+    assert row.outcome.startswith('followed after 0.'), row.outcome
+    delay = float(row.outcome.split()[2])
+    assert delay <= 0.5 and '% at the end' not in row.outcome, row.outcome
+    assert row.position_error < 20.0 and row.orientation_error < 2.5, row
+
+
 def test_a_zero_command_ramps_every_joint_down_together_within_the_limit():
     # the way out under the limit: the last rates braked along their own direction, all of
     # them reaching zero together, the tip slowing along the way it went

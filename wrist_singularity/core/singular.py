@@ -676,6 +676,16 @@ def whole_decomposition(chain: Chain, driven: Sequence[int]) -> Optional[
     return getattr(chain, 'decomposition', None)
 
 
+CLIMB_SHARE = 0.9
+"""Under an acceleration limit, a path-keeping solve on a square Jacobian climbs off its set
+for a command at least this much along its lost directions (a jog in the direction lost);
+less (a near miss of the set) it keeps the path and pays time."""
+
+CLIMB_ALONG = 0.5
+"""The climb is left out where the direction off the set lies at least this much along the
+near-null direction: the time-scaled inverse itself leaves the set there."""
+
+
 class Solver:
     """
     One policy's joint rates for task rates through its chain's singular set.
@@ -705,6 +715,7 @@ class Solver:
         self.driven = tuple(driven)
         self.band = band
         self._caps = [caps[i] for i in self.driven]
+        self._rate_limits = list(self._caps)
         self._count = len(chain.joint_names)
         self._joints = None
         self._every_joint = drives_every_joint(chain, self.driven)
@@ -717,6 +728,8 @@ class Solver:
                        if self.driven == tuple(chain.primary_joints) else None)
         self.last: Optional[Solved] = None
         """The last step's :class:`Solved`, or None after the exact inverse."""
+        self._climb: Optional[np.ndarray] = None
+        """The last direction climbed off the singular set under an acceleration limit."""
 
     def _driven_jacobian(self, driven_joints):
         if self._every_joint:
@@ -729,6 +742,7 @@ class Solver:
     def reset(self) -> None:
         """Forget the escape's sign."""
         self.escape.reset()
+        self._climb = None
 
     def plan_within(self, caps: Sequence[float]) -> None:
         """
@@ -738,6 +752,37 @@ class Solver:
             limit, what the joints can reach from their last rates
         """
         self._caps = [caps[i] for i in self.driven]
+
+    def _climbing(self, matrix, task_rates, driven_joints, decomposition):
+        # under an acceleration limit a path-keeping solve on a square Jacobian just off its
+        # set, with a command almost wholly lost (a 6-joint arm's wrist in line, jogged along
+        # the direction it lost): the escape's first step reached only a few thousandths of a
+        # radian off the set. There the exact inverse spins the two aligned joints against
+        # each other, which never raises the smallest singular value, so the arm crawled (a
+        # KR 6 made 0 % of the jog in 1 s; from its all-zero pose it wound A4 to its stop and
+        # ended moving against the command). The time-scaled inverse goes on within what the
+        # joints can reach, and the joints climb off the set as well, at what they can reach,
+        # until the exact inverse fits the rate limits
+        u, s, vt = np.linalg.svd(matrix) if decomposition is None else decomposition
+        last = self.last
+        if float(s[-1]) >= self.band or last.scale == 0.0 or self.escape.beyond_reach:
+            return last
+        w = np.asarray(task_rates, dtype=float)
+        coefficients = u.T[:len(s)] @ w
+        lost = s < self.band
+        if float(np.linalg.norm(coefficients[lost])) < CLIMB_SHARE * float(np.linalg.norm(w)):
+            return last
+        exact = exact_scale(s, vt, coefficients, self._rate_limits)
+        if exact >= 1.0:
+            return last
+        _, away = away_from_the_set(self._driven_jacobian, driven_joints, self._climb)
+        if away is None or abs(float(away @ vt[len(s) - 1])) > CLIMB_ALONG:
+            # the near-null direction takes the chain off the set by itself (an elbow's fold)
+            return last
+        self._climb = away
+        within = exact_scale(s, vt, coefficients, self._caps)
+        return last._replace(rates=last.rates * within, escape=away, lost=1.0 - exact,
+                             scale=last.scale * within)
 
     @property
     def stopped(self) -> bool:
@@ -771,6 +816,9 @@ class Solver:
                          else self._decomposition(self._joints))
         self.last = solve(matrix, task_rates, self.band, self.escape, driven_joints, damping,
                           self._caps if self.keep_path else None, decomposition)
+        if (self.keep_path and self.escape.bounded and self.last.escape is None
+                and self._caps != self._rate_limits and matrix.shape[1] <= matrix.shape[0]):
+            self.last = self._climbing(matrix, task_rates, driven_joints, decomposition)
         self.scale = self.last.scale
         if not self.escapes:
             self.last = self.last._replace(escape=None)
