@@ -2,7 +2,7 @@
 
 import math
 
-from benchmarks import benchmark, machine_speed, measure, relays, side_by_side
+from benchmarks import benchmark, jog_floor, machine_speed, measure, relays, side_by_side
 import pytest
 from wrist_singularity.core import paper
 from wrist_singularity.core.kinematics import JOINT_NAMES
@@ -155,3 +155,18 @@ def test_the_arm_steps_run_every_policy_each_arm_can_run():
     # 7-joint recommendation along its near miss (each checks that the rates written are the
     # step's own)
     assert all(row['messages'] > 0.0 for row in rows if not row['policy'].startswith('tol'))
+
+
+def test_the_jog_floor_search_lowers_the_tool_error_within_the_tip_bound():
+    # the UR5e-class wrist lost jog: tolerance at 3 deg keeps the tip within 1.26 mm and the
+    # tool within 2.34 deg; a few linear programmes over the whole second, the tip allowed
+    # 5 mm, bring the tool under the goal's 2 deg (the linearisation's signs wrong, or its
+    # steps' poses, and no step is taken)
+    problem, twist = jog_floor.jog('ur5e', 'wrist lost')
+    start = jog_floor.policy_rates(problem, twist, 'tolerance', math.radians(3.0))
+    tip, tool = jog_floor.worst(problem, start)
+    assert math.degrees(tool) > 2.3 and tip < 1.3e-3
+    found = jog_floor.improve(problem, start, 'tool', 5e-3, 8)
+    tip, tool = jog_floor.worst(problem, found)
+    assert tip <= 5e-3 and math.degrees(tool) < 2.0
+    assert (abs(found) <= problem.arm.velocity_limits).all()
