@@ -15,8 +15,8 @@ import pytest
 from wrist_singularity.core import paper
 from wrist_singularity.core.analysis import summarize
 from wrist_singularity.core.policies import make_policy, PolicySettings
-from wrist_singularity.core.position_limits import (limits_in_degrees, limits_problem,
-                                                    NO_LIMITS, PositionLimits)
+from wrist_singularity.core.position_limits import (braking_rate, limits_in_degrees,
+                                                    limits_problem, NO_LIMITS, PositionLimits)
 from wrist_singularity.core.simulation import simulate
 from wrist_singularity.core.wrist_model import WristModel
 
@@ -155,3 +155,23 @@ def test_the_plant_leaves_a_joint_beyond_a_new_stop_where_it_is_and_lets_it_back
     assert model.joints[0] == pytest.approx(1.0) and model.rates[0] == 0.0
     model.step((-0.5, 0.0, 0.0, 0.0), 1 / 30)
     assert model.joints[0] == pytest.approx(1.0 - 0.5 / 30)
+
+
+@pytest.mark.parametrize('dt, accel', [(0.005, 10.0), (0.001, 7.5), (1 / 30, 5.0), (0.005, 50.0)])
+def test_a_joint_braked_from_the_stop_bound_stops_at_the_stop_within_the_limit(dt, accel):
+    # the continuous bound sqrt(2 a room) let a KR 6's A4 reach 0.08 rad/s a step before its
+    # stop, where the stop took it to 0 in one step: 16 rad/s^2 against 10. From the bound,
+    # braked by a dt a step and never faster than the bound, the joint stops at the stop, each
+    # step's bound at least the last rate less a dt
+    change = accel * dt
+    rng = np.random.default_rng(7)
+    for room in np.concatenate([rng.uniform(0.0, 0.5, 200), [0.0, 1e-9, change * dt]]):
+        rate = float(braking_rate(np.array([room]), dt, accel)[0])
+        assert rate <= room / dt + 1e-12
+        while rate > 1e-12:
+            room -= rate * dt
+            assert room >= -1e-12
+            bound = float(braking_rate(np.array([max(room, 0.0)]), dt, accel)[0])
+            assert bound >= rate - change - 1e-9
+            rate = min(rate, bound)
+    assert braking_rate(np.array([math.inf]), dt, accel)[0] == math.inf

@@ -27,7 +27,7 @@ def settings(arm, policy, tolerance=0.0):
 
 
 @pytest.mark.parametrize('robot, policy, tolerance', [
-    ('ur5e', 'tolerance', math.radians(3.0)), ('ur5e', 'scaled', 0.0),
+    ('ur5e', 'tolerance', math.radians(3.0)), ('ur5e', 'scaled', 0.0), ('kr6', 'scaled', 0.0),
     ('iiwa14', 'nullspace', math.radians(3.0))])
 def test_no_rate_changes_by_more_than_the_limit_allows_in_a_step(robot, policy, tolerance):
     # the motor's side of it: from rest, through and out of every singularity of the scenarios

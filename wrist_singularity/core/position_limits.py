@@ -141,9 +141,9 @@ class PositionLimits:
         Return the range of rates each joint may take this step.
 
         Towards a stop a joint may move no farther than the stop in one step;
-        with ``max_accel`` it must also be able to brake before it, so its
-        speed is at most ``sqrt(2 max_accel room)``.  Beyond a stop there is
-        no room: the joint may only move back.
+        with ``max_accel`` it must also be able to brake before it in steps of
+        ``c = max_accel dt`` (:func:`braking_rate`).  Beyond a stop there is no
+        room: the joint may only move back.
 
         :param joints: joint angles (rad)
         :param dt: step length (s)
@@ -155,12 +155,38 @@ class PositionLimits:
         room_down = np.maximum(joints - self.lower, 0.0)
         high, low = room_up / dt, room_down / dt
         if max_accel > 0.0:
-            high = np.minimum(high, np.sqrt(2.0 * max_accel * room_up))
-            low = np.minimum(low, np.sqrt(2.0 * max_accel * room_down))
+            high = np.minimum(high, braking_rate(room_up, dt, max_accel))
+            low = np.minimum(low, braking_rate(room_down, dt, max_accel))
         if self.any_continuous:
             high = np.where(self.continuous, math.inf, high)
             low = np.where(self.continuous, math.inf, low)
         return -low, high
+
+
+def braking_rate(room: np.ndarray, dt: float, max_accel: float) -> np.ndarray:
+    """
+    Return the fastest rate from which a joint can still stop within ``room``, step by step.
+
+    Braking by ``c = max_accel dt`` a step from ``v``, the joint's rates are ``v, v - c, ...``
+    down to the last one above 0, and it covers ``dt`` times their sum. With ``n`` whole
+    steps of ``c`` below ``v`` (``n c <= v < (n + 1) c``), the sum is
+    ``(n + 1) v - c n (n + 1) / 2``: within ``room / dt`` for ``n`` the largest with
+    ``c n (n + 1) / 2 <= room / dt``. A joint at this rate, braked by ``c`` a step, is at it
+    again each step, and stops at the stop. (The continuous ``sqrt(2 max_accel room)``
+    left a KR 6's A4 at 0.08 rad/s a step from its stop, which took it to 0 in that step:
+    16 rad/s^2 against 10.)
+
+    :param room: each joint's distance to its stop (rad), at least 0; infinite: no stop
+    :param dt: step length (s)
+    :param max_accel: the acceleration limit (rad/s^2), above 0
+    :returns: rad/s, one per joint
+    """
+    change = max_accel * dt
+    budget = np.where(np.isfinite(room), room, 0.0) / dt
+    steps = np.floor(0.5 * (np.sqrt(1.0 + 8.0 * budget / change) - 1.0))
+    rate = (budget + 0.5 * change * steps * (steps + 1.0)) / (steps + 1.0)
+    # no stop on that side: no bound
+    return np.where(np.isfinite(room), rate, math.inf)
 
 
 def position_scale(rates: Vector, low: Vector, high: Vector) -> Tuple[float, Optional[int]]:
