@@ -43,8 +43,17 @@ def run_paper_path(context, policy, simulated_time=True, executor='single'):
     # The comparisons here need strict lock step, so the plant waits up to 2 s.
     overrides = {'controller': [Parameter('policy', value=policy)],
                  'plant': [Parameter('step_timeout', value=2.0)]}
-    loop = InProcessLoop(context, overrides, simulated_time=simulated_time, executor=executor)
+    loop = InProcessLoop(context, overrides, simulated_time=simulated_time, executor=executor,
+                         autostart=False)
     try:
+        # started once each input has its one writer: in CI a writer of another participant
+        # stayed on hand_rates and joint_rate_cmd for 8.6 s, the plant and the controller
+        # held the wrist still as they should, and simulated time ran on 300 s meanwhile
+        assert loop.spin_until(lambda: loop.command.count_publishers('hand_rates') == 1
+                               and loop.plant.count_publishers('joint_rate_cmd') == 1, 30.0), (
+            "another writer stayed on the loop's topics")
+        # on the wall clock the command node may not have the tip's first pose yet
+        assert loop.spin_until(lambda: loop.start_path().success, 10.0), 'the path did not start'
         assert loop.run_path(timeout=20.0), 'the path did not complete'
         assert loop.plant.missed_commands == 0 or not simulated_time
         trajectory = trajectory_from_recording(policy, loop.recorder.messages)
