@@ -9,6 +9,7 @@ fixture.  rclpy is imported only inside the ROS fixtures: the core tests
 (``test/core``) run without it.
 """
 
+import gc
 import os
 from pathlib import Path
 
@@ -32,6 +33,21 @@ def context():
     rclpy.init(context=ros_context)
     yield ros_context
     rclpy.try_shutdown(context=ros_context)
+    forget_the_tests_nodes()
+
+
+def forget_the_tests_nodes():
+    """
+    Collect the nodes a test made and did not destroy, and with them their DDS entities.
+
+    A shut-down context keeps its participant until its nodes are gone, and a node whose
+    callbacks are its own methods is a reference cycle, freed only by the garbage
+    collector: its publishers stayed in the graph until it ran. In CI another test's
+    ``/command`` and ``/controller`` stayed on ``hand_rates`` and ``joint_rate_cmd`` for
+    8.6 s, the next test's nodes held the wrist still for a second writer, and its path
+    arrived 300 s of simulated time late.
+    """
+    gc.collect()
 
 
 class Loop:
@@ -144,6 +160,7 @@ def new_loop():
     for harness in made:
         harness.close()
         rclpy.try_shutdown(context=harness.context)
+    forget_the_tests_nodes()
 
 
 @pytest.fixture(params=['single', 'events'])
