@@ -24,7 +24,6 @@ from typing import NamedTuple, Tuple
 import numpy as np
 
 from wrist_singularity.core.arm import Arm, rotation_error
-from wrist_singularity.core.arm_motion import rotation_about
 from wrist_singularity.core.policies import make_policy
 from wrist_singularity.core.policies.settings import arm_settings
 from wrist_singularity.core.robots import robot_description, ROBOTS
@@ -65,17 +64,15 @@ def jog(robot: str, case: str) -> Tuple[Jog, np.ndarray]:
     arm = Arm(robot_description(robot), shipped.base_link, shipped.tip_link)
     found = {scenario.case: scenario for scenario in scenarios(arm, REFERENCES[robot])}
     scenario = found[case]
-    twist = np.asarray(scenario.motion.twist, dtype=float)
+    motion = scenario.motion
     dt = 1.0 / RATE
-    steps = int(round(scenario.motion.duration * RATE))
+    steps = int(round(motion.duration * RATE))
     start = np.asarray(scenario.start, dtype=float)
     position, rotation = arm.pose(start)
-    rate = float(np.linalg.norm(twist[3:]))
-    axis = twist[3:] / rate if rate > 0.0 else np.array([0.0, 0.0, 1.0])
-    times = dt * np.arange(1, steps + 1)
-    tips = position + np.outer(times, twist[:3])
-    tools = tuple(rotation_about(axis, rate * time) @ rotation for time in times)
-    return Jog(arm, start, tips, tools, dt), twist
+    poses = [motion.moved(position, rotation, dt * step) for step in range(1, steps + 1)]
+    tips = np.array([tip for tip, _ in poses])
+    tools = tuple(tool for _, tool in poses)
+    return Jog(arm, start, tips, tools, dt), np.asarray(motion.twist, dtype=float)
 
 
 def policy_rates(problem: Jog, twist: np.ndarray, policy: str, tolerance: float) -> np.ndarray:

@@ -183,6 +183,24 @@ class ConstantTwist:
         self.duration = duration
         self.speed = float(np.linalg.norm(self.twist))
 
+    def moved(self, position: np.ndarray, rotation: np.ndarray,
+              time: float) -> Tuple[np.ndarray, np.ndarray]:
+        """
+        Return the jog's own pose after ``time`` from a start pose.
+
+        The tip moves on along the linear part, the tool turns by the angular part.
+
+        :param position: the start's tip (m)
+        :param rotation: the start's orientation
+        :param time: s from the start
+        :returns: ``(position, rotation)``
+        """
+        angular = self.twist[3:]
+        rate = float(np.linalg.norm(angular))
+        axis = angular / rate if rate > 0.0 else np.array([0.0, 0.0, 1.0])
+        return (np.asarray(position) + time * self.twist[:3],
+                rotation_about(axis, rate * time) @ np.asarray(rotation))
+
     def command(self, position: np.ndarray, rotation: np.ndarray) -> Command:
         """
         Return the jog's twist, whatever the pose.

@@ -613,15 +613,12 @@ def jog_errors(arm: Arm, result, motion: ConstantTwist):
     if not len(result.joints):
         return np.zeros(0), np.zeros(0)
     position, rotation = arm.pose(result.joints[0])
-    linear, angular = motion.twist[:3], motion.twist[3:]
-    rate = float(np.linalg.norm(angular))
-    axis = angular / rate if rate > 0.0 else np.array([0.0, 0.0, 1.0])
     tips, tools = [], []
     for time, joints in zip(result.time, result.joints):
         here, turned = arm.pose(joints)
-        tips.append(float(np.linalg.norm(here - position - time * linear)))
-        tools.append(arm.orientation_deviation(rotation_about(axis, rate * time) @ rotation,
-                                               turned))
+        tip, tool = motion.moved(position, rotation, time)
+        tips.append(float(np.linalg.norm(here - tip)))
+        tools.append(arm.orientation_deviation(tool, turned))
     return np.array(tips), np.array(tools)
 
 
