@@ -21,6 +21,13 @@ def cases(robot):
     return arm, {case.case: case for case in scenarios(arm, REFERENCES[robot])}
 
 
+def assert_followed_to_the_end_within(row, seconds):
+    """Assert that a jog's row says it was followed within ``seconds``, and to its end."""
+    assert row.outcome.startswith('followed after 0.'), row.outcome
+    delay = float(row.outcome.split()[2])
+    assert delay <= seconds and '% at the end' not in row.outcome, row.outcome
+
+
 def settings(arm, policy, tolerance=0.0):
     return make_policy(policy, arm_settings(arm, max_joint_accel=ACCEL,
                                             orientation_tolerance=tolerance))
@@ -48,9 +55,7 @@ def test_an_iiwa_straight_up_leaves_the_set_under_an_acceleration_limit(policy, 
     # each after 0.215-0.270 s, the tip 3-8 mm behind for the joints' ramp from rest
     arm, found = cases('iiwa14')
     row = measure(arm, found[case], settings(arm, policy), policy)
-    assert row.outcome.startswith('followed after 0.'), row.outcome
-    delay = float(row.outcome.split()[2])
-    assert delay <= 0.3 and '% at the end' not in row.outcome, row.outcome
+    assert_followed_to_the_end_within(row, 0.3)
     assert row.position_error < 10.0, row
 
 
@@ -99,9 +104,7 @@ def test_a_6_joint_arm_climbs_off_its_wrist_singularity_under_scaled_and_the_lim
     # they can reach: each jog followed after 0.37-0.46 s, to its end
     arm, found = cases(robot)
     row = measure(arm, found[case], settings(arm, 'scaled'), 'scaled')
-    assert row.outcome.startswith('followed after 0.'), row.outcome
-    delay = float(row.outcome.split()[2])
-    assert delay <= 0.5 and '% at the end' not in row.outcome, row.outcome
+    assert_followed_to_the_end_within(row, 0.5)
     assert row.position_error < 20.0 and row.orientation_error < 2.5, row
 
 
