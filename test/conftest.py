@@ -42,10 +42,10 @@ def forget_the_tests_nodes():
 
     A shut-down context keeps its participant until its nodes are gone, and a node whose
     callbacks are its own methods is a reference cycle, freed only by the garbage
-    collector: its publishers stayed in the graph until it ran. In CI another test's
-    ``/command`` and ``/controller`` stayed on ``hand_rates`` and ``joint_rate_cmd`` for
-    8.6 s, the next test's nodes held the wrist still for a second writer, and its path
-    arrived 300 s of simulated time late.
+    collector: its publishers stayed in the graph until it ran. In CI a second ``/command``
+    and ``/controller``, most likely an earlier test's, stayed on ``hand_rates`` and
+    ``joint_rate_cmd`` for 8.6 s, the next test's nodes held the wrist still for a second
+    writer, and its path arrived 300 s of simulated time late.
     """
     gc.collect()
 
