@@ -77,11 +77,6 @@ class Policy:
     """Whether the policy slows down near its singular set rather than leave the path (time
     scaling: ``scaled``, ``pinv``, ``nullspace``)."""
 
-    least_acceleration_factor = 0.0
-    """On an arm under ``max_joint_accel``, a common factor of the acceleration limit below this
-    counts as none, and the rates within the limit whose task rates are nearest the wanted ones'
-    (the tip's first) are taken instead; 0: only where no common factor meets the limit."""
-
     def __init__(self, settings: PolicySettings):
         self.limits = None
         self.settings = settings
@@ -98,8 +93,7 @@ class Policy:
         previous = None if self.limits is None else self.limits.previous
         driven = (tuple(range(len(self.chain.joint_names))) if self.needs_redundant_joint
                   else self.chain.primary_joints)
-        self.limits = Limits(settings, self.chain.joint_names, driven,
-                             self.least_acceleration_factor)
+        self.limits = Limits(settings, self.chain.joint_names, driven)
         if previous is not None:
             self.limits.previous = previous
         position = self.limits.stops.limits

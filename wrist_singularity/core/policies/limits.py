@@ -17,9 +17,7 @@ direction, and with it the commanded path:
    where none can (the direction itself must turn faster, as at a corner or
    when stopping), the last rates are braked along their own direction, or
    on an arm, the rates within the limit whose task rates are nearest the
-   wanted ones' are taken (:func:`nearest_within`), and under ``tolerance``
-   also where the factor would be all but a halt
-   (:attr:`~wrist_singularity.core.policies.base.Policy.least_acceleration_factor`).
+   wanted ones' are taken (:func:`nearest_within`).
 
 :class:`Limits` is the four in that order, as every limiting policy uses them.
 """
@@ -290,15 +288,10 @@ class Limits:
     :param settings: the :class:`PolicySettings` (rates, stops, acceleration, the chain)
     :param names: the joints' names, in order
     :param driven: the joints the policy turns, by index, for the singular stop
-    :param least_factor: on an arm, a common factor of the acceleration limit below this counts
-        as none: the rates nearest the wanted ones' are taken instead (0: only where there is
-        none)
     """
 
-    def __init__(self, settings: PolicySettings, names: Sequence[str], driven: Sequence[int],
-                 least_factor: float = 0.0):
+    def __init__(self, settings: PolicySettings, names: Sequence[str], driven: Sequence[int]):
         self.names = tuple(names)
-        self.least_factor = least_factor
         self.singular = SingularStop(settings.chain, driven, settings.singular_band)
         self.rate = RateScaling(rate_caps(settings, len(self.names)))
         self.stops = PositionStops(PositionLimits(settings.joint_position_limits, self.names),
@@ -388,13 +381,11 @@ class Limits:
         rates, stop_scale, index = self.stops.apply(rates, bounds)
         wanted = rates
         rates, accel_scale, kept = self.acceleration.apply(rates, self.previous, dt, bounds)
-        if ((not kept or accel_scale < self.least_factor) and self._task_jacobian is not None
-                and self.pose is not None and any(wanted)):
+        if (not kept and self._task_jacobian is not None and self.pose is not None
+                and any(wanted)):
             # a stop (a zero command, a stale one) keeps the brake: every joint ramps down
             # together, the tip slowing along the way it went
-            nearest = self._nearest(wanted, self.pose, dt, bounds)
-            if nearest is not None:
-                rates, kept = nearest, False
+            rates = self._nearest(wanted, self.pose, dt, bounds) or rates
         self.previous = rates
         scale *= stop_scale * (accel_scale if kept else 1.0)
         return PolicyStep(rates, scale, kept, '' if index is None else self.names[index])

@@ -65,14 +65,6 @@ there as the exact answer does (a spin the other branch would have to undo)."""
 SOLVER_ACCURACY = 1e-8
 """proxsuite's absolute accuracy (rad/s, m/s)."""
 
-ALL_BUT_A_HALT = 0.1
-"""Under ``max_joint_accel``, a common factor below this (the command slowed to under a tenth)
-counts as none: the rates nearest the wanted ones', the tip's first, are taken.  From rest at a
-wrist singularity the wrist's spin, which makes hardly any task rate, set the factor at 0.0075
-on a KR 6, and the tip stood still while the spin ramped up (80 % of the wrist's lost jog made
-at the end of its second, 21.5 mm behind).  From 0.3 up the all-zero jog's spin, taken at once,
-overshot its turn and the arm ended moving against the command."""
-
 WARM_REACH = 0.01
 """Farthest (rad) a joint may be from where the last step's rates led it for the QP to start
 from the last step's answer; farther, the problem is another one and is solved cold."""
@@ -150,10 +142,6 @@ class TolerancePolicy(Policy):
       limits, that is the answer, the QP's own there (:meth:`_fed_back`).  Where
       the solver fails, the answer is time scaling's too (:attr:`failures`
       counts them).
-    * Under ``max_joint_accel``, where the acceleration limit's common factor would
-      slow the answer to under :data:`ALL_BUT_A_HALT` of itself, the rates within
-      the limit nearest it, the tip's rates first, are taken: the tip goes on while
-      the wrist's spin ramps up.
     * With free axes (``free_axes``) ``J_w``, ``w`` and ``e`` leave out the
       tool's rotation about them: the tolerance bounds what the task constrains.
 
@@ -166,7 +154,6 @@ class TolerancePolicy(Policy):
     runs_on_arm = True
     runs_on_wrist = False
     keeps_path = True
-    least_acceleration_factor = ALL_BUT_A_HALT
 
     def __init__(self, settings: PolicySettings):
         self._commanded = None
