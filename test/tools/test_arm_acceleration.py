@@ -108,6 +108,19 @@ def test_a_6_joint_arm_climbs_off_its_wrist_singularity_under_scaled_and_the_lim
     assert row.position_error < 20.0 and row.orientation_error < 2.5, row
 
 
+@pytest.mark.parametrize('case', ['wrist lost', 'start lost'])
+def test_the_kr6s_wrist_turn_under_tolerance_and_the_limit_is_braked_in_time(case):
+    # the answer, planned at the full rate limits, spun A4 and A6 until the turn was done, and
+    # the limit then took a further 1.1 rad to stop them: from the all-zero pose A4 went on to
+    # 2.4 rad against the 1.4 the turn needs, and the jogs were made at 80 % and 74 % at the
+    # end of their second, the tool 5.1 and 2.7 deg behind. Braked where the turn would have to
+    # come back from its stopping distance, each is followed after 0.41 s at most, to its end
+    arm, found = cases('kr6')
+    row = measure(arm, found[case], settings(arm, 'tolerance', math.radians(3.0)), 'tolerance')
+    assert_followed_to_the_end_within(row, 0.45)
+    assert row.position_error < 20.0 and row.orientation_error < 2.5, row
+
+
 def test_a_zero_command_ramps_every_joint_down_together_within_the_limit():
     # the way out under the limit: the last rates braked along their own direction, all of
     # them reaching zero together, the tip slowing along the way it went

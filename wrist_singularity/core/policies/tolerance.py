@@ -25,7 +25,7 @@ from wrist_singularity.core.geometry import Vector
 from wrist_singularity.core.policies.base import Policy
 from wrist_singularity.core.policies.limits import Bounds
 from wrist_singularity.core.policies.settings import PolicySettings, PolicyStep
-from wrist_singularity.core.singular import short_of_the_set
+from wrist_singularity.core.singular import natural_direction, short_of_the_set
 
 RETURN_TIME = 0.1
 """Time constant (s) with which the tool's orientation is brought back to the commanded one."""
@@ -142,6 +142,9 @@ class TolerancePolicy(Policy):
       limits, that is the answer, the QP's own there (:meth:`_fed_back`).  Where
       the solver fails, the answer is time scaling's too (:attr:`failures`
       counts them).
+    * Under ``max_joint_accel``, with no crossing kept (a jog out of the wrist
+      singularity), the wrist's turn off the set is braked where it would
+      overshoot (:meth:`_turn_braked_in_time`).
     * With free axes (``free_axes``) ``J_w``, ``w`` and ``e`` leave out the
       tool's rotation about them: the tolerance bounds what the task constrains.
 
@@ -283,6 +286,7 @@ class TolerancePolicy(Policy):
                 # no answer within the tolerance, or the solver failed: the time-scaled
                 # exact answer, as scaled gives it, which keeps the deviation as it is
                 share, rates, stop_at = 1.0, time_scaled(), joints
+        rates = self._turn_braked_in_time(joints, rates, twist, dt)
         step = self.limited(rates, dt, bounds, stop_at, twist * share)
         # the joints copied: a caller may refill its array for the next step
         self._last_step = (joints.tolist() if isinstance(joints, np.ndarray) else tuple(joints),
@@ -294,6 +298,48 @@ class TolerancePolicy(Policy):
         return PolicyStep(step.joint_rates, step.scale * share, step.path_kept,
                           step.stopped_joint, deviation=self._deviation_angle,
                           beyond_reach=step.beyond_reach)
+
+    def _turn_braked_in_time(self, joints, rates, twist, dt):
+        """
+        Return the rates, the turn along the near-null direction braked where it would overshoot.
+
+        Under ``max_joint_accel``, on a square Jacobian near its singular set with no
+        crossing kept: the joints turning along the near-null direction (a wrist's
+        two aligned joints spinning against each other to bring the third square to
+        the lost direction) need ``r^2 / (2 a)`` of that direction to stop from their
+        rate ``r``, ``a`` the acceleration that direction can take.  Where the
+        time-scaled inverse, there, would turn them back, they are braked now.  From a
+        KR 6's all-zero pose the answer, planned at the full rate limits, wanted the
+        spin until the turn was done, and the limit then took a further 1.1 rad to
+        stop it: A4 went on to 2.4 rad against the 1.4 rad the turn needs, and the jog
+        was made at 74 % at the end of its second.
+        """
+        accel = self.limits.acceleration.max_accel
+        if accel <= 0.0 or self._crossing is not None:
+            # a crossing passes through at the rate it entered with
+            return rates
+        jacobian = self.chain.task_jacobian(joints)
+        if jacobian.shape[0] != jacobian.shape[1] or self.chain.margin(joints) >= CROSSING_BAND:
+            return rates
+        turn = np.linalg.svd(jacobian)[2][-1]
+        rate = float(np.asarray(self.limits.previous, dtype=float) @ turn)
+        if rate == 0.0:
+            return rates
+        # the fastest change of the rate along the turn with no joint over the limit
+        change = accel / float(np.max(np.abs(turn)))
+        stopping = rate * rate / (2.0 * change) + abs(rate) * dt
+        there = self.chain.task_jacobian(joints + math.copysign(stopping, rate) * turn)
+        onward = natural_direction(there, np.asarray(twist, dtype=float))
+        if onward is None:
+            return rates
+        turn_there = np.linalg.svd(there)[2][-1]
+        if float(onward @ turn_there) * float(turn_there @ turn) * rate >= 0.0:
+            return rates
+        braked = rate - math.copysign(min(abs(rate), change * dt), rate)
+        wanted = float(np.asarray(rates) @ turn)
+        if abs(wanted) <= abs(braked) and wanted * rate >= 0.0:
+            return rates
+        return np.asarray(rates, dtype=float) + (braked - wanted) * turn
 
     def _fed_back(self, joints, twist, jacobian, rotation, deviation, bounds, wanted):
         """
