@@ -252,3 +252,49 @@ def test_another_orientation_tolerance_replaces_the_choices_own_where_it_sets_on
     # the torch's choice sets none: it stays as it is, and so does every choice given None
     assert with_tolerance(KINDS['ur5e_torch'][1], 0.0) == KINDS['ur5e_torch'][1]
     assert with_tolerance(KINDS['iiwa14'][1], None) == KINDS['iiwa14'][1]
+
+
+def test_the_jogs_are_the_seeds_from_exactly_singular_poses_in_the_direction_they_lost():
+    from wrist_singularity.core.position_limits import PositionLimits
+    from wrist_singularity.tools.arm_compare import jogs, SINGULAR
+    from wrist_singularity.tools.arm_random_paths import random_jogs
+    arm = Arm(robot_description('kr6'))
+    first = random_jogs(arm, REFERENCES['kr6'], 5, 3)
+    again = random_jogs(arm, REFERENCES['kr6'], 5, 3)
+    assert [jog.case for jog in first] == ['jog 1', 'jog 2', 'jog 3']
+    limits = PositionLimits(arm.position_limits, arm.joint_names)
+    for jog, same in zip(first, again):
+        assert np.array_equal(jog.start, same.start)
+        assert np.array_equal(jog.motion.twist, same.motion.twist)
+        assert arm.singular_values(jog.start)[-1] <= SINGULAR
+        assert limits.outside(jog.start) is None
+        # compare's own lost jog at that pose, in one sense or the other
+        lost = jogs(arm, jog.start)[0][1]
+        assert np.allclose(np.abs(jog.motion.twist), np.abs(lost), atol=1e-12)
+    assert len({tuple(np.round(jog.start, 6)) for jog in first}) == 3
+
+
+def test_a_jog_that_leaves_the_reach_is_drawn_again():
+    # on the iiwa, two of seeds 1-3's first twelve jogs stretched the arm past its reach: every
+    # rule stopped them beyond the reach, 25-27 mm short; a path that does is drawn again too
+    from wrist_singularity.core.arm_motion import walk_to
+    from wrist_singularity.tools.arm_random_paths import random_jogs
+    arm = Arm(robot_description('iiwa14'))
+    for jog in random_jogs(arm, REFERENCES['iiwa14'], 1):
+        end = jog.motion.moved(*arm.pose(jog.start), jog.motion.duration)
+        assert walk_to(arm, jog.start, *end) is not None, jog.case
+
+
+def test_the_recommended_policy_follows_the_jogs_out_of_the_singularity(tmp_path):
+    from wrist_singularity.tools.arm_random_paths import jog_table, run_jogs
+    scaled, tolerance = run_jogs('kr6', [1], count=2, servo=False)
+    assert scaled.rule == 'scaled' and tolerance.rule.startswith('tolerance')
+    assert tolerance.followed == tolerance.to_the_end == tolerance.jogs == 2
+    # the singular-starts goal: followed within 1 s, the tip within 5 mm, the tool within 2 deg
+    assert tolerance.latest < 1.0 and tolerance.tip < 5.0 and tolerance.tool < 2.0
+    assert tolerance.peak <= 1.0 + 1e-9
+    assert '| 6 joints, spherical wrist (KUKA KR) | scaled | 2 of 2 |' in jog_table([scaled])
+    assert main(['--jogs', '--robots', 'kr6', '--seed', '1', '--count', '1', '--no-servo',
+                 '--max-joint-accel', '10', '--output', str(tmp_path)]) == 0
+    written = (tmp_path / 'arm_random_jogs.md').read_text()
+    assert 'tolerance, orientation_tolerance 3 deg | 1 of 1 | 1 of 1 |' in written

@@ -38,7 +38,7 @@ scenarios as ``servo``.  Writes ``arm_comparison.csv``, ``arm_comparison.md`` an
 import csv
 import math
 from pathlib import Path
-from typing import Dict, List, NamedTuple, Optional, Sequence
+from typing import Dict, List, NamedTuple, Optional, Sequence, Tuple
 
 import numpy as np
 
@@ -573,9 +573,6 @@ def measure(arm: Arm, scenario: Scenario, rule, name: str, least_lost=None) -> R
     :returns: a :class:`Row`
     """
     result = run(arm, rule, scenario.start, scenario.motion, RATE)
-    caps = np.array(arm.velocity_limits)
-    ratios = (np.max(np.abs(result.rates) / caps, axis=1) if len(result.rates)
-              else np.zeros(1))
     motion = scenario.motion
     lost = None if result.arrival is None else result.arrival - motion.duration
     position_error, orientation_error = result.position_error, result.orientation_error
@@ -594,8 +591,21 @@ def measure(arm: Arm, scenario: Scenario, rule, name: str, least_lost=None) -> R
                1e3 * float(np.max(position_error, initial=0.0)),
                math.degrees(float(np.max(orientation_error, initial=0.0))),
                math.degrees(float(orientation_error[-1]) if len(result.rates) else 0.0),
-               float(np.max(ratios)), float(np.min(result.smallest, initial=math.inf)),
+               peak_ratio(arm, result), float(np.min(result.smallest, initial=math.inf)),
                outcome)
+
+
+def peak_ratio(arm: Arm, result) -> float:
+    """
+    Return a run's largest joint rate over that joint's limit.
+
+    :param arm: the arm
+    :param result: the run
+    :returns: the ratio (0 for a run of no steps)
+    """
+    if not len(result.rates):
+        return 0.0
+    return float(np.max(np.abs(result.rates) / np.array(arm.velocity_limits)))
 
 
 def jog_errors(arm: Arm, result, motion: ConstantTwist):
@@ -622,6 +632,33 @@ def jog_errors(arm: Arm, result, motion: ConstantTwist):
     return np.array(tips), np.array(tools)
 
 
+def _made(result, motion):
+    # the share of the command the tip and tool made at each step
+    command = motion.twist
+    return result.twist_out @ command / float(command @ command)
+
+
+def jog_following(result, motion: ConstantTwist) -> Tuple[Optional[float], float]:
+    """
+    Return when a jog was first followed, and the share of its command made at its end.
+
+    A jog is followed from the first step after which the share made stays at
+    :data:`FOLLOWED` or more for :data:`HELD` s.
+
+    :param result: the run
+    :param motion: the jog
+    :returns: ``(time (s), or None if never followed; share at the last step)``
+    """
+    made = _made(result, motion)
+    if not len(made):
+        return None, 0.0
+    held = int(round(HELD * RATE))
+    for k in range(len(made) - held + 1):
+        if np.all(made[k:k + held] >= FOLLOWED):
+            return k / RATE, float(made[-1])
+    return None, float(made[-1])
+
+
 def jog_outcome(result, motion: ConstantTwist, status: str) -> str:
     """
     Return how a jog went: followed (when, at what share), or stopped and how.
@@ -632,16 +669,14 @@ def jog_outcome(result, motion: ConstantTwist, status: str) -> str:
         of a stop
     :returns: words
     """
-    command = motion.twist
-    made = result.twist_out @ command / float(command @ command)
+    made = _made(result, motion)
     tail = result.rates[len(result.rates) // 2:]
     still_at_end = float(np.max(np.abs(tail), initial=0.0)) < 1e-3
-    held = int(round(HELD * RATE))
-    followed = [k for k in range(len(made) - held + 1) if np.all(made[k:k + held] >= FOLLOWED)]
+    followed, _ = jog_following(result, motion)
     if result.stopped_joint and not status:
         status = f'{result.stopped_joint} at its limit'
-    if followed:
-        words = f'followed after {followed[0] / RATE:.3f} s'
+    if followed is not None:
+        words = f'followed after {followed:.3f} s'
         if made[-1] < FOLLOWED:
             words += f', {100 * float(made[-1]):.0f} % at the end' + (
                 f' ({status})' if status else '')

@@ -17,9 +17,19 @@ again. Every path is run in the core's loop at 200 Hz
 recommended policy of each kind of arm, and MoveIt Servo's rule where the
 source tree is at hand; on time is at most :data:`ON_TIME` late.
 
+With ``--jogs``, jogs out of the singularity instead (:func:`random_jogs`): each
+drawn pose turned onto the wrist's singular set, and from there a jog of 1 s
+in the direction it has lost, in one sense or the other at random (0.1 m/s
+and 0.2 rad/s in its parts, as ``compare``'s ``wrist lost``), on the arms
+whose task is the whole twist.  A jog is followed once the tip makes 90 % of
+the command for 0.1 s (:func:`~wrist_singularity.tools.arm_compare.jog_following`);
+its errors are from the jog's own pose.  ``--max-joint-accel`` runs the
+policies within an acceleration limit, as the controller's ``max_joint_accel``.
+
 Usage::
 
     python -m wrist_singularity.tools.arm_random_paths --seed 1 2 3 --output docs/results
+    python -m wrist_singularity.tools.arm_random_paths --jogs --seed 1 2 3 --output docs/results
 """
 
 import argparse
@@ -31,17 +41,20 @@ from typing import Dict, List, NamedTuple, Optional, Sequence
 import numpy as np
 
 from wrist_singularity.core.arm import Arm
-from wrist_singularity.core.arm_motion import (least_time, Line, rotation_about, ToolRotation,
-                                               walk_to)
+from wrist_singularity.core.arm_motion import (ConstantTwist, least_time, Line, rotation_about,
+                                               run, ToolRotation, walk_to)
 from wrist_singularity.core.policies import make_policy
 from wrist_singularity.core.policies.settings import arm_settings
 from wrist_singularity.core.position_limits import PositionLimits
 from wrist_singularity.core.robots import robot_description, ROBOTS
 from wrist_singularity.tools import arguments
-from wrist_singularity.tools.arm_compare import (LINE_HALF_LENGTH, LINE_SPEED, measure,
-                                                 ORIENTATION_TOLERANCE, REFERENCES, Row,
-                                                 Scenario, servo_reference,
-                                                 singular_value_text, square_to_free_axis,
+from wrist_singularity.tools.arm_compare import (FOLLOWED, JOG_DURATION, jog_errors,
+                                                 jog_following,
+                                                 jogs, LINE_HALF_LENGTH, LINE_SPEED, measure,
+                                                 ORIENTATION_TOLERANCE, peak_ratio, RATE,
+                                                 REFERENCES, Row, Scenario, servo_reference,
+                                                 SINGULAR, singular_value_text,
+                                                 smallest_singular_value, square_to_free_axis,
                                                  tolerance_argument, TURN_HALF_ANGLE, TURN_RATE,
                                                  wrist_singular)
 
@@ -50,6 +63,12 @@ SEEDS = (1, 2, 3)
 
 COUNT = 8
 """Paths per seed and arm."""
+
+JOGS = 4
+"""Jogs per seed and arm."""
+
+FOLLOWED_WITHIN = 1.0
+"""The singular-starts goal: the tip moving as commanded within this time (s)."""
 
 ON_TIME = 0.05
 """A path arrived at most this late (s) is on time: the arm issue's goal."""
@@ -98,6 +117,9 @@ KINDS = {
                    Choice('pinv', 'free_axes rz', {}, ('rz',))),
 }
 """Per shipped arm: the kind it stands for and the choice measured."""
+
+JOG_ROBOTS = tuple(robot for robot, (_, choice) in KINDS.items() if not choice.free_axes)
+"""The arms jogged: those whose task is the whole twist."""
 
 
 def random_paths(arm: Arm, reference: Sequence[float], seed: int, count: int = COUNT,
@@ -212,8 +234,134 @@ def summary(robot: str, rule: str, rows: Sequence[Row]) -> Summary:
                    max(row.peak_rate for row in rows), min(row.smallest for row in rows))
 
 
+def random_jogs(arm: Arm, reference: Sequence[float], seed: int,
+                count: int = JOGS) -> List[Scenario]:
+    """
+    Return a seed's random jogs out of an arm's wrist singularity, in the direction it lost.
+
+    :param arm: the arm, its whole twist the task
+    :param reference: a pose away from its singularities
+    :param seed: the random generator's seed
+    :param count: how many jogs
+    :returns: the jogs, named ``jog k``, each from an exactly singular pose, its poses
+        within the reach (a jog that leaves it is drawn again)
+    :raises TooFewPaths: when a pose cannot be drawn within its attempts
+    """
+    rng = np.random.default_rng(seed)
+    limits = PositionLimits(arm.position_limits, arm.joint_names)
+    wrist = len(arm.joint_names) - 2
+    found: List[Scenario] = []
+    while len(found) < count:
+        for _ in range(ATTEMPTS):
+            pose = np.asarray(reference, dtype=float).copy()
+            pose[:wrist] += rng.uniform(-MOVED, MOVED, wrist)
+            _, singular = wrist_singular(arm, pose)
+            sense = 1.0 if rng.uniform() < 0.5 else -1.0
+            if (limits.outside(singular) is not None
+                    or smallest_singular_value(arm, singular) > SINGULAR):
+                continue
+            motion = ConstantTwist(sense * jogs(arm, singular)[0][1], JOG_DURATION)
+            if walk_to(arm, singular, *motion.moved(*arm.pose(singular), JOG_DURATION)) is None:
+                continue  # the jog leaves the reach: no rule could follow it
+            found.append(Scenario(f'jog {len(found) + 1}', singular, motion))
+            break
+        else:
+            raise TooFewPaths(f'seed {seed}: no jog from a singular pose within the limits '
+                              f'and the reach in {ATTEMPTS} draws')
+    return found
+
+
+class JogSummary(NamedTuple):
+    """
+    One rule on one arm's set of jogs.
+
+    :param robot: the shipped arm's name
+    :param rule: the rule's name and setting
+    :param jogs: how many jogs
+    :param followed: how many were followed within :data:`FOLLOWED_WITHIN`
+    :param to_the_end: how many of those still made
+        :data:`~wrist_singularity.tools.arm_compare.FOLLOWED` of the command at the jog's end
+    :param latest: the latest a jog was followed (s), None when one was not
+    :param tip: the worst tip error (mm)
+    :param tool: the worst tool error (deg)
+    :param peak: the largest joint rate over its limit
+    """
+
+    robot: str
+    rule: str
+    jogs: int
+    followed: int
+    to_the_end: int
+    latest: Optional[float]
+    tip: float
+    tool: float
+    peak: float
+
+
+def jog_summary(robot: str, rule: str, arm: Arm, jogs_run: Sequence) -> JogSummary:
+    """
+    Sum up one rule's runs of a set of jogs.
+
+    :param robot: the arm's name
+    :param rule: the rule's words
+    :param arm: the arm
+    :param jogs_run: ``(scenario, run)`` pairs
+    :returns: a :class:`JogSummary`
+    """
+    followed, ends, tips, tools, peaks = [], 0, [], [], []
+    for scenario, result in jogs_run:
+        time, share = jog_following(result, scenario.motion)
+        if time is not None and time <= FOLLOWED_WITHIN:
+            followed.append(time)
+            ends += share >= FOLLOWED
+        tip, tool = jog_errors(arm, result, scenario.motion)
+        tips.append(1e3 * float(np.max(tip, initial=0.0)))
+        tools.append(math.degrees(float(np.max(tool, initial=0.0))))
+        peaks.append(peak_ratio(arm, result))
+    return JogSummary(robot, rule, len(jogs_run), len(followed), ends,
+                      max(followed) if len(followed) == len(jogs_run) and followed else None,
+                      max(tips, default=0.0), max(tools, default=0.0), max(peaks, default=0.0))
+
+
+def run_jogs(robot: str, seeds: Sequence[int], count: int = JOGS, servo: bool = True,
+             orientation_tolerance: Optional[float] = None,
+             max_joint_accel: float = 0.0) -> List[JogSummary]:
+    """
+    Run one shipped arm's random jogs under scaled, its recommended choice and Servo's rule.
+
+    :param robot: a shipped arm whose task is the whole twist
+    :param seeds: the seeds
+    :param count: jogs per seed
+    :param servo: run MoveIt Servo's rule too, where the source tree is at hand
+    :param orientation_tolerance: in place of the choice's own (rad), where it sets one; None:
+        the choice as recommended
+    :param max_joint_accel: the policies' acceleration limit (rad/s^2; 0: none); Servo's rule
+        runs without one
+    :returns: one :class:`JogSummary` per rule
+    """
+    shipped = ROBOTS[robot]
+    arm = Arm(robot_description(robot), shipped.base_link, shipped.tip_link)
+    choice = with_tolerance(KINDS[robot][1], orientation_tolerance)
+    if choice.free_axes:
+        raise ValueError(f'{robot}: its task leaves {list(choice.free_axes)} free; jogs take '
+                         'the whole twist')
+    found = [jog for seed in seeds for jog in random_jogs(arm, REFERENCES[robot], seed, count)]
+    limit = {'max_joint_accel': max_joint_accel}
+    rules = [('scaled', lambda: make_policy('scaled', arm_settings(arm, **limit))),
+             (f'{choice.policy}, {choice.setting}',
+              lambda: make_policy(choice.policy,
+                                  arm_settings(arm, **dict(choice.settings, **limit))))]
+    reference = servo_reference() if servo else None
+    if reference is not None:
+        rules.append((reference[0], lambda: reference[1](arm)))
+    return [jog_summary(robot, name, arm,
+                        [(jog, run(arm, factory(), jog.start, jog.motion, RATE)) for jog in found])
+            for name, factory in rules]
+
+
 def run_set(robot: str, seeds: Sequence[int], count: int = COUNT, servo: bool = True,
-            orientation_tolerance: Optional[float] = None) -> List[Summary]:
+            orientation_tolerance: Optional[float] = None,
+            max_joint_accel: float = 0.0) -> List[Summary]:
     """
     Run one shipped arm's random set under scaled, its recommended choice and Servo's rule.
 
@@ -223,6 +371,8 @@ def run_set(robot: str, seeds: Sequence[int], count: int = COUNT, servo: bool = 
     :param servo: run MoveIt Servo's rule too, where the source tree is at hand
     :param orientation_tolerance: in place of the choice's own (rad), where it sets one; None:
         the choice as recommended
+    :param max_joint_accel: the policies' acceleration limit (rad/s^2; 0: none); Servo's rule
+        runs without one
     :returns: one :class:`Summary` per rule
     """
     shipped = ROBOTS[robot]
@@ -232,9 +382,11 @@ def run_set(robot: str, seeds: Sequence[int], count: int = COUNT, servo: bool = 
     task_arm = Arm(description, shipped.base_link, shipped.tip_link, choice.free_axes)
     paths = [path for seed in seeds
              for path in random_paths(arm, REFERENCES[robot], seed, count, task_arm.free_axis)]
-    rules = [('scaled', arm, lambda: make_policy('scaled', arm_settings(arm))),
+    limit = {'max_joint_accel': max_joint_accel}
+    rules = [('scaled', arm, lambda: make_policy('scaled', arm_settings(arm, **limit))),
              (f'{choice.policy}, {choice.setting}', task_arm,
-              lambda: make_policy(choice.policy, arm_settings(task_arm, **choice.settings)))]
+              lambda: make_policy(choice.policy,
+                                  arm_settings(task_arm, **dict(choice.settings, **limit))))]
     reference = servo_reference() if servo else None
     if reference is not None:
         rules.append((reference[0], arm, lambda: reference[1](arm)))
@@ -276,9 +428,28 @@ def table(summaries: Sequence[Summary]) -> str:
     return '\n'.join(lines) + '\n'
 
 
+def jog_table(summaries: Sequence[JogSummary]) -> str:
+    """
+    Return the jogs' summaries as a Markdown table.
+
+    :param summaries: from :func:`run_jogs`
+    :returns: Markdown
+    """
+    lines = [f'| arm | rule | followed within {FOLLOWED_WITHIN:g} s | to its end | '
+             'latest followed (s) | worst tip error (mm) | worst tool error (deg) | '
+             'peak joint rate / limit |',
+             '|---|---|---|---|---|---|---|---|']
+    for row in summaries:
+        latest = 'not followed' if row.latest is None else f'{row.latest:.3f}'
+        lines.append(f'| {KINDS[row.robot][0]} | {row.rule} | {row.followed} of {row.jogs} | '
+                     f'{row.to_the_end} of {row.jogs} | {latest} | {row.tip:.3f} | '
+                     f'{row.tool:.3f} | {row.peak:.2f} |')
+    return '\n'.join(lines) + '\n'
+
+
 def main(args=None) -> int:
     """
-    Run the random sets and write ``arm_random_paths.md``.
+    Run the random sets and write ``arm_random_paths.md`` (``arm_random_jogs.md`` with --jogs).
 
     :param args: arguments (see ``--help``), or None
     :returns: 0, or 2 when an argument is refused or a seed draws too few paths (the reason
@@ -288,9 +459,18 @@ def main(args=None) -> int:
                                      description=__doc__.split('\n\n')[0])
     parser.add_argument('--seed', type=arguments.seed, nargs='+', default=list(SEEDS),
                         help=f'seeds of the sets (default: {" ".join(map(str, SEEDS))})')
-    parser.add_argument('--count', type=arguments.count, default=COUNT,
-                        help=f'paths per seed and arm (default: {COUNT})')
-    parser.add_argument('--robots', nargs='+', default=list(KINDS), choices=list(KINDS))
+    parser.add_argument('--count', type=arguments.count, default=None,
+                        help=f'paths per seed and arm (default: {COUNT}; jogs: {JOGS})')
+    parser.add_argument('--robots', nargs='+', default=None, choices=list(KINDS),
+                        help='the arms (default: every one; jogs: those whose task is the whole '
+                             f'twist, {" ".join(JOG_ROBOTS)})')
+    parser.add_argument('--jogs', action='store_true',
+                        help='jogs out of the wrist singularity in the direction it lost, in '
+                             'place of paths through and near it')
+    parser.add_argument('--max-joint-accel', type=arguments.non_negative, default=0.0,
+                        help="the policies' limit on every joint's rate change, rad/s^2, as "
+                             "the controller's max_joint_accel (default: 0, none; Servo's "
+                             'rule runs without one)')
     parser.add_argument('--no-servo', dest='servo', action='store_false',
                         help="leave out MoveIt Servo's rule")
     parser.add_argument('--orientation-tolerance', type=tolerance_argument, default=None,
@@ -300,17 +480,28 @@ def main(args=None) -> int:
                         help='folder for arm_random_paths.md (default: ./output)')
     options = parser.parse_args(args)
     arguments.output_folder(parser, options.output)
-    summaries: List[Summary] = []
+    robots = options.robots or list(JOG_ROBOTS if options.jogs else KINDS)
+    if options.jogs and set(robots) - set(JOG_ROBOTS):
+        parser.error(f'--jogs: {" ".join(sorted(set(robots) - set(JOG_ROBOTS)))} leaves an axis '
+                     f'free; jogs take the whole twist ({" ".join(JOG_ROBOTS)})')
+    count = options.count or (JOGS if options.jogs else COUNT)
+    what, name = ('jogs', 'arm_random_jogs.md') if options.jogs else ('paths',
+                                                                      'arm_random_paths.md')
+    summaries: list = []
     try:
-        for robot in options.robots:
-            print(f'{robot}: {len(options.seed)} seeds of {options.count} paths', flush=True)
-            summaries += run_set(robot, options.seed, options.count, options.servo,
-                                 options.orientation_tolerance)
+        for robot in robots:
+            print(f'{robot}: {len(options.seed)} seeds of {count} {what}', flush=True)
+            if options.jogs:
+                summaries += run_jogs(robot, options.seed, count, options.servo,
+                                      options.orientation_tolerance, options.max_joint_accel)
+            else:
+                summaries += run_set(robot, options.seed, count, options.servo,
+                                     options.orientation_tolerance, options.max_joint_accel)
     except TooFewPaths as error:
         print(f'arm_random_paths: {error}', file=sys.stderr)
         return 2
-    text = table(summaries)
-    (options.output / 'arm_random_paths.md').write_text(text)
+    text = jog_table(summaries) if options.jogs else table(summaries)
+    (options.output / name).write_text(text)
     print(text)
     return 0
 
