@@ -136,19 +136,25 @@ def random_paths(arm: Arm, reference: Sequence[float], seed: int, count: int = C
     :returns: the paths, named ``line k`` or ``rotation k``, their miss in the name
     :raises TooFewPaths: when a path cannot be drawn within its attempts
     """
-    rng = np.random.default_rng(seed)
     limits = PositionLimits(arm.position_limits, arm.joint_names)
     wrist = len(arm.joint_names) - 2
+    return _drawn(seed, count, 'no reachable path',
+                  lambda rng, index: _draw(arm, np.asarray(reference, dtype=float), rng, wrist,
+                                           limits, index, free_axis))
+
+
+def _drawn(seed, count, failure, draw):
+    # count scenarios, each of the first of ATTEMPTS draws that gives one
+    rng = np.random.default_rng(seed)
     found: List[Scenario] = []
     while len(found) < count:
         for _ in range(ATTEMPTS):
-            scenario = _draw(arm, np.asarray(reference, dtype=float), rng, wrist, limits,
-                             len(found), free_axis)
+            scenario = draw(rng, len(found))
             if scenario is not None:
                 found.append(scenario)
                 break
         else:
-            raise TooFewPaths(f'seed {seed}: no reachable path in {ATTEMPTS} draws')
+            raise TooFewPaths(f'seed {seed}: {failure} in {ATTEMPTS} draws')
     return found
 
 
@@ -247,28 +253,24 @@ def random_jogs(arm: Arm, reference: Sequence[float], seed: int,
         within the reach (a jog that leaves it is drawn again)
     :raises TooFewPaths: when a pose cannot be drawn within its attempts
     """
-    rng = np.random.default_rng(seed)
     limits = PositionLimits(arm.position_limits, arm.joint_names)
     wrist = len(arm.joint_names) - 2
-    found: List[Scenario] = []
-    while len(found) < count:
-        for _ in range(ATTEMPTS):
-            pose = np.asarray(reference, dtype=float).copy()
-            pose[:wrist] += rng.uniform(-MOVED, MOVED, wrist)
-            _, singular = wrist_singular(arm, pose)
-            sense = 1.0 if rng.uniform() < 0.5 else -1.0
-            if (limits.outside(singular) is not None
-                    or smallest_singular_value(arm, singular) > SINGULAR):
-                continue
-            motion = ConstantTwist(sense * jogs(arm, singular)[0][1], JOG_DURATION)
-            if walk_to(arm, singular, *motion.moved(*arm.pose(singular), JOG_DURATION)) is None:
-                continue  # the jog leaves the reach: no rule could follow it
-            found.append(Scenario(f'jog {len(found) + 1}', singular, motion))
-            break
-        else:
-            raise TooFewPaths(f'seed {seed}: no jog from a singular pose within the limits '
-                              f'and the reach in {ATTEMPTS} draws')
-    return found
+
+    def draw(rng, index):
+        pose = np.asarray(reference, dtype=float).copy()
+        pose[:wrist] += rng.uniform(-MOVED, MOVED, wrist)
+        _, singular = wrist_singular(arm, pose)
+        sense = 1.0 if rng.uniform() < 0.5 else -1.0
+        if (limits.outside(singular) is not None
+                or smallest_singular_value(arm, singular) > SINGULAR):
+            return None
+        motion = ConstantTwist(sense * jogs(arm, singular)[0][1], JOG_DURATION)
+        if walk_to(arm, singular, *motion.moved(*arm.pose(singular), JOG_DURATION)) is None:
+            return None  # the jog leaves the reach: no rule could follow it
+        return Scenario(f'jog {index + 1}', singular, motion)
+
+    return _drawn(seed, count, 'no jog from a singular pose within the limits and the reach',
+                  draw)
 
 
 class JogSummary(NamedTuple):
@@ -329,34 +331,50 @@ def run_jogs(robot: str, seeds: Sequence[int], count: int = JOGS, servo: bool = 
     """
     Run one shipped arm's random jogs under scaled, its recommended choice and Servo's rule.
 
-    :param robot: a shipped arm whose task is the whole twist
-    :param seeds: the seeds
-    :param count: jogs per seed
-    :param servo: run MoveIt Servo's rule too, where the source tree is at hand
+    The parameters are :func:`run_set`'s, ``count`` jogs per seed, on an arm whose task is
+    the whole twist.
+
+    :returns: one :class:`JogSummary` per rule
+    :raises ValueError: for an arm whose recommended task leaves an axis free
+    """
+    arm, task_arm, rules = rules_of(robot, servo, orientation_tolerance, max_joint_accel)
+    if task_arm.free_axes:
+        raise ValueError(f'{robot}: its task leaves {list(task_arm.free_axes)} free; jogs take '
+                         'the whole twist')
+    found = [jog for seed in seeds for jog in random_jogs(arm, REFERENCES[robot], seed, count)]
+    return [jog_summary(robot, name, arm,
+                        [(jog, run(arm, factory(), jog.start, jog.motion, RATE)) for jog in found])
+            for name, _, factory in rules]
+
+
+def rules_of(robot: str, servo: bool, orientation_tolerance: Optional[float],
+             max_joint_accel: float):
+    """
+    Return a shipped arm, its task's arm, and the rules a random set runs on it.
+
+    :param robot: a shipped arm's name (one of :data:`KINDS`)
+    :param servo: MoveIt Servo's rule too, where the source tree is at hand
     :param orientation_tolerance: in place of the choice's own (rad), where it sets one; None:
         the choice as recommended
     :param max_joint_accel: the policies' acceleration limit (rad/s^2; 0: none); Servo's rule
         runs without one
-    :returns: one :class:`JogSummary` per rule
+    :returns: ``(arm, task arm, [(name, chain, factory of a fresh rule)])``: scaled, the
+        recommended choice, and Servo's rule where asked and at hand
     """
     shipped = ROBOTS[robot]
-    arm = Arm(robot_description(robot), shipped.base_link, shipped.tip_link)
+    description = robot_description(robot)
+    arm = Arm(description, shipped.base_link, shipped.tip_link)
     choice = with_tolerance(KINDS[robot][1], orientation_tolerance)
-    if choice.free_axes:
-        raise ValueError(f'{robot}: its task leaves {list(choice.free_axes)} free; jogs take '
-                         'the whole twist')
-    found = [jog for seed in seeds for jog in random_jogs(arm, REFERENCES[robot], seed, count)]
+    task_arm = Arm(description, shipped.base_link, shipped.tip_link, choice.free_axes)
     limit = {'max_joint_accel': max_joint_accel}
-    rules = [('scaled', lambda: make_policy('scaled', arm_settings(arm, **limit))),
-             (f'{choice.policy}, {choice.setting}',
+    rules = [('scaled', arm, lambda: make_policy('scaled', arm_settings(arm, **limit))),
+             (f'{choice.policy}, {choice.setting}', task_arm,
               lambda: make_policy(choice.policy,
-                                  arm_settings(arm, **dict(choice.settings, **limit))))]
+                                  arm_settings(task_arm, **dict(choice.settings, **limit))))]
     reference = servo_reference() if servo else None
     if reference is not None:
-        rules.append((reference[0], lambda: reference[1](arm)))
-    return [jog_summary(robot, name, arm,
-                        [(jog, run(arm, factory(), jog.start, jog.motion, RATE)) for jog in found])
-            for name, factory in rules]
+        rules.append((reference[0], arm, lambda: reference[1](arm)))
+    return arm, task_arm, rules
 
 
 def run_set(robot: str, seeds: Sequence[int], count: int = COUNT, servo: bool = True,
@@ -375,21 +393,9 @@ def run_set(robot: str, seeds: Sequence[int], count: int = COUNT, servo: bool = 
         runs without one
     :returns: one :class:`Summary` per rule
     """
-    shipped = ROBOTS[robot]
-    description = robot_description(robot)
-    arm = Arm(description, shipped.base_link, shipped.tip_link)
-    choice = with_tolerance(KINDS[robot][1], orientation_tolerance)
-    task_arm = Arm(description, shipped.base_link, shipped.tip_link, choice.free_axes)
+    arm, task_arm, rules = rules_of(robot, servo, orientation_tolerance, max_joint_accel)
     paths = [path for seed in seeds
              for path in random_paths(arm, REFERENCES[robot], seed, count, task_arm.free_axis)]
-    limit = {'max_joint_accel': max_joint_accel}
-    rules = [('scaled', arm, lambda: make_policy('scaled', arm_settings(arm, **limit))),
-             (f'{choice.policy}, {choice.setting}', task_arm,
-              lambda: make_policy(choice.policy,
-                                  arm_settings(task_arm, **dict(choice.settings, **limit))))]
-    reference = servo_reference() if servo else None
-    if reference is not None:
-        rules.append((reference[0], arm, lambda: reference[1](arm)))
     return [summary(robot, name, [measure(chain, path, factory(), name) for path in paths])
             for name, chain, factory in rules]
 
@@ -417,14 +423,19 @@ def table(summaries: Sequence[Summary]) -> str:
     :param summaries: from :func:`run_set`
     :returns: Markdown
     """
-    lines = ['| arm | rule | on time | arrived | worst delay (s) | worst tip error (mm) | '
-             'worst tool error (deg) | peak joint rate / limit | smallest singular value |',
-             '|---|---|---|---|---|---|---|---|---|']
-    for row in summaries:
-        delay = 'did not arrive' if row.worst_delay is None else f'{row.worst_delay:.3f}'
-        lines.append(f'| {KINDS[row.robot][0]} | {row.rule} | {row.on_time} of {row.paths} | '
-                     f'{row.arrived} of {row.paths} | {delay} | {row.tip:.3f} | '
-                     f'{row.tool:.3f} | {row.peak:.2f} | {singular_value_text(row.smallest)} |')
+    return _markdown(('arm', 'rule', 'on time', 'arrived', 'worst delay (s)',
+                      'worst tip error (mm)', 'worst tool error (deg)',
+                      'peak joint rate / limit', 'smallest singular value'),
+                     [(KINDS[row.robot][0], row.rule, f'{row.on_time} of {row.paths}',
+                       f'{row.arrived} of {row.paths}',
+                       'did not arrive' if row.worst_delay is None else f'{row.worst_delay:.3f}',
+                       f'{row.tip:.3f}', f'{row.tool:.3f}', f'{row.peak:.2f}',
+                       singular_value_text(row.smallest)) for row in summaries])
+
+
+def _markdown(headers, rows):
+    lines = ['| ' + ' | '.join(headers) + ' |', '|' + '---|' * len(headers)]
+    lines += ['| ' + ' | '.join(cells) + ' |' for cells in rows]
     return '\n'.join(lines) + '\n'
 
 
@@ -435,16 +446,14 @@ def jog_table(summaries: Sequence[JogSummary]) -> str:
     :param summaries: from :func:`run_jogs`
     :returns: Markdown
     """
-    lines = [f'| arm | rule | followed within {FOLLOWED_WITHIN:g} s | to its end | '
-             'latest followed (s) | worst tip error (mm) | worst tool error (deg) | '
-             'peak joint rate / limit |',
-             '|---|---|---|---|---|---|---|---|']
-    for row in summaries:
-        latest = 'not followed' if row.latest is None else f'{row.latest:.3f}'
-        lines.append(f'| {KINDS[row.robot][0]} | {row.rule} | {row.followed} of {row.jogs} | '
-                     f'{row.to_the_end} of {row.jogs} | {latest} | {row.tip:.3f} | '
-                     f'{row.tool:.3f} | {row.peak:.2f} |')
-    return '\n'.join(lines) + '\n'
+    return _markdown(('arm', 'rule', f'followed within {FOLLOWED_WITHIN:g} s', 'to its end',
+                      'latest followed (s)', 'worst tip error (mm)', 'worst tool error (deg)',
+                      'peak joint rate / limit'),
+                     [(KINDS[row.robot][0], row.rule, f'{row.followed} of {row.jogs}',
+                       f'{row.to_the_end} of {row.jogs}',
+                       'not followed' if row.latest is None else f'{row.latest:.3f}',
+                       f'{row.tip:.3f}', f'{row.tool:.3f}', f'{row.peak:.2f}')
+                      for row in summaries])
 
 
 def main(args=None) -> int:
