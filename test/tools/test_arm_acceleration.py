@@ -121,6 +121,17 @@ def test_the_kr6s_wrist_turn_under_tolerance_and_the_limit_is_braked_in_time(cas
     assert row.position_error < 20.0 and row.orientation_error < 2.5, row
 
 
+def test_a_ur_class_wrists_turn_from_the_set_is_braked_past_the_band_too():
+    # a UR5e-class wrist's turn goes on past the crossing band, where its overshoot was left
+    # unbraked: seed 2's second random lost jog was made at 82 % at the end of its second, 4 of
+    # seeds 1-3's twelve below 90 %. A turn that began at rest on the set is braked in time
+    # wherever it goes, for that command; now both of seed 2's first two jogs to their end
+    from wrist_singularity.tools.arm_random_paths import run_jogs
+    scaled, tolerance = run_jogs('ur5e', [2], count=2, servo=False, max_joint_accel=ACCEL)
+    assert tolerance.followed == tolerance.to_the_end == tolerance.jogs == 2, tolerance
+    assert tolerance.latest < 0.45 and tolerance.tip < 15.0, tolerance
+
+
 def test_a_zero_command_ramps_every_joint_down_together_within_the_limit():
     # the way out under the limit: the last rates braked along their own direction, all of
     # them reaching zero together, the tip slowing along the way it went

@@ -25,7 +25,8 @@ from wrist_singularity.core.geometry import Vector
 from wrist_singularity.core.policies.base import Policy
 from wrist_singularity.core.policies.limits import Bounds
 from wrist_singularity.core.policies.settings import PolicySettings, PolicyStep
-from wrist_singularity.core.singular import natural_direction, short_of_the_set
+from wrist_singularity.core.singular import EXACT as ON_THE_SET
+from wrist_singularity.core.singular import natural_direction, SAME_COMMAND, short_of_the_set
 
 RETURN_TIME = 0.1
 """Time constant (s) with which the tool's orientation is brought back to the commanded one."""
@@ -165,6 +166,7 @@ class TolerancePolicy(Policy):
         self._last_step = None
         self._crossing = None
         self._wrist = None
+        self._from_the_set = None
         self.failures = 0
         """Steps whose QP the solver did not solve (the time-scaled answer was taken)."""
         super().__init__(settings)
@@ -181,6 +183,7 @@ class TolerancePolicy(Policy):
         self._deviation_angle = 0.0
         self._crossing = None
         self._wrist = None
+        self._from_the_set = None
         self._forget_warm_start()
 
     def _forget_warm_start(self):
@@ -232,6 +235,7 @@ class TolerancePolicy(Policy):
             deviation = kept
         twist = np.asarray(twist, dtype=float)
         if not any(twist.tolist()):
+            self._from_the_set = None
             step = self.limited(self.limits.still, dt, bounds, joints, twist)
             return step._replace(deviation=self._deviation_angle)
 
@@ -303,23 +307,39 @@ class TolerancePolicy(Policy):
         """
         Return the rates, the turn along the near-null direction braked where it would overshoot.
 
-        Under ``max_joint_accel``, on a square Jacobian near its singular set with no
-        crossing kept: the joints turning along the near-null direction (a wrist's
-        two aligned joints spinning against each other to bring the third square to
-        the lost direction) need ``r^2 / (2 a)`` of that direction to stop from their
+        Under ``max_joint_accel``, on a square Jacobian with no crossing kept, within
+        the crossing band, or anywhere on a turn that began at rest on the singular
+        set (a jog out of a singular start, for the same command, until the turn has
+        been braked to a stop): the joints turning along the near-null direction (a
+        wrist's two aligned joints spinning against each other to bring the third
+        square to the lost direction) need ``r^2 / (2 a)`` of that direction to stop from their
         rate ``r``, ``a`` the acceleration that direction can take.  Where the
         time-scaled inverse, there, would turn them back, they are braked now.  From a
         KR 6's all-zero pose the answer, planned at the full rate limits, wanted the
         spin until the turn was done, and the limit then took a further 1.1 rad to
         stop it: A4 went on to 2.4 rad against the 1.4 rad the turn needs, and the jog
-        was made at 74 % at the end of its second.
+        was made at 74 % at the end of its second.  A UR5e-class wrist's turn goes on
+        past the band, where it overshot as well: 4 of 12 random lost jogs ended at
+        82-87 % of the command.  Braked past the band on a passage instead, the near
+        misses' tips went 0.8-15.6 mm off their lines.
         """
         accel = self.limits.acceleration.max_accel
-        if accel <= 0.0 or self._crossing is not None:
+        if accel <= 0.0:
+            return rates
+        margin = self.chain.margin(joints)
+        command = np.asarray(twist, dtype=float)
+        if margin <= ON_THE_SET and not any(self.limits.previous):
+            self._from_the_set = command
+        elif self._from_the_set is not None and (
+                float(np.linalg.norm(command - self._from_the_set))
+                > SAME_COMMAND * float(np.linalg.norm(command))):
+            self._from_the_set = None  # another command: another turn
+        if self._crossing is not None:
             # a crossing passes through at the rate it entered with
             return rates
         jacobian = self.chain.task_jacobian(joints)
-        if jacobian.shape[0] != jacobian.shape[1] or self.chain.margin(joints) >= CROSSING_BAND:
+        if jacobian.shape[0] != jacobian.shape[1] or (margin >= CROSSING_BAND
+                                                      and self._from_the_set is None):
             return rates
         turn = np.linalg.svd(jacobian)[2][-1]
         rate = float(np.asarray(self.limits.previous, dtype=float) @ turn)
@@ -329,13 +349,15 @@ class TolerancePolicy(Policy):
         change = accel / float(np.max(np.abs(turn)))
         stopping = rate * rate / (2.0 * change) + abs(rate) * dt
         there = self.chain.task_jacobian(joints + math.copysign(stopping, rate) * turn)
-        onward = natural_direction(there, np.asarray(twist, dtype=float))
+        onward = natural_direction(there, command)
         if onward is None:
             return rates
         turn_there = np.linalg.svd(there)[2][-1]
         if float(onward @ turn_there) * float(turn_there @ turn) * rate >= 0.0:
             return rates
         braked = rate - math.copysign(min(abs(rate), change * dt), rate)
+        if braked == 0.0:
+            self._from_the_set = None
         wanted = float(np.asarray(rates) @ turn)
         if abs(wanted) <= abs(braked) and wanted * rate >= 0.0:
             return rates
