@@ -312,8 +312,8 @@ class TolerancePolicy(Policy):
         set (a jog out of a singular start, for the same command, until the turn has
         been braked to a stop): the joints turning along the near-null direction (a
         wrist's two aligned joints spinning against each other to bring the third
-        square to the lost direction) need ``r^2 / (2 a)`` of that direction to stop from their
-        rate ``r``, ``a`` the acceleration that direction can take.  Where the
+        square to the lost direction) need ``r^2 / (2 a)`` of that direction to stop
+        from their rate ``r``, ``a`` the acceleration that direction can take.  Where the
         time-scaled inverse, there, would turn them back, they are braked now.  From a
         KR 6's all-zero pose the answer, planned at the full rate limits, wanted the
         spin until the turn was done, and the limit then took a further 1.1 rad to
