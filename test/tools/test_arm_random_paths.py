@@ -298,3 +298,27 @@ def test_the_recommended_policy_follows_the_jogs_out_of_the_singularity(tmp_path
                  '--max-joint-accel', '10', '--output', str(tmp_path)]) == 0
     written = (tmp_path / 'arm_random_jogs.md').read_text()
     assert 'tolerance, orientation_tolerance 3 deg | 1 of 1 | 1 of 1 |' in written
+
+
+def test_a_jog_off_the_set_starts_that_far_off_it_with_the_same_command():
+    # a robot at rest near its wrist singularity, not on it: the start's second-last joint
+    # turned by the offset, the jog the one the pose on the set lost
+    from wrist_singularity.tools import arm_random_paths
+    runs = []
+    original = arm_random_paths.run
+
+    def recorded(arm, rule, start, motion, rate):
+        runs.append((np.array(start), np.array(motion.twist)))
+        return original(arm, rule, start, motion, rate)
+
+    arm = Arm(robot_description('kr6'))
+    on_the_set = arm_random_paths.random_jogs(arm, REFERENCES['kr6'], 1, 1)[0]
+    arm_random_paths.run = recorded
+    try:
+        arm_random_paths.run_jogs('kr6', [1], count=1, servo=False, off_the_set=-0.001)
+    finally:
+        arm_random_paths.run = original
+    for start, twist in runs:
+        assert np.allclose(start - on_the_set.start, [0, 0, 0, 0, -0.001, 0], atol=1e-15)
+        assert np.array_equal(twist, on_the_set.motion.twist)
+        assert arm.singular_values(start)[-1] > 1e-4

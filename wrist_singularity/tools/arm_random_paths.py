@@ -23,8 +23,10 @@ in the direction it has lost, in one sense or the other at random (0.1 m/s
 and 0.2 rad/s in its parts, as ``compare``'s ``wrist lost``), on the arms
 whose task is the whole twist.  A jog is followed once the tip makes 90 % of
 the command for 0.1 s (:func:`~wrist_singularity.tools.arm_compare.jog_following`);
-its errors are from the jog's own pose.  ``--max-joint-accel`` runs the
-policies within an acceleration limit, as the controller's ``max_joint_accel``.
+its errors are from the jog's own pose; ``--off-the-set`` starts each jog with
+the second-last joint turned that far off the set (a robot at rest near it).
+``--max-joint-accel`` runs the policies within an acceleration limit, as the
+controller's ``max_joint_accel``.
 
 Usage::
 
@@ -326,13 +328,14 @@ def jog_summary(robot: str, rule: str, arm: Arm, jogs_run: Sequence) -> JogSumma
 
 
 def run_jogs(robot: str, seeds: Sequence[int], count: int = JOGS, servo: bool = True,
-             orientation_tolerance: Optional[float] = None,
-             max_joint_accel: float = 0.0) -> List[JogSummary]:
+             orientation_tolerance: Optional[float] = None, max_joint_accel: float = 0.0,
+             off_the_set: float = 0.0) -> List[JogSummary]:
     """
     Run one shipped arm's random jogs under scaled, its recommended choice and Servo's rule.
 
     The parameters are :func:`run_set`'s, ``count`` jogs per seed, on an arm whose task is
-    the whole twist.
+    the whole twist; ``off_the_set`` (rad) turns the second-last joint of each start by that
+    much off the singular set, the jog the same (a robot at rest near the set, not on it).
 
     :returns: one :class:`JogSummary` per rule
     :raises ValueError: for an arm whose recommended task leaves an axis free
@@ -342,6 +345,10 @@ def run_jogs(robot: str, seeds: Sequence[int], count: int = JOGS, servo: bool = 
         raise ValueError(f'{robot}: its task leaves {list(task_arm.free_axes)} free; jogs take '
                          'the whole twist')
     found = [jog for seed in seeds for jog in random_jogs(arm, REFERENCES[robot], seed, count)]
+    if off_the_set:
+        turned = np.zeros(len(arm.joint_names))
+        turned[-2] = off_the_set
+        found = [jog._replace(start=jog.start + turned) for jog in found]
     return [jog_summary(robot, name, arm,
                         [(jog, run(arm, factory(), jog.start, jog.motion, RATE)) for jog in found])
             for name, _, factory in rules]
@@ -456,6 +463,25 @@ def jog_table(summaries: Sequence[JogSummary]) -> str:
                       for row in summaries])
 
 
+MAX_OFF_THE_SET = 0.1
+"""The farthest (rad) ``--off-the-set`` turns a jog's start off the singular set."""
+
+
+def off_the_set_argument(text: str) -> float:
+    """
+    Return a turn off the singular set (rad), or refuse the argument.
+
+    :param text: the argument
+    :returns: the turn, within :data:`MAX_OFF_THE_SET` either way
+    :raises argparse.ArgumentTypeError: otherwise
+    """
+    value = arguments.finite(text)
+    if abs(value) > MAX_OFF_THE_SET:
+        raise argparse.ArgumentTypeError(f'must be within {MAX_OFF_THE_SET:g} rad of the set '
+                                         f'either way, got {text!r}')
+    return value
+
+
 def main(args=None) -> int:
     """
     Run the random sets and write ``arm_random_paths.md`` (``arm_random_jogs.md`` with --jogs).
@@ -476,6 +502,10 @@ def main(args=None) -> int:
     parser.add_argument('--jogs', action='store_true',
                         help='jogs out of the wrist singularity in the direction it lost, in '
                              'place of paths through and near it')
+    parser.add_argument('--off-the-set', type=off_the_set_argument, default=0.0,
+                        help='with --jogs, start each jog with the second-last joint turned '
+                             f'this far off the singular set, rad (at most {MAX_OFF_THE_SET:g}; '
+                             'default: 0, on it)')
     parser.add_argument('--max-joint-accel', type=arguments.non_negative, default=0.0,
                         help="the policies' limit on every joint's rate change, rad/s^2, as "
                              "the controller's max_joint_accel (default: 0, none; Servo's "
@@ -493,6 +523,8 @@ def main(args=None) -> int:
     if options.jogs and set(robots) - set(JOG_ROBOTS):
         parser.error(f'--jogs: {" ".join(sorted(set(robots) - set(JOG_ROBOTS)))} leaves an axis '
                      f'free; jogs take the whole twist ({" ".join(JOG_ROBOTS)})')
+    if options.off_the_set and not options.jogs:
+        parser.error('--off-the-set: only with --jogs (the paths pass the set by their miss)')
     count = options.count or (JOGS if options.jogs else COUNT)
     what, name = ('jogs', 'arm_random_jogs.md') if options.jogs else ('paths',
                                                                       'arm_random_paths.md')
@@ -502,7 +534,8 @@ def main(args=None) -> int:
             print(f'{robot}: {len(options.seed)} seeds of {count} {what}', flush=True)
             if options.jogs:
                 summaries += run_jogs(robot, options.seed, count, options.servo,
-                                      options.orientation_tolerance, options.max_joint_accel)
+                                      options.orientation_tolerance, options.max_joint_accel,
+                                      options.off_the_set)
             else:
                 summaries += run_set(robot, options.seed, count, options.servo,
                                      options.orientation_tolerance, options.max_joint_accel)
