@@ -516,7 +516,8 @@ def main(args=None) -> int:
                         help='orientation_tolerance of the choices that set one, in place of '
                              'the recommended 3 deg, rad (0: none)')
     parser.add_argument('--output', type=Path, default=Path('output'),
-                        help='folder for arm_random_paths.md (default: ./output)')
+                        help='folder for arm_random_paths.md, or arm_random_jogs.md with --jogs '
+                             '(default: ./output)')
     options = parser.parse_args(args)
     arguments.output_folder(parser, options.output)
     robots = options.robots or list(JOG_ROBOTS if options.jogs else KINDS)

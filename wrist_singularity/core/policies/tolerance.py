@@ -341,18 +341,20 @@ class TolerancePolicy(Policy):
         if jacobian.shape[0] != jacobian.shape[1] or (margin >= CROSSING_BAND
                                                       and self._from_the_set is None):
             return rates
-        turn = np.linalg.svd(jacobian)[2][-1]
+        # the arm's own decomposition, kept for the pose: the margin and the crossing read it
+        turn = self.chain.decomposition(joints)[2][-1]
         rate = float(np.asarray(self.limits.previous, dtype=float) @ turn)
         if rate == 0.0:
             return rates
         # the fastest change of the rate along the turn with no joint over the limit
         change = accel / float(np.max(np.abs(turn)))
         stopping = rate * rate / (2.0 * change) + abs(rate) * dt
-        there = self.chain.task_jacobian(joints + math.copysign(stopping, rate) * turn)
-        onward = natural_direction(there, command)
+        ahead = joints + math.copysign(stopping, rate) * turn
+        decomposition = self.chain.decomposition(ahead)
+        onward = natural_direction(self.chain.task_jacobian(ahead), command, decomposition)
         if onward is None:
             return rates
-        turn_there = np.linalg.svd(there)[2][-1]
+        turn_there = decomposition[2][-1]
         if float(onward @ turn_there) * float(turn_there @ turn) * rate >= 0.0:
             return rates
         braked = rate - math.copysign(min(abs(rate), change * dt), rate)
