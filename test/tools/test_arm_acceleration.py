@@ -132,6 +132,21 @@ def test_a_ur_class_wrists_turn_from_the_set_is_braked_past_the_band_too():
     assert tolerance.latest < 0.45 and tolerance.tip < 15.0, tolerance
 
 
+@pytest.mark.parametrize('robot, off_the_set', [('kr6', -0.001), ('ur5e', 0.001)])
+def test_a_lost_jog_from_rest_near_the_set_leaves_it_on_its_own_side(robot, off_the_set):
+    # 0.001 rad off the set, at rest, under the limit: the first step's ramp made a crossing
+    # of a creep toward the set, kept while the tool lagged, and on the KR 6 the QP's tracking
+    # carried A5 across the set, where the turn had to undo itself. Seed 1's four jogs: 0 of
+    # the KR 6's and 2 of the UR5e-class arm's to their end, the tool up to 5.3 and 5.8 deg
+    # off the jog's own pose. A jog that began at rest in the band now keeps no crossing and
+    # leaves the set on the side it is on
+    from wrist_singularity.tools.arm_random_paths import run_jogs
+    _, tolerance = run_jogs(robot, [1], count=4, servo=False, max_joint_accel=ACCEL,
+                            off_the_set=off_the_set)
+    assert tolerance.followed == tolerance.to_the_end == tolerance.jogs == 4, tolerance
+    assert tolerance.tip < 25.0 and tolerance.tool < 4.0, tolerance
+
+
 def test_a_zero_command_ramps_every_joint_down_together_within_the_limit():
     # the way out under the limit: the last rates braked along their own direction, all of
     # them reaching zero together, the tip slowing along the way it went

@@ -25,8 +25,9 @@ from wrist_singularity.core.geometry import Vector
 from wrist_singularity.core.policies.base import Policy
 from wrist_singularity.core.policies.limits import Bounds
 from wrist_singularity.core.policies.settings import PolicySettings, PolicyStep
+from wrist_singularity.core.singular import CLIMB_SHARE, natural_direction, SAME_COMMAND
 from wrist_singularity.core.singular import EXACT as ON_THE_SET
-from wrist_singularity.core.singular import natural_direction, SAME_COMMAND, short_of_the_set
+from wrist_singularity.core.singular import short_of_the_set
 
 RETURN_TIME = 0.1
 """Time constant (s) with which the tool's orientation is brought back to the commanded one."""
@@ -145,7 +146,10 @@ class TolerancePolicy(Policy):
       counts them).
     * Under ``max_joint_accel``, with no crossing kept (a jog out of the wrist
       singularity), the wrist's turn off the set is braked where it would
-      overshoot (:meth:`_turn_braked_in_time`).
+      overshoot (:meth:`_turn_braked_in_time`).  A jog in the direction lost that
+      begins at rest within :data:`CROSSING_BAND` did not enter the band: it keeps
+      no crossing, and ``det J`` keeps its sign (an inequality), the arm leaving
+      the set on the side it is on.
     * With free axes (``free_axes``) ``J_w``, ``w`` and ``e`` leave out the
       tool's rotation about them: the tolerance bounds what the task constrains.
 
@@ -166,7 +170,9 @@ class TolerancePolicy(Policy):
         self._last_step = None
         self._crossing = None
         self._wrist = None
-        self._from_the_set = None
+        self._from_rest = None
+        """The command for which the arm began at rest within :data:`CROSSING_BAND` under
+        ``max_joint_accel``, while its turn goes on (:meth:`_note_a_start_from_rest`)."""
         self.failures = 0
         """Steps whose QP the solver did not solve (the time-scaled answer was taken)."""
         super().__init__(settings)
@@ -183,7 +189,7 @@ class TolerancePolicy(Policy):
         self._deviation_angle = 0.0
         self._crossing = None
         self._wrist = None
-        self._from_the_set = None
+        self._from_rest = None
         self._forget_warm_start()
 
     def _forget_warm_start(self):
@@ -235,7 +241,7 @@ class TolerancePolicy(Policy):
             deviation = kept
         twist = np.asarray(twist, dtype=float)
         if not any(twist.tolist()):
-            self._from_the_set = None
+            self._from_rest = None
             step = self.limited(self.limits.still, dt, bounds, joints, twist)
             return step._replace(deviation=self._deviation_angle)
 
@@ -308,12 +314,13 @@ class TolerancePolicy(Policy):
         Return the rates, the turn along the near-null direction braked where it would overshoot.
 
         Under ``max_joint_accel``, on a square Jacobian with no crossing kept, within
-        the crossing band, or anywhere on a turn that began at rest on the singular
-        set (a jog out of a singular start, for the same command, until the turn has
-        been braked to a stop): the joints turning along the near-null direction (a
-        wrist's two aligned joints spinning against each other to bring the third
-        square to the lost direction) need ``r^2 / (2 a)`` of that direction to stop
-        from their rate ``r``, ``a`` the acceleration that direction can take.  Where the
+        the crossing band, or anywhere on a turn that began at rest within it (a jog
+        in the direction lost out of a singular start or one near it, for the same
+        command, until the turn has been braked to a stop): the joints turning along
+        the near-null direction (a wrist's two aligned joints spinning against each
+        other to bring the third square to the lost direction) need ``r^2 / (2 a)`` of
+        that direction to stop from their rate ``r``, ``a`` the acceleration that
+        direction can take.  Where the
         time-scaled inverse, there, would turn them back, they are braked now.  From a
         KR 6's all-zero pose the answer, planned at the full rate limits, wanted the
         spin until the turn was done, and the limit then took a further 1.1 rad to
@@ -328,18 +335,13 @@ class TolerancePolicy(Policy):
             return rates
         margin = self.chain.margin(joints)
         command = np.asarray(twist, dtype=float)
-        if margin <= ON_THE_SET and not any(self.limits.previous):
-            self._from_the_set = command
-        elif self._from_the_set is not None and (
-                float(np.linalg.norm(command - self._from_the_set))
-                > SAME_COMMAND * float(np.linalg.norm(command))):
-            self._from_the_set = None  # another command: another turn
+        self._note_a_start_from_rest(joints, margin, command)
         if self._crossing is not None:
             # a crossing passes through at the rate it entered with
             return rates
         jacobian = self.chain.task_jacobian(joints)
         if jacobian.shape[0] != jacobian.shape[1] or (margin >= CROSSING_BAND
-                                                      and self._from_the_set is None):
+                                                      and self._from_rest is None):
             return rates
         # the arm's own decomposition, kept for the pose: the margin and the crossing read it
         turn = self.chain.decomposition(joints)[2][-1]
@@ -359,11 +361,24 @@ class TolerancePolicy(Policy):
             return rates
         braked = rate - math.copysign(min(abs(rate), change * dt), rate)
         if braked == 0.0:
-            self._from_the_set = None
+            self._from_rest = None
         wanted = float(np.asarray(rates) @ turn)
         if abs(wanted) <= abs(braked) and wanted * rate >= 0.0:
             return rates
         return np.asarray(rates, dtype=float) + (braked - wanted) * turn
+
+    def _note_a_start_from_rest(self, joints, margin, command):
+        # a jog from rest near the set, or on it, in the direction lost: no passage (the arm
+        # did not enter the band), but a turn off the set, for this command
+        if margin < CROSSING_BAND and not any(self.limits.previous):
+            u, values, _ = self.chain.decomposition(joints)
+            lost = (u.T[:len(values)] @ command)[values < CROSSING_BAND]
+            if float(np.linalg.norm(lost)) >= CLIMB_SHARE * float(np.linalg.norm(command)):
+                self._from_rest = command
+        elif self._from_rest is not None and (
+                float(np.linalg.norm(command - self._from_rest))
+                > SAME_COMMAND * float(np.linalg.norm(command))):
+            self._from_rest = None  # another command: another turn
 
     def _fed_back(self, joints, twist, jacobian, rotation, deviation, bounds, wanted):
         """
@@ -529,6 +544,8 @@ class TolerancePolicy(Policy):
             return None
         if self._crossing is FOLDING:
             return None
+        if self._from_rest is not None:
+            return self._own_side_row(jacobian, joints)
         if self._crossing is None and self._wrist_turning_around():
             self._crossing = FOLDING
             return None
@@ -551,6 +568,21 @@ class TolerancePolicy(Policy):
             return None
         # before the set, det J has the sign opposite to the rate it is kept at
         return slope / size, entering / size, lost if entering * determinant < 0.0 else None
+
+    def _own_side_row(self, jacobian, joints):
+        # a jog that began at rest in the band leaves the set on the side it is on: det J's
+        # rate of its own sign, or none. From rest under max_joint_accel the first step's
+        # ramp made a crossing of a creep toward the set, kept while the tool lagged, and
+        # the QP's tracking carried the KR 6's A5 across the set, where its turn had to undo
+        # itself: from 0.001 rad off the set 3 of 12 random lost jogs to their end
+        if self.chain.margin(joints) <= ON_THE_SET:
+            return None  # on the set: its first step chooses the side
+        determinant = float(np.linalg.det(jacobian))
+        slope = self._slope(jacobian, joints, determinant)
+        size = float(np.linalg.norm(slope))
+        if size <= 0.0:
+            return None
+        return slope / size, math.copysign(1.0, determinant), None
 
     def _wrist_turning_around(self):
         # a near miss's exact answer spins the two outer wrist joints against each other, the
