@@ -681,6 +681,20 @@ CLIMB_SHARE = 0.9
 for a command at least this much along its lost directions (a jog in the direction lost);
 less (a near miss of the set) it keeps the path and pays time."""
 
+
+def mostly_lost(coefficients: np.ndarray, lost: np.ndarray, task_rates: Vector) -> bool:
+    """
+    Say whether a command lies at least :data:`CLIMB_SHARE` along its lost directions.
+
+    :param coefficients: the command's part along each left singular vector
+    :param lost: which singular values count as lost
+    :param task_rates: the command
+    :returns: True for a jog in the direction lost, False for a near miss of the set
+    """
+    return (float(np.linalg.norm(coefficients[lost]))
+            >= CLIMB_SHARE * float(np.linalg.norm(task_rates)))
+
+
 CLIMB_ALONG = 0.5
 """The climb is left out where the direction off the set lies at least this much along the
 near-null direction: the time-scaled inverse itself leaves the set there."""
@@ -769,8 +783,7 @@ class Solver:
             return last
         w = np.asarray(task_rates, dtype=float)
         coefficients = u.T[:len(s)] @ w
-        lost = s < self.band
-        if float(np.linalg.norm(coefficients[lost])) < CLIMB_SHARE * float(np.linalg.norm(w)):
+        if not mostly_lost(coefficients, s < self.band, w):
             return last
         exact = exact_scale(s, vt, coefficients, self._rate_limits)
         if exact >= 1.0:

@@ -51,8 +51,8 @@ from wrist_singularity.core.position_limits import PositionLimits
 from wrist_singularity.core.robots import robot_description, ROBOTS
 from wrist_singularity.tools import arguments
 from wrist_singularity.tools.arm_compare import (FOLLOWED, JOG_DURATION, jog_errors,
-                                                 jog_following,
-                                                 jogs, LINE_HALF_LENGTH, LINE_SPEED, measure,
+                                                 jog_following, jogs, LINE_HALF_LENGTH,
+                                                 LINE_SPEED, measure,
                                                  ORIENTATION_TOLERANCE, peak_ratio, RATE,
                                                  REFERENCES, Row, Scenario, servo_reference,
                                                  SINGULAR, singular_value_text,

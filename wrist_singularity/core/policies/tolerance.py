@@ -25,8 +25,8 @@ from wrist_singularity.core.geometry import Vector
 from wrist_singularity.core.policies.base import Policy
 from wrist_singularity.core.policies.limits import Bounds
 from wrist_singularity.core.policies.settings import PolicySettings, PolicyStep
-from wrist_singularity.core.singular import CLIMB_SHARE, natural_direction, SAME_COMMAND
 from wrist_singularity.core.singular import EXACT as ON_THE_SET
+from wrist_singularity.core.singular import mostly_lost, natural_direction, SAME_COMMAND
 from wrist_singularity.core.singular import short_of_the_set
 
 RETURN_TIME = 0.1
@@ -296,7 +296,9 @@ class TolerancePolicy(Policy):
                 # no answer within the tolerance, or the solver failed: the time-scaled
                 # exact answer, as scaled gives it, which keeps the deviation as it is
                 share, rates, stop_at = 1.0, time_scaled(), joints
-        rates = self._turn_braked_in_time(joints, rates, twist, dt)
+        if self.limits.acceleration.max_accel > 0.0:
+            self._note_a_start_from_rest(joints, twist)
+            rates = self._turn_braked_in_time(joints, rates, twist, dt)
         step = self.limited(rates, dt, bounds, stop_at, twist * share)
         # the joints copied: a caller may refill its array for the next step
         self._last_step = (joints.tolist() if isinstance(joints, np.ndarray) else tuple(joints),
@@ -320,22 +322,17 @@ class TolerancePolicy(Policy):
         the near-null direction (a wrist's two aligned joints spinning against each
         other to bring the third square to the lost direction) need ``r^2 / (2 a)`` of
         that direction to stop from their rate ``r``, ``a`` the acceleration that
-        direction can take.  Where the
-        time-scaled inverse, there, would turn them back, they are braked now.  From a
-        KR 6's all-zero pose the answer, planned at the full rate limits, wanted the
-        spin until the turn was done, and the limit then took a further 1.1 rad to
-        stop it: A4 went on to 2.4 rad against the 1.4 rad the turn needs, and the jog
-        was made at 74 % at the end of its second.  A UR5e-class wrist's turn goes on
-        past the band, where it overshot as well: 4 of 12 random lost jogs ended at
-        82-87 % of the command.  Braked past the band on a passage instead, the near
-        misses' tips went 0.8-15.6 mm off their lines.
+        direction can take.  Where the time-scaled inverse, there, would turn them
+        back, they are braked now.  From a KR 6's all-zero pose the answer, planned at
+        the full rate limits, wanted the spin until the turn was done, and the limit
+        then took a further 1.1 rad to stop it: A4 went on to 2.4 rad against the
+        1.4 rad the turn needs, and the jog was made at 74 % at the end of its second.
+        A UR5e-class wrist's turn goes on past the band, where it overshot as well: 4
+        of 12 random lost jogs ended at 82-87 % of the command.  Braked past the band
+        on a passage instead, the near misses' tips went 0.8-15.6 mm off their lines.
         """
         accel = self.limits.acceleration.max_accel
-        if accel <= 0.0:
-            return rates
         margin = self.chain.margin(joints)
-        command = np.asarray(twist, dtype=float)
-        self._note_a_start_from_rest(joints, margin, command)
         if self._crossing is not None:
             # a crossing passes through at the rate it entered with
             return rates
@@ -353,7 +350,8 @@ class TolerancePolicy(Policy):
         stopping = rate * rate / (2.0 * change) + abs(rate) * dt
         ahead = joints + math.copysign(stopping, rate) * turn
         decomposition = self.chain.decomposition(ahead)
-        onward = natural_direction(self.chain.task_jacobian(ahead), command, decomposition)
+        onward = natural_direction(self.chain.task_jacobian(ahead),
+                                   np.asarray(twist, dtype=float), decomposition)
         if onward is None:
             return rates
         turn_there = decomposition[2][-1]
@@ -367,13 +365,13 @@ class TolerancePolicy(Policy):
             return rates
         return np.asarray(rates, dtype=float) + (braked - wanted) * turn
 
-    def _note_a_start_from_rest(self, joints, margin, command):
+    def _note_a_start_from_rest(self, joints, twist):
         # a jog from rest near the set, or on it, in the direction lost: no passage (the arm
         # did not enter the band), but a turn off the set, for this command
-        if margin < CROSSING_BAND and not any(self.limits.previous):
+        command = np.asarray(twist, dtype=float)
+        if self.chain.margin(joints) < CROSSING_BAND and not any(self.limits.previous):
             u, values, _ = self.chain.decomposition(joints)
-            lost = (u.T[:len(values)] @ command)[values < CROSSING_BAND]
-            if float(np.linalg.norm(lost)) >= CLIMB_SHARE * float(np.linalg.norm(command)):
+            if mostly_lost(u.T[:len(values)] @ command, values < CROSSING_BAND, command):
                 self._from_rest = command
         elif self._from_rest is not None and (
                 float(np.linalg.norm(command - self._from_rest))
