@@ -147,6 +147,19 @@ def test_a_lost_jog_from_rest_near_the_set_leaves_it_on_its_own_side(robot, off_
     assert tolerance.tip < 25.0 and tolerance.tool < 4.0, tolerance
 
 
+def test_scaleds_lost_jog_from_rest_near_the_set_has_its_turn_braked_in_time():
+    # under scaled the same jogs from 0.001 rad off a KR 6's set: the wrist's turn from rest,
+    # planned at the full rate limits, overshot, A4 going on to 3.2 rad against the 1.4 the
+    # turn needs, and seed 1's first three jogs ended at -22 %, 34 % and 15 % of the command,
+    # the tool up to 5.6 deg off. Braked in time as tolerance's turn from rest is, all four
+    # reach their end
+    from wrist_singularity.tools.arm_random_paths import run_jogs
+    scaled, _ = run_jogs('kr6', [1], count=4, servo=False, max_joint_accel=ACCEL,
+                         off_the_set=-0.001)
+    assert scaled.followed == scaled.to_the_end == scaled.jogs == 4, scaled
+    assert scaled.tool < 2.5, scaled
+
+
 def test_a_zero_command_ramps_every_joint_down_together_within_the_limit():
     # the way out under the limit: the last rates braked along their own direction, all of
     # them reaching zero together, the tip slowing along the way it went

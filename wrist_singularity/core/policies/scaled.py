@@ -3,9 +3,10 @@
 from wrist_singularity.core.geometry import Vector
 from wrist_singularity.core.policies.base import Policy
 from wrist_singularity.core.policies.settings import PolicyStep
+from wrist_singularity.core.policies.turn import BrakedTurn
 
 
-class ScaledPolicy(Policy):
+class ScaledPolicy(BrakedTurn, Policy):
     """
     3-axis wrist with time scaling: keeps the path, loses time.
 
@@ -14,7 +15,10 @@ class ScaledPolicy(Policy):
     ``singular_band`` of the singular set eq. 2 is filtered, and the wrist
     turns off the set along the direction the time-scaled inverse takes
     there: the hand waits on its path while the joints turn, as at the
-    paper's corner (:mod:`~wrist_singularity.core.singular`).
+    paper's corner (:mod:`~wrist_singularity.core.singular`).  On an arm under
+    ``max_joint_accel`` a jog from rest in the direction lost near a wrist
+    singularity has its turn braked in time
+    (:class:`~wrist_singularity.core.policies.turn.BrakedTurn`).
     """
 
     name = 'scaled'
@@ -31,5 +35,9 @@ class ScaledPolicy(Policy):
         :returns: a :class:`~wrist_singularity.core.policies.settings.PolicyStep` whose
             ``scale`` is the slow-down
         """
-        return self.limited(self.solver.rates(joints, hand_rates), dt,
-                            self.position_bounds(joints, dt), joints, hand_rates)
+        rates = self.solver.rates(joints, hand_rates)
+        if self.limits.acceleration.max_accel > 0.0 and getattr(self.chain, 'kind',
+                                                                'wrist') == 'arm':
+            self._note_a_start_from_rest(joints, hand_rates)
+            rates = self._turn_braked_in_time(joints, rates, hand_rates, dt)
+        return self.limited(rates, dt, self.position_bounds(joints, dt), joints, hand_rates)

@@ -25,8 +25,8 @@ from wrist_singularity.core.geometry import Vector
 from wrist_singularity.core.policies.base import Policy
 from wrist_singularity.core.policies.limits import Bounds
 from wrist_singularity.core.policies.settings import PolicySettings, PolicyStep
+from wrist_singularity.core.policies.turn import BrakedTurn, NEAR_THE_SET
 from wrist_singularity.core.singular import EXACT as ON_THE_SET
-from wrist_singularity.core.singular import mostly_lost, natural_direction, SAME_COMMAND
 from wrist_singularity.core.singular import short_of_the_set
 
 RETURN_TIME = 0.1
@@ -43,9 +43,11 @@ RATE_WEIGHT = 1e-6
 EXACT = 1e-4
 """A deviation (rad) below this is none: the exact inverse is taken when it is within limits."""
 
-CROSSING_BAND = 0.02
+CROSSING_BAND = NEAR_THE_SET
 """Smallest singular value below which a 6-joint arm passes through its singular set at the
-rate it entered with, rather than turn back (the band a 1-2 deg near miss enters)."""
+rate it entered with, rather than turn back (the band a 1-2 deg near miss enters); a jog that
+begins at rest within it did not enter it (:class:`~wrist_singularity.core.policies.turn.
+BrakedTurn`)."""
 
 TURNING_AROUND = 0.95
 """Share of its rate limit above which a wrist joint entering the crossing band is already
@@ -88,7 +90,7 @@ PROBE = 1e-6
 """Step of the joints (rad) for the slope of the Jacobian's determinant."""
 
 
-class TolerancePolicy(Policy):
+class TolerancePolicy(BrakedTurn, Policy):
     """
     Arm, a small QP per step: the tip exact, the tool within ``orientation_tolerance``.
 
@@ -162,6 +164,7 @@ class TolerancePolicy(Policy):
     runs_on_arm = True
     runs_on_wrist = False
     keeps_path = True
+    brakes_in_band = True
 
     def __init__(self, settings: PolicySettings):
         self._commanded = None
@@ -170,9 +173,6 @@ class TolerancePolicy(Policy):
         self._last_step = None
         self._crossing = None
         self._wrist = None
-        self._from_rest = None
-        """The command for which the arm began at rest within :data:`CROSSING_BAND` under
-        ``max_joint_accel``, while its turn goes on (:meth:`_note_a_start_from_rest`)."""
         self.failures = 0
         """Steps whose QP the solver did not solve (the time-scaled answer was taken)."""
         super().__init__(settings)
@@ -189,7 +189,6 @@ class TolerancePolicy(Policy):
         self._deviation_angle = 0.0
         self._crossing = None
         self._wrist = None
-        self._from_rest = None
         self._forget_warm_start()
 
     def _forget_warm_start(self):
@@ -311,72 +310,9 @@ class TolerancePolicy(Policy):
                           step.stopped_joint, deviation=self._deviation_angle,
                           beyond_reach=step.beyond_reach)
 
-    def _turn_braked_in_time(self, joints, rates, twist, dt):
-        """
-        Return the rates, the turn along the near-null direction braked where it would overshoot.
-
-        Under ``max_joint_accel``, on a square Jacobian with no crossing kept, within
-        the crossing band, or anywhere on a turn that began at rest within it (a jog
-        in the direction lost out of a singular start or one near it, for the same
-        command, until the turn has been braked to a stop): the joints turning along
-        the near-null direction (a wrist's two aligned joints spinning against each
-        other to bring the third square to the lost direction) need ``r^2 / (2 a)`` of
-        that direction to stop from their rate ``r``, ``a`` the acceleration that
-        direction can take.  Where the time-scaled inverse, there, would turn them
-        back, they are braked now.  From a KR 6's all-zero pose the answer, planned at
-        the full rate limits, wanted the spin until the turn was done, and the limit
-        then took a further 1.1 rad to stop it: A4 went on to 2.4 rad against the
-        1.4 rad the turn needs, and the jog was made at 74 % at the end of its second.
-        A UR5e-class wrist's turn goes on past the band, where it overshot as well: 4
-        of 12 random lost jogs ended at 82-87 % of the command.  Braked past the band
-        on a passage instead, the near misses' tips went 0.8-15.6 mm off their lines.
-        """
-        accel = self.limits.acceleration.max_accel
-        margin = self.chain.margin(joints)
-        if self._crossing is not None:
-            # a crossing passes through at the rate it entered with
-            return rates
-        jacobian = self.chain.task_jacobian(joints)
-        if jacobian.shape[0] != jacobian.shape[1] or (margin >= CROSSING_BAND
-                                                      and self._from_rest is None):
-            return rates
-        # the arm's own decomposition, kept for the pose: the margin and the crossing read it
-        turn = self.chain.decomposition(joints)[2][-1]
-        rate = float(np.asarray(self.limits.previous, dtype=float) @ turn)
-        if rate == 0.0:
-            return rates
-        # the fastest change of the rate along the turn with no joint over the limit
-        change = accel / float(np.max(np.abs(turn)))
-        stopping = rate * rate / (2.0 * change) + abs(rate) * dt
-        ahead = joints + math.copysign(stopping, rate) * turn
-        decomposition = self.chain.decomposition(ahead)
-        onward = natural_direction(self.chain.task_jacobian(ahead),
-                                   np.asarray(twist, dtype=float), decomposition)
-        if onward is None:
-            return rates
-        turn_there = decomposition[2][-1]
-        if float(onward @ turn_there) * float(turn_there @ turn) * rate >= 0.0:
-            return rates
-        braked = rate - math.copysign(min(abs(rate), change * dt), rate)
-        if braked == 0.0:
-            self._from_rest = None
-        wanted = float(np.asarray(rates) @ turn)
-        if abs(wanted) <= abs(braked) and wanted * rate >= 0.0:
-            return rates
-        return np.asarray(rates, dtype=float) + (braked - wanted) * turn
-
-    def _note_a_start_from_rest(self, joints, twist):
-        # a jog from rest near the set, or on it, in the direction lost: no passage (the arm
-        # did not enter the band), but a turn off the set, for this command
-        command = np.asarray(twist, dtype=float)
-        if self.chain.margin(joints) < CROSSING_BAND and not any(self.limits.previous):
-            u, values, _ = self.chain.decomposition(joints)
-            if mostly_lost(u.T[:len(values)] @ command, values < CROSSING_BAND, command):
-                self._from_rest = command
-        elif self._from_rest is not None and (
-                float(np.linalg.norm(command - self._from_rest))
-                > SAME_COMMAND * float(np.linalg.norm(command))):
-            self._from_rest = None  # another command: another turn
+    def _passing_through(self):
+        # a crossing passes through at the rate it entered with
+        return self._crossing is not None
 
     def _fed_back(self, joints, twist, jacobian, rotation, deviation, bounds, wanted):
         """
