@@ -149,10 +149,10 @@ def test_a_lost_jog_from_rest_near_the_set_leaves_it_on_its_own_side(robot, off_
 
 def test_scaleds_lost_jog_from_rest_near_the_set_has_its_turn_braked_in_time():
     # under scaled the same jogs from 0.001 rad off a KR 6's set: the wrist's turn from rest,
-    # planned at the full rate limits, overshot, A4 going on to 3.2 rad against the 1.4 the
-    # turn needs, and seed 1's first three jogs ended at -22 %, 34 % and 15 % of the command,
-    # the tool up to 5.6 deg off. Braked in time as tolerance's turn from rest is, all four
-    # reach their end
+    # planned at the full rate limits, overshot (on the first jog A4 turned 2.6 rad in the
+    # second, 2.1 rad braked), and seed 1's first three jogs ended at -22 %, 34 % and 15 % of
+    # the command, the tool up to 5.6 deg off. Braked in time as tolerance's turn from rest is,
+    # all four reach their end
     from wrist_singularity.tools.arm_random_paths import run_jogs
     scaled, _ = run_jogs('kr6', [1], count=4, servo=False, max_joint_accel=ACCEL,
                          off_the_set=-0.001)
