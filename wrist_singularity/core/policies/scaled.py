@@ -35,9 +35,5 @@ class ScaledPolicy(BrakedTurn, Policy):
         :returns: a :class:`~wrist_singularity.core.policies.settings.PolicyStep` whose
             ``scale`` is the slow-down
         """
-        rates = self.solver.rates(joints, hand_rates)
-        if self.limits.acceleration.max_accel > 0.0 and getattr(self.chain, 'kind',
-                                                                'wrist') == 'arm':
-            self._note_a_start_from_rest(joints, hand_rates)
-            rates = self._turn_braked_in_time(joints, rates, hand_rates, dt)
+        rates = self._turn_braked(joints, self.solver.rates(joints, hand_rates), hand_rates, dt)
         return self.limited(rates, dt, self.position_bounds(joints, dt), joints, hand_rates)

@@ -295,9 +295,7 @@ class TolerancePolicy(BrakedTurn, Policy):
                 # no answer within the tolerance, or the solver failed: the time-scaled
                 # exact answer, as scaled gives it, which keeps the deviation as it is
                 share, rates, stop_at = 1.0, time_scaled(), joints
-        if self.limits.acceleration.max_accel > 0.0:
-            self._note_a_start_from_rest(joints, twist)
-            rates = self._turn_braked_in_time(joints, rates, twist, dt)
+        rates = self._turn_braked(joints, rates, twist, dt)
         step = self.limited(rates, dt, bounds, stop_at, twist * share)
         # the joints copied: a caller may refill its array for the next step
         self._last_step = (joints.tolist() if isinstance(joints, np.ndarray) else tuple(joints),

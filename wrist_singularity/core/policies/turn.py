@@ -27,13 +27,13 @@ class BrakedTurn:
     """
     Mixin of an arm policy: under ``max_joint_accel`` its turn off the set is braked in time.
 
-    The policy calls :meth:`_note_a_start_from_rest` and then :meth:`_turn_braked_in_time`
-    on its rates before it limits them.  A turn is braked where it began at rest within
-    :data:`NEAR_THE_SET`, with the command at least 90 % along its lost directions (a jog in
-    the direction lost out of a singular start or one near it), for the same command, until
-    it has been braked to a stop; and, where :attr:`brakes_in_band` says so, anywhere within
-    :data:`NEAR_THE_SET` (a passage near the set).  It uses the policy's ``chain`` (an arm:
-    ``margin``, ``decomposition``, ``task_jacobian``) and its ``limits``.
+    The policy hands its rates to :meth:`_turn_braked` before it limits them.  A turn is
+    braked where it began at rest within :data:`NEAR_THE_SET`, with the command at least 90 %
+    along its lost directions (a jog in the direction lost out of a singular start or one
+    near it), for the same command, until it has been braked to a stop; and, where
+    :attr:`brakes_in_band` says so, anywhere within :data:`NEAR_THE_SET` (a passage near the
+    set).  It uses the policy's ``chain`` (an arm: ``margin``, ``decomposition``,
+    ``task_jacobian``, ``task_size``) and its ``limits``.
     """
 
     brakes_in_band = False
@@ -50,6 +50,23 @@ class BrakedTurn:
     def _passing_through(self) -> bool:
         """Say whether the policy keeps a passage through the set, which is not braked."""
         return False
+
+    def _turn_braked(self, joints: np.ndarray, rates: Vector, twist: Vector,
+                     dt: float) -> Vector:
+        """
+        Return the step's rates, under ``max_joint_accel`` on an arm with its turn braked.
+
+        :param joints: the measured joints (rad)
+        :param rates: the policy's rates for the step (rad/s)
+        :param twist: the command
+        :param dt: the control period (s)
+        :returns: the rates, braked along the near-null direction where the turn overshoots
+        """
+        if (self.limits.acceleration.max_accel <= 0.0
+                or getattr(self.chain, 'kind', 'wrist') != 'arm'):
+            return rates
+        self._note_a_start_from_rest(joints, twist)
+        return self._turn_braked_in_time(joints, rates, twist, dt)
 
     def _note_a_start_from_rest(self, joints: np.ndarray, twist: Vector) -> None:
         # a jog from rest near the set, or on it, in the direction lost: no passage (the arm
@@ -87,9 +104,8 @@ class BrakedTurn:
         if self._passing_through() or (self._from_rest is None and not (
                 self.brakes_in_band and self.chain.margin(joints) < NEAR_THE_SET)):
             return rates
-        jacobian = self.chain.task_jacobian(joints)
-        if jacobian.shape[0] != jacobian.shape[1]:
-            return rates
+        if len(rates) != self.chain.task_size:
+            return rates  # a null space of its own: no turn of two aligned joints to brake
         # the arm's own decomposition, kept for the pose: the margin and the crossing read it
         turn = self.chain.decomposition(joints)[2][-1]
         rate = float(np.asarray(self.limits.previous, dtype=float) @ turn)
