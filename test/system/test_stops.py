@@ -152,7 +152,7 @@ def end_by_signal(loop, process, sig):
     return status, stderr
 
 
-def assert_stopped_by(sig, commands, arrays, status, stderr):
+def assert_stopped_by(sig, commands, arrays, status, stderr, speaker='controller'):
     """
     Assert that a process ended by a signal left zero on both outputs and said why.
 
@@ -161,11 +161,13 @@ def assert_stopped_by(sig, commands, arrays, status, stderr):
     :param arrays: the Float64MultiArray messages
     :param status: the exit status
     :param stderr: what it logged
+    :param speaker: the logger the stop is said under: the node's name, or the process's
     """
     velocities, data = last_outputs(commands, arrays)
     assert velocities == [0.0] * 4 and data == [0.0] * 4
     assert status == 0, stderr
-    assert f'stopping the robot on {sig.name}' in stderr
+    # before: said under the class's name, [ControllerNode], not the node's
+    assert f'[{speaker}]: stopping the robot on {sig.name}' in stderr
     # before: Fast DDS's heartbeat every 3 s, after which alone a reader of another process
     # acknowledges, left every stop waiting out its 0.5 s, unacknowledged, on each output
     assert 'not acknowledged' not in stderr, stderr
@@ -204,7 +206,7 @@ def test_a_signal_to_the_one_process_loop_mid_path_ends_with_zero(loop, reliabil
     moving = loop.spin_until(lambda: len(arrays) > 10 and any(arrays[-1].data), 30.0)
     status, stderr = end_by_signal(loop, process, sig)
     assert moving, f'the loop never moved: {stderr[-2000:]}'
-    assert_stopped_by(sig, commands, arrays, status, stderr)
+    assert_stopped_by(sig, commands, arrays, status, stderr, 'wrist_loop')
     reliability(f'wrist_loop stopped with {sig.name} mid-path', 1,
                 'zero rates on joint_rate_cmd and on the Float64MultiArray output, a log line '
                 'naming the signal; exit status 0', 'nothing')

@@ -207,6 +207,10 @@ def run(node_classes, args=None, description=''):
                 raise
             except Exception as error:  # rclpy refuses a value of the wrong type, a bad name
                 raise ParameterError(f'cannot start: {reason_of(error)}') from None
+        # once they exist, the process speaks under its node's name (as remapped), so the stop
+        # is logged where that node's other lines are
+        logger = nodes[0].get_logger() if len(nodes) == 1 else rclpy.logging.get_logger(
+            Path(full_args[0]).stem if full_args else 'wrist_singularity')
         executor = make_executor(options.executor, None)
         for node in nodes:
             executor.add_node(node)
