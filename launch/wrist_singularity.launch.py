@@ -19,7 +19,8 @@ A whole arm: ``urdf:=/path/to/robot.urdf`` (and ``base_link:=``,
 the robot from the ``robot_description`` topic, which the plant's
 ``robot_state_publisher`` publishes from that file (on a real robot, with
 ``use_plant:=false``, the driver's own); ``markers_node`` draws the arm's tool,
-trail and lost direction in ``base_link`` (RViz's fixed frame to choose)::
+trail and lost direction in ``base_link`` (RViz's fixed frame to choose).  The command
+node runs ``arm_motion:=`` (``line`` by default, or ``tool_rotation``) by itself, once::
 
     ros2 launch wrist_singularity wrist_singularity.launch.py \
         urdf:=$(ros2 pkg prefix wrist_singularity)/share/wrist_singularity/urdf/ur5e_class.urdf
@@ -69,16 +70,23 @@ def generate_launch_description():
                               description="The arm chain's first link"),
         DeclareLaunchArgument('tip_link', default_value='tool0',
                               description="The arm chain's last link"),
+        DeclareLaunchArgument('arm_motion', default_value='line',
+                              description="A whole arm: the command node's motion from the "
+                                          "tip's start, line or tool_rotation"),
     ]
     urdf_given = ["'", LaunchConfiguration('urdf'), "' != ''"]
     arm = {'robot_description_topic': PythonExpression(
                ["'robot_description' if "] + urdf_given + [" else ''"]),
            'base_link': LaunchConfiguration('base_link'),
            'tip_link': LaunchConfiguration('tip_link')}
+    # the wrist's waypoints are a wrist's: on an arm they turn the tool about its point, the tip
+    # still, and never arrive (a UR's last joint ran to its stop in 15 s)
+    own = {'command': [{'arm_motion': PythonExpression(
+        ["'", LaunchConfiguration('arm_motion'), "' if "] + urdf_given + [" else ''"])}]}
     nodes = [
         Node(package=PACKAGE, executable=executable, name=name,
              namespace=LaunchConfiguration('namespace'),
-             parameters=[LaunchConfiguration('params_file'), arm],
+             parameters=[LaunchConfiguration('params_file'), arm] + own.get(name, []),
              arguments=['--executor', LaunchConfiguration('executor')], output='screen',
              condition=CONDITIONS.get(name, lambda use: None)(LaunchConfiguration('use_plant')))
         for executable, name in NODES
