@@ -249,6 +249,25 @@ def test_a_bad_description_set_while_running_is_refused_and_the_robot_kept(loop)
     assert any(rig.step(Arm(UR5E).joint_names).velocity)
 
 
+@pytest.mark.parametrize('robot', ['ur5e', 'kr6', 'iiwa14'])
+def test_a_shipped_description_set_from_the_command_line_arrives_whole(loop, robot):
+    # ros2 param set, and ros2 param load, read a value's text as YAML first (rclpy's
+    # get_parameter_value); before, each shipped URDF's comment ("A UR5e-class arm: kinematics
+    # only") was a YAML mapping there, and the command line stopped with a ScannerError
+    from rclpy.parameter import get_parameter_value
+
+    description = robot_description(robot)
+    value = get_parameter_value(description)
+    assert value.type == Parameter.Type.STRING.value
+    assert value.string_value.split() == description.split()  # lines folded, nothing lost
+    rig = ArmRig(loop, Parameter('robot_description', value=UR5E))
+    sent = Parameter('robot_description', value=value.string_value)
+    assert rig.controller.set_parameters([sent])[0].successful
+    rig.send(TWIST)
+    names = Arm(description).joint_names
+    assert any(rig.step(names, [0.3, -0.4, 0.5, 0.6, 0.7, 0.8, 0.9][:len(names)]).velocity)
+
+
 def test_joint_rate_limits_lower_the_urdf_ones_only(loop):
     arm = Arm(UR5E)
     rig = ArmRig(loop, Parameter('robot_description', value=UR5E),

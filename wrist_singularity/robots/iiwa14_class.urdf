@@ -1,11 +1,11 @@
 <?xml version="1.0"?>
 <!--
-  A KUKA LBR iiwa 14 R820-class arm with seven joints: kinematics only.
-  Source: ros-industrial's kuka_experimental (lbr_iiwa_14_r820): the joints 0.1575, 0.2025,
+  A KUKA LBR iiwa 14 R820-class arm with seven joints, kinematics only.
+  Source, ros-industrial's kuka_experimental (lbr_iiwa_14_r820), the joints 0.1575, 0.2025,
   0.2045, 0.2155, 0.1845, 0.2155, 0.081 m apart along the arm and the flange 0.045 m beyond A7,
   that is 0.36 / 0.42 / 0.40 / 0.126 m between shoulder, elbow, wrist and flange; axes z, y, z,
   -y, z, y, z; ranges +-170, +-120, +-170, +-120, +-170, +-120, +-175 deg; rates 85, 85, 100,
-  75, 130, 135, 135 deg/s (KUKA's data sheet).  All-zero: the arm straight up, singular.
+  75, 130, 135, 135 deg/s (KUKA's data sheet).  All-zero, the arm straight up, singular.
   Checked against these figures in test/core/test_arm.py.
 -->
 <robot name="iiwa14_class">

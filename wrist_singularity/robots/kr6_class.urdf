@@ -1,12 +1,12 @@
 <?xml version="1.0"?>
 <!--
-  A KUKA KR 6 R900 sixx-class arm with a spherical wrist: kinematics only.
-  Source: the joint origins of ros-industrial's kuka_kr6_support (kr6r900sixx): A1 0.400 m up,
+  A KUKA KR 6 R900 sixx-class arm with a spherical wrist, kinematics only.
+  Source, the joint origins of ros-industrial's kuka_kr6_support (kr6r900sixx), A1 0.400 m up,
   A2 0.025 m out, A3 0.455 m, A4 0.035 m up, A5 0.420 m out, the flange 0.080 m beyond A5
   (tool0 with z along the flange's axis); the axis senses, ranges and rates of that package
   (A1 +-170 deg, A2 -190..45, A3 -120..156, A4 +-185, A5 +-120, A6 +-350;
   360, 300, 360, 381, 388, 615 deg/s), which follow KUKA's data sheet.
-  At the all-zero pose A4 and A6 are aligned (A5 = 0): a wrist singularity.
+  At the all-zero pose A4 and A6 are aligned (A5 = 0), a wrist singularity.
   Checked against these figures in test/core/test_arm.py.
 -->
 <robot name="kr6_class">

@@ -1,12 +1,12 @@
 <?xml version="1.0"?>
 <!--
-  A UR5e-class arm: kinematics only (joints, links, limits; no meshes, no inertia).
-  Source: Universal Robots' published DH parameters of the UR5e
+  A UR5e-class arm, kinematics only (joints, links, limits; no meshes, no inertia).
+  Source, Universal Robots' published DH parameters of the UR5e
   (a = 0, -0.425, -0.3922, 0, 0, 0 m; d = 0.1625, 0, 0, 0.1333, 0.0997, 0.0996 m;
   alpha = pi/2, 0, 0, pi/2, -pi/2, 0), 180 deg/s on every joint, +-360 deg on every joint.
   Each joint's origin is the previous DH frame's Trans(a, 0, d) Rot_x(alpha), each axis z, so
-  the all-zero pose is the DH zero: the arm stretched out, elbow straight, wrist 2 aligning
-  wrist 1 and wrist 3 (singular three ways).  Names as ur_description gives them.
+  the all-zero pose is the DH zero (the arm stretched out, elbow straight, wrist 2 aligning
+  wrist 1 and wrist 3, singular three ways).  Names as ur_description gives them.
   Checked against the DH product in test/core/test_arm.py.
 -->
 <robot name="ur5e_class">
