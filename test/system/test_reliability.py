@@ -15,7 +15,8 @@ import subprocess
 import sys
 import time
 
-from geometry_msgs.msg import Twist
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
+from geometry_msgs.msg import Twist, TwistStamped
 import numpy as np
 import pytest
 
@@ -484,12 +485,27 @@ def test_bad_params_file_stops_the_node_with_the_reason(tmp_path, reliability, c
                 'nothing: no command was published')
 
 
-def test_wrong_message_type_on_a_topic_is_ignored(loop, reliability):
+def controller_statuses(driver):
+    """
+    Record the controller's statuses on /diagnostics.
+
+    :param driver: the node that listens
+    :returns: the list the statuses are appended to
+    """
+    statuses = []
+    driver.create_subscription(DiagnosticArray, '/diagnostics', lambda msg: statuses.extend(
+        status for status in msg.status if status.name.endswith('controller: wrist singularity')),
+        10)
+    return statuses
+
+
+def test_wrong_message_type_on_a_topic_is_ignored_and_named(loop, reliability):
     loop.add(ControllerNode(context=loop.context))
     driver = loop.add(Node('driver', context=loop.context))
     good = driver.create_publisher(JointState, 'joint_states', 10)
     commands = []
     driver.create_subscription(JointState, 'joint_rate_cmd', commands.append, 10)
+    statuses = controller_statuses(driver)
     other = Context()
     rclpy.init(context=other)
     try:
@@ -502,9 +518,36 @@ def test_wrong_message_type_on_a_topic_is_ignored(loop, reliability):
         assert commands == []
         good.publish(joint_state_msg(driver.get_clock().now().to_msg(), [1.5, 0.2, 0.0, 0.0]))
         assert loop.spin_until(lambda: commands, 2.0)
+        # before: nothing said why the intruder's messages did nothing
+        named = ('/joint_states: /intruder sends geometry_msgs/msg/Twist, where this node takes '
+                 'sensor_msgs/msg/JointState')
+        assert loop.spin_until(lambda: any(named in status.message for status in statuses), 3.0)
+        assert statuses[-1].level >= DiagnosticStatus.WARN
         intruder.destroy_node()
     finally:
         rclpy.try_shutdown(context=other)
+    count = len(statuses)
+    assert loop.spin_until(lambda: len(statuses) > count + 1 and named not in statuses[-1].message,
+                           5.0)
     reliability('geometry_msgs/Twist published on joint_states from another participant', 50,
                 'the middleware did not deliver them (type mismatch); the controller '
-                'answered the next good JointState', 'nothing')
+                'answered the next good JointState, and named the publisher and its type on '
+                '/diagnostics (WARN) until it left', 'nothing')
+
+
+def test_a_stamped_twist_where_the_controller_takes_a_twist_is_named_with_the_parameter(loop):
+    loop.add(ControllerNode(context=loop.context))
+    driver = loop.add(Node('driver', context=loop.context))
+    statuses = controller_statuses(driver)
+    other = Context()
+    rclpy.init(context=other)
+    try:
+        teleop = Node('teleop', context=other)
+        teleop.create_publisher(TwistStamped, 'hand_rates', 10)
+        # a teleop sending TwistStamped, as MoveIt Servo takes it, to a controller at its default
+        named = ('/hand_rates: /teleop sends geometry_msgs/msg/TwistStamped, where this node '
+                 'takes geometry_msgs/msg/Twist (hand_rates_type chooses it, at start)')
+        assert loop.spin_until(lambda: any(named in status.message for status in statuses), 3.0)
+        teleop.destroy_node()
+    finally:
+        rclpy.try_shutdown(context=other)

@@ -363,7 +363,7 @@ class ControllerNode(Node):
             with type_clash_refused(self, 'hand_rates_type', 'hand_rates',
                                     self._hand_rates_type):
                 self._publisher_check.subscribe(self._hand_rates_type, 'hand_rates',
-                                                self._on_hand_rates)
+                                                self._on_hand_rates, chosen_by='hand_rates_type')
             self.create_service(SetBool, '~/pause', self._on_pause)
             self._publisher_check.subscribe(JointState, 'joint_states', self._on_joint_state)
             if values['robot_description_topic']:
@@ -635,6 +635,7 @@ class ControllerNode(Node):
         :returns: a :class:`~wrist_singularity.core.monitor.Report`
         """
         self._publisher_check.check(refresh=True)
+        self._publisher_check.check_types()
         if self.core is None:
             return Report(LEVEL_STALE, 'waiting for the robot description on '
                           f"{self.get_parameter('robot_description_topic').value}", {})
@@ -645,7 +646,7 @@ class ControllerNode(Node):
         return report
 
     def _period_report(self):
-        report = self.diagnostic_report()
+        report = self._publisher_check.reported(self.diagnostic_report())
         if self.core is not None:
             self.core.monitor.start_period()
         return report

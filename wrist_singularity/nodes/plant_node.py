@@ -433,6 +433,7 @@ class PlantNode(Node):
         :returns: a :class:`~wrist_singularity.core.monitor.Report`
         """
         self._publisher_check.check(refresh=True)
+        self._publisher_check.check_types()
         if self.model is None:
             return Report(LEVEL_STALE, 'waiting for the robot description on '
                           f"{self.get_parameter('robot_description_topic').value}", {})
@@ -441,10 +442,10 @@ class PlantNode(Node):
             level, message = LEVEL_ERROR, f'{self._publisher_check.problem}: standing still'
         elif self.missed_commands:
             level, message = LEVEL_WARN, f'{self.missed_commands} steps without a fresh command'
-        return Report(level, message, {
+        return self._publisher_check.reported(Report(level, message, {
             'steps': self.steps, 'missed_commands': self.missed_commands,
             'steps_at_joint_stop': self.model.stops, 'time': f'{self.now_ns() * 1e-9:.6f}',
-            'simulated_time': self.simulated})
+            'simulated_time': self.simulated}))
 
     def _publish_diagnostics(self):
         self._diagnostics.publish()

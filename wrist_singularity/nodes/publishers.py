@@ -13,6 +13,12 @@ microsecond) and when the middleware says it changed (the subscription's
 *matched* event); the graph, which names the publishers for the log and
 ``/diagnostics``, is asked only when a count changes or a refresh is asked for.
 
+A publisher of another type on an input (a ``TwistStamped`` where the
+controller takes ``Twist``) is never matched, so nothing of it arrives and no
+event says it is there.  The graph names it: :meth:`PublisherCheck.check_types`,
+called for each node's once-a-second report, warns of it once, with the type
+the input takes, and says when it has gone.
+
 A process that is killed cannot say it left: its publishers stay matched
 until its DDS participant's lease runs out.  Every executable of this
 package announces a participant lease of about a second
@@ -28,6 +34,7 @@ from typing import Callable, List, Optional
 from rclpy.duration import Duration
 from rclpy.event_handler import SubscriptionEventCallbacks
 
+from wrist_singularity.core.monitor import LEVEL_WARN, Report
 from wrist_singularity.nodes.conversions import quote
 
 UNNAMED_NODE = '_NODE_NAME_UNKNOWN_'
@@ -102,21 +109,32 @@ def node_of(endpoint):
     return endpoint.node_namespace.rstrip('/') + '/' + endpoint.node_name
 
 
-def publishers_of(node, topic, msg_type):
+def type_name(msg_type) -> str:
     """
-    Return the publishers on a topic that can deliver ``msg_type`` to the node.
+    Return a message class's type as the graph names it.
+
+    :param msg_type: e.g. ``geometry_msgs.msg.Twist``
+    :returns: e.g. ``geometry_msgs/msg/Twist``
+    """
+    return f"{msg_type.__module__.split('.')[0]}/msg/{msg_type.__name__}"
+
+
+def publishers_of(node, topic, msg_type, same_type=True):
+    """
+    Return the publishers on a topic that can deliver ``msg_type`` to the node, or the others.
 
     A publisher of another type cannot: the middleware does not match it.
 
     :param node: the ``rclpy.node.Node``
     :param topic: topic name, relative or absolute
     :param msg_type: the message class the node subscribes with
+    :param same_type: True for the publishers of ``msg_type``, False for those of another type
     :returns: list of ``TopicEndpointInfo``
     """
-    wanted = f"{msg_type.__module__.split('.')[0]}/msg/{msg_type.__name__}"
+    wanted = type_name(msg_type)
     return [endpoint for endpoint in
             node.get_publishers_info_by_topic(node.resolve_topic_name(topic))
-            if endpoint.topic_type == wanted]
+            if (endpoint.topic_type == wanted) == same_type]
 
 
 class PublisherCheck:
@@ -134,10 +152,13 @@ class PublisherCheck:
         self._on_change = on_change
         self._subscriptions = []
         self._counts = []
+        self._chosen_by = []
         self.problem: Optional[str] = None
         """The sentence naming each crowded input and its publishers, or None."""
+        self.mistyped: Optional[str] = None
+        """The sentence naming each input's publishers of another type, or None."""
 
-    def subscribe(self, message_type, topic, callback, qos=NEWEST_ONLY):
+    def subscribe(self, message_type, topic, callback, qos=NEWEST_ONLY, chosen_by=''):
         """
         Subscribe to a topic, counting its publishers before each message is handed on.
 
@@ -145,6 +166,8 @@ class PublisherCheck:
         :param topic: the topic name
         :param callback: called with each message
         :param qos: the subscription's QoS profile or depth
+        :param chosen_by: the parameter that chose the message type, for the warning of a
+            publisher of another type; '' if none did
         :returns: the subscription
         """
         index = len(self._subscriptions)
@@ -159,6 +182,7 @@ class PublisherCheck:
             event_callbacks=SubscriptionEventCallbacks(matched=self._on_matched))
         self._subscriptions.append(subscription)
         self._counts.append(0)
+        self._chosen_by.append(chosen_by)
         # publishers matched before the subscription's events were watched
         self.check()
         return subscription
@@ -180,6 +204,46 @@ class PublisherCheck:
             if self.problem != before:
                 self._on_change(before, self.problem)
         return self.problem
+
+    def reported(self, report: Report) -> Report:
+        """
+        Return a node's report, raised to WARN and told of any input's publishers of another type.
+
+        :param report: the node's report
+        :returns: the same report when there is none
+        """
+        if not self.mistyped:
+            return report
+        return Report(max(report.level, LEVEL_WARN), f'{report.message}; {self.mistyped}',
+                      report.values)
+
+    def check_types(self) -> Optional[str]:
+        """
+        Ask the graph for each input's publishers of another type; warn once when they change.
+
+        :returns: the sentence naming them (:attr:`mistyped`), or None
+        """
+        mistyped = '; '.join(filter(None, (
+            self._of_another_type(subscription, chosen_by)
+            for subscription, chosen_by in zip(self._subscriptions, self._chosen_by)))) or None
+        if mistyped != self.mistyped:
+            self.mistyped = mistyped
+            if mistyped:
+                self._node.get_logger().warning(f'{mistyped}: none of it is received')
+            else:
+                self._node.get_logger().info('no publisher of another type on the inputs now')
+        return mistyped
+
+    def _of_another_type(self, subscription, chosen_by):
+        others = publishers_of(self._node, subscription.topic_name, subscription.msg_type,
+                               same_type=False)
+        if not others:
+            return None
+        senders = ', '.join(sorted(f'{node_of(endpoint)} sends {endpoint.topic_type}'
+                                   for endpoint in others))
+        choice = f' ({chosen_by} chooses it, at start)' if chosen_by else ''
+        return (f'{subscription.topic_name}: {senders}, where this node takes '
+                f'{type_name(subscription.msg_type)}{choice}')
 
     def _on_matched(self, status):
         # a publisher came or went on one input; the counts are read again rather than summed
