@@ -117,8 +117,26 @@ def test_command_waypoints_are_checked(loop, value, reason):
     assert len(command.get_parameter('waypoints').value) == 9
 
 
+@pytest.mark.parametrize('name, value, reason', [
+    ('rotation_axis', [0.0, 0.0, 0.0], 'to give a direction'),
+    ('line_offset', [0.0, 0.0, 0.0], 'to give a direction'),
+    ('rotation_axis', [0.0, math.nan, 1.0], 'finite'),
+    ('line_offset', [0.1, 0.0], 'exactly 3'),
+])
+def test_an_arm_motions_direction_is_checked_when_set(loop, name, value, reason):
+    # before: a zero axis or offset was taken, documented as refused, and the motion was
+    # refused only at the next start
+    command = loop.add(CommandNode(context=loop.context))
+    before = command.get_parameter(name).value
+    result = set_remote(loop, 'command', name, value)
+    assert not result.successful
+    assert reason in result.reason
+    assert list(command.get_parameter(name).value) == list(before)
+
+
 @pytest.mark.parametrize('node_class, overrides, words', [
     (ControllerNode, [Parameter('policy', value='fast')], "'policy' refused"),
+    (CommandNode, [Parameter('rotation_axis', value=[0.0, 0.0, 0.0])], 'to give a direction'),
     (ControllerNode, [Parameter('max_joint_rate', value='60')], 'wrong type'),
     (ControllerNode, [Parameter('control_rate', value=-1.0)], "'control_rate' refused"),
     (PlantNode, [Parameter('initial_positions', value=[0.0, 1.0])], 'exactly 4'),

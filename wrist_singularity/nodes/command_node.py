@@ -60,6 +60,17 @@ LONGEST_STEP = 1.0
 """Longest step (s) the follower predicts over, however far apart the tip poses come."""
 
 
+def a_direction(value):
+    """
+    Check a 3-vector that gives a direction: 3 finite numbers, not all 0.
+
+    :param value: the parameter's value
+    :returns: the reason, or None
+    """
+    return finite_array(length=3)(value) or (
+        None if any(value) else 'needs a length above 0, to give a direction')
+
+
 def directions(value):
     """
     Check waypoints as directions: 3 finite numbers each, each with a direction.
@@ -109,11 +120,11 @@ PARAMETERS = (
          'effect at the next start.', check=one_of(('',) + MOTIONS),
          constraints="one of: '', " + ', '.join(MOTIONS)),
     Spec('line_offset', [0.1, 0.0, 0.0], "Arm line: where it ends, from the tip's start (m).",
-         check=finite_array(length=3), constraints='3 finite numbers, not all 0', unit='m'),
+         check=a_direction, constraints='3 finite numbers, not all 0', unit='m'),
     Spec('line_speed', 0.1, 'Arm line: the tip speed (m/s).', check=positive, lower=0.0,
          upper=10.0, unit='m/s'),
     Spec('rotation_axis', [0.0, 0.0, 1.0], "Arm tool rotation: its axis, in the base link's "
-         'frame.', check=finite_array(length=3), constraints='3 finite numbers, not all 0'),
+         'frame.', check=a_direction, constraints='3 finite numbers, not all 0'),
     Spec('rotation_angle', 0.4, 'Arm tool rotation: how far the tool turns (rad).',
          check=positive, lower=0.0, upper=4.0 * math.pi, unit='rad'),
     Spec('rotation_rate', 0.2, 'Arm tool rotation: its angular speed (rad/s).', check=positive,
