@@ -10,8 +10,11 @@ its path: a feed-forward twist along the motion from the point nearest the
 measured pose, plus a correction of the tip toward the motion
 (:data:`CORRECTION_GAIN`).  A policy that slows down therefore arrives late
 instead of leaving the motion.  The tool's orientation is fed forward only, as a
-teleoperator's twist is: the policies that keep it exactly keep it within a
-tenth of a degree without a correction, and the ``tolerance`` policy keeps the
+teleoperator's twist is, so an error a policy leaves in it stays to the motion's
+end: along the scenarios' paths the policies that keep it exactly keep it within
+a tenth of a degree, but out of an exactly singular start the wrist's first turn
+leaves ``scaled`` a few tenths of a degree off at 200 Hz, and more at a lower
+rate or under an acceleration limit.  The ``tolerance`` policy feeds back the
 commanded orientation itself, which a correction added here would count twice.
 :func:`run` is the loop at one rate in lock step: the policy answers each
 state, the plant integrates the rates over one period and stops each joint at
