@@ -10,7 +10,8 @@ On a real install::
 With ``use_plant:=false`` the robot's driver provides ``joint_states`` (and
 its own ``robot_state_publisher``) and ``tip_pose_node`` computes
 ``tip_pose`` from them; give the params file the robot's ``joint_names``
-and the controller an ``output_topic``.  With the plant, a
+and the controller an ``output_topic``.  The command node then waits for
+``~/start`` instead of starting by itself.  With the plant, a
 ``robot_state_publisher`` publishes the package's URDF of the wrist;
 ``use_rviz:=true`` starts RViz on it with the markers of ``markers_node``.
 
@@ -20,7 +21,8 @@ the robot from the ``robot_description`` topic, which the plant's
 ``robot_state_publisher`` publishes from that file (on a real robot, with
 ``use_plant:=false``, the driver's own); ``markers_node`` draws the arm's tool,
 trail and lost direction in ``base_link`` (RViz's fixed frame to choose).  The command
-node runs ``arm_motion:=`` (``line`` by default, or ``tool_rotation``) by itself, once::
+node runs ``arm_motion:=`` (``line`` by default, or ``tool_rotation``), by itself
+once with the plant::
 
     ros2 launch wrist_singularity wrist_singularity.launch.py \
         urdf:=$(ros2 pkg prefix wrist_singularity)/share/wrist_singularity/urdf/ur5e_class.urdf
@@ -80,9 +82,12 @@ def generate_launch_description():
            'base_link': LaunchConfiguration('base_link'),
            'tip_link': LaunchConfiguration('tip_link')}
     # the wrist's waypoints are a wrist's: on an arm they turn the tool about its point, the tip
-    # still, and never arrive (a UR's last joint ran to its stop in 15 s)
+    # still, and never arrive (a UR's last joint ran to its stop in 15 s); on a real robot the
+    # motion waits for ~/start
     own = {'command': [{'arm_motion': PythonExpression(
-        ["'", LaunchConfiguration('arm_motion'), "' if "] + urdf_given + [" else ''"])}]}
+        ["'", LaunchConfiguration('arm_motion'), "' if "] + urdf_given + [" else ''"]),
+        'autostart': PythonExpression(
+            ["'", LaunchConfiguration('use_plant'), "'.lower() in ('true', '1')"])}]}
     nodes = [
         Node(package=PACKAGE, executable=executable, name=name,
              namespace=LaunchConfiguration('namespace'),

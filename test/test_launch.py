@@ -175,7 +175,7 @@ def started(monkeypatch, **arguments):
             continue
         condition = entity.kwargs.get('condition')
         if condition is not None:
-            value = performed(condition.args[0], configuration).lower() == 'true'
+            value = performed(condition.args[0], configuration).lower() in ('true', '1')
             if value != (type(condition).__name__ == 'IfCondition'):
                 continue
         merged = {}
@@ -205,3 +205,8 @@ def test_on_an_arm_the_command_node_runs_an_arm_motion_not_the_wrists_waypoints(
     assert wrist['controller']['robot_description_topic'] == ''
     real = started(monkeypatch, urdf=urdf, use_plant='false')
     assert set(real) == {'tip_pose', 'controller', 'command', 'markers'}
+    # before: on a real robot the command node started its motion by itself at launch
+    assert real['command']['autostart'] is False
+    assert arm['command']['autostart'] is True
+    assert started(monkeypatch, use_plant='false')['command']['autostart'] is False
+    assert started(monkeypatch, use_plant='1')['command']['autostart'] is True
