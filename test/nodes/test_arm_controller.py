@@ -266,6 +266,11 @@ def test_a_shipped_description_set_from_the_command_line_arrives_whole(loop, rob
     rig.send(TWIST)
     names = Arm(description).joint_names
     assert any(rig.step(names, [0.3, -0.4, 0.5, 0.6, 0.7, 0.8, 0.9][:len(names)]).velocity)
+    # and at start, as --ros-args -p robot_description:="$(cat file)" gives it (rcl reads it)
+    started = loop.add(ControllerNode(context=loop.context, cli_args=[
+        '--ros-args', '-r', '__node:=from_the_command_line', '-p',
+        f'robot_description:={description}']))
+    assert started.get_parameter('robot_description').value.split() == description.split()
 
 
 def test_joint_rate_limits_lower_the_urdf_ones_only(loop):
