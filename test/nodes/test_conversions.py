@@ -126,5 +126,18 @@ def test_a_rate_reader_stands_unnamed_wrist_joints_still():
     np.testing.assert_allclose(
         reader.read(joint_state(('w4', 'w3', 'w2', 'w1'), (4.0, 3.0, 2.0, 1.0), 'velocity')),
         [1.0, -2.0, 3.0, 4.0])
-    with pytest.raises(MessageError, match='names none of the wrist joints'):
+    with pytest.raises(MessageError, match='names none of the joints it drives'):
         reader.read(joint_state(('elbow',), (1.0,), 'velocity'))
+
+
+def test_a_missing_joint_is_named_with_the_hint_only_where_it_applies():
+    four = JointReader(JointMap(('w1', 'w2', 'w3', 'w4'), (0.0,) * 4, (1, 1, 1, 1)))
+    with pytest.raises(MessageError, match=r"lacks \['w4'\] .*configured with three"):
+        four.read(joint_state(('w1', 'w2', 'w3'), (0.0, 0.0, 0.0)))
+    # before: an arm's missing joints were called the wrist's, with the 3-axis wrist's hint
+    names = tuple(f'joint_{k}' for k in range(1, 7))
+    arm = JointReader(JointMap(names, (0.0,) * 6, (1,) * 6))
+    with pytest.raises(MessageError) as refused:
+        arm.read(joint_state(names[:1], (0.0,)))
+    assert 'of the joints it drives' in str(refused.value)
+    assert 'wrist' not in str(refused.value)

@@ -249,12 +249,15 @@ class JointReader:
         wrist_names = list(self._joint_map.names)
         missing = [name for name in wrist_names if name not in places]
         if self._field == 'position' and missing:
-            raise MessageError(f'joint state lacks {quote(missing)} of the wrist joints '
-                               f'{wrist_names} (it names {quote(names)}); a 3-axis wrist is '
-                               'configured with three joint_names')
+            # the package's four joints on a 3-axis wrist: the fourth is not in its states
+            hint = ('; a 3-axis wrist is configured with three joint_names'
+                    if len(wrist_names) == len(JOINT_NAMES) and missing == wrist_names[-1:]
+                    else '')
+            raise MessageError(f'joint state lacks {quote(missing)} of the joints it drives '
+                               f'{quote(wrist_names)} (it names {quote(names)}){hint}')
         if not places:
-            raise MessageError(f'rate command names none of the wrist joints {wrist_names} '
-                               f'(it names {quote(names)})')
+            raise MessageError(f'rate command names none of the joints it drives '
+                               f'{quote(wrist_names)} (it names {quote(names)})')
         if len(places) == len(wrist_names):  # three or four: itemgetter gives a tuple
             return operator.itemgetter(*(places[name] for name in wrist_names))
         where = [places.get(name) for name in wrist_names]
