@@ -636,6 +636,9 @@ class ControllerNode(Node):
         """
         self._publisher_check.check(refresh=True)
         self._publisher_check.check_types()
+        return self._publisher_check.reported(self._own_report())
+
+    def _own_report(self):
         if self.core is None:
             return Report(LEVEL_STALE, 'waiting for the robot description on '
                           f"{self.get_parameter('robot_description_topic').value}", {})
@@ -646,7 +649,7 @@ class ControllerNode(Node):
         return report
 
     def _period_report(self):
-        report = self._publisher_check.reported(self.diagnostic_report())
+        report = self.diagnostic_report()
         if self.core is not None:
             self.core.monitor.start_period()
         return report

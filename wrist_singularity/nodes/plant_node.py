@@ -435,8 +435,9 @@ class PlantNode(Node):
         self._publisher_check.check(refresh=True)
         self._publisher_check.check_types()
         if self.model is None:
-            return Report(LEVEL_STALE, 'waiting for the robot description on '
-                          f"{self.get_parameter('robot_description_topic').value}", {})
+            return self._publisher_check.reported(Report(
+                LEVEL_STALE, 'waiting for the robot description on '
+                f"{self.get_parameter('robot_description_topic').value}", {}))
         level, message = LEVEL_OK, 'stepping'
         if self._publisher_check.problem:
             level, message = LEVEL_ERROR, f'{self._publisher_check.problem}: standing still'
